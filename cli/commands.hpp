@@ -1,0 +1,19 @@
+// doblab subcommands. Each returns the process exit code: 0 ok, 1 runtime failure,
+// 2 bad input (usage, configuration).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace doblab::cli {
+
+using Args = std::vector<std::string>;
+
+int cmd_simulate(const Args& args);
+int cmd_run(const Args& args);
+int cmd_analyze(const Args& args);
+int cmd_design(const Args& args);
+int cmd_bench(const Args& args);
+int cmd_demo(const Args& args);
+
+}  // namespace doblab::cli

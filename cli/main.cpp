@@ -1,0 +1,56 @@
+// doblab: the user's front door — simulate | run | analyze | design | bench | demo.
+#include <cstring>
+#include <iostream>
+#include <map>
+
+#include "cli/commands.hpp"
+#include "cli/options.hpp"
+#include "core/config.hpp"
+
+namespace {
+
+const char* kHelp =
+    "doblab — a laboratory for digital disturbance-observer motion control over DDS\n"
+    "\n"
+    "usage: doblab COMMAND [options]\n"
+    "\n"
+    "commands:\n"
+    "  simulate CONFIG   run a scenario in one process (the reference result)\n"
+    "  run CONFIG        run plant, controller and monitor as processes over Fast DDS\n"
+    "  analyze CONFIG    discrete-time stability and robustness analysis of a scenario\n"
+    "  design ...        largest DOb bandwidth and nominal-inertia range meeting Eq. 13/14\n"
+    "  bench             benchmarks against a bare Fast DDS baseline\n"
+    "  demo              the paper's Fig. 6 regulation case, end to end\n"
+    "\n"
+    "`doblab COMMAND --help` describes each command. Exit codes: 0 ok, 1 failure, 2 bad input.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace doblab::cli;
+  const std::map<std::string, int (*)(const Args&)> commands{
+      {"simulate", cmd_simulate}, {"run", cmd_run},     {"analyze", cmd_analyze},
+      {"design", cmd_design},     {"bench", cmd_bench}, {"demo", cmd_demo}};
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    std::cout << kHelp;
+    return argc < 2 ? 2 : 0;
+  }
+  const auto it = commands.find(argv[1]);
+  if (it == commands.end()) {
+    std::cerr << "doblab: unknown command '" << argv[1] << "'\n\n" << kHelp;
+    return 2;
+  }
+  const Args args(argv + 2, argv + argc);
+  try {
+    return it->second(args);
+  } catch (const UsageError& e) {
+    std::cerr << "doblab " << argv[1] << ": " << e.what() << " (see doblab " << argv[1] << " --help)\n";
+    return 2;
+  } catch (const doblab::ConfigError& e) {
+    std::cerr << "doblab " << argv[1] << ": config error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "doblab " << argv[1] << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}

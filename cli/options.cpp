@@ -1,0 +1,66 @@
+#include "cli/options.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace doblab::cli {
+
+ScenarioArgs parse_scenario_args(const std::vector<std::string>& args, const std::vector<std::string>& value_flags,
+                                 const std::vector<std::string>& bool_flags) {
+  ScenarioArgs a;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& s = args[i];
+    auto value = [&](const std::string& flag) {
+      if (i + 1 >= args.size()) throw UsageError(flag + " needs a value");
+      return args[++i];
+    };
+    if (s == "-h" || s == "--help") {
+      a.help = true;
+    } else if (s == "--out") {
+      a.out = value(s);
+    } else if (s == "--set") {
+      a.overrides.push_back(value(s));
+    } else if (s.rfind("--set=", 0) == 0) {
+      a.overrides.push_back(s.substr(6));
+    } else if (std::find(value_flags.begin(), value_flags.end(), s) != value_flags.end()) {
+      a.rest.push_back(s);
+      a.rest.push_back(value(s));
+    } else if (std::find(bool_flags.begin(), bool_flags.end(), s) != bool_flags.end()) {
+      a.rest.push_back(s);
+    } else if (s.rfind("-", 0) == 0) {
+      throw UsageError("unknown option '" + s + "'");
+    } else if (a.config.empty()) {
+      a.config = s;
+    } else {
+      throw UsageError("unexpected argument '" + s + "' (one CONFIG file expected)");
+    }
+  }
+  if (!a.help && a.config.empty()) throw UsageError("missing CONFIG (a scenario YAML file)");
+  return a;
+}
+
+std::optional<std::string> flag_value(const std::vector<std::string>& rest, const std::string& flag) {
+  std::optional<std::string> v;
+  for (std::size_t i = 0; i + 1 < rest.size(); ++i) {
+    if (rest[i] == flag) v = rest[i + 1];
+  }
+  return v;
+}
+
+bool has_flag(const std::vector<std::string>& rest, const std::string& flag) {
+  return std::find(rest.begin(), rest.end(), flag) != rest.end();
+}
+
+double parse_double(const std::string& flag, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(v)) throw UsageError(flag + ": expected a number, got '" + text + "'");
+  return v;
+}
+
+}  // namespace doblab::cli

@@ -1,0 +1,33 @@
+// Small command-line helpers shared by the doblab subcommands.
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace doblab::cli {
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// CONFIG [--out DIR] [--set key=value]... as used by simulate, run and analyze; other flags are
+// left in `rest` for the command to interpret.
+struct ScenarioArgs {
+  std::string config;
+  std::optional<std::string> out;
+  std::vector<std::string> overrides;
+  std::vector<std::string> rest;
+  bool help = false;
+};
+
+ScenarioArgs parse_scenario_args(const std::vector<std::string>& args, const std::vector<std::string>& value_flags = {},
+                                 const std::vector<std::string>& bool_flags = {});
+// Value of `--flag` in rest, if any.
+std::optional<std::string> flag_value(const std::vector<std::string>& rest, const std::string& flag);
+bool has_flag(const std::vector<std::string>& rest, const std::string& flag);
+double parse_double(const std::string& flag, const std::string& text);
+
+}  // namespace doblab::cli

@@ -1,0 +1,483 @@
+#include "core/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace doblab {
+namespace {
+
+struct Source {
+  std::string file;
+  std::set<std::string> overridden;  // key paths set with --set
+
+  std::string where(const std::string& path, const YAML::Node& node) const {
+    for (const auto& o : overridden) {
+      if (path == o || path.rfind(o + ".", 0) == 0 || path.rfind(o + "[", 0) == 0) {
+        return "--set " + o;
+      }
+    }
+    std::string loc = file;
+    if (node.IsDefined() && node.Mark().line >= 0) loc += ":" + std::to_string(node.Mark().line + 1);
+    return loc;
+  }
+};
+
+std::string show(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "null";
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list";
+  return "a mapping";
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// Walks one YAML mapping, remembers which keys were read, and rejects the rest.
+class MapReader {
+ public:
+  MapReader(YAML::Node node, std::string path, const Source& src)
+      : node_(std::move(node)), path_(std::move(path)), src_(src) {
+    if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap()) {
+      fail_at(path_.empty() ? std::string("(top level)") : path_, node_, "expected a mapping", node_);
+    }
+  }
+
+  std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  [[noreturn]] void fail_at(const std::string& path, const YAML::Node& at, const std::string& expected,
+                            const YAML::Node& got) const {
+    throw ConfigError(src_.where(path, at) + ": " + path + ": " + expected + ", got " + show(got));
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
+    YAML::Node v = raw(key);
+    fail_at(key_path(key), v.IsDefined() ? v : node_, expected, v);
+  }
+  [[noreturn]] void missing(const std::string& key, const std::string& expected) const {
+    throw ConfigError(src_.where(key_path(key), node_) + ": " + key_path(key) +
+                      ": required key is missing (expected " + expected + ")");
+  }
+
+  bool has(const std::string& key) {
+    used_.insert(key);
+    return raw(key).IsDefined();
+  }
+  bool has_non_null(const std::string& key) { return has(key) && !raw(key).IsNull(); }
+  YAML::Node raw(const std::string& key) const {
+    if (!node_.IsDefined() || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node& map = node_;
+    YAML::Node v = map[key];
+    // yaml-cpp returns an invalid "zombie" node for a missing key: normalise to Undefined.
+    return v.IsDefined() ? v : YAML::Node(YAML::NodeType::Undefined);
+  }
+  MapReader child(const std::string& key) {
+    used_.insert(key);
+    return MapReader(raw(key), key_path(key), src_);
+  }
+
+  double number(const std::string& key, std::optional<double> def, double lo, double hi,
+                bool lo_open = false, bool hi_open = false) {
+    const std::string expected = range_text(lo, hi, lo_open, hi_open);
+    if (!has(key) || raw(key).IsNull()) {
+      if (def) return *def;
+      if (!has(key)) missing(key, expected);
+      fail(key, expected);
+    }
+    double v = scalar_number(key, expected);
+    if (v < lo || v > hi || (lo_open && v == lo) || (hi_open && v == hi)) fail(key, expected);
+    return v;
+  }
+  std::optional<double> optional_number(const std::string& key, double lo, double hi, bool lo_open,
+                                        bool hi_open) {
+    if (!has(key) || raw(key).IsNull()) return std::nullopt;
+    const std::string expected = range_text(lo, hi, lo_open, hi_open) + " or null";
+    double v = scalar_number(key, expected);
+    if (v < lo || v > hi || (lo_open && v == lo) || (hi_open && v == hi)) fail(key, expected);
+    return v;
+  }
+  std::int64_t integer(const std::string& key, std::optional<std::int64_t> def, std::int64_t lo,
+                       std::int64_t hi) {
+    const std::string expected = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    if (!has(key) || raw(key).IsNull()) {
+      if (def) return *def;
+      if (!has(key)) missing(key, expected);
+      fail(key, expected);
+    }
+    return scalar_integer(key, expected, lo, hi);
+  }
+  std::optional<std::int64_t> optional_integer(const std::string& key, std::int64_t lo, std::int64_t hi) {
+    if (!has(key) || raw(key).IsNull()) return std::nullopt;
+    return scalar_integer(key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] or null",
+                          lo, hi);
+  }
+  bool boolean(const std::string& key, bool def) {
+    if (!has(key) || raw(key).IsNull()) return def;
+    YAML::Node v = raw(key);
+    bool out = false;
+    if (!v.IsScalar() || !YAML::convert<bool>::decode(v, out)) fail(key, "true or false");
+    return out;
+  }
+  std::string string(const std::string& key, std::optional<std::string> def) {
+    if (!has(key) || raw(key).IsNull()) {
+      if (def) return *def;
+      if (!has(key)) missing(key, "a string");
+      fail(key, "a string");
+    }
+    YAML::Node v = raw(key);
+    if (!v.IsScalar() || v.Scalar().empty()) fail(key, "a non-empty string");
+    return v.Scalar();
+  }
+  template <class E>
+  E choice(const std::string& key, std::optional<E> def, const std::vector<std::pair<const char*, E>>& options) {
+    std::string expected = "one of";
+    for (std::size_t i = 0; i < options.size(); ++i) expected += (i ? " | " : " ") + std::string(options[i].first);
+    if (!has(key) || raw(key).IsNull()) {
+      if (def) return *def;
+      if (!has(key)) missing(key, expected);
+      fail(key, expected);
+    }
+    YAML::Node v = raw(key);
+    if (v.IsScalar()) {
+      for (const auto& [name, value] : options) {
+        if (v.Scalar() == name) return value;
+      }
+    }
+    fail(key, expected);
+  }
+
+  // Unknown keys are errors: a typo must never be silently ignored.
+  void finish(const std::vector<std::string>& allowed_hint = {}) const {
+    if (!node_.IsDefined() || !node_.IsMap()) return;
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      if (!used_.count(key)) {
+        std::string known;
+        for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
+        for (const auto& k : allowed_hint) known += (known.empty() ? "" : ", ") + k;
+        throw ConfigError(src_.where(key_path(key), it->first) + ": " + key_path(key) +
+                          ": unknown key (expected one of: " + known + ")");
+      }
+    }
+  }
+
+  const YAML::Node& node() const { return node_; }
+  const std::string& path() const { return path_; }
+  const Source& source() const { return src_; }
+
+ private:
+  static std::string range_text(double lo, double hi, bool lo_open, bool hi_open) {
+    const double inf = std::numeric_limits<double>::max();
+    if (lo <= -inf && hi >= inf) return "a finite number";
+    if (hi >= inf) return std::string("a number ") + (lo_open ? "> " : ">= ") + fmt(lo);
+    return "a number in " + std::string(lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (hi_open ? ")" : "]");
+  }
+  double scalar_number(const std::string& key, const std::string& expected) {
+    YAML::Node v = raw(key);
+    double out = 0.0;
+    if (!v.IsScalar() || !YAML::convert<double>::decode(v, out) || !std::isfinite(out)) fail(key, expected);
+    return out;
+  }
+  std::int64_t scalar_integer(const std::string& key, const std::string& expected, std::int64_t lo,
+                              std::int64_t hi) {
+    YAML::Node v = raw(key);
+    long long out = 0;
+    if (!v.IsScalar() || !YAML::convert<long long>::decode(v, out) || out < lo || out > hi) fail(key, expected);
+    return out;
+  }
+
+  YAML::Node node_;
+  std::string path_;
+  const Source& src_;
+  std::set<std::string> used_;
+};
+
+constexpr double kInf = std::numeric_limits<double>::max();
+
+template <class E>
+using Options = std::vector<std::pair<const char*, E>>;
+
+const Options<TimingMode> kModes{{"lockstep", TimingMode::lockstep}, {"realtime", TimingMode::realtime}};
+const Options<DobVariant> kVariants{
+    {"paper", DobVariant::paper}, {"time_aligned", DobVariant::time_aligned}, {"off", DobVariant::off}};
+const Options<DerivativeOn> kDerivative{{"error", DerivativeOn::error}, {"measurement", DerivativeOn::measurement}};
+const Options<VelocityFilter> kFilters{{"digital", VelocityFilter::digital}, {"analog", VelocityFilter::analog}};
+const Options<ReferenceType> kReferences{{"step", ReferenceType::step},
+                                         {"smooth_step", ReferenceType::smooth_step},
+                                         {"sine", ReferenceType::sine},
+                                         {"chirp", ReferenceType::chirp}};
+const Options<JitterDistribution> kJitter{{"uniform", JitterDistribution::uniform},
+                                          {"normal", JitterDistribution::normal},
+                                          {"exponential", JitterDistribution::exponential}};
+const Options<LossModel> kLoss{{"bernoulli", LossModel::bernoulli}, {"gilbert_elliott", LossModel::gilbert_elliott}};
+const Options<LatePolicy> kLate{{"apply_late", LatePolicy::apply_late}, {"hold_previous", LatePolicy::hold_previous}};
+
+void read_plant(MapReader m, PlantParams& p) {
+  p.inertia = m.number("inertia", std::nullopt, 0.0, kInf, true);
+  p.torque_constant = m.number("torque_constant", std::nullopt, 0.0, kInf, true);
+  p.current_limit = m.optional_number("current_limit", 0.0, kInf, true, false);
+  {
+    MapReader init = m.child("initial");
+    p.initial_position = init.number("position", 0.0, -kInf, kInf);
+    p.initial_velocity = init.number("velocity", 0.0, -kInf, kInf);
+    init.finish();
+  }
+  {
+    MapReader d = m.child("disturbance");
+    p.disturbance.load_steps.clear();
+    if (d.has_non_null("load_steps")) {
+      YAML::Node list = d.raw("load_steps");
+      if (!list.IsSequence()) d.fail("load_steps", "a list of {time, torque}");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        MapReader s(list[i], d.key_path("load_steps") + "[" + std::to_string(i) + "]", m.source());
+        if (!list[i].IsMap()) s.fail_at(s.path(), list[i], "expected {time, torque}", list[i]);
+        LoadStep step;
+        step.time = s.number("time", std::nullopt, 0.0, kInf);
+        step.torque = s.number("torque", std::nullopt, -kInf, kInf);
+        s.finish();
+        p.disturbance.load_steps.push_back(step);
+      }
+    }
+    MapReader sine = d.child("sine");
+    p.disturbance.sine.amplitude = sine.number("amplitude", 0.0, -kInf, kInf);
+    p.disturbance.sine.frequency = sine.number("frequency", 0.0, 0.0, kInf);
+    sine.finish();
+    MapReader f = d.child("friction");
+    p.disturbance.friction.coulomb = f.number("coulomb", 0.0, 0.0, kInf);
+    p.disturbance.friction.coulomb_velocity = f.number("coulomb_velocity", 0.01, 0.0, kInf, true);
+    p.disturbance.friction.viscous = f.number("viscous", 0.0, 0.0, kInf);
+    f.finish();
+    d.finish();
+  }
+  {
+    MapReader s = m.child("sensor");
+    p.sensor.velocity_bandwidth = s.optional_number("velocity_bandwidth", 0.0, kInf, true, false);
+    p.sensor.velocity_filter = s.choice("velocity_filter", std::optional(VelocityFilter::digital), kFilters);
+    p.sensor.velocity_noise_std = s.number("velocity_noise_std", 0.0, 0.0, kInf);
+    p.sensor.encoder_counts = s.optional_integer("encoder_counts", 1, std::int64_t{1} << 40);
+    p.sensor.seed = static_cast<std::uint64_t>(s.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+    s.finish();
+  }
+  p.watchdog_samples = static_cast<int>(m.integer("watchdog_samples", 20, 1, 1000000));
+  p.substeps = static_cast<int>(m.integer("substeps", 8, 1, 10000));
+  m.finish();
+}
+
+void read_reference(MapReader r, ReferenceParams& ref) {
+  ref.type = r.choice("type", std::optional(ReferenceType::step), kReferences);
+  ref.amplitude = r.number("amplitude", 1.0, -kInf, kInf);
+  switch (ref.type) {
+    case ReferenceType::step:
+      ref.time = r.number("time", 0.0, 0.0, kInf);
+      break;
+    case ReferenceType::smooth_step:
+      ref.time = r.number("time", 0.0, 0.0, kInf);
+      ref.duration = r.number("duration", 0.1, 0.0, kInf, true);
+      break;
+    case ReferenceType::sine:
+      ref.frequency = r.number("frequency", 1.0, 0.0, kInf);
+      break;
+    case ReferenceType::chirp:
+      ref.time = r.number("time", 0.0, 0.0, kInf);
+      ref.f0 = r.number("f0", 0.1, 0.0, kInf);
+      ref.f1 = r.number("f1", 10.0, 0.0, kInf);
+      ref.duration = r.number("duration", 1.0, 0.0, kInf, true);
+      break;
+  }
+  r.finish();
+}
+
+void read_controller(MapReader m, const PlantParams& plant, ControllerParams& c) {
+  const bool has_j = m.has_non_null("nominal_inertia");
+  const bool has_alpha = m.has_non_null("alpha");
+  if (has_j && has_alpha) m.fail("alpha", "exactly one of nominal_inertia and alpha (both given)");
+  if (!has_j && !has_alpha) m.missing("nominal_inertia", "nominal_inertia > 0 or alpha > 0");
+  c.nominal_torque_constant = m.number("nominal_torque_constant", std::nullopt, 0.0, kInf, true);
+  if (has_j) {
+    c.nominal_inertia = m.number("nominal_inertia", std::nullopt, 0.0, kInf, true);
+  } else {
+    // α = J_mn·K_τ/(J_m·K_τn)  =>  J_mn = α·J_m·K_τn/K_τ
+    const double alpha = m.number("alpha", std::nullopt, 0.0, kInf, true);
+    c.nominal_inertia = alpha * plant.inertia * c.nominal_torque_constant / plant.torque_constant;
+  }
+  {
+    MapReader d = m.child("dob");
+    if (!d.node().IsDefined()) m.missing("dob", "{bandwidth, variant}");
+    c.dob_variant = d.choice("variant", std::optional(DobVariant::paper), kVariants);
+    if (c.dob_variant == DobVariant::off) {
+      c.dob_bandwidth = d.number("bandwidth", 0.0, 0.0, kInf);
+    } else {
+      c.dob_bandwidth = d.number("bandwidth", std::nullopt, 0.0, kInf, true);
+    }
+    d.finish();
+  }
+  {
+    MapReader pd = m.child("pd");
+    if (!pd.node().IsDefined()) m.missing("pd", "{kp, kd}");
+    c.kp = pd.number("kp", std::nullopt, 0.0, kInf);
+    c.kd = pd.number("kd", std::nullopt, 0.0, kInf);
+    c.derivative_on = pd.choice("derivative_on", std::optional(DerivativeOn::error), kDerivative);
+    pd.finish();
+  }
+  read_reference(m.child("reference"), c.reference);
+  m.finish();
+}
+
+void read_delay(MapReader m, DelayParams& d) {
+  d.samples = static_cast<int>(m.integer("samples", 0, 0, 10000));
+  d.fraction = m.number("fraction", 0.0, 0.0, 1.0, false, true);
+  d.jitter.reset();
+  if (m.has_non_null("jitter")) {
+    MapReader j = m.child("jitter");
+    JitterParams jp;
+    jp.distribution = j.choice("distribution", std::optional(JitterDistribution::uniform), kJitter);
+    jp.scale = j.number("scale", std::nullopt, 0.0, 10000.0);
+    j.finish();
+    d.jitter = jp;
+  }
+  m.finish();
+}
+
+void read_network(MapReader m, const std::string& config_dir, NetworkParams& n) {
+  n.domain = static_cast<int>(m.integer("domain", 0, 0, 232));
+  n.profile = m.string("profile", std::string("loopback"));
+  if (n.profile != "loopback") {
+    std::filesystem::path p(n.profile);
+    if (p.is_relative() && !std::filesystem::exists(p)) p = std::filesystem::path(config_dir) / p;
+    if (!std::filesystem::exists(p)) m.fail("profile", "'loopback' or the path of an existing Fast DDS XML profile");
+    n.profile = p.string();
+  }
+  read_delay(m.child("state_delay"), n.state_delay);
+  read_delay(m.child("command_delay"), n.command_delay);
+  {
+    MapReader l = m.child("loss");
+    n.loss.state = l.number("state", 0.0, 0.0, 1.0, false, true);
+    n.loss.command = l.number("command", 0.0, 0.0, 1.0, false, true);
+    n.loss.model = l.choice("model", std::optional(LossModel::bernoulli), kLoss);
+    n.loss.burst_length = l.number("burst_length", 4.0, 1.0, kInf);
+    n.loss.seed = static_cast<std::uint64_t>(l.integer("seed", 7, 0, std::numeric_limits<std::int64_t>::max()));
+    l.finish();
+  }
+  n.telemetry_batch = static_cast<int>(m.integer("telemetry_batch", 100, 1, 10000));
+  m.finish();
+}
+
+YAML::Node parse_scalar_override(const std::string& value) {
+  try {
+    return YAML::Load(value);
+  } catch (const YAML::Exception&) {
+    return YAML::Node(value);
+  }
+}
+
+void apply_override(YAML::Node& root, const std::string& spec, Source& src) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ConfigError("--set " + spec + ": expected key.path=value");
+  }
+  const std::string path = spec.substr(0, eq);
+  const std::string value = spec.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (part.empty()) throw ConfigError("--set " + spec + ": empty component in key path '" + path + "'");
+    parts.push_back(part);
+  }
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  YAML::Node cur = root;
+  std::string walked;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    walked += (walked.empty() ? "" : ".") + parts[i];
+    YAML::Node next = cur[parts[i]];
+    if (!next.IsDefined() || next.IsNull()) {
+      cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      next.reset(cur[parts[i]]);
+    } else if (!next.IsMap()) {
+      throw ConfigError("--set " + spec + ": '" + walked + "' is not a mapping, cannot set '" + path + "'");
+    }
+    cur.reset(next);
+  }
+  cur[parts.back()] = parse_scalar_override(value);
+  src.overridden.insert(path);
+}
+
+Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
+               const std::vector<std::string>& overrides) {
+  for (const auto& o : overrides) apply_override(root, o, src);
+  if (!root.IsMap()) throw ConfigError(src.file + ": expected a YAML mapping at the top level");
+  Scenario s;
+  s.source_file = src.file;
+  MapReader top(root, "", src);
+  s.name = top.string("name", std::string("unnamed"));
+  s.mode = top.choice("mode", std::optional(TimingMode::lockstep), kModes);
+  s.duration = top.number("duration", std::nullopt, 0.0, 1e6, true);
+  s.sample_time = top.number("sample_time", std::nullopt, 1e-7, 10.0);
+  s.divergence_bound = top.number("divergence_bound", 1e3, 0.0, kInf, true);
+  if (!top.has("plant")) top.missing("plant", "the plant section");
+  read_plant(top.child("plant"), s.plant);
+  if (!top.has("controller")) top.missing("controller", "the controller section");
+  read_controller(top.child("controller"), s.plant, s.controller);
+  read_network(top.child("network"), config_dir, s.network);
+  {
+    MapReader rt = top.child("realtime");
+    s.realtime.late_policy = rt.choice("late_policy", std::optional(LatePolicy::apply_late), kLate);
+    s.realtime.try_fifo = rt.boolean("fifo", true);
+    s.realtime.fifo_priority = static_cast<int>(rt.integer("fifo_priority", 80, 1, 99));
+    rt.finish();
+  }
+  {
+    MapReader out = top.child("output");
+    s.output_dir = out.string("dir", std::string("runs"));
+    out.finish();
+  }
+  top.finish();
+  if (s.samples() < 1) {
+    throw ConfigError(src.where("duration", root["duration"]) +
+                      ": duration: expected at least one sample_time, got " + fmt(s.duration));
+  }
+  if (s.samples() > 100'000'000) {
+    throw ConfigError(src.where("duration", root["duration"]) +
+                      ": duration: expected at most 1e8 samples (duration/sample_time), got " +
+                      std::to_string(s.samples()));
+  }
+  return s;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  if (!std::filesystem::exists(path)) throw ConfigError(path + ": file not found");
+  if (std::filesystem::is_directory(path)) throw ConfigError(path + ": is a directory, expected a YAML file");
+  Source src{path, {}};
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot read file");
+  }
+  return build(root, src, std::filesystem::path(path).parent_path().string(), overrides);
+}
+
+Scenario load_scenario_from_string(const std::string& yaml_text, const std::string& display_name,
+                                   const std::vector<std::string>& overrides) {
+  Source src{display_name, {}};
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  return build(root, src, ".", overrides);
+}
+
+}  // namespace doblab

@@ -1,0 +1,39 @@
+// Seeded model of one network link (state or command path), DESIGN.md §3:
+//   delay[k] = samples + fraction + jitter[k]   (in samples; ≥ 0)
+//     jitter: uniform U[0, s) | normal N(0, s²) clamped to ±3s | exponential with mean s
+//   lost[k]: Bernoulli(p), or Gilbert–Elliott with a lossless good state and a lossy bad state,
+//     P(bad→good) = 1/burst_length, P(good→bad) = p·P(bad→good)/(1 − p)  (stationary loss p).
+// Decisions are drawn for k = 0, 1, 2, ... in order, so every process that evaluates the same
+// link with the same seed sees the same fate (this is what makes lockstep runs repeat).
+#pragma once
+
+#include <cstdint>
+#include <random>
+
+#include "core/scenario.hpp"
+
+namespace doblab {
+
+struct LinkDecision {
+  bool lost = false;
+  double delay_samples = 0.0;
+};
+
+class LinkModel {
+ public:
+  LinkModel(const DelayParams& delay, double loss_probability, const LossParams& loss, std::uint64_t stream);
+  LinkDecision next();
+  bool impaired() const;  // any jitter or loss configured
+
+ private:
+  double uniform();
+  DelayParams delay_;
+  double p_loss_;
+  LossModel model_;
+  double p_bad_to_good_ = 1.0;
+  double p_good_to_bad_ = 0.0;
+  bool bad_ = false;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace doblab

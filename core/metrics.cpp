@@ -1,0 +1,46 @@
+#include "core/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace doblab {
+
+Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, bool diverged,
+                  std::optional<double> t_diverge) {
+  Summary out;
+  out.diverged = diverged;
+  out.t_diverge = t_diverge;
+  out.samples = static_cast<std::int64_t>(rows.size());
+  if (rows.empty()) return out;
+  double sq = 0.0;
+  for (const auto& r : rows) {
+    const double e = r.q_ref - r.q;
+    sq += e * e;
+    out.max_abs_q = std::max(out.max_abs_q, std::abs(r.q));
+    out.max_abs_current = std::max(out.max_abs_current, std::abs(r.current));
+  }
+  out.rms_error = std::sqrt(sq / static_cast<double>(rows.size()));
+
+  const auto& ref = s.controller.reference;
+  const bool step_like = ref.type == ReferenceType::step || ref.type == ReferenceType::smooth_step;
+  const double size = ref.amplitude - s.plant.initial_position;
+  if (!step_like || size == 0.0 || diverged) return out;
+  const double sign = size > 0 ? 1.0 : -1.0;
+  const double band = 0.02 * std::abs(size);
+  double peak = 0.0;
+  std::optional<std::size_t> first_inside;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].t < ref.time) continue;
+    peak = std::max(peak, sign * (rows[i].q - ref.amplitude));
+    if (std::abs(rows[i].q - ref.amplitude) <= band) {
+      if (!first_inside) first_inside = i;
+    } else {
+      first_inside.reset();
+    }
+  }
+  out.overshoot_pct = 100.0 * peak / std::abs(size);
+  if (first_inside) out.settling_time_2pct = rows[*first_inside].t - ref.time;
+  return out;
+}
+
+}  // namespace doblab

@@ -1,0 +1,46 @@
+// Run metrics of summary.json (DESIGN.md §6), from the per-sample trajectory.
+//   rms_error          = sqrt(mean_k (q_ref[k] − q[k])²)
+//   overshoot_pct      = 100·max(0, max_{t ≥ t0} s·(q − A)) / |A − q(0)|, s = sign(A − q(0))
+//   settling_time_2pct = first t_m − t0 after which |q − A| ≤ 0.02·|A − q(0)| for all later
+//                        samples (null if the last sample is outside the band)
+// (step and smooth_step references only; null for sine and chirp)
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/scenario.hpp"
+
+namespace doblab {
+
+struct TrajectoryRow {
+  std::int64_t k = 0;
+  double t = 0.0;
+  double q_ref = 0.0;
+  double q = 0.0;
+  double qdot = 0.0;
+  double current = 0.0;          // I[k] computed by the controller
+  double current_applied = 0.0;  // current in effect at t_k
+  double tau_dis = 0.0;
+  double tau_dis_hat = 0.0;
+  double qdd_des = 0.0;
+  double q_meas = 0.0;
+  double v_meas = 0.0;
+};
+
+struct Summary {
+  double rms_error = 0.0;
+  double max_abs_q = 0.0;
+  double max_abs_current = 0.0;
+  std::optional<double> overshoot_pct;
+  std::optional<double> settling_time_2pct;
+  bool diverged = false;
+  std::optional<double> t_diverge;
+  std::int64_t samples = 0;
+};
+
+Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, bool diverged,
+                  std::optional<double> t_diverge);
+
+}  // namespace doblab

@@ -1,0 +1,84 @@
+// The plant side of one sample period, shared by `doblab simulate` and the doblab-plant node so
+// that both execute the same floating-point operations in the same order (bit-for-bit runs):
+//   sample():   q[k], v[k] from the sensor at t_k, truth record of sample k, divergence check
+//   fate():     seeded link decisions for state k and for the command answering it (lockstep)
+//   command():  command k received; it takes effect at t_k + δ (δ from fate())
+//   advance():  integrate [t_k, t_{k+1}) with the ZoH pieces due in it, then k ← k + 1
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include "core/command_timeline.hpp"
+#include "core/link_model.hpp"
+#include "core/scenario.hpp"
+#include "core/sensor.hpp"
+#include "core/servo_plant.hpp"
+
+namespace doblab {
+
+struct PlantRecord {
+  std::int64_t k = 0;
+  double t = 0.0;
+  double q = 0.0;
+  double qdot = 0.0;
+  double q_meas = 0.0;
+  double v_meas = 0.0;
+  double current_applied = 0.0;  // current in effect at t_k (after saturation)
+  double tau_dis = 0.0;          // physical load + friction at t_k
+};
+
+struct SampleFate {
+  bool state_delivered = true;
+  bool command_delivered = true;
+  double loop_delay_samples = 0.0;  // state path + command path
+};
+
+class PlantLoop {
+ public:
+  explicit PlantLoop(const Scenario& s);
+
+  std::int64_t k() const { return k_; }
+  double t() const { return static_cast<double>(k_) * ts_; }
+  bool finished() const { return k_ >= n_ || diverged_; }
+  bool diverged() const { return diverged_; }
+
+  Measurement sample();
+  SampleFate fate();
+  // Lockstep: accept command k (its delay comes from fate()). False when k was not expected
+  // (never sent, lost by the model, or already received): such a command is not applied.
+  bool command(std::int64_t k, double current);
+  // Realtime: command k takes effect now, at `fraction` of the current interval.
+  void command_now(std::int64_t k, double current, double fraction);
+  // Lowest command k that must be applied before the current interval can be integrated.
+  std::optional<std::int64_t> awaited_command() const;
+  void advance();
+  // Watchdog: drop every pending command and hold zero current.
+  void safe_state();
+
+  const PlantRecord& record() const { return record_; }
+  const PlantState& state() const { return state_; }
+  const ServoPlant& plant() const { return plant_; }
+  const std::vector<ZohPiece>& last_pieces() const { return pieces_; }
+  std::int64_t stale_commands() const { return timeline_.stale_dropped(); }
+
+ private:
+  double ts_;
+  std::int64_t n_;
+  double bound_;
+  ServoPlant plant_;
+  Sensor sensor_;
+  LinkModel state_link_;
+  LinkModel command_link_;
+  CommandTimeline timeline_;
+  PlantState state_;
+  PlantRecord record_;
+  std::int64_t k_ = 0;
+  bool diverged_ = false;
+  std::map<std::int64_t, double> expected_;  // command k -> loop delay, not yet received
+  std::vector<ZohPiece> pieces_;
+};
+
+}  // namespace doblab

@@ -1,0 +1,136 @@
+#include "core/run_output.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace doblab {
+
+std::vector<TrajectoryRow> trajectory_rows(const SimulationResult& r) {
+  std::vector<TrajectoryRow> rows;
+  rows.reserve(r.samples.size());
+  for (const auto& s : r.samples) {
+    TrajectoryRow row;
+    row.k = s.plant.k;
+    row.t = s.plant.t;
+    row.q_ref = s.controller.q_ref;
+    row.q = s.plant.q;
+    row.qdot = s.plant.qdot;
+    row.current = s.controller.current;
+    row.current_applied = s.plant.current_applied;
+    row.tau_dis = s.plant.tau_dis;
+    row.tau_dis_hat = s.controller.tau_hat;
+    row.qdd_des = s.controller.qdd_des;
+    row.q_meas = s.plant.q_meas;
+    row.v_meas = s.plant.v_meas;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+static const char* kHeader = "k,t,q_ref,q,qdot,current,tau_dis,tau_dis_hat,current_applied,qdd_des,q_meas,v_meas";
+
+void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryRow>& rows) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + path);
+  std::fprintf(f, "%s\n", kHeader);
+  for (const auto& r : rows) {
+    std::fprintf(f, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                 static_cast<long long>(r.k), r.t, r.q_ref, r.q, r.qdot, r.current, r.tau_dis, r.tau_dis_hat,
+                 r.current_applied, r.qdd_des, r.q_meas, r.v_meas);
+  }
+  std::fclose(f);
+}
+
+std::vector<TrajectoryRow> read_trajectory_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::string line;
+  std::getline(in, line);
+  if (line != kHeader) throw std::runtime_error(path + ": unexpected header");
+  std::vector<TrajectoryRow> rows;
+  while (std::getline(in, line)) {
+    TrajectoryRow r;
+    long long k = 0;
+    if (std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &k, &r.t, &r.q_ref, &r.q,
+                    &r.qdot, &r.current, &r.tau_dis, &r.tau_dis_hat, &r.current_applied, &r.qdd_des, &r.q_meas,
+                    &r.v_meas) != 12) {
+      throw std::runtime_error(path + ": malformed row: " + line);
+    }
+    r.k = k;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+static nlohmann::json opt(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json summary_json(const Summary& s) {
+  return nlohmann::json{{"rms_error", s.rms_error},
+                        {"max_abs_q", s.max_abs_q},
+                        {"max_abs_current", s.max_abs_current},
+                        {"overshoot_pct", opt(s.overshoot_pct)},
+                        {"settling_time_2pct", opt(s.settling_time_2pct)},
+                        {"diverged", s.diverged},
+                        {"t_diverge", opt(s.t_diverge)},
+                        {"samples", s.samples}};
+}
+
+nlohmann::json scenario_json(const Scenario& s) {
+  const auto& p = s.plant;
+  const auto& c = s.controller;
+  nlohmann::json j{
+      {"name", s.name},
+      {"mode", to_string(s.mode)},
+      {"sample_time", s.sample_time},
+      {"duration", s.duration},
+      {"alpha", s.alpha()},
+      {"x", s.x()},
+      {"inertia", p.inertia},
+      {"torque_constant", p.torque_constant},
+      {"nominal_inertia", c.nominal_inertia},
+      {"nominal_torque_constant", c.nominal_torque_constant},
+      {"dob_bandwidth", c.dob_bandwidth},
+      {"dob_variant", to_string(c.dob_variant)},
+      {"kp", c.kp},
+      {"kd", c.kd},
+      {"derivative_on", to_string(c.derivative_on)},
+      {"velocity_bandwidth", p.sensor.velocity_bandwidth ? nlohmann::json(*p.sensor.velocity_bandwidth)
+                                                          : nlohmann::json(nullptr)},
+      {"velocity_filter", to_string(p.sensor.velocity_filter)},
+      {"state_delay_samples", s.network.state_delay.nominal_samples()},
+      {"command_delay_samples", s.network.command_delay.nominal_samples()},
+  };
+  return j;
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out << j.dump(2) << "\n";
+}
+
+std::string human_summary(const Scenario& s, const Summary& sum) {
+  char buf[1024];
+  auto o = [](const std::optional<double>& v, double scale, const char* unit) {
+    if (!v) return std::string("n/a");
+    char b[64];
+    std::snprintf(b, sizeof b, "%.4g%s", *v * scale, unit);
+    return std::string(b);
+  };
+  std::snprintf(buf, sizeof buf,
+                "%s: alpha=%.4g  g_DOb=%.6g rad/s  T_s=%.3g s  x=alpha*g*T_s=%.4g  DOb=%s\n"
+                "  samples %lld   rms error %.4g rad   max |q| %.4g rad   max |I| %.4g A\n"
+                "  overshoot %s   settling (2%%) %s   %s\n",
+                s.name.c_str(), s.alpha(), s.controller.dob_bandwidth, s.sample_time, s.x(),
+                to_string(s.controller.dob_variant), static_cast<long long>(sum.samples), sum.rms_error, sum.max_abs_q,
+                sum.max_abs_current, o(sum.overshoot_pct, 1.0, " %").c_str(),
+                o(sum.settling_time_2pct, 1.0, " s").c_str(),
+                sum.diverged ? ("DIVERGED at t=" + o(sum.t_diverge, 1.0, " s")).c_str() : "stable (did not diverge)");
+  return buf;
+}
+
+}  // namespace doblab

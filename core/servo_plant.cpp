@@ -1,0 +1,130 @@
+#include "core/servo_plant.hpp"
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/disturbance.hpp"
+
+namespace doblab {
+
+namespace {
+constexpr std::size_t kCacheSize = 8;
+}
+
+ServoPlant::ServoPlant(const PlantParams& params, double sample_time) : p_(params), ts_(sample_time) {
+  if (p_.sensor.velocity_bandwidth && p_.sensor.velocity_filter == VelocityFilter::analog) {
+    analog_gv_ = *p_.sensor.velocity_bandwidth;
+  }
+  linear_ = p_.disturbance.friction.coulomb == 0.0 && p_.disturbance.sine.amplitude == 0.0;
+  for (const auto& s : p_.disturbance.load_steps) breakpoints_.push_back(s.time);
+  std::sort(breakpoints_.begin(), breakpoints_.end());
+  cache_.reserve(kCacheSize);
+}
+
+PlantState ServoPlant::initial_state() const {
+  PlantState s;
+  s.q = p_.initial_position;
+  s.qdot = p_.initial_velocity;
+  s.v_filter = p_.initial_velocity;
+  return s;
+}
+
+double ServoPlant::saturate(double current) const {
+  if (!p_.current_limit) return current;
+  return std::clamp(current, -*p_.current_limit, *p_.current_limit);
+}
+
+double ServoPlant::disturbance_at(double t, const PlantState& s) const {
+  return disturbance_torque(p_.disturbance, t, s.qdot);
+}
+
+PlantState ServoPlant::advance(const PlantState& s, double t0, double h, double current) const {
+  const double i = saturate(current);
+  const double t1 = t0 + h;
+  // A breakpoint closer than this to a piece boundary belongs to the boundary.
+  const double snap = 1e-9 * ts_;
+  PlantState x = s;
+  double t = t0;
+  for (double b : breakpoints_) {
+    if (b > t + snap && b < t1 - snap) {
+      x = advance_piece(x, t, b - t, i);
+      t = b;
+    }
+  }
+  return advance_piece(x, t, t1 - t, i);
+}
+
+PlantState ServoPlant::advance_piece(const PlantState& s, double t0, double h, double current) const {
+  if (h <= 0.0) return s;
+  return linear_ ? exact_piece(s, t0, h, current) : rk4_piece(s, t0, h, current);
+}
+
+const ServoPlant::Discretisation& ServoPlant::discretisation(double h) const {
+  for (const auto& d : cache_) {
+    if (d.h == h) return d;
+  }
+  Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+  m(0, 1) = 1.0;
+  m(1, 1) = -p_.disturbance.friction.viscous / p_.inertia;
+  m(1, 3) = 1.0;
+  m(2, 1) = analog_gv_;
+  m(2, 2) = -analog_gv_;
+  const Eigen::Matrix4d e = (m * h).exp();
+  Discretisation d;
+  d.h = h;
+  d.phi = e.topLeftCorner<3, 3>();
+  d.gamma = e.topRightCorner<3, 1>();
+  if (cache_.size() < kCacheSize) {
+    cache_.push_back(d);
+    return cache_.back();
+  }
+  cache_[cache_next_] = d;
+  const std::size_t at = cache_next_;
+  cache_next_ = (cache_next_ + 1) % kCacheSize;
+  return cache_[at];
+}
+
+PlantState ServoPlant::exact_piece(const PlantState& s, double t0, double h, double current) const {
+  // Load steps are constant on the piece (it was split at each step time).
+  const double u = (p_.torque_constant * current - step_load(p_.disturbance, t0 + 0.5 * h)) / p_.inertia;
+  const auto& d = discretisation(h);
+  const Eigen::Vector3d x(s.q, s.qdot, s.v_filter);
+  const Eigen::Vector3d y = d.phi * x + d.gamma * u;
+  return PlantState{y(0), y(1), analog_gv_ > 0.0 ? y(2) : s.v_filter};
+}
+
+PlantState ServoPlant::rk4_piece(const PlantState& s, double t0, double h, double current) const {
+  const auto& f = p_.disturbance.friction;
+  int n = std::max(1, static_cast<int>(std::ceil(p_.substeps * h / ts_ - 1e-9)));
+  if (f.coulomb > 0.0) {
+    const double h_stiff = 0.1 * f.coulomb_velocity * p_.inertia / f.coulomb;
+    n = std::max(n, static_cast<int>(std::ceil(h / h_stiff - 1e-9)));
+  }
+  const double dt = h / n;
+  const double load = step_load(p_.disturbance, t0 + 0.5 * h);
+  const double drive = p_.torque_constant * current - load;
+  const double inv_j = 1.0 / p_.inertia;
+  const double gv = analog_gv_;
+  auto accel = [&](double t, double qdot) {
+    return (drive - sine_load(p_.disturbance, t) - friction_torque(f, qdot)) * inv_j;
+  };
+  double q = s.q, v = s.qdot, w = s.v_filter;
+  for (int i = 0; i < n; ++i) {
+    const double t = t0 + i * dt;
+    const double k1q = v, k1v = accel(t, v), k1w = gv * (v - w);
+    const double v2 = v + 0.5 * dt * k1v, w2 = w + 0.5 * dt * k1w;
+    const double k2q = v2, k2v = accel(t + 0.5 * dt, v2), k2w = gv * (v2 - w2);
+    const double v3 = v + 0.5 * dt * k2v, w3 = w + 0.5 * dt * k2w;
+    const double k3q = v3, k3v = accel(t + 0.5 * dt, v3), k3w = gv * (v3 - w3);
+    const double v4 = v + dt * k3v, w4 = w + dt * k3w;
+    const double k4q = v4, k4v = accel(t + dt, v4), k4w = gv * (v4 - w4);
+    q += dt / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+    v += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    w += dt / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w);
+  }
+  return PlantState{q, v, gv > 0.0 ? w : s.v_filter};
+}
+
+}  // namespace doblab

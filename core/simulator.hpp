@@ -1,0 +1,33 @@
+// In-process simulator: the plant loop and the controller stepped in one process with the
+// delay/loss model in simulated time. The reference for every distributed lockstep run.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/controller.hpp"
+#include "core/plant_loop.hpp"
+#include "core/scenario.hpp"
+
+namespace doblab {
+
+struct SampleRecord {
+  PlantRecord plant;
+  ControllerOutput controller;  // of the last state the controller received (held when lost)
+  bool state_delivered = true;
+  bool command_delivered = true;
+};
+
+struct SimulationResult {
+  std::vector<SampleRecord> samples;
+  bool diverged = false;
+  std::optional<double> t_diverge;
+  std::int64_t states_lost = 0;
+  std::int64_t commands_lost = 0;
+};
+
+// `record` = false skips the per-sample records (benchmarks); the summary fields stay valid.
+SimulationResult simulate(const Scenario& s, bool record = true);
+
+}  // namespace doblab
