@@ -39,7 +39,7 @@ target_link_libraries(doblab_types PUBLIC fastrtps fastcdr)
 set_target_properties(doblab_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- core: no DDS ----
-file(GLOB DOBLAB_CORE_SRC CONFIGURE_DEPENDS core/*.cpp)
+file(GLOB DOBLAB_CORE_SRC CONFIGURE_DEPENDS core/*.cpp core/analysis/*.cpp)
 add_library(doblab_core STATIC ${DOBLAB_CORE_SRC})
 target_include_directories(doblab_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(doblab_core PUBLIC Eigen3::Eigen yaml-cpp)
@@ -85,6 +85,7 @@ target_link_libraries(unit_tests PRIVATE doblab_core GTest::gtest_main)
 target_compile_options(unit_tests PRIVATE ${DOBLAB_WARNINGS})
 target_compile_definitions(unit_tests PRIVATE DOBLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                               DOBLAB_BIN_DIR="${CMAKE_BINARY_DIR}")
+add_dependencies(unit_tests doblab)  # CLI tests run the real binary
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 file(GLOB DOBLAB_INTEGRATION_SRC CONFIGURE_DEPENDS tests/integration/*.cpp)
