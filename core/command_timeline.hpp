@@ -31,7 +31,11 @@ class CommandTimeline {
   std::int64_t last_applied_k() const { return last_k_; }
   std::int64_t stale_dropped() const { return stale_; }
   std::size_t pending() const { return queue_.size(); }
-  void set_held(double current) { held_ = current; }
+  // Safe state: drop every pending command and hold zero (stale detection is kept).
+  void hold_zero() {
+    queue_.clear();
+    held_ = 0.0;
+  }
 
  private:
   struct Entry {

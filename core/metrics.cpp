@@ -5,6 +5,26 @@
 
 namespace doblab {
 
+Percentiles percentiles(std::vector<double> v) {
+  Percentiles p;
+  p.count = static_cast<std::int64_t>(v.size());
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  auto rank = [&](double q) {
+    const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+    return v[std::min(v.size() - 1, i == 0 ? 0 : i - 1)];
+  };
+  p.p50 = rank(0.50);
+  p.p90 = rank(0.90);
+  p.p99 = rank(0.99);
+  p.p999 = rank(0.999);
+  p.max = v.back();
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  p.mean = sum / static_cast<double>(v.size());
+  return p;
+}
+
 Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, bool diverged,
                   std::optional<double> t_diverge) {
   Summary out;

@@ -40,6 +40,13 @@ struct Summary {
   std::int64_t samples = 0;
 };
 
+// Order statistics of a sample (nearest-rank percentiles); all zero for an empty sample.
+struct Percentiles {
+  std::int64_t count = 0;
+  double p50 = 0.0, p90 = 0.0, p99 = 0.0, p999 = 0.0, max = 0.0, mean = 0.0;
+};
+Percentiles percentiles(std::vector<double> values);
+
 Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, bool diverged,
                   std::optional<double> t_diverge);
 

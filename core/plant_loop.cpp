@@ -39,16 +39,27 @@ SampleFate PlantLoop::fate() {
   const LinkDecision s = state_link_.next();
   const LinkDecision c = command_link_.next();
   SampleFate f{!s.lost, !s.lost && !c.lost, s.delay_samples + c.delay_samples};
-  if (f.command_delivered) expected_[k_] = f.loop_delay_samples;
+  if (f.command_delivered) {
+    expected_[k_] = f.loop_delay_samples;
+  } else if (f.state_delivered) {
+    lost_by_model_[k_] = true;
+  }
   return f;
 }
 
-bool PlantLoop::command(std::int64_t k, double current) {
+CommandOutcome PlantLoop::command(std::int64_t k, double current) {
   auto it = expected_.find(k);
-  if (it == expected_.end()) return false;
+  if (it == expected_.end()) {
+    if (lost_by_model_.erase(k)) return CommandOutcome::lost_by_model;
+    return CommandOutcome::unexpected;
+  }
   timeline_.add_delayed(k, it->second, current);
   expected_.erase(it);
-  return true;
+  return CommandOutcome::applied;
+}
+
+void PlantLoop::abandon_awaited() {
+  if (!expected_.empty()) expected_.erase(expected_.begin());
 }
 
 void PlantLoop::command_now(std::int64_t k, double current, double fraction) {
@@ -76,8 +87,7 @@ void PlantLoop::advance() {
 
 void PlantLoop::safe_state() {
   expected_.clear();
-  CommandTimeline fresh(0.0);
-  timeline_ = fresh;
+  timeline_.hold_zero();
 }
 
 }  // namespace doblab

@@ -30,6 +30,8 @@ struct PlantRecord {
   double tau_dis = 0.0;          // physical load + friction at t_k
 };
 
+enum class CommandOutcome { applied, lost_by_model, unexpected };
+
 struct SampleFate {
   bool state_delivered = true;
   bool command_delivered = true;
@@ -47,9 +49,11 @@ class PlantLoop {
 
   Measurement sample();
   SampleFate fate();
-  // Lockstep: accept command k (its delay comes from fate()). False when k was not expected
-  // (never sent, lost by the model, or already received): such a command is not applied.
-  bool command(std::int64_t k, double current);
+  // Lockstep: accept command k (its delay comes from fate()). A command the link model lost, or
+  // one that was never expected (never sent, already received, abandoned) is not applied.
+  CommandOutcome command(std::int64_t k, double current);
+  // Lockstep watchdog: give up waiting for the awaited command (the held current stays).
+  void abandon_awaited();
   // Realtime: command k takes effect now, at `fraction` of the current interval.
   void command_now(std::int64_t k, double current, double fraction);
   // Lowest command k that must be applied before the current interval can be integrated.
@@ -78,6 +82,7 @@ class PlantLoop {
   std::int64_t k_ = 0;
   bool diverged_ = false;
   std::map<std::int64_t, double> expected_;  // command k -> loop delay, not yet received
+  std::map<std::int64_t, bool> lost_by_model_;  // commands the link model drops (k -> true)
   std::vector<ZohPiece> pieces_;
 };
 

@@ -1,0 +1,24 @@
+// Clocks and periodic scheduling for realtime mode (DESIGN.md §3): CLOCK_MONOTONIC absolute
+// deadlines with clock_nanosleep(TIMER_ABSTIME); SCHED_FIFO + mlockall when permitted, otherwise
+// SCHED_OTHER with a 1 ns timer slack (and a warning).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace doblab::transport {
+
+std::int64_t monotonic_ns();
+void sleep_until_ns(std::int64_t deadline_ns);
+
+struct SchedulingResult {
+  std::string policy;  // "SCHED_FIFO" or "SCHED_OTHER"
+  int priority = 0;
+  bool memory_locked = false;
+  long timer_slack_ns = -1;
+  std::string warning;  // non-empty when FIFO was requested but not granted
+};
+
+SchedulingResult setup_realtime_scheduling(bool try_fifo, int priority);
+
+}  // namespace doblab::transport

@@ -1,0 +1,107 @@
+// Typed DDS writer/reader over the fastddsgen types, with bounded waits.
+#pragma once
+
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include "transport/participant.hpp"
+
+namespace doblab::transport {
+
+inline eprosima::fastrtps::Duration_t to_dds(std::chrono::nanoseconds d) {
+  const auto ns = d.count() < 0 ? 0 : d.count();
+  return eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000),
+                                        static_cast<uint32_t>(ns % 1000000000));
+}
+
+// Polls `count()` until it reaches n or the timeout passes.
+template <class F>
+bool wait_until_count(F count, int n, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (count() < n) {
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+template <class T, class PubSub>
+class Writer {
+ public:
+  Writer(Participant& p, const char* topic, const eprosima::fastdds::dds::DataWriterQos& qos) : topic_(topic) {
+    writer_ = p.publisher()->create_datawriter(p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos);
+    if (!writer_) throw TransportError(std::string("cannot create DDS writer on ") + topic);
+  }
+  bool write(T& sample) { return writer_->write(&sample); }
+  int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus s;
+    writer_->get_publication_matched_status(s);
+    return s.current_count;
+  }
+  bool wait_for_match(int n, std::chrono::milliseconds timeout) const {
+    return wait_until_count([this] { return matched(); }, n, timeout);
+  }
+  bool wait_acknowledged(std::chrono::milliseconds timeout) {
+    return writer_->wait_for_acknowledgments(to_dds(timeout)) == ReturnCode_t::RETCODE_OK;
+  }
+  const std::string& topic_name() const { return topic_; }
+  eprosima::fastdds::dds::DataWriter* get() const { return writer_; }
+
+ private:
+  std::string topic_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+template <class T, class PubSub>
+class Reader {
+ public:
+  Reader(Participant& p, const char* topic, const eprosima::fastdds::dds::DataReaderQos& qos,
+         eprosima::fastdds::dds::DataReaderListener* listener = nullptr)
+      : topic_(topic) {
+    using eprosima::fastdds::dds::StatusMask;
+    reader_ = p.subscriber()->create_datareader(p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())),
+                                                qos, listener,
+                                                listener ? StatusMask::data_available() : StatusMask::none());
+    if (!reader_) throw TransportError(std::string("cannot create DDS reader on ") + topic);
+    reader_->get_statuscondition().set_enabled_statuses(StatusMask::data_available());
+    waitset_.attach_condition(reader_->get_statuscondition());
+  }
+  // Next valid sample, if any (skips dispose/unregister notifications).
+  bool take(T& out, eprosima::fastdds::dds::SampleInfo& info) {
+    while (reader_->take_next_sample(&out, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return true;
+    }
+    return false;
+  }
+  bool take(T& out) {
+    eprosima::fastdds::dds::SampleInfo info;
+    return take(out, info);
+  }
+  // Blocks until data may be available or the timeout passes.
+  bool wait(std::chrono::nanoseconds timeout) {
+    eprosima::fastdds::dds::ConditionSeq active;
+    return waitset_.wait(active, to_dds(timeout)) == ReturnCode_t::RETCODE_OK;
+  }
+  int matched() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus s;
+    reader_->get_subscription_matched_status(s);
+    return s.current_count;
+  }
+  bool wait_for_match(int n, std::chrono::milliseconds timeout) const {
+    return wait_until_count([this] { return matched(); }, n, timeout);
+  }
+  const std::string& topic_name() const { return topic_; }
+  eprosima::fastdds::dds::DataReader* get() const { return reader_; }
+
+ private:
+  std::string topic_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  eprosima::fastdds::dds::WaitSet waitset_;
+};
+
+}  // namespace doblab::transport

@@ -1,0 +1,66 @@
+#include "transport/node_options.hpp"
+
+#include <cstdlib>
+#include <iostream>
+
+#include "core/config.hpp"
+
+namespace doblab::transport {
+
+namespace {
+[[noreturn]] void usage_error(const char* program, const std::string& msg) {
+  std::cerr << program << ": " << msg << " (see " << program << " --help)\n";
+  std::exit(2);
+}
+}  // namespace
+
+NodeOptions parse_node_options(int argc, char** argv, const char* program, const char* description) {
+  NodeOptions o;
+  o.program = program;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage_error(program, a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::cout << "usage: " << program
+                << " --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]\n"
+                   "       [--progress-file PATH] [--no-monitor]\n\n"
+                << description << "\n";
+      std::exit(0);
+    } else if (a == "--config") {
+      o.config = value();
+    } else if (a == "--set") {
+      o.overrides.push_back(value());
+    } else if (a == "--out") {
+      o.out = value();
+    } else if (a == "--match-timeout") {
+      const std::string v = value();
+      char* end = nullptr;
+      o.match_timeout = std::strtod(v.c_str(), &end);
+      if (!end || *end || !(o.match_timeout > 0.0 && o.match_timeout <= 3600.0)) {
+        usage_error(program, "--match-timeout: expected seconds in (0, 3600], got '" + v + "'");
+      }
+    } else if (a == "--progress-file") {
+      o.progress_file = value();
+    } else if (a == "--no-monitor") {
+      o.expect_monitor = false;
+    } else {
+      usage_error(program, "unknown argument '" + a + "'");
+    }
+  }
+  if (o.config.empty()) usage_error(program, "missing --config FILE");
+  return o;
+}
+
+Scenario load_node_scenario(const NodeOptions& o) {
+  try {
+    return load_scenario(o.config, o.overrides);
+  } catch (const ConfigError& e) {
+    std::cerr << o.program << ": config error: " << e.what() << "\n";
+    std::exit(2);
+  }
+}
+
+}  // namespace doblab::transport

@@ -1,0 +1,28 @@
+// Command line shared by doblab-plant, doblab-controller and doblab-monitor:
+//   --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]
+//   [--progress-file PATH] [--no-monitor]
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scenario.hpp"
+
+namespace doblab::transport {
+
+struct NodeOptions {
+  std::string program;
+  std::string config;
+  std::vector<std::string> overrides;
+  std::optional<std::string> out;
+  double match_timeout = 15.0;     // s to wait for the peers to appear
+  std::optional<std::string> progress_file;  // plant: current k, for the launcher
+  bool expect_monitor = true;      // plant/controller wait for the monitor to match
+};
+
+// Parses argv and loads the scenario; on bad input prints a clear message and exits 2.
+NodeOptions parse_node_options(int argc, char** argv, const char* program, const char* description);
+Scenario load_node_scenario(const NodeOptions& o);
+
+}  // namespace doblab::transport

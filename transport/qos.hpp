@@ -1,0 +1,21 @@
+// QoS per timing mode (DESIGN.md §3, §4):
+// - lockstep loop topics: reliable, keep-last 64 (no sample may be lost; at most a few in flight);
+// - realtime loop topics: best-effort, keep-last 1, deadline = T_s;
+// - telemetry, controller_status, event: reliable, keep-all (the monitor loses nothing, and it
+//   only ever receives, so it cannot slow the loop).
+// All writers use XCDR1 so that other vendors can read the @final types.
+#pragma once
+
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include "core/scenario.hpp"
+
+namespace doblab::transport {
+
+eprosima::fastdds::dds::DataWriterQos loop_writer_qos(TimingMode mode, double sample_time);
+eprosima::fastdds::dds::DataReaderQos loop_reader_qos(TimingMode mode, double sample_time);
+eprosima::fastdds::dds::DataWriterQos record_writer_qos();
+eprosima::fastdds::dds::DataReaderQos record_reader_qos();
+
+}  // namespace doblab::transport
