@@ -9,7 +9,7 @@ int cmd_demo(const Args& args) {
   Args a{config};
   a.insert(a.end(), args.begin(), args.end());
   std::cout << "doblab demo: paper Fig. 6 regulation (" << config << ")\n";
-  return cmd_simulate(a);
+  return cmd_run(a);
 }
 
 }  // namespace doblab::cli

@@ -109,6 +109,7 @@ class MonitorNode {
   void print_status() {
     if (plant_.empty()) return;
     const auto& last = plant_.rbegin()->second;
+    if (last.k() + 1 == last_status_k_) return;  // nothing new
     std::int64_t misses = 0;
     for (auto it = plant_.lower_bound(last_status_k_); it != plant_.end(); ++it) misses += (it->second.flags() & 1) != 0;
     misses_seen_ += misses;

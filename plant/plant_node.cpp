@@ -225,6 +225,7 @@ class PlantNode {
         if (tripped_ || g_stop) {
           loop_.abandon_awaited();
           ++stats_.commands_missed;
+          rec.flags(rec.flags() | kFlagDeadlineMiss);
           continue;
         }
         if (!command_r_.wait(wait_per_command)) {
