@@ -1,0 +1,293 @@
+// Multi-process tests: real doblab-plant, doblab-controller and doblab-monitor processes over Fast
+// DDS on the loopback profile, each on a domain of its own, every wait bounded.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "core/run_output.hpp"
+#include "tests/unit/test_support.hpp"
+#include "transport/qos.hpp"
+#include "transport/records.hpp"
+
+using namespace doblab;
+using namespace doblab::test;
+using nlohmann::json;
+
+namespace {
+
+// A domain per test and per test process so that concurrent runs never cross.
+int unique_domain(int offset) { return 10 + static_cast<int>((::getpid() * 13 + offset) % 200); }
+
+std::string bin(const std::string& name) { return std::string(DOBLAB_BIN_DIR) + "/" + name; }
+
+std::string fig6() { return paper("fig6_regulation.yaml"); }
+
+// `doblab run`, bounded by coreutils timeout (SIGTERM, then SIGKILL 10 s later).
+CommandResult doblab_run(const std::string& config, const std::string& out, int domain, const std::string& extra = "") {
+  return run_command("timeout -k 10 240 " + doblab_bin() + " run " + config + " --out " + out +
+                     " --set network.domain=" + std::to_string(domain) + " " + extra);
+}
+
+CommandResult doblab_simulate(const std::string& config, const std::string& out, const std::string& extra = "") {
+  return run_command(doblab_bin() + " simulate " + config + " --out " + out + " " + extra);
+}
+
+json read_json(const std::string& path) { return json::parse(read_text(path)); }
+
+// No process of ours is left: nothing on the machine still runs with this test's domain.
+void expect_nothing_left(int domain) {
+  const auto r = run_command("pgrep -f 'network.domain=" + std::to_string(domain) + "( |$)'");
+  EXPECT_NE(r.exit_code, 0) << "left running:\n" << r.output;
+}
+
+void expect_same_trajectory(const std::string& a, const std::string& b) {
+  const std::string ta = read_text(a), tb = read_text(b);
+  ASSERT_FALSE(ta.empty());
+  EXPECT_EQ(ta.size(), tb.size());
+  EXPECT_TRUE(ta == tb) << a << " and " << b << " differ";
+}
+
+}  // namespace
+
+class LockstepEqualsSimulate : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(LockstepEqualsSimulate, BitForBit) {
+  TempDir run_dir, sim_dir;
+  const int domain = unique_domain(1 + static_cast<int>(std::hash<std::string>{}(GetParam()) % 50));
+  const auto sim = doblab_simulate(fig6(), sim_dir.str(), GetParam());
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const auto run = doblab_run(fig6(), run_dir.str(), domain, GetParam());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  const json s = read_json(run_dir.str() + "/summary.json");
+  EXPECT_EQ(s["samples"], 10000);
+  EXPECT_EQ(s["timing"]["samples_received"], s["timing"]["samples_published"]);
+  EXPECT_EQ(s["timing"]["deadline_misses"], 0);
+  EXPECT_EQ(s["timing"]["rejected_samples"], 0);
+  EXPECT_EQ(read_json(sim_dir.str() + "/summary.json")["rms_error"], s["rms_error"]);
+  expect_nothing_left(domain);
+}
+
+INSTANTIATE_TEST_SUITE_P(Delays, LockstepEqualsSimulate,
+                         ::testing::Values("", "--set network.command_delay.samples=1",
+                                           "--set network.command_delay.fraction=0.5"));
+
+TEST(Distributed, LockstepDivergingCaseMatchesSimulateUpToDivergence) {
+  TempDir run_dir, sim_dir;
+  const int domain = unique_domain(60);
+  const std::string cfg = paper("fig6_regulation_g22000.yaml");
+  ASSERT_EQ(doblab_simulate(cfg, sim_dir.str()).exit_code, 0);
+  const auto run = doblab_run(cfg, run_dir.str(), domain);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  const json s = read_json(run_dir.str() + "/summary.json");
+  EXPECT_TRUE(s["diverged"].get<bool>());
+  EXPECT_LT(s["samples"].get<int>(), 10000);
+}
+
+TEST(Distributed, Realtime1kHzFor5Seconds) {
+  TempDir dir;
+  const int domain = unique_domain(70);
+  const auto run = doblab_run(fig6(), dir.str(), domain,
+                              "--set mode=realtime --set sample_time=1e-3 --set duration=5");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json s = read_json(dir.str() + "/summary.json");
+  EXPECT_EQ(s["samples"], 5000);
+  EXPECT_FALSE(s["diverged"].get<bool>());
+  const json& t = s["timing"];
+  EXPECT_EQ(t["samples_received"], t["samples_published"]);
+  EXPECT_EQ(t["samples_published"], 5000);
+  for (const char* key : {"p50", "p90", "p99", "p99_9", "max"}) {
+    EXPECT_GT(t["command_latency_us"][key].get<double>(), 0.0) << key;
+  }
+  EXPECT_TRUE(t.contains("deadline_misses"));
+  EXPECT_TRUE(t.contains("rejected_samples"));
+  EXPECT_TRUE(t.contains("watchdog_trips"));
+  EXPECT_TRUE(s["plant"].contains("scheduling"));
+  // The loop regulates: the step settles near 1 rad despite the load step at 0.5 s.
+  const auto rows = read_trajectory_csv(dir.str() + "/trajectory.csv");
+  ASSERT_EQ(rows.size(), 5000u);
+  EXPECT_NEAR(rows.back().q, 1.0, 0.02);
+  const std::string timing = read_text(dir.str() + "/timing.csv");
+  EXPECT_EQ(std::count(timing.begin(), timing.end(), '\n'), 5001);
+  expect_nothing_left(domain);
+}
+
+TEST(Distributed, KilledControllerTripsTheWatchdog) {
+  TempDir dir;
+  const int domain = unique_domain(80);
+  const auto run = doblab_run(fig6(), dir.str(), domain, "--kill controller@0.3");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("killed doblab-controller"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("watchdog trips 1"), std::string::npos) << run.output;
+  const json s = read_json(dir.str() + "/summary.json");
+  EXPECT_EQ(s["timing"]["watchdog_trips"], 1);
+  // The trip event: recorded, within watchdog_samples of the kill.
+  const std::string events = read_text(dir.str() + "/events.jsonl");
+  const auto at = events.find("\"watchdog_trip\"");
+  ASSERT_NE(at, std::string::npos) << events;
+  std::int64_t trip_k = -1;
+  std::stringstream lines(events);
+  for (std::string line; std::getline(lines, line);) {
+    const json e = json::parse(line);
+    if (e["kind"] == "watchdog_trip") trip_k = e["k"].get<std::int64_t>();
+  }
+  const auto rows = read_trajectory_csv(dir.str() + "/trajectory.csv");
+  ASSERT_EQ(rows.size(), 10000u);
+  // Last sample whose command reached the plant: timing.csv has its latency (−1 when none).
+  std::int64_t last_answered = -1;
+  std::stringstream timing(read_text(dir.str() + "/timing.csv"));
+  std::string line;
+  std::getline(timing, line);
+  while (std::getline(timing, line)) {
+    long long k = 0;
+    double t = 0, latency = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lld,%lf,%lf", &k, &t, &latency), 3) << line;
+    if (latency >= 0) last_answered = k;
+  }
+  EXPECT_GE(last_answered, 2990);  // killed at t = 0.3 s (k = 3000), polled at ~0.2 ms
+  EXPECT_LE(last_answered, 3050);
+  EXPECT_EQ(trip_k, last_answered + 20) << "trip must come exactly watchdog_samples after the last command";
+  for (const auto& r : rows) {
+    if (r.k > trip_k) {
+      ASSERT_EQ(r.current_applied, 0.0) << "at k=" << r.k;
+    }
+  }
+  expect_nothing_left(domain);
+  EXPECT_EQ(run_command("ls /dev/shm | grep -c fast_datasharing").output.substr(0, 1), "0");
+}
+
+namespace {
+// Publishes invalid commands on doblab/command while a run is going.
+struct RogueWriter {
+  transport::Participant dds;
+  transport::CommandWriter writer;
+  RogueWriter(int domain, TimingMode mode, double ts)
+      : dds(domain, "loopback", "rogue"), writer(dds, transport::kCommandTopic, transport::loop_writer_qos(mode, ts)) {}
+  // Sends `count` commands (alternating NaN current and wrong axis), one every `period`.
+  std::pair<int, int> send(int count, std::chrono::microseconds period) {
+    int nan = 0, axis = 0;
+    msg::Command c;
+    for (int i = 0; i < count; ++i) {
+      c.k(i);
+      c.state_stamp_ns(0);
+      c.stamp_ns(transport::monotonic_ns());
+      if (i % 2 == 0) {
+        c.axis(0);
+        c.current(std::numeric_limits<double>::quiet_NaN());
+        ++nan;
+      } else {
+        c.axis(7);
+        c.current(0.5);
+        ++axis;
+      }
+      writer.write(c);
+      std::this_thread::sleep_for(period);
+    }
+    return {nan, axis};
+  }
+};
+}  // namespace
+
+TEST(Distributed, RogueCommandsAreRejectedAndCountedLockstep) {
+  TempDir run_dir, sim_dir;
+  const int domain = unique_domain(90);
+  const std::string extra = "--set duration=2";
+  ASSERT_EQ(doblab_simulate(fig6(), sim_dir.str(), extra).exit_code, 0);
+  CommandResult run;
+  std::thread launcher([&] { run = doblab_run(fig6(), run_dir.str(), domain, extra); });
+  RogueWriter rogue(domain, TimingMode::lockstep, 1e-4);
+  ASSERT_TRUE(rogue.writer.wait_for_match(1, std::chrono::seconds(30)));
+  // Let the plant start its loop so that its keep-last history never overflows.
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  const auto [nan, axis] = rogue.send(200, std::chrono::microseconds(2000));
+  launcher.join();
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json s = read_json(run_dir.str() + "/summary.json");
+  EXPECT_EQ(s["plant"]["rejected_by_reason"]["non_finite"], nan);
+  EXPECT_EQ(s["plant"]["rejected_by_reason"]["wrong_axis"], axis);
+  EXPECT_EQ(s["timing"]["rejected_samples"], nan + axis);
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  expect_nothing_left(domain);
+}
+
+TEST(Distributed, RogueCommandsAreRejectedRealtime) {
+  TempDir dir;
+  const int domain = unique_domain(100);
+  CommandResult run;
+  std::thread launcher([&] {
+    run = doblab_run(fig6(), dir.str(), domain, "--set mode=realtime --set sample_time=1e-3 --set duration=2");
+  });
+  RogueWriter rogue(domain, TimingMode::realtime, 1e-3);
+  ASSERT_TRUE(rogue.writer.wait_for_match(1, std::chrono::seconds(30)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  rogue.send(300, std::chrono::microseconds(3000));
+  launcher.join();
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json s = read_json(dir.str() + "/summary.json");
+  EXPECT_GT(s["plant"]["rejected_by_reason"]["non_finite"].get<int>(), 0);
+  EXPECT_GT(s["plant"]["rejected_by_reason"]["wrong_axis"].get<int>(), 0);
+  EXPECT_GT(s["timing"]["rejected_samples"].get<int>(), 0);
+  EXPECT_FALSE(s["diverged"].get<bool>());
+  const auto rows = read_trajectory_csv(dir.str() + "/trajectory.csv");
+  ASSERT_FALSE(rows.empty());
+  for (const auto& r : rows) ASSERT_TRUE(std::isfinite(r.current_applied) && std::abs(r.q) < 2.0) << "k=" << r.k;
+  expect_nothing_left(domain);
+}
+
+TEST(Distributed, BadConfigFailsEveryProcessWithTheMessage) {
+  TempDir dir;
+  const std::string bad = " --set controller.dob.bandwidth=-5";
+  const std::string expected = "controller.dob.bandwidth: expected a number > 0, got '-5'";
+  for (const std::string node : {"doblab-plant", "doblab-controller", "doblab-monitor"}) {
+    const auto r = run_command("timeout 30 " + bin(node) + " --config " + fig6() + bad);
+    EXPECT_EQ(r.exit_code, 2) << node << ": " << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << node << ": " << r.output;
+  }
+  const auto r = run_command("timeout 30 " + doblab_bin() + " run " + fig6() + " --out " + dir.str() + bad);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--set controller.dob.bandwidth"), std::string::npos) << r.output;
+  EXPECT_NE(run_command("pgrep -f 'dob.bandwidth=-[5]'").exit_code, 0);
+}
+
+TEST(Distributed, MissingPeersAreNamed) {
+  const int domain = unique_domain(110);
+  const auto r = run_command("timeout 30 " + bin("doblab-plant") + " --config " + fig6() +
+                             " --match-timeout 1 --set network.domain=" + std::to_string(domain));
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("no doblab-controller subscribed to doblab/state"), std::string::npos) << r.output;
+  const auto c = run_command("timeout 30 " + bin("doblab-controller") + " --config " + fig6() +
+                             " --match-timeout 1 --set network.domain=" + std::to_string(domain));
+  EXPECT_EQ(c.exit_code, 3) << c.output;
+  EXPECT_NE(c.output.find("no doblab-plant publishes doblab/state"), std::string::npos) << c.output;
+}
+
+TEST(Distributed, LauncherNamesADeadNodeAndStopsTheOthers) {
+  TempDir dir;
+  const int domain = unique_domain(120);
+  CommandResult run;
+  std::thread launcher([&] { run = doblab_run(fig6(), dir.str(), domain, "--set duration=20"); });
+  // Find the controller that our launcher started (its command line carries our domain).
+  const std::string find = "pgrep -f 'doblab-controller .*network.domain=" + std::to_string(domain) + "( |$)'";
+  std::string pid;
+  for (int i = 0; i < 300 && pid.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const auto r = run_command(find);
+    if (r.exit_code == 0) pid = r.output.substr(0, r.output.find('\n'));
+  }
+  ASSERT_FALSE(pid.empty());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_EQ(::kill(std::stoi(pid), SIGSEGV), 0);  // a simulated crash
+  launcher.join();
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("doblab-controller died unexpectedly (signal 11"), std::string::npos) << run.output;
+  expect_nothing_left(domain);
+}
