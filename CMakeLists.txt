@@ -108,6 +108,17 @@ if(DOBLAB_INTEGRATION_SRC)
                        PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
+# ---- bare Fast DDS baseline for `doblab bench` ----
+file(GLOB DOBLAB_PINGPONG_SRC CONFIGURE_DEPENDS bench/pingpong/*.cpp)
+if(DOBLAB_PINGPONG_SRC)
+  add_executable(doblab-pingpong ${DOBLAB_PINGPONG_SRC})
+  target_link_libraries(doblab-pingpong PRIVATE doblab_transport)
+  target_compile_options(doblab-pingpong PRIVATE ${DOBLAB_WARNINGS})
+  if(TARGET integration_tests)
+    add_dependencies(integration_tests doblab-pingpong)
+  endif()
+endif()
+
 # ---- micro-benchmarks ----
 file(GLOB DOBLAB_BENCH_SRC CONFIGURE_DEPENDS bench/*.cpp)
 if(DOBLAB_BENCH_SRC)

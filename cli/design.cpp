@@ -1,12 +1,111 @@
+// doblab design --sample-time TS --inertia-range LO HI [options]
 #include <iostream>
+#include <stdexcept>
 
 #include "cli/commands.hpp"
+#include "cli/options.hpp"
+#include "core/analysis/design.hpp"
 
 namespace doblab::cli {
 
-int cmd_design(const Args&) {
-  std::cerr << "doblab design: not available in this build yet\n";
-  return 1;
+static const char* kDesignHelp =
+    "usage: doblab design --sample-time TS --inertia-range LO HI [--torque-constant K]\n"
+    "                     [--gamma-s G] [--gamma-t G] [--kp KP --kd KD] [--delay SAMPLES]\n"
+    "                     [--max-bandwidth G] [--bandwidth-margin M] [--json]\n"
+    "\n"
+    "Largest DOb bandwidth g_DOb and the range of nominal inertia J_mn that meet Eq. 13/14\n"
+    "(paper DOb) and keep the discrete outer loop stable for every true inertia J_m in\n"
+    "[LO, HI] (robust over the uncertainty), with the margin left (docs/analysis.md).\n"
+    "\n"
+    "  --sample-time TS      T_s in s (required, > 0)\n"
+    "  --inertia-range LO HI true inertia range in kg·m² (required, 0 < LO <= HI)\n"
+    "  --torque-constant K   K_tau = K_tau_n in N·m/A (default 1; alpha = J_mn/J_m)\n"
+    "  --gamma-s G           Gamma_S of Eq. 13, 0 < G < 1 (default 0.5)\n"
+    "  --gamma-t G           Gamma_T of Eq. 14, 0 < G < 1 (default 0.5)\n"
+    "  --kp KP --kd KD       PD gains, both or neither (default 1000 and 25, paper Fig. 6)\n"
+    "  --delay SAMPLES       total loop delay in samples, fractions exact (default 0)\n"
+    "  --max-bandwidth G     upper end of the g_DOb search in rad/s (default 1/T_s: beyond it\n"
+    "                        the backward-Euler Q(z) no longer behaves as a g_DOb low-pass)\n"
+    "  --bandwidth-margin M  design g_DOb = M·(largest g_DOb), 0 < M <= 1 (default 0.8)\n"
+    "  --json                print JSON instead of the report\n";
+
+namespace {
+
+double positive(const std::string& flag, const std::string& text) {
+  const double v = parse_double(flag, text);
+  if (!(v > 0.0)) throw UsageError(flag + " must be > 0, got " + text);
+  return v;
+}
+
+double unit_open(const std::string& flag, const std::string& text) {
+  const double v = parse_double(flag, text);
+  if (!(v > 0.0 && v < 1.0)) throw UsageError(flag + " must be in (0, 1), got " + text);
+  return v;
+}
+
+}  // namespace
+
+int cmd_design(const Args& args) {
+  analysis::DesignRequest r;
+  bool have_ts = false;
+  bool have_range = false;
+  bool have_kp = false;
+  bool have_kd = false;
+  bool json = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
+      return args[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::cout << kDesignHelp;
+      return 0;
+    } else if (a == "--sample-time") {
+      r.sample_time = positive(a, value());
+      have_ts = true;
+    } else if (a == "--inertia-range") {
+      r.inertia_lo = positive(a, value());
+      r.inertia_hi = positive(a, value());
+      have_range = true;
+    } else if (a == "--torque-constant") {
+      r.torque_constant = positive(a, value());
+    } else if (a == "--gamma-s") {
+      r.gamma_s = unit_open(a, value());
+    } else if (a == "--gamma-t") {
+      r.gamma_t = unit_open(a, value());
+    } else if (a == "--kp") {
+      r.kp = positive(a, value());
+      have_kp = true;
+    } else if (a == "--kd") {
+      r.kd = positive(a, value());
+      have_kd = true;
+    } else if (a == "--delay") {
+      r.delay_samples = parse_double(a, value());
+      if (r.delay_samples < 0.0) throw UsageError("--delay must be >= 0");
+    } else if (a == "--max-bandwidth") {
+      r.max_bandwidth = positive(a, value());
+    } else if (a == "--bandwidth-margin") {
+      r.bandwidth_margin = parse_double(a, value());
+      if (!(r.bandwidth_margin > 0.0 && r.bandwidth_margin <= 1.0))
+        throw UsageError("--bandwidth-margin must be in (0, 1]");
+    } else if (a == "--json") {
+      json = true;
+    } else {
+      throw UsageError("unknown argument '" + a + "'");
+    }
+  }
+  if (!have_ts) throw UsageError("--sample-time TS is required");
+  if (!have_range) throw UsageError("--inertia-range LO HI is required");
+  if (r.inertia_lo > r.inertia_hi) throw UsageError("--inertia-range: LO must be <= HI");
+  if (have_kp != have_kd) throw UsageError("--kp and --kd go together");
+  const analysis::DesignResult d = analysis::design(r);
+  if (json) {
+    std::cout << analysis::to_json(d).dump(2) << "\n";
+  } else {
+    std::cout << analysis::human_report(d);
+  }
+  return 0;
 }
 
 }  // namespace doblab::cli

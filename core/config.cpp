@@ -60,7 +60,7 @@ class MapReader {
   }
   [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
     YAML::Node v = raw(key);
-    fail_at(key_path(key), v.IsDefined() ? v : node_, expected, v);
+    fail_at(key_path(key), v.IsDefined() ? v : node_, "expected " + expected, v);
   }
   [[noreturn]] void missing(const std::string& key, const std::string& expected) const {
     throw ConfigError(src_.where(key_path(key), node_) + ": " + key_path(key) +

@@ -102,27 +102,54 @@ PlantState ServoPlant::rk4_piece(const PlantState& s, double t0, double h, doubl
     const double h_stiff = 0.1 * f.coulomb_velocity * p_.inertia / f.coulomb;
     n = std::max(n, static_cast<int>(std::ceil(h / h_stiff - 1e-9)));
   }
-  const double dt = h / n;
+  const double h_base = h / n;
   const double load = step_load(p_.disturbance, t0 + 0.5 * h);
   const double drive = p_.torque_constant * current - load;
   const double inv_j = 1.0 / p_.inertia;
   const double gv = analog_gv_;
+  const bool has_sine = p_.disturbance.sine.amplitude != 0.0;
   auto accel = [&](double t, double qdot) {
-    return (drive - sine_load(p_.disturbance, t) - friction_torque(f, qdot)) * inv_j;
+    const double sine = has_sine ? sine_load(p_.disturbance, t) : 0.0;
+    return (drive - sine - friction_torque(f, qdot)) * inv_j;
   };
+  // Velocity-space step control near q̇ = 0, where tanh(q̇/v_s) turns within a time of order
+  // v_s/|q̈| that can be much shorter than h_base: there |q̈|·dt ≤ c·v_s (c = 4/substeps, so every
+  // step length scales with 1/substeps and RK4 keeps its 4th order). Outside |q̇| < 10·v_s the
+  // friction is flat (tanh(10) = 1 − 4e-9) and the base step applies; a step heading into the
+  // band stops just inside it.
+  const bool coulomb = f.coulomb > 0.0;
+  const double c_near = 4.0 / p_.substeps;
+  const double v_near = 10.0 * f.coulomb_velocity;
+  const double dt_min = 1e-9 * h_base;
   double q = s.q, v = s.qdot, w = s.v_filter;
-  for (int i = 0; i < n; ++i) {
-    const double t = t0 + i * dt;
-    const double k1q = v, k1v = accel(t, v), k1w = gv * (v - w);
+  double t = 0.0;
+  while (t < h) {
+    const double tk = t0 + t;
+    const double k1v = accel(tk, v);
+    double dt = h_base;
+    if (coulomb && k1v != 0.0) {
+      const double abs_a = std::abs(k1v);
+      const double dn = c_near * f.coulomb_velocity / abs_a;
+      if (std::abs(v) <= v_near) {
+        dt = std::min(dt, dn);
+      } else if (v * k1v < 0.0) {
+        dt = std::min(dt, (std::abs(v) - v_near) / abs_a + dn);
+      }
+      dt = std::max(dt, dt_min);
+    }
+    if (t + dt >= h - 1e-6 * dt) dt = h - t;  // land exactly on the end of the piece
+    const double k1q = v, k1w = gv * (v - w);
     const double v2 = v + 0.5 * dt * k1v, w2 = w + 0.5 * dt * k1w;
-    const double k2q = v2, k2v = accel(t + 0.5 * dt, v2), k2w = gv * (v2 - w2);
+    const double k2q = v2, k2v = accel(tk + 0.5 * dt, v2), k2w = gv * (v2 - w2);
     const double v3 = v + 0.5 * dt * k2v, w3 = w + 0.5 * dt * k2w;
-    const double k3q = v3, k3v = accel(t + 0.5 * dt, v3), k3w = gv * (v3 - w3);
+    const double k3q = v3, k3v = accel(tk + 0.5 * dt, v3), k3w = gv * (v3 - w3);
     const double v4 = v + dt * k3v, w4 = w + dt * k3w;
-    const double k4q = v4, k4v = accel(t + dt, v4), k4w = gv * (v4 - w4);
+    const double k4q = v4, k4v = accel(tk + dt, v4), k4w = gv * (v4 - w4);
     q += dt / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
     v += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
     w += dt / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w);
+    if (dt == h - t) break;
+    t += dt;
   }
   return PlantState{q, v, gv > 0.0 ? w : s.v_filter};
 }

@@ -91,7 +91,9 @@ class PlantNode {
     if (!match()) return 3;
     publish_event(event_w_, kAxis, "plant", "mode", 0,
                   json{{"mode", to_string(s_.mode)}, {"samples", s_.samples()}}.dump());
+    const std::int64_t t0 = monotonic_ns();
     const int rc = s_.mode == TimingMode::lockstep ? run_lockstep() : run_realtime();
+    loop_seconds_ = static_cast<double>(monotonic_ns() - t0) * 1e-9;
     finish();
     return rc;
   }
@@ -380,7 +382,9 @@ class PlantNode {
                 {"overruns", stats_.overruns},
                 {"watchdog_trips", stats_.watchdog_trips},
                 {"rejected_commands", stats_.rejected.total()},
-                {"stale_dropped", loop_.stale_commands()}};
+                {"stale_dropped", loop_.stale_commands()},
+                {"loop_seconds", loop_seconds_},
+                {"steps_per_second", loop_seconds_ > 0 ? static_cast<double>(telemetry_.published()) / loop_seconds_ : 0.0}};
     json reasons;
     for (std::size_t i = 1; i < stats_.rejected.by_reason.size(); ++i) {
       reasons[to_string(static_cast<Rejection>(i))] = stats_.rejected.by_reason[i];
@@ -406,6 +410,7 @@ class PlantNode {
   ProgressFile progress_;
   Stats stats_;
   json scheduling_;
+  double loop_seconds_ = 0.0;
   std::int64_t last_applied_k_ = -1;
   std::int64_t last_state_stamp_ = 0;
   int missing_ = 0;
