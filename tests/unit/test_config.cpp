@@ -1,0 +1,202 @@
+// Scenario loading and validation (DESIGN.md §5): every class of bad config gives one message that
+// names the file, the line, the key path and what is expected; the CLI exits with code 2.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/config.hpp"
+#include "test_support.hpp"
+
+using namespace doblab;
+
+namespace {
+
+// 1-based line of the first line of `file` containing `needle`.
+int line_of(const std::string& file, const std::string& needle) {
+  std::ifstream in(file);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.find(needle) != std::string::npos) return n;
+  }
+  ADD_FAILURE() << needle << " not in " << file;
+  return -1;
+}
+
+std::string config_error(const std::string& path, const std::vector<std::string>& overrides = {}) {
+  try {
+    load_scenario(path, overrides);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << path << ": no ConfigError";
+  return "";
+}
+
+struct BadCase {
+  const char* fixture;
+  const char* line_needle;  // locates the expected line number in the fixture
+  const char* expected;     // the rest of the message: key path, what is expected, what was given
+};
+
+const BadCase kBad[] = {
+    {"unknown_key", "inertai:",
+     "plant.inertai: unknown key (expected one of: current_limit, disturbance, inertia, initial, sensor, "
+     "substeps, torque_constant, watchdog_samples)"},
+    {"wrong_type", "torque_constant: fast", "plant.torque_constant: expected a number > 0, got 'fast'"},
+    // missing key: the line is that of the plant mapping (its first key)
+    {"missing_key", "torque_constant:", "plant.inertia: required key is missing (expected a number > 0)"},
+    {"nonpositive_inertia", "inertia: 0.0", "plant.inertia: expected a number > 0, got '0.0'"},
+    {"negative_sample_time", "sample_time:", "sample_time: expected a number in [1e-07, 10], got '-1.0e-4'"},
+    {"alpha_and_nominal_inertia", "alpha: 1.0",
+     "controller.alpha: expected exactly one of nominal_inertia and alpha (both given), got '1.0'"},
+    {"negative_bandwidth", "bandwidth: -5", "controller.dob.bandwidth: expected a number > 0, got '-5'"},
+    {"fraction_too_large", "command_delay:",
+     "network.command_delay.fraction: expected a number in [0, 1), got '1.0'"},
+    {"bad_enum", "variant: papr", "controller.dob.variant: expected one of paper | time_aligned | off, got 'papr'"},
+};
+
+}  // namespace
+
+TEST(Config, PaperScenariosLoad) {
+  const Scenario s = test::paper_scenario("fig6_regulation.yaml");
+  EXPECT_EQ(s.name, "fig6-regulation");
+  EXPECT_EQ(s.sample_time, 1e-4);
+  EXPECT_EQ(s.samples(), 10000);
+  EXPECT_EQ(s.plant.inertia, 0.003);
+  EXPECT_EQ(s.plant.torque_constant, 0.25);
+  EXPECT_FALSE(s.plant.current_limit.has_value());
+  ASSERT_EQ(s.plant.disturbance.load_steps.size(), 1u);
+  EXPECT_EQ(s.plant.disturbance.load_steps[0].time, 0.5);
+  EXPECT_EQ(s.plant.disturbance.load_steps[0].torque, 0.2);
+  EXPECT_EQ(s.plant.disturbance.friction.coulomb, 0.05);
+  EXPECT_EQ(s.plant.disturbance.friction.coulomb_velocity, 0.01);
+  EXPECT_EQ(s.plant.disturbance.friction.viscous, 0.002);
+  EXPECT_DOUBLE_EQ(s.alpha(), 1.0);
+  EXPECT_DOUBLE_EQ(s.controller.nominal_inertia, 0.003);
+  EXPECT_EQ(s.controller.dob_bandwidth, 1000.0);
+  EXPECT_EQ(s.controller.dob_variant, DobVariant::paper);
+  EXPECT_EQ(s.controller.kp, 1000.0);
+  EXPECT_EQ(s.controller.kd, 25.0);
+  EXPECT_NEAR(s.x(), 0.1, 1e-15);
+  EXPECT_NEAR(test::paper_scenario("fig6_regulation_g15000.yaml").x(), 1.5, 1e-12);
+  EXPECT_NEAR(test::paper_scenario("fig6_regulation_g22000.yaml").x(), 2.2, 1e-12);
+  EXPECT_NEAR(test::paper_scenario("fig6_regulation_alpha005.yaml").alpha(), 0.05, 1e-15);
+  const Scenario f5 = test::paper_scenario("fig5.yaml");
+  EXPECT_EQ(f5.sample_time, 1e-3);
+  EXPECT_EQ(f5.controller.kd, 250.0);
+  EXPECT_EQ(f5.controller.dob_bandwidth, 750.0);
+  EXPECT_EQ(f5.samples(), 1000);
+}
+
+TEST(Config, AlphaResolvesNominalInertia) {
+  // J_mn = α·J_m·K_τn/K_τ
+  const Scenario s = test::paper_scenario("fig6_regulation.yaml",
+                                          {"controller.alpha=0.5", "controller.nominal_torque_constant=0.2"});
+  EXPECT_DOUBLE_EQ(s.controller.nominal_inertia, 0.5 * 0.003 * 0.2 / 0.25);
+  EXPECT_DOUBLE_EQ(s.alpha(), 0.5);
+  // nominal_inertia instead of alpha
+  const Scenario t = test::paper_scenario("fig6_regulation.yaml",
+                                          {"controller.alpha=null", "controller.nominal_inertia=0.006"});
+  EXPECT_DOUBLE_EQ(t.alpha(), 2.0);
+}
+
+TEST(Config, OverridesSetAnyKey) {
+  const Scenario s = test::paper_scenario(
+      "fig6_regulation.yaml",
+      {"plant.disturbance.load_steps=[]", "plant.current_limit=3.5", "network.command_delay.fraction=0.25",
+       "controller.reference={type: sine, amplitude: 0.5, frequency: 2}", "plant.sensor.velocity_bandwidth=null",
+       "controller.dob.variant=time_aligned", "duration=0.5", "network.loss.model=gilbert_elliott"});
+  EXPECT_TRUE(s.plant.disturbance.load_steps.empty());
+  EXPECT_EQ(*s.plant.current_limit, 3.5);
+  EXPECT_EQ(s.network.command_delay.fraction, 0.25);
+  EXPECT_EQ(s.controller.reference.type, ReferenceType::sine);
+  EXPECT_EQ(s.controller.reference.amplitude, 0.5);
+  EXPECT_EQ(s.controller.reference.frequency, 2.0);
+  EXPECT_EQ(s.controller.dob_variant, DobVariant::time_aligned);
+  EXPECT_EQ(s.samples(), 5000);
+  EXPECT_EQ(s.network.loss.model, LossModel::gilbert_elliott);
+}
+
+TEST(Config, EveryBadConfigClassNamesFileLineKeyAndRange) {
+  for (const BadCase& c : kBad) {
+    const std::string path = test::fixture(std::string(c.fixture) + ".yaml");
+    const std::string want = path + ":" + std::to_string(line_of(path, c.line_needle)) + ": " + c.expected;
+    EXPECT_EQ(config_error(path), want) << c.fixture;
+  }
+}
+
+TEST(Config, YamlSyntaxErrorNamesFileAndLine) {
+  const std::string path = test::fixture("syntax_error.yaml");
+  const std::string msg = config_error(path);
+  EXPECT_EQ(msg.rfind(path + ":", 0), 0u) << msg;
+  EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;
+  // The parser stops at or after the unterminated flow mapping.
+  const int line = std::stoi(msg.substr(path.size() + 1));
+  EXPECT_GE(line, line_of(path, "pd: {kp"));
+}
+
+TEST(Config, BadOverrides) {
+  const std::string cfg = test::paper("fig6_regulation.yaml");
+  EXPECT_EQ(config_error(cfg, {"foo"}), "--set foo: expected key.path=value");
+  EXPECT_EQ(config_error(cfg, {"=3"}), "--set =3: expected key.path=value");
+  EXPECT_EQ(config_error(cfg, {"plant..inertia=1"}),
+            "--set plant..inertia=1: empty component in key path 'plant..inertia'");
+  EXPECT_EQ(config_error(cfg, {"name.x=1"}), "--set name.x=1: 'name' is not a mapping, cannot set 'name.x'");
+  EXPECT_EQ(config_error(cfg, {"plant.inertia=-1"}), "--set plant.inertia: plant.inertia: expected a number > 0, got '-1'");
+  EXPECT_EQ(config_error(cfg, {"controller.dob.bandwidth=-5"}),
+            "--set controller.dob.bandwidth: controller.dob.bandwidth: expected a number > 0, got '-5'");
+  EXPECT_EQ(config_error(cfg, {"plant.bogus=1"}).rfind("--set plant.bogus: plant.bogus: unknown key", 0), 0u);
+  // alpha comes from the file, nominal_inertia from --set: the message points at alpha in the file.
+  EXPECT_EQ(config_error(cfg, {"controller.nominal_inertia=0.003"}),
+            cfg + ":" + std::to_string(line_of(cfg, "alpha:")) +
+                ": controller.alpha: expected exactly one of nominal_inertia and alpha (both given), got '1.0'");
+}
+
+TEST(Config, MoreOutOfRangeValues) {
+  const std::string cfg = test::paper("fig6_regulation.yaml");
+  auto has = [&](const std::vector<std::string>& o, const std::string& part) {
+    const std::string m = config_error(cfg, o);
+    EXPECT_NE(m.find(part), std::string::npos) << m;
+  };
+  has({"sample_time=0"}, "sample_time: expected a number in [1e-07, 10], got '0'");
+  has({"plant.inertia=-0.003"}, "plant.inertia: expected a number > 0, got '-0.003'");
+  has({"network.state_delay.fraction=1.5"}, "network.state_delay.fraction: expected a number in [0, 1), got '1.5'");
+  has({"network.loss.state=1"}, "network.loss.state: expected a number in [0, 1), got '1'");
+  has({"mode=fast"}, "mode: expected one of lockstep | realtime, got 'fast'");
+  has({"controller.pd.derivative_on=both"}, "controller.pd.derivative_on: expected one of error | measurement");
+  has({"controller.alpha=null"}, "controller.nominal_inertia: required key is missing");
+  has({"controller.pd.kp=[1, 2]"}, "controller.pd.kp: expected a number >= 0, got a list");
+  has({"network.command_delay.samples=1.5"}, "network.command_delay.samples: expected an integer in [0, 10000]");
+  has({"plant.sensor.velocity_bandwidth=-1"}, "plant.sensor.velocity_bandwidth: expected a number > 0 or null");
+  has({"duration=1e-5"}, "duration: expected at least one sample_time");
+  has({"controller=null"}, "--set controller: controller.nominal_inertia: required key is missing");
+  EXPECT_EQ(config_error("/nonexistent/x.yaml"), "/nonexistent/x.yaml: file not found");
+}
+
+// The real binary: exit code 2 and the same message on stderr.
+TEST(Config, CliExitsWithCode2AndTheMessage) {
+  test::TempDir out;
+  for (const BadCase& c : kBad) {
+    const std::string path = test::fixture(std::string(c.fixture) + ".yaml");
+    const auto r = test::run_command(test::doblab_bin() + " simulate " + path + " --out " + out.str());
+    EXPECT_EQ(r.exit_code, 2) << c.fixture << ": " << r.output;
+    const std::string want = "doblab simulate: config error: " + path + ":" +
+                             std::to_string(line_of(path, c.line_needle)) + ": " + c.expected + "\n";
+    EXPECT_EQ(r.output, want) << c.fixture;
+  }
+  const auto syntax = test::run_command(test::doblab_bin() + " simulate " + test::fixture("syntax_error.yaml"));
+  EXPECT_EQ(syntax.exit_code, 2);
+  EXPECT_NE(syntax.output.find("YAML syntax error"), std::string::npos) << syntax.output;
+  const auto bad_set = test::run_command(test::doblab_bin() + " simulate " + test::paper("fig6_regulation.yaml") +
+                                         " --out " + out.str() + " --set foo");
+  EXPECT_EQ(bad_set.exit_code, 2);
+  EXPECT_EQ(bad_set.output, "doblab simulate: config error: --set foo: expected key.path=value\n");
+  const auto range_set = test::run_command(test::doblab_bin() + " simulate " + test::paper("fig6_regulation.yaml") +
+                                           " --out " + out.str() + " --set controller.dob.bandwidth=-5");
+  EXPECT_EQ(range_set.exit_code, 2);
+  EXPECT_NE(range_set.output.find("controller.dob.bandwidth: expected a number > 0, got '-5'"), std::string::npos);
+  // A good run exits 0 and writes nothing on stderr about config.
+  const auto ok = test::run_command(test::doblab_bin() + " simulate " + test::paper("fig5.yaml") + " --out " +
+                                    out.str());
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+}
