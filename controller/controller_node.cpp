@@ -11,6 +11,7 @@
 #include <csignal>
 #include <deque>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 
@@ -44,12 +45,12 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
         delayed_(s.mode == TimingMode::realtime &&
                  (s.network.state_delay.nominal_samples() > 0.0 || state_link_.impaired())),
         dds_(s.network.domain, s.network.profile, "doblab-controller"),
-        command_w_(dds_, kCommandTopic, loop_writer_qos(s.mode, s.sample_time)),
+        command_w_(dds_, kCommandTopic, loop_writer_qos(s)),
         status_w_(dds_, kControllerStatusTopic, record_writer_qos()),
         event_w_(dds_, kEventTopic, record_writer_qos()),
         event_r_(dds_, kEventTopic, record_reader_qos()),
         status_(status_w_, kAxis, s.network.telemetry_batch),
-        state_r_(dds_, kStateTopic, loop_reader_qos(s.mode, s.sample_time), this) {}
+        state_r_(dds_, kStateTopic, loop_reader_qos(s), this) {}
 
   ~ControllerNode() override { state_r_.get()->set_listener(nullptr); }
 
@@ -172,14 +173,18 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
   }
 
   void handle(const msg::State& st, std::int64_t arrival) {
+    if (st.k() <= last_k_ && st.axis() == kAxis) {
+      // A resend of a state already answered: answer it again, idempotently.
+      auto it = recent_.find(st.k());
+      if (it != recent_.end()) {
+        ++duplicates_;
+        command_w_.write(it->second);
+        return;
+      }
+    }
     const Rejection r = check_state(st.axis(), kAxis, st.k(), st.q(), st.v(), last_k_);
     if (r != Rejection::none) {
       reject(r, st.k());
-      return;
-    }
-    if (st.k() == last_k_) {  // a resend: answer it again, idempotently
-      ++duplicates_;
-      command_w_.write(last_command_);
       return;
     }
     msg::ControllerSample rec;
@@ -196,6 +201,8 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
     last_command_.state_stamp_ns(st.stamp_ns());
     last_command_.stamp_ns(monotonic_ns());
     command_w_.write(last_command_);
+    recent_[st.k()] = last_command_;
+    if (recent_.size() > 128) recent_.erase(recent_.begin());
     const std::int64_t compute = last_command_.stamp_ns() - t0;
     std::int64_t period_error = 0;
     if (last_arrival_ > 0) {
@@ -261,6 +268,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
   std::condition_variable queue_cv_;
   std::deque<Held> queue_;
   msg::Command last_command_;
+  std::map<std::int64_t, msg::Command> recent_;  // answers to the latest states, for resends
   std::atomic<std::int64_t> received_{0};
   std::int64_t last_k_ = -1;
   std::int64_t last_arrival_ = 0;

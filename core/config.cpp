@@ -218,6 +218,7 @@ const Options<JitterDistribution> kJitter{{"uniform", JitterDistribution::unifor
                                           {"normal", JitterDistribution::normal},
                                           {"exponential", JitterDistribution::exponential}};
 const Options<LossModel> kLoss{{"bernoulli", LossModel::bernoulli}, {"gilbert_elliott", LossModel::gilbert_elliott}};
+const Options<LockstepQos> kLockstepQos{{"best_effort", LockstepQos::best_effort}, {"reliable", LockstepQos::reliable}};
 const Options<LatePolicy> kLate{{"apply_late", LatePolicy::apply_late}, {"hold_previous", LatePolicy::hold_previous}};
 
 void read_plant(MapReader m, PlantParams& p) {
@@ -367,6 +368,7 @@ void read_network(MapReader m, const std::string& config_dir, NetworkParams& n) 
     l.finish();
   }
   n.telemetry_batch = static_cast<int>(m.integer("telemetry_batch", 100, 1, 10000));
+  n.lockstep_qos = m.choice("lockstep_qos", std::optional(LockstepQos::best_effort), kLockstepQos);
   m.finish();
 }
 

@@ -40,14 +40,14 @@ inline Rejection check_command(std::uint32_t axis, std::uint32_t expected_axis, 
   return Rejection::none;
 }
 
-// State k: valid if k > last_accepted (equal k is a resend and is answered, not rejected).
+// State k: valid if k > last_accepted (the controller answers resends of recent k before this).
 inline Rejection check_state(std::uint32_t axis, std::uint32_t expected_axis, std::int64_t k, double q, double v,
                              std::int64_t last_accepted) {
   if (axis != expected_axis) return Rejection::wrong_axis;
   if (!std::isfinite(q) || !std::isfinite(v)) return Rejection::non_finite;
   if (std::abs(q) > kAbsurdPosition || std::abs(v) > kAbsurdPosition) return Rejection::absurd;
   if (k < 0) return Rejection::future;
-  if (k < last_accepted) return Rejection::stale;
+  if (k <= last_accepted) return Rejection::stale;
   return Rejection::none;
 }
 

@@ -43,6 +43,7 @@ const char* to_string(JitterDistribution j) {
   return "?";
 }
 const char* to_string(LossModel l) { return l == LossModel::bernoulli ? "bernoulli" : "gilbert_elliott"; }
+const char* to_string(LockstepQos q) { return q == LockstepQos::best_effort ? "best_effort" : "reliable"; }
 const char* to_string(LatePolicy p) { return p == LatePolicy::apply_late ? "apply_late" : "hold_previous"; }
 
 }  // namespace doblab

@@ -20,6 +20,8 @@ enum class ReferenceType { step, smooth_step, sine, chirp };
 enum class JitterDistribution { uniform, normal, exponential };
 enum class LossModel { bernoulli, gilbert_elliott };
 enum class LatePolicy { apply_late, hold_previous };
+// Lockstep loop-topic QoS: reliable, or best-effort with an idempotent resend by k on timeout.
+enum class LockstepQos { best_effort, reliable };
 
 struct LoadStep {
   double time = 0.0;    // s
@@ -111,6 +113,7 @@ struct NetworkParams {
   DelayParams command_delay;
   LossParams loss;
   int telemetry_batch = 100;  // samples per telemetry/controller_status message
+  LockstepQos lockstep_qos = LockstepQos::best_effort;
 };
 
 struct RealtimeParams {
@@ -147,5 +150,6 @@ const char* to_string(ReferenceType);
 const char* to_string(JitterDistribution);
 const char* to_string(LossModel);
 const char* to_string(LatePolicy);
+const char* to_string(LockstepQos);
 
 }  // namespace doblab

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <csignal>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -69,6 +70,8 @@ struct Stats {
   std::int64_t late_discarded = 0;
   std::int64_t watchdog_trips = 0;
   std::int64_t overruns = 0;  // realtime: woke after the next deadline
+  std::int64_t states_resent = 0;
+  std::int64_t duplicates = 0;  // answers to resends, ignored
   RejectionCounts rejected;
 };
 
@@ -78,8 +81,8 @@ class PlantNode {
       : opt_(o),
         s_(s),
         dds_(s.network.domain, s.network.profile, "doblab-plant"),
-        state_w_(dds_, kStateTopic, loop_writer_qos(s.mode, s.sample_time)),
-        command_r_(dds_, kCommandTopic, loop_reader_qos(s.mode, s.sample_time),
+        state_w_(dds_, kStateTopic, loop_writer_qos(s)),
+        command_r_(dds_, kCommandTopic, loop_reader_qos(s),
                    s.mode == TimingMode::realtime ? &inbox_ : nullptr),
         telemetry_w_(dds_, kTelemetryTopic, record_writer_qos()),
         event_w_(dds_, kEventTopic, record_writer_qos()),
@@ -118,6 +121,14 @@ class PlantNode {
     return true;
   }
 
+  // Idempotent resend of state k (best-effort lockstep), if it is still in the recent window.
+  void resend_state(std::int64_t k) {
+    auto it = recent_states_.find(k);
+    if (it == recent_states_.end()) return;
+    state_w_.write(it->second);
+    ++stats_.states_resent;
+  }
+
   void publish_state(const Measurement& m, std::int64_t stamp) {
     msg::State st;
     st.axis(kAxis);
@@ -128,6 +139,10 @@ class PlantNode {
     st.stamp_ns(stamp);
     state_w_.write(st);
     ++stats_.states_published;
+    if (s_.mode == TimingMode::lockstep && s_.network.lockstep_qos == LockstepQos::best_effort) {
+      recent_states_[st.k()] = st;
+      if (recent_states_.size() > 128) recent_states_.erase(recent_states_.begin());
+    }
     last_state_stamp_ = stamp;
   }
 
@@ -174,6 +189,7 @@ class PlantNode {
   void drain_lockstep(std::int64_t& latency_for_k, std::int64_t current_k) {
     msg::Command c;
     while (command_r_.take(c)) {
+      if (is_duplicate(c)) continue;
       const Rejection r =
           check_command(c.axis(), kAxis, c.k(), c.current(), last_applied_k_, loop_.k());
       if (r != Rejection::none) {
@@ -184,6 +200,7 @@ class PlantNode {
         case CommandOutcome::applied:
           ++stats_.commands_applied;
           last_applied_k_ = c.k();
+          remember_applied(c);
           applied_this_interval_ = true;
           if (c.k() == current_k) latency_for_k = monotonic_ns() - c.state_stamp_ns();
           break;
@@ -197,6 +214,18 @@ class PlantNode {
     }
   }
 
+  // A second answer to a resent state: the same k and current as a command already applied.
+  bool is_duplicate(const msg::Command& c) {
+    auto it = recent_applied_.find(c.k());
+    if (it == recent_applied_.end() || c.axis() != kAxis || it->second != c.current()) return false;
+    ++stats_.duplicates;
+    return true;
+  }
+  void remember_applied(const msg::Command& c) {
+    recent_applied_[c.k()] = c.current();
+    if (recent_applied_.size() > 128) recent_applied_.erase(recent_applied_.begin());
+  }
+
   void reject(Rejection r, std::int64_t k) {
     stats_.rejected.add(r);
     if (stats_.rejected.total() <= 20) {
@@ -205,8 +234,12 @@ class PlantNode {
   }
 
   int run_lockstep() {
-    // Wall-clock bound for one awaited command before it counts as missing.
-    const auto wait_per_command = std::chrono::milliseconds(100);
+    // Wall-clock bound for one awaited command before it counts as missing; with best-effort
+    // topics the state is resent every `resend_after` meanwhile (the controller answers a resend
+    // idempotently).
+    const std::int64_t give_up_after = 100'000'000;
+    const bool resend = s_.network.lockstep_qos == LockstepQos::best_effort;
+    const auto slice = resend ? std::chrono::milliseconds(2) : std::chrono::milliseconds(100);
     while (!loop_.finished() && !g_stop) {
       progress_.set(loop_.k());
       const Measurement m = loop_.sample();
@@ -220,23 +253,32 @@ class PlantNode {
       std::int64_t latency = -1;
       applied_this_interval_ = false;
       bool expected = false;
+      std::optional<std::int64_t> waiting_for;
+      std::int64_t give_up_at = 0;
       while (auto awaited = loop_.awaited_command()) {
         expected = true;
         drain_lockstep(latency, loop_.k());
         if (loop_.awaited_command() != awaited) continue;
+        if (awaited != waiting_for) {
+          waiting_for = awaited;
+          give_up_at = monotonic_ns() + give_up_after;
+        }
         if (tripped_ || g_stop) {
           loop_.abandon_awaited();
           ++stats_.commands_missed;
           rec.flags(rec.flags() | kFlagDeadlineMiss);
           continue;
         }
-        if (!command_r_.wait(wait_per_command)) {
+        if (!command_r_.wait(slice)) {
           drain_lockstep(latency, loop_.k());
-          if (loop_.awaited_command() == awaited) {
-            loop_.abandon_awaited();
-            ++stats_.commands_missed;
-            rec.flags(rec.flags() | kFlagDeadlineMiss);
+          if (loop_.awaited_command() != awaited) continue;
+          if (monotonic_ns() < give_up_at) {
+            if (resend) resend_state(*awaited);
+            continue;
           }
+          loop_.abandon_awaited();
+          ++stats_.commands_missed;
+          rec.flags(rec.flags() | kFlagDeadlineMiss);
         }
       }
       drain_lockstep(latency, loop_.k());
@@ -373,6 +415,8 @@ class PlantNode {
                 {"diverged", loop_.diverged()},
                 {"t_diverge", loop_.diverged() ? json(loop_.t()) : json(nullptr)},
                 {"states_published", stats_.states_published},
+                {"states_resent", stats_.states_resent},
+                {"duplicate_commands", stats_.duplicates},
                 {"telemetry_published", telemetry_.published()},
                 {"commands_applied", stats_.commands_applied},
                 {"commands_lost_by_model", stats_.commands_lost_by_model},
@@ -411,6 +455,8 @@ class PlantNode {
   Stats stats_;
   json scheduling_;
   double loop_seconds_ = 0.0;
+  std::map<std::int64_t, msg::State> recent_states_;
+  std::map<std::int64_t, double> recent_applied_;  // k -> current, for duplicate detection
   std::int64_t last_applied_k_ = -1;
   std::int64_t last_state_stamp_ = 0;
   int missing_ = 0;

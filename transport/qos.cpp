@@ -13,18 +13,23 @@ Duration_t duration(double seconds) {
 }
 
 template <class Q>
-void loop_common(Q& q, TimingMode mode, double ts) {
-  if (mode == TimingMode::lockstep) {
-    q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+void loop_common(Q& q, const Scenario& s) {
+  if (s.mode == TimingMode::lockstep) {
+    q.reliability().kind = s.network.lockstep_qos == LockstepQos::reliable ? RELIABLE_RELIABILITY_QOS
+                                                                           : BEST_EFFORT_RELIABILITY_QOS;
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = 64;
   } else {
     q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = 1;
-    q.deadline().period = duration(ts);
+    q.deadline().period = duration(s.sample_time);
   }
   q.durability().kind = VOLATILE_DURABILITY_QOS;
+  // Data sharing off: a peer killed while it holds the shared segment's interprocess mutex makes
+  // Fast DDS 2.9 abort the surviving reader ("Interprocess mutex timeout"); the SHM transport
+  // survives a dead peer. The fault scenarios (--kill) need that.
+  q.data_sharing().off();
 }
 
 template <class Q>
@@ -34,22 +39,41 @@ void record_common(Q& q) {
   q.durability().kind = VOLATILE_DURABILITY_QOS;
   q.resource_limits().max_samples = 100000;
   q.resource_limits().allocated_samples = 64;
+  q.data_sharing().off();
 }
 }  // namespace
 
-DataWriterQos loop_writer_qos(TimingMode mode, double ts) {
+DataWriterQos loop_writer_qos(const Scenario& s) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
-  loop_common(q, mode, ts);
-  if (mode == TimingMode::lockstep) q.reliable_writer_qos().times.heartbeatPeriod = duration(0.01);
+  loop_common(q, s);
+  if (q.reliability().kind == RELIABLE_RELIABILITY_QOS) q.reliable_writer_qos().times.heartbeatPeriod = duration(0.01);
   q.representation().m_value.clear();
   q.representation().m_value.push_back(XCDR_DATA_REPRESENTATION);
   return q;
 }
 
-DataReaderQos loop_reader_qos(TimingMode mode, double ts) {
+DataReaderQos loop_reader_qos(const Scenario& s) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
-  loop_common(q, mode, ts);
+  loop_common(q, s);
   return q;
+}
+
+namespace {
+Scenario mode_only(TimingMode mode, double ts, LockstepQos lockstep) {
+  Scenario s;
+  s.mode = mode;
+  s.sample_time = ts;
+  s.network.lockstep_qos = lockstep;
+  return s;
+}
+}  // namespace
+
+DataWriterQos loop_writer_qos(TimingMode mode, double ts, LockstepQos lockstep) {
+  return loop_writer_qos(mode_only(mode, ts, lockstep));
+}
+
+DataReaderQos loop_reader_qos(TimingMode mode, double ts, LockstepQos lockstep) {
+  return loop_reader_qos(mode_only(mode, ts, lockstep));
 }
 
 DataWriterQos record_writer_qos() {

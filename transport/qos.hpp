@@ -1,5 +1,7 @@
 // QoS per timing mode (DESIGN.md §3, §4):
-// - lockstep loop topics: reliable, keep-last 64 (no sample may be lost; at most a few in flight);
+// - lockstep loop topics: keep-last 64 (at most a few in flight), reliable or (network.lockstep_qos,
+//   the default) best-effort: the plant then resends state k when command k is late, and the
+//   controller answers a resend idempotently from its recent commands;
 // - realtime loop topics: best-effort, keep-last 1, deadline = T_s;
 // - telemetry, controller_status, event: reliable, keep-all (the monitor loses nothing, and it
 //   only ever receives, so it cannot slow the loop).
@@ -13,8 +15,13 @@
 
 namespace doblab::transport {
 
-eprosima::fastdds::dds::DataWriterQos loop_writer_qos(TimingMode mode, double sample_time);
-eprosima::fastdds::dds::DataReaderQos loop_reader_qos(TimingMode mode, double sample_time);
+eprosima::fastdds::dds::DataWriterQos loop_writer_qos(const Scenario& s);
+eprosima::fastdds::dds::DataReaderQos loop_reader_qos(const Scenario& s);
+// The same, from the mode alone (baselines): lockstep QoS as given by `lockstep`.
+eprosima::fastdds::dds::DataWriterQos loop_writer_qos(TimingMode mode, double sample_time,
+                                                      LockstepQos lockstep = LockstepQos::reliable);
+eprosima::fastdds::dds::DataReaderQos loop_reader_qos(TimingMode mode, double sample_time,
+                                                      LockstepQos lockstep = LockstepQos::reliable);
 eprosima::fastdds::dds::DataWriterQos record_writer_qos();
 eprosima::fastdds::dds::DataReaderQos record_reader_qos();
 

@@ -122,6 +122,7 @@ TEST(Distributed, Realtime1kHzFor5Seconds) {
 
 TEST(Distributed, KilledControllerTripsTheWatchdog) {
   TempDir dir;
+  const std::string segments_before = run_command("ls /dev/shm | grep fast_ | sort").output;
   const int domain = unique_domain(80);
   const auto run = doblab_run(fig6(), dir.str(), domain, "--kill controller@0.3");
   EXPECT_EQ(run.exit_code, 0) << run.output;
@@ -161,7 +162,8 @@ TEST(Distributed, KilledControllerTripsTheWatchdog) {
     }
   }
   expect_nothing_left(domain);
-  EXPECT_EQ(run_command("ls /dev/shm | grep -c fast_datasharing").output.substr(0, 1), "0");
+  // The killed node's data-sharing segments are removed by the launcher.
+  EXPECT_EQ(run_command("ls /dev/shm | grep fast_ | sort").output, segments_before);
 }
 
 namespace {
