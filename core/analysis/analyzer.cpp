@@ -1,0 +1,377 @@
+#include "core/analysis/analyzer.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/analysis/closed_forms.hpp"
+
+namespace doblab::analysis {
+
+namespace {
+
+using nlohmann::json;
+
+json opt_json(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+json finite_json(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json omega_json(const std::optional<double>& theta, double ts) {
+  return theta ? json(*theta / ts) : json(nullptr);
+}
+
+json margins_json(const Margins& m, double ts) {
+  return json{{"gain_margin", opt_json(m.gain_margin)},
+              {"gain_margin_db", m.gain_margin ? json(20.0 * std::log10(*m.gain_margin)) : json(nullptr)},
+              {"gain_margin_omega", omega_json(m.gain_margin_theta, ts)},
+              {"gain_margin_lower", opt_json(m.gain_margin_lower)},
+              {"gain_margin_lower_db",
+               m.gain_margin_lower ? json(20.0 * std::log10(*m.gain_margin_lower)) : json(nullptr)},
+              {"gain_margin_lower_omega", omega_json(m.gain_margin_lower_theta, ts)},
+              {"phase_margin_deg", opt_json(m.phase_margin_deg)},
+              {"phase_margin_omega", omega_json(m.phase_margin_theta, ts)},
+              {"delay_margin_samples", opt_json(m.delay_margin_samples)}};
+}
+
+json poles_json(const std::vector<Pole>& poles) {
+  json a = json::array();
+  for (const auto& p : poles) a.push_back(pole_json(p));
+  return a;
+}
+
+std::string fmt(double v, int precision = 6) {
+  if (!std::isfinite(v)) return v > 0 ? "inf" : (v < 0 ? "-inf" : "nan");
+  std::ostringstream o;
+  o << std::setprecision(precision) << v;
+  return o.str();
+}
+
+std::string fmt(const std::optional<double>& v, const char* none = "none") { return v ? fmt(*v) : none; }
+
+std::string fmt_pole(const Pole& p) {
+  if (p.imag() == 0.0) return fmt(p.real());
+  return fmt(p.real()) + (p.imag() < 0 ? " - " : " + ") + fmt(std::abs(p.imag())) + "j";
+}
+
+std::string fmt_intervals(const std::vector<StableInterval>& v) {
+  if (v.empty()) return "none (unstable everywhere in the scan)";
+  std::ostringstream o;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (k > 0) o << " ∪ ";
+    o << "(" << fmt(v[k].lo, 10) << ", " << (v[k].hi ? fmt(*v[k].hi, 10) : std::string("∞")) << ")";
+  }
+  return o.str();
+}
+
+}  // namespace
+
+json pole_json(const Pole& p) { return json::array({p.real(), p.imag()}); }
+
+json intervals_json(const std::vector<StableInterval>& intervals) {
+  json a = json::array();
+  for (const auto& i : intervals) a.push_back(json::array({i.lo, opt_json(i.hi)}));
+  return a;
+}
+
+InnerLoopResult analyze_inner(const LoopParams& p, const AnalysisOptions& o) {
+  InnerLoopResult r;
+  const PlantModel plant = plant_model(p, false);
+  r.poles = inner_poles(p, plant);
+  r.pole = r.poles.empty() ? Pole(0.0, 0.0) : r.poles.front();
+  r.stable = is_stable(r.poles);
+  // Oscillatory: the dominant pole rings faster than a quarter of the sampling rate
+  // (|∠p| > π/2); paper variant: p = 1 − x < 0 ⇔ x > 1.
+  r.oscillatory = r.pole.real() < 0.0;
+  const Response loop = loop_gain(compose_loop(p, LoopBreak::inner_open, plant));
+  const auto grid = frequency_grid(1e-8);
+  r.s_peak = sensitivity_peak(loop, grid);
+  r.t_peak = complementary_peak(loop, grid);
+  r.bode_integral = bode_integral(loop);
+
+  const double x = p.x();
+  r.closed_form_applies = p.dob_variant == DobVariant::paper && !p.velocity_bandwidth && p.delay_samples == 0.0;
+  r.s_peak_closed_form = closed_form::sensitivity_peak(x);
+  r.t_peak_closed_form = closed_form::complementary_peak(x);
+  r.eq13_x_max = closed_form::eq13_x_max(o.gamma_s);
+  r.eq14_x_max = closed_form::eq14_x_max(o.gamma_t);
+  r.x_max = std::min(r.eq13_x_max, r.eq14_x_max);
+  r.g_max = r.x_max / (p.alpha * p.sample_time);
+  r.alpha_max = r.x_max / (p.dob_bandwidth * p.sample_time);
+  const double slack = 1.0 + 1e-12;
+  r.eq13_holds = r.stable && r.s_peak.value <= slack / o.gamma_s;
+  r.eq14_holds = r.stable && r.t_peak.value <= slack / o.gamma_t;
+  return r;
+}
+
+OuterLoopResult analyze_outer(const LoopParams& p) {
+  OuterLoopResult r;
+  const PlantModel plant = plant_model(p, true);
+  r.poles = outer_poles(p, plant);
+  r.max_pole_modulus = max_modulus(r.poles);
+  r.stable = is_stable(r.poles);
+  const Response position = loop_gain(compose_loop(p, LoopBreak::position, plant));
+  const Response input = loop_gain(compose_loop(p, LoopBreak::plant_input, plant));
+  const auto grid = frequency_grid(1e-6);
+  r.s_peak = sensitivity_peak(position, grid);
+  r.s_peak_input = sensitivity_peak(input, grid);
+  r.position = loop_margins(position, grid);
+  r.input = loop_margins(input, grid);
+  return r;
+}
+
+IntervalScan alpha_scan(const LoopParams& p) {
+  IntervalScan s;
+  s.min = 1e-6;
+  s.max = std::max(1e4, 100.0 * 2.0 / (p.dob_bandwidth * p.sample_time));
+  return s;
+}
+
+IntervalScan g_scan(const LoopParams& p) {
+  IntervalScan s;
+  s.min = 1e-2;
+  s.max = std::max(1e8, 100.0 * 2.0 / (p.alpha * p.sample_time));
+  return s;
+}
+
+std::vector<StableInterval> discrete_alpha_intervals(const LoopParams& p) {
+  const PlantModel plant = plant_model(p, true);
+  return stable_intervals(
+      [&](double a) {
+        LoopParams q = p;
+        q.alpha = a;
+        return is_stable(outer_poles(q, plant));
+      },
+      alpha_scan(p));
+}
+
+std::vector<StableInterval> discrete_g_intervals(const LoopParams& p) {
+  const PlantModel plant = plant_model(p, true);
+  return stable_intervals(
+      [&](double g) {
+        LoopParams q = p;
+        q.dob_bandwidth = g;
+        return is_stable(outer_poles(q, plant));
+      },
+      g_scan(p));
+}
+
+AnalysisResult analyze(const Scenario& s, const AnalysisOptions& o) {
+  if (!(o.gamma_s > 0.0 && o.gamma_s < 1.0)) throw std::invalid_argument("gamma_s must be in (0, 1)");
+  if (!(o.gamma_t > 0.0 && o.gamma_t < 1.0)) throw std::invalid_argument("gamma_t must be in (0, 1)");
+  AnalysisResult r;
+  r.scenario = s;
+  r.options = o;
+  r.loop = LoopParams::from(s);
+  const LoopParams& p = r.loop;
+  r.alpha = p.alpha;
+  r.x = p.x();
+  r.inner = analyze_inner(p, o);
+  r.outer = analyze_outer(p);
+  r.alpha_intervals = discrete_alpha_intervals(p);
+  r.g_intervals = discrete_g_intervals(p);
+
+  const continuous::ContinuousLoop c = continuous::ContinuousLoop::from(p);
+  r.continuous.eq6_holds = continuous::eq6_holds(c);
+  r.continuous.eq6_alpha_min = c.g > 0 ? closed_form::eq6_alpha_min(c.g, c.kp, c.kd) : 0.0;
+  r.continuous.stable = continuous::stable(c);
+  r.continuous.poles = continuous::poles(c);
+  r.continuous.peaks = continuous::peaks(c);
+  r.continuous.alpha_intervals = stable_intervals(
+      [&](double a) {
+        continuous::ContinuousLoop q = c;
+        q.alpha = a;
+        return continuous::stable(q);
+      },
+      alpha_scan(p));
+  if (c.g > 0) {
+    r.continuous.g_intervals = stable_intervals(
+        [&](double g) {
+          continuous::ContinuousLoop q = c;
+          q.g = g;
+          return continuous::stable(q);
+        },
+        g_scan(p));
+  }
+
+  // Failing constraints, in words.
+  auto& f = r.flags;
+  if (!r.inner.stable) {
+    f.push_back("inner (DOb) loop unstable: |pole| = " + fmt(std::abs(r.inner.pole)) + " ≥ 1" +
+                (r.inner.closed_form_applies ? " (x = " + fmt(r.x) + " ≥ 2)" : ""));
+  } else if (r.inner.oscillatory) {
+    f.push_back("inner (DOb) loop oscillatory: dominant pole " + fmt_pole(r.inner.pole) +
+                (r.inner.closed_form_applies ? " (x = " + fmt(r.x) + " > 1)" : ""));
+  }
+  if (!r.inner.eq13_holds) {
+    f.push_back("Eq. 13 violated: ‖S_i‖∞ = " + fmt(r.inner.s_peak.value) + " > 1/Γ_S = " + fmt(1.0 / o.gamma_s) +
+                " (needs x ≤ " + fmt(r.inner.eq13_x_max) + ")");
+  }
+  if (!r.inner.eq14_holds) {
+    f.push_back("Eq. 14 violated: ‖T_i‖∞ = " + fmt(r.inner.t_peak.value) + " > 1/Γ_T = " + fmt(1.0 / o.gamma_t) +
+                " (needs x ≤ " + fmt(r.inner.eq14_x_max) + ")");
+  }
+  if (!r.outer.stable) {
+    f.push_back("outer (position) loop unstable: max |pole| = " + fmt(r.outer.max_pole_modulus) + " ≥ 1");
+  }
+  if (r.continuous.stable && !r.outer.stable) {
+    f.push_back("continuous-time analysis predicts stability, the discrete-time loop is unstable");
+  }
+  if (!r.continuous.eq6_holds) f.push_back("Eq. 6 (continuous Routh condition) violated: α ≤ " + fmt(r.continuous.eq6_alpha_min));
+  return r;
+}
+
+json to_json(const AnalysisResult& r) {
+  const LoopParams& p = r.loop;
+  const double ts = p.sample_time;
+  const SampleDelay delay = SampleDelay::from_samples(p.delay_samples);
+  const std::string filter =
+      !p.velocity_bandwidth ? "ideal" : (p.velocity_filter == VelocityFilter::digital ? "digital" : "analog");
+  json model{{"sample_time", ts},
+             {"g_dob", p.dob_bandwidth},
+             {"kp", p.kp},
+             {"kd", p.kd},
+             {"dob_variant", to_string(p.dob_variant)},
+             {"derivative_on", to_string(p.derivative_on)},
+             {"velocity_filter", filter},
+             {"velocity_bandwidth", opt_json(p.velocity_bandwidth)},
+             {"delay_samples", p.delay_samples},
+             {"delay_whole_samples", delay.whole},
+             {"delay_fraction", delay.fraction},
+             {"outer_break", "position (Eq. 15); S_peak_input and outer.input: plant input (command)"},
+             {"ignored", json::array({"friction", "load", "current limit", "noise", "quantisation", "jitter",
+                                      "loss"})}};
+  const auto& in = r.inner;
+  json pole = in.pole.imag() == 0.0 ? json(in.pole.real()) : pole_json(in.pole);
+  json inner{{"stable", in.stable},
+             {"oscillatory", in.oscillatory},
+             {"pole", pole},
+             {"poles", poles_json(in.poles)},
+             {"S_peak", finite_json(in.s_peak.value)},
+             {"S_peak_omega", in.s_peak.theta / ts},
+             {"T_peak", finite_json(in.t_peak.value)},
+             {"T_peak_omega", in.t_peak.theta / ts},
+             {"closed_form",
+              {{"applies", in.closed_form_applies},
+               {"pole", closed_form::inner_pole(r.x)},
+               {"S_peak", finite_json(in.s_peak_closed_form)},
+               {"T_peak", finite_json(in.t_peak_closed_form)}}},
+             {"bode_integral", in.bode_integral},
+             {"gamma_s", r.options.gamma_s},
+             {"gamma_t", r.options.gamma_t},
+             {"eq13", {{"holds", in.eq13_holds}, {"x_max", in.eq13_x_max}}},
+             {"eq14", {{"holds", in.eq14_holds}, {"x_max", in.eq14_x_max}}},
+             {"x_max", in.x_max},
+             {"g_max", in.g_max},
+             {"alpha_max", in.alpha_max}};
+  const auto& out = r.outer;
+  json outer{{"poles", poles_json(out.poles)},
+             {"max_pole_modulus", out.max_pole_modulus},
+             {"stable", out.stable},
+             {"S_peak", finite_json(out.s_peak.value)},
+             {"S_peak_omega", out.s_peak.theta / ts},
+             {"S_peak_input", finite_json(out.s_peak_input.value)},
+             {"S_peak_input_omega", out.s_peak_input.theta / ts}};
+  const json position_margins = margins_json(out.position, ts);
+  for (const auto& [key, value] : position_margins.items()) outer[key] = value;
+  outer["delay_margin_samples"] = opt_json(out.input.delay_margin_samples);
+  outer["position_break"] = margins_json(out.position, ts);
+  outer["input_break"] = margins_json(out.input, ts);
+  const auto& c = r.continuous;
+  json cont{{"eq6_holds", c.eq6_holds},
+            {"eq6_alpha_min", c.eq6_alpha_min},
+            {"stable", c.stable},
+            {"poles", poles_json(c.poles)},
+            {"S_i_peak", finite_json(c.peaks.inner_s.value)},
+            {"T_i_peak", finite_json(c.peaks.inner_t.value)},
+            {"S_o_peak", finite_json(c.peaks.outer_s.value)},
+            {"intervals", {{"alpha", intervals_json(c.alpha_intervals)}, {"g_dob", intervals_json(c.g_intervals)}}}};
+  return json{{"command", "analyze"},
+              {"scenario", r.scenario.name},
+              {"source", r.scenario.source_file},
+              {"model", model},
+              {"alpha", r.alpha},
+              {"x", r.x},
+              {"inner", inner},
+              {"outer", outer},
+              {"continuous", cont},
+              {"intervals", {{"alpha", intervals_json(r.alpha_intervals)}, {"g_dob", intervals_json(r.g_intervals)}}},
+              {"flags", r.flags}};
+}
+
+std::string human_report(const AnalysisResult& r) {
+  const LoopParams& p = r.loop;
+  const double ts = p.sample_time;
+  const SampleDelay delay = SampleDelay::from_samples(p.delay_samples);
+  std::ostringstream o;
+  o << "doblab analyze: " << r.scenario.name << "\n";
+  o << "  T_s = " << fmt(ts) << " s, α = " << fmt(r.alpha) << ", g_DOb = " << fmt(p.dob_bandwidth)
+    << " rad/s, x = αgT_s = " << fmt(r.x) << ", K_P = " << fmt(p.kp) << ", K_D = " << fmt(p.kd) << "\n";
+  o << "  DOb " << to_string(p.dob_variant) << ", derivative on " << to_string(p.derivative_on) << ", velocity "
+    << (!p.velocity_bandwidth ? std::string("ideal")
+                              : std::string(to_string(p.velocity_filter)) + " g_v = " + fmt(*p.velocity_bandwidth))
+    << ", loop delay " << fmt(p.delay_samples) << " samples (" << delay.whole << " + " << fmt(delay.fraction)
+    << ", exact ZoH)\n";
+  o << "  (friction, load, saturation, noise, jitter and loss are not in the linear model)\n\n";
+
+  const auto& in = r.inner;
+  o << "inner loop (DOb, Eq. 7)\n";
+  o << "  " << (in.stable ? "stable" : "UNSTABLE") << (in.oscillatory ? ", oscillatory" : ", not oscillatory")
+    << "; dominant pole " << fmt_pole(in.pole) << " (|p| = " << fmt(std::abs(in.pole)) << ")\n";
+  o << "  ‖S_i‖∞ = " << fmt(in.s_peak.value, 10) << " at ω = " << fmt(in.s_peak.theta / ts) << " rad/s"
+    << "   closed form 2/|x−2| = " << fmt(in.s_peak_closed_form, 10) << (in.closed_form_applies ? "" : " (n/a)") << "\n";
+  o << "  ‖T_i‖∞ = " << fmt(in.t_peak.value, 10) << " at ω = " << fmt(in.t_peak.theta / ts) << " rad/s"
+    << "   closed form max(1, x/|x−2|) = " << fmt(in.t_peak_closed_form, 10)
+    << (in.closed_form_applies ? "" : " (n/a)") << "\n";
+  o << "  Bode integral (Eq. 8) ∫ln|S_i|dθ over [−π, π] = " << fmt(in.bode_integral) << "\n";
+  o << "  Eq. 13 (Γ_S = " << fmt(r.options.gamma_s) << "): " << (in.eq13_holds ? "holds" : "VIOLATED")
+    << ", x ≤ " << fmt(in.eq13_x_max) << "\n";
+  o << "  Eq. 14 (Γ_T = " << fmt(r.options.gamma_t) << "): " << (in.eq14_holds ? "holds" : "VIOLATED")
+    << ", x ≤ " << fmt(in.eq14_x_max) << "\n";
+  o << "  largest x = " << fmt(in.x_max) << "  ⇒  g_DOb ≤ " << fmt(in.g_max) << " rad/s at this α,  α ≤ "
+    << fmt(in.alpha_max) << " at this g_DOb\n\n";
+
+  const auto& out = r.outer;
+  o << "outer loop (position)\n";
+  o << "  " << (out.stable ? "stable" : "UNSTABLE") << ", max |pole| = " << fmt(out.max_pole_modulus, 10) << "\n";
+  o << "  poles:";
+  for (const auto& z : out.poles) o << "  " << fmt_pole(z);
+  o << "\n";
+  auto margins = [&](const char* name, const Margins& m, const Peak& s) {
+    o << "  " << name << ": ‖S‖∞ = " << fmt(s.value) << " at ω = " << fmt(s.theta / ts) << " rad/s\n";
+    o << "    gain margin " << (m.gain_margin ? fmt(*m.gain_margin) + " (" + fmt(20 * std::log10(*m.gain_margin)) +
+                                                    " dB) at ω = " + fmt(*m.gain_margin_theta / ts) + " rad/s"
+                                              : std::string("∞"));
+    if (m.gain_margin_lower) {
+      o << ", gain reduction margin " << fmt(*m.gain_margin_lower) << " (" << fmt(20 * std::log10(*m.gain_margin_lower))
+        << " dB) at ω = " << fmt(*m.gain_margin_lower_theta / ts) << " rad/s";
+    }
+    o << "\n    phase margin "
+      << (m.phase_margin_deg ? fmt(*m.phase_margin_deg) + "° at ω = " + fmt(*m.phase_margin_theta / ts) + " rad/s"
+                             : std::string("none (|L| never crosses 1)"))
+      << ", delay margin " << fmt(m.delay_margin_samples, "∞") << " samples\n";
+  };
+  margins("position break (Eq. 15, L_o = C·C_i·G_P)", out.position, out.s_peak);
+  margins("plant-input break (command)", out.input, out.s_peak_input);
+  o << "\n";
+
+  const auto& c = r.continuous;
+  o << "continuous time (Eq. 1–6, no sampling, no delay)\n";
+  o << "  Eq. 6 " << (c.eq6_holds ? "holds" : "VIOLATED") << " (α > " << fmt(c.eq6_alpha_min) << "); loop "
+    << (c.stable ? "stable" : "UNSTABLE") << "; ‖S_i‖∞ = " << fmt(c.peaks.inner_s.value)
+    << ", ‖T_i‖∞ = " << fmt(c.peaks.inner_t.value) << ", ‖S_o‖∞ = " << fmt(c.peaks.outer_s.value) << "\n";
+  o << "  stable α: " << fmt_intervals(c.alpha_intervals) << "\n";
+  o << "  stable g_DOb: " << fmt_intervals(c.g_intervals) << "\n\n";
+
+  o << "stable intervals (discrete, with the loop delay)\n";
+  o << "  α at g_DOb = " << fmt(p.dob_bandwidth) << ": " << fmt_intervals(r.alpha_intervals) << "\n";
+  o << "  g_DOb at α = " << fmt(r.alpha) << ": " << fmt_intervals(r.g_intervals) << "\n\n";
+  if (r.flags.empty()) {
+    o << "verdict: every constraint met\n";
+  } else {
+    o << "verdict: " << r.flags.size() << " failing constraint(s)\n";
+    for (const auto& f : r.flags) o << "  ✗ " << f << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace doblab::analysis

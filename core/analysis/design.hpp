@@ -1,0 +1,65 @@
+// `doblab design`: the systematic synthesis of the paper (Section III), robust over an inertia
+// uncertainty J_m ∈ [J_lo, J_hi] (K_τn = K_τ, so α = J_mn/J_m ∈ [J_mn/J_hi, J_mn/J_lo]):
+//   Eq. 13/14 for the worst case (largest α):  J_mn·g·T_s/J_lo ≤ x_max = min(2(1−Γ_S), 2/(1+Γ_T))
+//   outer loop stable for every J_m:           [J_mn/J_hi, J_mn/J_lo] ⊂ one stable α interval
+//                                              (α_lo(g), α_hi(g)) of the discrete loop (with delay)
+//   ⇒ admissible nominal inertia  J_mn ∈ [J_hi·α_lo(g),  J_lo·min(α_hi(g), x_max/(g·T_s))]
+// g_DOb is the largest g (≤ the cap, default 1/T_s) for which that range is not empty (scan on a
+// log grid, then bisection). The recommended J_mn is the geometric mean of the range at a design
+// bandwidth g_design = margin·g_max (default margin 0.8), and the report gives what is left:
+// the range ratio, the worst max |pole|, the worst ‖S_i‖∞, ‖T_i‖∞ over the inertia range.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "core/analysis/loop_model.hpp"
+
+namespace doblab::analysis {
+
+struct DesignRequest {
+  double sample_time = 1e-4;
+  double inertia_lo = 0.0;
+  double inertia_hi = 0.0;
+  double torque_constant = 1.0;
+  double gamma_s = 0.5;
+  double gamma_t = 0.5;
+  double kp = 1000.0;
+  double kd = 25.0;
+  double delay_samples = 0.0;
+  std::optional<double> max_bandwidth;  // default 1/T_s
+  double bandwidth_margin = 0.8;        // g_design = margin·g_max, in (0, 1]
+};
+
+struct InertiaRange {
+  double lo = 0.0;
+  double hi = 0.0;
+};
+
+struct DesignResult {
+  DesignRequest request;
+  double x_max = 0.0;
+  bool feasible = false;
+  double g_max = 0.0;
+  bool limited_by_cap = false;
+  std::optional<InertiaRange> range_at_g_max;
+  double g_design = 0.0;
+  std::optional<InertiaRange> range_at_design;
+  double nominal_inertia = 0.0;  // recommended J_mn at g_design
+  // What is left at (g_design, J_mn) over J_m ∈ [J_lo, J_hi]:
+  double worst_max_pole_modulus = 0.0;
+  double worst_s_peak = 0.0;
+  double worst_t_peak = 0.0;
+  double worst_x = 0.0;
+  double range_ratio = 0.0;  // J_mn,max/J_mn,min at g_design (1 = no margin)
+};
+
+// Throws std::invalid_argument on an inconsistent request.
+DesignResult design(const DesignRequest& r);
+std::optional<InertiaRange> admissible_nominal_inertia(const DesignRequest& r, double g);
+
+nlohmann::json to_json(const DesignResult& d);
+std::string human_report(const DesignResult& d);
+
+}  // namespace doblab::analysis

@@ -1,0 +1,330 @@
+#include "core/analysis/loop_model.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "core/controller.hpp"
+
+namespace doblab::analysis {
+
+LoopParams LoopParams::from(const Scenario& s) {
+  LoopParams p;
+  p.sample_time = s.sample_time;
+  p.alpha = s.alpha();
+  p.dob_bandwidth = s.controller.dob_bandwidth;
+  p.dob_variant = s.controller.dob_variant;
+  p.kp = s.controller.kp;
+  p.kd = s.controller.kd;
+  p.derivative_on = s.controller.derivative_on;
+  p.velocity_bandwidth = s.plant.sensor.velocity_bandwidth;
+  p.velocity_filter = s.plant.sensor.velocity_filter;
+  p.delay_samples = s.network.state_delay.nominal_samples() + s.network.command_delay.nominal_samples();
+  return p;
+}
+
+PlantModel plant_model(const LoopParams& p, bool with_position) {
+  PlantModel m;
+  m.with_position = with_position;
+  const int offset = with_position ? 1 : 0;  // x_p = [q?, q̇, v_f?]
+  m.velocity_index = offset;
+  m.size = offset + 1 + (p.analog_filter() ? 1 : 0);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m.size, m.size);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(m.size);
+  if (with_position) a(0, 1) = 1.0;
+  b(offset) = 1.0;
+  m.measured_velocity = offset;
+  if (p.analog_filter()) {
+    const double gv = *p.velocity_bandwidth;
+    a(offset + 1, offset) = gv;
+    a(offset + 1, offset + 1) = -gv;
+    m.measured_velocity = offset + 1;
+  }
+  m.zoh = discretise_with_delay(a, b, p.sample_time, p.delay_samples);
+  return m;
+}
+
+namespace {
+
+// Controller state layout, in the units of the probe (τ̂ and I[k−1] divided by α).
+struct ControllerLayout {
+  bool pd = true;
+  bool current_prev = false;
+  bool digital_filter = false;
+  int size() const { return (pd ? 1 : 0) + 2 + (current_prev ? 1 : 0) + (digital_filter ? 1 : 0); }
+};
+
+struct ControllerMatrices {
+  Eigen::MatrixXd a;   // n_c × n_c
+  Eigen::MatrixXd b;   // n_c × 2, inputs [q, v]
+  Eigen::RowVectorXd c;
+  Eigen::RowVector2d d;
+  int v_prev_index = 0;
+  int filter_index = -1;
+};
+
+void pack(const ControllerLayout& l, const LoopParams& p, const ControllerState& s, Eigen::VectorXd& x) {
+  int i = 0;
+  if (l.pd) x(i++) = p.derivative_on == DerivativeOn::error ? s.pd.e_prev : s.pd.q_prev;
+  x(i++) = s.dob.v_prev;
+  x(i++) = s.dob.tau_hat / p.alpha;
+  if (l.current_prev) x(i++) = s.dob.current_prev / p.alpha;
+  if (l.digital_filter) x(i++) = s.velocity.v_filtered;
+}
+
+ControllerState unpack(const ControllerLayout& l, const LoopParams& p, const Eigen::VectorXd& x) {
+  ControllerState s;
+  int i = 0;
+  if (l.pd) {
+    if (p.derivative_on == DerivativeOn::error) {
+      s.pd.e_prev = x(i++);
+    } else {
+      s.pd.q_prev = x(i++);
+    }
+  }
+  s.pd.started = true;
+  s.dob.v_prev = x(i++);
+  s.dob.tau_hat = x(i++) * p.alpha;
+  if (l.current_prev) s.dob.current_prev = x(i++) * p.alpha;
+  if (l.digital_filter) s.velocity.v_filtered = x(i++);
+  return s;
+}
+
+// controller_step is linear in (state, q, v) when q_ref ≡ 0 and there is no current limit, so
+// its matrices are its responses to unit vectors.
+ControllerMatrices probe_controller(const LoopParams& p, const ControllerLayout& l) {
+  ControllerConfig cfg;
+  cfg.sample_time = p.sample_time;
+  const bool pd = l.pd;
+  cfg.pd = PdGains{pd ? p.kp : 0.0, pd ? p.kd : 0.0, p.derivative_on, p.sample_time};
+  cfg.dob = DobParams{p.dob_variant, p.dob_bandwidth, p.alpha, 1.0, p.sample_time};
+  cfg.reference.type = ReferenceType::step;
+  cfg.reference.amplitude = 0.0;
+  cfg.current_limit.reset();
+  cfg.digital_gv_ts = p.digital_filter() ? *p.velocity_bandwidth * p.sample_time : 0.0;
+
+  const int n = l.size();
+  ControllerMatrices m;
+  m.a.resize(n, n);
+  m.b.resize(n, 2);
+  m.c.resize(n);
+  m.v_prev_index = pd ? 1 : 0;
+  m.filter_index = l.digital_filter ? n - 1 : -1;
+  Eigen::VectorXd next(n);
+  for (int j = 0; j < n + 2; ++j) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    double q = 0.0;
+    double v = 0.0;
+    if (j < n) {
+      x(j) = 1.0;
+    } else if (j == n) {
+      q = 1.0;
+    } else {
+      v = 1.0;
+    }
+    ControllerState s = unpack(l, p, x);
+    const double current = controller_step(cfg, s, 0, q, v).current;
+    pack(l, p, s, next);
+    if (j < n) {
+      m.a.col(j) = next;
+      m.c(j) = current;
+    } else {
+      m.b.col(j - n) = next;
+      m.d(j - n) = current;
+    }
+  }
+  return m;
+}
+
+Eigen::RowVectorXd unit_row(Eigen::Index n, Eigen::Index i) {
+  Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(n);
+  r(i) = 1.0;
+  return r;
+}
+
+}  // namespace
+
+DiscreteSystem compose_loop(const LoopParams& p, LoopBreak brk) {
+  const bool inner = brk == LoopBreak::inner_open || brk == LoopBreak::inner_closed;
+  return compose_loop(p, brk, plant_model(p, !inner));
+}
+
+DiscreteSystem compose_loop(const LoopParams& p, LoopBreak brk, const PlantModel& plant) {
+  ControllerLayout layout;
+  layout.pd = plant.with_position;
+  layout.current_prev = p.dob_variant == DobVariant::time_aligned;
+  layout.digital_filter = p.digital_filter();
+  const ControllerMatrices ctl = probe_controller(p, layout);
+
+  const DelayedZoh& zoh = plant.zoh;
+  const int d = zoh.delay.whole;
+  const bool split = zoh.delay.fraction > 0.0;
+  const int np = plant.size;
+  const int nc = layout.size();
+  const int nd = d + (split ? 1 : 0);
+  const int n = np + nc + nd;
+  const int c0 = np;
+  const int z0 = np + nc;
+
+  // Measurements y = [q; v] = Y·x + Yw·w.
+  Eigen::MatrixXd y = Eigen::MatrixXd::Zero(2, n);
+  Eigen::Vector2d yw = Eigen::Vector2d::Zero();
+  if (brk == LoopBreak::position) {
+    yw(0) = 1.0;
+  } else if (plant.with_position) {
+    y(0, 0) = 1.0;
+  }
+  y(1, plant.measured_velocity) = 1.0;
+
+  // Controller output I = U·x + Uw·w.
+  Eigen::RowVectorXd u = ctl.d * y;
+  u.segment(c0, nc) += ctl.c;
+  const double uw = ctl.d * yw;
+
+  // Command entering the delay line.
+  const bool break_at_command = brk == LoopBreak::plant_input || brk == LoopBreak::inner_open;
+  Eigen::RowVectorXd cmd = break_at_command ? Eigen::RowVectorXd::Zero(n) : u;
+  const double cmd_w = break_at_command ? 1.0 : uw;
+
+  // Command applied for the last (1 − f)·T_s of the interval, and the one for the first f·T_s.
+  Eigen::RowVectorXd u_new = d == 0 ? cmd : unit_row(n, z0 + d - 1);
+  const double u_new_w = d == 0 ? cmd_w : 0.0;
+
+  DiscreteSystem sys;
+  sys.sample_time = p.sample_time;
+  sys.velocity_index = plant.velocity_index;
+  sys.A = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd bw = Eigen::VectorXd::Zero(n);
+
+  sys.A.topLeftCorner(np, np) = zoh.phi;
+  sys.A.topRows(np) += zoh.gamma_new * u_new;
+  bw.head(np) += zoh.gamma_new * u_new_w;
+  if (split) sys.A.block(0, z0 + d, np, 1) += zoh.gamma_old;
+
+  sys.A.middleRows(c0, nc) = ctl.b * y;
+  sys.A.block(c0, c0, nc, nc) += ctl.a;
+  bw.segment(c0, nc) = ctl.b * yw;
+
+  if (nd > 0) {
+    sys.A.row(z0) = cmd;
+    bw(z0) = cmd_w;
+    for (int i = 1; i < nd; ++i) sys.A(z0 + i, z0 + i - 1) = 1.0;
+  }
+
+  switch (brk) {
+    case LoopBreak::none:
+    case LoopBreak::inner_closed:
+      break;
+    case LoopBreak::position:
+      sys.B = bw;
+      sys.C = unit_row(n, 0);
+      sys.D = 0.0;
+      break;
+    case LoopBreak::plant_input:
+    case LoopBreak::inner_open:
+      sys.B = bw;
+      sys.C = u;
+      sys.D = uw;
+      break;
+  }
+  return sys;
+}
+
+Eigen::MatrixXd balance(Eigen::MatrixXd a) {
+  // Parlett–Reinsch diagonal similarity D⁻¹·A·D with powers of 2 (as LAPACK gebal): equalises
+  // row and column norms so that the eigenvalues are computed to the accuracy of the data
+  // (the PD row carries K_D/T_s, the DOb row g·T_s).
+  const Eigen::Index n = a.rows();
+  for (bool converged = false; !converged;) {
+    converged = true;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double c = a.col(i).lpNorm<1>() - std::abs(a(i, i));
+      const double r = a.row(i).lpNorm<1>() - std::abs(a(i, i));
+      if (c == 0.0 || r == 0.0) continue;
+      double f = 1.0;
+      const double total = c + r;
+      double cc = c;
+      double rr = r;
+      while (cc < rr / 2.0) {
+        cc *= 2.0;
+        rr /= 2.0;
+        f *= 2.0;
+      }
+      while (cc >= rr * 2.0) {
+        cc /= 2.0;
+        rr *= 2.0;
+        f /= 2.0;
+      }
+      if (cc + rr < 0.95 * total) {
+        converged = false;
+        a.col(i) *= f;
+        a.row(i) /= f;
+      }
+    }
+  }
+  return a;
+}
+
+std::vector<Pole> significant_poles(const Eigen::MatrixXd& a) {
+  std::vector<Pole> poles;
+  if (a.rows() == 0) return poles;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(balance(a), false);
+  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+    Pole z = es.eigenvalues()(i);
+    if (std::abs(z) <= 1e-9) continue;
+    if (std::abs(z.imag()) < 1e-14 * std::max(1.0, std::abs(z))) z = Pole(z.real(), 0.0);
+    poles.push_back(z);
+  }
+  std::sort(poles.begin(), poles.end(), [](const Pole& l, const Pole& r) {
+    if (std::abs(l) != std::abs(r)) return std::abs(l) > std::abs(r);
+    if (l.real() != r.real()) return l.real() > r.real();
+    return l.imag() > r.imag();
+  });
+  return poles;
+}
+
+double max_modulus(const std::vector<Pole>& poles) {
+  double m = 0.0;
+  for (const Pole& z : poles) m = std::max(m, std::abs(z));
+  return m;
+}
+
+bool is_stable(const std::vector<Pole>& poles) { return max_modulus(poles) < 1.0 - kStabilityTolerance; }
+
+std::vector<Pole> outer_poles(const LoopParams& p) { return outer_poles(p, plant_model(p, true)); }
+
+std::vector<Pole> outer_poles(const LoopParams& p, const PlantModel& plant) {
+  return significant_poles(compose_loop(p, LoopBreak::none, plant).A);
+}
+
+std::vector<Pole> inner_poles(const LoopParams& p) { return inner_poles(p, plant_model(p, false)); }
+
+std::vector<Pole> inner_poles(const LoopParams& p, const PlantModel& velocity_plant) {
+  const DiscreteSystem sys = compose_loop(p, LoopBreak::inner_closed, velocity_plant);
+  const Eigen::Index n = sys.A.rows();
+  // Drift eigenvector r (eigenvalue 1): every velocity-like state = 1 (q̇, analog v_f, v[k−1],
+  // digital v_f), τ̂ = I[k−1] = delay line = 0. Deflate it with T = I + (r − e_j)·e_jᵀ.
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(n);
+  r(velocity_plant.velocity_index) = 1.0;
+  if (velocity_plant.measured_velocity != velocity_plant.velocity_index) r(velocity_plant.measured_velocity) = 1.0;
+  const int c0 = velocity_plant.size;
+  r(c0) = 1.0;  // v[k−1] (no PD state in the inner model)
+  const bool time_aligned = p.dob_variant == DobVariant::time_aligned;
+  if (p.digital_filter()) r(c0 + 2 + (time_aligned ? 1 : 0)) = 1.0;
+  const int j = velocity_plant.velocity_index;
+  Eigen::MatrixXd t = Eigen::MatrixXd::Identity(n, n);
+  t.col(j) = r;
+  const Eigen::MatrixXd a = t.inverse() * sys.A * t;
+  Eigen::MatrixXd reduced(n - 1, n - 1);
+  for (Eigen::Index row = 0, rr = 0; row < n; ++row) {
+    if (row == j) continue;
+    for (Eigen::Index col = 0, cc = 0; col < n; ++col) {
+      if (col == j) continue;
+      reduced(rr, cc++) = a(row, col);
+    }
+    ++rr;
+  }
+  return significant_poles(reduced);
+}
+
+}  // namespace doblab::analysis

@@ -1,0 +1,94 @@
+// Discrete-time state-space composition of the DOb position loop from the blocks that run in
+// core/ (DESIGN.md §2), in normalised units J_m = K_τ = K_τn = 1, J_mn = α (the loop depends on
+// α, g, T_s, K_P, K_D, g_v and the delay only; τ̂ is carried as τ̂/α to keep the matrix balanced).
+//
+//   plant      ẋ_p = A_p·x_p + B_p·a,  x_p = [q, q̇] (+ v_f for an `analog` g_v: v̇_f = g_v(q̇ − v_f)),
+//              a = K_τ·I/J_m, exact ZoH with loop delay δ = (d+f)·T_s (zoh_delay.hpp);
+//   sensor     q[k] = q(t_k),  v[k] = q̇(t_k) or v_f(t_k);
+//   controller x_c[k+1] = A_c·x_c[k] + B_c·[q; v],  I[k] = C_c·x_c[k] + D_c·[q; v] — the matrices are
+//              obtained by probing controller_step() (controller.hpp: digital g_v filter, PD,
+//              DOb variant) with unit vectors, with q_ref ≡ 0 and no current limit;
+//   delay line z_i[k] = I[k−i], i = 1..d+⌈f⌉.
+// Friction, load, saturation, noise, quantisation, jitter and loss are not part of the model:
+// they are exogenous disturbances or nonlinear effects.
+//
+// Loop breaks (L = −H, H the open-loop transfer from the injected signal w to the measured one):
+//   position     the controller's position input is w, output q   → L_o(z) = C·C_i·G_P (Eq. 15)
+//   plant_input  the command entering the delay line is w, output I[k] → Eq. 5 style break
+//   inner        velocity-only plant, K_P = K_D = 0, break at the command → L_i(z) (Eq. 7)
+#pragma once
+
+#include <Eigen/Dense>
+#include <complex>
+#include <optional>
+#include <vector>
+
+#include "core/analysis/zoh_delay.hpp"
+#include "core/scenario.hpp"
+
+namespace doblab::analysis {
+
+struct LoopParams {
+  double sample_time = 1e-3;
+  double alpha = 1.0;
+  double dob_bandwidth = 1000.0;  // g_DOb, rad/s
+  DobVariant dob_variant = DobVariant::paper;
+  double kp = 1000.0;
+  double kd = 25.0;
+  DerivativeOn derivative_on = DerivativeOn::error;
+  std::optional<double> velocity_bandwidth;  // g_v; nullopt = ideal velocity
+  VelocityFilter velocity_filter = VelocityFilter::digital;
+  double delay_samples = 0.0;  // state path + command path, whole + fraction
+
+  static LoopParams from(const Scenario& s);
+  double x() const { return alpha * dob_bandwidth * sample_time; }
+  bool analog_filter() const { return velocity_bandwidth && velocity_filter == VelocityFilter::analog; }
+  bool digital_filter() const { return velocity_bandwidth && velocity_filter == VelocityFilter::digital; }
+};
+
+enum class LoopBreak { none, position, plant_input, inner_open, inner_closed };
+
+// x[k+1] = A·x[k] + B·w[k],  y[k] = C·x[k] + D·w[k]   (B, C empty for a closed loop)
+struct DiscreteSystem {
+  Eigen::MatrixXd A;
+  Eigen::VectorXd B;
+  Eigen::RowVectorXd C;
+  double D = 0.0;
+  double sample_time = 1e-3;
+  int velocity_index = -1;  // plant velocity state (used to deflate the inner-loop drift mode)
+};
+
+// The plant part does not depend on α or g: compute it once for parameter sweeps.
+struct PlantModel {
+  DelayedZoh zoh;
+  bool with_position = true;
+  int velocity_index = 1;     // q̇ in x_p
+  int measured_velocity = 1;  // q̇ or v_f in x_p
+  int size = 2;
+};
+PlantModel plant_model(const LoopParams& p, bool with_position);
+
+DiscreteSystem compose_loop(const LoopParams& p, LoopBreak brk);
+DiscreteSystem compose_loop(const LoopParams& p, LoopBreak brk, const PlantModel& plant);
+
+using Pole = std::complex<double>;
+
+// Eigenvalues with |p| > 1e-9 (the memory states e[k−1], v[k−1] add structural poles at 0),
+// sorted by decreasing modulus.
+std::vector<Pole> significant_poles(const Eigen::MatrixXd& a);
+Eigen::MatrixXd balance(Eigen::MatrixXd a);  // diagonal similarity (powers of 2) before eig
+double max_modulus(const std::vector<Pole>& poles);
+
+// Closed outer loop (every state).
+std::vector<Pole> outer_poles(const LoopParams& p);
+std::vector<Pole> outer_poles(const LoopParams& p, const PlantModel& plant);
+// Closed inner loop without the velocity drift mode at z = 1 (a constant velocity is invisible
+// to the DOb, which only sees v[k] − v[k−1]); paper variant, no delay: {1 − x}.
+std::vector<Pole> inner_poles(const LoopParams& p);
+std::vector<Pole> inner_poles(const LoopParams& p, const PlantModel& velocity_plant);
+
+// A pole on the unit circle counts as unstable: stable ⇔ max |p| < 1 − kStabilityTolerance.
+constexpr double kStabilityTolerance = 1e-11;
+bool is_stable(const std::vector<Pole>& poles);
+
+}  // namespace doblab::analysis
