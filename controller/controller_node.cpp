@@ -8,7 +8,6 @@
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
-#include <csignal>
 #include <deque>
 #include <iostream>
 #include <map>
@@ -18,7 +17,7 @@
 #include "core/controller.hpp"
 #include "core/link_model.hpp"
 #include "core/sample_check.hpp"
-#include "transport/node_options.hpp"
+#include "transport/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 
@@ -28,8 +27,6 @@ using nlohmann::json;
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 constexpr std::uint32_t kAxis = 0;
 constexpr std::uint8_t kFlagOverrun = 1, kFlagMissed = 2;
@@ -72,7 +69,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
     const std::int64_t silence_limit = std::max<std::int64_t>(5'000'000'000LL, 200 * ts_ns_);
     std::int64_t last_seen = monotonic_ns();
     std::int64_t seen_count = -1;
-    while (!g_stop && !plant_ended()) {
+    while (!stop_requested() && !plant_ended()) {
       if (delayed_) {
         release_due();
       } else {
@@ -92,7 +89,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
     }
     if (delayed_) release_due(true);
     finish();
-    return g_stop ? 130 : 0;
+    return stop_requested() ? 130 : 0;
   }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
@@ -283,16 +280,6 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const NodeOptions o = parse_node_options(argc, argv, "doblab-controller",
-                                           "The controller node: DOb + PD, sample-time enforcement.");
-  const Scenario s = load_node_scenario(o);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  try {
-    ControllerNode node(o, s);
-    return node.run();
-  } catch (const std::exception& e) {
-    std::cerr << "doblab-controller: error: " << e.what() << "\n";
-    return 1;
-  }
+  return node_main<ControllerNode>(argc, argv, "doblab-controller",
+                                "The controller node: DOb + PD, sample-time enforcement.");
 }

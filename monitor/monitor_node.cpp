@@ -4,7 +4,6 @@
 // about twice a second.
 #include <filesystem>
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -13,7 +12,7 @@
 
 #include "core/metrics.hpp"
 #include "core/run_output.hpp"
-#include "transport/node_options.hpp"
+#include "transport/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 
@@ -23,8 +22,6 @@ using nlohmann::json;
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 class MonitorNode {
  public:
@@ -50,7 +47,7 @@ class MonitorNode {
     std::int64_t deadline = -1;  // after the plant's end: wait for stragglers until then
     std::int64_t silent_since = monotonic_ns();
     std::size_t last_count = 0;
-    while (!g_stop) {
+    while (!stop_requested()) {
       telemetry_r_.wait(std::chrono::milliseconds(20));
       drain();
       const std::int64_t now = monotonic_ns();
@@ -217,16 +214,6 @@ class MonitorNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const NodeOptions o = parse_node_options(argc, argv, "doblab-monitor",
-                                           "The monitor: records the run directory and prints a live status.");
-  const Scenario s = load_node_scenario(o);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  try {
-    MonitorNode node(o, s);
-    return node.run();
-  } catch (const std::exception& e) {
-    std::cerr << "doblab-monitor: error: " << e.what() << "\n";
-    return 1;
-  }
+  return node_main<MonitorNode>(argc, argv, "doblab-monitor",
+                                "The monitor: records the run directory and prints a live status.");
 }

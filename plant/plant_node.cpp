@@ -11,7 +11,6 @@
 
 #include <atomic>
 #include <cmath>
-#include <csignal>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -21,7 +20,7 @@
 #include "core/link_model.hpp"
 #include "core/plant_loop.hpp"
 #include "core/sample_check.hpp"
-#include "transport/node_options.hpp"
+#include "transport/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 
@@ -31,8 +30,6 @@ using nlohmann::json;
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 constexpr std::uint32_t kAxis = 0;
 constexpr std::uint8_t kFlagDeadlineMiss = 1, kFlagWatchdog = 2, kFlagLate = 4;
@@ -240,7 +237,7 @@ class PlantNode {
     const std::int64_t give_up_after = 100'000'000;
     const bool resend = s_.network.lockstep_qos == LockstepQos::best_effort;
     const auto slice = resend ? std::chrono::milliseconds(2) : std::chrono::milliseconds(100);
-    while (!loop_.finished() && !g_stop) {
+    while (!loop_.finished() && !stop_requested()) {
       progress_.set(loop_.k());
       const Measurement m = loop_.sample();
       msg::PlantSample rec = truth(loop_.record());
@@ -263,7 +260,7 @@ class PlantNode {
           waiting_for = awaited;
           give_up_at = monotonic_ns() + give_up_after;
         }
-        if (tripped_ || g_stop) {
+        if (tripped_ || stop_requested()) {
           loop_.abandon_awaited();
           ++stats_.commands_missed;
           rec.flags(rec.flags() | kFlagDeadlineMiss);
@@ -289,7 +286,7 @@ class PlantNode {
       telemetry_.add(rec);
       loop_.advance();
     }
-    return g_stop ? 130 : 0;
+    return stop_requested() ? 130 : 0;
   }
 
   // ---- realtime ----
@@ -327,7 +324,7 @@ class PlantNode {
     const std::int64_t t0 = monotonic_ns() + 20'000'000;
     std::int64_t last_deadline = t0;
     msg::PlantSample rec;
-    for (std::int64_t j = 0; !g_stop; ++j) {
+    for (std::int64_t j = 0; !stop_requested(); ++j) {
       const std::int64_t deadline = t0 + j * ts_ns;
       sleep_until_ns(deadline);
       const std::int64_t wake = monotonic_ns();
@@ -365,7 +362,7 @@ class PlantNode {
       }
       publish_state(m, deadline);
     }
-    return g_stop ? 130 : 0;
+    return stop_requested() ? 130 : 0;
   }
 
   // Applies the arrivals due before `end` at their instants inside [start, end).
@@ -467,16 +464,6 @@ class PlantNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const NodeOptions o = parse_node_options(argc, argv, "doblab-plant",
-                                           "The plant node: servo simulation, sensor sampling, ZoH, watchdog.");
-  const Scenario s = load_node_scenario(o);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  try {
-    PlantNode node(o, s);
-    return node.run();
-  } catch (const std::exception& e) {
-    std::cerr << "doblab-plant: error: " << e.what() << "\n";
-    return 1;
-  }
+  return node_main<PlantNode>(argc, argv, "doblab-plant",
+                                "The plant node: servo simulation, sensor sampling, ZoH, watchdog.");
 }

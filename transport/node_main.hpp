@@ -1,0 +1,35 @@
+// The main() shared by the three nodes: options, scenario, stop signals, and one clear message
+// and a non-zero exit for anything that escapes the node.
+#pragma once
+
+#include <atomic>
+#include <csignal>
+#include <exception>
+#include <iostream>
+
+#include "transport/node_options.hpp"
+
+namespace doblab::transport {
+
+// Set by SIGINT/SIGTERM: the node finishes its current sample, flushes and exits (130).
+inline std::atomic<bool> g_stop_requested{false};
+
+inline bool stop_requested() { return g_stop_requested.load(std::memory_order_relaxed); }
+
+template <class Node>
+int node_main(int argc, char** argv, const char* program, const char* description) {
+  const NodeOptions o = parse_node_options(argc, argv, program, description);
+  const Scenario s = load_node_scenario(o);
+  auto on_signal = [](int) { g_stop_requested = true; };
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    Node node(o, s);
+    return node.run();
+  } catch (const std::exception& e) {
+    std::cerr << program << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace doblab::transport
