@@ -77,6 +77,7 @@ class PlantNode {
   PlantNode(const NodeOptions& o, const Scenario& s)
       : opt_(o),
         s_(s),
+        scheduling_(realtime_scheduling_json(s, "doblab-plant")),
         dds_(s.network.domain, s.network.profile, "doblab-plant"),
         state_w_(dds_, kStateTopic, loop_writer_qos(s)),
         command_r_(dds_, kCommandTopic, loop_reader_qos(s),
@@ -312,10 +313,6 @@ class PlantNode {
   };
 
   int run_realtime() {
-    const SchedulingResult sched = setup_realtime_scheduling(s_.realtime.try_fifo, s_.realtime.fifo_priority);
-    if (!sched.warning.empty()) std::cerr << "doblab-plant: warning: " << sched.warning << "\n";
-    scheduling_ = json{{"policy", sched.policy}, {"priority", sched.priority}, {"memory_locked", sched.memory_locked},
-                       {"timer_slack_ns", sched.timer_slack_ns}};
     const std::int64_t ts_ns = std::llround(s_.sample_time * 1e9);
     LinkModel command_link(s_.network.command_delay, s_.network.loss.command, s_.network.loss, 2);
     std::vector<Arrival> pending;
@@ -347,20 +344,24 @@ class PlantNode {
         batch.clear();
         stamps.clear();
         apply_arrivals(pending, last_deadline, deadline, ts_ns, rec);
-        telemetry_.add(rec);
         loop_.advance();
-        if (loop_.finished()) break;
+        if (loop_.finished()) {
+          telemetry_.add(rec);
+          break;
+        }
       }
       last_deadline = deadline;
       progress_.set(loop_.k());
       const Measurement m = loop_.sample();
+      if (!loop_.diverged()) publish_state(m, deadline);
+      // Bookkeeping of sample j−1 only after state j is out: it never delays the loop.
+      if (j > 0) telemetry_.add(rec);
       rec = truth(loop_.record());
       rec.period_error_ns(wake - deadline);
       if (loop_.diverged()) {
         telemetry_.add(rec);
         break;
       }
-      publish_state(m, deadline);
     }
     return stop_requested() ? 130 : 0;
   }
@@ -440,6 +441,7 @@ class PlantNode {
 
   const NodeOptions& opt_;
   const Scenario& s_;
+  json scheduling_;  // before dds_: DDS threads inherit the realtime policy
   Inbox inbox_;
   Participant dds_;
   StateWriter state_w_;
@@ -450,7 +452,6 @@ class PlantNode {
   PlantLoop loop_;
   ProgressFile progress_;
   Stats stats_;
-  json scheduling_;
   double loop_seconds_ = 0.0;
   std::map<std::int64_t, msg::State> recent_states_;
   std::map<std::int64_t, double> recent_applied_;  // k -> current, for duplicate detection

@@ -7,6 +7,9 @@
 #include <exception>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
+#include "transport/clock.hpp"
 #include "transport/node_options.hpp"
 
 namespace doblab::transport {
@@ -15,6 +18,16 @@ namespace doblab::transport {
 inline std::atomic<bool> g_stop_requested{false};
 
 inline bool stop_requested() { return g_stop_requested.load(std::memory_order_relaxed); }
+
+// Realtime mode: SCHED_FIFO + mlockall when permitted (else a warning), as JSON for the end
+// event; null in lockstep. Call before creating the participant so that its threads inherit it.
+inline nlohmann::json realtime_scheduling_json(const Scenario& s, const char* program) {
+  if (s.mode != TimingMode::realtime) return nullptr;
+  const SchedulingResult r = setup_realtime_scheduling(s.realtime.try_fifo, s.realtime.fifo_priority);
+  if (!r.warning.empty()) std::cerr << program << ": warning: " << r.warning << "\n";
+  return nlohmann::json{{"policy", r.policy}, {"priority", r.priority}, {"memory_locked", r.memory_locked},
+                        {"timer_slack_ns", r.timer_slack_ns}};
+}
 
 template <class Node>
 int node_main(int argc, char** argv, const char* program, const char* description) {

@@ -23,7 +23,9 @@ void loop_common(Q& q, const Scenario& s) {
     q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = 1;
-    q.deadline().period = duration(s.sample_time);
+    // Deadline = the watchdog horizon, not T_s: a T_s deadline fires on every jittery sample and
+    // its timer churn cost ~0.6 ms of CPU per sample here (measured), starving the loop itself.
+    q.deadline().period = duration(s.sample_time * s.plant.watchdog_samples);
   }
   q.durability().kind = VOLATILE_DURABILITY_QOS;
   // Data sharing off: a peer killed while it holds the shared segment's interprocess mutex makes

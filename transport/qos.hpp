@@ -2,7 +2,7 @@
 // - lockstep loop topics: keep-last 64 (at most a few in flight), reliable or (network.lockstep_qos,
 //   the default) best-effort: the plant then resends state k when command k is late, and the
 //   controller answers a resend idempotently from its recent commands;
-// - realtime loop topics: best-effort, keep-last 1, deadline = T_s;
+// - realtime loop topics: best-effort, keep-last 1, deadline = watchdog_samples·T_s (see qos.cpp);
 // - telemetry, controller_status, event: reliable, keep-all (the monitor loses nothing, and it
 //   only ever receives, so it cannot slow the loop).
 // All writers use XCDR1 so that other vendors can read the @final types.
