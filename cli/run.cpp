@@ -337,7 +337,9 @@ int cmd_run(const Args& args) {
         }
       }
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    // Poll finely only while a --kill is pending (its timing precision); otherwise stay cheap.
+    const bool kill_pending = std::any_of(kills.begin(), kills.end(), [](const KillAt& k) { return !k.done; });
+    std::this_thread::sleep_for(std::chrono::microseconds(kill_pending ? 300 : 5000));
   }
   ::munmap(progress, sizeof(std::int64_t));
   std::filesystem::remove(progress_path);

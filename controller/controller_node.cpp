@@ -36,6 +36,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
   ControllerNode(const NodeOptions& o, const Scenario& s)
       : opt_(o),
         s_(s),
+        scheduling_(realtime_scheduling_json(s, "doblab-controller")),
         cc_(ControllerConfig::from(s)),
         ts_ns_(std::llround(s.sample_time * 1e9)),
         state_link_(s.network.state_delay, s.network.loss.state, s.network.loss, 1),
@@ -242,6 +243,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
                 {"rejected_states", rejected_.total()},
                 {"period_jitter_rms_ns", jitter_n_ ? std::sqrt(jitter_sum_sq_ / jitter_n_) : 0.0},
                 {"period_jitter_max_ns", jitter_max_}};
+    if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
     publish_event(event_w_, kAxis, "controller", "end", last_k_, detail.dump());
     event_w_.wait_acknowledged(std::chrono::seconds(5));
     std::cerr << "doblab-controller: done: " << detail.dump() << "\n";
@@ -249,6 +251,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
 
   const NodeOptions& opt_;
   const Scenario& s_;
+  nlohmann::json scheduling_;  // before dds_: DDS threads (our listener) inherit the policy
   ControllerConfig cc_;
   ControllerState cs_;
   std::int64_t ts_ns_;
