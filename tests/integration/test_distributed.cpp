@@ -70,6 +70,7 @@ TEST_P(LockstepEqualsSimulate, BitForBit) {
   EXPECT_EQ(s["samples"], 10000);
   EXPECT_EQ(s["timing"]["samples_received"], s["timing"]["samples_published"]);
   EXPECT_EQ(s["timing"]["deadline_misses"], 0);
+  EXPECT_EQ(s["plant"]["commands_lost_by_model"], read_json(sim_dir.str() + "/summary.json")["commands_lost"]);
   EXPECT_EQ(s["timing"]["rejected_samples"], 0);
   EXPECT_EQ(read_json(sim_dir.str() + "/summary.json")["rms_error"], s["rms_error"]);
   expect_nothing_left(domain);
@@ -77,7 +78,11 @@ TEST_P(LockstepEqualsSimulate, BitForBit) {
 
 INSTANTIATE_TEST_SUITE_P(Delays, LockstepEqualsSimulate,
                          ::testing::Values("", "--set network.command_delay.samples=1",
-                                           "--set network.command_delay.fraction=0.5"));
+                                           "--set network.command_delay.fraction=0.5",
+                                           // the seeded delay line: jitter, sub-sample state delay, burst loss
+                                           "--set 'network.command_delay.jitter={distribution: uniform, scale: 1.5}'"
+                                           " --set network.state_delay.fraction=0.3 --set network.loss.command=0.05"
+                                           " --set network.loss.state=0.03 --set network.loss.model=gilbert_elliott"));
 
 TEST(Distributed, LockstepDivergingCaseMatchesSimulateUpToDivergence) {
   TempDir run_dir, sim_dir;
