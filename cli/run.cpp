@@ -361,7 +361,7 @@ int cmd_run(const Args& args) {
         std::cerr << "--- " << c.name << ".log (tail) ---\n" << tail(dir + "/" + c.name + ".log", 1500) << "\n";
       }
     }
-    return 1;
+    return g_signal ? 130 : 1;
   }
   return 0;
 }

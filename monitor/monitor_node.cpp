@@ -47,10 +47,15 @@ class MonitorNode {
     std::int64_t deadline = -1;  // after the plant's end: wait for stragglers until then
     std::int64_t silent_since = monotonic_ns();
     std::size_t last_count = 0;
-    while (!stop_requested()) {
+    std::int64_t stop_grace_until = -1;  // on Ctrl-C: a short wait for the plant's final record
+    while (true) {
       telemetry_r_.wait(std::chrono::milliseconds(20));
       drain();
       const std::int64_t now = monotonic_ns();
+      if (stop_requested()) {
+        if (stop_grace_until < 0) stop_grace_until = now + 2'000'000'000LL;
+        if (plant_end_.is_object() || now > stop_grace_until) break;
+      }
       if (now >= next_status) {
         print_status();
         next_status = now + 500'000'000;

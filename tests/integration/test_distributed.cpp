@@ -305,3 +305,33 @@ TEST(Distributed, LauncherNamesADeadNodeAndStopsTheOthers) {
   EXPECT_NE(run.output.find("doblab-controller died unexpectedly (signal 11"), std::string::npos) << run.output;
   expect_nothing_left(domain);
 }
+
+TEST(Distributed, InterruptStopsEveryNodeCleanly) {
+  TempDir dir;
+  const int domain = unique_domain(130);
+  CommandResult run;
+  std::thread launcher([&] {
+    run = doblab_run(fig6(), dir.str(), domain, "--set mode=realtime --set sample_time=1e-3 --set duration=30");
+  });
+  // Our launcher: the `doblab run` process carrying our domain.
+  // (anchored: not the `timeout` wrapper whose command line also names it)
+  const std::string find = "pgrep -f '^" + doblab_bin() + " run .*network.domain=" + std::to_string(domain) + "( |$)'";
+  std::string pid;
+  for (int i = 0; i < 300 && pid.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const auto r = run_command(find);
+    if (r.exit_code == 0) pid = r.output.substr(0, r.output.find('\n'));
+  }
+  ASSERT_FALSE(pid.empty());
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  ASSERT_EQ(::kill(std::stoi(pid), SIGINT), 0);  // what Ctrl-C delivers
+  launcher.join();
+  EXPECT_EQ(run.exit_code, 130) << run.output;
+  EXPECT_NE(run.output.find("interrupted"), std::string::npos) << run.output;
+  // The nodes flushed: the monitor has every sample the plant published, and the plant's record.
+  const json s = read_json(dir.str() + "/summary.json");
+  EXPECT_GT(s["samples"].get<int>(), 0);
+  EXPECT_LT(s["samples"].get<int>(), 30000);
+  EXPECT_EQ(s["timing"]["samples_received"], s["timing"]["samples_published"]);
+  expect_nothing_left(domain);
+}
