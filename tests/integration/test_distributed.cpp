@@ -47,6 +47,17 @@ void expect_nothing_left(int domain) {
   EXPECT_NE(r.exit_code, 0) << "left running:\n" << r.output;
 }
 
+// The pid of the first process whose command line matches `pattern` (pgrep -f), polled for up
+// to 15 s; empty if none appeared.
+std::string wait_for_pid(const std::string& pattern) {
+  for (int i = 0; i < 300; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const auto r = run_command("pgrep -f '" + pattern + "'");
+    if (r.exit_code == 0) return r.output.substr(0, r.output.find('\n'));
+  }
+  return {};
+}
+
 void expect_same_trajectory(const std::string& a, const std::string& b) {
   const std::string ta = read_text(a), tb = read_text(b);
   ASSERT_FALSE(ta.empty());
@@ -289,14 +300,8 @@ TEST(Distributed, LauncherNamesADeadNodeAndStopsTheOthers) {
   const int domain = unique_domain(120);
   CommandResult run;
   std::thread launcher([&] { run = doblab_run(fig6(), dir.str(), domain, "--set duration=20"); });
-  // Find the controller that our launcher started (its command line carries our domain).
-  const std::string find = "pgrep -f 'doblab-controller .*network.domain=" + std::to_string(domain) + "( |$)'";
-  std::string pid;
-  for (int i = 0; i < 300 && pid.empty(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    const auto r = run_command(find);
-    if (r.exit_code == 0) pid = r.output.substr(0, r.output.find('\n'));
-  }
+  // The controller that our launcher started (its command line carries our domain).
+  const std::string pid = wait_for_pid("doblab-controller .*network.domain=" + std::to_string(domain) + "( |$)");
   ASSERT_FALSE(pid.empty());
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   ASSERT_EQ(::kill(std::stoi(pid), SIGSEGV), 0);  // a simulated crash
@@ -313,15 +318,9 @@ TEST(Distributed, InterruptStopsEveryNodeCleanly) {
   std::thread launcher([&] {
     run = doblab_run(fig6(), dir.str(), domain, "--set mode=realtime --set sample_time=1e-3 --set duration=30");
   });
-  // Our launcher: the `doblab run` process carrying our domain.
-  // (anchored: not the `timeout` wrapper whose command line also names it)
-  const std::string find = "pgrep -f '^" + doblab_bin() + " run .*network.domain=" + std::to_string(domain) + "( |$)'";
-  std::string pid;
-  for (int i = 0; i < 300 && pid.empty(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    const auto r = run_command(find);
-    if (r.exit_code == 0) pid = r.output.substr(0, r.output.find('\n'));
-  }
+  // Our launcher: the `doblab run` process carrying our domain (anchored: not the `timeout`
+  // wrapper whose command line also names it).
+  const std::string pid = wait_for_pid("^" + doblab_bin() + " run .*network.domain=" + std::to_string(domain) + "( |$)");
   ASSERT_FALSE(pid.empty());
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   ASSERT_EQ(::kill(std::stoi(pid), SIGINT), 0);  // what Ctrl-C delivers
