@@ -320,7 +320,7 @@ TEST(Distributed, InterruptStopsEveryNodeCleanly) {
   });
   // Our launcher: the `doblab run` process carrying our domain (anchored: not the `timeout`
   // wrapper whose command line also names it).
-  const std::string pid = wait_for_pid("^" + doblab_bin() + " run .*network.domain=" + std::to_string(domain) + "( |$)");
+  const std::string pid = wait_for_pid(std::string("^").append(doblab_bin()) + " run .*network.domain=" + std::to_string(domain) + "( |$)");
   ASSERT_FALSE(pid.empty());
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   ASSERT_EQ(::kill(std::stoi(pid), SIGINT), 0);  // what Ctrl-C delivers
