@@ -1,9 +1,10 @@
 // Core micro-benchmarks: plant step (with and without friction), controller step, whole simulate
-// (samples/s as a counter, record = false). Run: ./doblab_microbench
+// (samples/s as a counter, record = false), one full analysis. Run: ./doblab_microbench
 #include <benchmark/benchmark.h>
 
 #include <string>
 
+#include "core/analysis/analyzer.hpp"
 #include "core/config.hpp"
 #include "core/controller.hpp"
 #include "core/servo_plant.hpp"
@@ -81,8 +82,23 @@ void BM_Simulate(benchmark::State& st, bool friction) {
   st.counters["samples/s"] = benchmark::Counter(static_cast<double>(samples), benchmark::Counter::kIsRate);
 }
 
+// The whole `doblab analyze` computation (inner, outer, continuous, intervals) of a scenario,
+// without and with a 1.5-sample loop delay.
+void BM_Analyze(benchmark::State& st, double delay_samples) {
+  const double whole = static_cast<double>(static_cast<int>(delay_samples));
+  Scenario a = fig6(false);
+  a.network.command_delay.samples = static_cast<int>(whole);
+  a.network.command_delay.fraction = delay_samples - whole;
+  for (auto _ : st) {
+    const analysis::AnalysisResult r = analysis::analyze(a);
+    benchmark::DoNotOptimize(&r);
+  }
+}
+
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_Analyze, fig6_no_delay, 0.0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Analyze, fig6_delay_1_5, 1.5)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PlantStep, frictionless, false);
 BENCHMARK_CAPTURE(BM_PlantStep, friction, true);
 BENCHMARK(BM_ControllerStep);
