@@ -10,12 +10,12 @@
 #include <condition_variable>
 #include <deque>
 #include <iostream>
-#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "core/controller.hpp"
 #include "core/link_model.hpp"
+#include "core/recent_window.hpp"
 #include "core/sample_check.hpp"
 #include "transport/node_main.hpp"
 #include "transport/qos.hpp"
@@ -173,10 +173,10 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
   void handle(const msg::State& st, std::int64_t arrival) {
     if (st.k() <= last_k_ && st.axis() == kAxis) {
       // A resend of a state already answered: answer it again, idempotently.
-      auto it = recent_.find(st.k());
-      if (it != recent_.end()) {
+      if (const msg::Command* answer = recent_.find(st.k())) {
         ++duplicates_;
-        command_w_.write(it->second);
+        msg::Command copy = *answer;
+        command_w_.write(copy);
         return;
       }
     }
@@ -199,8 +199,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
     last_command_.state_stamp_ns(st.stamp_ns());
     last_command_.stamp_ns(monotonic_ns());
     command_w_.write(last_command_);
-    recent_[st.k()] = last_command_;
-    if (recent_.size() > 128) recent_.erase(recent_.begin());
+    recent_.put(st.k(), last_command_);
     const std::int64_t compute = last_command_.stamp_ns() - t0;
     std::int64_t period_error = 0;
     if (last_arrival_ > 0) {
@@ -268,7 +267,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener {
   std::condition_variable queue_cv_;
   std::deque<Held> queue_;
   msg::Command last_command_;
-  std::map<std::int64_t, msg::Command> recent_;  // answers to the latest states, for resends
+  RecentWindow<msg::Command> recent_;  // answers to the latest states, for resends
   std::atomic<std::int64_t> received_{0};
   std::int64_t last_k_ = -1;
   std::int64_t last_arrival_ = 0;

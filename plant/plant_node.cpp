@@ -12,13 +12,13 @@
 #include <atomic>
 #include <cmath>
 #include <iostream>
-#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <vector>
 
 #include "core/link_model.hpp"
 #include "core/plant_loop.hpp"
+#include "core/recent_window.hpp"
 #include "core/sample_check.hpp"
 #include "transport/node_main.hpp"
 #include "transport/qos.hpp"
@@ -121,9 +121,10 @@ class PlantNode {
 
   // Idempotent resend of state k (best-effort lockstep), if it is still in the recent window.
   void resend_state(std::int64_t k) {
-    auto it = recent_states_.find(k);
-    if (it == recent_states_.end()) return;
-    state_w_.write(it->second);
+    const msg::State* st = recent_states_.find(k);
+    if (!st) return;
+    msg::State copy = *st;
+    state_w_.write(copy);
     ++stats_.states_resent;
   }
 
@@ -138,8 +139,7 @@ class PlantNode {
     state_w_.write(st);
     ++stats_.states_published;
     if (s_.mode == TimingMode::lockstep && s_.network.lockstep_qos == LockstepQos::best_effort) {
-      recent_states_[st.k()] = st;
-      if (recent_states_.size() > 128) recent_states_.erase(recent_states_.begin());
+      recent_states_.put(st.k(), st);
     }
     last_state_stamp_ = stamp;
   }
@@ -214,14 +214,13 @@ class PlantNode {
 
   // A second answer to a resent state: the same k and current as a command already applied.
   bool is_duplicate(const msg::Command& c) {
-    auto it = recent_applied_.find(c.k());
-    if (it == recent_applied_.end() || c.axis() != kAxis || it->second != c.current()) return false;
+    const double* applied = recent_applied_.find(c.k());
+    if (!applied || c.axis() != kAxis || *applied != c.current()) return false;
     ++stats_.duplicates;
     return true;
   }
   void remember_applied(const msg::Command& c) {
-    recent_applied_[c.k()] = c.current();
-    if (recent_applied_.size() > 128) recent_applied_.erase(recent_applied_.begin());
+    recent_applied_.put(c.k(), c.current());
   }
 
   void reject(Rejection r, std::int64_t k) {
@@ -453,8 +452,8 @@ class PlantNode {
   ProgressFile progress_;
   Stats stats_;
   double loop_seconds_ = 0.0;
-  std::map<std::int64_t, msg::State> recent_states_;
-  std::map<std::int64_t, double> recent_applied_;  // k -> current, for duplicate detection
+  RecentWindow<msg::State> recent_states_;  // for resends (best-effort lockstep)
+  RecentWindow<double> recent_applied_;      // k -> current applied, for duplicate detection
   std::int64_t last_applied_k_ = -1;
   std::int64_t last_state_stamp_ = 0;
   int missing_ = 0;
