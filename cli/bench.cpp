@@ -39,6 +39,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "cli/process.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/config.hpp"
 #include "core/simulator.hpp"
@@ -80,30 +81,9 @@ struct Spawned {
   pid_t pid = -1;
 };
 
-void redirect(const std::string& path, int target) {
-  if (path.empty()) return;
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) return;
-  ::dup2(fd, target);
-  ::close(fd);
-}
-
 Spawned spawn_process(const std::string& exe, const std::vector<std::string>& args, const std::string& out_path,
                       const std::string& err_path) {
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(exe.c_str()));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
-  if (pid == 0) {
-    redirect(out_path, STDOUT_FILENO);
-    redirect(err_path, STDERR_FILENO);
-    ::execv(exe.c_str(), argv.data());
-    std::fprintf(stderr, "doblab bench: cannot execute %s: %s\n", exe.c_str(), std::strerror(errno));
-    ::_exit(127);
-  }
-  return {pid};
+  return {cli::spawn_process(exe, args, out_path, err_path)};
 }
 
 struct Finished {
@@ -150,17 +130,7 @@ Finished wait_process(const Spawned& p, double timeout_s) {
   return f;
 }
 
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string tail_of(const std::string& path, std::size_t n = 600) {
-  const std::string s = read_text_file(path);
-  return s.size() > n ? "..." + s.substr(s.size() - n) : s;
-}
+std::string tail_of(const std::string& path, std::size_t n = 600) { return tail_of_file(path, n); }
 
 struct TempDir {
   fs::path path;

@@ -23,6 +23,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "cli/process.hpp"
 #include "core/config.hpp"
 #include "core/run_output.hpp"
 
@@ -81,40 +82,9 @@ std::string describe(int status) {
   return "status " + std::to_string(status);
 }
 
-pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(exe.c_str()));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
-  if (pid == 0) {
-    if (!log.empty()) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, STDOUT_FILENO);
-        ::dup2(fd, STDERR_FILENO);
-        ::close(fd);
-      }
-    }
-    ::execv(exe.c_str(), argv.data());
-    std::fprintf(stderr, "doblab run: cannot execute %s: %s\n", exe.c_str(), std::strerror(errno));
-    ::_exit(127);
-  }
-  return pid;
-}
-
-std::string tail(const std::string& path, std::size_t bytes) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string s = ss.str();
-  return s.size() > bytes ? "..." + s.substr(s.size() - bytes) : s;
-}
-
 // Removes Fast DDS shared-memory segments that no live process uses (left by killed nodes).
 void clean_shared_memory() {
-  const pid_t pid = spawn("/usr/bin/fastdds", {"shm", "clean"}, "/dev/null");
+  const pid_t pid = spawn_process("/usr/bin/fastdds", {"shm", "clean"}, "/dev/null", "/dev/null");
   for (int i = 0; i < 500; ++i) {
     int st = 0;
     if (waitpid(pid, &st, WNOHANG) == pid) return;
@@ -258,7 +228,8 @@ int cmd_run(const Args& args) {
     argv.insert(argv.end(), extra.begin(), extra.end());
     Child c;
     c.name = name;
-    c.pid = spawn(bins + "/doblab-" + name, argv, log_to_file ? dir + "/" + name + ".log" : "");
+    const std::string log = log_to_file ? dir + "/" + name + ".log" : "";
+    c.pid = spawn_process(bins + "/doblab-" + name, argv, log, log);
     c.running = true;
     children.push_back(c);
   };
@@ -358,7 +329,7 @@ int cmd_run(const Args& args) {
     std::cerr << "doblab run: FAILED: " << *failure << "\n";
     for (const auto& c : children) {
       if (c.name != "monitor" && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) {
-        std::cerr << "--- " << c.name << ".log (tail) ---\n" << tail(dir + "/" + c.name + ".log", 1500) << "\n";
+        std::cerr << "--- " << c.name << ".log (tail) ---\n" << tail_of_file(dir + "/" + c.name + ".log", 1500) << "\n";
       }
     }
     return g_signal ? 130 : 1;
