@@ -84,7 +84,6 @@ class MonitorNode {
   void drain() {
     msg::Telemetry tm;
     while (telemetry_r_.take(tm)) {
-      ++telemetry_messages_;
       for (const auto& p : tm.samples()) plant_[p.k()] = p;
     }
     msg::ControllerStatus cs;
@@ -211,7 +210,6 @@ class MonitorNode {
   json plant_end_;
   json controller_end_;
   std::int64_t watchdog_trips_ = 0;
-  std::int64_t telemetry_messages_ = 0;
   std::int64_t last_status_k_ = 0;
   std::int64_t misses_seen_ = 0;
 };

@@ -141,7 +141,6 @@ class PlantNode {
     if (s_.mode == TimingMode::lockstep && s_.network.lockstep_qos == LockstepQos::best_effort) {
       recent_states_.put(st.k(), st);
     }
-    last_state_stamp_ = stamp;
   }
 
   msg::PlantSample truth(const PlantRecord& r) const {
@@ -182,8 +181,8 @@ class PlantNode {
   }
 
   // ---- lockstep ----
-  // Takes every command that has arrived and hands the valid ones to the plant loop.
-  // Returns the latency of command `awaited` if it was among them.
+  // Takes every command that has arrived and hands the valid ones to the plant loop; sets
+  // `latency_for_k` when the answer to state `current_k` is among them.
   void drain_lockstep(std::int64_t& latency_for_k, std::int64_t current_k) {
     msg::Command c;
     while (command_r_.take(c)) {
@@ -232,7 +231,7 @@ class PlantNode {
 
   int run_lockstep() {
     // Wall-clock bound for one awaited command before it counts as missing; with best-effort
-    // topics the state is resent every `resend_after` meanwhile (the controller answers a resend
+    // topics the state is resent every `slice` meanwhile (the controller answers a resend
     // idempotently).
     const std::int64_t give_up_after = 100'000'000;
     const bool resend = s_.network.lockstep_qos == LockstepQos::best_effort;
@@ -455,7 +454,6 @@ class PlantNode {
   RecentWindow<msg::State> recent_states_;  // for resends (best-effort lockstep)
   RecentWindow<double> recent_applied_;      // k -> current applied, for duplicate detection
   std::int64_t last_applied_k_ = -1;
-  std::int64_t last_state_stamp_ = 0;
   int missing_ = 0;
   bool tripped_ = false;
   bool applied_this_interval_ = false;
