@@ -41,7 +41,8 @@ const char* kRunHelp =
     "\n"
     "  --kill NAME@TIME   kill node NAME (plant | controller | monitor) with SIGKILL when the\n"
     "                     simulated time reaches TIME s (e.g. controller@0.3 trips the watchdog)\n"
-    "  --no-monitor       run without the monitor (no run directory; for benchmarks)\n"
+    "  --no-monitor       run without the monitor (summary.json then holds only the nodes'\n"
+    "                     end records; for benchmarks)\n"
     "  --match-timeout S  how long each node waits for its peers (default 15)\n"
     "  --timeout S        bound on the whole run (default: duration-based)\n"
     "Ctrl-C stops all nodes cleanly. Exit 1 if a node fails, naming it.\n";
@@ -122,6 +123,32 @@ void remove_orphaned_datasharing(const std::vector<std::string>& before) {
   for (const auto& name : datasharing_segments()) {
     if (std::find(before.begin(), before.end(), name) != before.end()) continue;
     if (!mapped_by_any_process(name)) std::filesystem::remove("/dev/shm/" + name);
+  }
+}
+
+// Without a monitor there is no trajectory: summary.json then holds the plant's and the
+// controller's end records (from their logs), e.g. for benchmarks.
+void write_plant_only_summary(const Scenario& s, const std::string& dir) {
+  auto end_record = [&](const std::string& node) {
+    std::istringstream lines(read_text_file(dir + "/" + node + ".log"));
+    const std::string marker = "doblab-" + node + ": done: ";
+    nlohmann::json record;
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind(marker, 0) == 0) record = nlohmann::json::parse(line.substr(marker.size()), nullptr, false);
+    }
+    return record.is_discarded() ? nlohmann::json() : record;
+  };
+  const nlohmann::json plant = end_record("plant");
+  write_json(dir + "/summary.json", nlohmann::json{{"command", "run"},
+                                                   {"monitor", false},
+                                                   {"mode", to_string(s.mode)},
+                                                   {"scenario", scenario_json(s)},
+                                                   {"plant", plant},
+                                                   {"controller", end_record("controller")}});
+  if (plant.is_object()) {
+    std::cout << "  (no monitor) samples " << plant.value("samples", 0LL) << "   steps/s "
+              << plant.value("steps_per_second", 0.0) << "   deadline misses " << plant.value("deadline_misses", 0LL)
+              << "   watchdog trips " << plant.value("watchdog_trips", 0LL) << "\n";
   }
 }
 
@@ -324,7 +351,11 @@ int cmd_run(const Args& args) {
     std::cout << " " << c.name << "=" << describe(c.status) << (c.killed_by_us && !g_signal ? " (killed by --kill)" : "");
   }
   std::cout << "\n";
-  if (monitor) print_report(s, dir);
+  if (monitor) {
+    print_report(s, dir);
+  } else {
+    write_plant_only_summary(s, dir);
+  }
   if (failure) {
     std::cerr << "doblab run: FAILED: " << *failure << "\n";
     for (const auto& c : children) {

@@ -334,3 +334,17 @@ TEST(Distributed, InterruptStopsEveryNodeCleanly) {
   EXPECT_EQ(s["timing"]["samples_received"], s["timing"]["samples_published"]);
   expect_nothing_left(domain);
 }
+
+TEST(Distributed, WithoutMonitorTheSummaryHoldsTheNodesEndRecords) {
+  TempDir dir;
+  const int domain = unique_domain(140);
+  const auto run = doblab_run(fig6(), dir.str(), domain, "--no-monitor --set duration=0.5");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json s = read_json(dir.str() + "/summary.json");
+  EXPECT_FALSE(s["monitor"].get<bool>());
+  EXPECT_EQ(s["plant"]["samples"], 5000);
+  EXPECT_EQ(s["plant"]["commands_applied"], 5000);
+  EXPECT_EQ(s["controller"]["steps"], 5000);
+  EXPECT_GT(s["plant"]["steps_per_second"].get<double>(), 0.0);
+  expect_nothing_left(domain);
+}
