@@ -348,3 +348,16 @@ TEST(Distributed, WithoutMonitorTheSummaryHoldsTheNodesEndRecords) {
   EXPECT_GT(s["plant"]["steps_per_second"].get<double>(), 0.0);
   expect_nothing_left(domain);
 }
+
+TEST(Distributed, DemoPredictsObservesAndMatchesTheReference) {
+  TempDir dir;
+  const int domain = unique_domain(150);
+  const auto r = run_command("timeout -k 10 240 " + doblab_bin() + " demo --out " + dir.str() +
+                             " --set network.domain=" + std::to_string(domain));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("x = αgT_s = 0.1; inner pole 0.9"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("verdict: every constraint met"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("telemetry samples received 10000 of 10000 published"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bit for bit: yes"), std::string::npos) << r.output;
+  expect_nothing_left(domain);
+}
