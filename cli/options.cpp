@@ -1,5 +1,7 @@
 #include "cli/options.hpp"
 
+#include "core/number_text.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -52,15 +54,9 @@ bool has_flag(const std::vector<std::string>& rest, const std::string& flag) {
 }
 
 double parse_double(const std::string& flag, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !std::isfinite(v)) throw UsageError(flag + ": expected a number, got '" + text + "'");
-  return v;
+  const auto v = parse_finite_number(text);
+  if (!v) throw UsageError(flag + ": expected a number, got '" + text + "'");
+  return *v;
 }
 
 }  // namespace doblab::cli

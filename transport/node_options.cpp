@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "core/config.hpp"
+#include "core/number_text.hpp"
 
 namespace doblab::transport {
 
@@ -37,9 +38,9 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
       o.out = value();
     } else if (a == "--match-timeout") {
       const std::string v = value();
-      char* end = nullptr;
-      o.match_timeout = std::strtod(v.c_str(), &end);
-      if (!end || *end || !(o.match_timeout > 0.0 && o.match_timeout <= 3600.0)) {
+      const auto seconds = parse_finite_number(v);
+      o.match_timeout = seconds.value_or(0.0);
+      if (!(o.match_timeout > 0.0 && o.match_timeout <= 3600.0)) {
         usage_error(program, "--match-timeout: expected seconds in (0, 3600], got '" + v + "'");
       }
     } else if (a == "--progress-file") {

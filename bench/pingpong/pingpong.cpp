@@ -36,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "core/number_text.hpp"
 #include "core/metrics.hpp"
 #include "transport/clock.hpp"
 #include "transport/qos.hpp"
@@ -90,15 +91,9 @@ struct Options {
 }
 
 double number(const std::string& flag, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !std::isfinite(v)) usage(flag + ": expected a number, got '" + text + "'");
-  return v;
+  const auto v = parse_finite_number(text);
+  if (!v) usage(flag + ": expected a number, got '" + text + "'");
+  return *v;
 }
 
 Options parse(int argc, char** argv) {
