@@ -12,7 +12,6 @@
 #include <atomic>
 #include <cmath>
 #include <iostream>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -20,6 +19,7 @@
 #include "core/plant_loop.hpp"
 #include "core/recent_window.hpp"
 #include "core/sample_check.hpp"
+#include "transport/arrival_inbox.hpp"
 #include "transport/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
@@ -289,33 +289,16 @@ class PlantNode {
   }
 
   // ---- realtime ----
-  struct Arrival {
-    msg::Command c;
-    std::int64_t at_ns;  // arrival + injected command delay
-  };
-  struct Inbox : eprosima::fastdds::dds::DataReaderListener {
-    std::mutex m;
-    std::vector<msg::Command> items;
-    std::vector<std::int64_t> stamps;
-    void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
-      msg::Command c;
-      eprosima::fastdds::dds::SampleInfo info;
-      while (r->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data) continue;
-        const std::int64_t now = monotonic_ns();
-        std::lock_guard<std::mutex> lock(m);
-        items.push_back(c);
-        stamps.push_back(now);
-      }
-    }
-  };
+  // Arrival instants are stamped in the DDS receive thread; at_ns later also carries the
+  // injected command-path delay.
+  using Inbox = ArrivalInbox<msg::Command>;
+  using Arrival = Inbox::Arrival;
 
   int run_realtime() {
     const std::int64_t ts_ns = std::llround(s_.sample_time * 1e9);
     LinkModel command_link(s_.network.command_delay, s_.network.loss.command, s_.network.loss, 2);
     std::vector<Arrival> pending;
-    std::vector<msg::Command> batch;
-    std::vector<std::int64_t> stamps;
+    std::vector<Arrival> batch;
     const std::int64_t t0 = monotonic_ns() + 20'000'000;
     std::int64_t last_deadline = t0;
     msg::PlantSample rec;
@@ -326,21 +309,15 @@ class PlantNode {
       if (wake - deadline > ts_ns) ++stats_.overruns;
       if (j > 0) {
         // Interval j−1 = [deadline_{j−1}, deadline_j): apply the commands that arrived in it.
-        {
-          std::lock_guard<std::mutex> lock(inbox_.m);
-          batch.swap(inbox_.items);
-          stamps.swap(inbox_.stamps);
-        }
-        for (std::size_t i = 0; i < batch.size(); ++i) {
+        inbox_.take_all(batch);
+        for (const Arrival& a : batch) {
           const LinkDecision d = command_link.next();
           if (d.lost) {
             ++stats_.commands_lost_by_model;
             continue;
           }
-          pending.push_back({batch[i], stamps[i] + std::llround(d.delay_samples * static_cast<double>(ts_ns))});
+          pending.push_back({a.sample, a.at_ns + std::llround(d.delay_samples * static_cast<double>(ts_ns))});
         }
-        batch.clear();
-        stamps.clear();
         apply_arrivals(pending, last_deadline, deadline, ts_ns, rec);
         loop_.advance();
         if (loop_.finished()) {
@@ -372,7 +349,7 @@ class PlantNode {
     std::sort(pending.begin(), pending.end(), [](const Arrival& a, const Arrival& b) { return a.at_ns < b.at_ns; });
     std::size_t used = 0;
     for (; used < pending.size() && pending[used].at_ns < end; ++used) {
-      const msg::Command& c = pending[used].c;
+      const msg::Command& c = pending[used].sample;
       const Rejection r = check_command(c.axis(), kAxis, c.k(), c.current(), last_applied_k_, interval_k);
       if (r != Rejection::none) {
         reject(r, c.k());

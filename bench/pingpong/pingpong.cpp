@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "core/number_text.hpp"
+#include "transport/arrival_inbox.hpp"
 #include "core/metrics.hpp"
 #include "transport/clock.hpp"
 #include "transport/qos.hpp"
@@ -365,33 +366,26 @@ class Ping {
 
   // Periodic mode, structured as doblab-plant's realtime loop: sleep to deadline j, close period
   // j-1 (its pong must have arrived before deadline j), publish ping j stamped with deadline j.
-  // Pongs are stamped on arrival by a listener (as the plant's command inbox), not waited for.
-  struct Arrivals : eprosima::fastdds::dds::DataReaderListener {
-    std::vector<std::atomic<std::int64_t>> at;
-    explicit Arrivals(std::size_t n) : at(n) {
-      for (auto& a : at) a.store(-1, std::memory_order_relaxed);
-    }
-    long stray = 0;
-    void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
-      msg::Command c;
-      eprosima::fastdds::dds::SampleInfo info;
-      while (r->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data) continue;
-        const std::int64_t now = monotonic_ns();
-        if (c.k() >= 0 && c.k() < static_cast<std::int64_t>(at.size())) {
-          std::int64_t expected = -1;
-          at[static_cast<std::size_t>(c.k())].compare_exchange_strong(expected, now);
-        } else {
-          ++stray;
-        }
-      }
-    }
-  };
-
+  // Pongs are stamped on arrival by the plant's command inbox (ArrivalInbox), not waited for,
+  // and collected once per period as the plant does.
   int periodic(json& out) {
     const long total = o_.warmup + o_.count;
-    Arrivals arrivals(static_cast<std::size_t>(total));
-    r_.get()->set_listener(&arrivals, eprosima::fastdds::dds::StatusMask::data_available());
+    ArrivalInbox<msg::Command> inbox;
+    std::vector<ArrivalInbox<msg::Command>::Arrival> batch;
+    std::vector<std::int64_t> arrived(static_cast<std::size_t>(total), -1);  // first pong per k
+    long stray = 0;
+    auto collect = [&] {
+      inbox.take_all(batch);
+      for (const auto& a : batch) {
+        const std::int64_t k = a.sample.k();
+        if (k < 0 || k >= total) {
+          ++stray;
+        } else if (arrived[static_cast<std::size_t>(k)] < 0) {
+          arrived[static_cast<std::size_t>(k)] = a.at_ns;
+        }
+      }
+    };
+    r_.get()->set_listener(&inbox, eprosima::fastdds::dds::StatusMask::data_available());
     const SchedulingResult sched = setup_realtime_scheduling(o_.try_fifo, 80);
     if (!sched.warning.empty()) std::cerr << "doblab-pingpong ping: warning: " << sched.warning << "\n";
     const std::int64_t ts = seconds_ns(o_.period);
@@ -404,18 +398,20 @@ class Ping {
       }
       const std::int64_t deadline = t0 + j * ts;
       sleep_until_ns(deadline);
+      collect();
       if (j == total) break;  // period total-1 closed at this deadline
       wake[static_cast<std::size_t>(j)] = monotonic_ns();
       sent[static_cast<std::size_t>(j)] = monotonic_ns();
       send(j, deadline);
     }
     r_.get()->set_listener(nullptr);
+    collect();
     std::vector<double> rtt_deadline_us, rtt_send_us, wake_us;
     long overruns = 0, late_wakes = 0, missed = 0;
     for (long j = o_.warmup; j < total; ++j) {
       const auto i = static_cast<std::size_t>(j);
       const std::int64_t deadline = t0 + j * ts, next = deadline + ts;
-      const std::int64_t at = arrivals.at[i].load();
+      const std::int64_t at = arrived[i];
       const bool late = wake[i] - deadline > ts;  // as the plant's overruns
       const bool got = at >= 0 && at < next;
       wake_us.push_back(static_cast<double>(wake[i] - deadline) / 1e3);
@@ -436,7 +432,7 @@ class Ping {
     out["rtt_us"] = pct_json(rtt_deadline_us);  // from the deadline, as doblab's command latency
     out["rtt_from_send_us"] = pct_json(rtt_send_us);
     out["wake_latency_us"] = pct_json(wake_us);
-    out["stray_replies"] = arrivals.stray;
+    out["stray_replies"] = stray;
     out["scheduling"] = json{{"policy", sched.policy}, {"priority", sched.priority},
                              {"memory_locked", sched.memory_locked}, {"timer_slack_ns", sched.timer_slack_ns}};
     return 0;
