@@ -42,7 +42,7 @@ SampleFate PlantLoop::fate() {
   if (f.command_delivered) {
     expected_[k_] = f.loop_delay_samples;
   } else if (f.state_delivered) {
-    lost_by_model_[k_] = true;
+    lost_by_model_.insert(k_);
   }
   return f;
 }

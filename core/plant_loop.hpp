@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <map>
+#include <set>
 #include <optional>
 #include <vector>
 
@@ -82,7 +83,7 @@ class PlantLoop {
   std::int64_t k_ = 0;
   bool diverged_ = false;
   std::map<std::int64_t, double> expected_;  // command k -> loop delay, not yet received
-  std::map<std::int64_t, bool> lost_by_model_;  // commands the link model drops (k -> true)
+  std::set<std::int64_t> lost_by_model_;      // commands the link model drops
   std::vector<ZohPiece> pieces_;
 };
 
