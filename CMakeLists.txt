@@ -39,11 +39,19 @@ target_link_libraries(doblab_types PUBLIC fastrtps fastcdr)
 set_target_properties(doblab_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- core: no DDS ----
-file(GLOB DOBLAB_CORE_SRC CONFIGURE_DEPENDS core/*.cpp core/analysis/*.cpp)
+file(GLOB DOBLAB_CORE_SRC CONFIGURE_DEPENDS core/*.cpp core/analysis/*.cpp core/runtime/*.cpp)
 add_library(doblab_core STATIC ${DOBLAB_CORE_SRC})
 target_include_directories(doblab_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(doblab_core PUBLIC Eigen3::Eigen yaml-cpp)
 target_compile_options(doblab_core PRIVATE ${DOBLAB_WARNINGS})
+# `doblab --version`: git describe at configure time (only core/version.cpp sees it).
+execute_process(COMMAND git describe --always --dirty --tags WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE DOBLAB_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT DOBLAB_GIT_DESCRIBE)
+  set(DOBLAB_GIT_DESCRIBE ${PROJECT_VERSION})
+endif()
+set_source_files_properties(core/version.cpp PROPERTIES
+  COMPILE_DEFINITIONS DOBLAB_VERSION="${PROJECT_VERSION}-${DOBLAB_GIT_DESCRIBE}")
 
 # ---- transport: Fast DDS ----
 file(GLOB DOBLAB_TRANSPORT_SRC CONFIGURE_DEPENDS transport/*.cpp)

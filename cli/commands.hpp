@@ -15,5 +15,6 @@ int cmd_analyze(const Args& args);
 int cmd_design(const Args& args);
 int cmd_bench(const Args& args);
 int cmd_demo(const Args& args);
+int cmd_runs(const Args& args);
 
 }  // namespace doblab::cli

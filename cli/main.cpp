@@ -6,6 +6,7 @@
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "core/config.hpp"
+#include "core/version.hpp"
 
 namespace {
 
@@ -21,8 +22,11 @@ const char* kHelp =
     "  design ...        largest DOb bandwidth and nominal-inertia range meeting Eq. 13/14\n"
     "  bench             benchmarks against a bare Fast DDS baseline\n"
     "  demo              the paper's Fig. 6 regulation case, end to end\n"
+    "  runs [--domain N] the doblab sessions alive on a DDS domain\n"
     "\n"
-    "`doblab COMMAND --help` describes each command. Exit codes: 0 ok, 1 failure, 2 bad input.\n";
+    "`doblab COMMAND --help` describes each command; `doblab --version` prints the version.\n"
+    "Exit codes: 0 ok, 1 failure (a node died, a record is incomplete), 2 bad input, 3 peers never\n"
+    "appeared, 130 interrupted.\n";
 
 }  // namespace
 
@@ -30,7 +34,12 @@ int main(int argc, char** argv) {
   using namespace doblab::cli;
   const std::map<std::string, int (*)(const Args&)> commands{
       {"simulate", cmd_simulate}, {"run", cmd_run},     {"analyze", cmd_analyze},
-      {"design", cmd_design},     {"bench", cmd_bench}, {"demo", cmd_demo}};
+      {"design", cmd_design},     {"bench", cmd_bench}, {"demo", cmd_demo},
+      {"runs", cmd_runs}};
+  if (argc == 2 && !std::strcmp(argv[1], "--version")) {
+    std::cout << "doblab " << doblab::version() << "\n";
+    return 0;
+  }
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     std::cout << kHelp;
     return argc < 2 ? 2 : 0;

@@ -2,9 +2,7 @@
 // scenario, injects --kill faults at simulated times, stops everything on Ctrl-C or when a child
 // dies unexpectedly (naming it), leaves no orphan and no shared-memory segment behind, and prints
 // the run report from the monitor's summary.json.
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,7 +23,11 @@
 #include "cli/options.hpp"
 #include "cli/process.hpp"
 #include "core/config.hpp"
+#include "core/run_identity.hpp"
 #include "core/run_output.hpp"
+#include "core/runtime/session.hpp"
+#include "core/version.hpp"
+#include "transport/launcher_link.hpp"
 
 namespace doblab::cli {
 
@@ -55,6 +57,7 @@ struct Child {
   pid_t pid = -1;
   bool running = false;
   bool killed_by_us = false;  // --kill fault or shutdown
+  bool killed_by_fault = false;  // --kill
   int status = 0;
 };
 
@@ -126,25 +129,28 @@ void remove_orphaned_datasharing(const std::vector<std::string>& before) {
   }
 }
 
-// Without a monitor there is no trajectory: summary.json then holds the plant's and the
-// controller's end records (from their logs), e.g. for benchmarks.
-void write_plant_only_summary(const Scenario& s, const std::string& dir) {
-  auto end_record = [&](const std::string& node) {
-    std::istringstream lines(read_text_file(dir + "/" + node + ".log"));
-    const std::string marker = "doblab-" + node + ": done: ";
-    nlohmann::json record;
-    for (std::string line; std::getline(lines, line);) {
-      if (line.rfind(marker, 0) == 0) record = nlohmann::json::parse(line.substr(marker.size()), nullptr, false);
-    }
-    return record.is_discarded() ? nlohmann::json() : record;
-  };
-  const nlohmann::json plant = end_record("plant");
+// Without a monitor (or when it died) there is no trajectory: summary.json then holds the
+// plant's and the controller's end records as they came over DDS, and says what is missing.
+void write_summary_without_monitor(const Scenario& s, const std::string& dir, const transport::LauncherLink& link,
+                                   bool monitor_requested, const std::string& run_id) {
+  const nlohmann::json& plant = link.plant_end();
+  nlohmann::json missing = nlohmann::json::array();
+  if (monitor_requested) missing.push_back("trajectory.csv, timing.csv (the monitor died)");
+  if (!plant.is_object()) missing.push_back("plant end record");
+  if (!link.controller_end().is_object()) missing.push_back("controller end record");
   write_json(dir + "/summary.json", nlohmann::json{{"command", "run"},
                                                    {"monitor", false},
                                                    {"mode", to_string(s.mode)},
+                                                   {"run_id", run_id},
+                                                   {"version", version()},
+                                                   {"complete", !monitor_requested && plant.is_object() &&
+                                                                    link.controller_end().is_object()},
+                                                   {"missing", missing},
+                                                   {"deterministic", s.mode == TimingMode::lockstep && plant.is_object() &&
+                                                                         plant.value("deterministic", false)},
                                                    {"scenario", scenario_json(s)},
                                                    {"plant", plant},
-                                                   {"controller", end_record("controller")}});
+                                                   {"controller", link.controller_end()}});
   if (plant.is_object()) {
     std::cout << "  (no monitor) samples " << plant.value("samples", 0LL) << "   steps/s "
               << plant.value("steps_per_second", 0.0) << "   deadline misses " << plant.value("deadline_misses", 0LL)
@@ -225,18 +231,14 @@ int cmd_run(const Args& args) {
   const std::string dir = a.out.value_or(s.output_dir + "/" + s.name + "-run");
   std::filesystem::create_directories(dir);
   std::filesystem::remove(dir + "/summary.json");
-  const std::string progress_path = dir + "/.progress";
-  std::int64_t* progress = nullptr;
-  {
-    const int fd = ::open(progress_path.c_str(), O_RDWR | O_CREAT | O_TRUNC, 0644);
-    if (fd < 0 || ::ftruncate(fd, sizeof(std::int64_t)) != 0) throw std::runtime_error("cannot create " + progress_path);
-    void* p = ::mmap(nullptr, sizeof(std::int64_t), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-    ::close(fd);
-    if (p == MAP_FAILED) throw std::runtime_error("cannot map " + progress_path);
-    progress = static_cast<std::int64_t*>(p);
-  }
+  // The session: one run id for the three nodes; progress and end records come over DDS.
+  const transport::SessionIdentity session = transport::SessionIdentity::of(s, runtime::new_run_id());
+  const std::string run_id = runtime::run_id_text(session.run_id);
+  transport::LauncherLink link(s, session);
+  write_run_identity(dir, s, run_id, session.digest);
 
-  std::vector<std::string> common{"--config", a.config, "--match-timeout", std::to_string(match_timeout)};
+  std::vector<std::string> common{"--config", a.config, "--match-timeout", std::to_string(match_timeout),
+                                  "--run-id", run_id};
   for (const auto& o : a.overrides) {
     common.push_back("--set");
     common.push_back(o);
@@ -264,7 +266,7 @@ int cmd_run(const Args& args) {
             << s.samples() << " samples, domain " << s.network.domain << ") -> " << dir << "\n";
   if (monitor) start("monitor", {"--out", dir}, false);
   start("controller", {}, true);
-  start("plant", {"--progress-file", progress_path}, true);
+  start("plant", {}, true);
 
   const auto t_start = std::chrono::steady_clock::now();
   std::optional<std::string> failure;
@@ -318,13 +320,14 @@ int cmd_run(const Args& args) {
       killed_any = true;
       stop_deadline = std::chrono::steady_clock::now() + std::chrono::hours(1);
     }
-    const double sim_time = static_cast<double>(__atomic_load_n(progress, __ATOMIC_RELAXED)) * s.sample_time;
+    const double sim_time = static_cast<double>(link.poll()) * s.sample_time;
     for (auto& k : kills) {
       if (k.done || sim_time < k.time) continue;
       k.done = true;
       for (auto& c : children) {
         if (c.name == k.name && c.running) {
           c.killed_by_us = true;
+          c.killed_by_fault = true;
           kill(c.pid, SIGKILL);
           killed_any = true;
           std::cout << "doblab run: fault injected: killed doblab-" << c.name << " (pid " << c.pid << ") at t=" << sim_time
@@ -339,8 +342,7 @@ int cmd_run(const Args& args) {
     const bool kill_pending = std::any_of(kills.begin(), kills.end(), [](const KillAt& k) { return !k.done; });
     std::this_thread::sleep_for(std::chrono::microseconds(kill_pending ? 300 : 5000));
   }
-  ::munmap(progress, sizeof(std::int64_t));
-  std::filesystem::remove(progress_path);
+  link.poll();
   if (killed_any) {
     clean_shared_memory();
     remove_orphaned_datasharing(segments_before);
@@ -348,14 +350,22 @@ int cmd_run(const Args& args) {
 
   std::cout << "doblab run: nodes finished:";
   for (const auto& c : children) {
-    std::cout << " " << c.name << "=" << describe(c.status) << (c.killed_by_us && !g_signal ? " (killed by --kill)" : "");
+    std::cout << " " << c.name << "=" << describe(c.status) << (c.killed_by_fault ? " (killed by --kill)" : "");
   }
   std::cout << "\n";
-  if (monitor) {
+  const auto monitor_child = std::find_if(children.begin(), children.end(), [](const Child& c) { return c.name == "monitor"; });
+  const bool monitor_ok = monitor_child != children.end() && WIFEXITED(monitor_child->status) &&
+                          std::filesystem::exists(dir + "/summary.json");
+  if (monitor && monitor_ok) {
     print_report(s, dir);
   } else {
-    write_plant_only_summary(s, dir);
+    write_summary_without_monitor(s, dir, link, monitor, run_id);
+    if (monitor) std::cout << "  the monitor died: summary.json says complete: false and what is missing\n";
   }
+  std::cout << "  session " << run_id << "\n";
+  // A node killed by --kill is a fault the user asked for, but the record of that run is
+  // incomplete when it was the monitor: exit 1 so that scripts notice.
+  if (!failure && monitor && !monitor_ok) failure = "doblab-monitor died: the record is incomplete";
   if (failure) {
     std::cerr << "doblab run: FAILED: " << *failure << "\n";
     for (const auto& c : children) {

@@ -4,7 +4,9 @@
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "core/config.hpp"
+#include "core/run_identity.hpp"
 #include "core/run_output.hpp"
+#include "core/runtime/session.hpp"
 #include "core/simulator.hpp"
 
 namespace doblab::cli {
@@ -13,7 +15,8 @@ static const char* kSimulateHelp =
     "usage: doblab simulate CONFIG [--out DIR] [--set key.path=value]...\n"
     "\n"
     "Runs the scenario in one process (plant, sensor, controller and the delay/loss model in\n"
-    "simulated time) and writes DIR/trajectory.csv and DIR/summary.json.\n"
+    "simulated time) with the same engines as the nodes, and writes DIR/trajectory.csv,\n"
+    "DIR/summary.json, DIR/scenario.resolved.yaml and DIR/run.json.\n"
     "DIR defaults to <output.dir>/<name>-simulate.\n";
 
 int cmd_simulate(const Args& args) {
@@ -34,8 +37,11 @@ int cmd_simulate(const Args& args) {
   j["scenario"] = scenario_json(s);
   j["states_lost"] = r.states_lost;
   j["commands_lost"] = r.commands_lost;
+  j["deterministic"] = true;
+  j["complete"] = true;
   write_json(dir + "/summary.json", j);
-  std::cout << human_summary(s, sum) << "  wrote " << dir << "/{trajectory.csv,summary.json}\n";
+  write_run_identity(dir, s, "", runtime::digest_of(runtime::canonical_text(s)), "simulate");
+  std::cout << human_summary(s, sum) << "  wrote " << dir << "/{trajectory.csv,summary.json,scenario.resolved.yaml,run.json}\n";
   return 0;
 }
 

@@ -14,6 +14,10 @@
 
 namespace doblab {
 
+// The named seeded streams of the two paths: every process draws a path's fate from its stream.
+inline constexpr std::uint64_t kStateStream = 1;
+inline constexpr std::uint64_t kCommandStream = 2;
+
 struct LinkDecision {
   bool lost = false;
   double delay_samples = 0.0;

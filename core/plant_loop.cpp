@@ -4,11 +4,6 @@
 
 namespace doblab {
 
-namespace {
-constexpr std::uint64_t kStateStream = 1;
-constexpr std::uint64_t kCommandStream = 2;
-}  // namespace
-
 PlantLoop::PlantLoop(const Scenario& s)
     : ts_(s.sample_time),
       n_(s.samples()),

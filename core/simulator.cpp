@@ -1,44 +1,50 @@
 #include "core/simulator.hpp"
 
+#include "core/runtime/controller_engine.hpp"
+#include "core/runtime/plant_engine.hpp"
+
 namespace doblab {
 
+// The same engines as the nodes, connected by function calls instead of DDS ports: a state
+// goes straight to the controller engine and its command straight back to the plant engine,
+// which applies the link model's fate exactly as the plant node does.
 SimulationResult simulate(const Scenario& s, bool record) {
   SimulationResult r;
   if (record) r.samples.reserve(static_cast<std::size_t>(s.samples()));
-  PlantLoop loop(s);
-  const ControllerConfig cc = ControllerConfig::from(s);
-  ControllerState cs;
+  runtime::NullEventSink events;
+  runtime::PlantEngine plant(s, events);
+  runtime::ControllerEngine controller(s, events);
+  auto no_clock = [] { return std::int64_t{0}; };
   ControllerOutput last;
-  while (!loop.finished()) {
-    const Measurement m = loop.sample();
+  while (!plant.finished()) {
+    const runtime::PlantEngine::Sample smp = plant.begin_sample();
     SampleRecord rec;
-    if (loop.diverged()) {
+    if (plant.diverged()) {
       r.diverged = true;
-      r.t_diverge = loop.t();
-      rec.plant = loop.record();
+      r.t_diverge = plant.t();
+      rec.plant = plant.loop().record();
       rec.controller = last;
       if (record) r.samples.push_back(rec);
       break;
     }
-    const SampleFate f = loop.fate();
-    if (f.state_delivered) {
-      last = controller_step(cc, cs, loop.k(), m.q, m.v);
-      if (f.command_delivered) {
-        loop.command(loop.k(), last.current);
-      } else {
-        ++r.commands_lost;
-      }
+    rec.state_delivered = smp.publish;
+    rec.command_delivered = false;
+    if (smp.publish) {
+      const runtime::StateMsg st{runtime::kAxis, plant.k(), plant.t(), smp.m.q, smp.m.v, 0};
+      const runtime::ControllerReply reply = controller.on_state(st, true, 0, no_clock);
+      last = reply.record.out;
+      rec.command_delivered = plant.offer(reply.command, true, 0) == runtime::Offer::applied;
+      if (!rec.command_delivered) ++r.commands_lost;
     } else {
       ++r.states_lost;
     }
+    plant.end_interval();
     if (record) {
-      rec.plant = loop.record();
+      rec.plant = plant.loop().record();
       rec.controller = last;
-      rec.state_delivered = f.state_delivered;
-      rec.command_delivered = f.command_delivered;
       r.samples.push_back(rec);
     }
-    loop.advance();
+    plant.advance();
   }
   return r;
 }

@@ -12,6 +12,8 @@
 
 #include "core/metrics.hpp"
 #include "core/run_output.hpp"
+#include "core/run_identity.hpp"
+#include "core/version.hpp"
 #include "transport/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
@@ -23,21 +25,32 @@ using nlohmann::json;
 namespace {
 
 
+std::uint64_t session_run_id(const NodeOptions& o, const Scenario& s) {
+  if (o.run_id) return *o.run_id;
+  return find_run_id(s, std::chrono::milliseconds(static_cast<long>(o.match_timeout * 1000)), "doblab-monitor");
+}
+
 class MonitorNode {
  public:
   MonitorNode(const NodeOptions& o, const Scenario& s)
       : opt_(o),
         s_(s),
         dir_(o.out.value_or(s.output_dir + "/" + s.name + "-run")),
-        dds_(s.network.domain, s.network.profile, "doblab-monitor"),
+        id_(SessionIdentity::of(s, session_run_id(o, s))),
+        dds_(s.network.domain, s.network.profile, "doblab-monitor", runtime::encode_tag(id_.tag("monitor")),
+             id_.partition()),
         telemetry_r_(dds_, kTelemetryTopic, record_reader_qos()),
         status_r_(dds_, kControllerStatusTopic, record_reader_qos()),
-        event_r_(dds_, kEventTopic, record_reader_qos()) {}
+        event_r_(dds_, kEventTopic, event_reader_qos()),
+        plants_(dds_, "plant", id_.run_id, id_.digest),
+        controllers_(dds_, "controller", id_.run_id, id_.digest) {}
 
   int run() {
     std::filesystem::create_directories(dir_);
     events_.open(dir_ + "/events.jsonl");
     const auto t = std::chrono::milliseconds(static_cast<long>(opt_.match_timeout * 1000));
+    join_session(dds_, id_, t, "doblab-monitor");
+    write_run_identity(dir_, s_, runtime::run_id_text(id_.run_id), id_.digest);
     if (!telemetry_r_.wait_for_match(1, t) || !status_r_.wait_for_match(1, t) || !event_r_.wait_for_match(2, t)) {
       std::cerr << "doblab-monitor: the plant and controller did not appear within " << opt_.match_timeout
                 << " s (domain " << s_.network.domain << ")\n";
@@ -81,17 +94,36 @@ class MonitorNode {
   }
 
  private:
+  // Records only from the session's plant and controller; anything else is counted as foreign.
   void drain() {
+    eprosima::fastdds::dds::SampleInfo info;
     msg::Telemetry tm;
-    while (telemetry_r_.take(tm)) {
+    while (telemetry_r_.take(tm, info)) {
+      if (!plants_.trusted(info)) {
+        ++foreign_;
+        continue;
+      }
       for (const auto& p : tm.samples()) plant_[p.k()] = p;
     }
     msg::ControllerStatus cs;
-    while (status_r_.take(cs)) {
+    while (status_r_.take(cs, info)) {
+      if (!controllers_.trusted(info)) {
+        ++foreign_;
+        continue;
+      }
       for (const auto& c : cs.samples()) controller_[c.k()] = c;
     }
     msg::Event e;
-    while (event_r_.take(e)) {
+    while (event_r_.take(e, info)) {
+      const bool from_plant = plants_.trusted(info), from_controller = controllers_.trusted(info);
+      if (!from_plant && !from_controller) {
+        ++foreign_;
+        continue;
+      }
+      if ((e.source() == "plant" && !from_plant) || (e.source() == "controller" && !from_controller)) {
+        ++foreign_;
+        continue;
+      }
       json j{{"k", e.k()}, {"stamp_ns", e.stamp_ns()}, {"source", e.source()}, {"kind", e.kind()}};
       json detail = json::parse(e.detail(), nullptr, false);
       j["detail"] = detail.is_discarded() ? json(e.detail()) : detail;
@@ -193,6 +225,20 @@ class MonitorNode {
                        {"controller_samples_received", static_cast<std::int64_t>(controller_.size())}};
     j["plant"] = plant_end_;
     j["controller"] = controller_end_;
+    j["run_id"] = runtime::run_id_text(id_.run_id);
+    j["scenario_digest"] = id_.digest;
+    j["version"] = version();
+    j["foreign_samples"] = foreign_;
+    j["deterministic"] = s_.mode == TimingMode::lockstep && plant_end_.is_object() && plant_end_.value("deterministic", false);
+    json missing = json::array();
+    if (!plant_end_.is_object()) missing.push_back("plant end record (the plant did not finish)");
+    if (!controller_end_.is_object()) missing.push_back("controller end record (the controller did not finish)");
+    if (published >= 0 && static_cast<std::int64_t>(rows.size()) < published) {
+      missing.push_back("telemetry: " + std::to_string(published - static_cast<std::int64_t>(rows.size())) +
+                        " of " + std::to_string(published) + " samples");
+    }
+    j["complete"] = missing.empty();
+    j["missing"] = missing;
     write_json(dir_ + "/summary.json", j);
     std::cerr << "doblab-monitor: wrote " << dir_ << " (" << rows.size() << " samples)\n";
   }
@@ -200,10 +246,14 @@ class MonitorNode {
   const NodeOptions& opt_;
   const Scenario& s_;
   std::string dir_;
+  SessionIdentity id_;
   Participant dds_;
   TelemetryReader telemetry_r_;
   StatusReader status_r_;
   EventReader event_r_;
+  TrustedWriters plants_;
+  TrustedWriters controllers_;
+  std::int64_t foreign_ = 0;
   std::ofstream events_;
   std::map<std::int64_t, msg::PlantSample> plant_;
   std::map<std::int64_t, msg::ControllerSample> controller_;

@@ -1,24 +1,20 @@
-// doblab-plant: the servo plant node (DESIGN.md §3). Samples the sensor at t_k, publishes
-// doblab/state, applies doblab/command under a zero-order hold, integrates the plant, keeps the
-// watchdog, and publishes per-sample truth on doblab/telemetry.
-//   lockstep: simulated time advances when every command the link model says is due has arrived
-//             (core/plant_loop.hpp, the same code as `doblab simulate`).
-//   realtime: absolute-deadline loop on CLOCK_MONOTONIC; a command takes effect at its arrival
-//             instant inside the ZoH interval (plus the injected command-path delay).
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <unistd.h>
-
+// doblab-plant: DDS ports around runtime::PlantEngine (core/runtime/plant_engine.hpp), which holds
+// the logic. The plant owns the session: it announces it on doblab/session and runs every loop
+// and record topic in the partition doblab.<run id>; commands count only from the session's
+// controller (writers of live participants tagged role=controller with this run and digest).
+//   lockstep: waits for every due command however long the controller takes; gives up on one
+//             only when DDS says the controller is gone (lease expired), then runs on at
+//             max(T_s, 1 ms) of wall time per sample so that a returning controller can recover.
+//   realtime: absolute-deadline loop; commands reach the loop through a lock-free inbox and take
+//             effect at their arrival instant plus the injected command-path delay.
 #include <atomic>
-#include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <vector>
+#include <thread>
 
 #include "core/link_model.hpp"
-#include "core/plant_loop.hpp"
 #include "core/recent_window.hpp"
-#include "core/sample_check.hpp"
+#include "core/runtime/plant_engine.hpp"
 #include "transport/arrival_inbox.hpp"
 #include "transport/node_main.hpp"
 #include "transport/qos.hpp"
@@ -30,68 +26,42 @@ using nlohmann::json;
 
 namespace {
 
-
-constexpr std::uint32_t kAxis = 0;
-constexpr std::uint8_t kFlagDeadlineMiss = 1, kFlagWatchdog = 2, kFlagLate = 4;
-
-// Shared 8-byte file the launcher polls for the current sample index (for --kill NAME@TIME).
-class ProgressFile {
- public:
-  explicit ProgressFile(const std::optional<std::string>& path) {
-    if (!path) return;
-    const int fd = ::open(path->c_str(), O_RDWR | O_CREAT, 0644);
-    if (fd < 0) return;
-    if (::ftruncate(fd, sizeof(std::int64_t)) == 0) {
-      void* p = ::mmap(nullptr, sizeof(std::int64_t), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-      if (p != MAP_FAILED) k_ = static_cast<std::atomic<std::int64_t>*>(p);
-    }
-    ::close(fd);
-  }
-  ~ProgressFile() {
-    if (k_) ::munmap(k_, sizeof(std::int64_t));
-  }
-  void set(std::int64_t k) {
-    if (k_) k_->store(k, std::memory_order_relaxed);
-  }
-
- private:
-  std::atomic<std::int64_t>* k_ = nullptr;
-};
-
-struct Stats {
-  std::int64_t states_published = 0;
-  std::int64_t commands_applied = 0;
-  std::int64_t commands_lost_by_model = 0;
-  std::int64_t commands_missed = 0;  // deadline misses: not applied in the interval they answer
-  std::int64_t commands_late = 0;
-  std::int64_t late_discarded = 0;
-  std::int64_t watchdog_trips = 0;
-  std::int64_t overruns = 0;  // realtime: woke after the next deadline
-  std::int64_t states_resent = 0;
-  std::int64_t duplicates = 0;  // answers to resends, ignored
-  RejectionCounts rejected;
-};
-
-class PlantNode {
+class PlantNode : public runtime::EventSink {
  public:
   PlantNode(const NodeOptions& o, const Scenario& s)
       : opt_(o),
         s_(s),
+        id_(SessionIdentity::of(s, o.run_id.value_or(runtime::new_run_id()))),
         scheduling_(realtime_scheduling_json(s, "doblab-plant")),
-        dds_(s.network.domain, s.network.profile, "doblab-plant"),
+        dds_(s.network.domain, s.network.profile, "doblab-plant", runtime::encode_tag(id_.tag("plant")),
+             id_.partition()),
         state_w_(dds_, kStateTopic, loop_writer_qos(s)),
-        command_r_(dds_, kCommandTopic, loop_reader_qos(s),
-                   s.mode == TimingMode::realtime ? &inbox_ : nullptr),
+        command_r_(dds_, kCommandTopic, loop_reader_qos(s), s.mode == TimingMode::realtime ? &inbox_ : nullptr),
         telemetry_w_(dds_, kTelemetryTopic, record_writer_qos()),
-        event_w_(dds_, kEventTopic, record_writer_qos()),
-        telemetry_(telemetry_w_, kAxis, s.network.telemetry_batch),
-        loop_(s),
-        progress_(o.progress_file) {}
+        event_w_(dds_, kEventTopic, event_writer_qos()),
+        telemetry_(telemetry_w_, runtime::kAxis, s.network.telemetry_batch),
+        controllers_(dds_, "controller", id_.run_id, id_.digest),
+        engine_(s, *this) {}
+
+  ~PlantNode() override { stop_progress_thread(); }
+
+  void event(const std::string& kind, std::int64_t k, const std::string& detail) override {
+    publish_event(event_w_, runtime::kAxis, "plant", kind, k, detail);
+  }
 
   int run() {
+    // A second plant of the same run id would split the session: refuse (exit 2).
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    if (dds_.peers().alive_members("plant", id_.run_id) > 0) {
+      throw SessionError("doblab-plant: another plant already owns session " + runtime::run_id_text(id_.run_id));
+    }
+    announcer_.emplace(dds_, s_, id_);
+    std::cerr << "doblab-plant: session " << runtime::run_id_text(id_.run_id) << " (" << s_.name << ", digest "
+              << id_.digest << ")\n";
     if (!match()) return 3;
-    publish_event(event_w_, kAxis, "plant", "mode", 0,
-                  json{{"mode", to_string(s_.mode)}, {"samples", s_.samples()}}.dump());
+    start_progress_thread();
+    event("mode", 0, json{{"mode", to_string(s_.mode)}, {"samples", s_.samples()},
+                          {"run_id", runtime::run_id_text(id_.run_id)}}.dump());
     const std::int64_t t0 = monotonic_ns();
     const int rc = s_.mode == TimingMode::lockstep ? run_lockstep() : run_realtime();
     loop_seconds_ = static_cast<double>(monotonic_ns() - t0) * 1e-9;
@@ -101,17 +71,28 @@ class PlantNode {
 
  private:
   bool match() {
-    const auto t = std::chrono::milliseconds(static_cast<long>(opt_.match_timeout * 1000));
-    const int monitors = opt_.expect_monitor ? 1 : 0;
-    // Evaluated in order, each bounded by the timeout; the first that fails is reported.
-    const char* failed = !state_w_.wait_for_match(1, t)       ? "no doblab-controller subscribed to doblab/state"
-                         : !command_r_.wait_for_match(1, t)   ? "no doblab-controller publishes doblab/command"
-                         : !telemetry_w_.wait_for_match(monitors, t) ? "no doblab-monitor subscribed to doblab/telemetry"
-                         : !event_w_.wait_for_match(monitors, t)     ? "no doblab-monitor subscribed to doblab/event"
-                                                                     : nullptr;
+    const std::int64_t end = monotonic_ns() + static_cast<std::int64_t>(opt_.match_timeout * 1e9);
+    std::vector<GuidPrefix> controller, monitor, both;
+    const char* failed = nullptr;
+    while (true) {
+      dds_.peers().members("controller", id_.run_id, id_.digest, controller);
+      dds_.peers().members("monitor", id_.run_id, id_.digest, monitor);
+      both = controller;
+      both.insert(both.end(), monitor.begin(), monitor.end());
+      // Matched with the readers of the session's own nodes, not with just any reader.
+      failed = controller.empty()                              ? "no doblab-controller joined the session"
+               : opt_.expect_monitor && monitor.empty()        ? "no doblab-monitor joined the session"
+               : !state_w_.matched_with(controller)            ? "no doblab-controller subscribed to doblab/state"
+               : command_r_.matched() < 1                      ? "no doblab-controller publishes doblab/command"
+               : !telemetry_w_.matched_with(monitor)           ? "no doblab-monitor subscribed to doblab/telemetry"
+               : !event_w_.matched_with(both)                  ? "the session's nodes did not subscribe to doblab/event"
+                                                               : nullptr;
+      if (!failed || monotonic_ns() > end || stop_requested()) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
     if (failed) {
       std::cerr << "doblab-plant: " << failed << " within " << opt_.match_timeout << " s (domain "
-                << s_.network.domain << ")\n";
+                << s_.network.domain << ", session " << runtime::run_id_text(id_.run_id) << ")\n";
       return false;
     }
     // Give the remote side time to match our endpoints too before the first sample.
@@ -119,303 +100,189 @@ class PlantNode {
     return true;
   }
 
-  // Idempotent resend of state k (best-effort lockstep), if it is still in the recent window.
-  void resend_state(std::int64_t k) {
-    const msg::State* st = recent_states_.find(k);
-    if (!st) return;
-    msg::State copy = *st;
-    state_w_.write(copy);
-    ++stats_.states_resent;
-  }
-
   void publish_state(const Measurement& m, std::int64_t stamp) {
-    msg::State st;
-    st.axis(kAxis);
-    st.k(loop_.k());
-    st.t_k(loop_.t());
-    st.q(m.q);
-    st.v(m.v);
-    st.stamp_ns(stamp);
-    state_w_.write(st);
-    ++stats_.states_published;
-    if (s_.mode == TimingMode::lockstep && s_.network.lockstep_qos == LockstepQos::best_effort) {
-      recent_states_.put(st.k(), st);
-    }
+    st_.axis(runtime::kAxis);
+    st_.k(engine_.k());
+    st_.t_k(engine_.t());
+    st_.q(m.q);
+    st_.v(m.v);
+    st_.stamp_ns(stamp);
+    state_w_.write(st_);
   }
 
-  msg::PlantSample truth(const PlantRecord& r) const {
+  void add_telemetry(const runtime::TelemetryRecord& r) {
     msg::PlantSample p;
-    p.k(r.k);
-    p.t(r.t);
-    p.q(r.q);
-    p.qdot(r.qdot);
-    p.q_meas(r.q_meas);
-    p.v_meas(r.v_meas);
-    p.current_applied(r.current_applied);
-    p.tau_dis(r.tau_dis);
-    p.command_latency_ns(-1);
-    p.period_error_ns(0);
-    p.flags(0);
-    return p;
+    p.k(r.plant.k);
+    p.t(r.plant.t);
+    p.q(r.plant.q);
+    p.qdot(r.plant.qdot);
+    p.q_meas(r.plant.q_meas);
+    p.v_meas(r.plant.v_meas);
+    p.current_applied(r.plant.current_applied);
+    p.tau_dis(r.plant.tau_dis);
+    p.command_latency_ns(r.command_latency_ns);
+    p.period_error_ns(r.period_error_ns);
+    p.flags(r.flags);
+    telemetry_.add(p);
   }
 
-  // Watchdog bookkeeping after one interval: `valid` = a valid command was applied in it.
-  void watchdog(bool valid, std::int64_t k) {
-    if (valid) {
-      missing_ = 0;
-      if (tripped_) {
-        tripped_ = false;
-        publish_event(event_w_, kAxis, "plant", "watchdog_recover", k, "commands returned");
+  // The session's progress goes out from its own (non-realtime) thread every 2 ms: the loop
+  // only stores k. The launcher times --kill faults from it.
+  void report_progress() { progress_k_.store(engine_.k(), std::memory_order_relaxed); }
+  void start_progress_thread() {
+    progress_thread_ = std::thread([this] {
+      while (!progress_stop_.load()) {
+        announcer_->progress(progress_k_.load(std::memory_order_relaxed));
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
-      return;
+    });
+  }
+  void stop_progress_thread() {
+    progress_stop_ = true;
+    if (progress_thread_.joinable()) progress_thread_.join();
+  }
+
+  // Peer presence as DDS reports it; edges become events.
+  bool controller_alive() {
+    const bool alive = controllers_.any_alive();
+    if (alive != controller_alive_) {
+      controller_alive_ = alive;
+      event(alive ? "peer_back" : "peer_lost", engine_.k(),
+            json{{"peer", "controller"}, {"t", engine_.t()}, {"why", alive ? "rediscovered" : "lease expired or participant removed"}}.dump());
+      std::cerr << "doblab-plant: controller " << (alive ? "back" : "lost (DDS lease expired)") << " at t=" << engine_.t() << " s\n";
     }
-    if (++missing_ >= s_.plant.watchdog_samples && !tripped_) {
-      tripped_ = true;
-      ++stats_.watchdog_trips;
-      loop_.safe_state();
-      publish_event(event_w_, kAxis, "plant", "watchdog_trip", k,
-                    json{{"missing_samples", missing_}, {"t", loop_.t()}}.dump());
-      std::cerr << "doblab-plant: watchdog: no valid command for " << missing_ << " samples at t=" << loop_.t()
-                << " s; current set to 0\n";
+    return alive;
+  }
+
+  void drain_lockstep() {
+    msg::Command c;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (command_r_.take(c, info)) {
+      engine_.offer({c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()}, controllers_.trusted(info),
+                    monotonic_ns());
     }
   }
 
   // ---- lockstep ----
-  // Takes every command that has arrived and hands the valid ones to the plant loop; sets
-  // `latency_for_k` when the answer to state `current_k` is among them.
-  void drain_lockstep(std::int64_t& latency_for_k, std::int64_t current_k) {
-    msg::Command c;
-    while (command_r_.take(c)) {
-      if (is_duplicate(c)) continue;
-      const Rejection r =
-          check_command(c.axis(), kAxis, c.k(), c.current(), last_applied_k_, loop_.k());
-      if (r != Rejection::none) {
-        reject(r, c.k());
-        continue;
-      }
-      switch (loop_.command(c.k(), c.current())) {
-        case CommandOutcome::applied:
-          ++stats_.commands_applied;
-          last_applied_k_ = c.k();
-          remember_applied(c);
-          applied_this_interval_ = true;
-          if (c.k() == current_k) latency_for_k = monotonic_ns() - c.state_stamp_ns();
-          break;
-        case CommandOutcome::lost_by_model:
-          ++stats_.commands_lost_by_model;
-          break;
-        case CommandOutcome::unexpected:
-          reject(Rejection::stale, c.k());
-          break;
-      }
-    }
-  }
-
-  // A second answer to a resent state: the same k and current as a command already applied.
-  bool is_duplicate(const msg::Command& c) {
-    const double* applied = recent_applied_.find(c.k());
-    if (!applied || c.axis() != kAxis || *applied != c.current()) return false;
-    ++stats_.duplicates;
-    return true;
-  }
-  void remember_applied(const msg::Command& c) {
-    recent_applied_.put(c.k(), c.current());
-  }
-
-  void reject(Rejection r, std::int64_t k) {
-    stats_.rejected.add(r);
-    if (stats_.rejected.total() <= 20) {
-      publish_event(event_w_, kAxis, "plant", "rejected", k, json{{"reason", to_string(r)}, {"topic", kCommandTopic}}.dump());
-    }
-  }
-
   int run_lockstep() {
-    // Wall-clock bound for one awaited command before it counts as missing; with best-effort
-    // topics the state is resent every `slice` meanwhile (the controller answers a resend
-    // idempotently).
-    const std::int64_t give_up_after = 100'000'000;
     const bool resend = s_.network.lockstep_qos == LockstepQos::best_effort;
-    const auto slice = resend ? std::chrono::milliseconds(2) : std::chrono::milliseconds(100);
-    while (!loop_.finished() && !stop_requested()) {
-      progress_.set(loop_.k());
-      const Measurement m = loop_.sample();
-      msg::PlantSample rec = truth(loop_.record());
-      if (loop_.diverged()) {
-        telemetry_.add(rec);
+    const std::int64_t lost_pace_ns = std::max<std::int64_t>(1'000'000, std::llround(s_.sample_time * 1e9));
+    while (!engine_.finished() && !stop_requested()) {
+      report_progress();
+      const runtime::PlantEngine::Sample smp = engine_.begin_sample();
+      if (engine_.diverged()) {
+        add_telemetry(engine_.end_interval());
         break;
       }
-      const SampleFate f = loop_.fate();
-      if (f.state_delivered) publish_state(m, monotonic_ns());
-      std::int64_t latency = -1;
-      applied_this_interval_ = false;
-      bool expected = false;
-      std::optional<std::int64_t> waiting_for;
-      std::int64_t give_up_at = 0;
-      while (auto awaited = loop_.awaited_command()) {
-        expected = true;
-        drain_lockstep(latency, loop_.k());
-        if (loop_.awaited_command() != awaited) continue;
-        if (awaited != waiting_for) {
-          waiting_for = awaited;
-          give_up_at = monotonic_ns() + give_up_after;
-        }
-        if (tripped_ || stop_requested()) {
-          loop_.abandon_awaited();
-          ++stats_.commands_missed;
-          rec.flags(rec.flags() | kFlagDeadlineMiss);
+      if (smp.publish) {
+        publish_state(smp.m, monotonic_ns());
+        if (resend) recent_states_.put(st_.k(), st_);
+      }
+      std::int64_t backoff_ns = 2'000'000;
+      while (auto awaited = engine_.awaited()) {
+        drain_lockstep();
+        if (engine_.awaited() != awaited) continue;
+        if (stop_requested()) break;
+        if (!controller_alive()) {
+          engine_.peer_lost();
+          sleep_until_ns(monotonic_ns() + lost_pace_ns);
           continue;
         }
-        if (!command_r_.wait(slice)) {
-          drain_lockstep(latency, loop_.k());
-          if (loop_.awaited_command() != awaited) continue;
-          if (monotonic_ns() < give_up_at) {
-            if (resend) resend_state(*awaited);
-            continue;
+        if (!command_r_.wait(std::chrono::nanoseconds(backoff_ns))) {
+          drain_lockstep();
+          if (engine_.awaited() != awaited) continue;
+          if (resend) {
+            if (const msg::State* old = recent_states_.find(*awaited)) {
+              msg::State copy = *old;
+              state_w_.write(copy);  // idempotent: the controller answers it again
+              ++states_resent_;
+            }
           }
-          loop_.abandon_awaited();
-          ++stats_.commands_missed;
-          rec.flags(rec.flags() | kFlagDeadlineMiss);
+          backoff_ns = std::min<std::int64_t>(backoff_ns * 2, 50'000'000);
         }
       }
-      drain_lockstep(latency, loop_.k());
-      rec.command_latency_ns(latency);
-      // Intervals in which no command was due (loop delay, model loss) leave the watchdog alone.
-      if (expected || applied_this_interval_) watchdog(applied_this_interval_, loop_.k());
-      if (tripped_) rec.flags(rec.flags() | kFlagWatchdog);
-      telemetry_.add(rec);
-      loop_.advance();
+      drain_lockstep();
+      add_telemetry(engine_.end_interval());
+      engine_.advance();
     }
     return stop_requested() ? 130 : 0;
   }
 
   // ---- realtime ----
-  // Arrival instants are stamped in the DDS receive thread; at_ns later also carries the
-  // injected command-path delay.
-  using Inbox = ArrivalInbox<msg::Command>;
-  using Arrival = Inbox::Arrival;
-
   int run_realtime() {
     const std::int64_t ts_ns = std::llround(s_.sample_time * 1e9);
-    LinkModel command_link(s_.network.command_delay, s_.network.loss.command, s_.network.loss, 2);
-    std::vector<Arrival> pending;
-    std::vector<Arrival> batch;
+    LinkModel command_link(s_.network.command_delay, s_.network.loss.command, s_.network.loss, kCommandStream);
+    std::vector<runtime::PlantEngine::Arrival> pending;
+    pending.reserve(256);
+    std::vector<Inbox::Arrival> batch;
+    batch.reserve(Inbox::kCapacity);
     const std::int64_t t0 = monotonic_ns() + 20'000'000;
     std::int64_t last_deadline = t0;
-    msg::PlantSample rec;
+    bool have_record = false;
     for (std::int64_t j = 0; !stop_requested(); ++j) {
       const std::int64_t deadline = t0 + j * ts_ns;
       sleep_until_ns(deadline);
       const std::int64_t wake = monotonic_ns();
-      if (wake - deadline > ts_ns) ++stats_.overruns;
+      if (wake - deadline > ts_ns) engine_.count_overrun();
       if (j > 0) {
-        // Interval j−1 = [deadline_{j−1}, deadline_j): apply the commands that arrived in it.
+        // Interval j−1 = [deadline_{j−1}, deadline_j): the commands effective in it.
         inbox_.take_all(batch);
-        for (const Arrival& a : batch) {
+        for (const Inbox::Arrival& a : batch) {
           const LinkDecision d = command_link.next();
-          if (d.lost) {
-            ++stats_.commands_lost_by_model;
-            continue;
-          }
-          pending.push_back({a.sample, a.at_ns + std::llround(d.delay_samples * static_cast<double>(ts_ns))});
+          if (d.lost) continue;
+          const msg::Command& c = a.sample;
+          pending.push_back({{c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()},
+                             controllers_.trusted(a.writer),
+                             a.at_ns + std::llround(d.delay_samples * static_cast<double>(ts_ns))});
         }
-        apply_arrivals(pending, last_deadline, deadline, ts_ns, rec);
-        loop_.advance();
-        if (loop_.finished()) {
-          telemetry_.add(rec);
-          break;
-        }
+        last_record_ = engine_.apply_realtime(pending, last_deadline, deadline, ts_ns);
+        have_record = true;
+        engine_.advance();
+        if (engine_.finished()) break;
       }
       last_deadline = deadline;
-      progress_.set(loop_.k());
-      const Measurement m = loop_.sample();
-      if (!loop_.diverged()) publish_state(m, deadline);
+      const runtime::PlantEngine::Sample smp = engine_.begin_sample();
+      if (!engine_.diverged()) publish_state(smp.m, deadline);
       // Bookkeeping of sample j−1 only after state j is out: it never delays the loop.
-      if (j > 0) telemetry_.add(rec);
-      rec = truth(loop_.record());
-      rec.period_error_ns(wake - deadline);
-      if (loop_.diverged()) {
-        telemetry_.add(rec);
+      if (have_record) add_telemetry(last_record_);
+      have_record = false;
+      engine_.set_period_error(wake - deadline);
+      controller_alive();
+      report_progress();
+      if (engine_.diverged()) {
+        add_telemetry(engine_.end_interval());
         break;
       }
     }
+    if (have_record) add_telemetry(last_record_);
     return stop_requested() ? 130 : 0;
   }
 
-  // Applies the arrivals due before `end` at their instants inside [start, end).
-  void apply_arrivals(std::vector<Arrival>& pending, std::int64_t start, std::int64_t end, std::int64_t ts_ns,
-                      msg::PlantSample& rec) {
-    const std::int64_t interval_k = loop_.k();
-    bool applied = false;
-    std::sort(pending.begin(), pending.end(), [](const Arrival& a, const Arrival& b) { return a.at_ns < b.at_ns; });
-    std::size_t used = 0;
-    for (; used < pending.size() && pending[used].at_ns < end; ++used) {
-      const msg::Command& c = pending[used].sample;
-      const Rejection r = check_command(c.axis(), kAxis, c.k(), c.current(), last_applied_k_, interval_k);
-      if (r != Rejection::none) {
-        reject(r, c.k());
-        continue;
-      }
-      const bool late = c.k() < interval_k;
-      if (late) {
-        ++stats_.commands_late;
-        if (s_.realtime.late_policy == LatePolicy::hold_previous) {
-          ++stats_.late_discarded;
-          last_applied_k_ = c.k();
-          continue;
-        }
-        rec.flags(rec.flags() | kFlagLate);
-      }
-      const double fraction =
-          std::clamp(static_cast<double>(pending[used].at_ns - start) / static_cast<double>(ts_ns), 0.0, 0.999999);
-      loop_.command_now(c.k(), c.current(), fraction);
-      last_applied_k_ = c.k();
-      ++stats_.commands_applied;
-      applied = true;
-      if (c.k() == interval_k) rec.command_latency_ns(pending[used].at_ns - c.state_stamp_ns());
-    }
-    pending.erase(pending.begin(), pending.begin() + static_cast<std::ptrdiff_t>(used));
-    if (rec.command_latency_ns() < 0) {
-      ++stats_.commands_missed;
-      rec.flags(rec.flags() | kFlagDeadlineMiss);
-    }
-    watchdog(applied, interval_k);
-    if (tripped_) rec.flags(rec.flags() | kFlagWatchdog);
-  }
-
   void finish() {
+    report_progress();
+    stop_progress_thread();
     telemetry_.flush();
-    json detail{{"samples", telemetry_.published()},
-                {"diverged", loop_.diverged()},
-                {"t_diverge", loop_.diverged() ? json(loop_.t()) : json(nullptr)},
-                {"states_published", stats_.states_published},
-                {"states_resent", stats_.states_resent},
-                {"duplicate_commands", stats_.duplicates},
-                {"telemetry_published", telemetry_.published()},
-                {"commands_applied", stats_.commands_applied},
-                {"commands_lost_by_model", stats_.commands_lost_by_model},
-                {"deadline_misses", stats_.commands_missed},
-                {"commands_late", stats_.commands_late},
-                {"late_discarded", stats_.late_discarded},
-                {"overruns", stats_.overruns},
-                {"watchdog_trips", stats_.watchdog_trips},
-                {"rejected_commands", stats_.rejected.total()},
-                {"stale_dropped", loop_.stale_commands()},
-                {"loop_seconds", loop_seconds_},
-                {"steps_per_second", loop_seconds_ > 0 ? static_cast<double>(telemetry_.published()) / loop_seconds_ : 0.0}};
-    json reasons;
-    for (std::size_t i = 1; i < stats_.rejected.by_reason.size(); ++i) {
-      reasons[to_string(static_cast<Rejection>(i))] = stats_.rejected.by_reason[i];
-    }
-    detail["rejected_by_reason"] = reasons;
+    json detail = engine_.end_record();
+    detail["samples"] = telemetry_.published();
+    detail["telemetry_published"] = telemetry_.published();
+    detail["states_resent"] = states_resent_;
+    detail["inbox_overflow"] = inbox_.overflow();
+    detail["loop_seconds"] = loop_seconds_;
+    detail["steps_per_second"] = loop_seconds_ > 0 ? static_cast<double>(telemetry_.published()) / loop_seconds_ : 0.0;
+    detail["run_id"] = runtime::run_id_text(id_.run_id);
     if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
     telemetry_w_.wait_acknowledged(std::chrono::seconds(5));
-    publish_event(event_w_, kAxis, "plant", "end", loop_.k(), detail.dump());
+    event("end", engine_.k(), detail.dump());
     event_w_.wait_acknowledged(std::chrono::seconds(5));
+    if (announcer_) announcer_->progress(engine_.k(), "finished");
     std::cerr << "doblab-plant: done: " << detail.dump() << "\n";
   }
 
+  using Inbox = ArrivalInbox<msg::Command>;
+
   const NodeOptions& opt_;
   const Scenario& s_;
+  SessionIdentity id_;
   json scheduling_;  // before dds_: DDS threads inherit the realtime policy
   Inbox inbox_;
   Participant dds_;
@@ -424,21 +291,23 @@ class PlantNode {
   TelemetryWriter telemetry_w_;
   EventWriter event_w_;
   Batcher<msg::Telemetry, msg::PlantSample, TelemetryWriter> telemetry_;
-  PlantLoop loop_;
-  ProgressFile progress_;
-  Stats stats_;
-  double loop_seconds_ = 0.0;
+  TrustedWriters controllers_;
+  runtime::PlantEngine engine_;
+  std::optional<SessionAnnouncer> announcer_;
+  msg::State st_;
   RecentWindow<msg::State> recent_states_;  // for resends (best-effort lockstep)
-  RecentWindow<double> recent_applied_;      // k -> current applied, for duplicate detection
-  std::int64_t last_applied_k_ = -1;
-  int missing_ = 0;
-  bool tripped_ = false;
-  bool applied_this_interval_ = false;
+  std::int64_t states_resent_ = 0;
+  std::atomic<std::int64_t> progress_k_{0};
+  std::atomic<bool> progress_stop_{false};
+  std::thread progress_thread_;
+  bool controller_alive_ = true;
+  runtime::TelemetryRecord last_record_;
+  double loop_seconds_ = 0.0;
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
   return node_main<PlantNode>(argc, argv, "doblab-plant",
-                                "The plant node: servo simulation, sensor sampling, ZoH, watchdog.");
+                              "The plant node: servo simulation, sensor sampling, ZoH, watchdog; owns the session.");
 }

@@ -1,48 +1,76 @@
 // A reader listener that takes every sample in the DDS receive thread and stamps its arrival
 // (CLOCK_MONOTONIC) at once, so that a periodic loop learns when each sample arrived, not when
 // it looked. The loop collects them with take_all() once per period.
+// Hand-off without a lock shared with the loop: the receive threads (UDP and SHM may be
+// several) serialise among themselves on a producer mutex and push into a single-producer /
+// single-consumer ring; the loop pops with atomics only. A full ring drops the newest sample
+// and counts it (a flood cannot grow memory or stall the loop).
 #pragma once
 
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <array>
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <vector>
 
 #include "transport/clock.hpp"
+#include "transport/participant.hpp"
 
 namespace doblab::transport {
 
 template <class T>
 class ArrivalInbox : public eprosima::fastdds::dds::DataReaderListener {
  public:
+  static constexpr std::size_t kCapacity = 1024;
   struct Arrival {
     T sample;
-    std::int64_t at_ns;
+    std::int64_t at_ns = 0;
+    GuidPrefix writer{};
   };
 
+  ArrivalInbox() : ring_(new std::array<Arrival, kCapacity>()) {}
+
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
-    T sample;
+    std::lock_guard<std::mutex> producers(producer_mutex_);
     eprosima::fastdds::dds::SampleInfo info;
-    while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+    while (r->take_next_sample(&scratch_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       const std::int64_t now = monotonic_ns();
-      std::lock_guard<std::mutex> lock(m_);
-      items_.push_back({sample, now});
+      const std::size_t tail = tail_.load(std::memory_order_relaxed);
+      if (tail - head_.load(std::memory_order_acquire) >= kCapacity) {
+        overflow_.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      Arrival& slot = (*ring_)[tail % kCapacity];
+      slot.sample = scratch_;
+      slot.at_ns = now;
+      slot.writer = writer_prefix(info);
+      tail_.store(tail + 1, std::memory_order_release);
     }
   }
 
-  // Replaces `out` with everything that arrived since the last call.
+  // Replaces `out` with everything that arrived since the last call (single consumer).
   void take_all(std::vector<Arrival>& out) {
     out.clear();
-    std::lock_guard<std::mutex> lock(m_);
-    out.swap(items_);
+    std::size_t head = head_.load(std::memory_order_relaxed);
+    const std::size_t tail = tail_.load(std::memory_order_acquire);
+    for (; head != tail; ++head) out.push_back((*ring_)[head % kCapacity]);
+    head_.store(head, std::memory_order_release);
   }
 
+  std::int64_t overflow() const { return overflow_.load(std::memory_order_relaxed); }
+
  private:
-  std::mutex m_;
-  std::vector<Arrival> items_;
+  std::mutex producer_mutex_;
+  T scratch_;
+  std::unique_ptr<std::array<Arrival, kCapacity>> ring_;
+  std::atomic<std::size_t> head_{0};
+  std::atomic<std::size_t> tail_{0};
+  std::atomic<std::int64_t> overflow_{0};
 };
 
 }  // namespace doblab::transport

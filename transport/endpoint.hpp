@@ -3,6 +3,10 @@
 
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <map>
+#include <mutex>
+#include <vector>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <chrono>
@@ -30,11 +34,45 @@ bool wait_until_count(F count, int n, std::chrono::milliseconds timeout) {
   return true;
 }
 
+// Loop and record topics live in the session's partition; the session topic in the default one.
+enum class Scope { session, default_partition };
+
+// Which participants' readers a writer is matched with (from on_publication_matched; the DDS
+// call for the list is unsupported in Fast DDS 2.9), so that "the monitor is subscribed" means
+// the session's monitor, not any reader on the topic.
+class MatchedReaders : public eprosima::fastdds::dds::DataWriterListener {
+ public:
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& info) override {
+    const GuidPrefix p = handle_prefix(info.last_subscription_handle);
+    std::lock_guard<std::mutex> lock(m_);
+    if (info.current_count_change > 0) ++count_[p];
+    if (info.current_count_change < 0 && count_[p] > 0) --count_[p];
+  }
+  // True if a reader of every participant in `need` is matched.
+  bool all_of(const std::vector<GuidPrefix>& need) const {
+    std::lock_guard<std::mutex> lock(m_);
+    for (const auto& p : need) {
+      auto it = count_.find(p);
+      if (it == count_.end() || it->second == 0) return false;
+    }
+    return true;
+  }
+
+ private:
+  mutable std::mutex m_;
+  std::map<GuidPrefix, int> count_;
+};
+
 template <class T, class PubSub>
 class Writer {
  public:
-  Writer(Participant& p, const char* topic, const eprosima::fastdds::dds::DataWriterQos& qos) : topic_(topic) {
-    writer_ = p.publisher()->create_datawriter(p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos);
+  Writer(Participant& p, const char* topic, const eprosima::fastdds::dds::DataWriterQos& qos,
+         Scope scope = Scope::session)
+      : topic_(topic) {
+    auto* pub = scope == Scope::session ? p.publisher() : p.session_publisher();
+    writer_ = pub->create_datawriter(p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos,
+                                     &matched_readers_, eprosima::fastdds::dds::StatusMask::publication_matched());
     if (!writer_) throw TransportError(std::string("cannot create DDS writer on ") + topic);
   }
   bool write(T& sample) { return writer_->write(&sample); }
@@ -51,9 +89,17 @@ class Writer {
   }
   const std::string& topic_name() const { return topic_; }
   eprosima::fastdds::dds::DataWriter* get() const { return writer_; }
+  // A reader of each of these participants is matched.
+  bool matched_with(const std::vector<GuidPrefix>& participants) const { return matched_readers_.all_of(participants); }
+  ~Writer() {
+    if (writer_) writer_->set_listener(nullptr);
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
 
  private:
   std::string topic_;
+  MatchedReaders matched_readers_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
 
@@ -61,10 +107,11 @@ template <class T, class PubSub>
 class Reader {
  public:
   Reader(Participant& p, const char* topic, const eprosima::fastdds::dds::DataReaderQos& qos,
-         eprosima::fastdds::dds::DataReaderListener* listener = nullptr)
+         eprosima::fastdds::dds::DataReaderListener* listener = nullptr, Scope scope = Scope::session)
       : topic_(topic) {
     using eprosima::fastdds::dds::StatusMask;
-    reader_ = p.subscriber()->create_datareader(p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())),
+    auto* sub = scope == Scope::session ? p.subscriber() : p.session_subscriber();
+    reader_ = sub->create_datareader(p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())),
                                                 qos, listener,
                                                 listener ? StatusMask::data_available() : StatusMask::none());
     if (!reader_) throw TransportError(std::string("cannot create DDS reader on ") + topic);

@@ -11,6 +11,7 @@
 
 #include "transport/clock.hpp"
 #include "transport/node_options.hpp"
+#include "transport/session_link.hpp"
 
 namespace doblab::transport {
 
@@ -39,6 +40,15 @@ int node_main(int argc, char** argv, const char* program, const char* descriptio
   try {
     Node node(o, s);
     return node.run();
+  } catch (const ProfileError& e) {
+    std::cerr << program << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (const SessionError& e) {
+    std::cerr << program << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (const NoPeerError& e) {
+    std::cerr << e.what() << "\n";
+    return 3;
   } catch (const std::exception& e) {
     std::cerr << program << ": error: " << e.what() << "\n";
     return 1;

@@ -5,6 +5,7 @@
 
 #include "core/config.hpp"
 #include "core/number_text.hpp"
+#include "core/runtime/session.hpp"
 
 namespace doblab::transport {
 
@@ -27,7 +28,7 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
     if (a == "-h" || a == "--help") {
       std::cout << "usage: " << program
                 << " --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]\n"
-                   "       [--progress-file PATH] [--no-monitor]\n\n"
+                   "       [--run-id HEX] [--no-monitor]\n\n"
                 << description << "\n";
       std::exit(0);
     } else if (a == "--config") {
@@ -43,8 +44,10 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
       if (!(o.match_timeout > 0.0 && o.match_timeout <= 3600.0)) {
         usage_error(program, "--match-timeout: expected seconds in (0, 3600], got '" + v + "'");
       }
-    } else if (a == "--progress-file") {
-      o.progress_file = value();
+    } else if (a == "--run-id") {
+      const std::string v = value();
+      o.run_id = runtime::parse_run_id(v);
+      if (!o.run_id) usage_error(program, "--run-id: expected 1-16 hex digits, not all zero, got '" + v + "'");
     } else if (a == "--no-monitor") {
       o.expect_monitor = false;
     } else {

@@ -1,8 +1,9 @@
 // Command line shared by doblab-plant, doblab-controller and doblab-monitor:
 //   --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]
-//   [--progress-file PATH] [--no-monitor]
+//   [--run-id HEX] [--no-monitor]
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,7 +18,7 @@ struct NodeOptions {
   std::vector<std::string> overrides;
   std::optional<std::string> out;
   double match_timeout = 15.0;     // s to wait for the peers to appear
-  std::optional<std::string> progress_file;  // plant: current k, for the launcher
+  std::optional<std::uint64_t> run_id;  // the session to own (plant) or join (controller, monitor)
   bool expect_monitor = true;      // plant/controller wait for the monitor to match
 };
 

@@ -2,12 +2,17 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/topic/qos/TopicQos.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <algorithm>
+#include <cstring>
 #include <filesystem>
-#include <mutex>
+#include <iostream>
 
 namespace doblab::transport {
 
 using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
 
 std::string default_profile_path() {
   if (const char* env = std::getenv("DOBLAB_DDS_PROFILE")) return env;
@@ -21,35 +26,176 @@ std::map<std::string, bool> g_loaded;
 void load_profiles(const std::string& path) {
   std::lock_guard<std::mutex> lock(g_load_mutex);
   if (g_loaded.count(path)) return;
-  if (!std::filesystem::exists(path)) throw TransportError("DDS profile not found: " + path);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw ProfileError("DDS profile " + path + ": " +
+                       (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+  }
   if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
-    throw TransportError("cannot load DDS XML profile " + path);
+    throw ProfileError("DDS profile " + path + ": not a valid Fast DDS XML profile file");
   }
   g_loaded[path] = true;
 }
+
+GuidPrefix to_prefix(const eprosima::fastrtps::rtps::GuidPrefix_t& g) {
+  GuidPrefix p{};
+  std::memcpy(p.data(), g.value, p.size());
+  return p;
+}
 }  // namespace
 
-Participant::Participant(int domain, const std::string& profile, const std::string& name) {
-  const std::string path = profile == "loopback" ? default_profile_path() : profile;
-  load_profiles(path);
+GuidPrefix handle_prefix(const InstanceHandle_t& h) {
+  return to_prefix(eprosima::fastrtps::rtps::iHandle2GUID(h).guidPrefix);
+}
+
+GuidPrefix writer_prefix(const SampleInfo& info) { return handle_prefix(info.publication_handle); }
+
+// ---- PeerDirectory ----
+void PeerDirectory::discovered(const GuidPrefix& p, const std::string& name, const std::string& user_data) {
+  std::lock_guard<std::mutex> lock(m_);
+  PeerInfo& info = peers_[p];
+  info.prefix = p;
+  info.name = name;
+  info.tag = runtime::decode_tag(user_data);
+  info.alive = true;
+  generation_.fetch_add(1, std::memory_order_release);
+}
+
+void PeerDirectory::gone(const GuidPrefix& p) {
+  std::lock_guard<std::mutex> lock(m_);
+  auto it = peers_.find(p);
+  if (it == peers_.end()) return;
+  it->second.alive = false;
+  ++it->second.lost_count;
+  generation_.fetch_add(1, std::memory_order_release);
+}
+
+std::vector<PeerInfo> PeerDirectory::snapshot() const {
+  std::lock_guard<std::mutex> lock(m_);
+  std::vector<PeerInfo> out;
+  for (const auto& [p, info] : peers_) out.push_back(info);
+  return out;
+}
+
+bool PeerDirectory::try_members(const std::string& role, std::uint64_t run_id, const std::string& digest,
+                                std::vector<GuidPrefix>& out, bool alive_only) const {
+  std::unique_lock<std::mutex> lock(m_, std::try_to_lock);
+  if (!lock.owns_lock()) return false;
+  collect(role, run_id, digest, out, alive_only);
+  return true;
+}
+
+void PeerDirectory::members(const std::string& role, std::uint64_t run_id, const std::string& digest,
+                            std::vector<GuidPrefix>& out, bool alive_only) const {
+  std::lock_guard<std::mutex> lock(m_);
+  collect(role, run_id, digest, out, alive_only);
+}
+
+void PeerDirectory::collect(const std::string& role, std::uint64_t run_id, const std::string& digest,
+                            std::vector<GuidPrefix>& out, bool alive_only) const {
+  out.clear();
+  for (const auto& [p, info] : peers_) {
+    if ((info.alive || !alive_only) && info.tag && info.tag->role == role && info.tag->run_id == run_id &&
+        (digest.empty() || info.tag->digest == digest)) {
+      out.push_back(p);
+    }
+  }
+}
+
+int PeerDirectory::alive_members(const std::string& role, std::uint64_t run_id) const {
+  std::lock_guard<std::mutex> lock(m_);
+  int n = 0;
+  for (const auto& [p, info] : peers_) {
+    n += info.alive && info.tag && info.tag->role == role && info.tag->run_id == run_id;
+  }
+  return n;
+}
+
+// ---- TrustedWriters ----
+// Trust is by participant: every peer that ever joined with the right tag (a node that has just
+// left cleanly is still the author of the samples it sent before leaving); liveness is separate.
+void TrustedWriters::refresh() {
+  const std::uint64_t g = p_.peers().generation();
+  if (g == seen_generation_) return;
+  if (p_.peers().try_members(role_, run_id_, digest_, members_, false) &&
+      p_.peers().try_members(role_, run_id_, digest_, alive_, true)) {
+    seen_generation_ = g;
+  }
+}
+
+bool TrustedWriters::trusted(const GuidPrefix& w) {
+  refresh();
+  if (std::find(members_.begin(), members_.end(), w) != members_.end()) return true;
+  // Not among the members we know: if our view is stale (the discovery thread held the lock),
+  // look once more with a blocking lock before calling the sample foreign.
+  const std::uint64_t g = p_.peers().generation();
+  if (g == seen_generation_) return false;
+  p_.peers().members(role_, run_id_, digest_, members_, false);
+  p_.peers().members(role_, run_id_, digest_, alive_, true);
+  seen_generation_ = g;
+  return std::find(members_.begin(), members_.end(), w) != members_.end();
+}
+
+bool TrustedWriters::any_alive() {
+  refresh();
+  return !alive_.empty();
+}
+
+// ---- Participant ----
+Participant::Participant(int domain, const std::string& profile, const std::string& name, const std::string& tag,
+                         const std::string& partition) {
+  profile_path_ = profile == "loopback" ? default_profile_path() : profile;
+  load_profiles(profile_path_);
   auto* factory = DomainParticipantFactory::get_instance();
   DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile("doblab_participant", qos) != ReturnCode_t::RETCODE_OK) {
-    if (profile == "loopback") throw TransportError(path + ": has no 'doblab_participant' profile");
-    factory->get_default_participant_qos(qos);
+    throw ProfileError("DDS profile " + profile_path_ +
+                       ": has no participant profile named 'doblab_participant' (<participant "
+                       "profile_name=\"doblab_participant\">); doblab never falls back to Fast DDS defaults");
   }
   qos.name(name);
-  participant_ = factory->create_participant(static_cast<DomainId_t>(domain), qos);
+  if (!tag.empty()) qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(tag.begin(), tag.end()));
+  participant_ = factory->create_participant(static_cast<DomainId_t>(domain), qos, this, StatusMask::none());
   if (!participant_) throw TransportError("cannot create DDS participant '" + name + "' on domain " + std::to_string(domain));
-  publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
-  if (!publisher_ || !subscriber_) throw TransportError("cannot create DDS publisher/subscriber");
+  PublisherQos pq = PUBLISHER_QOS_DEFAULT;
+  SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
+  if (!partition.empty()) {
+    pq.partition().push_back(partition.c_str());
+    sq.partition().push_back(partition.c_str());
+  }
+  publisher_ = participant_->create_publisher(pq);
+  subscriber_ = participant_->create_subscriber(sq);
+  session_publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  session_subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_ || !session_publisher_ || !session_subscriber_) {
+    throw TransportError("cannot create DDS publisher/subscriber");
+  }
 }
 
 Participant::~Participant() {
   if (participant_) {
+    participant_->set_listener(nullptr);
     participant_->delete_contained_entities();
     DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+}
+
+GuidPrefix Participant::prefix() const { return to_prefix(participant_->guid().guidPrefix); }
+
+void Participant::on_participant_discovery(DomainParticipant*, ParticipantDiscoveryInfo&& info) {
+  const GuidPrefix p = to_prefix(info.info.m_guid.guidPrefix);
+  switch (info.status) {
+    case ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT:
+    case ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT: {
+      const auto& ud = info.info.m_userData.data_vec();
+      peers_.discovered(p, info.info.m_participantName.to_string(), std::string(ud.begin(), ud.end()));
+      break;
+    }
+    case ParticipantDiscoveryInfo::REMOVED_PARTICIPANT:
+    case ParticipantDiscoveryInfo::DROPPED_PARTICIPANT:
+      peers_.gone(p);
+      break;
+    default: break;
   }
 }
 

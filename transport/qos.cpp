@@ -93,4 +93,47 @@ DataReaderQos record_reader_qos() {
   return q;
 }
 
+// Events: transient-local with a bounded history, so a late joiner (dashboard, restarted
+// monitor) still gets the mode, the watchdog history and the end records.
+DataWriterQos event_writer_qos() {
+  DataWriterQos q = record_writer_qos();
+  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1000;
+  q.resource_limits().max_samples = 1000;
+  return q;
+}
+
+DataReaderQos event_reader_qos() {
+  DataReaderQos q = record_reader_qos();
+  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1000;
+  q.resource_limits().max_samples = 100000;
+  return q;
+}
+
+// Session: the latest announcement of each plant, for late joiners too.
+DataWriterQos session_writer_qos() {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.data_sharing().off();
+  q.representation().m_value.clear();
+  q.representation().m_value.push_back(XCDR_DATA_REPRESENTATION);
+  return q;
+}
+
+DataReaderQos session_reader_qos() {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 64;  // unkeyed topic: one history for all writers (several sessions)
+  q.data_sharing().off();
+  return q;
+}
+
 }  // namespace doblab::transport

@@ -24,5 +24,11 @@ eprosima::fastdds::dds::DataReaderQos loop_reader_qos(TimingMode mode, double sa
                                                       LockstepQos lockstep = LockstepQos::reliable);
 eprosima::fastdds::dds::DataWriterQos record_writer_qos();
 eprosima::fastdds::dds::DataReaderQos record_reader_qos();
+// Events: transient-local, bounded history (late joiners get the mode and the end records).
+eprosima::fastdds::dds::DataWriterQos event_writer_qos();
+eprosima::fastdds::dds::DataReaderQos event_reader_qos();
+// Session announcements (default partition): reliable, transient-local, keep-last 1.
+eprosima::fastdds::dds::DataWriterQos session_writer_qos();
+eprosima::fastdds::dds::DataReaderQos session_reader_qos();
 
 }  // namespace doblab::transport

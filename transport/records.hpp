@@ -21,6 +21,8 @@ using StatusWriter = Writer<msg::ControllerStatus, msg::ControllerStatusPubSubTy
 using StatusReader = Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType>;
 using EventWriter = Writer<msg::Event, msg::EventPubSubType>;
 using EventReader = Reader<msg::Event, msg::EventPubSubType>;
+using SessionWriter = Writer<msg::Session, msg::SessionPubSubType>;
+using SessionReader = Reader<msg::Session, msg::SessionPubSubType>;
 
 inline void publish_event(EventWriter& w, std::uint32_t axis, const std::string& source, const std::string& kind,
                           std::int64_t k, const std::string& detail) {

@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "core/run_output.hpp"
-#include "tests/unit/test_support.hpp"
+#include "tests/integration/run_support.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 
@@ -20,58 +20,11 @@ using namespace doblab;
 using namespace doblab::test;
 using nlohmann::json;
 
-namespace {
-
-// A domain per test and per test process so that concurrent runs never cross.
-int unique_domain(int offset) { return 10 + static_cast<int>((::getpid() * 13 + offset) % 200); }
-
-std::string bin(const std::string& name) { return std::string(DOBLAB_BIN_DIR) + "/" + name; }
-
-std::string fig6() { return paper("fig6_regulation.yaml"); }
-
-// `doblab run`, bounded by coreutils timeout (SIGTERM, then SIGKILL 10 s later).
-CommandResult doblab_run(const std::string& config, const std::string& out, int domain, const std::string& extra = "") {
-  return run_command("timeout -k 10 240 " + doblab_bin() + " run " + config + " --out " + out +
-                     " --set network.domain=" + std::to_string(domain) + " " + extra);
-}
-
-CommandResult doblab_simulate(const std::string& config, const std::string& out, const std::string& extra = "") {
-  return run_command(doblab_bin() + " simulate " + config + " --out " + out + " " + extra);
-}
-
-json read_json(const std::string& path) { return json::parse(read_text(path)); }
-
-// No process of ours is left: nothing on the machine still runs with this test's domain.
-void expect_nothing_left(int domain) {
-  const auto r = run_command("pgrep -f 'network.domain=" + std::to_string(domain) + "( |$)'");
-  EXPECT_NE(r.exit_code, 0) << "left running:\n" << r.output;
-}
-
-// The pid of the first process whose command line matches `pattern` (pgrep -f), polled for up
-// to 15 s; empty if none appeared.
-std::string wait_for_pid(const std::string& pattern) {
-  for (int i = 0; i < 300; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    const auto r = run_command("pgrep -f '" + pattern + "'");
-    if (r.exit_code == 0) return r.output.substr(0, r.output.find('\n'));
-  }
-  return {};
-}
-
-void expect_same_trajectory(const std::string& a, const std::string& b) {
-  const std::string ta = read_text(a), tb = read_text(b);
-  ASSERT_FALSE(ta.empty());
-  EXPECT_EQ(ta.size(), tb.size());
-  EXPECT_TRUE(ta == tb) << a << " and " << b << " differ";
-}
-
-}  // namespace
-
 class LockstepEqualsSimulate : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(LockstepEqualsSimulate, BitForBit) {
   TempDir run_dir, sim_dir;
-  const int domain = unique_domain(1 + static_cast<int>(std::hash<std::string>{}(GetParam()) % 50));
+  const TestDomain domain;
   const auto sim = doblab_simulate(fig6(), sim_dir.str(), GetParam());
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
   const auto run = doblab_run(fig6(), run_dir.str(), domain, GetParam());
@@ -97,7 +50,7 @@ INSTANTIATE_TEST_SUITE_P(Delays, LockstepEqualsSimulate,
 
 TEST(Distributed, LockstepDivergingCaseMatchesSimulateUpToDivergence) {
   TempDir run_dir, sim_dir;
-  const int domain = unique_domain(60);
+  const TestDomain domain;
   const std::string cfg = paper("fig6_regulation_g22000.yaml");
   ASSERT_EQ(doblab_simulate(cfg, sim_dir.str()).exit_code, 0);
   const auto run = doblab_run(cfg, run_dir.str(), domain);
@@ -110,7 +63,7 @@ TEST(Distributed, LockstepDivergingCaseMatchesSimulateUpToDivergence) {
 
 TEST(Distributed, Realtime1kHzFor5Seconds) {
   TempDir dir;
-  const int domain = unique_domain(70);
+  const TestDomain domain;
   const auto run = doblab_run(fig6(), dir.str(), domain,
                               "--set mode=realtime --set sample_time=1e-3 --set duration=5");
   ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -139,7 +92,7 @@ TEST(Distributed, Realtime1kHzFor5Seconds) {
 TEST(Distributed, KilledControllerTripsTheWatchdog) {
   TempDir dir;
   const std::string segments_before = run_command("ls /dev/shm | grep fast_ | sort").output;
-  const int domain = unique_domain(80);
+  const TestDomain domain;
   const auto run = doblab_run(fig6(), dir.str(), domain, "--kill controller@0.3");
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("killed doblab-controller"), std::string::npos) << run.output;
@@ -169,8 +122,11 @@ TEST(Distributed, KilledControllerTripsTheWatchdog) {
     ASSERT_EQ(std::sscanf(line.c_str(), "%lld,%lf,%lf", &k, &t, &latency), 3) << line;
     if (latency >= 0) last_answered = k;
   }
-  EXPECT_GE(last_answered, 2990);  // killed at t = 0.3 s (k = 3000), polled at ~0.2 ms
-  EXPECT_LE(last_answered, 3050);
+  // Killed at t = 0.3 s (k = 3000), timed from the session's progress (every 2 ms of wall time,
+  // ~40 samples here; a loaded machine adds its latency): exact process faults are the fault
+  // timeline's job.
+  EXPECT_GE(last_answered, 2990);
+  EXPECT_LE(last_answered, 3400);
   EXPECT_EQ(trip_k, last_answered + 20) << "trip must come exactly watchdog_samples after the last command";
   for (const auto& r : rows) {
     if (r.k > trip_k) {
@@ -180,91 +136,6 @@ TEST(Distributed, KilledControllerTripsTheWatchdog) {
   expect_nothing_left(domain);
   // The killed node's data-sharing segments are removed by the launcher.
   EXPECT_EQ(run_command("ls /dev/shm | grep fast_ | sort").output, segments_before);
-}
-
-namespace {
-// Publishes invalid commands on doblab/command while a run is going.
-struct RogueWriter {
-  transport::Participant dds;
-  transport::CommandWriter writer;
-  RogueWriter(int domain, TimingMode mode, double ts)
-      : dds(domain, "loopback", "rogue"), writer(dds, transport::kCommandTopic, transport::loop_writer_qos(mode, ts)) {}
-  // Sends `count` commands (alternating NaN current and wrong axis), one every `period`.
-  std::pair<int, int> send(int count, std::chrono::microseconds period) {
-    int nan = 0, axis = 0;
-    msg::Command c;
-    for (int i = 0; i < count; ++i) {
-      c.k(i);
-      c.state_stamp_ns(0);
-      c.stamp_ns(transport::monotonic_ns());
-      if (i % 2 == 0) {
-        c.axis(0);
-        c.current(std::numeric_limits<double>::quiet_NaN());
-        ++nan;
-      } else {
-        c.axis(7);
-        c.current(0.5);
-        ++axis;
-      }
-      writer.write(c);
-      std::this_thread::sleep_for(period);
-    }
-    return {nan, axis};
-  }
-};
-}  // namespace
-
-TEST(Distributed, RogueCommandsAreRejectedAndCountedLockstep) {
-  TempDir run_dir, sim_dir;
-  const int domain = unique_domain(90);
-  const std::string extra = "--set duration=2";
-  ASSERT_EQ(doblab_simulate(fig6(), sim_dir.str(), extra).exit_code, 0);
-  CommandResult run;
-  std::thread launcher([&] { run = doblab_run(fig6(), run_dir.str(), domain, extra); });
-  RogueWriter rogue(domain, TimingMode::lockstep, 1e-4);
-  ASSERT_TRUE(rogue.writer.wait_for_match(1, std::chrono::seconds(30)));
-  // Let the plant start its loop so that its keep-last history never overflows.
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
-  const auto [nan, axis] = rogue.send(200, std::chrono::microseconds(2000));
-  launcher.join();
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  const json s = read_json(run_dir.str() + "/summary.json");
-  // Every rogue sample that reached the plant was rejected and counted (best-effort topics may
-  // drop a rare sample on the way: allow 2 of 200).
-  const int non_finite = s["plant"]["rejected_by_reason"]["non_finite"].get<int>();
-  const int wrong_axis = s["plant"]["rejected_by_reason"]["wrong_axis"].get<int>();
-  EXPECT_LE(non_finite, nan);
-  EXPECT_GE(non_finite, nan - 2);
-  EXPECT_LE(wrong_axis, axis);
-  EXPECT_GE(wrong_axis, axis - 2);
-  EXPECT_EQ(s["timing"]["rejected_samples"], non_finite + wrong_axis);
-  EXPECT_EQ(s["plant"]["rejected_commands"], non_finite + wrong_axis);
-  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
-  expect_nothing_left(domain);
-}
-
-TEST(Distributed, RogueCommandsAreRejectedRealtime) {
-  TempDir dir;
-  const int domain = unique_domain(100);
-  CommandResult run;
-  std::thread launcher([&] {
-    run = doblab_run(fig6(), dir.str(), domain, "--set mode=realtime --set sample_time=1e-3 --set duration=2");
-  });
-  RogueWriter rogue(domain, TimingMode::realtime, 1e-3);
-  ASSERT_TRUE(rogue.writer.wait_for_match(1, std::chrono::seconds(30)));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  rogue.send(300, std::chrono::microseconds(3000));
-  launcher.join();
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  const json s = read_json(dir.str() + "/summary.json");
-  EXPECT_GT(s["plant"]["rejected_by_reason"]["non_finite"].get<int>(), 0);
-  EXPECT_GT(s["plant"]["rejected_by_reason"]["wrong_axis"].get<int>(), 0);
-  EXPECT_GT(s["timing"]["rejected_samples"].get<int>(), 0);
-  EXPECT_FALSE(s["diverged"].get<bool>());
-  const auto rows = read_trajectory_csv(dir.str() + "/trajectory.csv");
-  ASSERT_FALSE(rows.empty());
-  for (const auto& r : rows) ASSERT_TRUE(std::isfinite(r.current_applied) && std::abs(r.q) < 2.0) << "k=" << r.k;
-  expect_nothing_left(domain);
 }
 
 TEST(Distributed, BadConfigFailsEveryProcessWithTheMessage) {
@@ -284,20 +155,20 @@ TEST(Distributed, BadConfigFailsEveryProcessWithTheMessage) {
 }
 
 TEST(Distributed, MissingPeersAreNamed) {
-  const int domain = unique_domain(110);
+  const TestDomain domain;
   const auto r = run_command("timeout 30 " + bin("doblab-plant") + " --config " + fig6() +
                              " --match-timeout 1 --set network.domain=" + std::to_string(domain));
   EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(r.output.find("no doblab-controller subscribed to doblab/state"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no doblab-controller joined the session"), std::string::npos) << r.output;
   const auto c = run_command("timeout 30 " + bin("doblab-controller") + " --config " + fig6() +
                              " --match-timeout 1 --set network.domain=" + std::to_string(domain));
   EXPECT_EQ(c.exit_code, 3) << c.output;
-  EXPECT_NE(c.output.find("no doblab-plant publishes doblab/state"), std::string::npos) << c.output;
+  EXPECT_NE(c.output.find("doblab-controller: no doblab session on domain"), std::string::npos) << c.output;
 }
 
 TEST(Distributed, LauncherNamesADeadNodeAndStopsTheOthers) {
   TempDir dir;
-  const int domain = unique_domain(120);
+  const TestDomain domain;
   CommandResult run;
   std::thread launcher([&] { run = doblab_run(fig6(), dir.str(), domain, "--set duration=20"); });
   // The controller that our launcher started (its command line carries our domain).
@@ -313,7 +184,7 @@ TEST(Distributed, LauncherNamesADeadNodeAndStopsTheOthers) {
 
 TEST(Distributed, InterruptStopsEveryNodeCleanly) {
   TempDir dir;
-  const int domain = unique_domain(130);
+  const TestDomain domain;
   CommandResult run;
   std::thread launcher([&] {
     run = doblab_run(fig6(), dir.str(), domain, "--set mode=realtime --set sample_time=1e-3 --set duration=30");
@@ -337,7 +208,7 @@ TEST(Distributed, InterruptStopsEveryNodeCleanly) {
 
 TEST(Distributed, WithoutMonitorTheSummaryHoldsTheNodesEndRecords) {
   TempDir dir;
-  const int domain = unique_domain(140);
+  const TestDomain domain;
   const auto run = doblab_run(fig6(), dir.str(), domain, "--no-monitor --set duration=0.5");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const json s = read_json(dir.str() + "/summary.json");
@@ -351,7 +222,7 @@ TEST(Distributed, WithoutMonitorTheSummaryHoldsTheNodesEndRecords) {
 
 TEST(Distributed, DemoPredictsObservesAndMatchesTheReference) {
   TempDir dir;
-  const int domain = unique_domain(150);
+  const TestDomain domain;
   const auto r = run_command("timeout -k 10 240 " + doblab_bin() + " demo --out " + dir.str() +
                              " --set network.domain=" + std::to_string(domain));
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -1,0 +1,67 @@
+// doblab runs: the sessions alive on a DDS domain, from their doblab/session announcements
+// (transient-local, so a late reader gets each plant's latest) and the peer tags of the
+// participants that joined them.
+#include <cstdio>
+#include <iostream>
+#include <map>
+
+#include "cli/commands.hpp"
+#include "cli/options.hpp"
+#include "core/number_text.hpp"
+#include "transport/session_link.hpp"
+
+namespace doblab::cli {
+
+namespace {
+const char* kRunsHelp =
+    "usage: doblab runs [--domain N] [--profile loopback|FILE] [--wait S]\n"
+    "\n"
+    "Lists the doblab sessions alive on DDS domain N (default 0): name, run id, mode, progress k\n"
+    "of the samples, the plant's host and the nodes that joined. Listens for S s (default 1.5).\n";
+}
+
+int cmd_runs(const Args& args) {
+  Scenario s;
+  double wait = 1.5;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << kRunsHelp;
+      return 0;
+    }
+    if (i + 1 >= args.size()) throw UsageError(a + ": expected a value or unknown argument");
+    const std::string v = args[++i];
+    if (a == "--domain") {
+      const auto d = parse_finite_number(v);
+      if (!d || *d < 0 || *d > 232 || *d != static_cast<int>(*d)) throw UsageError("--domain: expected 0..232, got '" + v + "'");
+      s.network.domain = static_cast<int>(*d);
+    } else if (a == "--profile") {
+      s.network.profile = v;
+    } else if (a == "--wait") {
+      const auto w = parse_finite_number(v);
+      if (!w || *w <= 0 || *w > 60) throw UsageError("--wait: expected seconds in (0, 60], got '" + v + "'");
+      wait = *w;
+    } else {
+      throw UsageError("unknown argument '" + a + "'");
+    }
+  }
+  transport::Participant p(s.network.domain, s.network.profile, "doblab-runs",
+                           runtime::encode_tag({"tool", 0xffffffffffffffffULL, ""}));
+  const auto sessions = transport::read_sessions(p, std::chrono::milliseconds(static_cast<long>(wait * 1000)));
+  const auto peers = p.peers().snapshot();
+  std::printf("%-24s %-16s %-9s %-21s %-16s %s\n", "NAME", "RUN ID", "MODE", "K / SAMPLES", "PLANT HOST", "NODES");
+  for (const auto& x : sessions) {
+    std::string nodes;
+    for (const auto& peer : peers) {
+      if (peer.alive && peer.tag && peer.tag->run_id == x.run_id()) nodes += (nodes.empty() ? "" : ",") + peer.tag->role;
+    }
+    char k[64];
+    std::snprintf(k, sizeof k, "%lld/%lld", static_cast<long long>(x.k()), static_cast<long long>(x.samples()));
+    std::printf("%-24s %-16s %-9s %-21s %-16s %s\n", x.name().c_str(), runtime::run_id_text(x.run_id()).c_str(),
+                x.mode().c_str(), k, x.host().c_str(), nodes.c_str());
+  }
+  if (sessions.empty()) std::printf("(no live session on domain %d)\n", s.network.domain);
+  return 0;
+}
+
+}  // namespace doblab::cli

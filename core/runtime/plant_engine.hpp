@@ -1,0 +1,118 @@
+// PlantEngine: the plant node's logic without DDS (DESIGN.md §3). It wraps PlantLoop (the same
+// floating-point path as `doblab simulate`) and adds what a node on a network needs:
+//   validation of every command before any duplicate shortcut (sample_check.hpp), duplicate
+//   filtering of answers to resends, the watchdog with recovery (watchdog.hpp), the late policy,
+//   deadline bookkeeping and the per-sample telemetry record.
+// Lockstep, per sample k:  begin_sample() → publish state if asked → offer() every command while
+//   awaited() names one (the node waits; only peer_lost() — DDS says the controller is gone —
+//   gives up on it) → end_interval() → advance().
+// Realtime, per period:    begin_sample() → publish → apply_realtime(arrivals of the interval)
+//   → advance(). A command answering state k is due in interval k + ⌊δ⌋ (δ = injected loop
+//   delay in samples); its deadline is the end of that interval (t_k + δ + one period), and its
+//   latency is measured to its effective instant (so it includes the injected part).
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <vector>
+
+#include "core/plant_loop.hpp"
+#include "core/recent_window.hpp"
+#include "core/runtime/ports.hpp"
+#include "core/runtime/watchdog.hpp"
+#include "core/sample_check.hpp"
+#include "core/scenario.hpp"
+
+namespace doblab::runtime {
+
+struct TelemetryRecord {
+  PlantRecord plant;
+  std::int64_t command_latency_ns = -1;  // state stamp → command effective; −1 if none
+  std::int64_t period_error_ns = 0;      // realtime: actual − nominal start of the sample
+  std::uint8_t flags = 0;
+};
+
+enum class Offer { applied, duplicate, rejected, lost_by_model, ignored };
+
+struct PlantStats {
+  std::int64_t states_published = 0;
+  std::int64_t commands_applied = 0;
+  std::int64_t commands_lost_by_model = 0;
+  std::int64_t deadline_misses = 0;  // no command applied in the interval it was due for
+  std::int64_t commands_late = 0;
+  std::int64_t late_discarded = 0;
+  std::int64_t duplicates = 0;
+  std::int64_t given_up = 0;         // awaited commands abandoned because the peer was lost
+  std::int64_t overruns = 0;         // realtime: woke after the next deadline
+  RejectionCounts rejected;
+};
+
+class PlantEngine {
+ public:
+  PlantEngine(const Scenario& s, EventSink& events);
+
+  struct Sample {
+    Measurement m;
+    bool publish = true;  // false: the link model loses this state (lockstep) or the run ended
+  };
+  // Samples the sensor at t_k and starts the telemetry record of sample k.
+  Sample begin_sample(std::int64_t stamp_ns = 0);
+  bool finished() const { return loop_.finished(); }
+  bool diverged() const { return loop_.diverged(); }
+  std::int64_t k() const { return loop_.k(); }
+  double t() const { return loop_.t(); }
+
+  // ---- lockstep ----
+  std::optional<std::int64_t> awaited() const { return loop_.awaited_command(); }
+  // One command from the network; `trusted` = from the session's controller.
+  Offer offer(const CommandMsg& c, bool trusted, std::int64_t now_ns);
+  // The controller is gone (DDS lease expired / participant removed): stop waiting for the
+  // awaited command; it counts as missing for the watchdog.
+  void peer_lost();
+  // Closes interval k: watchdog and flags; returns the telemetry record of sample k.
+  const TelemetryRecord& end_interval();
+
+  // ---- realtime ----
+  struct Arrival {
+    CommandMsg command;
+    bool trusted = true;
+    std::int64_t effective_ns = 0;  // arrival + injected command-path delay
+  };
+  // Applies the arrivals effective before `end_ns` inside [start_ns, end_ns) (sorted in place,
+  // applied ones removed) and closes the interval; returns its telemetry record.
+  const TelemetryRecord& apply_realtime(std::vector<Arrival>& pending, std::int64_t start_ns, std::int64_t end_ns,
+                                        std::int64_t period_ns);
+  void set_period_error(std::int64_t ns) { rec_.period_error_ns = ns; }
+  void count_overrun() { ++stats_.overruns; }
+
+  void advance() { loop_.advance(); }
+
+  const PlantStats& stats() const { return stats_; }
+  const Watchdog& watchdog() const { return watchdog_; }
+  // True once any interval ran without the command the model said was due (peer lost): the
+  // result then depends on wall-clock timing, not only on the scenario.
+  bool deterministic() const { return deterministic_; }
+  nlohmann::json end_record() const;
+  const PlantLoop& loop() const { return loop_; }
+
+ private:
+  void reject(Rejection r, std::int64_t k);
+  void close_interval(bool valid);
+
+  const Scenario& s_;
+  EventSink& events_;
+  PlantLoop loop_;
+  Watchdog watchdog_;
+  PlantStats stats_;
+  TelemetryRecord rec_;
+  RecentWindow<double> applied_window_;  // k → current applied, to recognise answers to resends
+  std::int64_t last_applied_k_ = -1;
+  std::int64_t horizon_;
+  std::int64_t loop_delay_whole_ = 0;  // realtime: ⌊injected loop delay⌋ in samples
+  bool expected_ = false;               // lockstep: a command was due in this interval
+  bool applied_ = false;                // a valid command arrived for this interval
+  bool deterministic_ = true;
+};
+
+}  // namespace doblab::runtime

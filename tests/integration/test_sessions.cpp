@@ -1,0 +1,298 @@
+// Sessions and trust (DESIGN.md §3) with real processes over Fast DDS: a rogue participant that
+// joins the run's partition and forges every kind of sample, two runs on one domain, idle
+// outside participants, a stopped controller in lockstep, a killed monitor, mismatched nodes.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <climits>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "core/run_output.hpp"
+#include "tests/integration/run_support.hpp"
+#include "transport/qos.hpp"
+#include "transport/records.hpp"
+#include "transport/session_link.hpp"
+
+using namespace doblab;
+using namespace doblab::test;
+using nlohmann::json;
+
+namespace {
+
+// A stranger on the domain: reads the session announcement, then joins the run's partition with
+// writers on every loop topic and the event topic (the worst case short of DDS Security).
+struct Rogue {
+  transport::Participant lobby;
+  msg::Session session;
+  std::unique_ptr<transport::Participant> dds;
+  std::unique_ptr<transport::StateWriter> state;
+  std::unique_ptr<transport::CommandWriter> command;
+  std::unique_ptr<transport::EventWriter> event;
+
+  Rogue(int domain, TimingMode mode, double ts) : lobby(domain, "loopback", "rogue-lobby") {
+    std::vector<msg::Session> live;
+    for (int i = 0; i < 60 && live.empty(); ++i) live = transport::read_sessions(lobby, std::chrono::milliseconds(500));
+    if (live.empty()) return;
+    session = live.front();
+    dds = std::make_unique<transport::Participant>(domain, "loopback", "rogue", "", session.partition());
+    state = std::make_unique<transport::StateWriter>(*dds, transport::kStateTopic, transport::loop_writer_qos(mode, ts));
+    command = std::make_unique<transport::CommandWriter>(*dds, transport::kCommandTopic, transport::loop_writer_qos(mode, ts));
+    event = std::make_unique<transport::EventWriter>(*dds, transport::kEventTopic, transport::event_writer_qos());
+  }
+  bool joined() const { return dds != nullptr; }
+
+  void forge_state(std::int64_t k, double q) {
+    msg::State st;
+    st.axis(0);
+    st.k(k);
+    st.t_k(0.0);
+    st.q(q);
+    st.v(0.0);
+    st.stamp_ns(0);
+    state->write(st);
+  }
+  void forge_command(std::int64_t k, double current, std::uint32_t axis = 0) {
+    msg::Command c;
+    c.axis(axis);
+    c.k(k);
+    c.current(current);
+    c.state_stamp_ns(0);
+    c.stamp_ns(transport::monotonic_ns());
+    command->write(c);
+  }
+  // The whole repertoire, spread over about a second; then a flood of invalid commands.
+  void attack(int flood) {
+    forge_state(-1, 0.0);
+    forge_state(1'000'000'000'000LL, 0.0);
+    forge_state(INT64_MIN, 0.0);
+    transport::publish_event(*event, 0, "plant", "end", 0, "{\"samples\": 1}");
+    for (int i = 0; i < 100; ++i) {
+      forge_state(i, std::numeric_limits<double>::quiet_NaN());  // NaN with a recent k
+      forge_command(i, 5.0);                                      // plausible commands
+      forge_command(i + 1, 0.5);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    for (int i = 0; i < flood; ++i) forge_command(i % 2 ? -1 : 7, i % 2 ? 1.0 : std::numeric_limits<double>::quiet_NaN(), i % 3);
+    transport::publish_event(*event, 0, "plant", "end", 0, "{\"samples\": 2}");
+  }
+};
+
+}  // namespace
+
+TEST(Sessions, RogueInThePartitionChangesNothingLockstep) {
+  TempDir run_dir, sim_dir;
+  const TestDomain domain;
+  const std::string extra = "--set duration=2";
+  ASSERT_EQ(doblab_simulate(fig6(), sim_dir.str(), extra).exit_code, 0);
+  CommandResult run;
+  std::thread launcher([&] { run = doblab_run(fig6(), run_dir.str(), domain, extra); });
+  {
+    Rogue rogue(domain, TimingMode::lockstep, 1e-4);
+    ASSERT_TRUE(rogue.joined());
+    rogue.attack(50'000);
+    launcher.join();
+  }
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  const json s = read_json(run_dir.str() + "/summary.json");
+  EXPECT_TRUE(s["complete"].get<bool>());
+  EXPECT_TRUE(s["deterministic"].get<bool>());
+  EXPECT_EQ(s["samples"], 20000);
+  // The forgeries that reached the nodes were counted as foreign, nothing else.
+  EXPECT_GT(s["plant"]["rejected_by_reason"]["foreign"].get<int>(), 0);
+  EXPECT_EQ(s["plant"]["rejected_commands"], s["plant"]["rejected_by_reason"]["foreign"]);
+  EXPECT_GT(s["controller"]["rejected_by_reason"]["foreign"].get<int>(), 0);
+  EXPECT_EQ(s["controller"]["rejected_states"], s["controller"]["rejected_by_reason"]["foreign"]);
+  EXPECT_GT(s["foreign_samples"].get<int>(), 0);  // the monitor saw the forged end events
+  EXPECT_EQ(s["controller"]["steps"], 20000);      // the forged `end` did not stop it
+  expect_nothing_left(domain);
+}
+
+TEST(Sessions, RogueInThePartitionRealtimeStaysStable) {
+  TempDir dir;
+  const TestDomain domain;
+  CommandResult run;
+  std::thread launcher([&] {
+    run = doblab_run(fig6(), dir.str(), domain, "--set mode=realtime --set sample_time=1e-3 --set duration=5");
+  });
+  {
+    Rogue rogue(domain, TimingMode::realtime, 1e-3);
+    ASSERT_TRUE(rogue.joined());
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    rogue.attack(50'000);
+    launcher.join();
+  }
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json s = read_json(dir.str() + "/summary.json");
+  EXPECT_GT(s["plant"]["rejected_by_reason"]["foreign"].get<int>(), 0);
+  EXPECT_EQ(s["plant"]["rejected_commands"].get<std::int64_t>(),
+            s["plant"]["rejected_by_reason"]["foreign"].get<std::int64_t>());
+  EXPECT_FALSE(s["diverged"].get<bool>());
+  EXPECT_GE(s["controller"]["steps"].get<int>(), 4900) << s["controller"].dump();
+  const auto rows = read_trajectory_csv(dir.str() + "/trajectory.csv");
+  ASSERT_EQ(rows.size(), 5000u);
+  for (const auto& r : rows) {
+    ASSERT_TRUE(std::isfinite(r.current_applied) && std::abs(r.q) < 2.0)
+        << "k=" << r.k << " q=" << r.q << " I=" << r.current_applied << "\n" << s.dump() << read_text(dir.str() + "/events.jsonl");
+  }
+  EXPECT_NEAR(rows.back().q, 1.0, 0.02) << s["plant"].dump();
+  expect_nothing_left(domain);
+}
+
+TEST(Sessions, TwoRunsOnOneDomainEachEqualTheirOwnSimulate) {
+  TempDir a_run, a_sim, b_run, b_sim;
+  const TestDomain domain;
+  const std::string a = "--set duration=0.6", b = "--set duration=0.6 --set controller.reference.amplitude=0.4";
+  ASSERT_EQ(doblab_simulate(fig6(), a_sim.str(), a).exit_code, 0);
+  ASSERT_EQ(doblab_simulate(fig6(), b_sim.str(), b).exit_code, 0);
+  CommandResult ra, rb;
+  std::thread ta([&] { ra = doblab_run(fig6(), a_run.str(), domain, a); });
+  std::thread tb([&] { rb = doblab_run(fig6(), b_run.str(), domain, b); });
+  ta.join();
+  tb.join();
+  ASSERT_EQ(ra.exit_code, 0) << ra.output;
+  ASSERT_EQ(rb.exit_code, 0) << rb.output;
+  expect_same_trajectory(a_sim.str() + "/trajectory.csv", a_run.str() + "/trajectory.csv");
+  expect_same_trajectory(b_sim.str() + "/trajectory.csv", b_run.str() + "/trajectory.csv");
+  EXPECT_NE(read_json(a_run.str() + "/summary.json")["run_id"], read_json(b_run.str() + "/summary.json")["run_id"]);
+  expect_nothing_left(domain);
+}
+
+TEST(Sessions, SixteenIdleParticipantsDoNotStopARun) {
+  TempDir run_dir, sim_dir;
+  const TestDomain domain;
+  std::vector<std::unique_ptr<transport::Participant>> idle;
+  for (int i = 0; i < 16; ++i) {
+    idle.push_back(std::make_unique<transport::Participant>(domain, "loopback", "idle-" + std::to_string(i)));
+  }
+  const std::string extra = "--set duration=0.3";
+  ASSERT_EQ(doblab_simulate(fig6(), sim_dir.str(), extra).exit_code, 0);
+  const auto run = doblab_run(fig6(), run_dir.str(), domain, extra + " --match-timeout 20");
+  ASSERT_EQ(run.exit_code, 0) << run.output << read_text(run_dir.str() + "/summary.json")
+                              << read_text(run_dir.str() + "/events.jsonl") << read_text(run_dir.str() + "/plant.log");
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  idle.clear();
+  expect_nothing_left(domain);
+}
+
+namespace {
+// Stops the launcher's controller (SIGSTOP) once the run is under way, for `pause`, then
+// continues it.
+void pause_controller(int domain, std::chrono::milliseconds after, std::chrono::milliseconds pause) {
+  const std::string pid = wait_for_pid("doblab-controller .*network.domain=" + std::to_string(domain) + "( |$)");
+  ASSERT_FALSE(pid.empty());
+  std::this_thread::sleep_for(after);
+  ASSERT_EQ(::kill(std::stoi(pid), SIGSTOP), 0);
+  std::this_thread::sleep_for(pause);
+  ASSERT_EQ(::kill(std::stoi(pid), SIGCONT), 0);
+}
+}  // namespace
+
+TEST(Sessions, LockstepWaitsForAStoppedControllerBitForBit) {
+  TempDir run_dir, sim_dir;
+  const TestDomain domain;
+  const std::string extra = "--set duration=3";
+  ASSERT_EQ(doblab_simulate(fig6(), sim_dir.str(), extra).exit_code, 0);
+  CommandResult run;
+  std::thread launcher([&] { run = doblab_run(fig6(), run_dir.str(), domain, extra); });
+  pause_controller(domain, std::chrono::milliseconds(1200), std::chrono::milliseconds(500));
+  launcher.join();
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json s = read_json(run_dir.str() + "/summary.json");
+  ASSERT_TRUE(s["deterministic"].get<bool>()) << read_text(run_dir.str() + "/events.jsonl");
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  EXPECT_EQ(s["timing"]["deadline_misses"], 0);
+  EXPECT_EQ(s["plant"]["watchdog_trips"], 0);
+  expect_nothing_left(domain);
+}
+
+TEST(Sessions, ControllerStoppedLongerThanTheLeaseTripsAndRecovers) {
+  TempDir dir;
+  const TestDomain domain;
+  CommandResult run;
+  std::thread launcher([&] { run = doblab_run(fig6(), dir.str(), domain, "--set duration=3"); });
+  pause_controller(domain, std::chrono::milliseconds(1200), std::chrono::milliseconds(3500));
+  launcher.join();
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json s = read_json(dir.str() + "/summary.json");
+  EXPECT_FALSE(s["deterministic"].get<bool>());
+  EXPECT_TRUE(s["complete"].get<bool>());
+  EXPECT_EQ(s["samples"], 30000);
+  EXPECT_EQ(s["plant"]["watchdog_trips"], 1);
+  EXPECT_EQ(s["plant"]["watchdog_recoveries"], 1);
+  EXPECT_GT(s["plant"]["commands_given_up"].get<int>(), 20);
+  const std::string events = read_text(dir.str() + "/events.jsonl");
+  for (const char* kind : {"\"peer_lost\"", "\"watchdog_trip\"", "\"peer_back\"", "\"watchdog_recover\""}) {
+    EXPECT_NE(events.find(kind), std::string::npos) << kind << "\n" << events;
+  }
+  // After the recovery the loop regulates again.
+  const auto rows = read_trajectory_csv(dir.str() + "/trajectory.csv");
+  ASSERT_EQ(rows.size(), 30000u);
+  EXPECT_NE(rows.back().current_applied, 0.0);
+  expect_nothing_left(domain);
+}
+
+TEST(Sessions, KilledMonitorIsReportedAndTheRecordSaysWhatIsMissing) {
+  TempDir dir;
+  const TestDomain domain;
+  const auto run = doblab_run(fig6(), dir.str(), domain, "--kill monitor@0.2");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("killed doblab-monitor"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("plant=exit code 0 (killed by --kill)"), std::string::npos) << run.output;
+  const json s = read_json(dir.str() + "/summary.json");
+  EXPECT_FALSE(s["complete"].get<bool>());
+  ASSERT_TRUE(s["missing"].is_array());
+  EXPECT_NE(s["missing"].dump().find("trajectory.csv"), std::string::npos) << s.dump();
+  EXPECT_EQ(s["plant"]["samples"], 10000);  // the end records still came over DDS
+  EXPECT_EQ(s["controller"]["steps"], 10000);
+  EXPECT_TRUE(std::filesystem::exists(dir.str() + "/scenario.resolved.yaml"));
+  EXPECT_EQ(read_json(dir.str() + "/run.json")["run_id"], s["run_id"]);
+  expect_nothing_left(domain);
+}
+
+TEST(Sessions, NodesOfAnotherScenarioOrASecondPlantExit2) {
+  const TestDomain domain;
+  const std::string d = " --set network.domain=" + std::to_string(domain) + " --run-id 00000000000000ab";
+  // The plant owns session ab; it waits for peers in the background.
+  CommandResult plant;
+  std::thread t([&] {
+    plant = run_command("timeout 60 " + bin("doblab-plant") + " --config " + fig6() + d + " --match-timeout 8");
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto ctrl = run_command("timeout 60 " + bin("doblab-controller") + " --config " + fig6() + d +
+                                " --set controller.dob.bandwidth=1200 --match-timeout 5");
+  EXPECT_EQ(ctrl.exit_code, 2) << ctrl.output;
+  EXPECT_NE(ctrl.output.find("first difference at 'controller.dob.bandwidth': ours 1200.0, the plant's 1000.0"),
+            std::string::npos)
+      << ctrl.output;
+  const auto second = run_command("timeout 60 " + bin("doblab-plant") + " --config " + fig6() + d + " --match-timeout 5");
+  EXPECT_EQ(second.exit_code, 2) << second.output;
+  EXPECT_NE(second.output.find("another plant already owns session 00000000000000ab"), std::string::npos)
+      << second.output;
+  t.join();
+  EXPECT_EQ(plant.exit_code, 3) << plant.output;  // no controller of its scenario joined
+  expect_nothing_left(domain);
+}
+
+TEST(Sessions, AProfileWithoutTheDoblabParticipantIsExit2) {
+  TempDir dir;
+  const std::string profile = dir.str() + "/other.xml";
+  {
+    std::ofstream f(profile);
+    f << "<?xml version=\"1.0\"?><dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\"><profiles>"
+         "<participant profile_name=\"something_else\" is_default_profile=\"true\"><rtps/></participant>"
+         "</profiles></dds>\n";
+  }
+  for (const char* node : {"doblab-plant", "doblab-controller", "doblab-monitor"}) {
+    const auto r = run_command("timeout 30 " + bin(node) + " --config " + fig6() + " --run-id 1 --set network.profile=" +
+                               profile + " --match-timeout 1");
+    EXPECT_EQ(r.exit_code, 2) << node << ": " << r.output;
+    EXPECT_NE(r.output.find(profile + ": has no participant profile named 'doblab_participant'"), std::string::npos)
+        << node << ": " << r.output;
+  }
+}

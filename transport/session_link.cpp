@@ -1,0 +1,112 @@
+#include "transport/session_link.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+#include <map>
+#include <thread>
+
+namespace doblab::transport {
+
+SessionIdentity SessionIdentity::of(const Scenario& s, std::uint64_t run_id) {
+  SessionIdentity id;
+  id.run_id = run_id;
+  id.canonical = runtime::canonical_text(s);
+  id.digest = runtime::digest_of(id.canonical);
+  return id;
+}
+
+namespace {
+std::string host_name() {
+  char buf[256] = {};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "?";
+  return buf;
+}
+}  // namespace
+
+SessionAnnouncer::SessionAnnouncer(Participant& p, const Scenario& s, const SessionIdentity& id)
+    : writer_(p, kSessionTopic, session_writer_qos(), Scope::default_partition) {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  msg_.run_id(id.run_id);
+  msg_.name(s.name);
+  msg_.mode(to_string(s.mode));
+  msg_.digest(id.digest);
+  msg_.scenario(id.canonical);
+  msg_.partition(id.partition());
+  msg_.host(host_name());
+  msg_.sample_time(s.sample_time);
+  msg_.samples(s.samples());
+  msg_.k(0);
+  msg_.start_unix_ns(static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec);
+  msg_.state("running");
+  writer_.write(msg_);
+}
+
+void SessionAnnouncer::progress(std::int64_t k, const char* state) {
+  msg_.k(k);
+  msg_.state(state);
+  writer_.write(msg_);
+}
+
+std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait) {
+  SessionReader r(p, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition);
+  std::map<std::uint64_t, msg::Session> latest;
+  const auto end = std::chrono::steady_clock::now() + wait;
+  while (std::chrono::steady_clock::now() < end) {
+    r.wait(std::chrono::milliseconds(20));
+    msg::Session s;
+    while (r.take(s)) latest[s.run_id()] = s;
+  }
+  std::vector<msg::Session> out;
+  for (auto& [id, s] : latest) {
+    // Alive: announced, not finished, and its plant's participant still live on the domain.
+    if (s.state() != "finished" && p.peers().alive_members("plant", id) > 0) out.push_back(s);
+  }
+  return out;
+}
+
+msg::Session join_session(Participant& p, const SessionIdentity& ours, std::chrono::milliseconds timeout,
+                          const char* program) {
+  SessionReader r(p, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition);
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    r.wait(std::chrono::milliseconds(20));
+    msg::Session s;
+    while (r.take(s)) {
+      if (s.run_id() != ours.run_id) continue;
+      if (s.digest() != ours.digest || s.scenario() != ours.canonical) {
+        const auto d = runtime::first_difference(ours.canonical, s.scenario());
+        throw SessionError(std::string(program) + ": the session " + runtime::run_id_text(s.run_id()) +
+                           " runs another scenario: first difference at '" + (d ? d->key : "?") + "': ours " +
+                           (d ? d->ours : "?") + ", the plant's " + (d ? d->theirs : "?"));
+      }
+      return s;
+    }
+  }
+  throw NoPeerError(std::string(program) + ": no plant announced session " + runtime::run_id_text(ours.run_id) +
+                       " within " + std::to_string(timeout.count() / 1000.0) + " s");
+}
+
+std::uint64_t find_run_id(const Scenario& s, std::chrono::milliseconds timeout, const char* program) {
+  Participant lobby(s.network.domain, s.network.profile, std::string(program) + "-lobby");
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  std::vector<msg::Session> live;
+  while (live.empty() && std::chrono::steady_clock::now() < end) {
+    live = read_sessions(lobby, std::chrono::milliseconds(500));
+  }
+  if (live.empty()) {
+    throw NoPeerError(std::string(program) + ": no doblab session on domain " + std::to_string(s.network.domain) +
+                         " within " + std::to_string(timeout.count() / 1000.0) + " s");
+  }
+  if (live.size() > 1) {
+    std::string ids;
+    for (const auto& l : live) ids.append(" ").append(runtime::run_id_text(l.run_id())).append(" (").append(l.name()).append(")");
+    throw SessionError(std::string(program) + ": several sessions on domain " + std::to_string(s.network.domain) +
+                       ":" + ids + "; choose one with --run-id");
+  }
+  return live.front().run_id();
+}
+
+}  // namespace doblab::transport

@@ -1,0 +1,55 @@
+// Sessions on the wire (DESIGN.md §3): the plant announces its session on doblab/session (default
+// partition); a controller or monitor finds it, checks that it runs the same resolved scenario
+// (exit 2 naming the first differing key otherwise) and then joins the run's partition.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "core/runtime/session.hpp"
+#include "core/scenario.hpp"
+#include "transport/qos.hpp"
+#include "transport/records.hpp"
+
+namespace doblab::transport {
+
+// Wrong session (different scenario, second plant, ambiguous run): exit 2.
+class SessionError : public TransportError {
+ public:
+  using TransportError::TransportError;
+};
+
+struct SessionIdentity {
+  std::uint64_t run_id = 0;
+  std::string canonical;
+  std::string digest;
+  static SessionIdentity of(const Scenario& s, std::uint64_t run_id);
+  runtime::PeerTag tag(const std::string& role) const { return {role, run_id, digest}; }
+  std::string partition() const { return runtime::partition_of(run_id); }
+};
+
+class SessionAnnouncer {
+ public:
+  SessionAnnouncer(Participant& p, const Scenario& s, const SessionIdentity& id);
+  // Republishes the announcement with the plant's progress (cheap: call at most every ~10 ms).
+  void progress(std::int64_t k, const char* state = "running");
+
+ private:
+  SessionWriter writer_;
+  msg::Session msg_;
+};
+
+// The live sessions announced on the domain, read for up to `wait` (several plants: several).
+std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait);
+
+// Waits (bounded) for the session `run_id` and checks it runs `ours`; throws SessionError.
+msg::Session join_session(Participant& p, const SessionIdentity& ours, std::chrono::milliseconds timeout,
+                          const char* program);
+
+// Standalone controller/monitor without --run-id: the one live session on the domain (a
+// temporary participant reads the announcements); throws SessionError if none or several.
+std::uint64_t find_run_id(const Scenario& s, std::chrono::milliseconds timeout, const char* program);
+
+}  // namespace doblab::transport
