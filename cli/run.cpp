@@ -2,7 +2,9 @@
 // scenario, injects --kill faults at simulated times, stops everything on Ctrl-C or when a child
 // dies unexpectedly (naming it), leaves no orphan and no shared-memory segment behind, and prints
 // the run report from the monitor's summary.json.
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -208,6 +210,9 @@ int cmd_run(const Args& args) {
     const std::string spec = a.rest[i + 1];
     const auto at = spec.find('@');
     const std::string name = spec.substr(0, at);
+    if (spec.find_first_of(" \t\n\r\v\f") != std::string::npos) {
+      throw UsageError("--kill: expected NAME@TIME without spaces, got '" + spec + "'");
+    }
     if (at == std::string::npos || (name != "plant" && name != "controller" && name != "monitor")) {
       throw UsageError("--kill: expected NAME@TIME with NAME plant | controller | monitor, got '" + spec + "'");
     }
@@ -218,6 +223,9 @@ int cmd_run(const Args& args) {
     kills.push_back({name, time});
   }
   const bool monitor = !has_flag(a.rest, "--no-monitor");
+  for (const auto& k : kills) {
+    if (k.name == "monitor" && !monitor) throw UsageError("--kill monitor@...: there is no monitor with --no-monitor");
+  }
   const double match_timeout = a.rest.empty() || !flag_value(a.rest, "--match-timeout")
                                    ? 15.0
                                    : parse_double("--match-timeout", *flag_value(a.rest, "--match-timeout"));
@@ -230,6 +238,11 @@ int cmd_run(const Args& args) {
 
   const std::string dir = a.out.value_or(s.output_dir + "/" + s.name + "-run");
   std::filesystem::create_directories(dir);
+  // One run per directory: a second `doblab run` into it would clobber this one's files.
+  const int dir_lock = ::open((dir + "/.doblab-run.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (dir_lock < 0 || ::flock(dir_lock, LOCK_EX | LOCK_NB) != 0) {
+    throw UsageError("another doblab run is writing into " + dir + " (choose another --out)");
+  }
   std::filesystem::remove(dir + "/summary.json");
   // The session: one run id for the three nodes; progress and end records come over DDS.
   const transport::SessionIdentity session = transport::SessionIdentity::of(s, runtime::new_run_id());
@@ -238,7 +251,7 @@ int cmd_run(const Args& args) {
   write_run_identity(dir, s, run_id, session.digest);
 
   std::vector<std::string> common{"--config", a.config, "--match-timeout", std::to_string(match_timeout),
-                                  "--run-id", run_id};
+                                  "--run-id", run_id, "--parent", std::to_string(::getpid())};
   for (const auto& o : a.overrides) {
     common.push_back("--set");
     common.push_back(o);

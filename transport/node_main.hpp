@@ -2,6 +2,9 @@
 // and a non-zero exit for anything that escapes the node.
 #pragma once
 
+#include <sys/prctl.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <csignal>
 #include <exception>
@@ -37,6 +40,15 @@ int node_main(int argc, char** argv, const char* program, const char* descriptio
   auto on_signal = [](int) { g_stop_requested = true; };
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // Launched by `doblab run`: a launcher killed with SIGKILL still stops its nodes (SIGTERM →
+  // clean stop); if it is already gone, stop now.
+  if (o.parent_pid) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != static_cast<pid_t>(*o.parent_pid)) {
+      std::cerr << program << ": the launcher (pid " << *o.parent_pid << ") is gone\n";
+      return 1;
+    }
+  }
   try {
     Node node(o, s);
     return node.run();

@@ -28,7 +28,10 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
     if (a == "-h" || a == "--help") {
       std::cout << "usage: " << program
                 << " --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]\n"
-                   "       [--run-id HEX] [--no-monitor]\n\n"
+                   "       [--run-id HEX] [--parent PID] [--no-monitor]\n\n"
+                   "  --run-id HEX  the session to own (plant) or join (controller, monitor); without it\n"
+                   "                the plant makes one and the others join the one live session\n"
+                   "  --parent PID  (set by doblab run) stop when that process is gone\n\n"
                 << description << "\n";
       std::exit(0);
     } else if (a == "--config") {
@@ -44,6 +47,13 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
       if (!(o.match_timeout > 0.0 && o.match_timeout <= 3600.0)) {
         usage_error(program, "--match-timeout: expected seconds in (0, 3600], got '" + v + "'");
       }
+    } else if (a == "--parent") {
+      const std::string v = value();
+      const auto pid = parse_finite_number(v);
+      if (!pid || *pid < 2 || *pid > 4194304 || *pid != static_cast<long>(*pid)) {
+        usage_error(program, "--parent: expected a process id, got '" + v + "'");
+      }
+      o.parent_pid = static_cast<long>(*pid);
     } else if (a == "--run-id") {
       const std::string v = value();
       o.run_id = runtime::parse_run_id(v);

@@ -1,6 +1,6 @@
 // Command line shared by doblab-plant, doblab-controller and doblab-monitor:
 //   --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]
-//   [--run-id HEX] [--no-monitor]
+//   [--run-id HEX] [--parent PID] [--no-monitor]
 #pragma once
 
 #include <cstdint>
@@ -18,6 +18,7 @@ struct NodeOptions {
   std::vector<std::string> overrides;
   std::optional<std::string> out;
   double match_timeout = 15.0;     // s to wait for the peers to appear
+  std::optional<long> parent_pid;  // launched by `doblab run`: die with that process
   std::optional<std::uint64_t> run_id;  // the session to own (plant) or join (controller, monitor)
   bool expect_monitor = true;      // plant/controller wait for the monitor to match
 };

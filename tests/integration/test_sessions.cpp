@@ -296,3 +296,117 @@ TEST(Sessions, AProfileWithoutTheDoblabParticipantIsExit2) {
         << node << ": " << r.output;
   }
 }
+
+// Realtime, 1 kHz, 2 samples of injected command delay: a normal experiment, not 100 % misses.
+// The latency includes the injected 2 ms; the miss rate stays of the order of the undelayed run's;
+// with hold_previous no command is discarded as late and the watchdog never trips.
+TEST(Sessions, RealtimeInjectedCommandDelayIsAnExperimentNotAFailure) {
+  const TestDomain domain;
+  // Gains for which the 1 kHz loop with 2 ms of delay is stable (analyze: max|pole| 0.990).
+  const std::string rt = "--set mode=realtime --set sample_time=1e-3 --set duration=3"
+                         " --set controller.dob.bandwidth=200 --set controller.pd.kp=400 --set controller.pd.kd=20";
+  TempDir plain_dir;
+  ASSERT_EQ(doblab_run(fig6(), plain_dir.str(), domain, rt).exit_code, 0);
+  // The same machine at the same time without the delay: the yardstick for misses, late
+  // commands and watchdog trips (a loaded VM stalls for tens of ms now and then).
+  const json plain = read_json(plain_dir.str() + "/summary.json");
+  const double plain_misses = plain["timing"]["deadline_miss_pct"].get<double>();
+  const int plain_late = plain["plant"]["commands_late"].get<int>();
+  const int plain_trips = plain["plant"]["watchdog_trips"].get<int>();
+  for (const char* policy : {"apply_late", "hold_previous"}) {
+    TempDir dir;
+    const auto run = doblab_run(fig6(), dir.str(), domain,
+                                rt + " --set network.command_delay.samples=2 --set realtime.late_policy=" + policy);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const json s = read_json(dir.str() + "/summary.json");
+    const json& t = s["timing"];
+    EXPECT_GE(t["command_latency_us"]["p50"].get<double>(), 2000.0) << policy;
+    EXPECT_LT(t["command_latency_us"]["p50"].get<double>(), 3000.0) << policy;
+    EXPECT_LE(t["deadline_miss_pct"].get<double>(), std::max(5.0, 3.0 * plain_misses + 2.0)) << policy << ": " << t.dump();
+    EXPECT_LE(s["plant"]["watchdog_trips"].get<int>(), plain_trips + 2) << policy;
+    EXPECT_LE(s["plant"]["commands_late"].get<int>(), std::max(30, 3 * plain_late + 60)) << policy;
+    EXPECT_FALSE(s["diverged"].get<bool>());
+  }
+  expect_nothing_left(domain);
+}
+
+namespace {
+// Two busy-looping processes for the length of a test, ended by pid.
+struct CpuHogs {
+  std::vector<pid_t> pids;
+  CpuHogs() {
+    for (int i = 0; i < 2; ++i) {
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        ::alarm(600);  // bounded even if the test dies
+        volatile unsigned long x = 0;
+        for (;;) x = x + 1;
+      }
+      if (pid > 0) pids.push_back(pid);
+    }
+  }
+  ~CpuHogs() {
+    for (pid_t p : pids) {
+      ::kill(p, SIGKILL);
+      ::waitpid(p, nullptr, 0);
+    }
+  }
+};
+}  // namespace
+
+TEST(Sessions, LockstepIsBitForBitOnALoadedMachine) {
+  TempDir run_dir, sim_dir;
+  const TestDomain domain;
+  const std::string extra =
+      "--set network.command_delay.fraction=0.5 --set network.loss.command=0.05 --set network.loss.state=0.02";
+  ASSERT_EQ(doblab_simulate(fig6(), sim_dir.str(), extra).exit_code, 0);
+  CpuHogs hogs;
+  ASSERT_EQ(hogs.pids.size(), 2u);
+  const auto run = doblab_run(fig6(), run_dir.str(), domain, extra);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json s = read_json(run_dir.str() + "/summary.json");
+  ASSERT_TRUE(s["deterministic"].get<bool>()) << read_text(run_dir.str() + "/events.jsonl");
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  expect_nothing_left(domain);
+}
+
+TEST(Sessions, NodesStopWhenTheLauncherIsKilled) {
+  TempDir dir;
+  const TestDomain domain;
+  std::thread launcher([&] {
+    doblab_run(fig6(), dir.str(), domain, "--set mode=realtime --set sample_time=1e-3 --set duration=60");
+  });
+  const std::string pid =
+      wait_for_pid(std::string("^").append(doblab_bin()) + " run .*network.domain=" + std::to_string(domain) + "( |$)");
+  ASSERT_FALSE(pid.empty());
+  ASSERT_FALSE(wait_for_pid("doblab-plant .*network.domain=" + std::to_string(domain) + "( |$)").empty());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_EQ(::kill(std::stoi(pid), SIGKILL), 0);
+  launcher.join();
+  // Each node saw its parent die (PR_SET_PDEATHSIG → SIGTERM) and stopped cleanly.
+  bool gone = false;
+  for (int i = 0; i < 100 && !gone; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    gone = run_command("pgrep -f 'network.domain=" + std::to_string(domain) + "( |$)'").exit_code != 0;
+  }
+  EXPECT_TRUE(gone) << run_command("pgrep -af 'network.domain=" + std::to_string(domain) + "( |$)'").output;
+}
+
+TEST(Sessions, OneRunPerOutputDirectoryAndStrictKillSpecs) {
+  TempDir dir;
+  const TestDomain domain;
+  CommandResult first;
+  std::thread launcher([&] { first = doblab_run(fig6(), dir.str(), domain, "--set duration=2"); });
+  ASSERT_FALSE(wait_for_pid("doblab-plant .*network.domain=" + std::to_string(domain) + "( |$)").empty());
+  const auto second = doblab_run(fig6(), dir.str(), domain, "--set duration=0.1");
+  launcher.join();
+  EXPECT_EQ(second.exit_code, 2) << second.output;
+  EXPECT_NE(second.output.find("another doblab run is writing into " + dir.str()), std::string::npos) << second.output;
+  EXPECT_EQ(first.exit_code, 0) << first.output;
+  for (const char* bad : {"'plant@ 0.01'", "monitor@0.1 --no-monitor", "robot@0.1", "plant@-1", "plant@abc"}) {
+    const auto r = run_command(doblab_bin() + " run " + fig6() + " --out " + dir.str() + "/x --kill " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find("--kill"), std::string::npos) << bad << ": " << r.output;
+  }
+  expect_nothing_left(domain);
+}
