@@ -2,8 +2,15 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/edit_distance.hpp"
+#include "core/number_text.hpp"
+#include "core/regular_file.hpp"
+#include "core/utf8.hpp"
+#include "core/yaml_structure.hpp"
+
 #include <cmath>
 #include <filesystem>
+#include <algorithm>
 #include <functional>
 #include <limits>
 #include <map>
@@ -14,13 +21,15 @@ namespace doblab {
 namespace {
 
 struct Source {
-  std::string file;
-  std::set<std::string> overridden;  // key paths set with --set
+  std::string file;  // as shown in messages (printable)
+  // key path -> the --set key path that wrote it: the overridden paths themselves and the
+  // mappings a --set created on its way ("bogus" for --set bogus.deep.key=1).
+  std::map<std::string, std::string> overridden;
 
   std::string where(const std::string& path, const YAML::Node& node) const {
-    for (const auto& o : overridden) {
+    for (const auto& [o, spec] : overridden) {
       if (path == o || path.rfind(o + ".", 0) == 0 || path.rfind(o + "[", 0) == 0) {
-        return "--set " + o;
+        return "--set " + spec;
       }
     }
     std::string loc = file;
@@ -29,9 +38,18 @@ struct Source {
   }
 };
 
+// A scalar is "plain" when written without quotes or tag (yaml-cpp's non-specific tag "?").
+bool is_plain(const YAML::Node& n) { return n.IsScalar() && n.Tag() == "?"; }
+
 std::string show(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "null";
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsScalar()) {
+    std::string v = printable(n.Scalar());
+    if (v.size() > 80) v = v.substr(0, 77) + "...";
+    if (is_plain(n)) return "'" + v + "'";
+    if (n.Tag() == "!") return "the quoted string '" + v + "'";
+    return "'" + v + "' tagged " + printable(n.Tag());
+  }
   if (n.IsSequence()) return "a list";
   return "a mapping";
 }
@@ -55,14 +73,26 @@ class MapReader {
   std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
   [[noreturn]] void fail_at(const std::string& path, const YAML::Node& at, const std::string& expected,
-                            const YAML::Node& got) const {
-    throw ConfigError(src_.where(path, at) + ": " + path + ": " + expected + ", got " + show(got));
+                            const YAML::Node& got, const std::string& note = "") const {
+    throw ConfigError(src_.where(path, at) + ": " + path + ": " + expected + ", got " + show(got) +
+                      (note.empty() ? "" : " (" + note + ")"));
   }
-  [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
+  [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& note = "") const {
     YAML::Node v = raw(key);
-    fail_at(key_path(key), v.IsDefined() ? v : node_, "expected " + expected, v);
+    fail_at(key_path(key), v.IsDefined() ? v : node_, "expected " + expected, v, note);
   }
   [[noreturn]] void missing(const std::string& key, const std::string& expected) const {
+    // A required key that is missing next to an unknown key that looks like it: report the typo.
+    if (node_.IsDefined() && node_.IsMap()) {
+      for (auto it = node_.begin(); it != node_.end(); ++it) {
+        const std::string k = it->first.Scalar();
+        if (k != key && !used_.count(k) && closest_match(k, {key})) {
+          throw ConfigError(src_.where(key_path(k), it->first) + ": " + printable(key_path(k)) +
+                            ": unknown key, did you mean '" + key + "'? (" + key_path(key) +
+                            " is required: " + expected + ")");
+        }
+      }
+    }
     throw ConfigError(src_.where(key_path(key), node_) + ": " + key_path(key) +
                       ": required key is missing (expected " + expected + ")");
   }
@@ -122,9 +152,12 @@ class MapReader {
   bool boolean(const std::string& key, bool def) {
     if (!has(key) || raw(key).IsNull()) return def;
     YAML::Node v = raw(key);
-    bool out = false;
-    if (!v.IsScalar() || !YAML::convert<bool>::decode(v, out)) fail(key, "true or false");
-    return out;
+    if (is_plain(v)) {
+      const std::string& t = v.Scalar();
+      if (t == "true" || t == "True" || t == "TRUE") return true;
+      if (t == "false" || t == "False" || t == "FALSE") return false;
+    }
+    fail(key, "true or false", v.IsScalar() && !is_plain(v) ? "write it plain, without quotes or tags" : "");
   }
   std::string string(const std::string& key, std::optional<std::string> def) {
     if (!has(key) || raw(key).IsNull()) {
@@ -134,7 +167,11 @@ class MapReader {
     }
     YAML::Node v = raw(key);
     if (!v.IsScalar() || v.Scalar().empty()) fail(key, "a non-empty string");
-    return v.Scalar();
+    const std::string& t = v.Scalar();
+    if (!is_valid_utf8(t)) fail(key, "a non-empty string", "not valid UTF-8");
+    if (first_control_char(t) != std::string::npos) fail(key, "a non-empty string", "contains a control character");
+    if (t.size() > 4096) fail(key, "a string of at most 4096 bytes");
+    return t;
   }
   template <class E>
   E choice(const std::string& key, std::optional<E> def, const std::vector<std::pair<const char*, E>>& options) {
@@ -157,14 +194,16 @@ class MapReader {
   // Unknown keys are errors: a typo must never be silently ignored.
   void finish(const std::vector<std::string>& allowed_hint = {}) const {
     if (!node_.IsDefined() || !node_.IsMap()) return;
+    std::vector<std::string> allowed(used_.begin(), used_.end());
+    allowed.insert(allowed.end(), allowed_hint.begin(), allowed_hint.end());
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       const std::string key = it->first.Scalar();
       if (!used_.count(key)) {
         std::string known;
-        for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
-        for (const auto& k : allowed_hint) known += (known.empty() ? "" : ", ") + k;
-        throw ConfigError(src_.where(key_path(key), it->first) + ": " + key_path(key) +
-                          ": unknown key (expected one of: " + known + ")");
+        for (const auto& k : allowed) known += (known.empty() ? "" : ", ") + k;
+        const auto guess = closest_match(key, allowed);
+        throw ConfigError(src_.where(key_path(key), it->first) + ": " + printable(key_path(key)) + ": unknown key" +
+                          (guess ? ", did you mean '" + *guess + "'?" : "") + " (expected one of: " + known + ")");
       }
     }
   }
@@ -180,18 +219,26 @@ class MapReader {
     if (hi >= inf) return std::string("a number ") + (lo_open ? "> " : ">= ") + fmt(lo);
     return "a number in " + std::string(lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (hi_open ? ")" : "]");
   }
+  // A number must be a plain scalar in the decimal grammar of core/number_text.hpp: no quotes
+  // ('1.0'), no tags (!!str 1.0), no hex/octal (0x14, 0o17, 017), no .inf/.nan.
   double scalar_number(const std::string& key, const std::string& expected) {
     YAML::Node v = raw(key);
-    double out = 0.0;
-    if (!v.IsScalar() || !YAML::convert<double>::decode(v, out) || !std::isfinite(out)) fail(key, expected);
-    return out;
+    if (!v.IsScalar()) fail(key, expected);
+    if (!is_plain(v)) fail(key, expected, "a number must be written plain, without quotes or tags");
+    const NumberText r = read_number_text(v.Scalar());
+    if (!r.value) fail(key, expected, r.note);
+    return *r.value;
   }
   std::int64_t scalar_integer(const std::string& key, const std::string& expected, std::int64_t lo,
                               std::int64_t hi) {
     YAML::Node v = raw(key);
-    long long out = 0;
-    if (!v.IsScalar() || !YAML::convert<long long>::decode(v, out) || out < lo || out > hi) fail(key, expected);
-    return out;
+    if (!v.IsScalar()) fail(key, expected);
+    if (!is_plain(v)) fail(key, expected, "a number must be written plain, without quotes or tags");
+    const NumberText r = read_number_text(v.Scalar());
+    if (!r.value) fail(key, expected, r.note);
+    const auto out = parse_integer_text(v.Scalar());
+    if (!out || *out < lo || *out > hi) fail(key, expected);
+    return *out;
   }
 
   YAML::Node node_;
@@ -351,9 +398,18 @@ void read_network(MapReader m, const std::string& config_dir, NetworkParams& n) 
   n.domain = static_cast<int>(m.integer("domain", 0, 0, 232));
   n.profile = m.string("profile", std::string("loopback"));
   if (n.profile != "loopback") {
+    // A path relative to the working directory, else to the scenario file; it must be a regular
+    // file (a FIFO would block the node that opens it forever).
     std::filesystem::path p(n.profile);
-    if (p.is_relative() && !std::filesystem::exists(p)) p = std::filesystem::path(config_dir) / p;
-    if (!std::filesystem::exists(p)) m.fail("profile", "'loopback' or the path of an existing Fast DDS XML profile");
+    auto problem = regular_file_problem(p.string());
+    if (problem && p.is_relative()) {
+      const std::filesystem::path beside = std::filesystem::path(config_dir) / p;
+      if (auto q = regular_file_problem(beside.string()); !q) {
+        p = beside;
+        problem.reset();
+      }
+    }
+    if (problem) m.fail("profile", "'loopback' or the path of a Fast DDS XML profile file", *problem);
     n.profile = p.string();
   }
   read_delay(m.child("state_delay"), n.state_delay);
@@ -372,27 +428,46 @@ void read_network(MapReader m, const std::string& config_dir, NetworkParams& n) 
   m.finish();
 }
 
-YAML::Node parse_scalar_override(const std::string& value) {
+// The value of a --set, parsed as YAML with the same structural rules as a file.
+YAML::Node parse_override_value(const std::string& spec, const std::string& value) {
+  const std::string shown = "--set " + printable(spec);
+  if (!is_valid_utf8(value)) throw ConfigError(shown + ": the value is not valid UTF-8");
   try {
+    check_yaml_structure(value);
     return YAML::Load(value);
-  } catch (const YAML::Exception&) {
-    return YAML::Node(value);
+  } catch (const YamlStructureError& e) {
+    throw ConfigError(shown + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(shown + ": YAML error: " + e.msg);
   }
 }
 
+bool is_key_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+}
+
 void apply_override(YAML::Node& root, const std::string& spec, Source& src) {
+  const std::string shown = "--set " + printable(spec);
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw ConfigError("--set " + spec + ": expected key.path=value");
+    throw ConfigError(shown + ": expected key.path=value");
   }
   const std::string path = spec.substr(0, eq);
   const std::string value = spec.substr(eq + 1);
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string part; std::getline(ss, part, '.');) {
-    if (part.empty()) throw ConfigError("--set " + spec + ": empty component in key path '" + path + "'");
+    if (part.empty()) throw ConfigError(shown + ": empty component in key path '" + printable(path) + "'");
+    for (char c : part) {
+      if (!is_key_char(c)) {
+        throw ConfigError(shown + ": key path component '" + printable(part) +
+                          "' must be letters, digits and '_'");
+      }
+    }
     parts.push_back(part);
   }
+  if (path.back() == '.') throw ConfigError(shown + ": empty component in key path '" + printable(path) + "'");
+  YAML::Node parsed = parse_override_value(spec, value);
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   YAML::Node cur = root;
   std::string walked;
@@ -402,23 +477,37 @@ void apply_override(YAML::Node& root, const std::string& spec, Source& src) {
     if (!next.IsDefined() || next.IsNull()) {
       cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
       next.reset(cur[parts[i]]);
+      src.overridden.emplace(walked, path);  // a mapping this --set created
     } else if (!next.IsMap()) {
-      throw ConfigError("--set " + spec + ": '" + walked + "' is not a mapping, cannot set '" + path + "'");
+      throw ConfigError(shown + ": '" + walked + "' is not a mapping, cannot set '" + path + "'");
     }
     cur.reset(next);
   }
-  cur[parts.back()] = parse_scalar_override(value);
-  src.overridden.insert(path);
+  cur[parts.back()] = parsed;
+  src.overridden[path] = path;
+}
+
+// `name` becomes part of file names (<output.dir>/<name>-simulate): a safe file-name set only.
+void check_name(MapReader& top, const std::string& name) {
+  bool ok = !name.empty() && name.size() <= 100 && name[0] != '.';
+  for (char c : name) {
+    ok = ok && (is_key_char(c) || c == '.' || c == '-');
+  }
+  if (!ok) top.fail("name", "1 to 100 characters of [A-Za-z0-9._-], not starting with '.'");
 }
 
 Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
                const std::vector<std::string>& overrides) {
+  if (root.IsDefined() && !root.IsNull() && !root.IsMap()) {
+    throw ConfigError(src.where("", root) + ": expected a YAML mapping at the top level, got " + show(root));
+  }
   for (const auto& o : overrides) apply_override(root, o, src);
   if (!root.IsMap()) throw ConfigError(src.file + ": expected a YAML mapping at the top level");
   Scenario s;
   s.source_file = src.file;
   MapReader top(root, "", src);
   s.name = top.string("name", std::string("unnamed"));
+  check_name(top, s.name);
   s.mode = top.choice("mode", std::optional(TimingMode::lockstep), kModes);
   s.duration = top.number("duration", std::nullopt, 0.0, 1e6, true);
   s.sample_time = top.number("sample_time", std::nullopt, 1e-7, 10.0);
@@ -453,33 +542,80 @@ Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
   return s;
 }
 
+constexpr std::size_t kMaxConfigBytes = 1 << 20;
+
+// Text checks before any YAML parsing: UTF-8 only, no NUL or other control characters
+// (tab, newline and carriage return excepted), then the structural rules of yaml_structure.hpp.
+YAML::Node parse_checked(const std::string& text, const std::string& shown) {
+  auto line_at = [&](std::size_t pos) {
+    return std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
+  };
+  if (const std::size_t bad = first_invalid_utf8(text); bad != std::string::npos) {
+    throw ConfigError(shown + ":" + line_at(bad) + ": not valid UTF-8 text (byte " + std::to_string(bad) + ")");
+  }
+  if (const std::size_t bad = first_control_char(text, "\t\n\r"); bad != std::string::npos) {
+    throw ConfigError(shown + ":" + line_at(bad) + ": control character " +
+                      printable(std::string_view(text).substr(bad, 1)) + " (byte " + std::to_string(bad) + ")");
+  }
+  try {
+    check_yaml_structure(text);
+  } catch (const YamlStructureError& e) {
+    std::string loc = shown;
+    if (e.line() > 0) loc += ":" + std::to_string(e.line());
+    if (!e.key_path().empty()) loc += ": " + printable(e.key_path());
+    throw ConfigError(loc + ": " + e.what());
+  }
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(shown + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(shown + ": YAML error: " + e.msg);
+  }
+}
+
+Scenario build_checked(YAML::Node root, Source& src, const std::string& config_dir,
+                       const std::vector<std::string>& overrides) {
+  try {
+    return build(std::move(root), src, config_dir, overrides);
+  } catch (const YAML::Exception& e) {  // never expected; a clear message rather than an abort
+    throw ConfigError(src.file + ": YAML error: " + e.msg);
+  }
+}
+
+// A path as shown in messages: printable, and not more than 240 characters.
+std::string shown_path(const std::string& path) {
+  const std::string p = printable(path);
+  if (p.size() <= 240) return p;
+  auto boundary = [&](std::size_t i) {  // never split a UTF-8 sequence
+    while (i < p.size() && (static_cast<unsigned char>(p[i]) & 0xC0) == 0x80) ++i;
+    return i;
+  };
+  const std::size_t head = boundary(120), tail = boundary(p.size() - 117);
+  return p.substr(0, head) + "..." + p.substr(tail);
+}
+
 }  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  if (!std::filesystem::exists(path)) throw ConfigError(path + ": file not found");
-  if (std::filesystem::is_directory(path)) throw ConfigError(path + ": is a directory, expected a YAML file");
-  Source src{path, {}};
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot read file");
-  }
-  return build(root, src, std::filesystem::path(path).parent_path().string(), overrides);
+  const std::string shown = shown_path(path);
+  const FileText f = read_regular_file(path, kMaxConfigBytes);
+  if (f.error) throw ConfigError(shown + ": " + *f.error);
+  Source src{shown, {}};
+  YAML::Node root = parse_checked(f.text, shown);
+  return build_checked(root, src, std::filesystem::path(path).parent_path().string(), overrides);
 }
 
 Scenario load_scenario_from_string(const std::string& yaml_text, const std::string& display_name,
                                    const std::vector<std::string>& overrides) {
-  Source src{display_name, {}};
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  const std::string shown = printable(display_name);
+  if (yaml_text.size() > kMaxConfigBytes) {
+    throw ConfigError(shown + ": text too large (" + std::to_string(yaml_text.size()) + " bytes, at most " +
+                      std::to_string(kMaxConfigBytes) + ")");
   }
-  return build(root, src, ".", overrides);
+  Source src{shown, {}};
+  YAML::Node root = parse_checked(yaml_text, shown);
+  return build_checked(root, src, ".", overrides);
 }
 
 }  // namespace doblab

@@ -64,6 +64,12 @@ Scenario load_node_scenario(const NodeOptions& o) {
   } catch (const ConfigError& e) {
     std::cerr << o.program << ": config error: " << e.what() << "\n";
     std::exit(2);
+  } catch (const std::exception& e) {  // filesystem_error, YAML::Exception, bad_alloc, …: still bad input
+    std::cerr << o.program << ": config error: " << o.config << ": " << e.what() << "\n";
+    std::exit(2);
+  } catch (...) {
+    std::cerr << o.program << ": config error: " << o.config << ": unexpected error while loading\n";
+    std::exit(2);
   }
 }
 

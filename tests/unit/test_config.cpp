@@ -2,6 +2,10 @@
 // names the file, the line, the key path and what is expected; the CLI exits with code 2.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <fstream>
 
 #include "core/config.hpp"
@@ -40,7 +44,7 @@ struct BadCase {
 
 const BadCase kBad[] = {
     {"unknown_key", "inertai:",
-     "plant.inertai: unknown key (expected one of: current_limit, disturbance, inertia, initial, sensor, "
+     "plant.inertai: unknown key, did you mean 'inertia'? (expected one of: current_limit, disturbance, inertia, initial, sensor, "
      "substeps, torque_constant, watchdog_samples)"},
     {"wrong_type", "torque_constant: fast", "plant.torque_constant: expected a number > 0, got 'fast'"},
     // missing key: the line is that of the plant mapping (its first key)
@@ -199,4 +203,187 @@ TEST(Config, CliExitsWithCode2AndTheMessage) {
   const auto ok = test::run_command(test::doblab_bin() + " simulate " + test::paper("fig5.yaml") + " --out " +
                                     out.str());
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
+}
+
+// ---- strictness (issue 14): what yaml-cpp would accept silently ----
+
+namespace {
+
+std::string text_error(const std::string& yaml, const std::vector<std::string>& overrides = {}) {
+  try {
+    load_scenario_from_string(yaml, "t.yaml", overrides);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no ConfigError for:\n" << yaml;
+  return "";
+}
+
+// The Fig. 6 file with line `from` (a prefix) replaced by `to`.
+std::string fig6_with(const std::string& from, const std::string& to) {
+  std::string text = test::read_text(test::paper("fig6_regulation.yaml"));
+  const auto at = text.find("\n" + from);
+  EXPECT_NE(at, std::string::npos) << from;
+  const auto end = text.find('\n', at + 1);
+  return text.substr(0, at + 1) + to + text.substr(end);
+}
+
+int fig6_line(const std::string& prefix) { return line_of(test::paper("fig6_regulation.yaml"), prefix); }
+
+}  // namespace
+
+TEST(ConfigStrict, DuplicateKeyNamesBothLines) {
+  const int l = fig6_line("duration:");
+  const std::string y = fig6_with("duration:", "duration: 1.0\nduration: abc");
+  EXPECT_EQ(text_error(y), "t.yaml:" + std::to_string(l + 1) + ": duration: duplicate key (first given at line " +
+                               std::to_string(l) + ")");
+  // nested and in flow style
+  EXPECT_EQ(text_error(fig6_with("  pd:", "  pd: {kp: 1000.0, kd: 25.0, kp: 5}")),
+            "t.yaml:" + std::to_string(fig6_line("  pd:")) + ": controller.pd.kp: duplicate key (first given at line " +
+                std::to_string(fig6_line("  pd:")) + ")");
+}
+
+TEST(ConfigStrict, SecondDocumentIsRejected) {
+  const std::string y = test::read_text(test::paper("fig6_regulation.yaml")) + "---\nname: other\n";
+  const int n = static_cast<int>(std::count(y.begin(), y.end(), '\n'));
+  EXPECT_EQ(text_error(y), "t.yaml:" + std::to_string(n - 1) +
+                               ": a second YAML document ('---') is not supported: one scenario per file");
+}
+
+TEST(ConfigStrict, NumbersMustBePlainDecimal) {
+  const int l = fig6_line("duration:");
+  const std::string at = "t.yaml:" + std::to_string(l) + ": duration: expected a number in (0, 1e+06], got ";
+  EXPECT_EQ(text_error(fig6_with("duration:", "duration: '1.0'")),
+            at + "the quoted string '1.0' (a number must be written plain, without quotes or tags)");
+  EXPECT_EQ(text_error(fig6_with("duration:", "duration: \"1.0\"")),
+            at + "the quoted string '1.0' (a number must be written plain, without quotes or tags)");
+  EXPECT_EQ(text_error(fig6_with("duration:", "duration: !!str 1.0")),
+            at + "'1.0' tagged tag:yaml.org,2002:str (a number must be written plain, without quotes or tags)");
+  EXPECT_EQ(text_error(fig6_with("duration:", "duration: 0x14")),
+            at + "'0x14' (hexadecimal is not accepted: write numbers in decimal)");
+  EXPECT_EQ(text_error(fig6_with("duration:", "duration: 0o17")),
+            at + "'0o17' (octal is not accepted: write numbers in decimal)");
+  EXPECT_EQ(text_error(fig6_with("duration:", "duration: 017")),
+            at + "'017' (a leading zero is not accepted (YAML 1.1 reads 017 as octal): write 17 or 0.17)");
+  EXPECT_EQ(text_error(fig6_with("duration:", "duration: .inf")), at + "'.inf'");
+  const std::string cfg = test::paper("fig6_regulation.yaml");
+  EXPECT_EQ(config_error(cfg, {"network.domain=0x14"}),
+            "--set network.domain: network.domain: expected an integer in [0, 232], got '0x14' (hexadecimal is not "
+            "accepted: write numbers in decimal)");
+  EXPECT_EQ(config_error(cfg, {"network.domain='5'"}),
+            "--set network.domain: network.domain: expected an integer in [0, 232], got the quoted string '5' (a "
+            "number must be written plain, without quotes or tags)");
+  // the accepted forms
+  EXPECT_EQ(test::paper_scenario("fig6_regulation.yaml", {"duration=+5e-1"}).duration, 0.5);
+  EXPECT_EQ(test::paper_scenario("fig6_regulation.yaml", {"duration=.25"}).duration, 0.25);
+  EXPECT_EQ(test::paper_scenario("fig6_regulation.yaml", {"network.domain=+7"}).network.domain, 7);
+}
+
+TEST(ConfigStrict, UnterminatedQuoteIsASyntaxErrorAtItsLine) {
+  const int l = fig6_line("name:");
+  EXPECT_EQ(text_error(fig6_with("name:", "name: 'fig6")),
+            "t.yaml:" + std::to_string(l) + ": name: unterminated quoted string (no closing ')");
+  EXPECT_EQ(text_error(fig6_with("name:", "name: \"fig6")),
+            "t.yaml:" + std::to_string(l) + ": name: unterminated quoted string (no closing \")");
+}
+
+TEST(ConfigStrict, UnknownKeysSuggestTheClosestKnownKey) {
+  const int l = fig6_line("  dob:");
+  EXPECT_EQ(text_error(fig6_with("  dob:", "  dob: {bandwith: 1000.0, variant: paper}")),
+            "t.yaml:" + std::to_string(l) +
+                ": controller.dob.bandwith: unknown key, did you mean 'bandwidth'? (controller.dob.bandwidth is "
+                "required: a number > 0)");
+  const int m = fig6_line("mode:");
+  EXPECT_EQ(text_error(fig6_with("mode:", "mode: lockstep\nsampletime: 1")),
+            "t.yaml:" + std::to_string(m + 1) +
+                ": sampletime: unknown key, did you mean 'sample_time'? (expected one of: controller, "
+                "divergence_bound, duration, mode, name, network, output, plant, realtime, sample_time)");
+  // nothing close: no suggestion
+  EXPECT_EQ(text_error(fig6_with("mode:", "mode: lockstep\nzzz: 1")),
+            "t.yaml:" + std::to_string(m + 1) +
+                ": zzz: unknown key (expected one of: controller, divergence_bound, duration, mode, name, network, "
+                "output, plant, realtime, sample_time)");
+}
+
+TEST(ConfigStrict, SetErrorsNameTheSet) {
+  const std::string cfg = test::paper("fig6_regulation.yaml");
+  EXPECT_EQ(config_error(cfg, {"bogus.deep.key=1"}),
+            "--set bogus.deep.key: bogus: unknown key (expected one of: controller, divergence_bound, duration, "
+            "mode, name, network, output, plant, realtime, sample_time)");
+  EXPECT_EQ(config_error(cfg, {"plant.disturbance.fricton.coulomb=1"}),
+            "--set plant.disturbance.fricton.coulomb: plant.disturbance.fricton: unknown key, did you mean "
+            "'friction'? (expected one of: friction, load_steps, sine)");
+  EXPECT_EQ(config_error(cfg, {"duration=[1, 2"}).rfind("--set duration=[1, 2: YAML syntax error", 0), 0u);
+  EXPECT_EQ(config_error(cfg, {"duration=&a [*a]"}),
+            "--set duration=&a [*a]: YAML aliases (*name) are not supported: write the value out");
+  EXPECT_EQ(config_error(cfg, {"plant.in ertia=1"}),
+            "--set plant.in ertia=1: key path component 'in ertia' must be letters, digits and '_'");
+  // a scalar or list at the top level cannot take a --set
+  EXPECT_EQ(text_error("5\n", {"duration=1"}), "t.yaml:1: expected a YAML mapping at the top level, got '5'");
+  EXPECT_EQ(text_error("[1, 2]\n", {"duration=1"}), "t.yaml:1: expected a YAML mapping at the top level, got a list");
+}
+
+TEST(ConfigStrict, AliasesDeepNestingAndComplexKeysAreRejected) {
+  EXPECT_EQ(text_error("a: &x 1\nb: *x\n"), "t.yaml:2: b: YAML aliases (*name) are not supported: write the value out");
+  std::string deep = "a: ";
+  for (int i = 0; i < 40; ++i) deep += "[";
+  for (int i = 0; i < 40; ++i) deep += "]";
+  const std::string m = text_error(deep + "\n");
+  EXPECT_EQ(m.rfind("t.yaml:1: a[0]", 0), 0u) << m;
+  EXPECT_NE(m.find(": nesting deeper than 32 levels"), std::string::npos) << m;
+  EXPECT_EQ(text_error("name: x\n? [a]\n: 1\n"), "t.yaml:2: a mapping or list as a key is not supported");
+  EXPECT_EQ(text_error("name: x\n: 1\n"), "t.yaml:2: an empty (null) key is not supported");
+}
+
+TEST(ConfigStrict, TextMustBeUtf8WithoutControlCharacters) {
+  EXPECT_EQ(text_error("name: x\nmode: \xff\n"), "t.yaml:2: not valid UTF-8 text (byte 14)");
+  EXPECT_EQ(text_error(std::string("name: x\nmode: a\0b\n", 18)), "t.yaml:2: control character \\x00 (byte 15)");
+  const std::string cfg = test::paper("fig6_regulation.yaml");
+  EXPECT_EQ(config_error(cfg, {"name=\"a\\0b\""}),
+            "--set name: name: expected a non-empty string, got the quoted string 'a\\x00b' (contains a control "
+            "character)");
+  EXPECT_EQ(config_error(cfg, {"output.dir=\"a\\udc80\""}),
+            "--set output.dir=\"a\\udc80\": YAML syntax error: invalid unicode: 56448");  // a lone surrogate
+  EXPECT_EQ(config_error(cfg, {"name=a\xC3"}), "--set name=a\\xC3: the value is not valid UTF-8");
+}
+
+TEST(ConfigStrict, NameIsASafeFileName) {
+  const std::string cfg = test::paper("fig6_regulation.yaml");
+  const std::string want = "--set name: name: expected 1 to 100 characters of [A-Za-z0-9._-], not starting with '.', got ";
+  EXPECT_EQ(config_error(cfg, {"name=../../escape"}), want + "'../../escape'");
+  EXPECT_EQ(config_error(cfg, {"name=.hidden"}), want + "'.hidden'");
+  EXPECT_EQ(config_error(cfg, {"name=a b"}), want + "'a b'");
+  EXPECT_EQ(config_error(cfg, {"name=" + std::string(101, 'a')}), want + "'" + std::string(77, 'a') + "...'");
+  EXPECT_EQ(config_error(cfg, {"name=caf\xC3\xA9"}), want + "'caf\xC3\xA9'");
+  EXPECT_EQ(test::paper_scenario("fig6_regulation.yaml", {"name=Run_1.b-2"}).name, "Run_1.b-2");
+  EXPECT_EQ(test::paper_scenario("fig6_regulation.yaml", {"name=" + std::string(100, 'a')}).name.size(), 100u);
+}
+
+// Paths that are not regular files are refused before anything opens them.
+TEST(ConfigStrict, ConfigPathMustBeARegularFile) {
+  test::TempDir dir;
+  const std::string fifo = dir.str() + "/fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(config_error(fifo), fifo + ": is a FIFO (named pipe), expected a regular file");
+  const std::string a = dir.str() + "/a.yaml", b = dir.str() + "/b.yaml";
+  ASSERT_EQ(::symlink(a.c_str(), b.c_str()), 0);
+  ASSERT_EQ(::symlink(b.c_str(), a.c_str()), 0);
+  EXPECT_EQ(config_error(a), a + ": too many levels of symbolic links (a symlink loop?)");
+  EXPECT_EQ(config_error(dir.str()), dir.str() + ": is a directory, expected a regular file");
+  EXPECT_EQ(config_error("/dev/null"), "/dev/null: is a device, expected a regular file");
+  const std::string longp = "/tmp/" + std::string(5000, 'x');
+  const std::string m = config_error(longp);
+  EXPECT_EQ(m.rfind("/tmp/xxx", 0), 0u) << m;
+  EXPECT_NE(m.find("...xxx"), std::string::npos) << m;  // shortened for the message
+  EXPECT_EQ(m.substr(m.size() - 15), ": path too long");
+  EXPECT_LT(m.size(), 300u);
+  // a profile given as a FIFO
+  const std::string cfg = test::paper("fig6_regulation.yaml");
+  EXPECT_EQ(config_error(cfg, {"network.profile=" + fifo}),
+            "--set network.profile: network.profile: expected 'loopback' or the path of a Fast DDS XML profile "
+            "file, got '" + fifo + "' (is a FIFO (named pipe), expected a regular file)");
+  // the CLI: exit 2, and no hang on the FIFO
+  const auto r = test::run_command("timeout 20 " + test::doblab_bin() + " simulate " + fifo);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, "doblab simulate: config error: " + fifo + ": is a FIFO (named pipe), expected a regular file\n");
 }
