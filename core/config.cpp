@@ -115,8 +115,8 @@ class MapReader {
   }
 
   double number(const std::string& key, std::optional<double> def, double lo, double hi,
-                bool lo_open = false, bool hi_open = false) {
-    const std::string expected = range_text(lo, hi, lo_open, hi_open);
+                bool lo_open = false, bool hi_open = false, const std::string& why = "") {
+    const std::string expected = range_text(lo, hi, lo_open, hi_open) + (why.empty() ? "" : " (" + why + ")");
     if (!has(key) || raw(key).IsNull()) {
       if (def) return *def;
       if (!has(key)) missing(key, expected);
@@ -127,9 +127,10 @@ class MapReader {
     return v;
   }
   std::optional<double> optional_number(const std::string& key, double lo, double hi, bool lo_open,
-                                        bool hi_open) {
+                                        bool hi_open, const std::string& why = "") {
     if (!has(key) || raw(key).IsNull()) return std::nullopt;
-    const std::string expected = range_text(lo, hi, lo_open, hi_open) + " or null";
+    const std::string expected =
+        range_text(lo, hi, lo_open, hi_open) + " or null" + (why.empty() ? "" : " (" + why + ")");
     double v = scalar_number(key, expected);
     if (v < lo || v > hi || (lo_open && v == lo) || (hi_open && v == hi)) fail(key, expected);
     return v;
@@ -268,110 +269,152 @@ const Options<LossModel> kLoss{{"bernoulli", LossModel::bernoulli}, {"gilbert_el
 const Options<LockstepQos> kLockstepQos{{"best_effort", LockstepQos::best_effort}, {"reliable", LockstepQos::reliable}};
 const Options<LatePolicy> kLate{{"apply_late", LatePolicy::apply_late}, {"hold_previous", LatePolicy::hold_previous}};
 
-void read_plant(MapReader m, PlantParams& p) {
-  p.inertia = m.number("inertia", std::nullopt, 0.0, kInf, true);
-  p.torque_constant = m.number("torque_constant", std::nullopt, 0.0, kInf, true);
-  p.current_limit = m.optional_number("current_limit", 0.0, kInf, true, false);
+// The ranges (README "Configuration reference"): every accepted value keeps the simulation
+// bounded in time and memory. Dimensionless products with T_s are what the discrete loop sees.
+constexpr double kPhysMin = 1e-9, kPhysMax = 1e6;  // inertias, torque constants, v_s
+constexpr double kBig = 1e9;                        // torques, currents, positions, velocities
+constexpr double kTimeMax = 1e6;                    // s (the longest duration)
+constexpr double kFreqMax = 1e7;                    // Hz
+constexpr double kMaxFrictionStiffness = 10.0;      // F_c·T_s/(J_m·v_s)
+constexpr double kMaxRk4Rate = 2.0;                 // (b/J_m or g_v)·T_s/substeps; RK4 is stable to 2.78
+constexpr double kMaxGainProduct = 1e6;             // g_DOb·T_s, kp·T_s², kd·T_s
+constexpr double kAlphaMin = 1e-6, kAlphaMax = 1e6;
+constexpr int kMaxSubsteps = 32;
+constexpr int kMaxDelaySamples = 1000;
+constexpr std::size_t kMaxLoadSteps = 1000;
+
+void read_plant(MapReader m, double ts, PlantParams& p) {
+  p.inertia = m.number("inertia", std::nullopt, kPhysMin, kPhysMax);
+  p.torque_constant = m.number("torque_constant", std::nullopt, kPhysMin, kPhysMax);
+  p.current_limit = m.optional_number("current_limit", 0.0, kBig, true, false);
   {
     MapReader init = m.child("initial");
-    p.initial_position = init.number("position", 0.0, -kInf, kInf);
-    p.initial_velocity = init.number("velocity", 0.0, -kInf, kInf);
+    p.initial_position = init.number("position", 0.0, -kBig, kBig);
+    p.initial_velocity = init.number("velocity", 0.0, -kBig, kBig);
     init.finish();
   }
+  // substeps first: the RK4 bounds below depend on it.
+  p.substeps = static_cast<int>(m.integer("substeps", 8, 1, kMaxSubsteps));
   {
     MapReader d = m.child("disturbance");
     p.disturbance.load_steps.clear();
     if (d.has_non_null("load_steps")) {
       YAML::Node list = d.raw("load_steps");
       if (!list.IsSequence()) d.fail("load_steps", "a list of {time, torque}");
+      if (list.size() > kMaxLoadSteps) {
+        d.fail("load_steps", "a list of at most " + std::to_string(kMaxLoadSteps) + " {time, torque}");
+      }
       for (std::size_t i = 0; i < list.size(); ++i) {
         MapReader s(list[i], d.key_path("load_steps") + "[" + std::to_string(i) + "]", m.source());
         if (!list[i].IsMap()) s.fail_at(s.path(), list[i], "expected {time, torque}", list[i]);
         LoadStep step;
-        step.time = s.number("time", std::nullopt, 0.0, kInf);
-        step.torque = s.number("torque", std::nullopt, -kInf, kInf);
+        step.time = s.number("time", std::nullopt, 0.0, kTimeMax);
+        step.torque = s.number("torque", std::nullopt, -kBig, kBig);
         s.finish();
         p.disturbance.load_steps.push_back(step);
       }
     }
     MapReader sine = d.child("sine");
-    p.disturbance.sine.amplitude = sine.number("amplitude", 0.0, -kInf, kInf);
-    p.disturbance.sine.frequency = sine.number("frequency", 0.0, 0.0, kInf);
+    p.disturbance.sine.amplitude = sine.number("amplitude", 0.0, -kBig, kBig);
+    p.disturbance.sine.frequency = sine.number("frequency", 0.0, 0.0, kFreqMax);
     sine.finish();
     MapReader f = d.child("friction");
-    p.disturbance.friction.coulomb = f.number("coulomb", 0.0, 0.0, kInf);
-    p.disturbance.friction.coulomb_velocity = f.number("coulomb_velocity", 0.01, 0.0, kInf, true);
-    p.disturbance.friction.viscous = f.number("viscous", 0.0, 0.0, kInf);
+    auto& fr = p.disturbance.friction;
+    fr.coulomb = f.number("coulomb", 0.0, 0.0, kPhysMax);
+    // The tanh(q̇/v_s) slope F_c/v_s sets the RK4 step h_stiff = 0.1·v_s·J_m/F_c: bounding
+    // F_c·T_s/(J_m·v_s) ≤ 10 bounds the sub-steps at 100 per sample.
+    const double vs_min = std::max(kPhysMin, fr.coulomb * ts / (kMaxFrictionStiffness * p.inertia));
+    fr.coulomb_velocity = f.number("coulomb_velocity", 0.01, vs_min, kPhysMax, false, false,
+                                   vs_min > kPhysMin ? "coulomb*sample_time/(inertia*coulomb_velocity) <= 10 "
+                                                       "bounds the RK4 sub-steps per sample"
+                                                     : "");
+    const double b_max = kMaxRk4Rate * p.substeps * p.inertia / ts;
+    fr.viscous = f.number("viscous", 0.0, 0.0, std::min(kPhysMax, b_max), false, false,
+                          b_max < kPhysMax ? "viscous*sample_time/(inertia*substeps) <= 2 keeps the RK4 sub-step stable"
+                                           : "");
     f.finish();
     d.finish();
   }
   {
     MapReader s = m.child("sensor");
-    p.sensor.velocity_bandwidth = s.optional_number("velocity_bandwidth", 0.0, kInf, true, false);
     p.sensor.velocity_filter = s.choice("velocity_filter", std::optional(VelocityFilter::digital), kFilters);
-    p.sensor.velocity_noise_std = s.number("velocity_noise_std", 0.0, 0.0, kInf);
+    if (p.sensor.velocity_filter == VelocityFilter::analog) {
+      // the analog filter is a plant state integrated by the same RK4 sub-steps
+      p.sensor.velocity_bandwidth =
+          s.optional_number("velocity_bandwidth", 0.0, kMaxRk4Rate * p.substeps / ts, true, false,
+                            "velocity_bandwidth*sample_time/substeps <= 2 keeps the RK4 sub-step stable");
+    } else {
+      p.sensor.velocity_bandwidth = s.optional_number("velocity_bandwidth", 0.0, kMaxGainProduct / ts, true, false,
+                                                      "velocity_bandwidth*sample_time <= 1e6");
+    }
+    p.sensor.velocity_noise_std = s.number("velocity_noise_std", 0.0, 0.0, kBig);
     p.sensor.encoder_counts = s.optional_integer("encoder_counts", 1, std::int64_t{1} << 40);
     p.sensor.seed = static_cast<std::uint64_t>(s.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
     s.finish();
   }
   p.watchdog_samples = static_cast<int>(m.integer("watchdog_samples", 20, 1, 1000000));
-  p.substeps = static_cast<int>(m.integer("substeps", 8, 1, 10000));
   m.finish();
 }
 
 void read_reference(MapReader r, ReferenceParams& ref) {
   ref.type = r.choice("type", std::optional(ReferenceType::step), kReferences);
-  ref.amplitude = r.number("amplitude", 1.0, -kInf, kInf);
+  ref.amplitude = r.number("amplitude", 1.0, -kBig, kBig);
   switch (ref.type) {
     case ReferenceType::step:
-      ref.time = r.number("time", 0.0, 0.0, kInf);
+      ref.time = r.number("time", 0.0, 0.0, kTimeMax);
       break;
     case ReferenceType::smooth_step:
-      ref.time = r.number("time", 0.0, 0.0, kInf);
-      ref.duration = r.number("duration", 0.1, 0.0, kInf, true);
+      ref.time = r.number("time", 0.0, 0.0, kTimeMax);
+      ref.duration = r.number("duration", 0.1, 0.0, kTimeMax, true);
       break;
     case ReferenceType::sine:
-      ref.frequency = r.number("frequency", 1.0, 0.0, kInf);
+      ref.frequency = r.number("frequency", 1.0, 0.0, kFreqMax);
       break;
     case ReferenceType::chirp:
-      ref.time = r.number("time", 0.0, 0.0, kInf);
-      ref.f0 = r.number("f0", 0.1, 0.0, kInf);
-      ref.f1 = r.number("f1", 10.0, 0.0, kInf);
-      ref.duration = r.number("duration", 1.0, 0.0, kInf, true);
+      ref.time = r.number("time", 0.0, 0.0, kTimeMax);
+      ref.f0 = r.number("f0", 0.1, 0.0, kFreqMax);
+      ref.f1 = r.number("f1", 10.0, 0.0, kFreqMax);
+      ref.duration = r.number("duration", 1.0, 0.0, kTimeMax, true);
       break;
   }
   r.finish();
 }
 
-void read_controller(MapReader m, const PlantParams& plant, ControllerParams& c) {
+void read_controller(MapReader m, double ts, const PlantParams& plant, ControllerParams& c) {
   const bool has_j = m.has_non_null("nominal_inertia");
   const bool has_alpha = m.has_non_null("alpha");
   if (has_j && has_alpha) m.fail("alpha", "exactly one of nominal_inertia and alpha (both given)");
   if (!has_j && !has_alpha) m.missing("nominal_inertia", "nominal_inertia > 0 or alpha > 0");
-  c.nominal_torque_constant = m.number("nominal_torque_constant", std::nullopt, 0.0, kInf, true);
+  c.nominal_torque_constant = m.number("nominal_torque_constant", std::nullopt, kPhysMin, kPhysMax);
+  // α = J_mn·K_τ/(J_m·K_τn) in [1e-6, 1e6] either way it is given.
+  const double j_per_alpha = plant.inertia * c.nominal_torque_constant / plant.torque_constant;
   if (has_j) {
-    c.nominal_inertia = m.number("nominal_inertia", std::nullopt, 0.0, kInf, true);
+    const double lo = std::max(kPhysMin, kAlphaMin * j_per_alpha), hi = std::min(kPhysMax, kAlphaMax * j_per_alpha);
+    c.nominal_inertia = m.number("nominal_inertia", std::nullopt, lo, hi, false, false,
+                                 "alpha = nominal_inertia*torque_constant/(inertia*nominal_torque_constant) in "
+                                 "[1e-06, 1e+06]");
   } else {
-    // α = J_mn·K_τ/(J_m·K_τn)  =>  J_mn = α·J_m·K_τn/K_τ
-    const double alpha = m.number("alpha", std::nullopt, 0.0, kInf, true);
-    c.nominal_inertia = alpha * plant.inertia * c.nominal_torque_constant / plant.torque_constant;
+    //  J_mn = α·J_m·K_τn/K_τ
+    const double alpha = m.number("alpha", std::nullopt, kAlphaMin, kAlphaMax);
+    c.nominal_inertia = alpha * j_per_alpha;
   }
   {
     MapReader d = m.child("dob");
     if (!d.node().IsDefined()) m.missing("dob", "{bandwidth, variant}");
     c.dob_variant = d.choice("variant", std::optional(DobVariant::paper), kVariants);
+    const double g_max = kMaxGainProduct / ts;
     if (c.dob_variant == DobVariant::off) {
-      c.dob_bandwidth = d.number("bandwidth", 0.0, 0.0, kInf);
+      c.dob_bandwidth = d.number("bandwidth", 0.0, 0.0, g_max, false, false, "bandwidth*sample_time <= 1e6");
     } else {
-      c.dob_bandwidth = d.number("bandwidth", std::nullopt, 0.0, kInf, true);
+      c.dob_bandwidth = d.number("bandwidth", std::nullopt, 0.0, g_max, true, false, "bandwidth*sample_time <= 1e6");
     }
     d.finish();
   }
   {
     MapReader pd = m.child("pd");
     if (!pd.node().IsDefined()) m.missing("pd", "{kp, kd}");
-    c.kp = pd.number("kp", std::nullopt, 0.0, kInf);
-    c.kd = pd.number("kd", std::nullopt, 0.0, kInf);
+    c.kp = pd.number("kp", std::nullopt, 0.0, kMaxGainProduct / (ts * ts), false, false, "kp*sample_time^2 <= 1e6");
+    c.kd = pd.number("kd", std::nullopt, 0.0, kMaxGainProduct / ts, false, false, "kd*sample_time <= 1e6");
     c.derivative_on = pd.choice("derivative_on", std::optional(DerivativeOn::error), kDerivative);
     pd.finish();
   }
@@ -380,14 +423,14 @@ void read_controller(MapReader m, const PlantParams& plant, ControllerParams& c)
 }
 
 void read_delay(MapReader m, DelayParams& d) {
-  d.samples = static_cast<int>(m.integer("samples", 0, 0, 10000));
+  d.samples = static_cast<int>(m.integer("samples", 0, 0, kMaxDelaySamples));
   d.fraction = m.number("fraction", 0.0, 0.0, 1.0, false, true);
   d.jitter.reset();
   if (m.has_non_null("jitter")) {
     MapReader j = m.child("jitter");
     JitterParams jp;
     jp.distribution = j.choice("distribution", std::optional(JitterDistribution::uniform), kJitter);
-    jp.scale = j.number("scale", std::nullopt, 0.0, 10000.0);
+    jp.scale = j.number("scale", std::nullopt, 0.0, kMaxDelaySamples);
     j.finish();
     d.jitter = jp;
   }
@@ -419,7 +462,7 @@ void read_network(MapReader m, const std::string& config_dir, NetworkParams& n) 
     n.loss.state = l.number("state", 0.0, 0.0, 1.0, false, true);
     n.loss.command = l.number("command", 0.0, 0.0, 1.0, false, true);
     n.loss.model = l.choice("model", std::optional(LossModel::bernoulli), kLoss);
-    n.loss.burst_length = l.number("burst_length", 4.0, 1.0, kInf);
+    n.loss.burst_length = l.number("burst_length", 4.0, 1.0, kBig);
     n.loss.seed = static_cast<std::uint64_t>(l.integer("seed", 7, 0, std::numeric_limits<std::int64_t>::max()));
     l.finish();
   }
@@ -509,13 +552,13 @@ Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
   s.name = top.string("name", std::string("unnamed"));
   check_name(top, s.name);
   s.mode = top.choice("mode", std::optional(TimingMode::lockstep), kModes);
-  s.duration = top.number("duration", std::nullopt, 0.0, 1e6, true);
+  s.duration = top.number("duration", std::nullopt, 0.0, kTimeMax, true);
   s.sample_time = top.number("sample_time", std::nullopt, 1e-7, 10.0);
-  s.divergence_bound = top.number("divergence_bound", 1e3, 0.0, kInf, true);
+  s.divergence_bound = top.number("divergence_bound", 1e3, 0.0, 1e12, true);
   if (!top.has("plant")) top.missing("plant", "the plant section");
-  read_plant(top.child("plant"), s.plant);
+  read_plant(top.child("plant"), s.sample_time, s.plant);
   if (!top.has("controller")) top.missing("controller", "the controller section");
-  read_controller(top.child("controller"), s.plant, s.controller);
+  read_controller(top.child("controller"), s.sample_time, s.plant, s.controller);
   read_network(top.child("network"), config_dir, s.network);
   {
     MapReader rt = top.child("realtime");

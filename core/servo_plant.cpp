@@ -11,6 +11,7 @@ namespace doblab {
 
 namespace {
 constexpr std::size_t kCacheSize = 8;
+constexpr double kMaxStepsPerSample = 256.0;
 }
 
 ServoPlant::ServoPlant(const PlantParams& params, double sample_time) : p_(params), ts_(sample_time) {
@@ -97,11 +98,21 @@ PlantState ServoPlant::exact_piece(const PlantState& s, double t0, double h, dou
 
 PlantState ServoPlant::rk4_piece(const PlantState& s, double t0, double h, double current) const {
   const auto& f = p_.disturbance.friction;
-  int n = std::max(1, static_cast<int>(std::ceil(p_.substeps * h / ts_ - 1e-9)));
+  // Work per sample is bounded: at most kMaxStepsPerSample RK4 steps per T_s of piece length.
+  // The config bounds F_c·T_s/(J_m·v_s) ≤ 10 and substeps ≤ 32, so the base count below is at
+  // most 100 per sample; the clamp (in double, before any conversion) keeps a value that was
+  // never validated from overflowing the int (UBSan: float-cast-overflow for v_s → 0).
+  const double step_cap = std::ceil(kMaxStepsPerSample * h / ts_ - 1e-9);
+  double n_wanted = std::ceil(p_.substeps * h / ts_ - 1e-9);
   if (f.coulomb > 0.0) {
     const double h_stiff = 0.1 * f.coulomb_velocity * p_.inertia / f.coulomb;
-    n = std::max(n, static_cast<int>(std::ceil(h / h_stiff - 1e-9)));
+    n_wanted = std::max(n_wanted, std::ceil(h / h_stiff - 1e-9));
   }
+  if (!(n_wanted >= 1.0)) n_wanted = 1.0;  // also NaN
+  const int n = static_cast<int>(std::min(n_wanted, std::max(1.0, step_cap)));
+  // Steps the velocity-band control below may shorten before it falls back to h_base (which is
+  // stable: h_base ≤ h_stiff): a crossing of the band costs ≈ 5·substeps steps.
+  double band_budget = std::max(0.0, step_cap - n);
   const double h_base = h / n;
   const double load = step_load(p_.disturbance, t0 + 0.5 * h);
   const double drive = p_.torque_constant * current - load;
@@ -127,7 +138,7 @@ PlantState ServoPlant::rk4_piece(const PlantState& s, double t0, double h, doubl
     const double tk = t0 + t;
     const double k1v = accel(tk, v);
     double dt = h_base;
-    if (coulomb && k1v != 0.0) {
+    if (coulomb && k1v != 0.0 && band_budget > 0.0) {
       const double abs_a = std::abs(k1v);
       const double dn = c_near * f.coulomb_velocity / abs_a;
       if (std::abs(v) <= v_near) {
@@ -136,6 +147,7 @@ PlantState ServoPlant::rk4_piece(const PlantState& s, double t0, double h, doubl
         dt = std::min(dt, (std::abs(v) - v_near) / abs_a + dn);
       }
       dt = std::max(dt, dt_min);
+      if (dt < h_base) band_budget -= 1.0;
     }
     if (t + dt >= h - 1e-6 * dt) dt = h - t;  // land exactly on the end of the piece
     const double k1q = v, k1w = gv * (v - w);

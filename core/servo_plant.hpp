@@ -5,7 +5,8 @@
 // - linear case (no Coulomb friction, no sine load): exact, x(t0+h) = Φ(h)·x + Γ(h)·u with
 //   [Φ Γ; 0 1] = exp([A B; 0 0]·h), u = (K_τ·I − load)/J_m, A = [0 1 0; 0 −b/J 0; 0 g_v −g_v];
 // - otherwise classical RK4 with n = max(⌈substeps·h/T_s⌉, ⌈h/h_stiff⌉) sub-steps,
-//   h_stiff = 0.1·v_s·J_m/F_c (the tanh slope sets the stiffness).
+//   h_stiff = 0.1·v_s·J_m/F_c (the tanh slope sets the stiffness), and at most 256 RK4 steps per
+//   T_s in all (base steps plus the shorter steps of the near-zero-velocity band control).
 // Load steps are breakpoints: a piece that contains t_i is split there.
 #pragma once
 

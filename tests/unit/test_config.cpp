@@ -46,14 +46,14 @@ const BadCase kBad[] = {
     {"unknown_key", "inertai:",
      "plant.inertai: unknown key, did you mean 'inertia'? (expected one of: current_limit, disturbance, inertia, initial, sensor, "
      "substeps, torque_constant, watchdog_samples)"},
-    {"wrong_type", "torque_constant: fast", "plant.torque_constant: expected a number > 0, got 'fast'"},
+    {"wrong_type", "torque_constant: fast", "plant.torque_constant: expected a number in [1e-09, 1e+06], got 'fast'"},
     // missing key: the line is that of the plant mapping (its first key)
-    {"missing_key", "torque_constant:", "plant.inertia: required key is missing (expected a number > 0)"},
-    {"nonpositive_inertia", "inertia: 0.0", "plant.inertia: expected a number > 0, got '0.0'"},
+    {"missing_key", "torque_constant:", "plant.inertia: required key is missing (expected a number in [1e-09, 1e+06])"},
+    {"nonpositive_inertia", "inertia: 0.0", "plant.inertia: expected a number in [1e-09, 1e+06], got '0.0'"},
     {"negative_sample_time", "sample_time:", "sample_time: expected a number in [1e-07, 10], got '-1.0e-4'"},
     {"alpha_and_nominal_inertia", "alpha: 1.0",
      "controller.alpha: expected exactly one of nominal_inertia and alpha (both given), got '1.0'"},
-    {"negative_bandwidth", "bandwidth: -5", "controller.dob.bandwidth: expected a number > 0, got '-5'"},
+    {"negative_bandwidth", "bandwidth: -5", "controller.dob.bandwidth: expected a number in (0, 1e+10] (bandwidth*sample_time <= 1e6), got '-5'"},
     {"fraction_too_large", "command_delay:",
      "network.command_delay.fraction: expected a number in [0, 1), got '1.0'"},
     {"bad_enum", "variant: papr", "controller.dob.variant: expected one of paper | time_aligned | off, got 'papr'"},
@@ -146,9 +146,9 @@ TEST(Config, BadOverrides) {
   EXPECT_EQ(config_error(cfg, {"plant..inertia=1"}),
             "--set plant..inertia=1: empty component in key path 'plant..inertia'");
   EXPECT_EQ(config_error(cfg, {"name.x=1"}), "--set name.x=1: 'name' is not a mapping, cannot set 'name.x'");
-  EXPECT_EQ(config_error(cfg, {"plant.inertia=-1"}), "--set plant.inertia: plant.inertia: expected a number > 0, got '-1'");
+  EXPECT_EQ(config_error(cfg, {"plant.inertia=-1"}), "--set plant.inertia: plant.inertia: expected a number in [1e-09, 1e+06], got '-1'");
   EXPECT_EQ(config_error(cfg, {"controller.dob.bandwidth=-5"}),
-            "--set controller.dob.bandwidth: controller.dob.bandwidth: expected a number > 0, got '-5'");
+            "--set controller.dob.bandwidth: controller.dob.bandwidth: expected a number in (0, 1e+10] (bandwidth*sample_time <= 1e6), got '-5'");
   EXPECT_EQ(config_error(cfg, {"plant.bogus=1"}).rfind("--set plant.bogus: plant.bogus: unknown key", 0), 0u);
   // alpha comes from the file, nominal_inertia from --set: the message points at alpha in the file.
   EXPECT_EQ(config_error(cfg, {"controller.nominal_inertia=0.003"}),
@@ -163,15 +163,15 @@ TEST(Config, MoreOutOfRangeValues) {
     EXPECT_NE(m.find(part), std::string::npos) << m;
   };
   has({"sample_time=0"}, "sample_time: expected a number in [1e-07, 10], got '0'");
-  has({"plant.inertia=-0.003"}, "plant.inertia: expected a number > 0, got '-0.003'");
+  has({"plant.inertia=-0.003"}, "plant.inertia: expected a number in [1e-09, 1e+06], got '-0.003'");
   has({"network.state_delay.fraction=1.5"}, "network.state_delay.fraction: expected a number in [0, 1), got '1.5'");
   has({"network.loss.state=1"}, "network.loss.state: expected a number in [0, 1), got '1'");
   has({"mode=fast"}, "mode: expected one of lockstep | realtime, got 'fast'");
   has({"controller.pd.derivative_on=both"}, "controller.pd.derivative_on: expected one of error | measurement");
   has({"controller.alpha=null"}, "controller.nominal_inertia: required key is missing");
-  has({"controller.pd.kp=[1, 2]"}, "controller.pd.kp: expected a number >= 0, got a list");
-  has({"network.command_delay.samples=1.5"}, "network.command_delay.samples: expected an integer in [0, 10000]");
-  has({"plant.sensor.velocity_bandwidth=-1"}, "plant.sensor.velocity_bandwidth: expected a number > 0 or null");
+  has({"controller.pd.kp=[1, 2]"}, "controller.pd.kp: expected a number in [0, 1e+14] (kp*sample_time^2 <= 1e6), got a list");
+  has({"network.command_delay.samples=1.5"}, "network.command_delay.samples: expected an integer in [0, 1000]");
+  has({"plant.sensor.velocity_bandwidth=-1"}, "plant.sensor.velocity_bandwidth: expected a number in (0, 1e+10] or null (velocity_bandwidth*sample_time <= 1e6)");
   has({"duration=1e-5"}, "duration: expected at least one sample_time");
   has({"controller=null"}, "--set controller: controller.nominal_inertia: required key is missing");
   EXPECT_EQ(config_error("/nonexistent/x.yaml"), "/nonexistent/x.yaml: file not found");
@@ -198,7 +198,7 @@ TEST(Config, CliExitsWithCode2AndTheMessage) {
   const auto range_set = test::run_command(test::doblab_bin() + " simulate " + test::paper("fig6_regulation.yaml") +
                                            " --out " + out.str() + " --set controller.dob.bandwidth=-5");
   EXPECT_EQ(range_set.exit_code, 2);
-  EXPECT_NE(range_set.output.find("controller.dob.bandwidth: expected a number > 0, got '-5'"), std::string::npos);
+  EXPECT_NE(range_set.output.find("controller.dob.bandwidth: expected a number in (0, 1e+10] (bandwidth*sample_time <= 1e6), got '-5'"), std::string::npos);
   // A good run exits 0 and writes nothing on stderr about config.
   const auto ok = test::run_command(test::doblab_bin() + " simulate " + test::paper("fig5.yaml") + " --out " +
                                     out.str());
@@ -292,7 +292,7 @@ TEST(ConfigStrict, UnknownKeysSuggestTheClosestKnownKey) {
   EXPECT_EQ(text_error(fig6_with("  dob:", "  dob: {bandwith: 1000.0, variant: paper}")),
             "t.yaml:" + std::to_string(l) +
                 ": controller.dob.bandwith: unknown key, did you mean 'bandwidth'? (controller.dob.bandwidth is "
-                "required: a number > 0)");
+                "required: a number in (0, 1e+10] (bandwidth*sample_time <= 1e6))");
   const int m = fig6_line("mode:");
   EXPECT_EQ(text_error(fig6_with("mode:", "mode: lockstep\nsampletime: 1")),
             "t.yaml:" + std::to_string(m + 1) +
@@ -386,4 +386,69 @@ TEST(ConfigStrict, ConfigPathMustBeARegularFile) {
   const auto r = test::run_command("timeout 20 " + test::doblab_bin() + " simulate " + fifo);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_EQ(r.output, "doblab simulate: config error: " + fifo + ": is a FIFO (named pipe), expected a regular file\n");
+}
+
+// ---- ranges (issue 14): no accepted value can hang the integrator or blow up the loop ----
+
+TEST(ConfigRanges, FrictionStiffnessIsBoundedRelativeToTheSampleTime) {
+  const std::string cfg = test::paper("fig6_regulation.yaml");
+  // F_c·T_s/(J_m·v_s) ≤ 10  =>  v_s ≥ 0.05·1e-4/(10·0.003) = 1.6667e-4 rad/s
+  const std::string want =
+      "--set plant.disturbance.friction.coulomb_velocity: plant.disturbance.friction.coulomb_velocity: expected a "
+      "number in [0.000166667, 1e+06] (coulomb*sample_time/(inertia*coulomb_velocity) <= 10 bounds the RK4 "
+      "sub-steps per sample), got ";
+  EXPECT_EQ(config_error(cfg, {"plant.disturbance.friction.coulomb_velocity=1e-7"}), want + "'1e-7'");
+  EXPECT_EQ(config_error(cfg, {"plant.disturbance.friction.coulomb_velocity=1e-308"}), want + "'1e-308'");
+  EXPECT_EQ(config_error(cfg, {"plant.disturbance.friction.coulomb_velocity=1.6e-4"}), want + "'1.6e-4'");
+  const Scenario edge = test::paper_scenario("fig6_regulation.yaml", {"plant.disturbance.friction.coulomb_velocity=1.67e-4"});
+  EXPECT_LE(edge.plant.disturbance.friction.coulomb * edge.sample_time /
+                (edge.plant.inertia * edge.plant.disturbance.friction.coulomb_velocity),
+            10.0);
+  // without Coulomb friction v_s only has its absolute bounds
+  EXPECT_NO_THROW(test::paper_scenario("fig6_regulation.yaml", {"plant.disturbance.friction.coulomb=0",
+                                                                "plant.disturbance.friction.coulomb_velocity=1e-9"}));
+  EXPECT_EQ(config_error(cfg, {"plant.disturbance.friction.coulomb=9223372036854775808"}),
+            "--set plant.disturbance.friction.coulomb: plant.disturbance.friction.coulomb: expected a number in [0, "
+            "1e+06], got '9223372036854775808'");
+  EXPECT_EQ(config_error(cfg, {"plant.disturbance.friction.viscous=1e5"}),
+            "--set plant.disturbance.friction.viscous: plant.disturbance.friction.viscous: expected a number in [0, "
+            "480] (viscous*sample_time/(inertia*substeps) <= 2 keeps the RK4 sub-step stable), got '1e5'");
+  EXPECT_EQ(config_error(cfg, {"plant.substeps=33"}),
+            "--set plant.substeps: plant.substeps: expected an integer in [1, 32], got '33'");
+}
+
+TEST(ConfigRanges, GainsBandwidthsDelaysAndAlpha) {
+  const std::string cfg = test::paper("fig6_regulation.yaml");
+  EXPECT_EQ(config_error(cfg, {"controller.dob.bandwidth=1e308"}),
+            "--set controller.dob.bandwidth: controller.dob.bandwidth: expected a number in (0, 1e+10] "
+            "(bandwidth*sample_time <= 1e6), got '1e308'");
+  EXPECT_EQ(config_error(cfg, {"controller.pd.kd=1e11"}),
+            "--set controller.pd.kd: controller.pd.kd: expected a number in [0, 1e+10] (kd*sample_time <= 1e6), got "
+            "'1e11'");
+  EXPECT_EQ(config_error(cfg, {"network.state_delay.samples=1001"}),
+            "--set network.state_delay.samples: network.state_delay.samples: expected an integer in [0, 1000], got "
+            "'1001'");
+  EXPECT_EQ(test::paper_scenario("fig6_regulation.yaml", {"network.state_delay.samples=1000"}).network.state_delay.samples,
+            1000);
+  EXPECT_EQ(config_error(cfg, {"controller.alpha=2e6"}),
+            "--set controller.alpha: controller.alpha: expected a number in [1e-06, 1e+06], got '2e6'");
+  // nominal_inertia instead of alpha: its range is the α range times J_m·K_τn/K_τ = 0.003
+  EXPECT_EQ(config_error(cfg, {"controller.alpha=null", "controller.nominal_inertia=1e4"}),
+            "--set controller.nominal_inertia: controller.nominal_inertia: expected a number in [3e-09, 3000] (alpha "
+            "= nominal_inertia*torque_constant/(inertia*nominal_torque_constant) in [1e-06, 1e+06]), got '1e4'");
+  EXPECT_EQ(config_error(cfg, {"plant.sensor.velocity_filter=analog", "plant.sensor.velocity_bandwidth=2e5"}),
+            "--set plant.sensor.velocity_bandwidth: plant.sensor.velocity_bandwidth: expected a number in (0, 160000] "
+            "or null (velocity_bandwidth*sample_time/substeps <= 2 keeps the RK4 sub-step stable), got '2e5'");
+  EXPECT_EQ(config_error(cfg, {"duration=20000"}),
+            "--set duration: duration: expected at most 1e8 samples (duration/sample_time), got 200000000");
+  EXPECT_EQ(config_error(cfg, {"divergence_bound=1e13"}),
+            "--set divergence_bound: divergence_bound: expected a number in (0, 1e+12], got '1e13'");
+  const std::string many = [] {
+    std::string l = "plant.disturbance.load_steps=[";
+    for (int i = 0; i < 1001; ++i) l += std::string(i ? "," : "") + "{time: 0.1, torque: 0.1}";
+    return l + "]";
+  }();
+  EXPECT_EQ(config_error(cfg, {many}),
+            "--set plant.disturbance.load_steps: plant.disturbance.load_steps: expected a list of at most 1000 {time, "
+            "torque}, got a list");
 }
