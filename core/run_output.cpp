@@ -31,16 +31,28 @@ std::vector<TrajectoryRow> trajectory_rows(const SimulationResult& r) {
 
 static const char* kHeader = "k,t,q_ref,q,qdot,current,tau_dis,tau_dis_hat,current_applied,qdd_des,q_meas,v_meas";
 
+TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path) : file_(path) {
+  file_.write(kHeader);
+  file_.write("\n");
+}
+
+void TrajectoryCsvWriter::append(const TrajectoryRow& r) {
+  char line[512];
+  const int n = std::snprintf(line, sizeof line,
+                              "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                              static_cast<long long>(r.k), r.t, r.q_ref, r.q, r.qdot, r.current, r.tau_dis,
+                              r.tau_dis_hat, r.current_applied, r.qdd_des, r.q_meas, r.v_meas);
+  // 11 numbers of at most 24 characters and a 20-digit k always fit in 512 bytes
+  file_.write(std::string_view(line, static_cast<std::size_t>(n)));
+  ++rows_;
+}
+
+void TrajectoryCsvWriter::commit() { file_.commit(); }
+
 void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryRow>& rows) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + path);
-  std::fprintf(f, "%s\n", kHeader);
-  for (const auto& r : rows) {
-    std::fprintf(f, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                 static_cast<long long>(r.k), r.t, r.q_ref, r.q, r.qdot, r.current, r.tau_dis, r.tau_dis_hat,
-                 r.current_applied, r.qdd_des, r.q_meas, r.v_meas);
-  }
-  std::fclose(f);
+  TrajectoryCsvWriter w(path);
+  for (const auto& r : rows) w.append(r);
+  w.commit();
 }
 
 std::vector<TrajectoryRow> read_trajectory_csv(const std::string& path) {
@@ -108,9 +120,10 @@ nlohmann::json scenario_json(const Scenario& s) {
 }
 
 void write_json(const std::string& path, const nlohmann::json& j) {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write " + path);
-  out << j.dump(2) << "\n";
+  AtomicFile f(path);
+  f.write(j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace));
+  f.write("\n");
+  f.commit();
 }
 
 std::string human_summary(const Scenario& s, const Summary& sum) {
