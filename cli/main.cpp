@@ -2,10 +2,13 @@
 #include <cstring>
 #include <iostream>
 #include <map>
+#include <new>
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "core/atomic_file.hpp"
 #include "core/config.hpp"
+#include "core/utf8.hpp"
 #include "core/version.hpp"
 
 namespace {
@@ -28,9 +31,10 @@ const char* kHelp =
     "Exit codes: 0 ok, 1 failure (a node died, a record is incomplete), 2 bad input, 3 peers never\n"
     "appeared, 130 interrupted.\n";
 
-}  // namespace
 
-int main(int argc, char** argv) {
+// Every exception ends here with one clear line: 2 for bad input (usage, config), 1 for
+// everything else (a failed write, a node that died, out of memory, a bug).
+int run_command(int argc, char** argv) {
   using namespace doblab::cli;
   const std::map<std::string, int (*)(const Args&)> commands{
       {"simulate", cmd_simulate}, {"run", cmd_run},     {"analyze", cmd_analyze},
@@ -46,20 +50,36 @@ int main(int argc, char** argv) {
   }
   const auto it = commands.find(argv[1]);
   if (it == commands.end()) {
-    std::cerr << "doblab: unknown command '" << argv[1] << "'\n\n" << kHelp;
+    std::cerr << "doblab: unknown command '" << doblab::printable(argv[1]) << "'\n\n" << kHelp;
     return 2;
   }
   const Args args(argv + 2, argv + argc);
+  return it->second(args);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string cmd = argc >= 2 ? "doblab " + doblab::printable(argv[1]) : "doblab";
   try {
-    return it->second(args);
-  } catch (const UsageError& e) {
-    std::cerr << "doblab " << argv[1] << ": " << e.what() << " (see doblab " << argv[1] << " --help)\n";
+    return run_command(argc, argv);
+  } catch (const doblab::cli::UsageError& e) {
+    std::cerr << cmd << ": " << e.what() << " (see " << cmd << " --help)\n";
     return 2;
   } catch (const doblab::ConfigError& e) {
-    std::cerr << "doblab " << argv[1] << ": config error: " << e.what() << "\n";
+    std::cerr << cmd << ": config error: " << e.what() << "\n";
     return 2;
+  } catch (const doblab::OutputError& e) {
+    std::cerr << cmd << ": error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << cmd << ": error: out of memory\n";
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "doblab " << argv[1] << ": error: " << e.what() << "\n";
+    std::cerr << cmd << ": error: " << doblab::printable(e.what()) << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << cmd << ": error: unexpected exception\n";
     return 1;
   }
 }
