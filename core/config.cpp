@@ -305,8 +305,12 @@ void read_plant(MapReader m, double ts, PlantParams& p) {
         d.fail("load_steps", "a list of at most " + std::to_string(kMaxLoadSteps) + " {time, torque}");
       }
       for (std::size_t i = 0; i < list.size(); ++i) {
-        MapReader s(list[i], d.key_path("load_steps") + "[" + std::to_string(i) + "]", m.source());
-        if (!list[i].IsMap()) s.fail_at(s.path(), list[i], "expected {time, torque}", list[i]);
+        const std::string item = d.key_path("load_steps") + "[" + std::to_string(i) + "]";
+        if (!list[i].IsMap()) {
+          throw ConfigError(m.source().where(item, list[i]) + ": " + item + ": expected {time, torque}, got " +
+                            show(list[i]));
+        }
+        MapReader s(list[i], item, m.source());
         LoadStep step;
         step.time = s.number("time", std::nullopt, 0.0, kTimeMax);
         step.torque = s.number("torque", std::nullopt, -kBig, kBig);
