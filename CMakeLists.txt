@@ -134,3 +134,36 @@ if(DOBLAB_BENCH_SRC)
   target_link_libraries(doblab_microbench PRIVATE doblab_core benchmark::benchmark)
   target_compile_options(doblab_microbench PRIVATE ${DOBLAB_WARNINGS})
 endif()
+
+# ---- sanitizers and fuzzers (scripts/sanitize-test.sh builds both in build-asan/) ----
+# DOBLAB_SANITIZE: ASan + UBSan (float-cast-overflow included), every report fatal.
+# DOBLAB_FUZZ: the libFuzzer targets of tests/fuzz (clang only); implies the sanitizers and
+# adds coverage instrumentation to doblab_core.
+option(DOBLAB_SANITIZE "Build our code with ASan + UBSan, no recovery" OFF)
+option(DOBLAB_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
+if(DOBLAB_SANITIZE OR DOBLAB_FUZZ)
+  set(DOBLAB_SAN_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                       -fno-omit-frame-pointer)
+  foreach(t doblab_core doblab_types doblab_transport doblab doblab-plant doblab-controller doblab-monitor
+            unit_tests integration_tests doblab-pingpong doblab_microbench)
+    if(TARGET ${t})
+      target_compile_options(${t} PRIVATE ${DOBLAB_SAN_FLAGS})
+    endif()
+  endforeach()
+  # every executable that links the core links the runtimes
+  target_link_options(doblab_core INTERFACE ${DOBLAB_SAN_FLAGS})
+endif()
+if(DOBLAB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DOBLAB_FUZZ=ON needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  target_compile_options(doblab_core PRIVATE -fsanitize=fuzzer-no-link)
+  file(GLOB DOBLAB_FUZZ_SRC CONFIGURE_DEPENDS tests/fuzz/fuzz_*.cpp)
+  foreach(src ${DOBLAB_FUZZ_SRC})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE doblab_core)
+    target_compile_options(${name} PRIVATE ${DOBLAB_WARNINGS} ${DOBLAB_SAN_FLAGS} -fsanitize=fuzzer)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()

@@ -21,6 +21,7 @@ demo: build
 
 test: build
 	ctest --preset release --output-on-failure
+	bash scripts/sanitize-test.sh
 
 bench: build
 	./$(BUILD)/doblab bench

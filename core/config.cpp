@@ -248,7 +248,6 @@ class MapReader {
   std::set<std::string> used_;
 };
 
-constexpr double kInf = std::numeric_limits<double>::max();
 
 template <class E>
 using Options = std::vector<std::pair<const char*, E>>;
