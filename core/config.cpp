@@ -2,8 +2,15 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/edit_distance.hpp"
+#include "core/number_text.hpp"
+#include "core/regular_file.hpp"
+#include "core/utf8.hpp"
+#include "core/yaml_structure.hpp"
+
 #include <cmath>
 #include <filesystem>
+#include <algorithm>
 #include <functional>
 #include <limits>
 #include <map>
@@ -14,13 +21,15 @@ namespace doblab {
 namespace {
 
 struct Source {
-  std::string file;
-  std::set<std::string> overridden;  // key paths set with --set
+  std::string file;  // as shown in messages (printable)
+  // key path -> the --set key path that wrote it: the overridden paths themselves and the
+  // mappings a --set created on its way ("bogus" for --set bogus.deep.key=1).
+  std::map<std::string, std::string> overridden;
 
   std::string where(const std::string& path, const YAML::Node& node) const {
-    for (const auto& o : overridden) {
+    for (const auto& [o, spec] : overridden) {
       if (path == o || path.rfind(o + ".", 0) == 0 || path.rfind(o + "[", 0) == 0) {
-        return "--set " + o;
+        return "--set " + spec;
       }
     }
     std::string loc = file;
@@ -29,9 +38,18 @@ struct Source {
   }
 };
 
+// A scalar is "plain" when written without quotes or tag (yaml-cpp's non-specific tag "?").
+bool is_plain(const YAML::Node& n) { return n.IsScalar() && n.Tag() == "?"; }
+
 std::string show(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "null";
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsScalar()) {
+    std::string v = printable(n.Scalar());
+    if (v.size() > 80) v = v.substr(0, 77) + "...";
+    if (is_plain(n)) return "'" + v + "'";
+    if (n.Tag() == "!") return "the quoted string '" + v + "'";
+    return "'" + v + "' tagged " + printable(n.Tag());
+  }
   if (n.IsSequence()) return "a list";
   return "a mapping";
 }
@@ -55,14 +73,26 @@ class MapReader {
   std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
   [[noreturn]] void fail_at(const std::string& path, const YAML::Node& at, const std::string& expected,
-                            const YAML::Node& got) const {
-    throw ConfigError(src_.where(path, at) + ": " + path + ": " + expected + ", got " + show(got));
+                            const YAML::Node& got, const std::string& note = "") const {
+    throw ConfigError(src_.where(path, at) + ": " + path + ": " + expected + ", got " + show(got) +
+                      (note.empty() ? "" : " (" + note + ")"));
   }
-  [[noreturn]] void fail(const std::string& key, const std::string& expected) const {
+  [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& note = "") const {
     YAML::Node v = raw(key);
-    fail_at(key_path(key), v.IsDefined() ? v : node_, "expected " + expected, v);
+    fail_at(key_path(key), v.IsDefined() ? v : node_, "expected " + expected, v, note);
   }
   [[noreturn]] void missing(const std::string& key, const std::string& expected) const {
+    // A required key that is missing next to an unknown key that looks like it: report the typo.
+    if (node_.IsDefined() && node_.IsMap()) {
+      for (auto it = node_.begin(); it != node_.end(); ++it) {
+        const std::string k = it->first.Scalar();
+        if (k != key && !used_.count(k) && closest_match(k, {key})) {
+          throw ConfigError(src_.where(key_path(k), it->first) + ": " + printable(key_path(k)) +
+                            ": unknown key, did you mean '" + key + "'? (" + key_path(key) +
+                            " is required: " + expected + ")");
+        }
+      }
+    }
     throw ConfigError(src_.where(key_path(key), node_) + ": " + key_path(key) +
                       ": required key is missing (expected " + expected + ")");
   }
@@ -85,8 +115,8 @@ class MapReader {
   }
 
   double number(const std::string& key, std::optional<double> def, double lo, double hi,
-                bool lo_open = false, bool hi_open = false) {
-    const std::string expected = range_text(lo, hi, lo_open, hi_open);
+                bool lo_open = false, bool hi_open = false, const std::string& why = "") {
+    const std::string expected = range_text(lo, hi, lo_open, hi_open) + (why.empty() ? "" : " (" + why + ")");
     if (!has(key) || raw(key).IsNull()) {
       if (def) return *def;
       if (!has(key)) missing(key, expected);
@@ -97,9 +127,10 @@ class MapReader {
     return v;
   }
   std::optional<double> optional_number(const std::string& key, double lo, double hi, bool lo_open,
-                                        bool hi_open) {
+                                        bool hi_open, const std::string& why = "") {
     if (!has(key) || raw(key).IsNull()) return std::nullopt;
-    const std::string expected = range_text(lo, hi, lo_open, hi_open) + " or null";
+    const std::string expected =
+        range_text(lo, hi, lo_open, hi_open) + " or null" + (why.empty() ? "" : " (" + why + ")");
     double v = scalar_number(key, expected);
     if (v < lo || v > hi || (lo_open && v == lo) || (hi_open && v == hi)) fail(key, expected);
     return v;
@@ -122,9 +153,12 @@ class MapReader {
   bool boolean(const std::string& key, bool def) {
     if (!has(key) || raw(key).IsNull()) return def;
     YAML::Node v = raw(key);
-    bool out = false;
-    if (!v.IsScalar() || !YAML::convert<bool>::decode(v, out)) fail(key, "true or false");
-    return out;
+    if (is_plain(v)) {
+      const std::string& t = v.Scalar();
+      if (t == "true" || t == "True" || t == "TRUE") return true;
+      if (t == "false" || t == "False" || t == "FALSE") return false;
+    }
+    fail(key, "true or false", v.IsScalar() && !is_plain(v) ? "write it plain, without quotes or tags" : "");
   }
   std::string string(const std::string& key, std::optional<std::string> def) {
     if (!has(key) || raw(key).IsNull()) {
@@ -134,7 +168,11 @@ class MapReader {
     }
     YAML::Node v = raw(key);
     if (!v.IsScalar() || v.Scalar().empty()) fail(key, "a non-empty string");
-    return v.Scalar();
+    const std::string& t = v.Scalar();
+    if (!is_valid_utf8(t)) fail(key, "a non-empty string", "not valid UTF-8");
+    if (first_control_char(t) != std::string::npos) fail(key, "a non-empty string", "contains a control character");
+    if (t.size() > 4096) fail(key, "a string of at most 4096 bytes");
+    return t;
   }
   template <class E>
   E choice(const std::string& key, std::optional<E> def, const std::vector<std::pair<const char*, E>>& options) {
@@ -157,14 +195,16 @@ class MapReader {
   // Unknown keys are errors: a typo must never be silently ignored.
   void finish(const std::vector<std::string>& allowed_hint = {}) const {
     if (!node_.IsDefined() || !node_.IsMap()) return;
+    std::vector<std::string> allowed(used_.begin(), used_.end());
+    allowed.insert(allowed.end(), allowed_hint.begin(), allowed_hint.end());
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       const std::string key = it->first.Scalar();
       if (!used_.count(key)) {
         std::string known;
-        for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
-        for (const auto& k : allowed_hint) known += (known.empty() ? "" : ", ") + k;
-        throw ConfigError(src_.where(key_path(key), it->first) + ": " + key_path(key) +
-                          ": unknown key (expected one of: " + known + ")");
+        for (const auto& k : allowed) known += (known.empty() ? "" : ", ") + k;
+        const auto guess = closest_match(key, allowed);
+        throw ConfigError(src_.where(key_path(key), it->first) + ": " + printable(key_path(key)) + ": unknown key" +
+                          (guess ? ", did you mean '" + *guess + "'?" : "") + " (expected one of: " + known + ")");
       }
     }
   }
@@ -180,18 +220,26 @@ class MapReader {
     if (hi >= inf) return std::string("a number ") + (lo_open ? "> " : ">= ") + fmt(lo);
     return "a number in " + std::string(lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (hi_open ? ")" : "]");
   }
+  // A number must be a plain scalar in the decimal grammar of core/number_text.hpp: no quotes
+  // ('1.0'), no tags (!!str 1.0), no hex/octal (0x14, 0o17, 017), no .inf/.nan.
   double scalar_number(const std::string& key, const std::string& expected) {
     YAML::Node v = raw(key);
-    double out = 0.0;
-    if (!v.IsScalar() || !YAML::convert<double>::decode(v, out) || !std::isfinite(out)) fail(key, expected);
-    return out;
+    if (!v.IsScalar()) fail(key, expected);
+    if (!is_plain(v)) fail(key, expected, "a number must be written plain, without quotes or tags");
+    const NumberText r = read_number_text(v.Scalar());
+    if (!r.value) fail(key, expected, r.note);
+    return *r.value;
   }
   std::int64_t scalar_integer(const std::string& key, const std::string& expected, std::int64_t lo,
                               std::int64_t hi) {
     YAML::Node v = raw(key);
-    long long out = 0;
-    if (!v.IsScalar() || !YAML::convert<long long>::decode(v, out) || out < lo || out > hi) fail(key, expected);
-    return out;
+    if (!v.IsScalar()) fail(key, expected);
+    if (!is_plain(v)) fail(key, expected, "a number must be written plain, without quotes or tags");
+    const NumberText r = read_number_text(v.Scalar());
+    if (!r.value) fail(key, expected, r.note);
+    const auto out = parse_integer_text(v.Scalar());
+    if (!out || *out < lo || *out > hi) fail(key, expected);
+    return *out;
   }
 
   YAML::Node node_;
@@ -200,7 +248,6 @@ class MapReader {
   std::set<std::string> used_;
 };
 
-constexpr double kInf = std::numeric_limits<double>::max();
 
 template <class E>
 using Options = std::vector<std::pair<const char*, E>>;
@@ -221,110 +268,156 @@ const Options<LossModel> kLoss{{"bernoulli", LossModel::bernoulli}, {"gilbert_el
 const Options<LockstepQos> kLockstepQos{{"best_effort", LockstepQos::best_effort}, {"reliable", LockstepQos::reliable}};
 const Options<LatePolicy> kLate{{"apply_late", LatePolicy::apply_late}, {"hold_previous", LatePolicy::hold_previous}};
 
-void read_plant(MapReader m, PlantParams& p) {
-  p.inertia = m.number("inertia", std::nullopt, 0.0, kInf, true);
-  p.torque_constant = m.number("torque_constant", std::nullopt, 0.0, kInf, true);
-  p.current_limit = m.optional_number("current_limit", 0.0, kInf, true, false);
+// The ranges (README "Configuration reference"): every accepted value keeps the simulation
+// bounded in time and memory. Dimensionless products with T_s are what the discrete loop sees.
+constexpr double kPhysMin = 1e-9, kPhysMax = 1e6;  // inertias, torque constants, v_s
+constexpr double kBig = 1e9;                        // torques, currents, positions, velocities
+constexpr double kTimeMax = 1e6;                    // s (the longest duration)
+constexpr double kFreqMax = 1e7;                    // Hz
+constexpr double kMaxFrictionStiffness = 10.0;      // F_c·T_s/(J_m·v_s)
+constexpr double kMaxRk4Rate = 2.0;                 // (b/J_m or g_v)·T_s/substeps; RK4 is stable to 2.78
+constexpr double kMaxGainProduct = 1e6;             // g_DOb·T_s, kp·T_s², kd·T_s
+constexpr double kAlphaMin = 1e-6, kAlphaMax = 1e6;
+constexpr int kMaxSubsteps = 32;
+constexpr int kMaxDelaySamples = 1000;
+constexpr std::size_t kMaxLoadSteps = 1000;
+
+void read_plant(MapReader m, double ts, PlantParams& p) {
+  p.inertia = m.number("inertia", std::nullopt, kPhysMin, kPhysMax);
+  p.torque_constant = m.number("torque_constant", std::nullopt, kPhysMin, kPhysMax);
+  p.current_limit = m.optional_number("current_limit", 0.0, kBig, true, false);
   {
     MapReader init = m.child("initial");
-    p.initial_position = init.number("position", 0.0, -kInf, kInf);
-    p.initial_velocity = init.number("velocity", 0.0, -kInf, kInf);
+    p.initial_position = init.number("position", 0.0, -kBig, kBig);
+    p.initial_velocity = init.number("velocity", 0.0, -kBig, kBig);
     init.finish();
   }
+  // substeps first: the RK4 bounds below depend on it.
+  p.substeps = static_cast<int>(m.integer("substeps", 8, 1, kMaxSubsteps));
   {
     MapReader d = m.child("disturbance");
     p.disturbance.load_steps.clear();
     if (d.has_non_null("load_steps")) {
       YAML::Node list = d.raw("load_steps");
       if (!list.IsSequence()) d.fail("load_steps", "a list of {time, torque}");
+      if (list.size() > kMaxLoadSteps) {
+        d.fail("load_steps", "a list of at most " + std::to_string(kMaxLoadSteps) + " {time, torque}");
+      }
       for (std::size_t i = 0; i < list.size(); ++i) {
-        MapReader s(list[i], d.key_path("load_steps") + "[" + std::to_string(i) + "]", m.source());
-        if (!list[i].IsMap()) s.fail_at(s.path(), list[i], "expected {time, torque}", list[i]);
+        const std::string item = d.key_path("load_steps") + "[" + std::to_string(i) + "]";
+        if (!list[i].IsMap()) {
+          throw ConfigError(m.source().where(item, list[i]) + ": " + item + ": expected {time, torque}, got " +
+                            show(list[i]));
+        }
+        MapReader s(list[i], item, m.source());
         LoadStep step;
-        step.time = s.number("time", std::nullopt, 0.0, kInf);
-        step.torque = s.number("torque", std::nullopt, -kInf, kInf);
+        step.time = s.number("time", std::nullopt, 0.0, kTimeMax);
+        step.torque = s.number("torque", std::nullopt, -kBig, kBig);
         s.finish();
         p.disturbance.load_steps.push_back(step);
       }
     }
     MapReader sine = d.child("sine");
-    p.disturbance.sine.amplitude = sine.number("amplitude", 0.0, -kInf, kInf);
-    p.disturbance.sine.frequency = sine.number("frequency", 0.0, 0.0, kInf);
+    p.disturbance.sine.amplitude = sine.number("amplitude", 0.0, -kBig, kBig);
+    p.disturbance.sine.frequency = sine.number("frequency", 0.0, 0.0, kFreqMax);
     sine.finish();
     MapReader f = d.child("friction");
-    p.disturbance.friction.coulomb = f.number("coulomb", 0.0, 0.0, kInf);
-    p.disturbance.friction.coulomb_velocity = f.number("coulomb_velocity", 0.01, 0.0, kInf, true);
-    p.disturbance.friction.viscous = f.number("viscous", 0.0, 0.0, kInf);
+    auto& fr = p.disturbance.friction;
+    fr.coulomb = f.number("coulomb", 0.0, 0.0, kPhysMax);
+    // The tanh(q̇/v_s) slope F_c/v_s sets the RK4 step h_stiff = 0.1·v_s·J_m/F_c: bounding
+    // F_c·T_s/(J_m·v_s) ≤ 10 bounds the sub-steps at 100 per sample.
+    const double vs_min = std::max(kPhysMin, fr.coulomb * ts / (kMaxFrictionStiffness * p.inertia));
+    fr.coulomb_velocity = f.number("coulomb_velocity", 0.01, vs_min, kPhysMax, false, false,
+                                   vs_min > kPhysMin ? "coulomb*sample_time/(inertia*coulomb_velocity) <= 10 "
+                                                       "bounds the RK4 sub-steps per sample"
+                                                     : "");
+    const double b_max = kMaxRk4Rate * p.substeps * p.inertia / ts;
+    fr.viscous = f.number("viscous", 0.0, 0.0, std::min(kPhysMax, b_max), false, false,
+                          b_max < kPhysMax ? "viscous*sample_time/(inertia*substeps) <= 2 keeps the RK4 sub-step stable"
+                                           : "");
     f.finish();
     d.finish();
   }
   {
     MapReader s = m.child("sensor");
-    p.sensor.velocity_bandwidth = s.optional_number("velocity_bandwidth", 0.0, kInf, true, false);
     p.sensor.velocity_filter = s.choice("velocity_filter", std::optional(VelocityFilter::digital), kFilters);
-    p.sensor.velocity_noise_std = s.number("velocity_noise_std", 0.0, 0.0, kInf);
+    if (p.sensor.velocity_filter == VelocityFilter::analog) {
+      // the analog filter is a plant state integrated by the same RK4 sub-steps
+      p.sensor.velocity_bandwidth =
+          s.optional_number("velocity_bandwidth", 0.0, kMaxRk4Rate * p.substeps / ts, true, false,
+                            "velocity_bandwidth*sample_time/substeps <= 2 keeps the RK4 sub-step stable");
+    } else {
+      p.sensor.velocity_bandwidth = s.optional_number("velocity_bandwidth", 0.0, kMaxGainProduct / ts, true, false,
+                                                      "velocity_bandwidth*sample_time <= 1e6");
+    }
+    p.sensor.velocity_noise_std = s.number("velocity_noise_std", 0.0, 0.0, kBig);
     p.sensor.encoder_counts = s.optional_integer("encoder_counts", 1, std::int64_t{1} << 40);
     p.sensor.seed = static_cast<std::uint64_t>(s.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
     s.finish();
   }
   p.watchdog_samples = static_cast<int>(m.integer("watchdog_samples", 20, 1, 1000000));
-  p.substeps = static_cast<int>(m.integer("substeps", 8, 1, 10000));
   m.finish();
 }
 
 void read_reference(MapReader r, ReferenceParams& ref) {
   ref.type = r.choice("type", std::optional(ReferenceType::step), kReferences);
-  ref.amplitude = r.number("amplitude", 1.0, -kInf, kInf);
+  ref.amplitude = r.number("amplitude", 1.0, -kBig, kBig);
   switch (ref.type) {
     case ReferenceType::step:
-      ref.time = r.number("time", 0.0, 0.0, kInf);
+      ref.time = r.number("time", 0.0, 0.0, kTimeMax);
       break;
     case ReferenceType::smooth_step:
-      ref.time = r.number("time", 0.0, 0.0, kInf);
-      ref.duration = r.number("duration", 0.1, 0.0, kInf, true);
+      ref.time = r.number("time", 0.0, 0.0, kTimeMax);
+      ref.duration = r.number("duration", 0.1, 0.0, kTimeMax, true);
       break;
     case ReferenceType::sine:
-      ref.frequency = r.number("frequency", 1.0, 0.0, kInf);
+      ref.frequency = r.number("frequency", 1.0, 0.0, kFreqMax);
       break;
     case ReferenceType::chirp:
-      ref.time = r.number("time", 0.0, 0.0, kInf);
-      ref.f0 = r.number("f0", 0.1, 0.0, kInf);
-      ref.f1 = r.number("f1", 10.0, 0.0, kInf);
-      ref.duration = r.number("duration", 1.0, 0.0, kInf, true);
+      ref.time = r.number("time", 0.0, 0.0, kTimeMax);
+      ref.f0 = r.number("f0", 0.1, 0.0, kFreqMax);
+      ref.f1 = r.number("f1", 10.0, 0.0, kFreqMax);
+      ref.duration = r.number("duration", 1.0, 0.0, kTimeMax, true);
       break;
   }
   r.finish();
 }
 
-void read_controller(MapReader m, const PlantParams& plant, ControllerParams& c) {
+void read_controller(MapReader m, double ts, const PlantParams& plant, ControllerParams& c) {
   const bool has_j = m.has_non_null("nominal_inertia");
   const bool has_alpha = m.has_non_null("alpha");
   if (has_j && has_alpha) m.fail("alpha", "exactly one of nominal_inertia and alpha (both given)");
   if (!has_j && !has_alpha) m.missing("nominal_inertia", "nominal_inertia > 0 or alpha > 0");
-  c.nominal_torque_constant = m.number("nominal_torque_constant", std::nullopt, 0.0, kInf, true);
+  c.nominal_torque_constant = m.number("nominal_torque_constant", std::nullopt, kPhysMin, kPhysMax);
+  // α = J_mn·K_τ/(J_m·K_τn) in [1e-6, 1e6] either way it is given.
+  const double j_per_alpha = plant.inertia * c.nominal_torque_constant / plant.torque_constant;
   if (has_j) {
-    c.nominal_inertia = m.number("nominal_inertia", std::nullopt, 0.0, kInf, true);
+    const double lo = std::max(kPhysMin, kAlphaMin * j_per_alpha), hi = std::min(kPhysMax, kAlphaMax * j_per_alpha);
+    c.nominal_inertia = m.number("nominal_inertia", std::nullopt, lo, hi, false, false,
+                                 "alpha = nominal_inertia*torque_constant/(inertia*nominal_torque_constant) in "
+                                 "[1e-06, 1e+06]");
   } else {
-    // α = J_mn·K_τ/(J_m·K_τn)  =>  J_mn = α·J_m·K_τn/K_τ
-    const double alpha = m.number("alpha", std::nullopt, 0.0, kInf, true);
-    c.nominal_inertia = alpha * plant.inertia * c.nominal_torque_constant / plant.torque_constant;
+    //  J_mn = α·J_m·K_τn/K_τ
+    const double alpha = m.number("alpha", std::nullopt, kAlphaMin, kAlphaMax);
+    c.nominal_inertia = alpha * j_per_alpha;
   }
   {
     MapReader d = m.child("dob");
     if (!d.node().IsDefined()) m.missing("dob", "{bandwidth, variant}");
     c.dob_variant = d.choice("variant", std::optional(DobVariant::paper), kVariants);
+    const double g_max = kMaxGainProduct / ts;
     if (c.dob_variant == DobVariant::off) {
-      c.dob_bandwidth = d.number("bandwidth", 0.0, 0.0, kInf);
+      c.dob_bandwidth = d.number("bandwidth", 0.0, 0.0, g_max, false, false, "bandwidth*sample_time <= 1e6");
     } else {
-      c.dob_bandwidth = d.number("bandwidth", std::nullopt, 0.0, kInf, true);
+      c.dob_bandwidth = d.number("bandwidth", std::nullopt, 0.0, g_max, true, false, "bandwidth*sample_time <= 1e6");
     }
     d.finish();
   }
   {
     MapReader pd = m.child("pd");
     if (!pd.node().IsDefined()) m.missing("pd", "{kp, kd}");
-    c.kp = pd.number("kp", std::nullopt, 0.0, kInf);
-    c.kd = pd.number("kd", std::nullopt, 0.0, kInf);
+    c.kp = pd.number("kp", std::nullopt, 0.0, kMaxGainProduct / (ts * ts), false, false, "kp*sample_time^2 <= 1e6");
+    c.kd = pd.number("kd", std::nullopt, 0.0, kMaxGainProduct / ts, false, false, "kd*sample_time <= 1e6");
     c.derivative_on = pd.choice("derivative_on", std::optional(DerivativeOn::error), kDerivative);
     pd.finish();
   }
@@ -333,14 +426,14 @@ void read_controller(MapReader m, const PlantParams& plant, ControllerParams& c)
 }
 
 void read_delay(MapReader m, DelayParams& d) {
-  d.samples = static_cast<int>(m.integer("samples", 0, 0, 10000));
+  d.samples = static_cast<int>(m.integer("samples", 0, 0, kMaxDelaySamples));
   d.fraction = m.number("fraction", 0.0, 0.0, 1.0, false, true);
   d.jitter.reset();
   if (m.has_non_null("jitter")) {
     MapReader j = m.child("jitter");
     JitterParams jp;
     jp.distribution = j.choice("distribution", std::optional(JitterDistribution::uniform), kJitter);
-    jp.scale = j.number("scale", std::nullopt, 0.0, 10000.0);
+    jp.scale = j.number("scale", std::nullopt, 0.0, kMaxDelaySamples);
     j.finish();
     d.jitter = jp;
   }
@@ -351,9 +444,18 @@ void read_network(MapReader m, const std::string& config_dir, NetworkParams& n) 
   n.domain = static_cast<int>(m.integer("domain", 0, 0, 232));
   n.profile = m.string("profile", std::string("loopback"));
   if (n.profile != "loopback") {
+    // A path relative to the working directory, else to the scenario file; it must be a regular
+    // file (a FIFO would block the node that opens it forever).
     std::filesystem::path p(n.profile);
-    if (p.is_relative() && !std::filesystem::exists(p)) p = std::filesystem::path(config_dir) / p;
-    if (!std::filesystem::exists(p)) m.fail("profile", "'loopback' or the path of an existing Fast DDS XML profile");
+    auto problem = regular_file_problem(p.string());
+    if (problem && p.is_relative()) {
+      const std::filesystem::path beside = std::filesystem::path(config_dir) / p;
+      if (auto q = regular_file_problem(beside.string()); !q) {
+        p = beside;
+        problem.reset();
+      }
+    }
+    if (problem) m.fail("profile", "'loopback' or the path of a Fast DDS XML profile file", *problem);
     n.profile = p.string();
   }
   read_delay(m.child("state_delay"), n.state_delay);
@@ -363,7 +465,7 @@ void read_network(MapReader m, const std::string& config_dir, NetworkParams& n) 
     n.loss.state = l.number("state", 0.0, 0.0, 1.0, false, true);
     n.loss.command = l.number("command", 0.0, 0.0, 1.0, false, true);
     n.loss.model = l.choice("model", std::optional(LossModel::bernoulli), kLoss);
-    n.loss.burst_length = l.number("burst_length", 4.0, 1.0, kInf);
+    n.loss.burst_length = l.number("burst_length", 4.0, 1.0, kBig);
     n.loss.seed = static_cast<std::uint64_t>(l.integer("seed", 7, 0, std::numeric_limits<std::int64_t>::max()));
     l.finish();
   }
@@ -372,27 +474,46 @@ void read_network(MapReader m, const std::string& config_dir, NetworkParams& n) 
   m.finish();
 }
 
-YAML::Node parse_scalar_override(const std::string& value) {
+// The value of a --set, parsed as YAML with the same structural rules as a file.
+YAML::Node parse_override_value(const std::string& spec, const std::string& value) {
+  const std::string shown = "--set " + printable(spec);
+  if (!is_valid_utf8(value)) throw ConfigError(shown + ": the value is not valid UTF-8");
   try {
+    check_yaml_structure(value);
     return YAML::Load(value);
-  } catch (const YAML::Exception&) {
-    return YAML::Node(value);
+  } catch (const YamlStructureError& e) {
+    throw ConfigError(shown + ": " + e.what());
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(shown + ": YAML error: " + e.msg);
   }
 }
 
+bool is_key_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+}
+
 void apply_override(YAML::Node& root, const std::string& spec, Source& src) {
+  const std::string shown = "--set " + printable(spec);
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw ConfigError("--set " + spec + ": expected key.path=value");
+    throw ConfigError(shown + ": expected key.path=value");
   }
   const std::string path = spec.substr(0, eq);
   const std::string value = spec.substr(eq + 1);
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string part; std::getline(ss, part, '.');) {
-    if (part.empty()) throw ConfigError("--set " + spec + ": empty component in key path '" + path + "'");
+    if (part.empty()) throw ConfigError(shown + ": empty component in key path '" + printable(path) + "'");
+    for (char c : part) {
+      if (!is_key_char(c)) {
+        throw ConfigError(shown + ": key path component '" + printable(part) +
+                          "' must be letters, digits and '_'");
+      }
+    }
     parts.push_back(part);
   }
+  if (path.back() == '.') throw ConfigError(shown + ": empty component in key path '" + printable(path) + "'");
+  YAML::Node parsed = parse_override_value(spec, value);
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   YAML::Node cur = root;
   std::string walked;
@@ -402,31 +523,45 @@ void apply_override(YAML::Node& root, const std::string& spec, Source& src) {
     if (!next.IsDefined() || next.IsNull()) {
       cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
       next.reset(cur[parts[i]]);
+      src.overridden.emplace(walked, path);  // a mapping this --set created
     } else if (!next.IsMap()) {
-      throw ConfigError("--set " + spec + ": '" + walked + "' is not a mapping, cannot set '" + path + "'");
+      throw ConfigError(shown + ": '" + walked + "' is not a mapping, cannot set '" + path + "'");
     }
     cur.reset(next);
   }
-  cur[parts.back()] = parse_scalar_override(value);
-  src.overridden.insert(path);
+  cur[parts.back()] = parsed;
+  src.overridden[path] = path;
+}
+
+// `name` becomes part of file names (<output.dir>/<name>-simulate): a safe file-name set only.
+void check_name(MapReader& top, const std::string& name) {
+  bool ok = !name.empty() && name.size() <= 100 && name[0] != '.';
+  for (char c : name) {
+    ok = ok && (is_key_char(c) || c == '.' || c == '-');
+  }
+  if (!ok) top.fail("name", "1 to 100 characters of [A-Za-z0-9._-], not starting with '.'");
 }
 
 Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
                const std::vector<std::string>& overrides) {
+  if (root.IsDefined() && !root.IsNull() && !root.IsMap()) {
+    throw ConfigError(src.where("", root) + ": expected a YAML mapping at the top level, got " + show(root));
+  }
   for (const auto& o : overrides) apply_override(root, o, src);
   if (!root.IsMap()) throw ConfigError(src.file + ": expected a YAML mapping at the top level");
   Scenario s;
   s.source_file = src.file;
   MapReader top(root, "", src);
   s.name = top.string("name", std::string("unnamed"));
+  check_name(top, s.name);
   s.mode = top.choice("mode", std::optional(TimingMode::lockstep), kModes);
-  s.duration = top.number("duration", std::nullopt, 0.0, 1e6, true);
+  s.duration = top.number("duration", std::nullopt, 0.0, kTimeMax, true);
   s.sample_time = top.number("sample_time", std::nullopt, 1e-7, 10.0);
-  s.divergence_bound = top.number("divergence_bound", 1e3, 0.0, kInf, true);
+  s.divergence_bound = top.number("divergence_bound", 1e3, 0.0, 1e12, true);
   if (!top.has("plant")) top.missing("plant", "the plant section");
-  read_plant(top.child("plant"), s.plant);
+  read_plant(top.child("plant"), s.sample_time, s.plant);
   if (!top.has("controller")) top.missing("controller", "the controller section");
-  read_controller(top.child("controller"), s.plant, s.controller);
+  read_controller(top.child("controller"), s.sample_time, s.plant, s.controller);
   read_network(top.child("network"), config_dir, s.network);
   {
     MapReader rt = top.child("realtime");
@@ -453,33 +588,80 @@ Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
   return s;
 }
 
+constexpr std::size_t kMaxConfigBytes = 1 << 20;
+
+// Text checks before any YAML parsing: UTF-8 only, no NUL or other control characters
+// (tab, newline and carriage return excepted), then the structural rules of yaml_structure.hpp.
+YAML::Node parse_checked(const std::string& text, const std::string& shown) {
+  auto line_at = [&](std::size_t pos) {
+    return std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
+  };
+  if (const std::size_t bad = first_invalid_utf8(text); bad != std::string::npos) {
+    throw ConfigError(shown + ":" + line_at(bad) + ": not valid UTF-8 text (byte " + std::to_string(bad) + ")");
+  }
+  if (const std::size_t bad = first_control_char(text, "\t\n\r"); bad != std::string::npos) {
+    throw ConfigError(shown + ":" + line_at(bad) + ": control character " +
+                      printable(std::string_view(text).substr(bad, 1)) + " (byte " + std::to_string(bad) + ")");
+  }
+  try {
+    check_yaml_structure(text);
+  } catch (const YamlStructureError& e) {
+    std::string loc = shown;
+    if (e.line() > 0) loc += ":" + std::to_string(e.line());
+    if (!e.key_path().empty()) loc += ": " + printable(e.key_path());
+    throw ConfigError(loc + ": " + e.what());
+  }
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(shown + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(shown + ": YAML error: " + e.msg);
+  }
+}
+
+Scenario build_checked(YAML::Node root, Source& src, const std::string& config_dir,
+                       const std::vector<std::string>& overrides) {
+  try {
+    return build(std::move(root), src, config_dir, overrides);
+  } catch (const YAML::Exception& e) {  // never expected; a clear message rather than an abort
+    throw ConfigError(src.file + ": YAML error: " + e.msg);
+  }
+}
+
+// A path as shown in messages: printable, and not more than 240 characters.
+std::string shown_path(const std::string& path) {
+  const std::string p = printable(path);
+  if (p.size() <= 240) return p;
+  auto boundary = [&](std::size_t i) {  // never split a UTF-8 sequence
+    while (i < p.size() && (static_cast<unsigned char>(p[i]) & 0xC0) == 0x80) ++i;
+    return i;
+  };
+  const std::size_t head = boundary(120), tail = boundary(p.size() - 117);
+  return p.substr(0, head) + "..." + p.substr(tail);
+}
+
 }  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  if (!std::filesystem::exists(path)) throw ConfigError(path + ": file not found");
-  if (std::filesystem::is_directory(path)) throw ConfigError(path + ": is a directory, expected a YAML file");
-  Source src{path, {}};
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot read file");
-  }
-  return build(root, src, std::filesystem::path(path).parent_path().string(), overrides);
+  const std::string shown = shown_path(path);
+  const FileText f = read_regular_file(path, kMaxConfigBytes);
+  if (f.error) throw ConfigError(shown + ": " + *f.error);
+  Source src{shown, {}};
+  YAML::Node root = parse_checked(f.text, shown);
+  return build_checked(root, src, std::filesystem::path(path).parent_path().string(), overrides);
 }
 
 Scenario load_scenario_from_string(const std::string& yaml_text, const std::string& display_name,
                                    const std::vector<std::string>& overrides) {
-  Source src{display_name, {}};
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  const std::string shown = printable(display_name);
+  if (yaml_text.size() > kMaxConfigBytes) {
+    throw ConfigError(shown + ": text too large (" + std::to_string(yaml_text.size()) + " bytes, at most " +
+                      std::to_string(kMaxConfigBytes) + ")");
   }
-  return build(root, src, ".", overrides);
+  Source src{shown, {}};
+  YAML::Node root = parse_checked(yaml_text, shown);
+  return build_checked(root, src, ".", overrides);
 }
 
 }  // namespace doblab
