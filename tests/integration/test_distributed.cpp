@@ -141,7 +141,7 @@ TEST(Distributed, KilledControllerTripsTheWatchdog) {
 TEST(Distributed, BadConfigFailsEveryProcessWithTheMessage) {
   TempDir dir;
   const std::string bad = " --set controller.dob.bandwidth=-5";
-  const std::string expected = "controller.dob.bandwidth: expected a number > 0, got '-5'";
+  const std::string expected = "controller.dob.bandwidth: expected a number in (0, 1e+10]";
   for (const std::string node : {"doblab-plant", "doblab-controller", "doblab-monitor"}) {
     const auto r = run_command("timeout 30 " + bin(node) + " --config " + fig6() + bad);
     EXPECT_EQ(r.exit_code, 2) << node << ": " << r.output;

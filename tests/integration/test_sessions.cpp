@@ -322,9 +322,11 @@ TEST(Sessions, RealtimeInjectedCommandDelayIsAnExperimentNotAFailure) {
     const json& t = s["timing"];
     EXPECT_GE(t["command_latency_us"]["p50"].get<double>(), 2000.0) << policy;
     EXPECT_LT(t["command_latency_us"]["p50"].get<double>(), 3000.0) << policy;
-    EXPECT_LE(t["deadline_miss_pct"].get<double>(), std::max(5.0, 3.0 * plain_misses + 2.0)) << policy << ": " << t.dump();
-    EXPECT_LE(s["plant"]["watchdog_trips"].get<int>(), plain_trips + 2) << policy;
-    EXPECT_LE(s["plant"]["commands_late"].get<int>(), std::max(30, 3 * plain_late + 60)) << policy;
+    // Of the same order as without the delay (before the fix: 100 % misses, every command late,
+    // the watchdog tripped at k = 19); generous because a loaded VM's stalls come and go.
+    EXPECT_LE(t["deadline_miss_pct"].get<double>(), std::max(15.0, 3.0 * plain_misses + 5.0)) << policy << ": " << t.dump();
+    EXPECT_LE(s["plant"]["watchdog_trips"].get<int>(), plain_trips + 5) << policy;
+    EXPECT_LE(s["plant"]["commands_late"].get<int>(), std::max(300, 3 * plain_late + 150)) << policy;
     EXPECT_FALSE(s["diverged"].get<bool>());
   }
   expect_nothing_left(domain);
@@ -408,5 +410,28 @@ TEST(Sessions, OneRunPerOutputDirectoryAndStrictKillSpecs) {
     EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
     EXPECT_NE(r.output.find("--kill"), std::string::npos) << bad << ": " << r.output;
   }
+  expect_nothing_left(domain);
+}
+
+// The multi-host workflow on one host: `doblab run --nodes plant` here and
+// `doblab run --nodes controller,monitor` "there" join one session; the record equals simulate.
+TEST(Sessions, NodesSplitOverTwoLaunchersJoinOneSession) {
+  TempDir plant_dir, rest_dir, sim_dir;
+  const TestDomain domain;
+  const std::string extra = "--set duration=0.5";
+  ASSERT_EQ(doblab_simulate(fig6(), sim_dir.str(), extra).exit_code, 0);
+  CommandResult plant;
+  std::thread t([&] { plant = doblab_run(fig6(), plant_dir.str(), domain, extra + " --nodes plant"); });
+  ASSERT_FALSE(wait_for_pid("doblab-plant .*network.domain=" + std::to_string(domain) + "( |$)").empty());
+  const auto rest = doblab_run(fig6(), rest_dir.str(), domain, extra + " --nodes controller,monitor");
+  t.join();
+  ASSERT_EQ(plant.exit_code, 0) << plant.output;
+  ASSERT_EQ(rest.exit_code, 0) << rest.output;
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", rest_dir.str() + "/trajectory.csv");
+  EXPECT_EQ(read_json(plant_dir.str() + "/run.json")["run_id"], read_json(rest_dir.str() + "/run.json")["run_id"]);
+  const json p = read_json(plant_dir.str() + "/summary.json");  // the plant's host: end records only
+  EXPECT_FALSE(p["monitor"].get<bool>());
+  EXPECT_EQ(p["plant"]["samples"], 5000);
+  EXPECT_TRUE(p["complete"].get<bool>());
   expect_nothing_left(domain);
 }

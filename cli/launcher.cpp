@@ -1,0 +1,212 @@
+#include "cli/launcher.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "cli/options.hpp"
+#include "cli/process.hpp"
+#include "core/run_identity.hpp"
+#include "core/runtime/session.hpp"
+#include "transport/launcher_link.hpp"
+
+namespace doblab::cli {
+
+namespace {
+
+std::atomic<int> g_signal{0};
+void on_signal(int sig) { g_signal = sig; }
+
+struct Child {
+  NodeOutcome outcome;
+  bool running = false;
+  bool stopped_by_us = false;  // --kill fault or shutdown
+};
+
+std::string bin_dir() {
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto dir = self.parent_path();
+    if (std::filesystem::exists(dir / "doblab-plant")) return dir.string();
+  }
+  return DOBLAB_BIN_DIR;
+}
+
+// Removes Fast DDS shared-memory segments that no live process uses (left by killed nodes).
+void clean_shared_memory() {
+  const pid_t pid = spawn_process("/usr/bin/fastdds", {"shm", "clean"}, "/dev/null", "/dev/null");
+  for (int i = 0; i < 500; ++i) {
+    int st = 0;
+    if (waitpid(pid, &st, WNOHANG) == pid) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+}
+
+// One launcher per run directory: an exclusive lock held for the launcher's lifetime.
+void lock_run_dir(const std::string& dir) {
+  const int fd = ::open((dir + "/.doblab-run.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw UsageError("another doblab run is writing into " + dir + " (choose another --out)");
+  }
+  // Kept open on purpose: released when this process ends.
+}
+
+bool has(const std::vector<std::string>& v, const char* x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+
+}  // namespace
+
+bool NodeOutcome::exited_ok() const { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+
+std::string NodeOutcome::describe() const {
+  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    return "signal " + std::to_string(sig) + " (" + (strsignal(sig) ? strsignal(sig) : "?") + ")";
+  }
+  return "status " + std::to_string(status);
+}
+
+const NodeOutcome* LaunchResult::node(const std::string& name) const {
+  for (const auto& n : nodes) {
+    if (n.name == name) return &n;
+  }
+  return nullptr;
+}
+
+LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
+  std::filesystem::create_directories(r.dir);
+  lock_run_dir(r.dir);
+  std::filesystem::remove(r.dir + "/summary.json");
+  // The session: one run id for this run's nodes (new when the plant starts here, else the one
+  // given or the one live session on the domain); progress and end records come over DDS.
+  const std::chrono::milliseconds match(static_cast<long>(r.match_timeout * 1000));
+  const std::uint64_t id = r.run_id             ? *r.run_id
+                           : has(r.nodes, "plant") ? runtime::new_run_id()
+                                                   : transport::find_run_id(s, match, "doblab run");
+  const transport::SessionIdentity session = transport::SessionIdentity::of(s, id);
+  LaunchResult result;
+  result.run_id = runtime::run_id_text(id);
+  transport::LauncherLink link(s, session);
+  write_run_identity(r.dir, s, result.run_id, session.digest);
+
+  std::vector<std::string> common{"--config", r.config, "--match-timeout", std::to_string(r.match_timeout),
+                                  "--run-id", result.run_id, "--parent", std::to_string(::getpid())};
+  for (const auto& o : r.overrides) {
+    common.push_back("--set");
+    common.push_back(o);
+  }
+  if (!r.expect_monitor) common.push_back("--no-monitor");
+  const std::string bins = bin_dir();
+  g_signal = 0;
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  // Ctrl-C reaches the nodes through the terminal's process group too; they stop cleanly.
+  std::vector<Child> children;
+  auto start = [&](const std::string& name, std::vector<std::string> extra, bool log_to_file) {
+    std::vector<std::string> argv = common;
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    Child c;
+    c.outcome.name = name;
+    const std::string log = log_to_file ? r.dir + "/" + name + ".log" : "";
+    c.outcome.pid = spawn_process(bins + "/doblab-" + name, argv, log, log);
+    c.running = true;
+    children.push_back(c);
+  };
+  if (has(r.nodes, "monitor")) start("monitor", {"--out", r.dir}, false);
+  if (has(r.nodes, "controller")) start("controller", {}, true);
+  if (has(r.nodes, "plant")) start("plant", {}, true);
+
+  std::vector<bool> kill_done(r.kills.size(), false);
+  const auto t_start = std::chrono::steady_clock::now();
+  auto stop_all = [&](int sig) {
+    for (auto& c : children) {
+      if (c.running) {
+        c.stopped_by_us = true;
+        kill(c.outcome.pid, sig);
+      }
+    }
+  };
+  auto any_running = [&] { return std::any_of(children.begin(), children.end(), [](const Child& c) { return c.running; }); };
+  bool stopping = false, killed_any = false;
+  std::chrono::steady_clock::time_point stop_deadline;
+  while (any_running()) {
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      for (auto& c : children) {
+        if (c.outcome.pid != pid) continue;
+        c.running = false;
+        c.outcome.status = status;
+        if (!c.outcome.exited_ok() && !c.stopped_by_us && !result.failure && !g_signal) {
+          result.failure = "doblab-" + c.outcome.name + " died unexpectedly (" + c.outcome.describe() + ")";
+        }
+      }
+      continue;
+    }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    if (!stopping) {
+      if (g_signal) {
+        result.interrupted = true;
+        result.failure = std::string("interrupted (") + strsignal(g_signal) + "): stopping all nodes";
+      } else if (elapsed > r.timeout) {
+        result.failure = "run exceeded its time bound of " + std::to_string(r.timeout) + " s";
+      }
+      if (result.failure) {
+        std::cerr << "doblab run: " << *result.failure << "\n";
+        stop_all(SIGTERM);
+        stopping = true;
+        stop_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+      }
+    } else if (std::chrono::steady_clock::now() > stop_deadline) {
+      stop_all(SIGKILL);
+      killed_any = true;
+      stop_deadline = std::chrono::steady_clock::now() + std::chrono::hours(1);
+    }
+    const double sim_time = static_cast<double>(link.poll()) * s.sample_time;
+    for (std::size_t i = 0; i < r.kills.size(); ++i) {
+      if (kill_done[i] || sim_time < r.kills[i].time) continue;
+      kill_done[i] = true;
+      for (auto& c : children) {
+        if (c.outcome.name != r.kills[i].node || !c.running) continue;
+        c.stopped_by_us = true;
+        c.outcome.killed_by_fault = true;
+        kill(c.outcome.pid, SIGKILL);
+        killed_any = true;
+        std::cout << "doblab run: fault injected: killed doblab-" << c.outcome.name << " (pid " << c.outcome.pid
+                  << ") at t=" << sim_time << " s\n";
+        std::ofstream(r.dir + "/launcher.jsonl", std::ios::app)
+            << nlohmann::json{{"kind", "fault_injected"}, {"node", c.outcome.name}, {"t", sim_time}, {"signal", "SIGKILL"}}
+                   .dump()
+            << "\n";
+      }
+    }
+    // Poll finely only while a --kill is pending (its timing precision); otherwise stay cheap.
+    const bool pending = std::find(kill_done.begin(), kill_done.end(), false) != kill_done.end();
+    std::this_thread::sleep_for(std::chrono::microseconds(pending ? 300 : 5000));
+  }
+  link.poll();
+  if (killed_any) clean_shared_memory();
+  for (const auto& c : children) result.nodes.push_back(c.outcome);
+  result.plant_end = link.plant_end();
+  result.controller_end = link.controller_end();
+  return result;
+}
+
+}  // namespace doblab::cli

@@ -1,0 +1,58 @@
+// The launcher as a library (DESIGN.md §1): starts a run's nodes on this host, injects --kill
+// faults at simulated times (progress from the session over DDS), stops everything on a signal,
+// a time bound or a node's unexpected death, and returns what happened as data — never by
+// scraping a node's log. `doblab run` prints it; tests and sweeps can call it directly.
+#pragma once
+
+#include <sys/types.h>
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scenario.hpp"
+
+namespace doblab::cli {
+
+struct KillAt {
+  std::string node;  // plant | controller | monitor
+  double time = 0.0;  // s of simulated (lockstep) or run (realtime) time
+};
+
+struct LaunchRequest {
+  std::string config;                  // scenario file, passed to the nodes
+  std::vector<std::string> overrides;  // --set, passed on
+  std::string dir;                     // run directory
+  std::vector<std::string> nodes{"plant", "controller", "monitor"};  // the ones started here
+  bool expect_monitor = true;          // false: --no-monitor (nobody records)
+  std::vector<KillAt> kills;
+  std::optional<std::uint64_t> run_id;  // join this session (else new, or the live one)
+  double match_timeout = 15.0;
+  double timeout = 60.0;  // bound on the whole run, s
+};
+
+struct NodeOutcome {
+  std::string name;
+  pid_t pid = -1;
+  int status = 0;                // waitpid status
+  bool killed_by_fault = false;  // a --kill
+  bool exited_ok() const;
+  std::string describe() const;  // "exit code 0", "signal 9 (Killed)"
+};
+
+struct LaunchResult {
+  std::string run_id;
+  std::vector<NodeOutcome> nodes;
+  std::optional<std::string> failure;  // why the run failed (a node died, time bound, signal)
+  bool interrupted = false;            // SIGINT/SIGTERM
+  nlohmann::json plant_end;            // the nodes' end records as they came over DDS
+  nlohmann::json controller_end;
+  const NodeOutcome* node(const std::string& name) const;
+};
+
+// Throws UsageError for a run directory that another launcher holds.
+LaunchResult launch(const Scenario& s, const LaunchRequest& r);
+
+}  // namespace doblab::cli
