@@ -4,6 +4,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "cli/python_script.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/export_data.hpp"
 #include "core/config.hpp"
@@ -52,16 +53,23 @@ int cmd_analyze(const Args& args) {
   const auto export_dir = flag_value(a.rest, "--export");
   if (export_dir && export_dir->empty()) throw UsageError("--export needs a directory");
   const Scenario s = load_scenario(a.config, a.overrides);
-  const analysis::AnalysisResult r = analysis::analyze(s, options);
+  analysis::AnalysisResult r;
+  try {
+    r = analysis::analyze(s, options);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(s.source_file + ": " + e.what());  // exit 2: a range the analysis cannot handle
+  }
   if (has_flag(a.rest, "--json")) {
     std::cout << analysis::to_json(r).dump(2) << "\n";
   } else {
     std::cout << analysis::human_report(r);
   }
   if (export_dir) {
-    std::filesystem::create_directories(*export_dir);
-    const auto files = analysis::export_analysis_data(r, *export_dir);
-    std::cerr << "doblab analyze: wrote " << files.size() << " CSV files to " << *export_dir << "\n";
+    std::error_code ec;
+    std::filesystem::create_directories(*export_dir, ec);
+    if (ec) throw std::runtime_error("cannot create " + *export_dir + ": " + ec.message());
+    const auto files = analysis::export_analysis_data(r, *export_dir);  // throws naming path + errno
+    std::cerr << "doblab analyze: wrote " << files.size() << " files to " << *export_dir << "\n";
     const std::string script = std::string(DOBLAB_SOURCE_DIR) + "/scripts/plot_analysis.py";
     const std::string python = "/usr/bin/python3";
     if (!std::filesystem::exists(python)) {
@@ -69,9 +77,12 @@ int cmd_analyze(const Args& args) {
     } else if (!std::filesystem::exists(script)) {
       std::cerr << "doblab analyze: warning: " << script << " not found; plots not rendered\n";
     } else {
-      const std::string cmd = python + " '" + script + "' '" + *export_dir + "' 1>&2";
-      if (std::system(cmd.c_str()) != 0) {
-        std::cerr << "doblab analyze: warning: plotting failed (is python3-matplotlib installed?); CSV data written\n";
+      // An argv, never a shell line; the absolute path keeps a leading '-' from reading as an option.
+      const auto plot = run_python_script(python, script, {std::filesystem::absolute(*export_dir).string()});
+      if (!plot.ok()) {
+        std::cerr << "doblab analyze: warning: plotting failed ("
+                  << (!plot.started ? plot.error : plot.timed_out ? "timed out" : "exit " + std::to_string(plot.exit_code))
+                  << "; is python3-matplotlib installed?); CSV data written\n";
       }
     }
   }

@@ -23,9 +23,10 @@ static const char* kDesignHelp =
     "  --gamma-s G           Gamma_S of Eq. 13, 0 < G < 1 (default 0.5)\n"
     "  --gamma-t G           Gamma_T of Eq. 14, 0 < G < 1 (default 0.5)\n"
     "  --kp KP --kd KD       PD gains, both or neither (default 1000 and 25, paper Fig. 6)\n"
-    "  --delay SAMPLES       total loop delay in samples, fractions exact (default 0)\n"
+    "  --delay SAMPLES       total loop delay in samples, fractions exact, 0..50 (default 0)\n"
     "  --max-bandwidth G     upper end of the g_DOb search in rad/s (default 1/T_s: beyond it\n"
-    "                        the backward-Euler Q(z) no longer behaves as a g_DOb low-pass)\n"
+    "                        the backward-Euler Q(z) no longer behaves as a g_DOb low-pass;\n"
+    "                        at most 100/T_s)\n"
     "  --bandwidth-margin M  design g_DOb = M·(largest g_DOb), 0 < M <= 1 (default 0.8)\n"
     "  --json                print JSON instead of the report\n";
 
@@ -82,7 +83,9 @@ int cmd_design(const Args& args) {
       have_kd = true;
     } else if (a == "--delay") {
       r.delay_samples = parse_double(a, value());
-      if (r.delay_samples < 0.0) throw UsageError("--delay must be >= 0");
+      if (!(r.delay_samples >= 0.0 && r.delay_samples <= analysis::kMaxDesignDelaySamples))
+        throw UsageError("--delay must be in [0, " + std::to_string(int(analysis::kMaxDesignDelaySamples)) +
+                         "] samples, got " + args[i]);
     } else if (a == "--max-bandwidth") {
       r.max_bandwidth = positive(a, value());
     } else if (a == "--bandwidth-margin") {
@@ -99,6 +102,14 @@ int cmd_design(const Args& args) {
   if (!have_range) throw UsageError("--inertia-range LO HI is required");
   if (r.inertia_lo > r.inertia_hi) throw UsageError("--inertia-range: LO must be <= HI");
   if (have_kp != have_kd) throw UsageError("--kp and --kd go together");
+  // The search runs over g·T_s ∈ [1e-6, cap·T_s]; beyond 100/T_s the Q(z) is no low-pass at all.
+  if (r.max_bandwidth && *r.max_bandwidth * r.sample_time > analysis::kMaxDesignBandwidthTs)
+    throw UsageError("--max-bandwidth must be <= " + std::to_string(int(analysis::kMaxDesignBandwidthTs)) +
+                     "/T_s = " + std::to_string(analysis::kMaxDesignBandwidthTs / r.sample_time) + " rad/s");
+  if (r.sample_time > 10.0) throw UsageError("--sample-time must be <= 10 s");
+  for (double v : {r.inertia_lo, r.inertia_hi, r.kp, r.kd, r.torque_constant})
+    if (!(v < 1e12)) throw UsageError("--inertia-range, --kp, --kd and --torque-constant must be < 1e12");
+  if (r.inertia_hi / r.inertia_lo > 1e6) throw UsageError("--inertia-range: HI/LO must be <= 1e6");
   const analysis::DesignResult d = analysis::design(r);
   if (json) {
     std::cout << analysis::to_json(d).dump(2) << "\n";

@@ -47,7 +47,7 @@ std::optional<InertiaRange> admissible_nominal_inertia(const DesignRequest& r, d
       [&](double a) {
         LoopParams q = p;
         q.alpha = a;
-        return is_stable(outer_poles(q, plant));
+        return outer_stable(q, plant);
       },
       scan);
   std::optional<InertiaRange> best;
@@ -66,6 +66,10 @@ DesignResult design(const DesignRequest& r) {
   if (!(r.inertia_lo > 0 && r.inertia_hi >= r.inertia_lo)) throw std::invalid_argument("need 0 < LO <= HI");
   if (!(r.gamma_s > 0 && r.gamma_s < 1) || !(r.gamma_t > 0 && r.gamma_t < 1))
     throw std::invalid_argument("gamma must be in (0, 1)");
+  if (!(r.delay_samples >= 0 && r.delay_samples <= kMaxDesignDelaySamples))
+    throw std::invalid_argument("delay must be in [0, 50] samples");
+  if (r.max_bandwidth && !(*r.max_bandwidth > 0 && *r.max_bandwidth * r.sample_time <= kMaxDesignBandwidthTs))
+    throw std::invalid_argument("max bandwidth must be in (0, 100/T_s]");
   DesignResult d;
   d.request = r;
   d.x_max = x_max_of(r);

@@ -18,6 +18,10 @@
 
 namespace doblab::analysis {
 
+// Request limits that keep a design run to seconds (every step is an interval scan).
+constexpr double kMaxDesignDelaySamples = 50.0;
+constexpr double kMaxDesignBandwidthTs = 100.0;  // --max-bandwidth ≤ 100/T_s
+
 struct DesignRequest {
   double sample_time = 1e-4;
   double inertia_lo = 0.0;

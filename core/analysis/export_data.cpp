@@ -1,17 +1,18 @@
 #include "core/analysis/export_data.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <numbers>
-#include <stdexcept>
+#include <sstream>
+
+#include "core/analysis/file_output.hpp"
 
 namespace doblab::analysis {
 
 namespace {
 
-std::ofstream open_csv(const std::string& path) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write " + path);
+// CSV text is built in memory and written by write_file_checked (every write checked).
+std::ostringstream csv_buffer() {
+  std::ostringstream f;
   f.precision(12);
   return f;
 }
@@ -22,8 +23,8 @@ std::vector<double> log_space(double lo, double hi, int n) {
   return v;
 }
 
-void inner_rows(std::ofstream& f, const char* family, const LoopParams& p) {
-  const Response loop = loop_gain(compose_loop(p, LoopBreak::inner_open));
+void inner_rows(std::ostream& f, const char* family, const LoopParams& p) {
+  const Response loop = loop_gain(p, LoopBreak::inner_open, plant_model(p, false));
   const continuous::ContinuousLoop c = continuous::ContinuousLoop::from(p);
   const double ts = p.sample_time;
   const double nyquist = std::numbers::pi / ts;
@@ -46,7 +47,7 @@ std::vector<std::string> export_analysis_data(const AnalysisResult& r, const std
   const LoopParams& p = r.loop;
   {
     const std::string path = dir + "/inner_response.csv";
-    auto f = open_csv(path);
+    auto f = csv_buffer();
     f << "family,domain,alpha,g_dob,x,omega,S,T\n";
     for (double k : {0.25, 0.5, 1.0, 1.5}) {
       LoopParams q = p;
@@ -58,12 +59,13 @@ std::vector<std::string> export_analysis_data(const AnalysisResult& r, const std
       q.dob_bandwidth = p.dob_bandwidth * k;
       inner_rows(f, "g", q);
     }
+    write_file_checked(path, f.str());
     written.push_back(path);
   }
   const double ts = p.sample_time;
   {
     const std::string path = dir + "/root_locus_alpha.csv";
-    auto f = open_csv(path);
+    auto f = csv_buffer();
     f << "domain,param,re,im\n";
     const PlantModel plant = plant_model(p, true);
     const double hi = std::max(10.0 * p.alpha, 2.5 / (p.dob_bandwidth * ts));
@@ -74,11 +76,12 @@ std::vector<std::string> export_analysis_data(const AnalysisResult& r, const std
       continuous::ContinuousLoop c = continuous::ContinuousLoop::from(q);
       for (const auto& s : continuous::poles(c)) f << "continuous," << a << ',' << s.real() << ',' << s.imag() << '\n';
     }
+    write_file_checked(path, f.str());
     written.push_back(path);
   }
   {
     const std::string path = dir + "/root_locus_g.csv";
-    auto f = open_csv(path);
+    auto f = csv_buffer();
     f << "domain,param,re,im\n";
     const PlantModel plant = plant_model(p, true);
     const double hi = std::max(10.0 * p.dob_bandwidth, 2.5 / (p.alpha * ts));
@@ -89,13 +92,12 @@ std::vector<std::string> export_analysis_data(const AnalysisResult& r, const std
       continuous::ContinuousLoop c = continuous::ContinuousLoop::from(q);
       for (const auto& s : continuous::poles(c)) f << "continuous," << g << ',' << s.real() << ',' << s.imag() << '\n';
     }
+    write_file_checked(path, f.str());
     written.push_back(path);
   }
   {
     const std::string path = dir + "/summary.json";
-    std::ofstream f(path);
-    if (!f) throw std::runtime_error("cannot write " + path);
-    f << to_json(r).dump(2) << '\n';
+    write_file_checked(path, to_json(r).dump(2) + "\n");
     written.push_back(path);
   }
   return written;
