@@ -73,6 +73,26 @@ json intervals_json(const std::vector<StableInterval>& intervals) {
   return a;
 }
 
+void check_analysis_range(const LoopParams& p) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
+  if (!(p.delay_samples >= 0.0 && p.delay_samples <= kMaxAnalysisDelaySamples)) {
+    fail("loop delay network.state_delay + network.command_delay = " + fmt(p.delay_samples) +
+         " samples: the analysis handles 0.." + fmt(kMaxAnalysisDelaySamples) + " samples");
+  }
+  // x = α·g·T_s beyond 1e6 is a loop unstable by orders of magnitude; beyond it the matrices
+  // lose every digit (a 1e308 bandwidth overflows them).
+  if (!(std::isfinite(p.x()) && p.x() > 0.0 && p.x() <= 1e6)) {
+    fail("x = α·g_DOb·T_s = " + fmt(p.x()) + " (α = " + fmt(p.alpha) + ", controller.dob.bandwidth = " +
+         fmt(p.dob_bandwidth) + "): the analysis handles 0 < x <= 1e6");
+  }
+  for (const auto& [name, v] : {std::pair<const char*, double>{"controller.pd.kp", p.kp}, {"controller.pd.kd", p.kd},
+                                {"sample_time", p.sample_time}}) {
+    if (!(std::isfinite(v) && std::abs(v) <= 1e12)) fail(std::string(name) + " = " + fmt(v) + ": must be finite, |v| <= 1e12");
+  }
+  if (p.velocity_bandwidth && !(std::isfinite(*p.velocity_bandwidth) && *p.velocity_bandwidth * p.sample_time <= 1e6))
+    fail("plant.sensor.velocity_bandwidth = " + fmt(*p.velocity_bandwidth) + ": g_v·T_s must be <= 1e6");
+}
+
 InnerLoopResult analyze_inner(const LoopParams& p, const AnalysisOptions& o) {
   InnerLoopResult r;
   const PlantModel plant = plant_model(p, false);
@@ -82,7 +102,7 @@ InnerLoopResult analyze_inner(const LoopParams& p, const AnalysisOptions& o) {
   // Oscillatory: the dominant pole rings faster than a quarter of the sampling rate
   // (|∠p| > π/2); paper variant: p = 1 − x < 0 ⇔ x > 1.
   r.oscillatory = r.pole.real() < 0.0;
-  const Response loop = loop_gain(compose_loop(p, LoopBreak::inner_open, plant));
+  const Response loop = loop_gain(p, LoopBreak::inner_open, plant);
   const auto grid = frequency_grid(1e-8);
   r.s_peak = sensitivity_peak(loop, grid);
   r.t_peak = complementary_peak(loop, grid);
@@ -108,9 +128,9 @@ OuterLoopResult analyze_outer(const LoopParams& p) {
   const PlantModel plant = plant_model(p, true);
   r.poles = outer_poles(p, plant);
   r.max_pole_modulus = max_modulus(r.poles);
-  r.stable = is_stable(r.poles);
-  const Response position = loop_gain(compose_loop(p, LoopBreak::position, plant));
-  const Response input = loop_gain(compose_loop(p, LoopBreak::plant_input, plant));
+  r.stable = outer_stable(p, plant);  // = is_stable(poles); long delays: the argument principle
+  const Response position = loop_gain(p, LoopBreak::position, plant);
+  const Response input = loop_gain(p, LoopBreak::plant_input, plant);
   const auto grid = frequency_grid(1e-6);
   r.s_peak = sensitivity_peak(position, grid);
   r.s_peak_input = sensitivity_peak(input, grid);
@@ -139,7 +159,7 @@ std::vector<StableInterval> discrete_alpha_intervals(const LoopParams& p) {
       [&](double a) {
         LoopParams q = p;
         q.alpha = a;
-        return is_stable(outer_poles(q, plant));
+        return outer_stable(q, plant);
       },
       alpha_scan(p));
 }
@@ -150,7 +170,7 @@ std::vector<StableInterval> discrete_g_intervals(const LoopParams& p) {
       [&](double g) {
         LoopParams q = p;
         q.dob_bandwidth = g;
-        return is_stable(outer_poles(q, plant));
+        return outer_stable(q, plant);
       },
       g_scan(p));
 }
@@ -162,6 +182,7 @@ AnalysisResult analyze(const Scenario& s, const AnalysisOptions& o) {
   r.scenario = s;
   r.options = o;
   r.loop = LoopParams::from(s);
+  check_analysis_range(r.loop);
   const LoopParams& p = r.loop;
   r.alpha = p.alpha;
   r.x = p.x();

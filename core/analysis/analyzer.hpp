@@ -80,7 +80,11 @@ struct AnalysisResult {
   std::vector<std::string> flags;  // failing constraints, in words
 };
 
-// Throws std::invalid_argument when Γ_S or Γ_T is outside (0, 1).
+// Throws std::invalid_argument naming the key when the loop is outside what the analysis
+// handles: total loop delay > kMaxAnalysisDelaySamples, x = α·g·T_s not in (0, 1e6], non-finite
+// or |gain| > 1e12.
+void check_analysis_range(const LoopParams& p);
+// Throws std::invalid_argument when Γ_S or Γ_T is outside (0, 1), or check_analysis_range fails.
 AnalysisResult analyze(const Scenario& s, const AnalysisOptions& options = {});
 
 // The pieces, reusable by `design` and the tests.

@@ -6,6 +6,8 @@
 #include <limits>
 #include <numbers>
 
+#include "core/analysis/delayed_loop.hpp"
+
 namespace doblab::analysis {
 
 namespace {
@@ -77,6 +79,13 @@ Complex frequency_response(const DiscreteSystem& sys, double theta) {
 
 Response loop_gain(const DiscreteSystem& open_loop) {
   return [sys = open_loop](double theta) { return -frequency_response(sys, theta); };
+}
+
+Response loop_gain(const LoopParams& p, LoopBreak brk, const PlantModel& plant) {
+  if (structured(plant)) {
+    return [sys = compose_delayed(p, brk, plant)](double theta) { return -frequency_response(sys, theta); };
+  }
+  return loop_gain(compose_loop(p, brk, plant));
 }
 
 std::vector<double> frequency_grid(double theta_min, int log_points, int linear_points) {

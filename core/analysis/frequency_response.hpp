@@ -25,6 +25,9 @@ using Response = std::function<std::complex<double>(double theta)>;
 std::complex<double> frequency_response(const DiscreteSystem& sys, double theta);
 // L(e^{jθ}) = −H(e^{jθ}) of an open-loop system from compose_loop.
 Response loop_gain(const DiscreteSystem& open_loop);
+// The loop gain of a break, dense for short delays and structural (z^−d analytic, O(m³) per
+// frequency) for long ones (loop_model.hpp: kDenseDelayStates).
+Response loop_gain(const LoopParams& p, LoopBreak brk, const PlantModel& plant);
 
 // Sorted θ grid in [theta_min, π]: `log_points` log-spaced plus `linear_points` uniform.
 std::vector<double> frequency_grid(double theta_min, int log_points = 600, int linear_points = 600);

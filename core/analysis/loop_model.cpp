@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/analysis/delayed_loop.hpp"
 #include "core/controller.hpp"
 
 namespace doblab::analysis {
@@ -230,27 +231,94 @@ DiscreteSystem compose_loop(const LoopParams& p, LoopBreak brk, const PlantModel
   return sys;
 }
 
+DelayedLoop compose_delayed(const LoopParams& p, LoopBreak brk, const PlantModel& plant) {
+  // The rows of compose_loop without the delay chain: the command enters the plant rows only
+  // through E(z) = Γ_new·z^−d + Γ_old·z^−d−1 (delayed_loop.hpp).
+  ControllerLayout layout;
+  layout.pd = plant.with_position;
+  layout.current_prev = p.dob_variant == DobVariant::time_aligned;
+  layout.digital_filter = p.digital_filter();
+  const ControllerMatrices ctl = probe_controller(p, layout);
+  const DelayedZoh& zoh = plant.zoh;
+  const int np = plant.size;
+  const int nc = layout.size();
+  const int n = np + nc;
+  const int c0 = np;
+
+  Eigen::MatrixXd y = Eigen::MatrixXd::Zero(2, n);
+  Eigen::Vector2d yw = Eigen::Vector2d::Zero();
+  if (brk == LoopBreak::position) {
+    yw(0) = 1.0;
+  } else if (plant.with_position) {
+    y(0, 0) = 1.0;
+  }
+  y(1, plant.measured_velocity) = 1.0;
+  Eigen::RowVectorXd u = ctl.d * y;
+  u.segment(c0, nc) += ctl.c;
+  const double uw = ctl.d * yw;
+  const bool break_at_command = brk == LoopBreak::plant_input || brk == LoopBreak::inner_open;
+
+  DelayedLoop sys;
+  sys.sample_time = p.sample_time;
+  sys.whole = zoh.delay.whole;
+  sys.split = zoh.delay.fraction > 0.0;
+  sys.cmd = break_at_command ? Eigen::RowVectorXd::Zero(n) : u;
+  sys.cmd_w = break_at_command ? 1.0 : uw;
+  sys.a0 = Eigen::MatrixXd::Zero(n, n);
+  sys.a0.topLeftCorner(np, np) = zoh.phi;
+  sys.a0.middleRows(c0, nc) = ctl.b * y;
+  sys.a0.block(c0, c0, nc, nc) += ctl.a;
+  sys.b0 = Eigen::VectorXd::Zero(n);
+  sys.b0.segment(c0, nc) = ctl.b * yw;
+  sys.gamma_new = Eigen::VectorXd::Zero(n);
+  sys.gamma_new.head(np) = zoh.gamma_new;
+  sys.gamma_old = Eigen::VectorXd::Zero(n);
+  if (sys.split) sys.gamma_old.head(np) = zoh.gamma_old;
+  switch (brk) {
+    case LoopBreak::position:
+      sys.c = unit_row(n, 0);
+      sys.d = 0.0;
+      break;
+    case LoopBreak::plant_input:
+    case LoopBreak::inner_open:
+      sys.c = u;
+      sys.d = uw;
+      break;
+    default:
+      sys.c = Eigen::RowVectorXd::Zero(n);
+      sys.d = 0.0;
+      sys.b0.setZero();
+      sys.cmd_w = 0.0;
+      break;
+  }
+  return sys;
+}
+
 Eigen::MatrixXd balance(Eigen::MatrixXd a) {
   // Parlett–Reinsch diagonal similarity D⁻¹·A·D with powers of 2 (as LAPACK gebal): equalises
   // row and column norms so that the eigenvalues are computed to the accuracy of the data
   // (the PD row carries K_D/T_s, the DOb row g·T_s).
+  // Bounded: at most 100 sweeps (LAPACK converges in a few), and non-finite norms are skipped
+  // (a 1e308 bandwidth must not loop forever).
   const Eigen::Index n = a.rows();
-  for (bool converged = false; !converged;) {
+  if (!a.allFinite()) return a;
+  bool converged = false;
+  for (int sweep = 0; sweep < 100 && !converged; ++sweep) {
     converged = true;
     for (Eigen::Index i = 0; i < n; ++i) {
       const double c = a.col(i).lpNorm<1>() - std::abs(a(i, i));
       const double r = a.row(i).lpNorm<1>() - std::abs(a(i, i));
-      if (c == 0.0 || r == 0.0) continue;
+      if (c == 0.0 || r == 0.0 || !std::isfinite(c) || !std::isfinite(r)) continue;
       double f = 1.0;
       const double total = c + r;
       double cc = c;
       double rr = r;
-      while (cc < rr / 2.0) {
+      for (int step = 0; step < 2100 && cc < rr / 2.0; ++step) {
         cc *= 2.0;
         rr /= 2.0;
         f *= 2.0;
       }
-      while (cc >= rr * 2.0) {
+      for (int step = 0; step < 2100 && cc >= rr * 2.0; ++step) {
         cc /= 2.0;
         rr *= 2.0;
         f /= 2.0;
@@ -293,13 +361,45 @@ bool is_stable(const std::vector<Pole>& poles) { return max_modulus(poles) < 1.0
 
 std::vector<Pole> outer_poles(const LoopParams& p) { return outer_poles(p, plant_model(p, true)); }
 
+bool structured(const PlantModel& plant) {
+  return plant.zoh.delay.whole + (plant.zoh.delay.fraction > 0.0 ? 1 : 0) > kDenseDelayStates;
+}
+
 std::vector<Pole> outer_poles(const LoopParams& p, const PlantModel& plant) {
+  if (structured(plant)) return delayed_poles(compose_delayed(p, LoopBreak::none, plant));
   return significant_poles(compose_loop(p, LoopBreak::none, plant).A);
+}
+
+bool outer_stable(const LoopParams& p, const PlantModel& plant) {
+  if (structured(plant)) return is_stable(compose_delayed(p, LoopBreak::none, plant));
+  return is_stable(outer_poles(p, plant));
 }
 
 std::vector<Pole> inner_poles(const LoopParams& p) { return inner_poles(p, plant_model(p, false)); }
 
 std::vector<Pole> inner_poles(const LoopParams& p, const PlantModel& velocity_plant) {
+  if (structured(velocity_plant)) {
+    // The drift root z = 1 divided out of P (synthetic division, remainder ≈ 0 dropped).
+    const std::vector<double> c = characteristic_polynomial(compose_delayed(p, LoopBreak::inner_closed, velocity_plant));
+    std::vector<double> q(c.size() - 1);
+    double carry = 0.0;
+    for (std::size_t j = c.size() - 1; j >= 1; --j) {
+      carry = c[j] + carry;
+      q[j - 1] = carry;
+    }
+    std::vector<Pole> poles;
+    for (Pole z : polynomial_roots(q)) {
+      if (std::abs(z) <= 1e-9) continue;
+      if (std::abs(z.imag()) < 1e-12 * std::max(1.0, std::abs(z))) z = Pole(z.real(), 0.0);
+      poles.push_back(z);
+    }
+    std::sort(poles.begin(), poles.end(), [](const Pole& l, const Pole& r) {
+      if (std::abs(l) != std::abs(r)) return std::abs(l) > std::abs(r);
+      if (l.real() != r.real()) return l.real() > r.real();
+      return l.imag() > r.imag();
+    });
+    return poles;
+  }
   const DiscreteSystem sys = compose_loop(p, LoopBreak::inner_closed, velocity_plant);
   const Eigen::Index n = sys.A.rows();
   // Drift eigenvector r (eigenvalue 1): every velocity-like state = 1 (q̇, analog v_f, v[k−1],

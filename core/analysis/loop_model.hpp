@@ -91,4 +91,15 @@ std::vector<Pole> inner_poles(const LoopParams& p, const PlantModel& velocity_pl
 constexpr double kStabilityTolerance = 1e-11;
 bool is_stable(const std::vector<Pole>& poles);
 
+// Up to kDenseDelayStates shift states the dense composition above is used (the reference,
+// O(N³) per eigenproblem); longer delays use the structural form of delayed_loop.hpp (O(N) per
+// stability test, O(N²) poles): same results to rounding (tested against each other).
+constexpr int kDenseDelayStates = 8;
+// The longest total loop delay the analysis accepts (d = 2000 takes a few seconds).
+constexpr double kMaxAnalysisDelaySamples = 2000.0;
+bool structured(const PlantModel& plant);
+// max |p| < 1 − kStabilityTolerance of the closed outer loop, without computing the poles for
+// long delays (argument principle).
+bool outer_stable(const LoopParams& p, const PlantModel& plant);
+
 }  // namespace doblab::analysis
