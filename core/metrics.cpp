@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "core/analysis/analyzer.hpp"
+#include "core/analysis/dominant_mode.hpp"
 
 namespace doblab {
 
@@ -25,6 +29,37 @@ Percentiles percentiles(std::vector<double> v) {
   return p;
 }
 
+namespace {
+
+// Observed envelope growth next to the predicted dominant mode (DESIGN.md §6).
+void observe_and_predict(const Scenario& s, const std::vector<TrajectoryRow>& rows, Summary& out) {
+  double angle = 0.0;
+  try {
+    const analysis::LoopParams p = analysis::LoopParams::from(s);
+    analysis::check_analysis_range(p);
+    const auto mode = analysis::dominant_mode(analysis::outer_poles(p), s.sample_time);
+    out.predicted_max_pole_modulus = mode.modulus;
+    out.predicted_growth_rate = mode.growth_rate;
+    out.predicted_zeta = mode.zeta;
+    out.predicted_omega_n = mode.omega_n;
+    out.predicted_time_constant = mode.time_constant;
+    out.predicted_class = mode.modulus < 1.0 - analysis::kStabilityTolerance ? "decaying" : "growing";
+    angle = std::arg(mode.pole);
+  } catch (const std::invalid_argument&) {
+    // outside the analysis' range: observation only
+  }
+  std::vector<double> e(rows.size());
+  std::size_t usable = rows.size();
+  const auto& limit = s.plant.current_limit;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    e[i] = rows[i].q_ref - rows[i].q;
+    if (usable == rows.size() && limit && std::abs(rows[i].current) >= *limit * (1.0 - 1e-12)) usable = i;
+  }
+  out.observed = envelope_growth(e, envelope_window(angle, usable), usable);
+}
+
+}  // namespace
+
 Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, bool diverged,
                   std::optional<double> t_diverge) {
   Summary out;
@@ -40,6 +75,7 @@ Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, boo
     out.max_abs_current = std::max(out.max_abs_current, std::abs(r.current));
   }
   out.rms_error = std::sqrt(sq / static_cast<double>(rows.size()));
+  observe_and_predict(s, rows, out);
 
   const auto& ref = s.controller.reference;
   const bool step_like = ref.type == ReferenceType::step || ref.type == ReferenceType::smooth_step;

@@ -3,13 +3,16 @@
 //   overshoot_pct      = 100·max(0, max_{t ≥ t0} s·(q − A)) / |A − q(0)|, s = sign(A − q(0))
 //   settling_time_2pct = first t_m − t0 after which |q − A| ≤ 0.02·|A − q(0)| for all later
 //                        samples (null if the last sample is outside the band)
-// (step and smooth_step references only; null for sine and chirp)
+// (step and smooth_step references only; null for sine and chirp), measured over every sample
+// from the reference time t0 to the end of the run (load steps and faults included).
+//   observed / predicted_*: envelope_growth.hpp and analysis/dominant_mode.hpp
 #pragma once
 
 #include <cstdint>
 #include <optional>
 #include <vector>
 
+#include "core/envelope_growth.hpp"
 #include "core/scenario.hpp"
 
 namespace doblab {
@@ -38,6 +41,18 @@ struct Summary {
   bool diverged = false;
   std::optional<double> t_diverge;
   std::int64_t samples = 0;
+  // Observation (envelope_growth.hpp) of e = q_ref − q: the fitted envelope growth rate per
+  // sample, over the samples before the current limit or the divergence bound is reached.
+  EnvelopeGrowth observed;
+  // Prediction of the linear analysis for this scenario (analysis/dominant_mode.hpp): ln max|p|
+  // of the closed outer loop with the configured delay, and the dominant mode; empty when the
+  // scenario is outside what the analysis handles.
+  std::optional<double> predicted_max_pole_modulus;
+  std::optional<double> predicted_growth_rate;
+  std::optional<double> predicted_zeta;
+  std::optional<double> predicted_omega_n;
+  std::optional<double> predicted_time_constant;
+  std::string predicted_class;  // decaying | growing (max|p| < 1 or not), "" without prediction
 };
 
 // Order statistics of a sample (nearest-rank percentiles); all zero for an empty sample.

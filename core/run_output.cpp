@@ -1,5 +1,6 @@
 #include "core/run_output.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -81,6 +82,9 @@ static nlohmann::json opt(const std::optional<double>& v) {
 }
 
 nlohmann::json summary_json(const Summary& s) {
+  const auto finite = [](const std::optional<double>& v) {
+    return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+  };
   return nlohmann::json{{"rms_error", s.rms_error},
                         {"max_abs_q", s.max_abs_q},
                         {"max_abs_current", s.max_abs_current},
@@ -88,7 +92,19 @@ nlohmann::json summary_json(const Summary& s) {
                         {"settling_time_2pct", opt(s.settling_time_2pct)},
                         {"diverged", s.diverged},
                         {"t_diverge", opt(s.t_diverge)},
-                        {"samples", s.samples}};
+                        {"samples", s.samples},
+                        {"observed",
+                         {{"growth_rate_per_sample", finite(s.observed.rate)},
+                          {"classification", s.observed.classification},
+                          {"window_samples", s.observed.window},
+                          {"fit_samples", {s.observed.fit_first, s.observed.fit_last}}}},
+                        {"predicted",
+                         {{"max_pole_modulus", finite(s.predicted_max_pole_modulus)},
+                          {"growth_rate_per_sample", finite(s.predicted_growth_rate)},
+                          {"zeta", finite(s.predicted_zeta)},
+                          {"omega_n", finite(s.predicted_omega_n)},
+                          {"time_constant", finite(s.predicted_time_constant)},
+                          {"classification", s.predicted_class}}}};
 }
 
 nlohmann::json scenario_json(const Scenario& s) {
@@ -142,8 +158,21 @@ std::string human_summary(const Scenario& s, const Summary& sum) {
                 to_string(s.controller.dob_variant), static_cast<long long>(sum.samples), sum.rms_error, sum.max_abs_q,
                 sum.max_abs_current, o(sum.overshoot_pct, 1.0, " %").c_str(),
                 o(sum.settling_time_2pct, 1.0, " s").c_str(),
-                sum.diverged ? ("DIVERGED at t=" + o(sum.t_diverge, 1.0, " s")).c_str() : "stable (did not diverge)");
-  return buf;
+                sum.diverged ? ("DIVERGED at t=" + o(sum.t_diverge, 1.0, " s")).c_str() : "did not diverge");
+  std::string text = buf;
+  // Observed envelope growth next to the prediction (core/envelope_growth.hpp, analysis).
+  std::snprintf(buf, sizeof buf, "  observed: error envelope %s, growth %s/sample", sum.observed.classification.c_str(),
+                o(sum.observed.rate, 1.0, "").c_str());
+  text += buf;
+  if (!sum.predicted_class.empty()) {
+    std::snprintf(buf, sizeof buf,
+                  "   predicted: %s (%s), ln max|p| = %.4g/sample (max|p| = %.10g), zeta = %.3g, omega_n = %.4g "
+                  "rad/s, tau = %s",
+                  sum.predicted_class == "decaying" ? "stable" : "UNSTABLE", sum.predicted_class.c_str(), *sum.predicted_growth_rate, *sum.predicted_max_pole_modulus,
+                  *sum.predicted_zeta, *sum.predicted_omega_n, o(sum.predicted_time_constant, 1.0, " s").c_str());
+    text += buf;
+  }
+  return text + "\n";
 }
 
 }  // namespace doblab

@@ -129,6 +129,7 @@ OuterLoopResult analyze_outer(const LoopParams& p) {
   r.poles = outer_poles(p, plant);
   r.max_pole_modulus = max_modulus(r.poles);
   r.stable = outer_stable(p, plant);  // = is_stable(poles); long delays: the argument principle
+  r.dominant = dominant_mode(r.poles, p.sample_time);
   const Response position = loop_gain(p, LoopBreak::position, plant);
   const Response input = loop_gain(p, LoopBreak::plant_input, plant);
   const auto grid = frequency_grid(1e-6);
@@ -292,6 +293,15 @@ json to_json(const AnalysisResult& r) {
              {"S_peak_omega", out.s_peak.theta / ts},
              {"S_peak_input", finite_json(out.s_peak_input.value)},
              {"S_peak_input_omega", out.s_peak_input.theta / ts}};
+  const auto& dm = out.dominant;
+  const auto ten = dm.samples_to_change(10.0);
+  outer["dominant"] = json{{"pole", pole_json(dm.pole)},
+                           {"growth_rate_per_sample", finite_json(dm.growth_rate)},
+                           {"zeta", dm.zeta},
+                           {"omega_n", dm.omega_n},
+                           {"time_constant", opt_json(dm.time_constant)},
+                           {"samples_to_change_10x", opt_json(ten)},
+                           {"seconds_to_change_10x", ten ? json(*ten * ts) : json(nullptr)}};
   const json position_margins = margins_json(out.position, ts);
   for (const auto& [key, value] : position_margins.items()) outer[key] = value;
   outer["delay_margin_samples"] = opt_json(out.input.delay_margin_samples);
@@ -354,8 +364,22 @@ std::string human_report(const AnalysisResult& r) {
   const auto& out = r.outer;
   o << "outer loop (position)\n";
   o << "  " << (out.stable ? "stable" : "UNSTABLE") << ", max |pole| = " << fmt(out.max_pole_modulus, 10) << "\n";
+  {
+    const auto& dm = out.dominant;
+    const auto ten = dm.samples_to_change(10.0);
+    o << "  dominant pole " << fmt_pole(dm.pole) << ": ζ = " << fmt(dm.zeta, 4) << ", ω_n = " << fmt(dm.omega_n, 5)
+      << " rad/s, time constant " << fmt(dm.time_constant, "∞") << " s, ln|p| = " << fmt(dm.growth_rate, 4)
+      << "/sample\n";
+    if (ten) {
+      o << "  " << (dm.growth_rate > 0 ? "grows" : "decays") << " 10× in " << fmt(*ten, 6) << " samples ("
+        << fmt(*ten * ts, 6) << " s)"
+        << (dm.growth_rate > 0 ? ": a run must last at least this long to show the instability" : "") << "\n";
+    }
+  }
   o << "  poles:";
-  for (const auto& z : out.poles) o << "  " << fmt_pole(z);
+  const std::size_t shown = std::min<std::size_t>(out.poles.size(), 24);
+  for (std::size_t i = 0; i < shown; ++i) o << "  " << fmt_pole(out.poles[i]);
+  if (shown < out.poles.size()) o << "  … (" << out.poles.size() - shown << " more in --json)";
   o << "\n";
   auto margins = [&](const char* name, const Margins& m, const Peak& s) {
     o << "  " << name << ": ‖S‖∞ = " << fmt(s.value) << " at ω = " << fmt(s.theta / ts) << " rad/s\n";

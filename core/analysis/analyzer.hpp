@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/analysis/continuous.hpp"
+#include "core/analysis/dominant_mode.hpp"
 #include "core/analysis/frequency_response.hpp"
 #include "core/analysis/loop_model.hpp"
 #include "core/analysis/stability_intervals.hpp"
@@ -54,6 +55,7 @@ struct OuterLoopResult {
   Peak s_peak_input;  // plant-input break
   Margins position;
   Margins input;
+  DominantMode dominant;  // ζ, ω_n, time constant, samples to change 10×
 };
 
 struct ContinuousResult {

@@ -17,6 +17,9 @@ std::ostringstream csv_buffer() {
   return f;
 }
 
+// 400 root-locus points; 40 for long delays (each point is an O(N²) root finding).
+int locus_points(const PlantModel& plant) { return structured(plant) ? 40 : 400; }
+
 std::vector<double> log_space(double lo, double hi, int n) {
   std::vector<double> v(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) v[static_cast<std::size_t>(i)] = lo * std::pow(hi / lo, double(i) / (n - 1));
@@ -69,7 +72,7 @@ std::vector<std::string> export_analysis_data(const AnalysisResult& r, const std
     f << "domain,param,re,im\n";
     const PlantModel plant = plant_model(p, true);
     const double hi = std::max(10.0 * p.alpha, 2.5 / (p.dob_bandwidth * ts));
-    for (double a : log_space(1e-4, hi, 400)) {
+    for (double a : log_space(1e-4, hi, locus_points(plant))) {
       LoopParams q = p;
       q.alpha = a;
       for (const auto& z : outer_poles(q, plant)) f << "discrete," << a << ',' << z.real() << ',' << z.imag() << '\n';
@@ -85,7 +88,7 @@ std::vector<std::string> export_analysis_data(const AnalysisResult& r, const std
     f << "domain,param,re,im\n";
     const PlantModel plant = plant_model(p, true);
     const double hi = std::max(10.0 * p.dob_bandwidth, 2.5 / (p.alpha * ts));
-    for (double g : log_space(1.0, hi, 400)) {
+    for (double g : log_space(1.0, hi, locus_points(plant))) {
       LoopParams q = p;
       q.dob_bandwidth = g;
       for (const auto& z : outer_poles(q, plant)) f << "discrete," << g << ',' << z.real() << ',' << z.imag() << '\n';
