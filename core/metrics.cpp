@@ -85,8 +85,17 @@ Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, boo
   const double band = 0.02 * std::abs(size);
   double peak = 0.0;
   std::optional<std::size_t> first_inside;
+  // Window [t0, first load step after t0): a load step is a disturbance response, not the
+  // reference step's overshoot or settling.
+  double window_end = rows.back().t + s.sample_time;
+  for (const auto& l : s.plant.disturbance.load_steps) {
+    if (l.time > ref.time && l.torque != 0.0) window_end = std::min(window_end, l.time);
+  }
+  out.step_window_start = ref.time;
+  out.step_window_end = window_end;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     if (rows[i].t < ref.time) continue;
+    if (rows[i].t >= window_end) break;
     peak = std::max(peak, sign * (rows[i].q - ref.amplitude));
     if (std::abs(rows[i].q - ref.amplitude) <= band) {
       if (!first_inside) first_inside = i;

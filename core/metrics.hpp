@@ -3,8 +3,10 @@
 //   overshoot_pct      = 100·max(0, max_{t ≥ t0} s·(q − A)) / |A − q(0)|, s = sign(A − q(0))
 //   settling_time_2pct = first t_m − t0 after which |q − A| ≤ 0.02·|A − q(0)| for all later
 //                        samples (null if the last sample is outside the band)
-// (step and smooth_step references only; null for sine and chirp), measured over every sample
-// from the reference time t0 to the end of the run (load steps and faults included).
+// (step and smooth_step references only; null for sine and chirp), measured over the window
+// [t0, t_w): from the reference time t0 to the first load step after t0 (the end of the run
+// without one) — a load step's response is not the reference's overshoot; "settled" then means
+// inside the band from t_m to t_w. The window is reported (step_window_start/end).
 //   observed / predicted_*: envelope_growth.hpp and analysis/dominant_mode.hpp
 #pragma once
 
@@ -38,6 +40,8 @@ struct Summary {
   double max_abs_current = 0.0;
   std::optional<double> overshoot_pct;
   std::optional<double> settling_time_2pct;
+  std::optional<double> step_window_start;  // the window of overshoot/settling, s
+  std::optional<double> step_window_end;
   bool diverged = false;
   std::optional<double> t_diverge;
   std::int64_t samples = 0;

@@ -90,6 +90,7 @@ nlohmann::json summary_json(const Summary& s) {
                         {"max_abs_current", s.max_abs_current},
                         {"overshoot_pct", opt(s.overshoot_pct)},
                         {"settling_time_2pct", opt(s.settling_time_2pct)},
+                        {"step_window", {opt(s.step_window_start), opt(s.step_window_end)}},
                         {"diverged", s.diverged},
                         {"t_diverge", opt(s.t_diverge)},
                         {"samples", s.samples},

@@ -93,6 +93,39 @@ void check_analysis_range(const LoopParams& p) {
     fail("plant.sensor.velocity_bandwidth = " + fmt(*p.velocity_bandwidth) + ": g_v·T_s must be <= 1e6");
 }
 
+// Largest x (α varied at the configured g) with the inner loop stable and ‖S_i‖∞ (or ‖T_i‖∞)
+// ≤ limit: log scan of x on [1e-4, 4], bisection to 1e-9 relative. Dense loops only.
+std::optional<double> inner_x_limit(const LoopParams& p, const PlantModel& plant, bool sensitivity, double limit) {
+  if (structured(plant)) return std::nullopt;
+  const auto grid = frequency_grid(1e-8, 200, 200);
+  auto ok = [&](double x) {
+    LoopParams q = p;
+    q.alpha = x / (p.dob_bandwidth * p.sample_time);
+    if (!is_stable(inner_poles(q, plant))) return false;
+    const Response loop = loop_gain(q, LoopBreak::inner_open, plant);
+    const Peak peak = sensitivity ? sensitivity_peak(loop, grid) : complementary_peak(loop, grid);
+    return peak.value <= limit * (1.0 + 1e-12);
+  };
+  constexpr int kPoints = 48;
+  const double lo = 1e-4, hi = 4.0;
+  double last_ok = 0.0;
+  for (int i = 0; i <= kPoints; ++i) {
+    const double x = lo * std::pow(hi / lo, double(i) / kPoints);
+    if (ok(x)) {
+      last_ok = x;
+      continue;
+    }
+    if (last_ok == 0.0) return 0.0;
+    double a = last_ok, b = x;
+    while (b / a - 1.0 > 1e-9) {
+      const double m = std::sqrt(a * b);
+      (ok(m) ? a : b) = m;
+    }
+    return a;
+  }
+  return last_ok;
+}
+
 InnerLoopResult analyze_inner(const LoopParams& p, const AnalysisOptions& o) {
   InnerLoopResult r;
   const PlantModel plant = plant_model(p, false);
@@ -114,7 +147,15 @@ InnerLoopResult analyze_inner(const LoopParams& p, const AnalysisOptions& o) {
   r.t_peak_closed_form = closed_form::complementary_peak(x);
   r.eq13_x_max = closed_form::eq13_x_max(o.gamma_s);
   r.eq14_x_max = closed_form::eq14_x_max(o.gamma_t);
-  r.x_max = std::min(r.eq13_x_max, r.eq14_x_max);
+  if (r.closed_form_applies) {
+    r.eq13_x_max_loop = r.eq13_x_max;
+    r.eq14_x_max_loop = r.eq14_x_max;
+  } else {
+    r.eq13_x_max_loop = inner_x_limit(p, plant, true, 1.0 / o.gamma_s);
+    r.eq14_x_max_loop = inner_x_limit(p, plant, false, 1.0 / o.gamma_t);
+  }
+  r.x_max = r.eq13_x_max_loop && r.eq14_x_max_loop ? std::min(*r.eq13_x_max_loop, *r.eq14_x_max_loop)
+                                                   : std::min(r.eq13_x_max, r.eq14_x_max);
   r.g_max = r.x_max / (p.alpha * p.sample_time);
   r.alpha_max = r.x_max / (p.dob_bandwidth * p.sample_time);
   const double slack = 1.0 + 1e-12;
@@ -192,6 +233,20 @@ AnalysisResult analyze(const Scenario& s, const AnalysisOptions& o) {
   r.alpha_intervals = discrete_alpha_intervals(p);
   r.g_intervals = discrete_g_intervals(p);
 
+  // "largest x ⇒ g" must agree with the delay-aware stable intervals.
+  if (const auto gi = interval_containing(r.g_intervals, p.dob_bandwidth); gi && gi->hi && *gi->hi < r.inner.g_max) {
+    r.inner.g_max = *gi->hi;
+    r.inner.g_max_limited_by = "outer-loop stability (g interval)";
+  } else if (!gi) {
+    r.inner.g_max_limited_by = "Eq. 13/14 (the configured g is not in a stable interval)";
+  }
+  if (const auto ai = interval_containing(r.alpha_intervals, p.alpha); ai && ai->hi && *ai->hi < r.inner.alpha_max) {
+    r.inner.alpha_max = *ai->hi;
+    r.inner.alpha_max_limited_by = "outer-loop stability (α interval)";
+  } else if (!ai) {
+    r.inner.alpha_max_limited_by = "Eq. 13/14 (the configured α is not in a stable interval)";
+  }
+
   const continuous::ContinuousLoop c = continuous::ContinuousLoop::from(p);
   r.continuous.eq6_holds = continuous::eq6_holds(c);
   r.continuous.eq6_alpha_min = c.g > 0 ? closed_form::eq6_alpha_min(c.g, c.kp, c.kd) : 0.0;
@@ -224,14 +279,24 @@ AnalysisResult analyze(const Scenario& s, const AnalysisOptions& o) {
     f.push_back("inner (DOb) loop oscillatory: dominant pole " + fmt_pole(r.inner.pole) +
                 (r.inner.closed_form_applies ? " (x = " + fmt(r.x) + " > 1)" : ""));
   }
-  if (!r.inner.eq13_holds) {
-    f.push_back("Eq. 13 violated: ‖S_i‖∞ = " + fmt(r.inner.s_peak.value) + " > 1/Γ_S = " + fmt(1.0 / o.gamma_s) +
-                " (needs x ≤ " + fmt(r.inner.eq13_x_max) + ")");
-  }
-  if (!r.inner.eq14_holds) {
-    f.push_back("Eq. 14 violated: ‖T_i‖∞ = " + fmt(r.inner.t_peak.value) + " > 1/Γ_T = " + fmt(1.0 / o.gamma_t) +
-                " (needs x ≤ " + fmt(r.inner.eq14_x_max) + ")");
-  }
+  auto eq_flag = [&](const char* eq, const char* norm, const Peak& peak, double gamma, const std::optional<double>& loop_x,
+                     double closed_x, const char* g) {
+    std::string text = std::string(eq) + " violated: ";
+    if (!r.inner.stable) {
+      text += "the inner loop is unstable (" + std::string(norm) + " = " + fmt(peak.value) +
+              " of an unstable loop is no robustness bound)";
+    } else {
+      text += std::string(norm) + " = " + fmt(peak.value) + " > 1/" + g + " = " + fmt(1.0 / gamma);
+    }
+    if (loop_x) {
+      text += " (needs x ≤ " + fmt(*loop_x) + (r.inner.closed_form_applies ? "" : " for this loop") + ", x = " + fmt(r.x) + ")";
+    } else {
+      text += " (closed form x ≤ " + fmt(closed_x) + " holds only without delay and filter; x = " + fmt(r.x) + ")";
+    }
+    f.push_back(text);
+  };
+  if (!r.inner.eq13_holds) eq_flag("Eq. 13", "‖S_i‖∞", r.inner.s_peak, o.gamma_s, r.inner.eq13_x_max_loop, r.inner.eq13_x_max, "Γ_S");
+  if (!r.inner.eq14_holds) eq_flag("Eq. 14", "‖T_i‖∞", r.inner.t_peak, o.gamma_t, r.inner.eq14_x_max_loop, r.inner.eq14_x_max, "Γ_T");
   if (!r.outer.stable) {
     f.push_back("outer (position) loop unstable: max |pole| = " + fmt(r.outer.max_pole_modulus) + " ≥ 1");
   }
@@ -280,11 +345,13 @@ json to_json(const AnalysisResult& r) {
              {"bode_integral", in.bode_integral},
              {"gamma_s", r.options.gamma_s},
              {"gamma_t", r.options.gamma_t},
-             {"eq13", {{"holds", in.eq13_holds}, {"x_max", in.eq13_x_max}}},
-             {"eq14", {{"holds", in.eq14_holds}, {"x_max", in.eq14_x_max}}},
+             {"eq13", {{"holds", in.eq13_holds}, {"x_max", in.eq13_x_max}, {"x_max_loop", opt_json(in.eq13_x_max_loop)}}},
+             {"eq14", {{"holds", in.eq14_holds}, {"x_max", in.eq14_x_max}, {"x_max_loop", opt_json(in.eq14_x_max_loop)}}},
              {"x_max", in.x_max},
              {"g_max", in.g_max},
-             {"alpha_max", in.alpha_max}};
+             {"g_max_limited_by", in.g_max_limited_by},
+             {"alpha_max", in.alpha_max},
+             {"alpha_max_limited_by", in.alpha_max_limited_by}};
   const auto& out = r.outer;
   json outer{{"poles", poles_json(out.poles)},
              {"max_pole_modulus", out.max_pole_modulus},
@@ -305,6 +372,13 @@ json to_json(const AnalysisResult& r) {
   const json position_margins = margins_json(out.position, ts);
   for (const auto& [key, value] : position_margins.items()) outer[key] = value;
   outer["delay_margin_samples"] = opt_json(out.input.delay_margin_samples);
+  // Which loop break each top-level margin is taken at.
+  outer["margin_breaks"] = json{{"gain_margin", "position"},
+                                {"gain_margin_lower", "position"},
+                                {"phase_margin_deg", "position"},
+                                {"S_peak", "position"},
+                                {"S_peak_input", "plant_input"},
+                                {"delay_margin_samples", "plant_input"}};
   outer["position_break"] = margins_json(out.position, ts);
   outer["input_break"] = margins_json(out.input, ts);
   const auto& c = r.continuous;
@@ -354,12 +428,20 @@ std::string human_report(const AnalysisResult& r) {
     << "   closed form max(1, x/|x−2|) = " << fmt(in.t_peak_closed_form, 10)
     << (in.closed_form_applies ? "" : " (n/a)") << "\n";
   o << "  Bode integral (Eq. 8) ∫ln|S_i|dθ over [−π, π] = " << fmt(in.bode_integral) << "\n";
-  o << "  Eq. 13 (Γ_S = " << fmt(r.options.gamma_s) << "): " << (in.eq13_holds ? "holds" : "VIOLATED")
-    << ", x ≤ " << fmt(in.eq13_x_max) << "\n";
-  o << "  Eq. 14 (Γ_T = " << fmt(r.options.gamma_t) << "): " << (in.eq14_holds ? "holds" : "VIOLATED")
-    << ", x ≤ " << fmt(in.eq14_x_max) << "\n";
-  o << "  largest x = " << fmt(in.x_max) << "  ⇒  g_DOb ≤ " << fmt(in.g_max) << " rad/s at this α,  α ≤ "
-    << fmt(in.alpha_max) << " at this g_DOb\n\n";
+  auto eq_line = [&](const char* eq, const char* g, double gamma, bool holds, const std::optional<double>& loop_x,
+                     double closed_x) {
+    o << "  " << eq << " (" << g << " = " << fmt(gamma) << "): " << (holds ? "holds" : "VIOLATED") << " at x = " << fmt(r.x);
+    if (in.closed_form_applies) {
+      o << ", needs x ≤ " << fmt(closed_x) << "\n";
+    } else {
+      o << ", needs x ≤ " << (loop_x ? fmt(*loop_x) : std::string("n/a (delay > 8 samples)"))
+        << " for this loop (closed form x ≤ " << fmt(closed_x) << " assumes no delay/filter)\n";
+    }
+  };
+  eq_line("Eq. 13", "Γ_S", r.options.gamma_s, in.eq13_holds, in.eq13_x_max_loop, in.eq13_x_max);
+  eq_line("Eq. 14", "Γ_T", r.options.gamma_t, in.eq14_holds, in.eq14_x_max_loop, in.eq14_x_max);
+  o << "  largest x = " << fmt(in.x_max) << "  ⇒  g_DOb ≤ " << fmt(in.g_max) << " rad/s at this α (" << in.g_max_limited_by
+    << "),  α ≤ " << fmt(in.alpha_max) << " at this g_DOb (" << in.alpha_max_limited_by << ")\n\n";
 
   const auto& out = r.outer;
   o << "outer loop (position)\n";
@@ -396,7 +478,7 @@ std::string human_report(const AnalysisResult& r) {
       << ", delay margin " << fmt(m.delay_margin_samples, "∞") << " samples\n";
   };
   margins("position break (Eq. 15, L_o = C·C_i·G_P)", out.position, out.s_peak);
-  margins("plant-input break (command)", out.input, out.s_peak_input);
+  margins("plant-input break (command; the JSON's delay_margin_samples is this one)", out.input, out.s_peak_input);
   o << "\n";
 
   const auto& c = r.continuous;

@@ -42,9 +42,16 @@ struct InnerLoopResult {
   double eq14_x_max = 0.0;
   bool eq13_holds = false;  // numerical ‖S_i‖∞ ≤ 1/Γ_S (and the loop stable)
   bool eq14_holds = false;
-  double x_max = 0.0;       // min(Eq. 13, Eq. 14)
-  double g_max = 0.0;       // x_max/(α·T_s)
-  double alpha_max = 0.0;   // x_max/(g·T_s)
+  // Eq. 13/14 limits of this loop (delay, filter, variant included): the largest x, α varied at
+  // the configured g, with the inner loop stable and the numerical peak within 1/Γ; equal to
+  // the closed forms when those apply; nullopt for delays beyond kDenseDelayStates.
+  std::optional<double> eq13_x_max_loop;
+  std::optional<double> eq14_x_max_loop;
+  double x_max = 0.0;       // min(Eq. 13, Eq. 14) of this loop (closed form when it applies)
+  double g_max = 0.0;       // x_max/(α·T_s), capped by the stable g interval (analyze)
+  double alpha_max = 0.0;   // x_max/(g·T_s), capped by the stable α interval (analyze)
+  std::string g_max_limited_by = "Eq. 13/14";
+  std::string alpha_max_limited_by = "Eq. 13/14";
 };
 
 struct OuterLoopResult {
