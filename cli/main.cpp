@@ -23,6 +23,7 @@ const char* kHelp =
     "  run CONFIG        run plant, controller and monitor as processes over Fast DDS\n"
     "  analyze CONFIG    discrete-time stability and robustness analysis of a scenario\n"
     "  design ...        largest DOb bandwidth and nominal-inertia range meeting Eq. 13/14\n"
+    "  sweep CONFIG      predict, then observe, over a grid of config keys (stability maps)\n"
     "  bench             benchmarks against a bare Fast DDS baseline\n"
     "  demo              the paper's Fig. 6 regulation case, end to end\n"
     "  runs [--domain N] the doblab sessions alive on a DDS domain\n"
@@ -39,7 +40,7 @@ int run_command(int argc, char** argv) {
   const std::map<std::string, int (*)(const Args&)> commands{
       {"simulate", cmd_simulate}, {"run", cmd_run},     {"analyze", cmd_analyze},
       {"design", cmd_design},     {"bench", cmd_bench}, {"demo", cmd_demo},
-      {"runs", cmd_runs}};
+      {"runs", cmd_runs},         {"sweep", cmd_sweep}};
   if (argc == 2 && !std::strcmp(argv[1], "--version")) {
     std::cout << "doblab " << doblab::version() << "\n";
     return 0;

@@ -1,0 +1,270 @@
+// doblab sweep CONFIG --grid KEY=SPEC [--grid KEY=SPEC] [--observe simulate] [--jobs N]
+//                     [--refine KEY] --out DIR [--set key=value]...
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "cli/commands.hpp"
+#include "cli/options.hpp"
+#include "cli/python_script.hpp"
+#include "core/analysis/file_output.hpp"
+#include "core/analysis/sweep.hpp"
+#include "core/config.hpp"
+
+namespace doblab::cli {
+
+static const char* kSweepHelp =
+    "usage: doblab sweep CONFIG --grid KEY=SPEC [--grid KEY=SPEC] [--observe simulate|none]\n"
+    "                    [--jobs N] [--refine KEY] --out DIR [--set key.path=value]...\n"
+    "\n"
+    "Predict, then observe, over a 1-D or 2-D grid of config keys (DESIGN.md §11,\n"
+    "docs/analysis.md). For every point: the analysis (max|pole|, ln max|pole|, dominant zeta,\n"
+    "omega_n, time constant, margins, verdict) and a simulate() run long enough to show the\n"
+    "predicted growth or decay (14/|ln max|p|| samples, 2000..200000), its observed envelope\n"
+    "growth rate and class, and whether they agree.\n"
+    "\n"
+    "  --grid KEY=SPEC   SPEC lo:hi:n (linear), lo:hi:n:log (geometric) or a,b,c; any config key\n"
+    "                    (applied like --set); one or two grids\n"
+    "  --observe MODE    simulate (default, in-process, parallel) or none (prediction only);\n"
+    "                    `run` (distributed lockstep runs) is not available yet\n"
+    "  --jobs N          worker threads (default: all cores)\n"
+    "  --refine KEY      bisect the observed boundary along KEY (a grid key) wherever the observed\n"
+    "                    class changes between neighbours, next to the predicted boundary\n"
+    "  --out DIR         writes sweep.csv, sweep.json and sweep_map.png (plot needs\n"
+    "                    /usr/bin/python3 with matplotlib)\n"
+    "\n"
+    "Progress and ETA on stderr. Exit 0 when the sweep ran (disagreements are reported), 2 on\n"
+    "bad options, 1 when an output cannot be written.\n";
+
+namespace {
+
+using analysis::Assignment;
+using analysis::GridAxis;
+using analysis::SweepPoint;
+
+class Progress {
+ public:
+  Progress(std::string what, std::size_t total) : what_(std::move(what)), total_(total), tty_(::isatty(2) != 0) {}
+  void tick() {
+    const std::size_t done = ++done_;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto now = std::chrono::steady_clock::now();
+    if (done != total_ && now - last_ < std::chrono::milliseconds(tty_ ? 200 : 5000)) return;
+    last_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double rate = elapsed > 0 ? done / elapsed : 0.0;
+    const double eta = rate > 0 ? (total_ - done) / rate : 0.0;
+    const int width = 30;
+    const int filled = static_cast<int>(width * double(done) / std::max<std::size_t>(total_, 1));
+    std::string bar(static_cast<std::size_t>(filled), '=');
+    bar.resize(width, ' ');
+    std::fprintf(stderr, "%s%s [%s] %zu/%zu  %.2f/s  ETA %.0f s%s", tty_ ? "\r" : "", what_.c_str(), bar.c_str(), done,
+                 total_, rate, eta, tty_ && done != total_ ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  std::string what_;
+  std::size_t total_;
+  bool tty_;
+  std::atomic<std::size_t> done_{0};
+  std::mutex mutex_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_{};
+};
+
+// fn(i) for i in [0, n) on `jobs` threads (each index once).
+void parallel_for(std::size_t n, unsigned jobs, const std::function<void(std::size_t)>& fn) {
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next++; i < n; i = next++) fn(i);
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < std::min<std::size_t>(jobs, n); ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+}
+
+}  // namespace
+
+int cmd_sweep(const Args& args) {
+  const ScenarioArgs a = parse_scenario_args(args, {"--grid", "--observe", "--jobs", "--refine"}, {});
+  if (a.help) {
+    std::cout << kSweepHelp;
+    return 0;
+  }
+  std::vector<GridAxis> axes;
+  for (std::size_t i = 0; i + 1 < a.rest.size(); ++i) {
+    if (a.rest[i] != "--grid") continue;
+    try {
+      axes.push_back(analysis::parse_grid(a.rest[i + 1]));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  if (axes.empty()) throw UsageError("at least one --grid KEY=SPEC is needed");
+  if (axes.size() > 2) throw UsageError("at most two --grid axes (a 1-D or 2-D sweep)");
+  if (axes.size() == 2 && axes[0].key == axes[1].key) throw UsageError("the two --grid keys must differ");
+  const std::string observe = flag_value(a.rest, "--observe").value_or("simulate");
+  if (observe == "run")
+    throw UsageError("--observe run (several lockstep runs over Fast DDS) is not available yet; use --observe simulate");
+  if (observe != "simulate" && observe != "none")
+    throw UsageError("--observe must be simulate or none, got '" + observe + "'");
+  unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
+  if (const auto j = flag_value(a.rest, "--jobs")) {
+    const double v = parse_double("--jobs", *j);
+    if (!(v >= 1 && v <= 256 && v == std::floor(v))) throw UsageError("--jobs must be an integer in [1, 256], got " + *j);
+    jobs = static_cast<unsigned>(v);
+  }
+  std::optional<std::size_t> refine_axis;
+  if (const auto r = flag_value(a.rest, "--refine")) {
+    for (std::size_t i = 0; i < axes.size(); ++i)
+      if (axes[i].key == *r) refine_axis = i;
+    if (!refine_axis) throw UsageError("--refine " + *r + " is not one of the --grid keys");
+    if (observe != "simulate") throw UsageError("--refine needs --observe simulate");
+  }
+  if (!a.out) throw UsageError("--out DIR is required");
+  const std::size_t total = axes.size() == 1 ? axes[0].values.size() : axes[0].values.size() * axes[1].values.size();
+  if (total > 100000) throw UsageError("at most 100000 grid points, got " + std::to_string(total));
+
+  analysis::SweepSetup setup{a.config, a.overrides, observe == "simulate"};
+  (void)load_scenario(a.config, a.overrides);  // a bad CONFIG or --set: exit 2 before any work
+
+  // Points in row-major order: axis 0 varies fastest.
+  const std::size_t n0 = axes[0].values.size();
+  auto assignment = [&](std::size_t i) {
+    Assignment v{{axes[0].key, axes[0].values[i % n0]}};
+    if (axes.size() == 2) v.emplace_back(axes[1].key, axes[1].values[i / n0]);
+    return v;
+  };
+  std::vector<SweepPoint> points(total);
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    Progress progress("sweep", total);
+    parallel_for(total, jobs, [&](std::size_t i) {
+      points[i] = analysis::evaluate_point(setup, assignment(i));
+      progress.tick();
+    });
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // Boundaries along the refine key (or axis 0): every pair of neighbours whose predicted
+  // (and, with --refine, observed) classes differ.
+  const std::size_t along = refine_axis.value_or(0);
+  const std::size_t other = along == 0 ? 1 : 0;
+  const std::size_t n_along = axes[along].values.size();
+  const std::size_t lines = axes.size() == 2 ? axes[other].values.size() : 1;
+  auto index = [&](std::size_t k_along, std::size_t line) {
+    if (axes.size() == 1) return k_along;
+    return along == 0 ? k_along + line * n0 : line + k_along * n0;
+  };
+  std::vector<analysis::Boundary> boundaries;
+  for (std::size_t line = 0; line < lines; ++line) {
+    int branch = 0;
+    for (std::size_t k = 0; k + 1 < n_along; ++k) {
+      const SweepPoint& p = points[index(k, line)];
+      const SweepPoint& q = points[index(k + 1, line)];
+      if (!p.error.empty() || !q.error.empty()) continue;
+      const bool predicted_change = p.predicted_stable != q.predicted_stable;
+      const bool observed_change = refine_axis && p.observed_class != q.observed_class &&
+                                   (p.observed_class == "decaying" || p.observed_class == "growing") &&
+                                   (q.observed_class == "decaying" || q.observed_class == "growing");
+      if (!predicted_change && !observed_change) continue;
+      analysis::Boundary b;
+      if (axes.size() == 2) b.fixed = {{axes[other].key, axes[other].values[line]}};
+      b.key = axes[along].key;
+      b.lo = axes[along].values[k];
+      b.hi = axes[along].values[k + 1];
+      b.branch = branch++;
+      boundaries.push_back(b);
+    }
+  }
+  {
+    Progress progress(refine_axis ? "refine" : "boundary", boundaries.size());
+    parallel_for(boundaries.size(), jobs, [&](std::size_t i) {
+      auto& b = boundaries[i];
+      b.predicted = analysis::bisect_predicted(setup, b.fixed, b.key, b.lo, b.hi);
+      if (refine_axis) b.observed = analysis::bisect_observed(setup, b.fixed, b.key, b.lo, b.hi, b.observations);
+      progress.tick();
+    });
+  }
+
+  // Outputs (every write checked).
+  const std::string dir = *a.out;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
+  std::string csv = analysis::csv_header(axes);
+  std::size_t agree = 0, observed = 0, errors = 0;
+  nlohmann::json jpoints = nlohmann::json::array();
+  for (const auto& p : points) {
+    csv += analysis::csv_row(p);
+    jpoints.push_back(analysis::point_json(p));
+    if (!p.error.empty()) ++errors;
+    if (p.observed) {
+      ++observed;
+      agree += p.agree ? 1 : 0;
+    }
+  }
+  nlohmann::json jaxes = nlohmann::json::array();
+  for (const auto& ax : axes) jaxes.push_back({{"key", ax.key}, {"spec", ax.spec}, {"log", ax.log}, {"values", ax.values}});
+  nlohmann::json jbound = nlohmann::json::array();
+  for (const auto& b : boundaries) jbound.push_back(analysis::boundary_json(b));
+  const nlohmann::json j{{"command", "sweep"},
+                         {"config", a.config},
+                         {"overrides", a.overrides},
+                         {"observe", observe},
+                         {"jobs", jobs},
+                         {"axes", jaxes},
+                         {"refine", refine_axis ? nlohmann::json(axes[*refine_axis].key) : nlohmann::json(nullptr)},
+                         {"points", jpoints},
+                         {"boundaries", jbound},
+                         {"seconds", seconds},
+                         {"points_per_second", seconds > 0 ? total / seconds : 0.0},
+                         {"agreement", {{"observed", observed}, {"agree", agree}, {"errors", errors}}}};
+  analysis::write_file_checked(dir + "/sweep.csv", csv);
+  analysis::write_file_checked(dir + "/sweep.json", j.dump(2) + "\n");
+
+  std::cout << "doblab sweep: " << total << " points in " << seconds << " s (" << (seconds > 0 ? total / seconds : 0.0)
+            << " points/s, " << jobs << " jobs)";
+  if (observed) std::cout << "; observed agrees with predicted at " << agree << "/" << observed;
+  if (errors) std::cout << "; " << errors << " invalid points (see sweep.csv)";
+  std::cout << "\n";
+  for (const auto& b : boundaries) {
+    std::cout << "  boundary in " << b.key;
+    for (const auto& [k, v] : b.fixed) std::cout << " at " << k << " = " << v;
+    auto num = [](const std::optional<double>& v) {
+      if (!v) return std::string("-");
+      char t[32];
+      std::snprintf(t, sizeof t, "%.10g", *v);
+      return std::string(t);
+    };
+    std::cout << " between " << b.lo << " and " << b.hi << ": predicted " << num(b.predicted);
+    if (refine_axis) {
+      std::cout << ", observed " << num(b.observed);
+      if (b.predicted && b.observed)
+        std::cout << " (" << 100.0 * (*b.observed - *b.predicted) / std::abs(*b.predicted) << " %, " << b.observations
+                  << " runs)";
+    }
+    std::cout << "\n";
+  }
+  const std::string script = std::string(DOBLAB_SOURCE_DIR) + "/scripts/plot_sweep.py";
+  const std::string python = "/usr/bin/python3";
+  if (!std::filesystem::exists(python) || !std::filesystem::exists(script)) {
+    std::cerr << "doblab sweep: warning: " << python << " or " << script << " missing; map not rendered\n";
+  } else {
+    const auto plot = run_python_script(python, script, {std::filesystem::absolute(dir).string()});
+    if (!plot.ok()) std::cerr << "doblab sweep: warning: map not rendered (is python3-matplotlib installed?)\n";
+  }
+  std::cout << "  wrote " << dir << "/{sweep.csv,sweep.json,sweep_map.png}\n";
+  return 0;
+}
+
+}  // namespace doblab::cli

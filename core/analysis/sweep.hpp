@@ -1,0 +1,98 @@
+// Sweeps (DESIGN.md §11): predict, then observe, over a grid of config keys.
+//   grid SPEC    lo:hi:n (linear), lo:hi:n:log (geometric, lo, hi > 0) or a,b,c (a list);
+//                1 ≤ n ≤ 10000; the values are applied as `--set KEY=value` overrides through
+//                load_scenario (core/config), so every key the config knows can be swept;
+//   prediction   closed outer loop with the configured delay: max|p|, ln max|p|, the dominant
+//                ζ, ω_n, time constant (dominant_mode.hpp), margins at both breaks, verdict;
+//   observation  simulate() for N = clamp(14/|ln max|p||, 2000, 200000) samples (≈ 14 e-folds of
+//                the predicted dominant mode, so a predicted growth or decay shows), with a
+//                divergence bound of 1e12 rad (room for the growth to be fitted), then the
+//                envelope fit of summarize (envelope_growth.hpp): rate and class;
+//   agreement    observed class == predicted class (sustained counts as agreeing with either
+//                when |ln max|p||·N < 0.05, i.e. the run cannot tell);
+//   boundaries   predicted: bisection of the analysis verdict between two neighbouring grid
+//                values with different predicted classes (relative 1e-9); observed (--refine):
+//                bisection of the observed class (simulate at each midpoint) to a relative
+//                bracket of 1e-3, or until the midpoint is `sustained` (the observation cannot
+//                resolve further; that midpoint is the boundary).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace doblab::analysis {
+
+struct GridAxis {
+  std::string key;
+  std::string spec;
+  std::vector<double> values;
+  bool log = false;
+};
+
+// "KEY=SPEC"; throws std::invalid_argument with a message naming the part that is wrong.
+GridAxis parse_grid(const std::string& text);
+
+struct SweepSetup {
+  std::string config;
+  std::vector<std::string> overrides;  // the user's --set, applied before the grid values
+  bool observe = true;
+};
+
+using Assignment = std::vector<std::pair<std::string, double>>;
+
+struct SweepPoint {
+  Assignment values;
+  std::string error;  // non-empty: the point could not be evaluated (config or range error)
+  // prediction
+  double max_pole_modulus = 0.0;
+  double predicted_rate = 0.0;
+  double zeta = 0.0;
+  double omega_n = 0.0;
+  std::optional<double> time_constant;
+  std::optional<double> gain_margin;
+  std::optional<double> phase_margin_deg;
+  std::optional<double> delay_margin_samples;
+  bool predicted_stable = false;
+  std::string predicted_class;
+  // observation
+  bool observed = false;
+  std::optional<double> observed_rate;
+  std::string observed_class;
+  std::int64_t samples = 0;
+  bool diverged = false;
+  bool agree = false;
+};
+
+std::string override_text(const std::string& key, double value);  // "key=%.17g"
+// Observation length for a predicted growth rate (samples).
+std::int64_t observation_samples(double predicted_rate);
+
+SweepPoint evaluate_point(const SweepSetup& setup, const Assignment& values);
+// Predicted stability at one assignment (analysis only); nullopt when the point is invalid.
+std::optional<bool> predicted_stable(const SweepSetup& setup, const Assignment& values);
+
+struct Boundary {
+  Assignment fixed;        // the other keys on this grid line
+  std::string key;         // the key bisected
+  double lo = 0.0, hi = 0.0;  // the neighbouring grid values that bracket it
+  std::optional<double> predicted;
+  std::optional<double> observed;
+  int observations = 0;  // simulations spent by the observed bisection
+  int branch = 0;        // k-th boundary on its grid line (lower end 0, upper end 1, …)
+};
+
+// Between values a and b of `key` (other keys fixed): the predicted boundary.
+std::optional<double> bisect_predicted(const SweepSetup& setup, const Assignment& fixed, const std::string& key,
+                                       double a, double b);
+// The observed one, starting from the observed classes at a and at b ("decaying"/"growing").
+std::optional<double> bisect_observed(const SweepSetup& setup, const Assignment& fixed, const std::string& key,
+                                      double a, double b, int& observations);
+
+nlohmann::json point_json(const SweepPoint& p);
+nlohmann::json boundary_json(const Boundary& b);
+std::string csv_header(const std::vector<GridAxis>& axes);
+std::string csv_row(const SweepPoint& p);
+
+}  // namespace doblab::analysis

@@ -1,0 +1,117 @@
+// doblab sweep: grid specs, and the observed boundary (simulate, --refine) against the analysis'
+// stable α interval of Fig. 5 with and without loop delay.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "core/analysis/analyzer.hpp"
+#include "core/analysis/sweep.hpp"
+#include "core/config.hpp"
+
+using namespace doblab;
+using namespace doblab::analysis;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliResult {
+  int code = -1;
+  std::string out;
+};
+
+// Fixed arguments only (no user text): popen is fine here.
+CliResult doblab_cli(const std::string& args) {
+  const std::string cmd = std::string(DOBLAB_BIN_DIR) + "/doblab " + args + " 2>&1";
+  CliResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+const std::string kFig5 = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig5.yaml";
+
+}  // namespace
+
+TEST(AnalysisSweep, GridSpecs) {
+  auto g = parse_grid("controller.alpha=0.5:1.5:3");
+  EXPECT_EQ(g.key, "controller.alpha");
+  ASSERT_EQ(g.values.size(), 3u);
+  EXPECT_DOUBLE_EQ(g.values[1], 1.0);
+  g = parse_grid("controller.dob.bandwidth=10:1000:3:log");
+  EXPECT_TRUE(g.log);
+  EXPECT_NEAR(g.values[1], 100.0, 1e-9);
+  g = parse_grid("network.command_delay.fraction=0,0.25,0.5");
+  EXPECT_EQ(g.values.size(), 3u);
+  EXPECT_DOUBLE_EQ(g.values[2], 0.5);
+  for (const char* bad : {"alpha", "=1:2:3", "a=1:2", "a=1:2:0", "a=1:2:2.5", "a=0:2:3:log", "a=1,x", "a=1:2:3:lin"})
+    EXPECT_THROW(parse_grid(bad), std::invalid_argument) << bad;
+  EXPECT_EQ(override_text("controller.alpha", 0.1), "controller.alpha=0.10000000000000001");
+  EXPECT_EQ(observation_samples(-1e-3), 14000);
+  EXPECT_EQ(observation_samples(0.5), 2000);
+  EXPECT_EQ(observation_samples(1e-9), 200000);
+}
+
+TEST(AnalysisSweep, BadOptionsExitTwo) {
+  auto r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2:3 --observe run --out /tmp/x");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--observe run"), std::string::npos) << r.out;
+  r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2 --out /tmp/x");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("must be lo:hi:n or lo:hi:n:log"), std::string::npos) << r.out;
+  r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2:3 --refine controller.kp --out /tmp/x");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("is not one of the --grid keys"), std::string::npos) << r.out;
+  r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2:3");
+  EXPECT_EQ(r.code, 2) << r.out;
+}
+
+TEST(AnalysisSweep, RefinedObservedBoundaryIsTheAnalysisIntervalWithAndWithoutDelay) {
+  for (const char* delay : {"0", "1"}) {
+    const fs::path dir = fs::temp_directory_path() / ("doblab-sweep-" + std::to_string(getpid()) + "-" + delay);
+    fs::remove_all(dir);
+    const std::string set = std::string("--set network.command_delay.samples=") + delay;
+    const auto r = doblab_cli("sweep " + kFig5 + " " + set +
+                              " --grid controller.alpha=0.003:4:12:log --refine controller.alpha --jobs 2 --out " +
+                              dir.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    std::ifstream in(dir / "sweep.json");
+    const auto j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["points"].size(), 12u);
+    EXPECT_EQ(j["agreement"]["agree"].get<int>(), 12) << r.out;
+    // The analysis' stable α interval of the same scenario.
+    const Scenario s = load_scenario(kFig5, {std::string("network.command_delay.samples=") + delay});
+    const auto intervals = discrete_alpha_intervals(LoopParams::from(s));
+    ASSERT_EQ(intervals.size(), 1u);
+    ASSERT_TRUE(intervals[0].hi);
+    ASSERT_EQ(j["boundaries"].size(), 2u) << r.out;
+    const double ends[2] = {intervals[0].lo, *intervals[0].hi};
+    for (int i = 0; i < 2; ++i) {
+      const auto& b = j["boundaries"][static_cast<std::size_t>(i)];
+      ASSERT_FALSE(b["observed"].is_null()) << r.out;
+      EXPECT_NEAR(b["observed"].get<double>(), ends[i], 0.01 * ends[i]) << "delay " << delay << "\n" << r.out;
+      EXPECT_NEAR(b["predicted"].get<double>(), ends[i], 1e-8 * ends[i]) << "delay " << delay;
+    }
+    // sweep.csv: header + one row per point
+    std::ifstream csv(dir / "sweep.csv");
+    std::string line;
+    int rows = 0;
+    std::getline(csv, line);
+    EXPECT_EQ(line.rfind("controller.alpha,max_pole_modulus,", 0), 0u) << line;
+    while (std::getline(csv, line)) ++rows;
+    EXPECT_EQ(rows, 12);
+    fs::remove_all(dir);
+  }
+}
