@@ -1,22 +1,31 @@
-// doblab design --sample-time TS --inertia-range LO HI [options]
+// doblab design [CONFIG] [--sample-time TS] [--inertia-range LO HI] [options]
 #include <iostream>
 #include <stdexcept>
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "core/analysis/design.hpp"
+#include "core/config.hpp"
 
 namespace doblab::cli {
 
 static const char* kDesignHelp =
-    "usage: doblab design --sample-time TS --inertia-range LO HI [--torque-constant K]\n"
-    "                     [--gamma-s G] [--gamma-t G] [--kp KP --kd KD] [--delay SAMPLES]\n"
-    "                     [--max-bandwidth G] [--bandwidth-margin M] [--json]\n"
+    "usage: doblab design [CONFIG [--set key=value]...] [--sample-time TS] [--inertia-range LO HI]\n"
+    "                     [--torque-constant K] [--gamma-s G] [--gamma-t G] [--kp KP --kd KD]\n"
+    "                     [--delay SAMPLES] [--max-bandwidth G] [--bandwidth-margin M]\n"
+    "                     [--inner numerical|closed-form] [--criterion worst-sensitivity|geometric-mean]\n"
+    "                     [--json]\n"
     "\n"
     "Largest DOb bandwidth g_DOb and the range of nominal inertia J_mn that meet Eq. 13/14\n"
     "(paper DOb) and keep the discrete outer loop stable for every true inertia J_m in\n"
     "[LO, HI] (robust over the uncertainty), with the margin left (docs/analysis.md).\n"
+    "With CONFIG, T_s, K_tau, K_P, K_D, the loop delay and the inertia (range [J_m, J_m]) come\n"
+    "from the scenario; the flags override them. The report ends with a YAML snippet.\n"
     "\n"
+    "  --inner MODE          Eq. 13/14 as this loop's numerical limit (default when the delay\n"
+    "                        is not 0) or the no-delay closed form x <= x_max\n"
+    "  --criterion C         J_mn in the admissible range: smallest worst-case ||S_o|| over the\n"
+    "                        inertia range (worst-sensitivity, default) or its geometric mean\n"
     "  --sample-time TS      T_s in s (required, > 0)\n"
     "  --inertia-range LO HI true inertia range in kg·m² (required, 0 < LO <= HI)\n"
     "  --torque-constant K   K_tau = K_tau_n in N·m/A (default 1; alpha = J_mn/J_m)\n"
@@ -53,7 +62,41 @@ int cmd_design(const Args& args) {
   bool have_kp = false;
   bool have_kd = false;
   bool json = false;
+  std::optional<std::string> inner_mode;
+  std::string criterion = "worst-sensitivity";
+  // CONFIG (positional) and --set first: the scenario gives the defaults, the flags override.
+  std::optional<std::string> config;
+  std::vector<std::string> overrides;
+  std::vector<std::string> rest;
   for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--set") {
+      if (i + 1 >= args.size()) throw UsageError("--set needs a value");
+      overrides.push_back(args[++i]);
+    } else if (!config && i == 0 && !args[i].empty() && args[i][0] != '-') {
+      config = args[i];
+    } else {
+      rest.push_back(args[i]);
+    }
+  }
+  if (!overrides.empty() && !config) throw UsageError("--set needs a CONFIG");
+  if (config) {
+    const Scenario s = load_scenario(*config, overrides);
+    r.sample_time = s.sample_time;
+    r.inertia_lo = r.inertia_hi = s.plant.inertia;
+    r.torque_constant = s.plant.torque_constant;
+    r.kp = s.controller.kp;
+    r.kd = s.controller.kd;
+    r.delay_samples = s.network.state_delay.nominal_samples() + s.network.command_delay.nominal_samples();
+    r.source = s.source_file;
+    have_ts = have_range = have_kp = have_kd = true;
+    if (s.controller.dob_variant != DobVariant::paper || s.plant.sensor.velocity_bandwidth ||
+        s.controller.derivative_on != DerivativeOn::error)
+      std::cerr << "doblab design: note: the design assumes the paper DOb, derivative on error and ideal velocity; "
+                   "the scenario's variant/filter are not part of it (check the result with analyze)\n";
+  }
+  const Args& args_ = rest;
+  for (std::size_t i = 0; i < args_.size(); ++i) {
+    const auto& args = args_;
     const std::string& a = args[i];
     auto value = [&]() -> const std::string& {
       if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
@@ -94,6 +137,14 @@ int cmd_design(const Args& args) {
         throw UsageError("--bandwidth-margin must be in (0, 1]");
     } else if (a == "--json") {
       json = true;
+    } else if (a == "--inner") {
+      inner_mode = value();
+      if (*inner_mode != "numerical" && *inner_mode != "closed-form")
+        throw UsageError("--inner must be numerical or closed-form, got '" + *inner_mode + "'");
+    } else if (a == "--criterion") {
+      criterion = value();
+      if (criterion != "worst-sensitivity" && criterion != "geometric-mean")
+        throw UsageError("--criterion must be worst-sensitivity or geometric-mean, got '" + criterion + "'");
     } else {
       throw UsageError("unknown argument '" + a + "'");
     }
@@ -110,6 +161,10 @@ int cmd_design(const Args& args) {
   for (double v : {r.inertia_lo, r.inertia_hi, r.kp, r.kd, r.torque_constant})
     if (!(v < 1e12)) throw UsageError("--inertia-range, --kp, --kd and --torque-constant must be < 1e12");
   if (r.inertia_hi / r.inertia_lo > 1e6) throw UsageError("--inertia-range: HI/LO must be <= 1e6");
+  if (config && (r.delay_samples < 0.0 || r.delay_samples > analysis::kMaxDesignDelaySamples))
+    throw UsageError("the scenario's loop delay " + std::to_string(r.delay_samples) + " samples is outside [0, 50] for design");
+  r.numerical_inner = inner_mode ? *inner_mode == "numerical" : r.delay_samples > 0.0;
+  r.minimise_worst_sensitivity = criterion == "worst-sensitivity";
   const analysis::DesignResult d = analysis::design(r);
   if (json) {
     std::cout << analysis::to_json(d).dump(2) << "\n";

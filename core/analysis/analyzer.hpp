@@ -96,6 +96,11 @@ void check_analysis_range(const LoopParams& p);
 // Throws std::invalid_argument when Γ_S or Γ_T is outside (0, 1), or check_analysis_range fails.
 AnalysisResult analyze(const Scenario& s, const AnalysisOptions& options = {});
 
+// Largest x (α varied at p's g) with the inner loop stable and ‖S_i‖∞ (sensitivity) or ‖T_i‖∞
+// within `limit`; nullopt for delays beyond kDenseDelayStates.
+std::optional<double> inner_x_limit(const LoopParams& p, const PlantModel& velocity_plant, bool sensitivity,
+                                    double limit);
+
 // The pieces, reusable by `design` and the tests.
 InnerLoopResult analyze_inner(const LoopParams& p, const AnalysisOptions& options);
 OuterLoopResult analyze_outer(const LoopParams& p);

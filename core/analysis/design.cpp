@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -35,8 +36,21 @@ std::string fmt(double v) {
 
 }  // namespace
 
+// Eq. 13/14 x limit at g: the closed form, or this loop's numerical one (delay included).
+double inner_x_cap(const DesignRequest& r, double g) {
+  if (!r.numerical_inner) return x_max_of(r);
+  const LoopParams p = loop_for(r, g, 1.0);
+  const PlantModel velocity = plant_model(p, false);
+  const auto xs = inner_x_limit(p, velocity, true, 1.0 / r.gamma_s);
+  const auto xt = inner_x_limit(p, velocity, false, 1.0 / r.gamma_t);
+  if (!xs || !xt) return x_max_of(r);
+  return std::min(*xs, *xt);
+}
+
 std::optional<InertiaRange> admissible_nominal_inertia(const DesignRequest& r, double g) {
-  const double alpha_cap = x_max_of(r) / (g * r.sample_time);  // Eq. 13/14 at the largest α
+  const double x_cap = inner_x_cap(r, g);
+  if (!(x_cap > 0.0)) return std::nullopt;
+  const double alpha_cap = x_cap / (g * r.sample_time);  // Eq. 13/14 at the largest α
   LoopParams p = loop_for(r, g, 1.0);
   const PlantModel plant = plant_model(p, true);
   IntervalScan scan;
@@ -118,17 +132,108 @@ DesignResult design(const DesignRequest& r) {
   if (!d.range_at_design) return d;
   d.nominal_inertia = std::sqrt(d.range_at_design->lo * d.range_at_design->hi);
   d.range_ratio = d.range_at_design->hi / d.range_at_design->lo;
+  auto inertia = [&](int i) { return r.inertia_lo * std::pow(r.inertia_hi / r.inertia_lo, i / 8.0); };
+  if (r.minimise_worst_sensitivity && d.range_ratio > 1.0 + 1e-9) {
+    // Worst ‖S_o‖∞ over the 9 inertias as a function of J_mn: 17-point log scan inside the
+    // range, then golden section (in log J_mn) between the best point's neighbours.
+    const auto grid = frequency_grid(1e-6, 300, 300);
+    auto worst_so = [&](double jmn) {
+      double w = 0.0;
+      for (int i = 0; i <= 8; ++i) {
+        const LoopParams p = loop_for(r, d.g_design, jmn / inertia(i));
+        if (!is_stable(outer_poles(p))) return std::numeric_limits<double>::infinity();
+        w = std::max(w, sensitivity_peak(loop_gain(p, LoopBreak::position, plant_model(p, true)), grid).value);
+      }
+      return w;
+    };
+    const double l0 = std::log(d.range_at_design->lo), l1 = std::log(d.range_at_design->hi);
+    const int n = 17;
+    int best = 1;
+    double best_v = std::numeric_limits<double>::infinity();
+    for (int i = 1; i < n - 1; ++i) {
+      const double v = worst_so(std::exp(l0 + (l1 - l0) * i / (n - 1)));
+      if (v < best_v) {
+        best_v = v;
+        best = i;
+      }
+    }
+    double a = l0 + (l1 - l0) * (best - 1) / (n - 1), b = l0 + (l1 - l0) * (best + 1) / (n - 1);
+    const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+    double c = b - gr * (b - a), e = a + gr * (b - a);
+    double fc = worst_so(std::exp(c)), fe = worst_so(std::exp(e));
+    for (int it = 0; it < 30; ++it) {
+      if (fc < fe) {
+        b = e;
+        e = c;
+        fe = fc;
+        c = b - gr * (b - a);
+        fc = worst_so(std::exp(c));
+      } else {
+        a = c;
+        c = e;
+        fc = fe;
+        e = a + gr * (b - a);
+        fe = worst_so(std::exp(e));
+      }
+    }
+    const double arg = fc < fe ? c : e;
+    if (std::min(fc, fe) <= best_v) {
+      d.nominal_inertia = std::exp(arg);
+    } else {
+      d.nominal_inertia = std::exp(l0 + (l1 - l0) * best / (n - 1));
+    }
+  }
   AnalysisOptions o{r.gamma_s, r.gamma_t};
   for (int i = 0; i <= 8; ++i) {
-    const double jm = r.inertia_lo * std::pow(r.inertia_hi / r.inertia_lo, i / 8.0);
+    const double jm = inertia(i);
     const LoopParams p = loop_for(r, d.g_design, d.nominal_inertia / jm);
     d.worst_max_pole_modulus = std::max(d.worst_max_pole_modulus, max_modulus(outer_poles(p)));
     const InnerLoopResult in = analyze_inner(p, o);
     d.worst_s_peak = std::max(d.worst_s_peak, in.s_peak.value);
     d.worst_t_peak = std::max(d.worst_t_peak, in.t_peak.value);
     d.worst_x = std::max(d.worst_x, p.x());
+    const OuterLoopResult out = analyze_outer(p);
+    d.worst_so_peak = std::max(d.worst_so_peak, out.s_peak.value);
+    auto lower = [](std::optional<double>& w, const std::optional<double>& v) {
+      if (v && (!w || *v < *w)) w = v;
+    };
+    lower(d.worst_gain_margin, out.position.gain_margin);
+    lower(d.worst_phase_margin_deg, out.position.phase_margin_deg);
+    lower(d.worst_delay_margin_samples, out.input.delay_margin_samples);
+  }
+  {
+    LoopParams p = loop_for(r, d.g_design, 1.0);
+    const PlantModel velocity = plant_model(p, false);
+    const auto xs = inner_x_limit(p, velocity, true, 1.0 / r.gamma_s);
+    const auto xt = inner_x_limit(p, velocity, false, 1.0 / r.gamma_t);
+    if (xs && xt) d.x_max_loop = std::min(*xs, *xt);
+  }
+  // Useless designs: a DOb slower than the outer loop it is supposed to serve.
+  const double disc = r.kd * r.kd - 4.0 * r.kp;
+  const double outer_bw = disc > 0 ? 0.5 * (r.kd + std::sqrt(disc)) : std::sqrt(r.kp);
+  if (d.g_design < outer_bw) {
+    d.warnings.push_back("g_DOb = " + fmt(d.g_design) + " rad/s is below the outer (PD) loop's bandwidth ≈ " +
+                         fmt(outer_bw) + " rad/s: the DOb cannot reject disturbances in the loop's band — narrow the "
+                         "inertia range, lower K_P/K_D or shorten the delay");
+  }
+  if (d.worst_s_peak > 1.0 / r.gamma_s * (1 + 1e-9) || d.worst_t_peak > 1.0 / r.gamma_t * (1 + 1e-9)) {
+    d.warnings.push_back("with this loop (delay) the numerical ‖S_i‖∞/‖T_i‖∞ exceed 1/Γ over the inertia range: "
+                         "the closed-form Eq. 13/14 limit does not hold here (use the numerical inner constraint)");
   }
   return d;
+}
+
+std::string yaml_snippet(const DesignResult& d) {
+  if (!d.range_at_design) return "";
+  const auto& r = d.request;
+  std::ostringstream o;
+  o << std::setprecision(8);
+  o << "controller:\n"
+    << "  nominal_inertia: " << d.nominal_inertia << "\n"
+    << "  nominal_torque_constant: " << r.torque_constant << "\n"
+    << "  dob: {bandwidth: " << d.g_design << ", variant: paper}\n"
+    << "  pd: {kp: " << r.kp << ", kd: " << r.kd << ", derivative_on: error}\n";
+  return o.str();
 }
 
 nlohmann::json to_json(const DesignResult& d) {
@@ -162,7 +267,20 @@ nlohmann::json to_json(const DesignResult& d) {
                 {"worst_S_i_peak", d.worst_s_peak},
                 {"worst_T_i_peak", d.worst_t_peak},
                 {"S_i_limit", 1.0 / r.gamma_s},
-                {"T_i_limit", 1.0 / r.gamma_t}}}};
+                {"T_i_limit", 1.0 / r.gamma_t},
+                {"worst_S_o_peak", d.worst_so_peak},
+                {"worst_gain_margin", d.worst_gain_margin ? json(*d.worst_gain_margin) : json(nullptr)},
+                {"worst_phase_margin_deg", d.worst_phase_margin_deg ? json(*d.worst_phase_margin_deg) : json(nullptr)},
+                {"worst_delay_margin_samples",
+                 d.worst_delay_margin_samples ? json(*d.worst_delay_margin_samples) : json(nullptr)},
+                {"margin_breaks", "S_o, gain and phase margins: position; delay margin: plant input"}}},
+              {"inner_constraint", r.numerical_inner ? "numerical (this loop, delay included)" : "closed form (Eq. 13/14)"},
+              {"x_max_loop", d.x_max_loop ? json(*d.x_max_loop) : json(nullptr)},
+              {"nominal_inertia_criterion", r.minimise_worst_sensitivity
+                                                ? "smallest worst-case ||S_o|| (position break) over the inertia range"
+                                                : "geometric mean of the admissible range"},
+              {"warnings", d.warnings},
+              {"yaml", yaml_snippet(d)}};
 }
 
 std::string human_report(const DesignResult& d) {
@@ -171,8 +289,14 @@ std::string human_report(const DesignResult& d) {
   o << "doblab design: T_s = " << fmt(r.sample_time) << " s, J_m ∈ [" << fmt(r.inertia_lo) << ", "
     << fmt(r.inertia_hi) << "], K_τ = K_τn = " << fmt(r.torque_constant) << ", K_P = " << fmt(r.kp)
     << ", K_D = " << fmt(r.kd) << ", loop delay " << fmt(r.delay_samples) << " samples\n";
-  o << "  Eq. 13/14 with Γ_S = " << fmt(r.gamma_s) << ", Γ_T = " << fmt(r.gamma_t) << ": x = α·g·T_s ≤ "
-    << fmt(d.x_max) << " for the largest α = J_mn/J_lo\n";
+  if (r.numerical_inner) {
+    o << "  Eq. 13/14 with Γ_S = " << fmt(r.gamma_s) << ", Γ_T = " << fmt(r.gamma_t)
+      << ": this loop's numerical ‖S_i‖∞, ‖T_i‖∞ (delay included) for the largest α = J_mn/J_lo"
+      << " (the no-delay closed form would allow x ≤ " << fmt(d.x_max) << ")\n";
+  } else {
+    o << "  Eq. 13/14 with Γ_S = " << fmt(r.gamma_s) << ", Γ_T = " << fmt(r.gamma_t) << ": x = α·g·T_s ≤ "
+      << fmt(d.x_max) << " for the largest α = J_mn/J_lo (closed form)\n";
+  }
   if (!d.feasible) {
     o << "  INFEASIBLE: no g_DOb ≤ " << fmt(r.max_bandwidth.value_or(1.0 / r.sample_time))
       << " rad/s keeps the outer loop stable over the whole inertia range under Eq. 13/14\n"
@@ -180,7 +304,7 @@ std::string human_report(const DesignResult& d) {
     return o.str();
   }
   o << "  largest g_DOb = " << fmt(d.g_max) << " rad/s"
-    << (d.limited_by_cap ? " (limited by --max-bandwidth)" : " (where the admissible J_mn range closes)") << "\n";
+    << (d.limited_by_cap ? " (limited by the bandwidth cap, --max-bandwidth, default 1/T_s)" : " (where the admissible J_mn range closes)") << "\n";
   if (d.range_at_g_max) {
     o << "    admissible J_mn there: [" << fmt(d.range_at_g_max->lo) << ", " << fmt(d.range_at_g_max->hi) << "]\n";
   }
@@ -188,12 +312,28 @@ std::string human_report(const DesignResult& d) {
     o << "  design g_DOb = " << fmt(d.g_design) << " rad/s (" << fmt(r.bandwidth_margin) << "·max)\n";
     o << "    admissible J_mn: [" << fmt(d.range_at_design->lo) << ", " << fmt(d.range_at_design->hi)
       << "] (ratio " << fmt(d.range_ratio) << ")\n";
-    o << "    recommended J_mn = " << fmt(d.nominal_inertia) << " (geometric mean)\n";
+    o << "    recommended J_mn = " << fmt(d.nominal_inertia)
+      << (r.minimise_worst_sensitivity ? " (smallest worst-case ‖S_o‖∞ over the inertia range)" : " (geometric mean)")
+      << "\n";
+    o << "  inner constraint: "
+      << (r.numerical_inner ? "numerical Eq. 13/14 of this loop (delay included)" : "closed-form Eq. 13/14 x ≤ x_max");
+    if (d.x_max_loop) o << "; this loop's limit at the design g: x ≤ " << fmt(*d.x_max_loop);
+    o << "\n";
     o << "  margin left over J_m ∈ [" << fmt(r.inertia_lo) << ", " << fmt(r.inertia_hi) << "]:\n";
     o << "    worst max |pole| = " << fmt(d.worst_max_pole_modulus) << " (< 1)\n";
     o << "    worst x = " << fmt(d.worst_x) << " (≤ " << fmt(d.x_max) << ")\n";
     o << "    worst ‖S_i‖∞ = " << fmt(d.worst_s_peak) << " (≤ " << fmt(1.0 / r.gamma_s) << "), worst ‖T_i‖∞ = "
       << fmt(d.worst_t_peak) << " (≤ " << fmt(1.0 / r.gamma_t) << ")\n";
+    o << "    outer loop: worst ‖S_o‖∞ = " << fmt(d.worst_so_peak) << ", smallest gain margin "
+      << (d.worst_gain_margin ? fmt(*d.worst_gain_margin) : std::string("∞")) << ", phase margin "
+      << (d.worst_phase_margin_deg ? fmt(*d.worst_phase_margin_deg) + "°" : std::string("n/a"))
+      << " (position break), delay margin "
+      << (d.worst_delay_margin_samples ? fmt(*d.worst_delay_margin_samples) : std::string("∞"))
+      << " samples (plant-input break)\n";
+    for (const auto& w : d.warnings) o << "  WARNING: " << w << "\n";
+    o << "  scenario snippet (K_tau_n = K_tau):\n";
+    std::istringstream lines(yaml_snippet(d));
+    for (std::string line; std::getline(lines, line);) o << "    " << line << "\n";
   }
   return o.str();
 }

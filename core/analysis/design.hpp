@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/analysis/loop_model.hpp"
 
@@ -34,6 +35,13 @@ struct DesignRequest {
   double delay_samples = 0.0;
   std::optional<double> max_bandwidth;  // default 1/T_s
   double bandwidth_margin = 0.8;        // g_design = margin·g_max, in (0, 1]
+  // Inner constraint from the loop's numerical Eq. 13/14 limit (with the delay) instead of the
+  // no-delay closed form x ≤ x_max (the CLI turns it on whenever the delay is not 0).
+  bool numerical_inner = false;
+  // J_mn inside the admissible range: the one with the smallest worst-case ‖S_o‖∞ (position
+  // break) over the inertia range (true), or the geometric mean of the range (false).
+  bool minimise_worst_sensitivity = false;
+  std::string source;  // the scenario it was read from, if any
 };
 
 struct InertiaRange {
@@ -57,12 +65,22 @@ struct DesignResult {
   double worst_t_peak = 0.0;
   double worst_x = 0.0;
   double range_ratio = 0.0;  // J_mn,max/J_mn,min at g_design (1 = no margin)
+  std::optional<double> x_max_loop;  // numerical Eq. 13/14 x limit at g_design (with the delay)
+  // Outer loop over the 9 inertias: worst ‖S_o‖∞ (position break), smallest gain and phase
+  // margins (position break) and delay margin (plant-input break).
+  double worst_so_peak = 0.0;
+  std::optional<double> worst_gain_margin;
+  std::optional<double> worst_phase_margin_deg;
+  std::optional<double> worst_delay_margin_samples;
+  std::vector<std::string> warnings;
 };
 
 // Throws std::invalid_argument on an inconsistent request.
 DesignResult design(const DesignRequest& r);
 std::optional<InertiaRange> admissible_nominal_inertia(const DesignRequest& r, double g);
 
+// The scenario lines to paste (controller: nominal_inertia, dob, pd).
+std::string yaml_snippet(const DesignResult& d);
 nlohmann::json to_json(const DesignResult& d);
 std::string human_report(const DesignResult& d);
 
