@@ -19,7 +19,7 @@ static const char* kAnalyzeHelp =
     "is composed as a discrete state-space model from the blocks of core/ (exact ZoH plant with\n"
     "the loop delay network.state_delay + network.command_delay, fractions exact; the DOb\n"
     "variant; the PD; the velocity filter, digital or analog). Friction, load, saturation,\n"
-    "noise, jitter and loss are not part of the linear model.\n"
+    "noise, the jitter's spread and loss are not part of the linear model (the jitter's mean is).\n"
     "\n"
     "  --json          print the result as JSON instead of the human report\n"
     "  --export DIR    also write CSV data and PNG plots (|S_i|, |T_i| discrete vs continuous,\n"

@@ -325,7 +325,7 @@ json to_json(const AnalysisResult& r) {
              {"delay_whole_samples", delay.whole},
              {"delay_fraction", delay.fraction},
              {"outer_break", "position (Eq. 15); S_peak_input and outer.input: plant input (command)"},
-             {"ignored", json::array({"friction", "load", "current limit", "noise", "quantisation", "jitter",
+             {"ignored", json::array({"friction", "load", "current limit", "noise", "quantisation", "jitter spread (its mean is in delay_samples)",
                                       "loss"})}};
   const auto& in = r.inner;
   json pole = in.pole.imag() == 0.0 ? json(in.pole.real()) : pole_json(in.pole);
@@ -416,7 +416,8 @@ std::string human_report(const AnalysisResult& r) {
                               : std::string(to_string(p.velocity_filter)) + " g_v = " + fmt(*p.velocity_bandwidth))
     << ", loop delay " << fmt(p.delay_samples) << " samples (" << delay.whole << " + " << fmt(delay.fraction)
     << ", exact ZoH)\n";
-  o << "  (friction, load, saturation, noise, jitter and loss are not in the linear model)\n\n";
+  o << "  (friction, load, saturation, noise, the jitter's spread and loss are not in the linear model; the jitter's"
+       " mean is in the loop delay)\n\n";
 
   const auto& in = r.inner;
   o << "inner loop (DOb, Eq. 7)\n";

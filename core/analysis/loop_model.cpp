@@ -3,11 +3,41 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "core/analysis/delayed_loop.hpp"
 #include "core/controller.hpp"
 
 namespace doblab::analysis {
+
+double mean_delay_samples(const DelayParams& d) {
+  // E[max(0, d + f + jitter)] for the jitter of link_model.hpp.
+  const double nominal = d.nominal_samples();
+  if (!d.jitter || !(d.jitter->scale > 0.0)) return nominal;
+  const double s = d.jitter->scale;
+  switch (d.jitter->distribution) {
+    case JitterDistribution::uniform:
+      return nominal + 0.5 * s;  // U[0, s)
+    case JitterDistribution::exponential:
+      return nominal + s;
+    case JitterDistribution::normal: {
+      // N(0, 1) clamped to ±3 (point masses at ±3), then max(0, ·): composite Simpson on [−3, 3].
+      constexpr int kSteps = 600;
+      const double h = 6.0 / kSteps;
+      auto pdf = [](double x) { return std::exp(-0.5 * x * x) / std::sqrt(2.0 * std::numbers::pi); };
+      auto value = [&](double x) { return std::max(0.0, nominal + s * x); };
+      double sum = 0.0;
+      for (int i = 0; i <= kSteps; ++i) {
+        const double x = -3.0 + i * h;
+        const double w = (i == 0 || i == kSteps) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+        sum += w * value(x) * pdf(x);
+      }
+      const double tail = 0.5 * std::erfc(3.0 / std::sqrt(2.0));  // P(N > 3) = P(N < −3)
+      return sum * h / 3.0 + tail * (value(3.0) + value(-3.0));
+    }
+  }
+  return nominal;
+}
 
 LoopParams LoopParams::from(const Scenario& s) {
   LoopParams p;
@@ -20,7 +50,8 @@ LoopParams LoopParams::from(const Scenario& s) {
   p.derivative_on = s.controller.derivative_on;
   p.velocity_bandwidth = s.plant.sensor.velocity_bandwidth;
   p.velocity_filter = s.plant.sensor.velocity_filter;
-  p.delay_samples = s.network.state_delay.nominal_samples() + s.network.command_delay.nominal_samples();
+  // Jitter enters the LTI prediction with its mean (it is not LTI; its spread is ignored).
+  p.delay_samples = mean_delay_samples(s.network.state_delay) + mean_delay_samples(s.network.command_delay);
   return p;
 }
 

@@ -46,6 +46,11 @@ struct LoopParams {
   bool digital_filter() const { return velocity_bandwidth && velocity_filter == VelocityFilter::digital; }
 };
 
+// Mean loop delay of one link in samples: nominal + the jitter's mean (uniform U[0, s): s/2,
+// exponential: s, normal N(0, s²) clamped to ±3s: by quadrature), the delay clipped at 0 as
+// link_model does.
+double mean_delay_samples(const DelayParams& d);
+
 enum class LoopBreak { none, position, plant_input, inner_open, inner_closed };
 
 // x[k+1] = A·x[k] + B·w[k],  y[k] = C·x[k] + D·w[k]   (B, C empty for a closed loop)
