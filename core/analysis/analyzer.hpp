@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/analysis/continuous.hpp"
+#include "core/analysis/dominant_mode.hpp"
 #include "core/analysis/frequency_response.hpp"
 #include "core/analysis/loop_model.hpp"
 #include "core/analysis/stability_intervals.hpp"
@@ -41,9 +42,16 @@ struct InnerLoopResult {
   double eq14_x_max = 0.0;
   bool eq13_holds = false;  // numerical ‖S_i‖∞ ≤ 1/Γ_S (and the loop stable)
   bool eq14_holds = false;
-  double x_max = 0.0;       // min(Eq. 13, Eq. 14)
-  double g_max = 0.0;       // x_max/(α·T_s)
-  double alpha_max = 0.0;   // x_max/(g·T_s)
+  // Eq. 13/14 limits of this loop (delay, filter, variant included): the largest x, α varied at
+  // the configured g, with the inner loop stable and the numerical peak within 1/Γ; equal to
+  // the closed forms when those apply; nullopt for delays beyond kDenseDelayStates.
+  std::optional<double> eq13_x_max_loop;
+  std::optional<double> eq14_x_max_loop;
+  double x_max = 0.0;       // min(Eq. 13, Eq. 14) of this loop (closed form when it applies)
+  double g_max = 0.0;       // x_max/(α·T_s), capped by the stable g interval (analyze)
+  double alpha_max = 0.0;   // x_max/(g·T_s), capped by the stable α interval (analyze)
+  std::string g_max_limited_by = "Eq. 13/14";
+  std::string alpha_max_limited_by = "Eq. 13/14";
 };
 
 struct OuterLoopResult {
@@ -54,6 +62,7 @@ struct OuterLoopResult {
   Peak s_peak_input;  // plant-input break
   Margins position;
   Margins input;
+  DominantMode dominant;  // ζ, ω_n, time constant, samples to change 10×
 };
 
 struct ContinuousResult {
@@ -80,8 +89,17 @@ struct AnalysisResult {
   std::vector<std::string> flags;  // failing constraints, in words
 };
 
-// Throws std::invalid_argument when Γ_S or Γ_T is outside (0, 1).
+// Throws std::invalid_argument naming the key when the loop is outside what the analysis
+// handles: total loop delay > kMaxAnalysisDelaySamples, x = α·g·T_s not in (0, 1e6], non-finite
+// or |gain| > 1e12.
+void check_analysis_range(const LoopParams& p);
+// Throws std::invalid_argument when Γ_S or Γ_T is outside (0, 1), or check_analysis_range fails.
 AnalysisResult analyze(const Scenario& s, const AnalysisOptions& options = {});
+
+// Largest x (α varied at p's g) with the inner loop stable and ‖S_i‖∞ (sensitivity) or ‖T_i‖∞
+// within `limit`; nullopt for delays beyond kDenseDelayStates.
+std::optional<double> inner_x_limit(const LoopParams& p, const PlantModel& velocity_plant, bool sensitivity,
+                                    double limit);
 
 // The pieces, reusable by `design` and the tests.
 InnerLoopResult analyze_inner(const LoopParams& p, const AnalysisOptions& options);

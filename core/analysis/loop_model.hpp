@@ -46,6 +46,11 @@ struct LoopParams {
   bool digital_filter() const { return velocity_bandwidth && velocity_filter == VelocityFilter::digital; }
 };
 
+// Mean loop delay of one link in samples: nominal + the jitter's mean (uniform U[0, s): s/2,
+// exponential: s, normal N(0, s²) clamped to ±3s: by quadrature), the delay clipped at 0 as
+// link_model does.
+double mean_delay_samples(const DelayParams& d);
+
 enum class LoopBreak { none, position, plant_input, inner_open, inner_closed };
 
 // x[k+1] = A·x[k] + B·w[k],  y[k] = C·x[k] + D·w[k]   (B, C empty for a closed loop)
@@ -90,5 +95,16 @@ std::vector<Pole> inner_poles(const LoopParams& p, const PlantModel& velocity_pl
 // A pole on the unit circle counts as unstable: stable ⇔ max |p| < 1 − kStabilityTolerance.
 constexpr double kStabilityTolerance = 1e-11;
 bool is_stable(const std::vector<Pole>& poles);
+
+// Up to kDenseDelayStates shift states the dense composition above is used (the reference,
+// O(N³) per eigenproblem); longer delays use the structural form of delayed_loop.hpp (O(N) per
+// stability test, O(N²) poles): same results to rounding (tested against each other).
+constexpr int kDenseDelayStates = 8;
+// The longest total loop delay the analysis accepts (d = 2000 takes a few seconds).
+constexpr double kMaxAnalysisDelaySamples = 2000.0;
+bool structured(const PlantModel& plant);
+// max |p| < 1 − kStabilityTolerance of the closed outer loop, without computing the poles for
+// long delays (argument principle).
+bool outer_stable(const LoopParams& p, const PlantModel& plant);
 
 }  // namespace doblab::analysis
