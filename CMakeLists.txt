@@ -167,3 +167,21 @@ if(DOBLAB_FUZZ)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()
+
+# ---- data location and install (DESIGN.md §10) ----
+# Executables find their data relative to themselves (core/install_layout.hpp): an installed
+# <prefix>/bin/doblab reads <prefix>/share/doblab; a build-tree executable reads the source tree
+# that this marker names. Nothing else points into the source or build tree.
+file(WRITE ${CMAKE_BINARY_DIR}/doblab-data-dir "${CMAKE_SOURCE_DIR}\n")
+set(DOBLAB_INSTALL_PROGRAMS doblab)
+foreach(exe doblab-plant doblab-controller doblab-monitor doblab-pingpong)
+  if(TARGET ${exe})
+    list(APPEND DOBLAB_INSTALL_PROGRAMS ${exe})
+  endif()
+endforeach()
+# The layout is fixed (bin/ and share/doblab/ under one prefix) because the executables derive
+# one from the other.
+install(TARGETS ${DOBLAB_INSTALL_PROGRAMS} RUNTIME DESTINATION bin)
+install(DIRECTORY config/ DESTINATION share/doblab/config)
+install(DIRECTORY idl/ DESTINATION share/doblab/idl)
+install(PROGRAMS scripts/plot_analysis.py DESTINATION share/doblab/scripts)

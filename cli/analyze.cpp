@@ -7,6 +7,7 @@
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/export_data.hpp"
 #include "core/config.hpp"
+#include "core/install_layout.hpp"
 
 namespace doblab::cli {
 
@@ -62,7 +63,7 @@ int cmd_analyze(const Args& args) {
     std::filesystem::create_directories(*export_dir);
     const auto files = analysis::export_analysis_data(r, *export_dir);
     std::cerr << "doblab analyze: wrote " << files.size() << " CSV files to " << *export_dir << "\n";
-    const std::string script = std::string(DOBLAB_SOURCE_DIR) + "/scripts/plot_analysis.py";
+    const std::string script = doblab::data_file("scripts/plot_analysis.py");
     const std::string python = "/usr/bin/python3";
     if (!std::filesystem::exists(python)) {
       std::cerr << "doblab analyze: warning: " << python << " not found; plots not rendered (CSV data written)\n";

@@ -42,6 +42,7 @@
 #include "cli/process.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/config.hpp"
+#include "core/install_layout.hpp"
 #include "core/simulator.hpp"
 
 namespace doblab::cli {
@@ -147,15 +148,7 @@ struct TempDir {
   TempDir& operator=(const TempDir&) = delete;
 };
 
-std::string bin_dir() {
-  std::error_code ec;
-  const auto self = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto dir = self.parent_path();
-    if (fs::exists(dir / "doblab-plant") && fs::exists(dir / "doblab-pingpong")) return dir.string();
-  }
-  return DOBLAB_BIN_DIR;
-}
+std::string bin_dir() { return doblab::bin_dir().string(); }  // nodes and ping-pong are siblings
 
 // ---------------------------------------------------------------- statistics
 double median(std::vector<double> v) {
@@ -807,7 +800,7 @@ int cmd_bench(const Args& args) {
   Plan plan;
   std::optional<std::string> out;
   std::optional<int> reps;
-  std::string config = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig6_regulation.yaml";
+  std::string config = doblab::data_file("config/paper/fig6_regulation.yaml");
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> std::string {

@@ -11,6 +11,7 @@
 #include "cli/process.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/config.hpp"
+#include "core/install_layout.hpp"
 
 namespace doblab::cli {
 
@@ -54,7 +55,7 @@ int cmd_demo(const Args& args) {
                  "lockstep run equals the in-process simulation bit for bit.\n";
     return 0;
   }
-  const std::string config = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig6_regulation.yaml";
+  const std::string config = doblab::data_file("config/paper/fig6_regulation.yaml");
   Args run_args{config};
   run_args.insert(run_args.end(), args.begin(), args.end());
   const ScenarioArgs parsed = parse_scenario_args(run_args);

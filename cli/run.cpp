@@ -25,6 +25,7 @@
 #include "cli/options.hpp"
 #include "cli/process.hpp"
 #include "core/config.hpp"
+#include "core/install_layout.hpp"
 #include "core/run_identity.hpp"
 #include "core/run_output.hpp"
 #include "core/runtime/session.hpp"
@@ -69,15 +70,8 @@ struct KillAt {
   bool done = false;
 };
 
-std::string bin_dir() {
-  std::error_code ec;
-  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto dir = self.parent_path();
-    if (std::filesystem::exists(dir / "doblab-plant")) return dir.string();
-  }
-  return DOBLAB_BIN_DIR;
-}
+// The nodes are the launcher's siblings, installed or in the build tree.
+std::string bin_dir() { return doblab::bin_dir().string(); }
 
 std::string describe(int status) {
   if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));

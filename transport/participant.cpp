@@ -8,6 +8,9 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
+
+#include "core/install_layout.hpp"
 
 namespace doblab::transport {
 
@@ -15,8 +18,12 @@ using namespace eprosima::fastdds::dds;
 using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
 
 std::string default_profile_path() {
-  if (const char* env = std::getenv("DOBLAB_DDS_PROFILE")) return env;
-  return std::string(DOBLAB_SOURCE_DIR) + "/config/dds/loopback.xml";
+  if (const char* env = std::getenv("DOBLAB_DDS_PROFILE")) {
+    static std::once_flag said;  // an explicit choice, so say it (once per process)
+    std::call_once(said, [env] { std::cerr << "doblab: DDS profile from DOBLAB_DDS_PROFILE=" << env << "\n"; });
+    return env;
+  }
+  return doblab::data_file("config/dds/loopback.xml");
 }
 
 namespace {
