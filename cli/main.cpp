@@ -26,6 +26,7 @@ const char* kHelp =
     "  bench             benchmarks against a bare Fast DDS baseline\n"
     "  demo              the paper's Fig. 6 regulation case, end to end\n"
     "  runs [--domain N] the doblab sessions alive on a DDS domain\n"
+    "  profile ...       write a Fast DDS host profile for nodes on several hosts\n"
     "\n"
     "`doblab COMMAND --help` describes each command; `doblab --version` prints the version.\n"
     "Exit codes: 0 ok, 1 failure (a node died, a record is incomplete), 2 bad input, 3 peers never\n"
@@ -39,7 +40,7 @@ int run_command(int argc, char** argv) {
   const std::map<std::string, int (*)(const Args&)> commands{
       {"simulate", cmd_simulate}, {"run", cmd_run},     {"analyze", cmd_analyze},
       {"design", cmd_design},     {"bench", cmd_bench}, {"demo", cmd_demo},
-      {"runs", cmd_runs}};
+      {"runs", cmd_runs},     {"profile", cmd_profile}};
   if (argc == 2 && !std::strcmp(argv[1], "--version")) {
     std::cout << "doblab " << doblab::version() << "\n";
     return 0;

@@ -2,7 +2,8 @@
 // runs on one, the controller and the monitor on the other, joined by a veth pair with
 // documentation addresses (198.51.100.0/24). Each node runs on its own with a UDP-only profile
 // bound to its host's address, so every loop sample crosses the veth link and no DDS traffic
-// touches any other interface. The lockstep run must still equal `simulate` bit for bit.
+// touches any other interface. The lockstep run must still equal `simulate` bit for bit. The host
+// profiles are written by `doblab profile`.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -58,41 +59,11 @@ struct TwoHosts {
   }
 };
 
-// UDPv4 only, bound to this host's address; discovery by unicast to both hosts.
-std::string host_profile(const std::string& self, const std::string& peer) {
-  auto locator = [](const std::string& a) { return "<locator><udpv4><address>" + a + "</address></udpv4></locator>"; };
-  return R"(<?xml version="1.0" encoding="UTF-8" ?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <profiles>
-    <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>host_udp</transport_id>
-        <type>UDPv4</type>
-        <interfaceWhiteList><address>)" +
-         self + R"(</address></interfaceWhiteList>
-      </transport_descriptor>
-    </transport_descriptors>
-    <participant profile_name="doblab_participant">
-      <rtps>
-        <useBuiltinTransports>false</useBuiltinTransports>
-        <userTransports><transport_id>host_udp</transport_id></userTransports>
-        <defaultUnicastLocatorList>)" +
-         locator(self) + R"(</defaultUnicastLocatorList>
-        <builtin>
-          <discovery_config>
-            <initialAnnouncements><count>10</count><period><sec>0</sec><nanosec>20000000</nanosec></period></initialAnnouncements>
-          </discovery_config>
-          <avoid_builtin_multicast>true</avoid_builtin_multicast>
-          <metatrafficUnicastLocatorList>)" +
-         locator(self) + R"(</metatrafficUnicastLocatorList>
-          <initialPeersList>)" +
-         locator(self) + locator(peer) + R"(</initialPeersList>
-        </builtin>
-      </rtps>
-    </participant>
-  </profiles>
-</dds>
-)";
+// The host profile as a user makes it: `doblab profile --self SELF --peer PEER [--udp-only] --out FILE`.
+void write_host_profile(const std::string& self, const std::string& peer, bool udp_only, const std::string& file) {
+  const auto r = run_command(doblab_bin() + " profile --self " + self + " --peer " + peer + (udp_only ? " --udp-only" : "") +
+                             " --out " + file);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
 }
 
 std::string bin(const std::string& name) { return std::string(DOBLAB_BIN_DIR) + "/" + name; }
@@ -105,11 +76,12 @@ TEST(MultiHost, PlantAndControllerOnTwoNamespacedHostsMatchSimulate) {
   if (!hosts.error.empty()) GTEST_SKIP() << "cannot create network namespaces here: " << hosts.error;
   TempDir dir;
   const std::string plant_xml = dir.str() + "/plant-host.xml", control_xml = dir.str() + "/control-host.xml";
-  std::ofstream(plant_xml) << host_profile(TwoHosts::kPlantAddress, TwoHosts::kControlAddress);
-  std::ofstream(control_xml) << host_profile(TwoHosts::kControlAddress, TwoHosts::kPlantAddress);
+  // UDP only: the plant's host must not reach the controller's over shared memory.
+  write_host_profile(TwoHosts::kPlantAddress, TwoHosts::kControlAddress, true, plant_xml);
+  write_host_profile(TwoHosts::kControlAddress, TwoHosts::kPlantAddress, true, control_xml);
   const std::string config = paper("fig6_regulation.yaml");
   const std::string common = " --config " + config + " --match-timeout 20 --set duration=0.3 --set network.domain=" +
-                             std::to_string(20 + ::getpid() % 150);
+                             std::to_string(160 + ::getpid() % 10);
   auto on = [&](const std::string& ns, const std::string& node, const std::string& xml, const std::string& extra) {
     return "timeout -k 5 120 ip netns exec " + ns + " " + bin(node) + common + " --set network.profile=" + xml + extra;
   };
@@ -137,4 +109,25 @@ TEST(MultiHost, PlantAndControllerOnTwoNamespacedHostsMatchSimulate) {
   long long bytes = 0, packets = 0;
   fields >> bytes >> packets;
   EXPECT_GE(packets, 3000) << stats.output;
+}
+
+// A profile from `doblab profile` bound to the loopback address loads into Fast DDS and carries the
+// loop, with and without shared memory, without namespaces (so without root): lockstep == simulate.
+TEST(MultiHost, DoblabProfileOnLoopbackCarriesTheLoopWithAndWithoutSharedMemory) {
+  TempDir dir;
+  const std::string config = paper("fig6_regulation.yaml");
+  const auto sim = run_command(doblab_bin() + " simulate " + config + " --set duration=0.05 --out " + dir.str() + "/sim");
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const std::string want = read_text(dir.str() + "/sim/trajectory.csv");
+  ASSERT_FALSE(want.empty());
+  for (const bool udp_only : {true, false}) {
+    const std::string xml = dir.str() + (udp_only ? "/udp.xml" : "/udp-shm.xml");
+    write_host_profile("127.0.0.1", "127.0.0.1", udp_only, xml);
+    const std::string out = dir.str() + (udp_only ? "/run-udp" : "/run-udp-shm");
+    const auto run = run_command("timeout -k 10 120 " + doblab_bin() + " run " + config +
+                                 " --set duration=0.05 --set network.domain=" + std::to_string(160 + ::getpid() % 10) +
+                                 " --set network.profile=" + xml + " --out " + out);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    EXPECT_TRUE(read_text(out + "/trajectory.csv") == want) << (udp_only ? "UDP only" : "UDP + SHM");
+  }
 }
