@@ -22,6 +22,7 @@ demo: build
 test: build
 	ctest --preset release --output-on-failure
 	bash scripts/sanitize-test.sh
+	BUILD=$(BUILD) bash scripts/docker-test.sh
 
 bench: build
 	./$(BUILD)/doblab bench

@@ -1,0 +1,44 @@
+# doblab in containers (DESIGN.md §10): a build stage that compiles and `cmake --install`s doblab,
+# and a slim runtime stage with the runtime libraries only. Plain Dockerfile syntax (no BuildKit
+# extensions), so the legacy builder of Debian's docker.io builds it. Build context: the repository
+# root, e.g. `docker build -f docker/Dockerfile -t doblab .` (see docker/README.md).
+ARG BASE_IMAGE=debian:bookworm
+
+FROM ${BASE_IMAGE} AS build
+ENV DEBIAN_FRONTEND=noninteractive
+# GTest and benchmark only because the top-level CMakeLists finds them; no test is built here.
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends \
+      cmake g++ make pkg-config fastddsgen \
+      libfastrtps-dev libfastcdr-dev libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
+      libgtest-dev libbenchmark-dev \
+ && rm -rf /var/lib/apt/lists/*
+WORKDIR /src
+COPY CMakeLists.txt CMakePresets.json ./
+COPY idl idl
+COPY core core
+COPY transport transport
+COPY plant plant
+COPY controller controller
+COPY monitor monitor
+COPY cli cli
+COPY bench bench
+COPY tests tests
+COPY config config
+COPY scripts scripts
+# Two jobs: the image builds on machines where other work shares the cores.
+RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release \
+ && cmake --build /build -j2 --target doblab doblab-plant doblab-controller doblab-monitor doblab-pingpong \
+ && cmake --install /build --prefix /opt/doblab
+
+FROM ${BASE_IMAGE}
+ENV DEBIAN_FRONTEND=noninteractive
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends libfastrtps2.9 libfastcdr1 libyaml-cpp0.7 \
+ && apt-get clean \
+ && rm -rf /var/lib/apt/lists/*
+COPY --from=build /opt/doblab /opt/doblab
+COPY docker/doblab-node.sh /opt/doblab/bin/doblab-node
+ENV PATH=/opt/doblab/bin:/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+WORKDIR /results
+ENTRYPOINT ["/opt/doblab/bin/doblab-node"]

@@ -1,0 +1,219 @@
+#!/usr/bin/env bash
+# The docker test (issue 11, DESIGN.md §10): builds the doblab image, runs plant, controller and
+# monitor in three containers (docker/compose.yaml) on a shortened paper Fig. 6 regulation case and
+# requires the monitor's trajectory.csv to equal `doblab simulate` byte for byte.
+#
+# Runs with Debian packages only and no registry: docker.io, docker-compose and debootstrap from
+# apt; the base image is made with debootstrap from the apt mirror and `docker import`ed (kept
+# between runs); this script starts dockerd itself (no systemd) and always tears down what it set
+# up: the compose project, dockerd (by pid), docker's iptables chains and rules, docker0 and the
+# compose bridge, ip_forward. Every docker network is in 198.51.100.0/24 (daemon.json written
+# before dockerd starts). Prints "SKIP: reason" and exits 0 only when no engine can run here.
+#
+# usage: scripts/docker-test.sh        (env: BUILD=build dir with doblab, default ./build)
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BUILD=${BUILD:-$ROOT/build}
+case "$BUILD" in /*) ;; *) BUILD=$ROOT/$BUILD ;; esac
+IMAGE=doblab:docker-test
+BASE=local/debian:bookworm
+PROJECT=doblabtest
+DURATION=0.2                 # 2000 lockstep samples at T_s = 1e-4 s
+DOMAIN=160                   # the bridge network is private; any domain works, this one is ours
+SOCK=/run/doblab-docker-test.sock
+PIDFILE=/run/doblab-docker-test.pid
+T0=$(date +%s)
+
+say() { echo "docker-test [$(( $(date +%s) - T0 )) s]: $*"; }
+skip() { echo "SKIP: docker test: $*"; exit 0; }
+fail() { echo "FAIL: docker test: $*" >&2; exit 1; }
+
+[ "$(id -u)" -eq 0 ] || skip "needs root to run a Docker engine (uid $(id -u))"
+[ -x "$BUILD/doblab" ] || fail "$BUILD/doblab not found: build first (make build)"
+[ -e /sys/fs/cgroup ] || skip "no /sys/fs/cgroup: a container engine cannot run here"
+
+# One docker test at a time on this machine (they would share docker0 and the iptables chains).
+exec 9>/run/lock/doblab-docker-test.lock
+flock -w 900 9 || fail "another docker test held /run/lock/doblab-docker-test.lock for 15 min"
+
+# ---------------------------------------------------------------- the apt mirror
+mirror=""
+for f in /etc/apt/sources.list.d/*.sources; do
+  [ -e "$f" ] || continue
+  mirror=$(awk '/^URIs:/ {for (i = 2; i <= NF; i++) if ($i !~ /security/) {print $i; exit}}' "$f")
+  [ -n "$mirror" ] && break
+done
+if [ -z "$mirror" ]; then
+  mirror=$(cat /etc/apt/sources.list /etc/apt/sources.list.d/*.list 2>/dev/null |
+           awk '$1 == "deb" {for (i = 2; i <= NF; i++) if ($i ~ /^https?:\/\// && $i !~ /security/) {print $i; exit}}')
+fi
+[ -n "$mirror" ] || fail "no Debian mirror found in /etc/apt/sources.list{,.d}"
+mirror_host=${mirror#*://}
+mirror_host=${mirror_host%%/*}
+mirror_host=${mirror_host%%:*}
+mirror_ips=$(getent ahostsv4 "$mirror_host" | awk '{print $1}' | sort -u)
+[ -n "$mirror_ips" ] || fail "cannot resolve the apt mirror host $mirror_host"
+for ip in $mirror_ips; do
+  case "$ip" in
+    198.51.100.*) fail "the apt mirror $mirror_host resolves to $ip, inside 198.51.100.0/24 where docker's networks go" ;;
+    127.*) fail "the apt mirror $mirror_host is $ip (loopback): containers cannot reach it" ;;
+  esac
+done
+mirror_ip=$(echo "$mirror_ips" | head -1)
+say "apt mirror $mirror ($mirror_host = $mirror_ip)"
+
+# ---------------------------------------------------------------- packages
+missing=()
+for p in docker.io docker-compose debootstrap iptables; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  say "installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  timeout 300 apt-get update -qq || skip "apt-get update failed: cannot install a Docker engine"
+  timeout 600 apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null ||
+    skip "apt-get install ${missing[*]} failed: cannot install a Docker engine"
+fi
+DOCKER=/usr/bin/docker  # the client of Debian's engine (legacy builder, no buildx needed)
+command -v dockerd >/dev/null || skip "dockerd missing after installing docker.io"
+[ -x "$DOCKER" ] || DOCKER=$(command -v docker)
+export DOCKER_HOST=unix://$SOCK DOCKER_BUILDKIT=0 COMPOSE_DOCKER_CLI_BUILD=0
+
+# ---------------------------------------------------------------- engine, with teardown
+ip link show docker0 >/dev/null 2>&1 && fail "docker0 exists already: another Docker engine runs here; stop it first"
+for ip in $(ip -4 -o addr show | awk '{print $4}'); do
+  case "$ip" in 198.51.100.*) fail "this host already uses $ip: docker's networks would collide" ;; esac
+done
+forward_before=$(cat /proc/sys/net/ipv4/ip_forward)
+bridges_before=$(ip -o link show type bridge 2>/dev/null | awk -F': ' '{print $2}' | sort)
+forward_policy_before=$(iptables -S FORWARD 2>/dev/null | awk '$1 == "-P" {print $3}')
+daemon_json_backup=""
+if [ -e /etc/docker/daemon.json ]; then
+  daemon_json_backup=$(mktemp /tmp/doblab-daemon-json.XXXXXX)
+  cp /etc/docker/daemon.json "$daemon_json_backup"
+fi
+WORK=$(mktemp -d /tmp/doblab-docker-test.XXXXXX)
+dockerd_pid=""
+
+remove_iptables() {
+  local t chain rule
+  for t in filter nat; do
+    # Rules of the built-in chains that jump into docker's chains or name its bridges...
+    iptables -t "$t" -S 2>/dev/null | grep -E '^-A (INPUT|FORWARD|OUTPUT|PREROUTING|POSTROUTING) ' |
+      grep -E 'DOCKER|docker0|br-[0-9a-f]{12}|198\.51\.100\.' | while read -r rule; do
+        # shellcheck disable=SC2086
+        iptables -t "$t" -D ${rule#-A } 2>/dev/null || true
+      done
+    # ...then docker's own chains.
+    for chain in $(iptables -t "$t" -S 2>/dev/null | awk '$1 == "-N" && $2 ~ /^DOCKER/ {print $2}'); do
+      iptables -t "$t" -F "$chain" 2>/dev/null || true
+    done
+    for chain in $(iptables -t "$t" -S 2>/dev/null | awk '$1 == "-N" && $2 ~ /^DOCKER/ {print $2}'); do
+      iptables -t "$t" -X "$chain" 2>/dev/null || true
+    done
+  done
+  [ -n "$forward_policy_before" ] && iptables -P FORWARD "$forward_policy_before" 2>/dev/null || true
+}
+
+teardown() {
+  local rc=$?
+  set +e
+  if [ -n "$dockerd_pid" ] && kill -0 "$dockerd_pid" 2>/dev/null; then
+    (cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results timeout 60 \
+      docker-compose -p "$PROJECT" -f compose.yaml down --remove-orphans -t 5 >/dev/null 2>&1)
+    kill -TERM "$dockerd_pid" 2>/dev/null
+    for _ in $(seq 1 100); do kill -0 "$dockerd_pid" 2>/dev/null || break; sleep 0.2; done
+    kill -0 "$dockerd_pid" 2>/dev/null && kill -KILL "$dockerd_pid" 2>/dev/null
+  fi
+  remove_iptables
+  ip link del docker0 2>/dev/null
+  for br in $(ip -o link show type bridge 2>/dev/null | awk -F': ' '{print $2}' | grep -E '^br-[0-9a-f]{12}$'); do
+    echo "$bridges_before" | grep -qx "$br" || ip link del "$br" 2>/dev/null  # only the ones made now
+  done
+  echo "$forward_before" > /proc/sys/net/ipv4/ip_forward
+  if [ -n "$daemon_json_backup" ]; then
+    cp "$daemon_json_backup" /etc/docker/daemon.json && rm -f "$daemon_json_backup"
+  fi
+  rm -f "$SOCK" "$PIDFILE"
+  rm -rf "$WORK"
+  say "torn down (dockerd stopped, iptables chains, docker0 and the compose bridge removed, ip_forward=$forward_before)"
+  exit "$rc"
+}
+trap teardown EXIT
+trap 'exit 130' INT TERM
+
+mkdir -p /etc/docker
+cat > /etc/docker/daemon.json <<EOF
+{
+  "bip": "198.51.100.241/28",
+  "default-address-pools": [{"base": "198.51.100.128/26", "size": 28}],
+  "storage-driver": "overlay2",
+  "ipv6": false,
+  "features": {"buildkit": false}
+}
+EOF
+say "starting dockerd (daemon.json: bip 198.51.100.241/28, pools 198.51.100.128/26)"
+dockerd --config-file /etc/docker/daemon.json -H "$DOCKER_HOST" --pidfile "$PIDFILE" >"$WORK/dockerd.log" 2>&1 &
+dockerd_pid=$!
+for _ in $(seq 1 150); do
+  "$DOCKER" info >/dev/null 2>&1 && break
+  kill -0 "$dockerd_pid" 2>/dev/null || break
+  sleep 0.2
+done
+if ! "$DOCKER" info >/dev/null 2>&1; then
+  tail -5 "$WORK/dockerd.log" >&2
+  skip "dockerd did not come up within 30 s (log above): no container engine can run here"
+fi
+say "dockerd $("$DOCKER" version -f '{{.Server.Version}}') up (pid $dockerd_pid)"
+
+# ---------------------------------------------------------------- base image, cached
+if ! "$DOCKER" image inspect "$BASE" >/dev/null 2>&1; then
+  say "making $BASE with debootstrap --variant=minbase bookworm from $mirror"
+  timeout 900 debootstrap --variant=minbase bookworm "$WORK/rootfs" "$mirror" >"$WORK/debootstrap.log" 2>&1 ||
+    { tail -20 "$WORK/debootstrap.log" >&2; fail "debootstrap failed"; }
+  rm -rf "$WORK"/rootfs/var/cache/apt/archives/*.deb "$WORK"/rootfs/var/lib/apt/lists/*
+  tar -C "$WORK/rootfs" -c . | timeout 300 "$DOCKER" import - "$BASE" >/dev/null
+  rm -rf "$WORK/rootfs"
+else
+  say "$BASE present (cached)"
+fi
+
+# ---------------------------------------------------------------- image
+say "building $IMAGE (legacy builder, BASE_IMAGE=$BASE, --add-host $mirror_host:$mirror_ip)"
+timeout 1200 "$DOCKER" build -f "$ROOT/docker/Dockerfile" --build-arg "BASE_IMAGE=$BASE" \
+  --add-host "$mirror_host:$mirror_ip" -t "$IMAGE" "$ROOT" >"$WORK/build.log" 2>&1 ||
+  { tail -30 "$WORK/build.log" >&2; fail "docker build failed"; }
+say "image $IMAGE: $("$DOCKER" image inspect -f '{{.Size}}' "$IMAGE" | awk '{printf "%.0f MB", $1 / 1e6}')," \
+    "base $BASE: $("$DOCKER" image inspect -f '{{.Size}}' "$BASE" | awk '{printf "%.0f MB", $1 / 1e6}')"
+
+# ---------------------------------------------------------------- run: three containers
+mkdir -p "$WORK/results"
+say "docker-compose up: plant, controller, monitor on 198.51.100.0/28 (duration=$DURATION)"
+run_start=$(date +%s.%N)
+set +e
+(cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results DOBLAB_SET="duration=$DURATION network.domain=$DOMAIN" \
+  timeout 300 docker-compose -p "$PROJECT" -f compose.yaml up --no-build --abort-on-container-exit \
+  --exit-code-from monitor) >"$WORK/compose.log" 2>&1
+up_rc=$?
+set -e
+run_end=$(date +%s.%N)
+grep -E "doblab-(plant|controller|monitor|node)|samples" "$WORK/compose.log" | sed 's/^/  /' | head -30
+[ "$up_rc" -eq 0 ] || { tail -40 "$WORK/compose.log" >&2; fail "docker-compose up exited $up_rc"; }
+say "compose run took $(awk "BEGIN {printf \"%.1f\", $run_end - $run_start}") s"
+
+# The loop crossed the container network: the plant sent at least one packet per state sample.
+plant_tx=$(grep -o 'doblab-node: plant eth0 rx_packets [0-9]* tx_packets [0-9]*' "$WORK/compose.log" | awk '{print $NF}' | tail -1)
+[ -n "$plant_tx" ] || fail "the plant container did not report its eth0 counters"
+[ "$plant_tx" -ge 2000 ] || fail "the plant container sent $plant_tx packets, fewer than its 2000 state samples"
+say "plant container eth0: $plant_tx packets sent"
+
+# ---------------------------------------------------------------- the check
+"$BUILD/doblab" simulate "$ROOT/config/paper/fig6_regulation.yaml" --set "duration=$DURATION" \
+  --out "$WORK/sim" >/dev/null
+got="$WORK/results/run/trajectory.csv"
+[ -s "$got" ] || fail "the monitor wrote no $got"
+rows=$(($(wc -l < "$got") - 1))
+cmp -s "$got" "$WORK/sim/trajectory.csv" ||
+  fail "the three-container lockstep run differs from doblab simulate ($(cmp "$got" "$WORK/sim/trajectory.csv" | head -1))"
+say "PASS: three-container lockstep trajectory ($rows samples) == doblab simulate, byte for byte"
