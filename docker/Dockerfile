@@ -14,6 +14,8 @@ RUN apt-get update \
       libgtest-dev libbenchmark-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
+# What the build reads, nothing else: a change elsewhere (docs, docker/, scripts) keeps the
+# compiled layer cached.
 COPY CMakeLists.txt CMakePresets.json ./
 COPY idl idl
 COPY core core
@@ -25,7 +27,7 @@ COPY cli cli
 COPY bench bench
 COPY tests tests
 COPY config config
-COPY scripts scripts
+COPY scripts/plot_analysis.py scripts/
 # Two jobs: the image builds on machines where other work shares the cores.
 RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release \
  && cmake --build /build -j2 --target doblab doblab-plant doblab-controller doblab-monitor doblab-pingpong \

@@ -10,8 +10,16 @@
 # compose bridge, ip_forward. Every docker network is in 198.51.100.0/24 (daemon.json written
 # before dockerd starts). Prints "SKIP: reason" and exits 0 only when no engine can run here.
 #
-# usage: scripts/docker-test.sh        (env: BUILD=build dir with doblab, default ./build)
+# usage: scripts/docker-test.sh [--bench]   (env: BUILD=build dir with doblab, default ./build)
+#   --bench  then, on the same engine, docker/bench-compose.sh: lockstep rate across containers
+#            against bare doblab-pingpong across the same two containers
 set -euo pipefail
+BENCH=0
+case "${1:-}" in
+  "") ;;
+  --bench) BENCH=1 ;;
+  *) echo "usage: scripts/docker-test.sh [--bench]" >&2; exit 2 ;;
+esac
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BUILD=${BUILD:-$ROOT/build}
@@ -217,3 +225,9 @@ rows=$(($(wc -l < "$got") - 1))
 cmp -s "$got" "$WORK/sim/trajectory.csv" ||
   fail "the three-container lockstep run differs from doblab simulate ($(cmp "$got" "$WORK/sim/trajectory.csv" | head -1))"
 say "PASS: three-container lockstep trajectory ($rows samples) == doblab simulate, byte for byte"
+
+if [ "$BENCH" -eq 1 ]; then
+  say "bench: docker/bench-compose.sh"
+  DOBLAB_IMAGE=$IMAGE DOCKER=$DOCKER timeout 900 bash "$ROOT/docker/bench-compose.sh" ||
+    fail "docker/bench-compose.sh failed"
+fi
