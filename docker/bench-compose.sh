@@ -9,16 +9,17 @@
 #      --role ping in the plant container and --role pong in the controller container on the
 #      same UDP-only host profiles (DOBLAB_DDS_PROFILE) and the loop's QoS (best effort, the
 #      scenarios' network.lockstep_qos default), COUNT exchanges.
-#   3. Prints both rates and their ratio; repeats REPS times and reports the medians.
+#   3. Prints both rates and their ratio; repeats REPS times and reports the medians (the ratio's
+#      median is over the per-run ratios, each from one pair of runs minutes apart at most).
 #
 # Needs a running engine (DOCKER_HOST) and the image (DOBLAB_IMAGE, default doblab:latest):
 # scripts/docker-test.sh --bench provides both and tears them down afterwards.
-# usage: docker/bench-compose.sh [DURATION=1] [REPS=3]
+# usage: docker/bench-compose.sh [DURATION=1] [REPS=5]
 set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 DURATION=${1:-1}
-REPS=${2:-3}
+REPS=${2:-5}
 COUNT=$(awk "BEGIN {printf \"%d\", $DURATION / 1e-4}")  # as many exchanges as loop samples
 IMAGE=${DOBLAB_IMAGE:-doblab:latest}
 PROJECT=doblabbench
@@ -41,10 +42,11 @@ json_field() {  # FILE-or-STRING  python-expression-on-j
 
 loop_rates=()
 base_rates=()
+ratios=()
 for rep in $(seq 1 "$REPS"); do
   rm -rf "$WORK/results"
   mkdir -p "$WORK/results"
-  compose up -d --no-build >/dev/null 2>&1
+  compose up -d --no-build >"$WORK/up.log" 2>&1 || { cat "$WORK/up.log" >&2; echo "FAIL: bench-compose: compose up" >&2; exit 1; }
   monitor=$(compose ps -q monitor)
   plant=$(compose ps -q plant)
   controller=$(compose ps -q controller)
@@ -59,14 +61,14 @@ for rep in $(seq 1 "$REPS"); do
   base=$(json_field "$ping" 'j["exchanges_per_second"]')
   compose down --remove-orphans -t 2 >/dev/null 2>&1
 
+  ratio=$(awk "BEGIN {printf \"%.3f\", $loop / $base}")
   loop_rates+=("$loop")
   base_rates+=("$base")
-  echo "bench-compose rep $rep: lockstep $loop steps/s across containers, ping-pong $base exchanges/s," \
-       "ratio $(awk "BEGIN {printf \"%.3f\", $loop / $base}")"
+  ratios+=("$ratio")
+  printf 'bench-compose rep %d: lockstep %.0f steps/s across containers, bare ping-pong %.0f exchanges/s, ratio %s\n' \
+    "$rep" "$loop" "$base" "$ratio"
 done
 
 median() { printf '%s\n' "$@" | sort -g | awk '{v[NR] = $1} END {print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2)}'; }
-ml=$(median "${loop_rates[@]}")
-mb=$(median "${base_rates[@]}")
-echo "bench-compose: median of $REPS: lockstep $ml steps/s, bare ping-pong $mb exchanges/s," \
-     "ratio $(awk "BEGIN {printf \"%.3f\", $ml / $mb}") (target >= 0.9); $COUNT samples/exchanges per run"
+printf 'bench-compose: medians of %d runs (%d samples / exchanges each): lockstep %.0f steps/s, bare ping-pong %.0f exchanges/s, ratio %s (median of the per-run ratios; target >= 0.9)\n' \
+  "$REPS" "$COUNT" "$(median "${loop_rates[@]}")" "$(median "${base_rates[@]}")" "$(median "${ratios[@]}")"

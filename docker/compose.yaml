@@ -5,7 +5,8 @@
 #   docker-compose -f docker/compose.yaml up --abort-on-container-exit --exit-code-from monitor
 # Results: the monitor's run directory, ${DOBLAB_RESULTS:-./results}/${DOBLAB_RUN:-run} (next to
 # this file by default). Variables: DOBLAB_IMAGE, BASE_IMAGE, DOBLAB_SCENARIO (a path inside the
-# container; ../config is mounted at /scenarios), DOBLAB_SET ("key=value key=value" for all nodes).
+# container; ../config is mounted at /scenarios), DOBLAB_SET ("key=value key=value" for all nodes),
+# DOBLAB_LINGER (docker/doblab-node.sh).
 version: "2.4"
 
 x-node: &node
@@ -17,6 +18,7 @@ x-node: &node
   environment: &env
     DOBLAB_SCENARIO: ${DOBLAB_SCENARIO:-/opt/doblab/share/doblab/config/paper/fig6_regulation.yaml}
     DOBLAB_SET: ${DOBLAB_SET:-}
+    DOBLAB_LINGER: ${DOBLAB_LINGER:-20}
 
 services:
   plant:

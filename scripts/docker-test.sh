@@ -144,6 +144,11 @@ teardown() {
     cp "$daemon_json_backup" /etc/docker/daemon.json && rm -f "$daemon_json_backup"
   fi
   rm -f "$SOCK" "$PIDFILE"
+  if [ "$rc" -ne 0 ] && [ -d "$WORK" ]; then  # keep the evidence of a failure
+    rm -rf /tmp/doblab-docker-test-failed && mkdir -p /tmp/doblab-docker-test-failed
+    cp -r "$WORK"/results "$WORK"/sim "$WORK"/*.log /tmp/doblab-docker-test-failed/ 2>/dev/null
+    say "kept the results and logs of this failure in /tmp/doblab-docker-test-failed"
+  fi
   rm -rf "$WORK"
   say "torn down (dockerd stopped, iptables chains, docker0 and the compose bridge removed, ip_forward=$forward_before)"
   exit "$rc"
@@ -207,7 +212,13 @@ up_rc=$?
 set -e
 run_end=$(date +%s.%N)
 grep -E "doblab-(plant|controller|monitor|node)|samples" "$WORK/compose.log" | sed 's/^/  /' | head -30
-[ "$up_rc" -eq 0 ] || { tail -40 "$WORK/compose.log" >&2; fail "docker-compose up exited $up_rc"; }
+if [ "$up_rc" -ne 0 ]; then
+  tail -40 "$WORK/compose.log" >&2
+  echo "the monitor's run directory:" >&2
+  ls -l "$WORK/results/run" >&2 || true
+  tail -5 "$WORK/results/run/events.jsonl" >&2 || true
+  fail "docker-compose up exited $up_rc"
+fi
 say "compose run took $(awk "BEGIN {printf \"%.1f\", $run_end - $run_start}") s"
 
 # The loop crossed the container network: the plant sent at least one packet per state sample.
@@ -227,6 +238,9 @@ cmp -s "$got" "$WORK/sim/trajectory.csv" ||
 say "PASS: three-container lockstep trajectory ($rows samples) == doblab simulate, byte for byte"
 
 if [ "$BENCH" -eq 1 ]; then
+  # The bench's project needs the same subnet: remove this one's network first.
+  (cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results timeout 60 \
+    docker-compose -p "$PROJECT" -f compose.yaml down --remove-orphans -t 5 >/dev/null 2>&1)
   say "bench: docker/bench-compose.sh"
   DOBLAB_IMAGE=$IMAGE DOCKER=$DOCKER timeout 900 bash "$ROOT/docker/bench-compose.sh" ||
     fail "docker/bench-compose.sh failed"
