@@ -8,6 +8,7 @@
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/export_data.hpp"
 #include "core/config.hpp"
+#include "core/install_layout.hpp"
 
 namespace doblab::cli {
 
@@ -70,7 +71,7 @@ int cmd_analyze(const Args& args) {
     if (ec) throw std::runtime_error("cannot create " + *export_dir + ": " + ec.message());
     const auto files = analysis::export_analysis_data(r, *export_dir);  // throws naming path + errno
     std::cerr << "doblab analyze: wrote " << files.size() << " files to " << *export_dir << "\n";
-    const std::string script = std::string(DOBLAB_SOURCE_DIR) + "/scripts/plot_analysis.py";
+    const std::string script = doblab::data_file("scripts/plot_analysis.py");
     const std::string python = "/usr/bin/python3";
     if (!std::filesystem::exists(python)) {
       std::cerr << "doblab analyze: warning: " << python << " not found; plots not rendered (CSV data written)\n";

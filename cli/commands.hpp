@@ -17,5 +17,6 @@ int cmd_bench(const Args& args);
 int cmd_demo(const Args& args);
 int cmd_runs(const Args& args);
 int cmd_sweep(const Args& args);
+int cmd_profile(const Args& args);
 
 }  // namespace doblab::cli

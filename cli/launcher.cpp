@@ -17,6 +17,7 @@
 
 #include "cli/options.hpp"
 #include "cli/process.hpp"
+#include "core/install_layout.hpp"
 #include "core/run_identity.hpp"
 #include "core/runtime/session.hpp"
 #include "transport/launcher_link.hpp"
@@ -34,15 +35,8 @@ struct Child {
   bool stopped_by_us = false;  // --kill fault or shutdown
 };
 
-std::string bin_dir() {
-  std::error_code ec;
-  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto dir = self.parent_path();
-    if (std::filesystem::exists(dir / "doblab-plant")) return dir.string();
-  }
-  return DOBLAB_BIN_DIR;
-}
+// The nodes are the launcher's siblings, installed or in the build tree.
+std::string bin_dir() { return doblab::bin_dir().string(); }
 
 // Removes Fast DDS shared-memory segments that no live process uses (left by killed nodes).
 void clean_shared_memory() {
