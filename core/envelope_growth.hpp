@@ -3,7 +3,8 @@
 //   windows     W samples each; the envelope of window i is E_i = max |e| over it;
 //   fit         least squares of ln E_i against the window centre, over the usable windows:
 //               before the first sample that is not linear (current limit reached, divergence
-//               bound) and above the rounding floor (E_i > 1e-11·max(E_0, E_1, E_2), where a decayed
+//               bound, |q|, |v| or |I| beyond the bounds at which the engines reject samples)
+//               and above the rounding floor (E_i > 1e-11·max(E_0, E_1, E_2), where a decayed
 //               error is only noise), skipping the first half of them (the transient of the
 //               faster modes); at least 3 windows;
 //   class       growing if rate·L > +0.05, decaying if < −0.05 (the fitted envelope changed by

@@ -6,6 +6,7 @@
 
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/dominant_mode.hpp"
+#include "core/sample_check.hpp"
 
 namespace doblab {
 
@@ -53,7 +54,13 @@ void observe_and_predict(const Scenario& s, const std::vector<TrajectoryRow>& ro
   const auto& limit = s.plant.current_limit;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     e[i] = rows[i].q_ref - rows[i].q;
-    if (usable == rows.size() && limit && std::abs(rows[i].current) >= *limit * (1.0 - 1e-12)) usable = i;
+    // The linear loop ends at the current limit, and where the engines stop closing the loop:
+    // states or commands beyond the physical bounds are rejected (sample_check.hpp).
+    const auto& w = rows[i];
+    const bool saturated = limit && std::abs(w.current) >= *limit * (1.0 - 1e-12);
+    const bool absurd = std::abs(w.q) > kAbsurdPosition || std::abs(w.qdot) > kAbsurdPosition ||
+                        std::abs(w.v_meas) > kAbsurdPosition || std::abs(w.current) > kAbsurdCurrent;
+    if (usable == rows.size() && (saturated || absurd)) usable = i;
   }
   out.observed = envelope_growth(e, envelope_window(angle, usable), usable);
 }

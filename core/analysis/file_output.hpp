@@ -1,19 +1,18 @@
-// Checked output files: the whole content is written to PATH.tmp.<pid>, flushed (fsync), closed
-// and renamed over PATH, and every step is checked, so a full disk or an unwritable directory is
-// an error naming the path and the errno text — never a truncated file reported as written.
+// Checked output files for the analysis tools: the whole content goes through AtomicFile
+// (core/atomic_file.hpp: temporary file, every write checked, fsync, close, rename), so a full
+// disk or an unwritable directory is an OutputError "cannot write PATH: <step>: <strerror>" —
+// never a truncated file reported as written.
 #pragma once
 
-#include <stdexcept>
 #include <string>
+
+#include "core/atomic_file.hpp"
 
 namespace doblab::analysis {
 
-class OutputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using OutputError = doblab::OutputError;
 
-// Throws OutputError("cannot write PATH: <strerror>").
+// Throws OutputError naming the path and the errno text.
 void write_file_checked(const std::string& path, const std::string& content);
 
 }  // namespace doblab::analysis

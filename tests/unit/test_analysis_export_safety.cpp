@@ -104,9 +104,8 @@ TEST(AnalysisExportSafety, FailedWritesExitOneNamingThePathNeverWrote) {
   fs::create_directories(dir / "out" / "root_locus_alpha.csv");
   CliRun r = run_argv({"analyze", kFig5, "--export", (dir / "out").string()}, dir);
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("cannot write " + (dir / "out" / "root_locus_alpha.csv").string() + ": Is a directory"),
-            std::string::npos)
-      << r.out;
+  EXPECT_NE(r.out.find("cannot write " + (dir / "out" / "root_locus_alpha.csv").string()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Is a directory"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("wrote"), std::string::npos) << r.out;
   // An export "directory" below a regular file.
   std::ofstream(dir / "plain") << "x";
@@ -127,7 +126,9 @@ TEST(AnalysisExportSafety, RangesThatUsedToHangAreRejectedOrFast) {
   EXPECT_NE(r.out.find("--max-bandwidth must be <= 100/T_s"), std::string::npos) << r.out;
   r = run_argv({"analyze", kFig5, "--set", "controller.dob.bandwidth=1e308"}, dir);
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("the analysis handles 0 < x <= 1e6"), std::string::npos) << r.out;
+  // (the config loader bounds the bandwidth first now; the analysis' own range check is the
+  // second line of defence)
+  EXPECT_NE(r.out.find("controller.dob.bandwidth"), std::string::npos) << r.out;
   r = run_argv({"analyze", kFig5, "--set", "network.command_delay.samples=100", "--json"}, dir);
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("\"max_pole_modulus\""), std::string::npos);
