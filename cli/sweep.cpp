@@ -17,6 +17,7 @@
 #include "core/analysis/file_output.hpp"
 #include "core/analysis/sweep.hpp"
 #include "core/config.hpp"
+#include "core/install_layout.hpp"
 
 namespace doblab::cli {
 
@@ -255,7 +256,7 @@ int cmd_sweep(const Args& args) {
     }
     std::cout << "\n";
   }
-  const std::string script = std::string(DOBLAB_SOURCE_DIR) + "/scripts/plot_sweep.py";
+  const std::string script = doblab::data_file("scripts/plot_sweep.py");
   const std::string python = "/usr/bin/python3";
   if (!std::filesystem::exists(python) || !std::filesystem::exists(script)) {
     std::cerr << "doblab sweep: warning: " << python << " or " << script << " missing; map not rendered\n";
