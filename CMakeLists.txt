@@ -185,3 +185,62 @@ install(TARGETS ${DOBLAB_INSTALL_PROGRAMS} RUNTIME DESTINATION bin)
 install(DIRECTORY config/ DESTINATION share/doblab/config)
 install(DIRECTORY idl/ DESTINATION share/doblab/idl)
 install(PROGRAMS scripts/plot_analysis.py scripts/plot_sweep.py DESTINATION share/doblab/scripts)
+
+# ---- dashboard: HTTP + Server-Sent Events (Debian's cpp-httplib), live feed, replay; no DDS ----
+# The page (web/) and uPlot (npm, pinned by web/package-lock.json) are embedded into the binaries:
+# `npm ci` runs in the build tree only when its node_modules is missing or the lock file changed.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_program(NPM npm REQUIRED)
+set(DOBLAB_WEB_BUILD ${CMAKE_BINARY_DIR}/web)
+set(DOBLAB_UPLOT_DIST ${DOBLAB_WEB_BUILD}/node_modules/uplot/dist)
+add_custom_command(
+  OUTPUT ${DOBLAB_UPLOT_DIST}/uPlot.iife.min.js ${DOBLAB_UPLOT_DIST}/uPlot.min.css
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${DOBLAB_WEB_BUILD}
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/web/package.json ${CMAKE_SOURCE_DIR}/web/package-lock.json
+          ${DOBLAB_WEB_BUILD}
+  COMMAND ${NPM} ci --prefix ${DOBLAB_WEB_BUILD} --no-audit --no-fund --ignore-scripts
+  COMMAND ${CMAKE_COMMAND} -E touch ${DOBLAB_UPLOT_DIST}/uPlot.iife.min.js ${DOBLAB_UPLOT_DIST}/uPlot.min.css
+  DEPENDS ${CMAKE_SOURCE_DIR}/web/package.json ${CMAKE_SOURCE_DIR}/web/package-lock.json
+  COMMENT "npm ci: web front-end dependencies (uPlot)"
+  VERBATIM)
+set(DOBLAB_WEB_FILES
+  "/index.html|text/html|${CMAKE_SOURCE_DIR}/web/index.html"
+  "/app.js|text/javascript|${CMAKE_SOURCE_DIR}/web/app.js"
+  "/app.css|text/css|${CMAKE_SOURCE_DIR}/web/app.css"
+  "/uPlot.iife.min.js|text/javascript|${DOBLAB_UPLOT_DIST}/uPlot.iife.min.js"
+  "/uPlot.min.css|text/css|${DOBLAB_UPLOT_DIST}/uPlot.min.css")
+set(DOBLAB_WEB_DEPS)
+foreach(entry IN LISTS DOBLAB_WEB_FILES)
+  string(REPLACE "|" ";" parts "${entry}")
+  list(GET parts 2 path)
+  list(APPEND DOBLAB_WEB_DEPS ${path})
+endforeach()
+list(JOIN DOBLAB_WEB_FILES "@@" DOBLAB_WEB_FILES_ARG)
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/generated/web_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_BINARY_DIR}/generated/web_assets.cpp "-DFILES=${DOBLAB_WEB_FILES_ARG}"
+          -P ${CMAKE_SOURCE_DIR}/dashboard/embed_assets.cmake
+  DEPENDS ${DOBLAB_WEB_DEPS} ${CMAKE_SOURCE_DIR}/dashboard/embed_assets.cmake
+  COMMENT "embedding the dashboard page"
+  VERBATIM)
+file(GLOB DOBLAB_DASHBOARD_SRC CONFIGURE_DEPENDS dashboard/*.cpp)
+add_library(doblab_dashboard STATIC ${DOBLAB_DASHBOARD_SRC} ${CMAKE_BINARY_DIR}/generated/web_assets.cpp)
+target_link_libraries(doblab_dashboard PUBLIC doblab_core Threads::Threads PRIVATE PkgConfig::HTTPLIB)
+target_compile_options(doblab_dashboard PRIVATE ${DOBLAB_WARNINGS})
+target_link_libraries(doblab PRIVATE doblab_dashboard)
+target_link_libraries(unit_tests PRIVATE doblab_dashboard PkgConfig::HTTPLIB)
+
+# Browser tests: Debian's headless Chromium driven by playwright-core (npm, tests/browser/); the
+# test installs its npm packages itself when they are missing and never downloads a browser.
+find_program(CHROMIUM chromium)
+find_program(NODE node)
+if(CHROMIUM AND NODE)
+  add_test(NAME browser_dashboard_replay
+           COMMAND ${NODE} ${CMAKE_SOURCE_DIR}/tests/browser/run.mjs replay
+                   --doblab ${CMAKE_BINARY_DIR}/doblab --chromium ${CHROMIUM}
+                   --source ${CMAKE_SOURCE_DIR} --artifacts ${CMAKE_BINARY_DIR}/browser-artifacts)
+  set_tests_properties(browser_dashboard_replay PROPERTIES LABELS browser TIMEOUT 240 RUN_SERIAL TRUE)
+else()
+  message(WARNING "chromium or node not found: the dashboard browser tests are not registered")
+endif()

@@ -18,5 +18,7 @@ int cmd_demo(const Args& args);
 int cmd_runs(const Args& args);
 int cmd_sweep(const Args& args);
 int cmd_profile(const Args& args);
+int cmd_dashboard(const Args& args);
+int cmd_plot(const Args& args);
 
 }  // namespace doblab::cli

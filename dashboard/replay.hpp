@@ -1,0 +1,25 @@
+// The replay payload of one run directory, as GET /api/run/I serves it and `doblab plot` reads it:
+//   meta        name, run id, mode, command, T_s, α, g_DOb, x = α·g·T_s, directory, summary.json;
+//   series      series_json of decimate_minmax(points, max_points) (the last sample is kept);
+//   events      every event (events.jsonl + launcher.jsonl) with k and t;
+//   stats       latency histogram and p50/p99/max over every sample, counters by reason;
+//   prediction  predicted_verdict (+ predicted_response when the full scenario is known), or
+//               {"error": …} when the analysis cannot be made.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "core/scenario.hpp"
+#include "dashboard/run_reader.hpp"
+
+namespace doblab::dashboard {
+
+// `scenario` overrides the run directory's own (scenario.resolved.yaml / summary.json).
+nlohmann::json replay_payload(const RunDirectory& r, std::size_t max_points,
+                              const std::optional<Scenario>& scenario = std::nullopt);
+
+// Run metadata from a scenario (live: the monitor's; replay: the run directory's).
+nlohmann::json scenario_meta(const Scenario& s);
+
+}  // namespace doblab::dashboard

@@ -1,0 +1,49 @@
+// RunDirectory: what `doblab dashboard` and `doblab plot` replay from a run directory (DESIGN.md §6):
+//   trajectory.csv   required; columns found by header name (k, t, q required; q_ref, current,
+//                    current_applied, tau_dis, tau_dis_hat optional);
+//   timing.csv       optional (runs only): command_latency_us, deadline_miss, watchdog, late per k,
+//                    turned into the cumulative counters of SeriesPoint;
+//   events.jsonl     optional: one JSON object per line ({k, source, kind, detail});
+//   launcher.jsonl   optional: launcher records ({kind, node, t}), placed at k = round(t/T_s);
+//   summary.json     optional: metrics, timing figures, the scenario block;
+//   scenario.resolved.yaml  optional: the full scenario (reference and load for the prediction).
+// A malformed file is a RunDirError naming the file and the line.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/scenario.hpp"
+#include "dashboard/series.hpp"
+
+namespace doblab::dashboard {
+
+class RunDirError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct RunDirectory {
+  std::string dir;
+  std::vector<SeriesPoint> points;    // every sample, in k order
+  std::vector<nlohmann::json> events; // {k, t, source, kind, detail}
+  nlohmann::json summary = nlohmann::json::object();
+  std::optional<Scenario> scenario;   // from scenario.resolved.yaml
+  bool has_timing = false;
+  bool has_controller = false;        // trajectory.csv carried q_ref/current/tau_dis_hat
+  double sample_time = 0.0;           // from the scenario, the summary, or the t column
+};
+
+RunDirectory read_run_directory(const std::string& dir);
+
+// Decimation for display: at most max_points samples, per bucket the samples holding min q,
+// max q and the bucket's last sample (all real samples, so envelopes and the last row survive).
+std::vector<SeriesPoint> decimate_minmax(const std::vector<SeriesPoint>& pts, std::size_t max_points);
+
+// Latency statistics over every sample of the run.
+LatencyStats latency_stats(const RunDirectory& r);
+
+}  // namespace doblab::dashboard

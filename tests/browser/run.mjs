@@ -1,0 +1,238 @@
+// Browser tests of the doblab dashboard: Debian's headless Chromium driven by playwright-core
+// (npm, pinned by package-lock.json; it never downloads a browser: executablePath is the Debian
+// binary). Installs its npm packages itself (npm ci into the artifacts' parent) when missing.
+//
+//   node run.mjs replay --doblab BIN --chromium PATH --source SRC --artifacts DIR
+//       a simulate run and a `doblab run --kill controller@0.3` run (watchdog trip, fault),
+//       served by `doblab dashboard`, overlaid;
+//   node run.mjs live   --doblab BIN --chromium PATH --source SRC --artifacts DIR
+//       the page during a real `doblab run --dashboard` (realtime, 1 kHz, 3 s, a controller kill).
+//
+// Checks: no console errors; every panel receives data; the plotted q series' last values equal
+// the run's trajectory.csv rows with the same k; the event/fault markers are drawn; a screenshot
+// is written to DIR. Every wait is bounded; every process started here is ended by its pid.
+import { spawn, spawnSync } from "node:child_process";
+import fs from "node:fs";
+import os from "node:os";
+import path from "node:path";
+import { createRequire } from "node:module";
+import { fileURLToPath } from "node:url";
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const argv = process.argv.slice(2);
+const which = argv[0];
+const opt = (name, dflt) => {
+  const i = argv.indexOf("--" + name);
+  return i >= 0 ? argv[i + 1] : dflt;
+};
+const doblab = opt("doblab");
+const chromium = opt("chromium", "/usr/bin/chromium");
+const source = opt("source", path.resolve(here, "../.."));
+const artifacts = path.resolve(opt("artifacts", "browser-artifacts"));
+if (!["replay", "live"].includes(which) || !doblab) {
+  console.error("usage: node run.mjs replay|live --doblab BIN [--chromium PATH] [--source DIR] [--artifacts DIR]");
+  process.exit(2);
+}
+fs.mkdirSync(artifacts, { recursive: true });
+
+let passed = 0, failed = 0;
+const check = (ok, what, detail = "") => {
+  if (ok) passed++;
+  else failed++;
+  console.log(`${ok ? "ok  " : "FAIL"} ${what}${detail ? ": " + detail : ""}`);
+};
+
+// ---- playwright-core, installed next to the artifacts if missing ----
+function loadPlaywright() {
+  const prefix = path.join(path.dirname(artifacts), "browser-node");
+  const mod = path.join(prefix, "node_modules", "playwright-core");
+  const lock = fs.readFileSync(path.join(here, "package-lock.json"), "utf8");
+  const stamp = path.join(prefix, ".lock-copy");
+  if (!fs.existsSync(mod) || !fs.existsSync(stamp) || fs.readFileSync(stamp, "utf8") !== lock) {
+    fs.mkdirSync(prefix, { recursive: true });
+    fs.copyFileSync(path.join(here, "package.json"), path.join(prefix, "package.json"));
+    fs.copyFileSync(path.join(here, "package-lock.json"), path.join(prefix, "package-lock.json"));
+    console.log(`installing playwright-core into ${prefix} (npm ci)`);
+    const r = spawnSync("npm", ["ci", "--prefix", prefix, "--no-audit", "--no-fund", "--ignore-scripts"], {
+      stdio: "inherit", timeout: 300000, env: { ...process.env, PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD: "1" },
+    });
+    if (r.status !== 0) throw new Error("npm ci of playwright-core failed");
+    fs.writeFileSync(stamp, lock);
+  }
+  return createRequire(path.join(prefix, "package.json"))("playwright-core");
+}
+
+// ---- processes ----
+const children = [];
+function start(exe, args, logName) {
+  const log = fs.openSync(path.join(artifacts, logName), "w");
+  const p = spawn(exe, args, { stdio: ["ignore", "pipe", log] });
+  children.push(p);
+  p.out = "";
+  p.stdout.on("data", (d) => { p.out += d.toString(); fs.appendFileSync(path.join(artifacts, logName), d); });
+  p.exited = new Promise((res) => p.on("exit", (code, sig) => res({ code, sig })));
+  return p;
+}
+async function waitFor(fn, ms, what) {
+  const t0 = Date.now();
+  for (;;) {
+    const v = await fn();
+    if (v) return v;
+    if (Date.now() - t0 > ms) throw new Error(`timed out after ${ms} ms waiting for ${what}`);
+    await new Promise((r) => setTimeout(r, 100));
+  }
+}
+function runSync(args, what) {
+  const r = spawnSync(doblab, args, { encoding: "utf8", timeout: 120000 });
+  fs.writeFileSync(path.join(artifacts, what + ".log"), (r.stdout || "") + (r.stderr || ""));
+  if (r.status !== 0) throw new Error(`doblab ${args.join(" ")} failed (exit ${r.status}); see ${what}.log`);
+}
+function cleanup() {
+  for (const p of children) {
+    if (p.exitCode === null && p.signalCode === null) {
+      try { process.kill(p.pid, "SIGTERM"); } catch {}
+    }
+  }
+}
+process.on("exit", cleanup);
+
+// ---- trajectory.csv rows by k ----
+function readTrajectory(file) {
+  const lines = fs.readFileSync(file, "utf8").trim().split("\n");
+  const h = lines[0].split(",");
+  const ik = h.indexOf("k"), iq = h.indexOf("q");
+  const rows = new Map();
+  for (const l of lines.slice(1)) {
+    const f = l.split(",");
+    rows.set(Number(f[ik]), Number(f[iq]));
+  }
+  return rows;
+}
+
+// ---- the page ----
+const TIME_PANELS = ["position", "error", "current", "disturbance", "counters", "watchdog"];
+async function openPage(pw, url) {
+  const browser = await pw.chromium.launch({
+    executablePath: chromium, headless: true,
+    args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
+  });
+  const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+  const consoleErrors = [];
+  page.on("console", (m) => { if (m.type() === "error") consoleErrors.push(m.text()); });
+  page.on("pageerror", (e) => consoleErrors.push(String(e)));
+  page.on("requestfailed", (r) => { if (!r.url().includes("/api/live")) consoleErrors.push("request failed: " + r.url()); });
+  await page.goto(url, { waitUntil: "load", timeout: 30000 });
+  return { browser, page, consoleErrors };
+}
+
+function checkPage(snap, trajectories, consoleErrors, minMarkerKinds) {
+  check(consoleErrors.length === 0, "no console errors", consoleErrors.join(" | "));
+  check(snap.errors.length === 0, "page reported no errors", snap.errors.join(" | "));
+  for (const name of TIME_PANELS) {
+    const p = snap.panels[name];
+    check(p && p.points > 0 && p.series > 0, `panel ${name} has data`, JSON.stringify(p));
+  }
+  check(snap.panels.latency && snap.panels.latency.count > 0, "latency histogram has data", JSON.stringify(snap.panels.latency));
+  check(snap.panels.rejections && snap.panels.rejections.rows > 0, "rejections table has rows", JSON.stringify(snap.panels.rejections));
+  check(snap.panels.events && snap.panels.events.rows > 0, "events table has rows", JSON.stringify(snap.panels.events));
+  trajectories.forEach((rows, i) => {
+    const s = snap.series[i];
+    const n = s.k.length;
+    check(n > 0, `run ${i}: q series plotted`, `${n} points`);
+    let same = 0, detail = "";
+    const lastK = Math.max(...rows.keys());
+    for (let j = Math.max(0, n - 5); j < n; j++) {
+      const want = rows.get(s.k[j]);
+      if (want !== undefined && want === s.q[j]) same++;
+      else detail += ` k=${s.k[j]}: page ${s.q[j]} csv ${want}`;
+    }
+    check(same === Math.min(5, n), `run ${i}: last ${Math.min(5, n)} plotted q values equal trajectory.csv`, detail);
+    check(s.k[n - 1] === lastK, `run ${i}: the plot ends at the csv's last row`, `page k=${s.k[n - 1]} csv k=${lastK}`);
+  });
+  // Each marker is drawn on every time axis.
+  check(snap.events >= minMarkerKinds && snap.markers >= snap.events * TIME_PANELS.length,
+        "event/fault markers drawn on every time axis", `${snap.events} events, ${snap.markers} markers drawn`);
+}
+
+async function replayTest(pw) {
+  const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "doblab-browser-"));
+  const cfg = path.join(source, "config/paper/fig6_regulation.yaml");
+  const domain = 170 + (process.pid % 10);
+  try {
+    runSync(["simulate", cfg, "--out", path.join(tmp, "sim")], "simulate");
+    runSync(["run", cfg, "--out", path.join(tmp, "run"), "--set", `network.domain=${domain}`, "--kill", "controller@0.3"], "run");
+    // --config: these run directories have no scenario.resolved.yaml; the prediction needs the reference.
+    const dash = start(doblab, ["dashboard", path.join(tmp, "sim"), path.join(tmp, "run"), "--http", "0", "--timeout", "180",
+                                "--config", cfg], "dashboard.log");
+    const url = await waitFor(() => (dash.out.match(/http:\/\/\S+/) || [])[0], 30000, "the dashboard's URL");
+    check(url.startsWith("http://127.0.0.1:"), "dashboard binds 127.0.0.1 by default", url);
+    const { browser, page, consoleErrors } = await openPage(pw, url);
+    await page.waitForFunction(() => window.__doblab && window.__doblab.ready && window.__doblab.panels.events, null, { timeout: 30000 });
+    await page.waitForTimeout(300);
+    const snap = await page.evaluate(() => window.__doblab);
+    checkPage(snap, [readTrajectory(path.join(tmp, "sim", "trajectory.csv")), readTrajectory(path.join(tmp, "run", "trajectory.csv"))],
+              consoleErrors, 2);
+    check(snap.panels.position.series === 6, "position panel: q_ref, q and the linear model's q per run",
+          `${snap.panels.position.series} series`);
+    const kinds = await page.evaluate(() => Array.from(document.querySelectorAll("#events td")).map((td) => td.textContent));
+    check(kinds.includes("watchdog_trip") && kinds.includes("fault_injected"), "watchdog trip and injected fault listed");
+    const verdicts = await page.evaluate(() => Array.from(document.querySelectorAll(".verdict-stable, .verdict-unstable")).map((e) => e.textContent));
+    check(verdicts.length >= 2 && verdicts.every((v) => v.startsWith("stable")), "predicted verdict shown for each run", verdicts.join(" | "));
+    const shot = path.join(artifacts, "dashboard-replay.png");
+    await page.screenshot({ path: shot, fullPage: true });
+    check(fs.statSync(shot).size > 20000, "screenshot written", shot);
+    await browser.close();
+    process.kill(dash.pid, "SIGTERM");
+    const ex = await Promise.race([dash.exited, new Promise((r) => setTimeout(() => r(null), 5000))]);
+    check(ex && ex.code === 0, "dashboard stops cleanly on SIGTERM", JSON.stringify(ex));
+  } finally {
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+}
+
+async function liveTest(pw) {
+  const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "doblab-browser-live-"));
+  const cfg = path.join(source, "config/paper/fig6_regulation.yaml");
+  const domain = 170 + ((process.pid + 5) % 10);
+  try {
+    const run = start(doblab, ["run", cfg, "--out", path.join(tmp, "run"), "--dashboard", "0",
+                               "--set", `network.domain=${domain}`, "--set", "mode=realtime",
+                               "--set", "sample_time=0.001", "--set", "duration=3.0",
+                               "--kill", "controller@1.5"], "live-run.log");
+    const log = path.join(artifacts, "live-run.log");
+    const url = await waitFor(() => {
+      const text = run.out + (fs.existsSync(log) ? fs.readFileSync(log, "utf8") : "");
+      return (text.match(/dashboard[^\n]*?(http:\/\/127\.0\.0\.1:\d+\/)/) || [])[1];
+    }, 30000, "the monitor's dashboard URL");
+    check(Boolean(url), "doblab run --dashboard prints the URL", url);
+    const { browser, page, consoleErrors } = await openPage(pw, url);
+    await page.waitForFunction(() => window.__doblab && window.__doblab.samplesMessages > 3, null, { timeout: 30000 });
+    const during = await page.evaluate(() => window.__doblab.series[0].k.length);
+    check(during > 0, "samples arrive during the run", `${during} points`);
+    await page.screenshot({ path: path.join(artifacts, "dashboard-live-during.png"), fullPage: true });
+    await page.waitForFunction(() => window.__doblab.ended === true, null, { timeout: 60000 });
+    await page.waitForTimeout(300);
+    const ex = await Promise.race([run.exited, new Promise((r) => setTimeout(() => r(null), 60000))]);
+    check(ex !== null, "doblab run ends", JSON.stringify(ex));
+    const snap = await page.evaluate(() => window.__doblab);
+    checkPage(snap, [readTrajectory(path.join(tmp, "run", "trajectory.csv"))], consoleErrors, 2);
+    const shot = path.join(artifacts, "dashboard-live.png");
+    await page.screenshot({ path: shot, fullPage: true });
+    check(fs.statSync(shot).size > 20000, "screenshot written", shot);
+    await browser.close();
+  } finally {
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+}
+
+try {
+  const pw = loadPlaywright();
+  if (which === "replay") await replayTest(pw);
+  else await liveTest(pw);
+} catch (e) {
+  failed++;
+  console.log("FAIL " + (e && e.stack ? e.stack : e));
+}
+cleanup();
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);

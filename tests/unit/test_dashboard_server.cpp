@@ -1,0 +1,236 @@
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "dashboard/assets.hpp"
+#include "dashboard/server.hpp"
+#include "dashboard_sse_parse.hpp"
+
+using namespace doblab::dashboard;
+using doblab::test::take_sse;
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Pushes n plant+controller samples as fast as it can; returns pushes per second.
+double produce(LiveFeed& feed, std::int64_t k0, std::int64_t n) {
+  const double t0 = now_s();
+  for (std::int64_t k = k0; k < k0 + n; ++k) {
+    ControllerPoint c;
+    c.k = k;
+    c.q_ref = 1.0;
+    feed.push_controller(c);
+    PlantPoint p;
+    p.k = k;
+    p.t = 1e-4 * static_cast<double>(k);
+    p.q = 1e-6 * static_cast<double>(k);
+    p.latency_us = 60.0;
+    feed.push_plant(p);
+  }
+  return static_cast<double>(n) / (now_s() - t0);
+}
+
+// A client that sends the request and then never reads: its socket buffers fill up.
+int stalled_client(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  int small = 4096;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  const std::string req = "GET /api/live HTTP/1.1\r\nHost: 127.0.0.1\r\nAccept: text/event-stream\r\n\r\n";
+  if (::send(fd, req.data(), req.size(), 0) != static_cast<ssize_t>(req.size())) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+}  // namespace
+
+TEST(DashboardServer, ParsesAddrPort) {
+  EXPECT_EQ(parse_http_address("8080"), (std::pair<std::string, int>{"127.0.0.1", 8080}));
+  EXPECT_EQ(parse_http_address("0.0.0.0:9"), (std::pair<std::string, int>{"0.0.0.0", 9}));
+  EXPECT_EQ(parse_http_address("::1:0"), (std::pair<std::string, int>{"::1", 0}));
+  EXPECT_THROW(parse_http_address("70000"), std::invalid_argument);
+  EXPECT_THROW(parse_http_address("localhost:"), std::invalid_argument);
+  EXPECT_THROW(parse_http_address(":80"), std::invalid_argument);
+  EXPECT_THROW(parse_http_address("80x"), std::invalid_argument);
+}
+
+TEST(DashboardServer, ServesThePageRunsAndIsReadOnly) {
+  DashboardServer server;
+  server.add_run({{"meta", {{"name", "a"}}}});
+  const int port = server.start();
+  ASSERT_GT(port, 0);
+  EXPECT_EQ(server.url(), "http://127.0.0.1:" + std::to_string(port) + "/");
+  httplib::Client cli("127.0.0.1", port);
+  auto page = cli.Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+  EXPECT_NE(page->body.find("uPlot.iife.min.js"), std::string::npos);
+  auto uplot = cli.Get("/uPlot.iife.min.js");
+  ASSERT_TRUE(uplot);
+  EXPECT_EQ(uplot->status, 200);
+  EXPECT_EQ(uplot->body.size(), find_asset("/uPlot.iife.min.js")->data.size());
+  EXPECT_GT(uplot->body.size(), 10000u);
+  auto info = cli.Get("/api/info");
+  ASSERT_TRUE(info);
+  const auto j = nlohmann::json::parse(info->body);
+  EXPECT_EQ(j["mode"], "replay");
+  EXPECT_EQ(j["runs"], 1);
+  auto run = cli.Get("/api/run/0");
+  ASSERT_TRUE(run);
+  EXPECT_EQ(nlohmann::json::parse(run->body)["meta"]["name"], "a");
+  EXPECT_EQ(cli.Get("/api/run/1")->status, 404);
+  EXPECT_EQ(cli.Get("/api/live")->status, 404);  // replay has no live feed
+  EXPECT_EQ(cli.Post("/api/run/0", "x", "text/plain")->status, 405);
+  // The same port again is an error, not a shared port.
+  ServerOptions o;
+  o.port = port;
+  DashboardServer second(o);
+  EXPECT_THROW(second.start(), std::runtime_error);
+}
+
+TEST(DashboardServer, LiveStreamIsServerSentEventsWithColumnarSamples) {
+  FeedConfig fc;
+  fc.tick_s = 0.02;
+  LiveFeed feed(fc);
+  feed.set_meta({{"name", "sse"}});
+  feed.start();
+  DashboardServer server;
+  server.attach_feed(&feed);
+  const int port = server.start();
+  httplib::Client cli("127.0.0.1", port);
+  cli.set_read_timeout(5, 0);
+  std::string buf, content_type;
+  std::vector<doblab::test::SseMessage> msgs;
+  std::thread producer([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    produce(feed, 0, 500);
+  });
+  const double deadline = now_s() + 10.0;
+  auto res = cli.Get(
+      "/api/live",
+      [&](const httplib::Response& r) {
+        content_type = r.get_header_value("Content-Type");
+        return true;
+      },
+      [&](const char* data, std::size_t n) {
+        buf.append(data, n);
+        for (auto& m : take_sse(buf)) msgs.push_back(std::move(m));
+        std::int64_t last = -1;
+        for (const auto& m : msgs) {
+          if (m.event == "samples" && !m.data["k"].empty()) last = m.data["k"].back();
+        }
+        return last < 499 && now_s() < deadline;  // stop reading once the newest sample came
+      });
+  producer.join();
+  EXPECT_EQ(content_type, "text/event-stream");
+  ASSERT_GE(msgs.size(), 2u);
+  EXPECT_EQ(msgs[0].event, "meta");
+  EXPECT_EQ(msgs[0].data["name"], "sse");
+  std::int64_t prev_id = -1, last_k = -1;
+  for (const auto& m : msgs) {
+    ASSERT_FALSE(m.id.empty());
+    if (m.event != "samples") continue;
+    EXPECT_GT(std::stoll(m.id), prev_id);
+    prev_id = std::stoll(m.id);
+    for (const auto& c : series_columns()) ASSERT_TRUE(m.data.contains(c)) << c;
+    ASSERT_EQ(m.data["q"].size(), m.data["k"].size());
+    for (std::size_t i = 0; i < m.data["k"].size(); ++i) {
+      const std::int64_t k = m.data["k"][i];
+      ASSERT_GT(k, last_k);
+      last_k = k;
+      ASSERT_DOUBLE_EQ(m.data["q"][i].get<double>(), 1e-6 * static_cast<double>(k));
+      ASSERT_DOUBLE_EQ(m.data["latency_us"][i].get<double>(), 60.0);
+    }
+  }
+  EXPECT_EQ(last_k, 499);
+  server.stop();
+  feed.stop();
+}
+
+// A stalled client is dropped and the producer never waits for it. The producer's push rate
+// with a reading client and with a stalled one is measured and reported (tests never assert
+// times); what is asserted is that the stalled client is dropped and every push returned.
+TEST(DashboardServer, StalledClientIsDroppedWhileTheProducerKeepsItsRate) {
+  FeedConfig fc;
+  fc.tick_s = 0.02;
+  fc.max_points_per_second = 2000;  // ≈ 300 kB/s of SSE: far more than a stalled 4 KiB socket takes
+  fc.burst_points = 200;
+  fc.max_client_bytes = 64 * 1024;
+  LiveFeed feed(fc);
+  feed.start();
+  ServerOptions so;
+  so.send_buffer_bytes = 4096;
+  so.write_timeout_s = 30;  // longer than the test: the drop must come from the feed's queue bound
+  DashboardServer server(so);
+  server.attach_feed(&feed);
+  const int port = server.start();
+
+  // Reading client first: its rate is the reference.
+  httplib::Client reader("127.0.0.1", port);
+  std::atomic<bool> stop_reading{false};
+  std::atomic<std::int64_t> read_bytes{0};
+  std::thread reading([&] {
+    reader.Get("/api/live", [&](const char*, std::size_t n) {
+      read_bytes += static_cast<std::int64_t>(n);
+      return !stop_reading.load();
+    });
+  });
+  for (int i = 0; i < 200 && feed.stats().clients == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(feed.stats().clients, 1);
+  const std::int64_t n = 100000;
+  std::int64_t k = 0;
+  double with_reader = 0.0;
+  for (int round = 0; round < 5; ++round, k += n) {
+    with_reader += produce(feed, k, n) / 5.0;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const int fd = stalled_client(port);
+  ASSERT_GE(fd, 0);
+  for (int i = 0; i < 200 && feed.stats().clients < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(feed.stats().clients, 2);
+  double with_stalled = 0.0;
+  int rounds = 0;
+  for (; rounds < 200 && (feed.stats().clients_dropped == 0 || rounds < 5); ++rounds, k += n) {
+    with_stalled += produce(feed, k, n);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  with_stalled /= rounds;
+  const auto s = feed.stats();
+  EXPECT_EQ(s.clients_dropped, 1);
+  EXPECT_EQ(s.clients, 1);  // the reader is still there
+  EXPECT_EQ(s.plant_pushed + s.controller_pushed + s.overflow, 2 * k);  // every push returned
+  const std::int64_t before = read_bytes.load();
+  produce(feed, k, 1000);
+  for (int i = 0; i < 100 && read_bytes.load() == before; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_GT(read_bytes.load(), before);  // and still receiving
+  stop_reading = true;
+  produce(feed, k + 1000, 1000);
+  reading.join();
+  ::close(fd);
+  server.stop();
+  feed.stop();
+  std::printf("producer: %.3g samples/s with a reading client, %.3g with a stalled one too (ratio %.2f); "
+              "feed overflow %lld of %lld records (the feed drains at its tick, the producer here runs unpaced)\n",
+              with_reader, with_stalled, with_stalled / with_reader, static_cast<long long>(s.overflow),
+              static_cast<long long>(2 * k));
+  RecordProperty("producer_rate_reading_client", std::to_string(with_reader));
+  RecordProperty("producer_rate_stalled_client", std::to_string(with_stalled));
+}

@@ -1,0 +1,357 @@
+// doblab dashboard front end: one page for live runs (Server-Sent Events from /api/live) and
+// replayed run directories (/api/run/I, several overlaid). Plots with uPlot (bundled, no CDN).
+// Every time axis is t [s] of the run; events and faults are drawn as markers on every one of them.
+// window.__doblab exposes what is drawn (per panel point counts, the plotted series, markers) to
+// the browser tests.
+"use strict";
+
+(function () {
+  const COLORS = ["#175cd3", "#c4320a", "#067647", "#6941c6", "#b54708", "#0e7090"];
+  const EVENT_COLORS = {
+    fault_injected: "#b42318", fault_start: "#b42318", fault_end: "#f97066", watchdog_trip: "#dc6803",
+    watchdog_recover: "#12b76a", error: "#7a271a", rejected: "#c11574", mode: "#98a2b3", end: "#667085",
+  };
+  // the run start and end are the edges of the time axis anyway
+  const SHOW_MARKER = (e) => e.kind !== "mode" && e.kind !== "end";
+
+  const state = {
+    mode: null, runs: [], charts: {}, ended: false, dirty: false,
+    test: { ready: false, errors: [], panels: {}, series: [], markers: 0, samplesMessages: 0, stats: 0 },
+  };
+  window.__doblab = state.test;
+
+  const $ = (id) => document.getElementById(id);
+  const fmt = (v, d = 4) => (v === null || v === undefined || Number.isNaN(v)) ? "—"
+    : (typeof v === "number" ? (Math.abs(v) >= 1e5 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(3) : +v.toPrecision(d)) : String(v));
+  const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" }[c]));
+
+  // ---------------- runs ----------------
+  const COLS = ["k", "t", "q_ref", "q", "current", "current_applied", "tau_dis", "tau_hat", "latency_us",
+                "misses", "late", "watchdog", "lost", "overruns", "ctrl_missed"];
+  function newRun(i) {
+    const cols = {};
+    COLS.forEach((c) => (cols[c] = []));
+    return { index: i, color: COLORS[i % COLORS.length], meta: {}, prediction: null, stats: null, events: [], cols };
+  }
+  function appendSeries(run, s) {
+    for (const c of COLS) {
+      const src = s[c] || [];
+      const dst = run.cols[c];
+      for (let i = 0; i < src.length; i++) dst.push(src[i]);
+    }
+  }
+  const label = (run) => (state.runs.length > 1 ? ` [${run.meta.name || "run " + run.index}${run.meta.command ? " · " + run.meta.command : ""}]` : "");
+
+  // ---------------- panels ----------------
+  // Each panel: unit (y axis label) and, per run, its series: [column or fn, name, dashed].
+  const err = (c, i) => (c.q_ref[i] == null || c.q[i] == null ? null : c.q_ref[i] - c.q[i]);
+  const PANELS = {
+    position: { unit: "position [rad]", series: [["q_ref", "q_ref [rad]", true], ["q", "q [rad]", false]], prediction: true },
+    error: { unit: "error [rad]", series: [[err, "e [rad]", false]] },
+    current: { unit: "current [A]", series: [["current", "I commanded [A]", false], ["current_applied", "I applied [A]", true]] },
+    disturbance: { unit: "torque [N·m]", series: [["tau_dis", "τ_dis [N·m]", false], ["tau_hat", "τ̂ [N·m]", true]] },
+    counters: { unit: "samples", series: [["misses", "deadline misses", false], ["late", "late commands", true],
+                                          ["lost", "telemetry lost", false], ["overruns", "controller overruns", true]] },
+    watchdog: { unit: "state", series: [["watchdog", "watchdog safe state", false]], step: true, height: 140,
+                range: [-0.05, 1.15] },
+  };
+
+  function markerPlugin() {
+    return {
+      hooks: {
+        draw: [(u) => {
+          const ctx = u.ctx;
+          const { top, height } = u.bbox;
+          ctx.save();
+          let n = 0;
+          for (const run of state.runs) {
+            for (const e of run.events) {
+              if (!SHOW_MARKER(e)) continue;
+              const x = u.valToPos(e.t, "x", true);
+              if (x < u.bbox.left || x > u.bbox.left + u.bbox.width) continue;
+              ctx.strokeStyle = EVENT_COLORS[e.kind] || "#475467";
+              ctx.lineWidth = 1.5 * devicePixelRatio;
+              ctx.setLineDash([4 * devicePixelRatio, 3 * devicePixelRatio]);
+              ctx.beginPath();
+              ctx.moveTo(x, top);
+              ctx.lineTo(x, top + height);
+              ctx.stroke();
+              ctx.setLineDash([]);
+              ctx.fillStyle = ctx.strokeStyle;
+              ctx.font = `${10 * devicePixelRatio}px system-ui, sans-serif`;
+              ctx.fillText(e.kind + (e.source ? ` (${e.source})` : ""), x + 3 * devicePixelRatio, top + (11 + 11 * (n % 3)) * devicePixelRatio);
+              n++;
+            }
+          }
+          ctx.restore();
+          u.__markers = n;
+          state.test.markers = Object.values(state.charts).reduce((a, ch) => a + (ch.__markers || 0), 0);
+        }],
+      },
+    };
+  }
+
+  function chartWidth(el) { return Math.max(300, el.clientWidth - 4); }
+
+  function buildChart(name) {
+    const p = PANELS[name];
+    const el = $("panel-" + name).querySelector(".chart");
+    const series = [{ label: "t [s]", value: (u, v) => (v == null ? "—" : v.toFixed(4)) }];
+    const tables = [];
+    for (const run of state.runs) {
+      const c = run.cols;
+      const table = [c.t];
+      p.series.forEach(([col, nm, dashed], j) => {
+        const ys = typeof col === "function" ? c.t.map((_, i) => col(c, i)) : c[col];
+        table.push(ys);
+        const shade = j === 0 ? run.color : shadeColor(run.color, j);
+        series.push({ label: nm + label(run), stroke: shade, width: 1.5, dash: dashed ? [6, 4] : undefined,
+                      paths: p.step ? uPlot.paths.stepped({ align: 1 }) : undefined, spanGaps: false,
+                      value: (u, v) => fmt(v) });
+      });
+      tables.push(table);
+      if (p.prediction && run.prediction && run.prediction.response) {
+        const r = run.prediction.response;
+        tables.push([r.t, r.q]);
+        series.push({ label: "q linear model [rad]" + label(run), stroke: run.color, width: 2, dash: [2, 3],
+                      alpha: 0.6, value: (u, v) => fmt(v) });
+      }
+    }
+    const data = tables.length === 1 ? tables[0] : uPlot.join(tables);
+    const opts = {
+      width: chartWidth(el), height: p.height || 220,
+      scales: { x: { time: false }, y: p.range ? { range: p.range } : {} },
+      axes: [{ label: "t [s]" }, { label: p.unit, size: 70 }],
+      series, cursor: { sync: { key: "doblab-t" } }, legend: { live: true },
+      plugins: [markerPlugin()],
+    };
+    if (state.charts[name]) state.charts[name].destroy();
+    el.innerHTML = "";
+    state.charts[name] = new uPlot(opts, data, el);
+    state.test.panels[name] = { points: data[0].length, series: series.length - 1 };
+  }
+
+  function shadeColor(hex, j) {
+    // a lighter/darker variant of the run's colour for its 2nd, 3rd… series
+    const n = parseInt(hex.slice(1), 16);
+    const f = [1, 0.55, 1.35, 0.8][j % 4];
+    const ch = (s) => Math.max(0, Math.min(255, Math.round(((n >> s) & 255) * f + (f > 1 ? 40 : 0))));
+    return `rgb(${ch(16)},${ch(8)},${ch(0)})`;
+  }
+
+  function buildHistogram() {
+    const el = $("panel-latency").querySelector(".chart");
+    const series = [{ label: "latency [µs]" }];
+    const tables = [];
+    const pcts = [];
+    for (const run of state.runs) {
+      const s = run.stats;
+      if (!s || !s.edges_us) continue;
+      const x = [], y = [];
+      for (let i = 1; i < s.edges_us.length; i++) {  // counts[i] covers [edges[i-1], edges[i])
+        x.push(Math.sqrt(s.edges_us[i - 1] * s.edges_us[i]));
+        y.push(s.counts[i] || null);
+      }
+      tables.push([x, y]);
+      series.push({ label: "samples" + label(run), stroke: run.color, fill: run.color + "55", width: 1,
+                    paths: uPlot.paths.bars({ size: [0.9, 40], align: 0 }) });
+      pcts.push(`<span style="color:${run.color}">${esc(run.meta.name || "run")}: ` +
+        (s.count ? `p50 ${fmt(s.p50)} µs · p99 ${fmt(s.p99)} µs · max ${fmt(s.max)} µs · ${s.count} commands` : "no latency (simulate)") + "</span>");
+    }
+    $("latency-pcts").innerHTML = pcts.join("<br>");
+    if (!tables.length) return;
+    const data = tables.length === 1 ? tables[0] : uPlot.join(tables);
+    const opts = {
+      width: chartWidth(el), height: 200,
+      scales: { x: { time: false, distr: 3 }, y: { range: (u, lo, hi) => [0, Math.max(1, hi * 1.05)] } },
+      axes: [{ label: "latency [µs] (log)" }, { label: "samples", size: 60 }],
+      series, legend: { live: false },
+    };
+    if (state.charts.latency) state.charts.latency.destroy();
+    el.innerHTML = "";
+    state.charts.latency = new uPlot(opts, data, el);
+    state.test.panels.latency = { points: data[0].length, series: series.length - 1,
+                                  count: state.runs.reduce((a, r) => a + ((r.stats && r.stats.count) || 0), 0) };
+  }
+
+  function rejectionsTable() {
+    const rows = [];
+    for (const run of state.runs) {
+      const c = (run.stats && run.stats.counters) || {};
+      const add = (node, key, v) => rows.push([run, node, key, v]);
+      for (const node of ["plant", "controller"]) {
+        const n = c[node];
+        if (!n || typeof n !== "object") continue;
+        const byReason = n.rejected_by_reason || {};
+        for (const [reason, v] of Object.entries(byReason)) add(node, "rejected: " + reason, v);
+        for (const key of ["rejected_commands", "rejected_states", "watchdog_trips", "deadline_misses", "stale_dropped",
+                           "late_discarded", "duplicate_commands", "commands_lost_by_model", "states_resent", "overruns"]) {
+          if (key in n) add(node, key, n[key]);
+        }
+      }
+      if (run.stats) {
+        add("monitor", "deadline misses (per sample)", run.stats.deadline_misses);
+        add("monitor", "telemetry samples lost", run.stats.lost);
+      }
+    }
+    const tr = rows.map(([run, node, key, v]) =>
+      `<tr><td style="color:${run.color}">${esc(run.meta.name || run.index)}</td><td>${esc(node)}</td><td>${esc(key)}</td>` +
+      `<td class="num ${v ? "nonzero" : ""}">${fmt(v, 6)}</td></tr>`).join("");
+    $("rejections").innerHTML = rows.length ? `<table><tr><th>run</th><th>node</th><th>counter</th><th class="num">count</th></tr>${tr}</table>`
+      : "<p>no counters yet (they come with the nodes' end records)</p>";
+    state.test.panels.rejections = { rows: rows.length };
+  }
+
+  const detailText = (e) => (typeof e.detail === "object" && e.detail !== null ? JSON.stringify(e.detail) : String(e.detail ?? ""));
+  function eventsTable() {
+    const rows = [];
+    for (const run of state.runs) for (const e of run.events) rows.push([run, e]);
+    rows.sort((a, b) => a[1].t - b[1].t);
+    const tr = rows.map(([run, e]) =>
+      `<tr><td style="color:${run.color}">${esc(run.meta.name || run.index)}</td><td class="num">${fmt(e.t, 5)}</td>` +
+      `<td class="num">${e.k}</td><td>${esc(e.source)}</td><td style="color:${EVENT_COLORS[e.kind] || "inherit"}">${esc(e.kind)}</td>` +
+      `<td title="${esc(detailText(e))}">${esc(detailText(e).slice(0, 140))}${detailText(e).length > 140 ? "…" : ""}</td></tr>`).join("");
+    $("events").innerHTML = rows.length ? `<table><tr><th>run</th><th class="num">t [s]</th><th class="num">k</th><th>source</th><th>kind</th><th>detail</th></tr>${tr}</table>`
+      : "<p>no events</p>";
+    state.test.panels.events = { rows: rows.length };
+  }
+
+  function runCards() {
+    $("runs").innerHTML = state.runs.map((run) => {
+      const m = run.meta, p = run.prediction || {}, s = m.summary || {}, st = run.stats || {};
+      const kv = [["run id", m.run_id], ["mode", m.mode], ["command", m.command], ["T_s [s]", m.sample_time],
+                  ["x = αgT_s", m.x], ["α", m.alpha], ["g_DOb [rad/s]", m.g_dob], ["samples", m.samples ?? run.cols.k.length],
+                  ["delay [samples]", m.state_delay_samples != null ? m.state_delay_samples + m.command_delay_samples : null],
+                  ["DOb", m.dob_variant], ["hosts", m.hosts ? JSON.stringify(m.hosts) : null], ["complete", m.complete]]
+        .filter(([, v]) => v !== undefined && v !== null)
+        .map(([k, v]) => `<span>${esc(k)}</span><span>${esc(fmt(v, 6))}</span>`).join("");
+      const verdict = p.error ? `<span class="verdict-unstable">${esc(p.error)}</span>` : (p.verdict
+        ? `<span class="${p.stable ? "verdict-stable" : "verdict-unstable"}">${esc(p.verdict)}</span><br>` +
+          `max|p| = ${fmt(p.max_pole_modulus, 8)} · ln max|p| = ${fmt(p.ln_max_pole, 4)} /sample` +
+          (p.dominant ? `<br>dominant: ζ = ${fmt(p.dominant.zeta)}, ω_n = ${fmt(p.dominant.wn)} rad/s` : "") +
+          `<br>DOb pole ${fmt(p.inner_pole && p.inner_pole[0])}${p.inner_pole && p.inner_pole[1] ? " ± j" + fmt(Math.abs(p.inner_pole[1])) : ""}` +
+          ` · Eq. 13 ${p.eq13 ? "✓" : "✗"} · Eq. 14 ${p.eq14 ? "✓" : "✗"} · x_max ${fmt(p.x_max)}` +
+          (p.response ? "" : `<br><i>${esc(p.response_note || "")}</i>`)
+        : "waiting for the analysis…");
+      const observed = (s.rms_error !== undefined || st.count !== undefined)
+        ? [s.diverged !== undefined ? (s.diverged ? `<span class="verdict-unstable">diverged at t = ${fmt(s.t_diverge)} s</span>` : "did not diverge") : "",
+           s.rms_error !== undefined ? `rms error ${fmt(s.rms_error)} rad · max|q| ${fmt(s.max_abs_q)} rad` : "",
+           s.overshoot_pct !== undefined ? `overshoot ${fmt(s.overshoot_pct)} % · settling ${fmt(s.settling_time_2pct)} s` : "",
+           s.error_growth_rate !== undefined ? `envelope growth ${fmt(s.error_growth_rate)} /sample (${esc(s.classification || "")})` : "",
+           st.count ? `latency p50 ${fmt(st.p50)} µs · p99 ${fmt(st.p99)} µs · max ${fmt(st.max)} µs` : "",
+           st.deadline_misses !== undefined ? `deadline misses ${st.deadline_misses} · lost ${st.lost ?? 0}` : ""]
+          .filter(Boolean).join("<br>")
+        : "waiting for data…";
+      return `<div class="run" style="--run-color:${run.color}" data-run="${run.index}"><h3>${esc(m.name || "run " + run.index)}` +
+        `${m.dir ? ` <small style="color:#5b6573">${esc(m.dir)}</small>` : ""}</h3><div class="kv">${kv}</div>` +
+        `<div class="cmp"><div><b>predicted (analysis)</b>${verdict}</div><div><b>observed</b>${observed}</div></div></div>`;
+    }).join("");
+  }
+
+  function redraw() {
+    state.dirty = false;
+    for (const name of Object.keys(PANELS)) buildChart(name);
+    buildHistogram();
+    rejectionsTable();
+    eventsTable();
+    runCards();
+    state.test.series = state.runs.map((r) => ({ name: r.meta.name, k: r.cols.k, q: r.cols.q, t: r.cols.t }));
+    state.test.events = state.runs.reduce((a, r) => a + r.events.filter(SHOW_MARKER).length, 0);
+  }
+
+  // Live: redraw at most 4 times a second, whatever the message rate.
+  let redrawTimer = null;
+  function scheduleRedraw() {
+    state.dirty = true;
+    if (redrawTimer) return;
+    redrawTimer = setTimeout(() => { redrawTimer = null; if (state.dirty) redraw(); }, 250);
+  }
+  window.addEventListener("resize", () => scheduleRedraw());
+
+  // ---------------- replay ----------------
+  async function replay(n) {
+    for (let i = 0; i < n; i++) {
+      const r = await fetch(`api/run/${i}`);
+      if (!r.ok) throw new Error(`api/run/${i}: HTTP ${r.status}`);
+      const j = await r.json();
+      const run = newRun(i);
+      run.meta = j.meta || {};
+      run.prediction = j.prediction || null;
+      run.stats = j.stats || null;
+      run.events = j.events || [];
+      appendSeries(run, j.series || {});
+      state.runs.push(run);
+    }
+    redraw();
+    $("status").textContent = `${n} recorded run${n > 1 ? "s" : ""}`;
+    state.test.ready = true;
+  }
+
+  // ---------------- live ----------------
+  function live() {
+    const run = newRun(0);
+    state.runs.push(run);
+    const es = new EventSource("api/live");
+    let k0 = null;
+    es.addEventListener("meta", (ev) => {
+      const m = JSON.parse(ev.data);
+      run.meta = m;
+      run.prediction = m.prediction || null;
+      scheduleRedraw();
+    });
+    es.addEventListener("samples", (ev) => {
+      const s = JSON.parse(ev.data);
+      if (s.k && s.k.length && run.cols.k.length && s.k[0] <= run.cols.k[run.cols.k.length - 1]) {
+        // a reconnect replays the history: start over
+        for (const c of COLS) run.cols[c] = [];
+      }
+      appendSeries(run, s);
+      if (k0 === null && s.k && s.k.length) k0 = s.k[0];
+      state.test.samplesMessages++;
+      $("status").textContent = `live · k = ${run.cols.k[run.cols.k.length - 1]} · t = ${fmt(run.cols.t[run.cols.t.length - 1], 5)} s`;
+      scheduleRedraw();
+    });
+    es.addEventListener("event", (ev) => {
+      const e = JSON.parse(ev.data);
+      const T = run.meta.sample_time || 0;
+      if (e.t === undefined) e.t = e.k * T;
+      run.events.push(e);
+      scheduleRedraw();
+    });
+    es.addEventListener("stats", (ev) => {
+      run.stats = JSON.parse(ev.data);
+      state.test.stats++;
+      scheduleRedraw();
+    });
+    es.addEventListener("end", () => {
+      state.ended = true;
+      es.close();
+      $("status").textContent += " · run ended";
+      $("mode").textContent = "LIVE · ended";
+      redraw();
+      state.test.ended = true;
+    });
+    es.onerror = () => {
+      if (state.ended) return;
+      $("status").textContent = "disconnected — retrying…";
+    };
+    state.test.ready = true;
+  }
+
+  async function main() {
+    try {
+      const info = await (await fetch("api/info")).json();
+      state.mode = info.mode;
+      $("mode").textContent = info.mode.toUpperCase();
+      $("mode").className = "badge " + info.mode;
+      $("footer-info").textContent = `bundle ${(info.assets_bytes / 1024).toFixed(1)} KiB`;
+      if (info.mode === "live") live();
+      else await replay(info.runs);
+    } catch (e) {
+      state.test.errors.push(String(e));
+      $("status").textContent = "error: " + e;
+      console.error(e);
+    }
+  }
+  main();
+})();
