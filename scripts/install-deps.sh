@@ -4,7 +4,10 @@ set -euo pipefail
 pkgs=(cmake g++ make pkg-config
       libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
       libeigen3-dev libyaml-cpp-dev libgtest-dev googletest libbenchmark-dev
-      python3 python3-matplotlib nlohmann-json3-dev iproute2)
+      python3 python3-matplotlib nlohmann-json3-dev iproute2
+      libcpp-httplib-dev chromium nodejs)
+# npm: Debian's nodejs needs the npm package; a nodejs that ships npm itself conflicts with it.
+command -v npm >/dev/null 2>&1 || pkgs+=(npm)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
