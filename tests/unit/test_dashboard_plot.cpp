@@ -1,0 +1,73 @@
+// `doblab plot`: the figure is checked by its data (plot_run.py's manifest), not by pixels.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using namespace doblab;
+
+namespace {
+
+nlohmann::json axis(const nlohmann::json& manifest, const std::string& name) {
+  for (const auto& a : manifest["axes"]) {
+    if (a["name"] == name) return a;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TEST(DashboardPlot, OverlaysRunsWithUnitsMarkersAndThePrediction) {
+  test::TempDir d;
+  const std::string a = d.str() + "/a", b = d.str() + "/b";
+  ASSERT_EQ(test::run_command(test::doblab_bin() + " simulate " + test::paper("fig6_regulation.yaml") + " --out " + a).exit_code, 0);
+  ASSERT_EQ(test::run_command(test::doblab_bin() + " simulate " + test::paper("fig6_regulation_alpha005.yaml") +
+                              " --set duration=0.5 --out " + b).exit_code, 0);
+  std::ofstream(a + "/events.jsonl") << "{\"k\":3000,\"source\":\"launcher\",\"kind\":\"fault_injected\",\"detail\":{}}\n"
+                                        "{\"k\":0,\"source\":\"plant\",\"kind\":\"mode\",\"detail\":{}}\n";
+  const std::string png = d.str() + "/fig.png", man = d.str() + "/fig.json";
+  const auto r = test::run_command(test::doblab_bin() + " plot " + a + " " + b + " --config " +
+                                   test::paper("fig6_regulation.yaml") + " --out " + png + " --manifest " + man);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(test::read_text(png).substr(1, 3), "PNG");
+  const auto m = nlohmann::json::parse(test::read_text(man));
+  ASSERT_EQ(m["axes"].size(), 8u);
+  const auto pos = axis(m, "position");
+  EXPECT_NE(pos["ylabel"].get<std::string>().find("[rad]"), std::string::npos);
+  EXPECT_EQ(pos["xlabel"], "t [s]");
+  ASSERT_EQ(pos["series"].size(), 6u);  // per run: q_ref, q, the linear model's q
+  EXPECT_EQ(pos["series"][1]["points"], 10000);  // run a: 1 s at 10 kHz, every sample
+  EXPECT_EQ(pos["series"][4]["points"], 5000);   // run b: 0.5 s
+  EXPECT_NE(pos["series"][2]["label"].get<std::string>().find("linear model"), std::string::npos);
+  EXPECT_NE(axis(m, "current")["ylabel"].get<std::string>().find("[A]"), std::string::npos);
+  EXPECT_NE(axis(m, "disturbance")["ylabel"].get<std::string>().find("[N·m]"), std::string::npos);
+  EXPECT_EQ(axis(m, "current")["series"].size(), 4u);
+  for (const char* name : {"position", "error", "current", "disturbance", "counters", "watchdog"}) {
+    EXPECT_EQ(axis(m, name)["markers"], 1) << name;  // the fault, on every time axis; "mode" is not a marker
+  }
+  EXPECT_EQ(axis(m, "latency")["series"].size(), 0u);  // simulate runs have no latency
+
+  const std::string pdf = d.str() + "/fig.pdf";
+  ASSERT_EQ(test::run_command(test::doblab_bin() + " plot " + a + " --out " + pdf).exit_code, 0);
+  EXPECT_EQ(test::read_text(pdf).substr(0, 4), "%PDF");
+}
+
+TEST(DashboardPlot, BadInputIsExitTwoWithTheReason) {
+  test::TempDir d;
+  auto r = test::run_command(test::doblab_bin() + " plot " + d.str() + " --out " + d.str() + "/x.png");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("no trajectory.csv"), std::string::npos) << r.output;
+  r = test::run_command(test::doblab_bin() + " plot " + d.str() + " --out " + d.str() + "/x.svg");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("expected a .png or .pdf"), std::string::npos) << r.output;
+  r = test::run_command(test::doblab_bin() + " plot " + d.str());
+  EXPECT_EQ(r.exit_code, 2);
+  r = test::run_command(test::doblab_bin() + " dashboard " + d.str() + "/nope --http 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("not a directory"), std::string::npos) << r.output;
+  r = test::run_command(test::doblab_bin() + " dashboard " + d.str() + " --http 99999");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("port"), std::string::npos) << r.output;
+}
