@@ -8,7 +8,9 @@
 #include <chrono>
 #include <thread>
 
+#include "core/config.hpp"
 #include "dashboard/assets.hpp"
+#include "dashboard/live_dashboard.hpp"
 #include "dashboard/server.hpp"
 #include "dashboard_sse_parse.hpp"
 
@@ -233,4 +235,46 @@ TEST(DashboardServer, StalledClientIsDroppedWhileTheProducerKeepsItsRate) {
               static_cast<long long>(2 * k));
   RecordProperty("producer_rate_reading_client", std::to_string(with_reader));
   RecordProperty("producer_rate_stalled_client", std::to_string(with_stalled));
+}
+
+TEST(DashboardServer, LiveDashboardServesMetaWithPredictionThenTheEnd) {
+  const doblab::Scenario s = doblab::load_scenario(std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig6_regulation.yaml");
+  LiveDashboard dash("0", s, {{"run_id", "42"}});
+  const std::string url = dash.url();
+  ASSERT_EQ(url.rfind("http://127.0.0.1:", 0), 0u) << url;
+  const int port = std::stoi(url.substr(17));
+  for (std::int64_t k = 0; k < 100; ++k) {
+    dash.feed().push_controller({k, 1.0, 2.0, 0.1, 0});
+    dash.feed().push_plant({k, 1e-4 * static_cast<double>(k), 0.01 * static_cast<double>(k), 2.0, 0.0, 50.0, 0});
+  }
+  std::thread ender([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    dash.finish(0.5);
+  });
+  httplib::Client cli("127.0.0.1", port);
+  cli.set_read_timeout(5, 0);
+  std::string buf;
+  std::vector<doblab::test::SseMessage> msgs;
+  bool ended = false;
+  cli.Get("/api/live", [&](const char* d, std::size_t n) {
+    buf.append(d, n);
+    for (auto& m : take_sse(buf)) {
+      ended |= m.event == "end";
+      msgs.push_back(std::move(m));
+    }
+    return !ended;
+  });
+  ender.join();
+  ASSERT_FALSE(msgs.empty());
+  EXPECT_EQ(msgs[0].event, "meta");
+  EXPECT_EQ(msgs[0].data["run_id"], "42");
+  EXPECT_NEAR(msgs[0].data["x"].get<double>(), 0.1, 1e-12);
+  EXPECT_TRUE(msgs[0].data["prediction"]["stable"].get<bool>());
+  EXPECT_EQ(msgs[0].data["prediction"]["response"]["q"].size(), 4000u);
+  EXPECT_TRUE(ended);
+  std::int64_t last = -1;
+  for (const auto& m : msgs) {
+    if (m.event == "samples" && !m.data["k"].empty()) last = m.data["k"].back();
+  }
+  EXPECT_EQ(last, 99);
 }
