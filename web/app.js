@@ -15,10 +15,13 @@
   const SHOW_MARKER = (e) => e.kind !== "mode" && e.kind !== "end";
 
   const state = {
-    mode: null, runs: [], charts: {}, ended: false, dirty: false,
+    mode: null, runs: [], charts: {}, ended: false, dirty: false, zoomed: false,
     test: { ready: false, errors: [], panels: {}, series: [], markers: 0, samplesMessages: 0, stats: 0 },
   };
   window.__doblab = state.test;
+  // For the tests: each time panel's x range.
+  state.test.xRanges = () => Object.fromEntries(Object.keys(PANELS).filter((n) => state.charts[n])
+    .map((n) => [n, [state.charts[n].scales.x.min, state.charts[n].scales.x.max]]));
 
   const $ = (id) => document.getElementById(id);
   const fmt = (v, d = 4) => (v === null || v === undefined || Number.isNaN(v)) ? "—"
@@ -93,9 +96,23 @@
 
   function chartWidth(el) { return Math.max(300, el.clientWidth - 4); }
 
-  function buildChart(name) {
+  // x zoom is shared by every time panel; live updates keep a zoom the user made.
+  let syncingX = false;
+  function onSetScale(u, key) {
+    if (key !== "x" || syncingX) return;
+    const { min, max } = u.scales.x;
+    const xs = u.data[0];
+    state.zoomed = xs.length > 1 && (min > xs[0] || max < xs[xs.length - 1]);
+    syncingX = true;
+    for (const name of Object.keys(PANELS)) {
+      const o = state.charts[name];
+      if (o && o !== u) o.setScale("x", { min, max });
+    }
+    syncingX = false;
+  }
+
+  function chartSpec(name) {
     const p = PANELS[name];
-    const el = $("panel-" + name).querySelector(".chart");
     const series = [{ label: "t [s]", value: (u, v) => (v == null ? "—" : v.toFixed(4)) }];
     const tables = [];
     for (const run of state.runs) {
@@ -117,17 +134,29 @@
                       alpha: 0.6, value: (u, v) => fmt(v) });
       }
     }
-    const data = tables.length === 1 ? tables[0] : uPlot.join(tables);
-    const opts = {
-      width: chartWidth(el), height: p.height || 220,
-      scales: { x: { time: false }, y: p.range ? { range: p.range } : {} },
-      axes: [{ label: "t [s]" }, { label: p.unit, size: 70 }],
-      series, cursor: { sync: { key: "doblab-t" } }, legend: { live: true },
-      plugins: [markerPlugin()],
-    };
-    if (state.charts[name]) state.charts[name].destroy();
-    el.innerHTML = "";
-    state.charts[name] = new uPlot(opts, data, el);
+    return { series, data: tables.length === 1 ? tables[0] : uPlot.join(tables) };
+  }
+
+  function buildChart(name) {
+    const p = PANELS[name];
+    const el = $("panel-" + name).querySelector(".chart");
+    const { series, data } = chartSpec(name);
+    const old = state.charts[name];
+    if (old && old.series.length === series.length) {
+      old.setData(data, !state.zoomed);  // same series: update in place
+    } else {
+      const opts = {
+        width: chartWidth(el), height: p.height || 220,
+        scales: { x: { time: false }, y: p.range ? { range: p.range } : {} },
+        axes: [{ label: "t [s]" }, { label: p.unit, size: 70 }],
+        series, cursor: { sync: { key: "doblab-t" } }, legend: { live: true },
+        hooks: { setScale: [onSetScale] },
+        plugins: [markerPlugin()],
+      };
+      if (old) old.destroy();
+      el.innerHTML = "";
+      state.charts[name] = new uPlot(opts, data, el);
+    }
     state.test.panels[name] = { points: data[0].length, series: series.length - 1 };
   }
 
@@ -266,7 +295,12 @@
     if (redrawTimer) return;
     redrawTimer = setTimeout(() => { redrawTimer = null; if (state.dirty) redraw(); }, 250);
   }
-  window.addEventListener("resize", () => scheduleRedraw());
+  window.addEventListener("resize", () => {
+    for (const [name, u] of Object.entries(state.charts)) {
+      const el = $("panel-" + name).querySelector(".chart");
+      u.setSize({ width: chartWidth(el), height: u.height });
+    }
+  });
 
   // ---------------- replay ----------------
   async function replay(n) {

@@ -178,6 +178,22 @@ async function replayTest(pw) {
     check(kinds.includes("watchdog_trip") && kinds.includes("fault_injected"), "watchdog trip and injected fault listed");
     const verdicts = await page.evaluate(() => Array.from(document.querySelectorAll(".verdict-stable, .verdict-unstable")).map((e) => e.textContent));
     check(verdicts.length >= 2 && verdicts.every((v) => v.startsWith("stable")), "predicted verdict shown for each run", verdicts.join(" | "));
+    // Drag-zoom on the position panel zooms every time panel.
+    const over = await page.locator("#panel-position .u-over").boundingBox();
+    await page.mouse.move(over.x + over.width * 0.25, over.y + over.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(over.x + over.width * 0.45, over.y + over.height / 2, { steps: 8 });
+    await page.mouse.up();
+    await page.waitForTimeout(200);
+    const ranges = await page.evaluate(() => window.__doblab.xRanges());
+    const [lo, hi] = ranges.position;
+    check(hi - lo < 0.5 && Object.values(ranges).every(([a, b]) => Math.abs(a - lo) < 1e-9 && Math.abs(b - hi) < 1e-9),
+          "zoom on one time axis zooms them all", JSON.stringify(ranges));
+    await page.screenshot({ path: path.join(artifacts, "dashboard-replay-zoomed.png"), fullPage: true });
+    await page.dblclick("#panel-position .u-over");
+    await page.waitForTimeout(200);
+    const reset = await page.evaluate(() => window.__doblab.xRanges());
+    check(reset.error[1] - reset.error[0] > 0.9, "double-click resets the zoom", JSON.stringify(reset.error));
     const shot = path.join(artifacts, "dashboard-replay.png");
     await page.screenshot({ path: shot, fullPage: true });
     check(fs.statSync(shot).size > 20000, "screenshot written", shot);
