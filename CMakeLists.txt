@@ -240,7 +240,15 @@ if(CHROMIUM AND NODE)
            COMMAND ${NODE} ${CMAKE_SOURCE_DIR}/tests/browser/run.mjs replay
                    --doblab ${CMAKE_BINARY_DIR}/doblab --chromium ${CHROMIUM}
                    --source ${CMAKE_SOURCE_DIR} --artifacts ${CMAKE_BINARY_DIR}/browser-artifacts)
-  set_tests_properties(browser_dashboard_replay PROPERTIES LABELS browser TIMEOUT 240 RUN_SERIAL TRUE)
+  add_test(NAME browser_dashboard_live
+           COMMAND ${NODE} ${CMAKE_SOURCE_DIR}/tests/browser/run.mjs live
+                   --doblab ${CMAKE_BINARY_DIR}/doblab --chromium ${CHROMIUM}
+                   --source ${CMAKE_SOURCE_DIR} --artifacts ${CMAKE_BINARY_DIR}/browser-artifacts)
+  set_tests_properties(browser_dashboard_replay browser_dashboard_live PROPERTIES LABELS browser TIMEOUT 240
+                       RUN_SERIAL TRUE)
 else()
   message(WARNING "chromium or node not found: the dashboard browser tests are not registered")
+endif()
+if(TARGET doblab-monitor)
+  target_link_libraries(doblab-monitor PRIVATE doblab_dashboard)  # --http: the live page
 endif()

@@ -123,7 +123,11 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     c.running = true;
     children.push_back(c);
   };
-  if (has(r.nodes, "monitor")) start("monitor", {"--out", r.dir}, false);
+  if (has(r.nodes, "monitor")) {
+    std::vector<std::string> args{"--out", r.dir};
+    args.insert(args.end(), r.monitor_args.begin(), r.monitor_args.end());
+    start("monitor", args, false);
+  }
   if (has(r.nodes, "controller")) start("controller", {}, true);
   if (has(r.nodes, "plant")) start("plant", {}, true);
 

@@ -28,6 +28,7 @@ struct LaunchRequest {
   std::vector<std::string> nodes{"plant", "controller", "monitor"};  // the ones started here
   bool expect_monitor = true;          // false: --no-monitor (nobody records)
   std::vector<KillAt> kills;
+  std::vector<std::string> monitor_args;  // more arguments for doblab-monitor (--http ADDR:PORT)
   std::optional<std::uint64_t> run_id;  // join this session (else new, or the live one)
   double match_timeout = 15.0;
   double timeout = 60.0;  // bound on the whole run, s

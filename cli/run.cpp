@@ -1,6 +1,11 @@
 // doblab run: the command line around the launcher library (cli/launcher.hpp): parses the
 // options, launches, prints the run report from the monitor's summary.json (or the nodes' end
 // records when no monitor recorded here) and maps the outcome to the exit code.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -25,6 +30,7 @@ namespace {
 const char* kRunHelp =
     "usage: doblab run CONFIG [--out DIR] [--set key.path=value]... [--kill NAME@TIME]...\n"
     "                  [--no-monitor] [--nodes LIST] [--run-id HEX] [--match-timeout S] [--timeout S]\n"
+    "                  [--dashboard [PORT]]\n"
     "\n"
     "Runs the scenario as three processes over Fast DDS (loopback profile by default):\n"
     "doblab-plant, doblab-controller and doblab-monitor. Writes DIR/trajectory.csv, timing.csv,\n"
@@ -40,6 +46,8 @@ const char* kRunHelp =
     "                     else the one live session on the domain)\n"
     "  --match-timeout S  how long each node waits for its peers (default 15)\n"
     "  --timeout S        bound on the whole run (default: duration-based)\n"
+    "  --dashboard [PORT] the monitor serves the live dashboard on 127.0.0.1:PORT (default 8050;\n"
+    "                     0 = a free port); the URL is printed\n"
     "Ctrl-C stops all nodes cleanly. Exit 1 if a node fails, naming it.\n";
 
 // Without a monitor (or when it died) there is no trajectory: summary.json then holds the
@@ -109,7 +117,37 @@ void print_report(const Scenario& s, const std::string& dir) {
 
 }  // namespace
 
-int cmd_run(const Args& args) {
+// A free TCP port on 127.0.0.1 (bound, read back, released) for `--dashboard 0`.
+int free_local_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof addr;
+  const bool ok = fd >= 0 && ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+                  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw std::runtime_error("--dashboard 0: no free port on 127.0.0.1");
+  return ntohs(addr.sin_port);
+}
+
+int cmd_run(const Args& args_in) {
+  // --dashboard [PORT]: the value is optional, so it is taken out before the common parser.
+  Args args;
+  std::optional<int> dashboard_port;
+  for (std::size_t i = 0; i < args_in.size(); ++i) {
+    if (args_in[i] != "--dashboard") {
+      args.push_back(args_in[i]);
+      continue;
+    }
+    dashboard_port = 8050;
+    if (i + 1 < args_in.size() && !args_in[i + 1].empty() &&
+        args_in[i + 1].find_first_not_of("0123456789") == std::string::npos) {
+      const std::string& v = args_in[++i];
+      if (v.size() > 5 || std::stoi(v) > 65535) throw UsageError("--dashboard: PORT must be in [0, 65535], got '" + v + "'");
+      dashboard_port = std::stoi(v);
+    }
+  }
   const ScenarioArgs a = parse_scenario_args(args, {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id"},
                                              {"--no-monitor"});
   if (a.help) {
@@ -178,6 +216,15 @@ int cmd_run(const Args& args) {
 
   std::cout << "doblab run: " << s.name << " (" << to_string(s.mode) << ", T_s=" << s.sample_time << " s, "
             << s.samples() << " samples, domain " << s.network.domain << ") -> " << req.dir << "\n";
+  if (dashboard_port) {
+    if (std::find(req.nodes.begin(), req.nodes.end(), "monitor") == req.nodes.end()) {
+      throw UsageError("--dashboard needs the monitor here (it serves the page): drop --no-monitor, or add monitor to --nodes");
+    }
+    if (*dashboard_port == 0) dashboard_port = free_local_port();
+    req.monitor_args = {"--http", "127.0.0.1:" + std::to_string(*dashboard_port)};
+    std::cout << "doblab run: dashboard at http://127.0.0.1:" << *dashboard_port << "/ (served by the monitor)"
+              << std::endl;
+  }
   LaunchResult run = launch(s, req);
 
   std::cout << "doblab run: nodes finished:";

@@ -14,6 +14,7 @@
 #include "core/run_output.hpp"
 #include "core/run_identity.hpp"
 #include "core/version.hpp"
+#include "dashboard/live_dashboard.hpp"
 #include "transport/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
@@ -46,6 +47,23 @@ class MonitorNode {
         controllers_(dds_, "controller", id_.run_id, id_.digest) {}
 
   int run() {
+    if (opt_.http) {  // the live page: its own threads; drain() only pushes into its lock-free feed
+      try {
+        dash_ = std::make_unique<dashboard::LiveDashboard>(
+            *opt_.http, s_, json{{"dir", dir_}, {"run_id", runtime::run_id_text(id_.run_id)}});
+      } catch (const std::exception& e) {
+        std::cerr << "doblab-monitor: --http " << *opt_.http << ": " << e.what() << "\n";
+        return 2;
+      }
+      std::cerr << "doblab-monitor: dashboard at " << dash_->url() << "\n";
+    }
+    const int rc = record();
+    if (dash_) dash_->finish(1.0);  // the end of the run reaches the pages before the server stops
+    return rc;
+  }
+
+ private:
+  int record() {
     std::filesystem::create_directories(dir_);
     events_.open(dir_ + "/events.jsonl");
     const auto t = std::chrono::milliseconds(static_cast<long>(opt_.match_timeout * 1000));
@@ -93,7 +111,6 @@ class MonitorNode {
     return plant_end_.is_object() ? 0 : 1;
   }
 
- private:
   // Records only from the session's plant and controller; anything else is counted as foreign.
   void drain() {
     eprosima::fastdds::dds::SampleInfo info;
@@ -104,6 +121,12 @@ class MonitorNode {
         continue;
       }
       for (const auto& p : tm.samples()) plant_[p.k()] = p;
+      if (dash_) {
+        for (const auto& p : tm.samples()) {
+          dash_->feed().push_plant({p.k(), p.t(), p.q(), p.current_applied(), p.tau_dis(),
+                                    p.command_latency_ns() >= 0 ? p.command_latency_ns() / 1e3 : -1.0, p.flags()});
+        }
+      }
     }
     msg::ControllerStatus cs;
     while (status_r_.take(cs, info)) {
@@ -112,6 +135,9 @@ class MonitorNode {
         continue;
       }
       for (const auto& c : cs.samples()) controller_[c.k()] = c;
+      if (dash_) {
+        for (const auto& c : cs.samples()) dash_->feed().push_controller({c.k(), c.q_ref(), c.current(), c.tau_hat(), c.flags()});
+      }
     }
     msg::Event e;
     while (event_r_.take(e, info)) {
@@ -128,6 +154,7 @@ class MonitorNode {
       json detail = json::parse(e.detail(), nullptr, false);
       j["detail"] = detail.is_discarded() ? json(e.detail()) : detail;
       events_ << j.dump() << "\n";
+      if (dash_) dash_->feed().push_event({e.k(), e.source(), e.kind(), e.detail()});
       events_.flush();
       if (e.kind() == "end" && e.source() == "plant") plant_end_ = j["detail"];
       if (e.kind() == "end" && e.source() == "controller") controller_end_ = j["detail"];
@@ -262,6 +289,7 @@ class MonitorNode {
   std::int64_t watchdog_trips_ = 0;
   std::int64_t last_status_k_ = 0;
   std::int64_t misses_seen_ = 0;
+  std::unique_ptr<dashboard::LiveDashboard> dash_;
 };
 
 }  // namespace

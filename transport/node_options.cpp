@@ -28,10 +28,11 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
     if (a == "-h" || a == "--help") {
       std::cout << "usage: " << program
                 << " --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]\n"
-                   "       [--run-id HEX] [--parent PID] [--no-monitor]\n\n"
+                   "       [--run-id HEX] [--parent PID] [--no-monitor] [--http [ADDR:]PORT]\n\n"
                    "  --run-id HEX  the session to own (plant) or join (controller, monitor); without it\n"
                    "                the plant makes one and the others join the one live session\n"
-                   "  --parent PID  (set by doblab run) stop when that process is gone\n\n"
+                   "  --parent PID  (set by doblab run) stop when that process is gone\n"
+                   "  --http [ADDR:]PORT  (monitor) serve the live dashboard, 127.0.0.1 unless ADDR\n\n"
                 << description << "\n";
       std::exit(0);
     } else if (a == "--config") {
@@ -60,6 +61,8 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
       if (!o.run_id) usage_error(program, "--run-id: expected 1-16 hex digits, not all zero, got '" + v + "'");
     } else if (a == "--no-monitor") {
       o.expect_monitor = false;
+    } else if (a == "--http") {
+      o.http = value();
     } else {
       usage_error(program, "unknown argument '" + a + "'");
     }

@@ -1,6 +1,6 @@
 // Command line shared by doblab-plant, doblab-controller and doblab-monitor:
 //   --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]
-//   [--run-id HEX] [--parent PID] [--no-monitor]
+//   [--run-id HEX] [--parent PID] [--no-monitor] [--http [ADDR:]PORT]
 #pragma once
 
 #include <cstdint>
@@ -21,6 +21,7 @@ struct NodeOptions {
   std::optional<long> parent_pid;  // launched by `doblab run`: die with that process
   std::optional<std::uint64_t> run_id;  // the session to own (plant) or join (controller, monitor)
   bool expect_monitor = true;      // plant/controller wait for the monitor to match
+  std::optional<std::string> http;  // monitor: serve the live dashboard on [ADDR:]PORT
 };
 
 // Parses argv and loads the scenario; on bad input prints a clear message and exits 2.

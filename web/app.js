@@ -249,7 +249,7 @@
     $("runs").innerHTML = state.runs.map((run) => {
       const m = run.meta, p = run.prediction || {}, s = m.summary || {}, st = run.stats || {};
       const kv = [["run id", m.run_id], ["mode", m.mode], ["command", m.command], ["T_s [s]", m.sample_time],
-                  ["x = αgT_s", m.x], ["α", m.alpha], ["g_DOb [rad/s]", m.g_dob], ["samples", m.samples ?? run.cols.k.length],
+                  ["x = αgT_s", m.x], ["α", m.alpha], ["g_DOb [rad/s]", m.g_dob], [m.samples !== undefined ? "samples" : "points shown", m.samples ?? run.cols.k.length],
                   ["delay [samples]", m.state_delay_samples != null ? m.state_delay_samples + m.command_delay_samples : null],
                   ["DOb", m.dob_variant], ["hosts", m.hosts ? JSON.stringify(m.hosts) : null], ["complete", m.complete]]
         .filter(([, v]) => v !== undefined && v !== null)
@@ -340,6 +340,7 @@
         for (const c of COLS) run.cols[c] = [];
       }
       appendSeries(run, s);
+      state.test.series = [{ name: run.meta.name, k: run.cols.k, q: run.cols.q, t: run.cols.t }];
       if (k0 === null && s.k && s.k.length) k0 = s.k[0];
       state.test.samplesMessages++;
       $("status").textContent = `live · k = ${run.cols.k[run.cols.k.length - 1]} · t = ${fmt(run.cols.t[run.cols.t.length - 1], 5)} s`;

@@ -111,17 +111,34 @@ function readTrajectory(file) {
 
 // ---- the page ----
 const TIME_PANELS = ["position", "error", "current", "disturbance", "counters", "watchdog"];
-async function openPage(pw, url) {
-  const browser = await pw.chromium.launch({
+async function launch(pw) {
+  return pw.chromium.launch({
     executablePath: chromium, headless: true,
     args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
   });
+}
+async function newPage(browser) {
   const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
   const consoleErrors = [];
   page.on("console", (m) => { if (m.type() === "error") consoleErrors.push(m.text()); });
   page.on("pageerror", (e) => consoleErrors.push(String(e)));
   page.on("requestfailed", (r) => { if (!r.url().includes("/api/live")) consoleErrors.push("request failed: " + r.url()); });
-  await page.goto(url, { waitUntil: "load", timeout: 30000 });
+  return { page, consoleErrors };
+}
+async function openPage(pw, url, opened = null) {
+  const browser = opened ? null : await launch(pw);
+  const { page, consoleErrors } = opened || (await newPage(browser));
+  // The launcher prints the URL as it starts the monitor: retry while the server comes up.
+  for (let attempt = 0; ; attempt++) {
+    try {
+      await page.goto(url, { waitUntil: "load", timeout: 30000 });
+      break;
+    } catch (e) {
+      if (attempt >= 50 || !String(e).includes("ERR_CONNECTION_REFUSED")) throw e;
+      await new Promise((r) => setTimeout(r, 100));
+    }
+  }
+  consoleErrors.splice(0);  // refused attempts are not page errors
   return { browser, page, consoleErrors };
 }
 
@@ -166,7 +183,8 @@ async function replayTest(pw) {
                                 "--config", cfg], "dashboard.log");
     const url = await waitFor(() => (dash.out.match(/http:\/\/\S+/) || [])[0], 30000, "the dashboard's URL");
     check(url.startsWith("http://127.0.0.1:"), "dashboard binds 127.0.0.1 by default", url);
-    const { browser, page, consoleErrors } = await openPage(pw, url);
+    const browser = await launch(pw);
+    const { page, consoleErrors } = await openPage(pw, url, await newPage(browser));
     await page.waitForFunction(() => window.__doblab && window.__doblab.ready && window.__doblab.panels.events, null, { timeout: 30000 });
     await page.waitForTimeout(300);
     const snap = await page.evaluate(() => window.__doblab);
@@ -210,33 +228,40 @@ async function liveTest(pw) {
   const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "doblab-browser-live-"));
   const cfg = path.join(source, "config/paper/fig6_regulation.yaml");
   const domain = 170 + ((process.pid + 5) % 10);
+  const browser = await launch(pw);  // before the run: the page must see it live (a loaded
+  const opened = await newPage(browser);  // machine takes seconds to start Chromium)
   try {
+    // Realtime at 1 kHz for 5 s (slow enough to watch), a load step, the controller killed at
+    // 2.5 s (watchdog trip); x = αgT_s = 0.1.
     const run = start(doblab, ["run", cfg, "--out", path.join(tmp, "run"), "--dashboard", "0",
                                "--set", `network.domain=${domain}`, "--set", "mode=realtime",
-                               "--set", "sample_time=0.001", "--set", "duration=3.0",
-                               "--kill", "controller@1.5"], "live-run.log");
-    const log = path.join(artifacts, "live-run.log");
-    const url = await waitFor(() => {
-      const text = run.out + (fs.existsSync(log) ? fs.readFileSync(log, "utf8") : "");
-      return (text.match(/dashboard[^\n]*?(http:\/\/127\.0\.0\.1:\d+\/)/) || [])[1];
-    }, 30000, "the monitor's dashboard URL");
+                               "--set", "sample_time=0.001", "--set", "duration=5.0",
+                               "--set", "controller.dob.bandwidth=100",
+                               "--set", "plant.disturbance.load_steps=[{time: 1.0, torque: 0.2}]",
+                               "--kill", "controller@2.5"], "live-run.log");
+    const url = await waitFor(() => (run.out.match(/dashboard at (http:\/\/127\.0\.0\.1:\d+\/)/) || [])[1],
+                              30000, "the dashboard URL from doblab run");
     check(Boolean(url), "doblab run --dashboard prints the URL", url);
-    const { browser, page, consoleErrors } = await openPage(pw, url);
-    await page.waitForFunction(() => window.__doblab && window.__doblab.samplesMessages > 3, null, { timeout: 30000 });
-    const during = await page.evaluate(() => window.__doblab.series[0].k.length);
-    check(during > 0, "samples arrive during the run", `${during} points`);
+    const { page, consoleErrors } = await openPage(pw, url, opened);
+    await page.waitForFunction(() => window.__doblab && (window.__doblab.samplesMessages >= 3 || window.__doblab.ended),
+                               null, { timeout: 30000 });
+    const during = await page.evaluate(() => ({ n: window.__doblab.series.length ? window.__doblab.series[0].k.length : 0,
+                                                messages: window.__doblab.samplesMessages, ended: Boolean(window.__doblab.ended) }));
+    check(during.n > 0 && during.messages >= 3 && !during.ended, "samples stream in while the run is going on",
+          JSON.stringify(during));
     await page.screenshot({ path: path.join(artifacts, "dashboard-live-during.png"), fullPage: true });
     await page.waitForFunction(() => window.__doblab.ended === true, null, { timeout: 60000 });
-    await page.waitForTimeout(300);
+    await page.waitForTimeout(400);
     const ex = await Promise.race([run.exited, new Promise((r) => setTimeout(() => r(null), 60000))]);
     check(ex !== null, "doblab run ends", JSON.stringify(ex));
     const snap = await page.evaluate(() => window.__doblab);
-    checkPage(snap, [readTrajectory(path.join(tmp, "run", "trajectory.csv"))], consoleErrors, 2);
+    // The launcher's --kill is not on the event topic: the live markers are the plant's watchdog events.
+    checkPage(snap, [readTrajectory(path.join(tmp, "run", "trajectory.csv"))], consoleErrors, 1);
     const shot = path.join(artifacts, "dashboard-live.png");
     await page.screenshot({ path: shot, fullPage: true });
     check(fs.statSync(shot).size > 20000, "screenshot written", shot);
-    await browser.close();
   } finally {
+    await browser.close();
     fs.rmSync(tmp, { recursive: true, force: true });
   }
 }
