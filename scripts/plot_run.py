@@ -106,6 +106,10 @@ def text_panel(ax, runs):
             obs.append("rms error %s rad · max|q| %s rad · overshoot %s %% · settling %s s%s" % (
                 fmt(s.get("rms_error")), fmt(s.get("max_abs_q")), fmt(s.get("overshoot_pct")),
                 fmt(s.get("settling_time_2pct")), " · DIVERGED" if s.get("diverged") else ""))
+        og = s.get("observed") if isinstance(s.get("observed"), dict) else {}
+        if og.get("growth_rate_per_sample") is not None:
+            obs.append("error envelope growth %s /sample (%s) vs predicted ln max|p| %s" % (
+                fmt(og["growth_rate_per_sample"]), og.get("classification", ""), fmt(p.get("ln_max_pole"))))
         if st.get("count"):
             obs.append("latency p50 %s µs · p99 %s µs · max %s µs" % (fmt(st["p50"]), fmt(st["p99"]), fmt(st["max"])))
         obs.append("deadline misses %s · telemetry lost %s" % (st.get("deadline_misses", 0), st.get("lost", 0)))

@@ -266,7 +266,9 @@
         ? [s.diverged !== undefined ? (s.diverged ? `<span class="verdict-unstable">diverged at t = ${fmt(s.t_diverge)} s</span>` : "did not diverge") : "",
            s.rms_error !== undefined ? `rms error ${fmt(s.rms_error)} rad · max|q| ${fmt(s.max_abs_q)} rad` : "",
            s.overshoot_pct !== undefined ? `overshoot ${fmt(s.overshoot_pct)} % · settling ${fmt(s.settling_time_2pct)} s` : "",
-           s.error_growth_rate !== undefined ? `envelope growth ${fmt(s.error_growth_rate)} /sample (${esc(s.classification || "")})` : "",
+           s.observed && s.observed.growth_rate_per_sample != null
+             ? `envelope growth ${fmt(s.observed.growth_rate_per_sample)} /sample (${esc(s.observed.classification || "")})` +
+               (p.ln_max_pole !== undefined ? ` vs predicted ln max|p| ${fmt(p.ln_max_pole)}` : "") : "",
            st.count ? `latency p50 ${fmt(st.p50)} µs · p99 ${fmt(st.p99)} µs · max ${fmt(st.max)} µs` : "",
            st.deadline_misses !== undefined ? `deadline misses ${st.deadline_misses} · lost ${st.lost ?? 0}` : ""]
           .filter(Boolean).join("<br>")
