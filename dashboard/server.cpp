@@ -4,6 +4,7 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "dashboard/assets.hpp"
@@ -49,6 +50,24 @@ int DashboardServer::start() {
   s.set_write_timeout(o_.write_timeout_s, 0);
   s.set_keep_alive_max_count(100);
 
+  // DNS rebinding guard: on a loopback address only a loopback Host is served (a page from another
+  // origin that rebinds its name to 127.0.0.1 gets 403 and never reads the run).
+  const bool loopback = o_.address == "127.0.0.1" || o_.address == "::1" || o_.address == "localhost";
+  s.set_pre_routing_handler([this, loopback](const httplib::Request& req, httplib::Response& res) {
+    if (!loopback) return httplib::Server::HandlerResponse::Unhandled;
+    std::string host = req.get_header_value("Host");  // name[:port] or [v6]:port
+    if (!host.empty() && host.front() == '[') {
+      host = host.substr(0, std::min(host.size(), host.find(']') + 1));
+    } else {
+      host = host.substr(0, host.find(':'));
+    }
+    if (host == "127.0.0.1" || host == "localhost" || host == "[::1]" || host.empty()) {
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
+    res.status = 403;
+    res.set_content("the dashboard answers only to a loopback Host", "text/plain");
+    return httplib::Server::HandlerResponse::Handled;
+  });
   s.Get("/api/info", [this](const httplib::Request&, httplib::Response& res) {
     json j{{"mode", feed_ ? "live" : "replay"},
            {"runs", runs_.size()},

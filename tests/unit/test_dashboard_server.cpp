@@ -101,6 +101,9 @@ TEST(DashboardServer, ServesThePageRunsAndIsReadOnly) {
   EXPECT_EQ(cli.Get("/api/run/1")->status, 404);
   EXPECT_EQ(cli.Get("/api/live")->status, 404);  // replay has no live feed
   EXPECT_EQ(cli.Post("/api/run/0", "x", "text/plain")->status, 405);
+  // DNS rebinding: another origin's Host is refused; loopback names are served.
+  EXPECT_EQ(cli.Get("/api/run/0", {{"Host", "evil.example:" + std::to_string(port)}})->status, 403);
+  EXPECT_EQ(cli.Get("/api/run/0", {{"Host", "localhost:" + std::to_string(port)}})->status, 200);
   // The same port again is an error, not a shared port.
   ServerOptions o;
   o.port = port;
