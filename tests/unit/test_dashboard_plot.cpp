@@ -67,6 +67,12 @@ TEST(DashboardPlot, BadInputIsExitTwoWithTheReason) {
   r = test::run_command(test::doblab_bin() + " dashboard " + d.str() + "/nope --http 0");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("not a directory"), std::string::npos) << r.output;
+  r = test::run_command(test::doblab_bin() + " run " + test::paper("fig6_regulation.yaml") + " --dashboard --no-monitor");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--dashboard needs the monitor"), std::string::npos) << r.output;
+  r = test::run_command(test::doblab_bin() + " run " + test::paper("fig6_regulation.yaml") + " --dashboard 70000");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("PORT must be in [0, 65535]"), std::string::npos) << r.output;
   r = test::run_command(test::doblab_bin() + " dashboard " + d.str() + " --http 99999");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("port"), std::string::npos) << r.output;
