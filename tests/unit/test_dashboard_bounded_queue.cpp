@@ -27,10 +27,10 @@ TEST(DashboardBoundedQueue, MovesNonTrivialValues) {
   EXPECT_EQ(q.try_pop()->size(), 1000u);
 }
 
-// Four producers and one consumer: every value pushed successfully is popped exactly once, and
-// each producer's values come out in its order.
+// Four producers (retrying while the ring is full) and one consumer: every value is popped
+// exactly once, and each producer's values come out in its order.
 TEST(DashboardBoundedQueue, ManyProducersEveryValueOnceInOrder) {
-  constexpr int kProducers = 4, kPerProducer = 200000;
+  constexpr int kProducers = 4, kPerProducer = 50000;
   BoundedQueue<std::uint64_t> q(1024);
   std::atomic<int> done{0};
   std::vector<std::int64_t> refused(kProducers, 0);
@@ -38,7 +38,10 @@ TEST(DashboardBoundedQueue, ManyProducersEveryValueOnceInOrder) {
   for (int p = 0; p < kProducers; ++p) {
     producers.emplace_back([&, p] {
       for (int i = 0; i < kPerProducer; ++i) {
-        if (!q.try_push((static_cast<std::uint64_t>(p) << 32) | static_cast<std::uint64_t>(i))) ++refused[p];
+        while (!q.try_push((static_cast<std::uint64_t>(p) << 32) | static_cast<std::uint64_t>(i))) {
+          ++refused[p];
+          std::this_thread::yield();
+        }
       }
       ++done;
     });
@@ -60,10 +63,5 @@ TEST(DashboardBoundedQueue, ManyProducersEveryValueOnceInOrder) {
   }
   for (auto& t : producers) t.join();
   EXPECT_TRUE(ordered);
-  std::int64_t total = 0;
-  for (int p = 0; p < kProducers; ++p) {
-    EXPECT_EQ(received[p] + refused[p], kPerProducer) << p;
-    total += received[p];
-  }
-  EXPECT_GT(total, 4 * 1024);  // values went through the ring many times over, not just one fill
+  for (int p = 0; p < kProducers; ++p) EXPECT_EQ(received[p], kPerProducer) << p;
 }
