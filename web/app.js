@@ -15,7 +15,7 @@
   const SHOW_MARKER = (e) => e.kind !== "mode" && e.kind !== "end";
 
   const state = {
-    mode: null, runs: [], charts: {}, ended: false, dirty: false, zoomed: false,
+    mode: null, runs: [], charts: {}, ended: false, dirty: false, userZoom: null,
     test: { ready: false, errors: [], panels: {}, series: [], markers: 0, samplesMessages: 0, stats: 0 },
   };
   window.__doblab = state.test;
@@ -66,7 +66,7 @@
           const ctx = u.ctx;
           const { top, height } = u.bbox;
           ctx.save();
-          let n = 0;
+          let n = 0, lastLabel = -Infinity;
           for (const run of state.runs) {
             for (const e of run.events) {
               if (!SHOW_MARKER(e)) continue;
@@ -80,10 +80,12 @@
               ctx.lineTo(x, top + height);
               ctx.stroke();
               ctx.setLineDash([]);
+              n++;
+              if (x - lastLabel < 120 * devicePixelRatio) continue;  // labels do not pile up; the line is drawn
+              lastLabel = x;
               ctx.fillStyle = ctx.strokeStyle;
               ctx.font = `${10 * devicePixelRatio}px system-ui, sans-serif`;
-              ctx.fillText(e.kind + (e.source ? ` (${e.source})` : ""), x + 3 * devicePixelRatio, top + (11 + 11 * (n % 3)) * devicePixelRatio);
-              n++;
+              ctx.fillText(e.kind + (e.source ? ` (${e.source})` : ""), x + 3 * devicePixelRatio, top + 11 * devicePixelRatio);
             }
           }
           ctx.restore();
@@ -96,19 +98,30 @@
 
   function chartWidth(el) { return Math.max(300, el.clientWidth - 4); }
 
-  // x zoom is shared by every time panel; live updates keep a zoom the user made.
-  let syncingX = false;
-  function onSetScale(u, key) {
-    if (key !== "x" || syncingX) return;
-    const { min, max } = u.scales.x;
-    const xs = u.data[0];
-    state.zoomed = xs.length > 1 && (min > xs[0] || max < xs[xs.length - 1]);
-    syncingX = true;
+  // One x range for every time panel: the user's zoom (drag to select, double-click to reset) or
+  // the union of every panel's data. Live updates keep a zoom the user made.
+  function fullXRange() {
+    let lo = Infinity, hi = -Infinity;
     for (const name of Object.keys(PANELS)) {
-      const o = state.charts[name];
-      if (o && o !== u) o.setScale("x", { min, max });
+      const u = state.charts[name];
+      const xs = u && u.data[0];
+      if (!xs || !xs.length) continue;
+      lo = Math.min(lo, xs[0]);
+      hi = Math.max(hi, xs[xs.length - 1]);
     }
-    syncingX = false;
+    return lo < hi ? { min: lo, max: hi } : null;
+  }
+  function applyX() {
+    const r = state.userZoom || fullXRange();
+    if (!r) return;
+    for (const name of Object.keys(PANELS)) if (state.charts[name]) state.charts[name].setScale("x", r);
+  }
+  function onSelect(u) {
+    if (u.select.width < 3) return;
+    const min = u.posToVal(u.select.left, "x"), max = u.posToVal(u.select.left + u.select.width, "x");
+    u.setSelect({ left: 0, top: 0, width: 0, height: 0 }, false);
+    state.userZoom = { min, max };
+    applyX();
   }
 
   function chartSpec(name) {
@@ -143,19 +156,22 @@
     const { series, data } = chartSpec(name);
     const old = state.charts[name];
     if (old && old.series.length === series.length) {
-      old.setData(data, !state.zoomed);  // same series: update in place
+      old.setData(data, true);  // same series: update in place (applyX restores the x range)
     } else {
       const opts = {
         width: chartWidth(el), height: p.height || 220,
         scales: { x: { time: false }, y: p.range ? { range: p.range } : {} },
         axes: [{ label: "t [s]" }, { label: p.unit, size: 70 }],
-        series, cursor: { sync: { key: "doblab-t" } }, legend: { live: true },
-        hooks: { setScale: [onSetScale] },
+        series, legend: { live: true },
+        cursor: { sync: { key: "doblab-t" }, drag: { x: true, y: false, setScale: false } },
+        hooks: { setSelect: [onSelect] },
         plugins: [markerPlugin()],
       };
       if (old) old.destroy();
       el.innerHTML = "";
-      state.charts[name] = new uPlot(opts, data, el);
+      const u = new uPlot(opts, data, el);
+      u.over.addEventListener("dblclick", () => { state.userZoom = null; applyX(); });
+      state.charts[name] = u;
     }
     state.test.panels[name] = { points: data[0].length, series: series.length - 1 };
   }
@@ -282,6 +298,7 @@
   function redraw() {
     state.dirty = false;
     for (const name of Object.keys(PANELS)) buildChart(name);
+    applyX();
     buildHistogram();
     rejectionsTable();
     eventsTable();

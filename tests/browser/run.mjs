@@ -257,6 +257,10 @@ async function liveTest(pw) {
     const snap = await page.evaluate(() => window.__doblab);
     // The launcher's --kill is not on the event topic: the live markers are the plant's watchdog events.
     checkPage(snap, [readTrajectory(path.join(tmp, "run", "trajectory.csv"))], consoleErrors, 1);
+    const xr = await page.evaluate(() => window.__doblab.xRanges());
+    const tLast = snap.series[0].t[snap.series[0].t.length - 1];
+    check(Object.values(xr).every(([, hi]) => hi >= tLast), "every time axis reaches the run's last sample",
+          `t_last=${tLast} ${JSON.stringify(xr)}`);
     const shot = path.join(artifacts, "dashboard-live.png");
     await page.screenshot({ path: shot, fullPage: true });
     check(fs.statSync(shot).size > 20000, "screenshot written", shot);
