@@ -131,6 +131,11 @@ void LiveFeed::join(double now_s, std::vector<SeriesPoint>& ready) {
     const Pending& pd = pending_.front();
     const PlantPoint& p = pd.p;
     if (p.k > ctrl_max_k_ && now_s - pd.arrived_s < c_.join_wait_s) break;  // wait for its controller half
+    if (p.k <= max_k_) {  // a sample already shown (a resent batch): the stream stays monotonic in k
+      ++duplicates_;
+      pending_.pop_front();
+      continue;
+    }
     const ControllerPoint& slot = ctrl_slots_[static_cast<std::size_t>(std::max<std::int64_t>(p.k, 0)) &
                                               (ctrl_slots_.size() - 1)];
     if (slot.k == p.k) {
@@ -187,6 +192,7 @@ std::string LiveFeed::stats_message() {
   j["samples"] = received_;
   j["lost"] = std::max<std::int64_t>(0, max_k_ < 0 ? 0 : (max_k_ - first_k_ + 1) - received_);
   j["overruns"] = overruns_;
+  j["feed_duplicates"] = duplicates_;
   j["feed_overflow"] = overflow_.load();
   j["points_sent"] = points_sent_.load();
   j["counters"] = counters_;

@@ -7,7 +7,8 @@
 //
 // Feed side (its own thread, or process(now) called by a test with a simulated clock):
 //   join       plant sample k + controller sample k (q_ref, I commanded, τ̂); a plant sample waits
-//              at most `join_wait_s` for its controller half, then takes the last one held;
+//              at most `join_wait_s` for its controller half, then takes the last one held; a
+//              plant sample at or below the newest k joined (a resent batch) is dropped;
 //   counters   cumulative deadline misses, late commands, watchdog state, telemetry lost
 //              (k gaps), controller overruns/missed samples — over EVERY sample, not the decimated
 //              ones, so decimation never hides a miss;
@@ -170,6 +171,7 @@ class LiveFeed {
   std::int64_t ctrl_max_k_ = -1;
   std::int64_t misses_ = 0, late_ = 0, overruns_ = 0, ctrl_missed_ = 0, received_ = 0;
   std::int64_t first_k_ = -1, max_k_ = -1;
+  std::int64_t duplicates_ = 0;  // plant samples at or below the newest k already joined
   double tokens_ = 0.0;
   std::optional<SeriesPoint> last_unsent_;  // newest sample not sent for lack of tokens
   double last_now_ = -1.0;

@@ -347,6 +347,9 @@
     const es = new EventSource("api/live");
     let k0 = null;
     es.addEventListener("meta", (ev) => {
+      // Every connection (and reconnection) starts with meta, then the history: start over.
+      for (const c of COLS) run.cols[c] = [];
+      run.events = [];
       const m = JSON.parse(ev.data);
       run.meta = m;
       run.prediction = m.prediction || null;
@@ -354,10 +357,6 @@
     });
     es.addEventListener("samples", (ev) => {
       const s = JSON.parse(ev.data);
-      if (s.k && s.k.length && run.cols.k.length && s.k[0] <= run.cols.k[run.cols.k.length - 1]) {
-        // a reconnect replays the history: start over
-        for (const c of COLS) run.cols[c] = [];
-      }
       appendSeries(run, s);
       state.test.series = [{ name: run.meta.name, k: run.cols.k, q: run.cols.q, t: run.cols.t }];
       if (k0 === null && s.k && s.k.length) k0 = s.k[0];

@@ -83,6 +83,20 @@ TEST(DashboardLiveFeed, JoinsPlantAndControllerHalvesByK) {
   }
 }
 
+TEST(DashboardLiveFeed, ResentSamplesAreDroppedSoTheStreamStaysMonotonic) {
+  LiveFeed feed;
+  auto client = feed.subscribe();
+  for (std::int64_t k : {0, 1, 2, 1, 2, 3}) {  // a batch resent
+    feed.push_controller(controller(k));
+    feed.push_plant(plant(k));
+  }
+  feed.process(0.0);
+  Received r;
+  collect(*client, r);
+  EXPECT_EQ(r.k, (std::vector<std::int64_t>{0, 1, 2, 3}));
+  EXPECT_EQ(feed.stats().samples_joined, 4);
+}
+
 TEST(DashboardLiveFeed, PlantSampleWaitsForItsControllerHalfThenTakesTheHeldOne) {
   FeedConfig c;
   c.join_wait_s = 0.3;
