@@ -13,6 +13,7 @@
 // is written to DIR. Every wait is bounded; every process started here is ended by its pid.
 import { spawn, spawnSync } from "node:child_process";
 import fs from "node:fs";
+import http from "node:http";
 import os from "node:os";
 import path from "node:path";
 import { createRequire } from "node:module";
@@ -128,16 +129,13 @@ async function newPage(browser) {
 async function openPage(pw, url, opened = null) {
   const browser = opened ? null : await launch(pw);
   const { page, consoleErrors } = opened || (await newPage(browser));
-  // The launcher prints the URL as it starts the monitor: retry while the server comes up.
-  for (let attempt = 0; ; attempt++) {
-    try {
-      await page.goto(url, { waitUntil: "load", timeout: 30000 });
-      break;
-    } catch (e) {
-      if (attempt >= 50 || !String(e).includes("ERR_CONNECTION_REFUSED")) throw e;
-      await new Promise((r) => setTimeout(r, 100));
-    }
-  }
+  // The launcher prints the URL as it starts the monitor: wait until the server answers.
+  await waitFor(() => new Promise((res) => {
+    const req = http.get(url + "api/info", (r) => { r.resume(); res(r.statusCode === 200); });
+    req.on("error", () => res(false));
+    req.setTimeout(1000, () => { req.destroy(); res(false); });
+  }), 30000, "the dashboard server at " + url);
+  await page.goto(url, { waitUntil: "load", timeout: 30000 });
   consoleErrors.splice(0);  // refused attempts are not page errors
   return { browser, page, consoleErrors };
 }
