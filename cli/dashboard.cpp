@@ -88,6 +88,10 @@ int cmd_dashboard(const Args& args) {
       server.add_run(dashboard::replay_payload(run, static_cast<std::size_t>(max_points), s));
       std::cerr << "doblab dashboard: " << d << ": " << run.points.size() << " samples, " << run.events.size()
                 << " events" << (run.has_timing ? ", timing" : "") << "\n";
+      if (!run.scenario_error.empty()) {
+        std::cerr << "doblab dashboard: warning: " << run.scenario_error << " (prediction from summary.json"
+                  << (scenario ? " and --config" : "") << ")\n";
+      }
     } catch (const dashboard::RunDirError& e) {
       std::cerr << "doblab dashboard: " << e.what() << "\n";
       return 2;

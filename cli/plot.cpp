@@ -110,6 +110,10 @@ int cmd_plot(const Args& args) {
   try {
     for (std::size_t i = 0; i < dirs.size(); ++i) {
       const auto run = dashboard::read_run_directory(dirs[i]);
+      if (!run.scenario_error.empty()) {
+        std::cerr << "doblab plot: warning: " << run.scenario_error << " (prediction from summary.json"
+                  << (scenario ? " and --config" : "") << ")\n";
+      }
       std::optional<Scenario> s = run.scenario ? run.scenario : scenario;
       const std::string path = (tmp / ("run" + std::to_string(i) + ".json")).string();
       std::ofstream(path) << dashboard::replay_payload(run, static_cast<std::size_t>(max_points), s).dump();

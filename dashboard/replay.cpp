@@ -35,8 +35,9 @@ json replay_payload(const RunDirectory& r, std::size_t max_points, const std::op
     }
   }
   if (!meta.contains("name")) meta["name"] = std::filesystem::path(r.dir).filename().string();
-  for (const char* key : {"run_id", "command", "doblab_version", "complete", "hosts", "mode"}) {
+  for (const char* key : {"run_id", "command", "version", "complete", "hosts", "mode"}) {
     if (sum.contains(key)) meta[key] = sum[key];
+    if (r.run.contains(key) && !r.run[key].is_null()) meta[key] = r.run[key];
   }
   meta["dir"] = r.dir;
   meta["samples"] = r.points.size();
@@ -62,8 +63,10 @@ json replay_payload(const RunDirectory& r, std::size_t max_points, const std::op
         prediction["response"] = predicted_response(*full, 4000);
       } else {
         prediction["response_note"] =
-            "no scenario.resolved.yaml in the run directory (and no --config): the loop parameters come from "
-            "summary.json, the reference and load are unknown, so the linear response is not drawn";
+            (r.scenario_error.empty() ? std::string("no scenario.resolved.yaml in the run directory")
+                                      : "scenario.resolved.yaml did not load (" + r.scenario_error + ")") +
+            " and no --config: the loop parameters come from summary.json, the reference and load are unknown, "
+            "so the linear response is not drawn";
       }
     } else {
       prediction = json{{"error", "no scenario: neither scenario.resolved.yaml nor a scenario block in summary.json"}};

@@ -119,8 +119,14 @@ RunDirectory read_run_directory(const std::string& dir) {
     try {
       r.scenario = load_scenario(dir + "/scenario.resolved.yaml");
     } catch (const ConfigError& e) {
-      throw RunDirError(e.what());
+      r.scenario_error = e.what();
     }
+  }
+  if (fs::exists(dir + "/run.json")) {
+    std::ifstream in(dir + "/run.json");
+    json j = json::parse(in, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) throw RunDirError(dir + "/run.json: not a JSON object");
+    r.run = std::move(j);
   }
 
   const Table t = read_csv(traj, {"k", "t", "q"});

@@ -6,8 +6,11 @@
 //   events.jsonl     optional: one JSON object per line ({k, source, kind, detail});
 //   launcher.jsonl   optional: launcher records ({kind, node, t}), placed at k = round(t/T_s);
 //   summary.json     optional: metrics, timing figures, the scenario block;
-//   scenario.resolved.yaml  optional: the full scenario (reference and load for the prediction).
-// A malformed file is a RunDirError naming the file and the line.
+//   scenario.resolved.yaml  optional: the full scenario (reference and load for the prediction);
+//                    one that does not load is reported in scenario_error, not fatal (the
+//                    recorded data do not depend on it);
+//   run.json         optional: run id, scenario digest, doblab version.
+// A malformed data file is a RunDirError naming the file and the line.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -32,6 +35,8 @@ struct RunDirectory {
   std::vector<nlohmann::json> events; // {k, t, source, kind, detail}
   nlohmann::json summary = nlohmann::json::object();
   std::optional<Scenario> scenario;   // from scenario.resolved.yaml
+  std::string scenario_error;         // why scenario.resolved.yaml did not load ("" = it did or is absent)
+  nlohmann::json run = nlohmann::json::object();  // run.json
   bool has_timing = false;
   bool has_controller = false;        // trajectory.csv carried q_ref/current/tau_dis_hat
   double sample_time = 0.0;           // from the scenario, the summary, or the t column

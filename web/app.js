@@ -267,7 +267,8 @@
       const kv = [["run id", m.run_id], ["mode", m.mode], ["command", m.command], ["T_s [s]", m.sample_time],
                   ["x = αgT_s", m.x], ["α", m.alpha], ["g_DOb [rad/s]", m.g_dob], [m.samples !== undefined ? "samples" : "points shown", m.samples ?? run.cols.k.length],
                   ["delay [samples]", m.state_delay_samples != null ? m.state_delay_samples + m.command_delay_samples : null],
-                  ["DOb", m.dob_variant], ["hosts", m.hosts ? JSON.stringify(m.hosts) : null], ["complete", m.complete]]
+                  ["DOb", m.dob_variant], ["hosts", m.hosts ? JSON.stringify(m.hosts) : null], ["complete", m.complete],
+                  ["doblab", m.version]]
         .filter(([, v]) => v !== undefined && v !== null)
         .map(([k, v]) => `<span>${esc(k)}</span><span>${esc(fmt(v, 6))}</span>`).join("");
       const verdict = p.error ? `<span class="verdict-unstable">${esc(p.error)}</span>` : (p.verdict

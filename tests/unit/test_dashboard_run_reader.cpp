@@ -91,6 +91,22 @@ TEST(DashboardRunReader, ReplayPayloadCarriesMetaPredictionAndCounters) {
   EXPECT_FALSE(j["prediction"].contains("response"));  // no scenario.resolved.yaml: no reference known
 }
 
+TEST(DashboardRunReader, ScenarioThatDoesNotLoadIsReportedNotFatalRunJsonGivesTheRunId) {
+  test::TempDir d;
+  make_run(d.str());
+  write(d.str() + "/scenario.resolved.yaml", "name: tiny\nbogus_key: 1\n");
+  write(d.str() + "/run.json", "{\"run_id\":\"00c0ffee00000001\",\"version\":\"0.1.0-test\"}\n");
+  const RunDirectory r = read_run_directory(d.str());
+  EXPECT_FALSE(r.scenario);
+  EXPECT_NE(r.scenario_error.find("scenario.resolved.yaml:1:"), std::string::npos) << r.scenario_error;
+  EXPECT_EQ(r.points.size(), 4u);
+  const auto j = replay_payload(r, 100);
+  EXPECT_EQ(j["meta"]["run_id"], "00c0ffee00000001");
+  EXPECT_EQ(j["meta"]["version"], "0.1.0-test");
+  EXPECT_NE(j["prediction"]["response_note"].get<std::string>().find("did not load"), std::string::npos);
+  EXPECT_TRUE(j["prediction"].contains("max_pole_modulus"));  // still from summary.json
+}
+
 TEST(DashboardRunReader, MalformedFilesNameFileAndLine) {
   test::TempDir d;
   make_run(d.str());
