@@ -230,6 +230,10 @@ target_link_libraries(doblab_dashboard PUBLIC doblab_core Threads::Threads PRIVA
 target_compile_options(doblab_dashboard PRIVATE ${DOBLAB_WARNINGS})
 target_link_libraries(doblab PRIVATE doblab_dashboard)
 target_link_libraries(unit_tests PRIVATE doblab_dashboard PkgConfig::HTTPLIB)
+if(DOBLAB_SANITIZE OR DOBLAB_FUZZ)
+  target_compile_options(doblab_dashboard PRIVATE ${DOBLAB_SAN_FLAGS})
+endif()
+install(PROGRAMS scripts/plot_run.py DESTINATION share/doblab/scripts)
 
 # Browser tests: Debian's headless Chromium driven by playwright-core (npm, tests/browser/); the
 # test installs its npm packages itself when they are missing and never downloads a browser.

@@ -15,6 +15,7 @@
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "core/config.hpp"
+#include "core/install_layout.hpp"
 #include "dashboard/replay.hpp"
 #include "dashboard/run_reader.hpp"
 
@@ -37,10 +38,7 @@ static const char* kPlotHelp =
     "  --manifest FILE   also write what was drawn (axes, series and their point counts) as JSON\n"
     "  --max-points N    samples per run drawn (min/max decimation; default 20000)\n";
 
-static std::string plot_script() {
-  if (const char* s = std::getenv("DOBLAB_PLOT_RUN_SCRIPT")) return s;
-  return std::string(DOBLAB_SOURCE_DIR) + "/scripts/plot_run.py";
-}
+static std::string plot_script() { return doblab::data_file("scripts/plot_run.py"); }
 
 static int spawn_and_wait(const std::vector<std::string>& argv) {
   std::vector<char*> av;
