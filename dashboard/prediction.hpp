@@ -5,7 +5,8 @@
 //   response       the linear model's response to the same reference and load: the core simulator
 //                  on the scenario with every nonlinear or random element removed (friction, sine
 //                  load kept — it is linear —, current limit, encoder quantisation, velocity noise,
-//                  jitter, loss), decimated to max_points. Needs the full scenario.
+//                  jitter, loss), in lockstep timing (the discrete model with the configured
+//                  delays, what the analysis describes), decimated to max_points. Needs the full scenario.
 // A run directory without scenario.resolved.yaml still gets the verdict: the loop parameters are
 // in summary.json's scenario block (scenario_from_summary).
 #pragma once

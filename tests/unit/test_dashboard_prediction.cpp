@@ -62,6 +62,9 @@ TEST(DashboardPrediction, ResponseIsTheSimulatorWithoutNonlinearElementsAndIsLin
   for (std::size_t i = 0; i < 500; ++i) {
     ASSERT_NEAR(resp2["q"][i].get<double>(), 2.0 * resp1["q"][i].get<double>(), 1e-9) << i;
   }
+  // A realtime scenario predicts the same discrete model (the timing mode is not part of it).
+  const auto rt = predicted_response(test::paper_scenario("fig6_regulation.yaml", {"mode=realtime"}), 500);
+  for (std::size_t i = 0; i < 500; ++i) ASSERT_EQ(rt["q"][i].get<double>(), resp1["q"][i].get<double>()) << i;
   // And the nonlinear run differs from it (friction is there).
   const auto full = simulate(s);
   EXPECT_GT(std::abs(full.samples.back().plant.q - resp1["q"].back().get<double>()), 1e-6);
