@@ -12,7 +12,7 @@ SimulationResult simulate(const Scenario& s, bool record) {
   SimulationResult r;
   if (record) r.samples.reserve(static_cast<std::size_t>(s.samples()));
   runtime::NullEventSink events;
-  runtime::PlantEngine plant(s, events);
+  runtime::PlantEngine plant(s, events, /*simulated_time=*/true);  // in either mode
   runtime::ControllerEngine controller(s, events);
   auto no_clock = [] { return std::int64_t{0}; };
   ControllerOutput last;

@@ -41,7 +41,7 @@ class PlantNode : public runtime::EventSink {
         event_w_(dds_, kEventTopic, event_writer_qos()),
         telemetry_(telemetry_w_, runtime::kAxis, s.network.telemetry_batch),
         controllers_(dds_, "controller", id_.run_id, id_.digest),
-        engine_(s, *this) {}
+        engine_(s, *this, s.mode == TimingMode::lockstep) {}
 
   ~PlantNode() override { stop_progress_thread(); }
 

@@ -7,14 +7,15 @@ namespace doblab::runtime {
 
 using nlohmann::json;
 
-PlantEngine::PlantEngine(const Scenario& s, EventSink& events)
+PlantEngine::PlantEngine(const Scenario& s, EventSink& events, bool simulated_time)
     : s_(s),
       events_(events),
       loop_(s),
       watchdog_(s.plant.watchdog_samples),
       horizon_(s.samples()),
       loop_delay_whole_(static_cast<std::int64_t>(
-          std::floor(s.network.state_delay.nominal_samples() + s.network.command_delay.nominal_samples()))) {}
+          std::floor(s.network.state_delay.nominal_samples() + s.network.command_delay.nominal_samples()))),
+      simulated_time_(simulated_time) {}
 
 PlantEngine::Sample PlantEngine::begin_sample(std::int64_t stamp_ns) {
   Sample out;
@@ -27,7 +28,7 @@ PlantEngine::Sample PlantEngine::begin_sample(std::int64_t stamp_ns) {
     out.publish = false;
     return out;
   }
-  if (s_.mode == TimingMode::lockstep) out.publish = loop_.fate().state_delivered;
+  if (simulated_time_) out.publish = loop_.fate().state_delivered;
   if (out.publish) ++stats_.states_published;
   (void)stamp_ns;
   return out;

@@ -50,7 +50,9 @@ struct PlantStats {
 
 class PlantEngine {
  public:
-  PlantEngine(const Scenario& s, EventSink& events);
+  // `simulated_time`: the link model decides each sample's fate in simulated time (lockstep,
+  // and `simulate` in either mode); false: realtime, the network decides.
+  PlantEngine(const Scenario& s, EventSink& events, bool simulated_time);
 
   struct Sample {
     Measurement m;
@@ -113,6 +115,7 @@ class PlantEngine {
   bool expected_ = false;               // lockstep: a command was due in this interval
   bool applied_ = false;                // a valid command arrived for this interval
   bool deterministic_ = true;
+  bool simulated_time_;
 };
 
 }  // namespace doblab::runtime

@@ -16,6 +16,26 @@ json delay_json(const DelayParams& d) {
   return j;
 }
 
+// Only the keys that the reference type reads (the loader refuses the others).
+json reference_json(const ReferenceParams& r) {
+  json j{{"type", to_string(r.type)}, {"amplitude", r.amplitude}};
+  switch (r.type) {
+    case ReferenceType::step: j["time"] = r.time; break;
+    case ReferenceType::smooth_step:
+      j["time"] = r.time;
+      j["duration"] = r.duration;
+      break;
+    case ReferenceType::sine: j["frequency"] = r.frequency; break;
+    case ReferenceType::chirp:
+      j["time"] = r.time;
+      j["f0"] = r.f0;
+      j["f1"] = r.f1;
+      j["duration"] = r.duration;
+      break;
+  }
+  return j;
+}
+
 // Walks two JSON values in key order and reports the first path where they differ.
 std::optional<Difference> diff(const json& a, const json& b, const std::string& path) {
   if (a.is_object() && b.is_object()) {
@@ -84,14 +104,7 @@ json resolved_scenario(const Scenario& s) {
         {"nominal_torque_constant", c.nominal_torque_constant},
         {"dob", {{"bandwidth", c.dob_bandwidth}, {"variant", to_string(c.dob_variant)}}},
         {"pd", {{"kp", c.kp}, {"kd", c.kd}, {"derivative_on", to_string(c.derivative_on)}}},
-        {"reference",
-         {{"type", to_string(r.type)},
-          {"amplitude", r.amplitude},
-          {"time", r.time},
-          {"frequency", r.frequency},
-          {"duration", r.duration},
-          {"f0", r.f0},
-          {"f1", r.f1}}}}},
+        {"reference", reference_json(r)}}},
       {"network",
        {{"domain", n.domain},
         {"profile", n.profile},

@@ -26,7 +26,7 @@ CommandMsg command(std::int64_t k, double current) { return {kAxis, k, current, 
 TEST(PlantEngine, LockstepValidatesBeforeTheDuplicateShortcut) {
   const Scenario s = test::paper_scenario("fig6_regulation.yaml");
   Recorder ev;
-  PlantEngine e(s, ev);
+  PlantEngine e(s, ev, s.mode == TimingMode::lockstep);
   e.begin_sample();
   ASSERT_EQ(e.awaited(), 0);
   EXPECT_EQ(e.offer(command(-1, 0.0), true, 0), Offer::rejected);       // sentinel: horizon
@@ -57,7 +57,7 @@ TEST(PlantEngine, LockstepValidatesBeforeTheDuplicateShortcut) {
 TEST(PlantEngine, LockstepWatchdogTripsWhenThePeerIsLostAndRecovers) {
   const Scenario s = test::paper_scenario("fig6_regulation.yaml");  // watchdog_samples 20
   Recorder ev;
-  PlantEngine e(s, ev);
+  PlantEngine e(s, ev, s.mode == TimingMode::lockstep);
   for (int k = 0; k < 5; ++k) {
     e.begin_sample();
     ASSERT_EQ(e.offer(command(k, 1.5), true, 0), Offer::applied);
@@ -99,7 +99,7 @@ TEST(PlantEngine, RealtimeInjectedDelayIsDueLaterNotLate) {
         "fig6_regulation.yaml",
         {"mode=realtime", "sample_time=0.001", "network.command_delay.samples=2", std::string("realtime.late_policy=") + policy});
     Recorder ev;
-    PlantEngine e(s, ev);
+    PlantEngine e(s, ev, s.mode == TimingMode::lockstep);
     const std::int64_t T = 1'000'000, t0 = 50'000'000;
     std::vector<PlantEngine::Arrival> pending;
     for (std::int64_t j = 0; j < 100; ++j) {
@@ -127,7 +127,7 @@ TEST(PlantEngine, RealtimeLateCommandsFollowThePolicy) {
     const Scenario s = test::paper_scenario("fig6_regulation.yaml", {"mode=realtime", "sample_time=0.001",
                                                                      std::string("realtime.late_policy=") + policy});
     Recorder ev;
-    PlantEngine e(s, ev);
+    PlantEngine e(s, ev, s.mode == TimingMode::lockstep);
     const std::int64_t T = 1'000'000;
     std::vector<PlantEngine::Arrival> pending;
     for (std::int64_t j = 0; j < 40; ++j) {
