@@ -7,11 +7,12 @@ ARG BASE_IMAGE=debian:bookworm
 FROM ${BASE_IMAGE} AS build
 ENV DEBIAN_FRONTEND=noninteractive
 # GTest and benchmark only because the top-level CMakeLists finds them; no test is built here.
+# npm: the dashboard's `npm ci` (web/package-lock.json) runs at build time.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       cmake g++ make pkg-config fastddsgen \
       libfastrtps-dev libfastcdr-dev libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
-      libgtest-dev libbenchmark-dev \
+      libgtest-dev libbenchmark-dev libcpp-httplib-dev npm \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # What the build reads, nothing else: a change elsewhere (docs, docker/, scripts) keeps the
@@ -27,7 +28,9 @@ COPY cli cli
 COPY bench bench
 COPY tests tests
 COPY config config
-COPY scripts/plot_analysis.py scripts/
+COPY dashboard dashboard
+COPY web web
+COPY scripts/*.py scripts/
 # Two jobs: the image builds on machines where other work shares the cores.
 RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release \
  && cmake --build /build -j2 --target doblab doblab-plant doblab-controller doblab-monitor doblab-pingpong \
@@ -36,7 +39,7 @@ RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release \
 FROM ${BASE_IMAGE}
 ENV DEBIAN_FRONTEND=noninteractive
 RUN apt-get update \
- && apt-get install -y --no-install-recommends libfastrtps2.9 libfastcdr1 libyaml-cpp0.7 \
+ && apt-get install -y --no-install-recommends libfastrtps2.9 libfastcdr1 libyaml-cpp0.7 libcpp-httplib0.11 \
  && apt-get clean \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/doblab /opt/doblab

@@ -70,6 +70,11 @@ for ip in $mirror_ips; do
 done
 mirror_ip=$(echo "$mirror_ips" | head -1)
 say "apt mirror $mirror ($mirror_host = $mirror_ip)"
+# The image's build runs `npm ci` for the dashboard: the npm registry needs an --add-host too.
+npm_host=registry.npmjs.org
+npm_ip=$(getent ahostsv4 "$npm_host" | awk '{print $1; exit}')
+[ -n "$npm_ip" ] || fail "cannot resolve the npm registry host $npm_host"
+case "$npm_ip" in 198.51.100.*) fail "$npm_host resolves to $npm_ip, inside 198.51.100.0/24" ;; esac
 
 # ---------------------------------------------------------------- packages
 missing=()
@@ -195,7 +200,7 @@ fi
 # ---------------------------------------------------------------- image
 say "building $IMAGE (legacy builder, BASE_IMAGE=$BASE, --add-host $mirror_host:$mirror_ip)"
 timeout 1200 "$DOCKER" build -f "$ROOT/docker/Dockerfile" --build-arg "BASE_IMAGE=$BASE" \
-  --add-host "$mirror_host:$mirror_ip" -t "$IMAGE" "$ROOT" >"$WORK/build.log" 2>&1 ||
+  --add-host "$mirror_host:$mirror_ip" --add-host "$npm_host:$npm_ip" -t "$IMAGE" "$ROOT" >"$WORK/build.log" 2>&1 ||
   { tail -30 "$WORK/build.log" >&2; fail "docker build failed"; }
 say "image $IMAGE: $("$DOCKER" image inspect -f '{{.Size}}' "$IMAGE" | awk '{printf "%.0f MB", $1 / 1e6}')," \
     "base $BASE: $("$DOCKER" image inspect -f '{{.Size}}' "$BASE" | awk '{printf "%.0f MB", $1 / 1e6}')"
