@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
@@ -23,6 +24,8 @@ class LauncherLink {
 
  private:
   SessionIdentity id_;
+  int domain_;
+  std::set<std::uint64_t> others_;  // other live sessions seen on the domain (warned once)
   Participant dds_;
   SessionReader session_r_;
   EventReader event_r_;

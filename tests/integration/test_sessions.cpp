@@ -160,6 +160,10 @@ TEST(Sessions, TwoRunsOnOneDomainEachEqualTheirOwnSimulate) {
   expect_same_trajectory(a_sim.str() + "/trajectory.csv", a_run.str() + "/trajectory.csv");
   expect_same_trajectory(b_sim.str() + "/trajectory.csv", b_run.str() + "/trajectory.csv");
   EXPECT_NE(read_json(a_run.str() + "/summary.json")["run_id"], read_json(b_run.str() + "/summary.json")["run_id"]);
+  // Each launcher says that another session shares its domain.
+  const std::string warn = "warning: another session is live on domain " + std::to_string(domain);
+  EXPECT_TRUE(ra.output.find(warn) != std::string::npos || rb.output.find(warn) != std::string::npos)
+      << ra.output << rb.output;
   expect_nothing_left(domain);
 }
 
