@@ -191,8 +191,17 @@ install(PROGRAMS scripts/plot_analysis.py scripts/plot_sweep.py DESTINATION shar
 # `npm ci` runs in the build tree only when its node_modules is missing or the lock file changed.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-find_program(NPM npm REQUIRED)
+# DOBLAB_UPLOT_DIR: a directory that already holds uPlot's dist files from the same lock file
+# (the docker test stages the host's, since a container build may not reach the npm registry).
+set(DOBLAB_UPLOT_DIR "" CACHE PATH "uPlot dist files from web/package-lock.json (default: npm ci)")
 set(DOBLAB_WEB_BUILD ${CMAKE_BINARY_DIR}/web)
+if(DOBLAB_UPLOT_DIR)
+  if(NOT EXISTS ${DOBLAB_UPLOT_DIR}/uPlot.iife.min.js OR NOT EXISTS ${DOBLAB_UPLOT_DIR}/uPlot.min.css)
+    message(FATAL_ERROR "DOBLAB_UPLOT_DIR=${DOBLAB_UPLOT_DIR}: uPlot.iife.min.js and uPlot.min.css expected there")
+  endif()
+  set(DOBLAB_UPLOT_DIST ${DOBLAB_UPLOT_DIR})
+else()
+find_program(NPM npm REQUIRED)
 set(DOBLAB_UPLOT_DIST ${DOBLAB_WEB_BUILD}/node_modules/uplot/dist)
 add_custom_command(
   OUTPUT ${DOBLAB_UPLOT_DIST}/uPlot.iife.min.js ${DOBLAB_UPLOT_DIST}/uPlot.min.css
@@ -204,6 +213,7 @@ add_custom_command(
   DEPENDS ${CMAKE_SOURCE_DIR}/web/package.json ${CMAKE_SOURCE_DIR}/web/package-lock.json
   COMMENT "npm ci: web front-end dependencies (uPlot)"
   VERBATIM)
+endif()
 set(DOBLAB_WEB_FILES
   "/index.html|text/html|${CMAKE_SOURCE_DIR}/web/index.html"
   "/app.js|text/javascript|${CMAKE_SOURCE_DIR}/web/app.js"

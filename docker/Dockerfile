@@ -32,7 +32,10 @@ COPY dashboard dashboard
 COPY web web
 COPY scripts/*.py scripts/
 # Two jobs: the image builds on machines where other work shares the cores.
-RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release \
+# UPLOT_DIR: uPlot's dist files staged in the context by the builder (scripts/docker-test.sh
+# stages the host build's, from the same lock file); empty = `npm ci` inside the build.
+ARG UPLOT_DIR=
+RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DDOBLAB_UPLOT_DIR=${UPLOT_DIR} \
  && cmake --build /build -j2 --target doblab doblab-plant doblab-controller doblab-monitor doblab-pingpong \
  && cmake --install /build --prefix /opt/doblab
 

@@ -199,7 +199,16 @@ fi
 
 # ---------------------------------------------------------------- image
 say "building $IMAGE (legacy builder, BASE_IMAGE=$BASE, --add-host $mirror_host:$mirror_ip)"
-timeout 1200 "$DOCKER" build -f "$ROOT/docker/Dockerfile" --build-arg "BASE_IMAGE=$BASE" \
+# uPlot from the host build (same web/package-lock.json): a container build may not reach the
+# npm registry (a TLS-intercepting proxy's CA is the host's only).
+uplot_args=()
+if [ -f "$BUILD/web/node_modules/uplot/dist/uPlot.iife.min.js" ]; then
+  rm -rf "$ROOT/web/.uplot-dist" && mkdir -p "$ROOT/web/.uplot-dist"
+  cp "$BUILD/web/node_modules/uplot/dist/uPlot.iife.min.js" "$BUILD/web/node_modules/uplot/dist/uPlot.min.css" \
+     "$ROOT/web/.uplot-dist/"
+  uplot_args=(--build-arg "UPLOT_DIR=/src/web/.uplot-dist")
+fi
+timeout 1200 "$DOCKER" build -f "$ROOT/docker/Dockerfile" --build-arg "BASE_IMAGE=$BASE" "${uplot_args[@]}" \
   --add-host "$mirror_host:$mirror_ip" --add-host "$npm_host:$npm_ip" -t "$IMAGE" "$ROOT" >"$WORK/build.log" 2>&1 ||
   { tail -30 "$WORK/build.log" >&2; fail "docker build failed"; }
 say "image $IMAGE: $("$DOCKER" image inspect -f '{{.Size}}' "$IMAGE" | awk '{printf "%.0f MB", $1 / 1e6}')," \
