@@ -17,7 +17,7 @@ PlantEngine::PlantEngine(const Scenario& s, EventSink& events, bool simulated_ti
           std::floor(s.network.state_delay.nominal_samples() + s.network.command_delay.nominal_samples()))),
       simulated_time_(simulated_time) {}
 
-PlantEngine::Sample PlantEngine::begin_sample(std::int64_t stamp_ns) {
+PlantEngine::Sample PlantEngine::begin_sample() {
   Sample out;
   out.m = loop_.sample();
   rec_ = TelemetryRecord{};
@@ -30,7 +30,6 @@ PlantEngine::Sample PlantEngine::begin_sample(std::int64_t stamp_ns) {
   }
   if (simulated_time_) out.publish = loop_.fate().state_delivered;
   if (out.publish) ++stats_.states_published;
-  (void)stamp_ns;
   return out;
 }
 

@@ -59,7 +59,7 @@ class PlantEngine {
     bool publish = true;  // false: the link model loses this state (lockstep) or the run ended
   };
   // Samples the sensor at t_k and starts the telemetry record of sample k.
-  Sample begin_sample(std::int64_t stamp_ns = 0);
+  Sample begin_sample();
   bool finished() const { return loop_.finished(); }
   bool diverged() const { return loop_.diverged(); }
   std::int64_t k() const { return loop_.k(); }

@@ -104,7 +104,7 @@ TEST(PlantEngine, RealtimeInjectedDelayIsDueLaterNotLate) {
     std::vector<PlantEngine::Arrival> pending;
     for (std::int64_t j = 0; j < 100; ++j) {
       const std::int64_t start = t0 + j * T;
-      e.begin_sample(start);
+      e.begin_sample();
       // The answer to state j arrives 100 µs after its stamp, and takes effect 2 T later.
       pending.push_back({{kAxis, j, 0.1, start, start + 50'000}, true, start + 100'000 + 2 * T});
       const TelemetryRecord& rec = e.apply_realtime(pending, start, start + T, T);
@@ -132,7 +132,7 @@ TEST(PlantEngine, RealtimeLateCommandsFollowThePolicy) {
     std::vector<PlantEngine::Arrival> pending;
     for (std::int64_t j = 0; j < 40; ++j) {
       const std::int64_t start = j * T;
-      e.begin_sample(start);
+      e.begin_sample();
       // Every answer arrives 1.5 periods after its state: one interval late.
       pending.push_back({{kAxis, j, 0.2, start, start}, true, start + 3 * T / 2});
       e.apply_realtime(pending, start, start + T, T);
