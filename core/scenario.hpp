@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "core/delay_params.hpp"
+#include "core/fault_timeline.hpp"
+
 namespace doblab {
 
 enum class TimingMode { lockstep, realtime };
@@ -17,7 +20,6 @@ enum class DerivativeOn { error, measurement };
 // `analog`: the continuous filter acting on the true velocity, sampled exactly, in the plant.
 enum class VelocityFilter { digital, analog };
 enum class ReferenceType { step, smooth_step, sine, chirp };
-enum class JitterDistribution { uniform, normal, exponential };
 enum class LossModel { bernoulli, gilbert_elliott };
 enum class LatePolicy { apply_late, hold_previous };
 // Lockstep loop-topic QoS: reliable, or best-effort with an idempotent resend by k on timeout.
@@ -84,18 +86,8 @@ struct ControllerParams {
   double kd = 25.0;
   DerivativeOn derivative_on = DerivativeOn::error;
   ReferenceParams reference;
-};
-
-struct JitterParams {
-  JitterDistribution distribution = JitterDistribution::uniform;
-  double scale = 0.0;  // in samples: uniform width [0, scale), normal σ (truncated ±3σ), exp mean
-};
-
-struct DelayParams {
-  int samples = 0;        // whole samples
-  double fraction = 0.0;  // [0, 1) of a sample
-  std::optional<JitterParams> jitter;
-  double nominal_samples() const { return samples + fraction; }
+  // A hot-standby second controller (DDS exclusive ownership on doblab/command, DESIGN.md §8).
+  bool standby = false;
 };
 
 struct LossParams {
@@ -133,6 +125,8 @@ struct Scenario {
   NetworkParams network;
   RealtimeParams realtime;
   std::string output_dir = "runs";
+  std::string about;          // one line: what the scenario shows (scenario library)
+  FaultTimeline faults;       // `faults:` (DESIGN.md §8)
   std::string source_file;  // where it was loaded from (for messages)
 
   std::int64_t samples() const;  // number of samples in `duration`

@@ -65,6 +65,46 @@ std::optional<Difference> diff(const json& a, const json& b, const std::string& 
 }
 }  // namespace
 
+// `faults:` as written (the keys of DESIGN.md §8), so that the resolved text loads again.
+json faults_json(const FaultTimeline& t) {
+  json out = json::array();
+  for (const Fault& f : t.faults) {
+    json j{{"kind", to_string(f.kind)}};
+    if (is_window(f.kind)) {
+      j["from"] = f.from;
+      j["to"] = f.to;
+    } else {
+      j["at"] = f.from;
+    }
+    switch (f.kind) {
+      case FaultKind::delay:
+        j["path"] = to_string(f.path);
+        j.update(delay_json(f.delay));
+        break;
+      case FaultKind::loss:
+        j["path"] = to_string(f.path);
+        j["rate"] = f.rate;
+        break;
+      case FaultKind::sensor_bias:
+        j["position"] = f.position;
+        j["velocity"] = f.velocity;
+        break;
+      case FaultKind::sensor_noise:
+        j["position_std"] = f.position_std;
+        j["velocity_std"] = f.velocity_std;
+        break;
+      case FaultKind::load_pulse: j["torque"] = f.torque; break;
+      case FaultKind::inertia_change: j["inertia"] = *f.value; break;
+      case FaultKind::torque_constant_change: j["torque_constant"] = *f.value; break;
+      case FaultKind::current_limit_change: j["current_limit"] = opt(f.value); break;
+      case FaultKind::controller_restart: j["memory"] = to_string(f.memory); break;
+      default: break;
+    }
+    out.push_back(j);
+  }
+  return out;
+}
+
 json resolved_scenario(const Scenario& s) {
   const auto& p = s.plant;
   const auto& d = p.disturbance;
@@ -104,7 +144,8 @@ json resolved_scenario(const Scenario& s) {
         {"nominal_torque_constant", c.nominal_torque_constant},
         {"dob", {{"bandwidth", c.dob_bandwidth}, {"variant", to_string(c.dob_variant)}}},
         {"pd", {{"kp", c.kp}, {"kd", c.kd}, {"derivative_on", to_string(c.derivative_on)}}},
-        {"reference", reference_json(r)}}},
+        {"reference", reference_json(r)},
+        {"standby", c.standby}}},
       {"network",
        {{"domain", n.domain},
         {"profile", n.profile},
@@ -123,6 +164,8 @@ json resolved_scenario(const Scenario& s) {
         {"fifo", s.realtime.try_fifo},
         {"fifo_priority", s.realtime.fifo_priority}}},
       {"output", {{"dir", s.output_dir}}},
+      {"about", s.about.empty() ? json(nullptr) : json(s.about)},
+      {"faults", faults_json(s.faults)},
   };
 }
 
