@@ -138,4 +138,26 @@ bool FaultTimeline::monitor_up(std::int64_t k) const {
   return node_up(faults, k, FaultKind::monitor_crash, FaultKind::monitor_restart, std::nullopt);
 }
 
+std::vector<std::pair<std::int64_t, std::int64_t>> FaultTimeline::controller_down(std::int64_t samples) const {
+  std::vector<std::pair<std::int64_t, std::int64_t>> out;
+  std::optional<std::int64_t> crashed;
+  for (const ProcessStep& p : process_steps()) {
+    if (p.node != "controller") continue;
+    switch (p.action) {
+      case ProcessAction::stop:
+      case ProcessAction::kill:
+        if (!crashed) crashed = p.k;
+        break;
+      case ProcessAction::resume:
+      case ProcessAction::restart_cold:
+      case ProcessAction::restart_warm:
+        if (crashed && p.k > *crashed) out.emplace_back(*crashed, p.k);
+        crashed.reset();
+        break;
+    }
+  }
+  if (crashed && *crashed < samples) out.emplace_back(*crashed, samples);
+  return out;
+}
+
 }  // namespace doblab

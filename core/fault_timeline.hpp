@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/delay_params.hpp"
@@ -88,6 +89,9 @@ struct FaultTimeline {
   bool controller_up(std::int64_t k) const;
   // Is the monitor recording at sample k?
   bool monitor_up(std::int64_t k) const;
+  // The samples [first, second) in which the controller answers no state (crashed or frozen),
+  // sorted and disjoint; `samples` closes a crash that is never followed by a restart.
+  std::vector<std::pair<std::int64_t, std::int64_t>> controller_down(std::int64_t samples) const;
 };
 
 }  // namespace doblab

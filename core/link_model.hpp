@@ -5,11 +5,17 @@
 //     P(bad→good) = 1/burst_length, P(good→bad) = p·P(bad→good)/(1 − p)  (stationary loss p).
 // Decisions are drawn for k = 0, 1, 2, ... in order, so every process that evaluates the same
 // link with the same seed sees the same fate (this is what makes lockstep runs repeat).
+// Fault windows (DESIGN.md §8) on this path act on the decision of sample k: a `delay` window
+// replaces the delay (its own samples + fraction + jitter), a `loss` window adds a loss with
+// probability `rate` (drawn from a stream of its own, so the base stream never shifts).
 #pragma once
 
 #include <cstdint>
 #include <random>
 
+#include <vector>
+
+#include "core/fault_timeline.hpp"
 #include "core/scenario.hpp"
 
 namespace doblab {
@@ -25,19 +31,29 @@ struct LinkDecision {
 
 class LinkModel {
  public:
-  LinkModel(const DelayParams& delay, double loss_probability, const LossParams& loss, std::uint64_t stream);
+  LinkModel(const DelayParams& delay, double loss_probability, const LossParams& loss, std::uint64_t stream,
+            std::vector<Fault> windows = {});
+  // The state path (kStateStream) or the command path (kCommandStream) of a scenario, with its
+  // fault windows.
+  static LinkModel of(const Scenario& s, FaultPath path);
+  // The decision for the next sample; `k` (default: the count of decisions so far) places it on
+  // the fault timeline.
   LinkDecision next();
+  LinkDecision next(std::int64_t k);
   bool impaired() const;  // any jitter or loss configured
 
  private:
   double uniform();
   DelayParams delay_;
+  std::vector<Fault> windows_;  // delay and loss windows on this path
+  std::int64_t count_ = 0;
   double p_loss_;
   LossModel model_;
   double p_bad_to_good_ = 1.0;
   double p_good_to_bad_ = 0.0;
   bool bad_ = false;
   std::mt19937_64 rng_;
+  std::mt19937_64 fault_rng_;
 };
 
 }  // namespace doblab

@@ -1,23 +1,67 @@
 #include "core/plant_loop.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace doblab {
 
+namespace {
+// A load pulse is two load steps, +τ at t_from and −τ at t_to, at the exact sample instants
+// (k·T_s, the same product as PlantLoop::t()), so the plant integrates up to them and restarts.
+PlantParams with_load_pulses(PlantParams p, const FaultTimeline& t, double ts) {
+  for (const Fault& f : t.faults) {
+    if (f.kind != FaultKind::load_pulse) continue;
+    p.disturbance.load_steps.push_back({static_cast<double>(f.k_from) * ts, f.torque});
+    p.disturbance.load_steps.push_back({static_cast<double>(f.k_to) * ts, -f.torque});
+  }
+  return p;
+}
+}  // namespace
+
 PlantLoop::PlantLoop(const Scenario& s)
-    : ts_(s.sample_time),
+    : standby_(s.controller.standby),
+      controller_down_(s.faults.controller_down(s.samples())),
+      ts_(s.sample_time),
       n_(s.samples()),
       bound_(s.divergence_bound),
-      plant_(s.plant, s.sample_time),
+      plant_(with_load_pulses(s.plant, s.faults, s.sample_time), s.sample_time),
       sensor_(s.plant.sensor),
-      state_link_(s.network.state_delay, s.network.loss.state, s.network.loss, kStateStream),
-      command_link_(s.network.command_delay, s.network.loss.command, s.network.loss, kCommandStream),
+      sensor_faults_(s.faults, s.plant.sensor.seed),
+      state_link_(LinkModel::of(s, FaultPath::state)),
+      command_link_(LinkModel::of(s, FaultPath::command)),
       state_(plant_.initial_state()) {
   pieces_.reserve(4);
+  for (const Fault& f : s.faults.faults) {
+    if (f.kind == FaultKind::inertia_change || f.kind == FaultKind::torque_constant_change ||
+        f.kind == FaultKind::current_limit_change) {
+      changes_.push_back(f);
+    }
+  }
+  std::stable_sort(changes_.begin(), changes_.end(), [](const Fault& a, const Fault& b) { return a.k_from < b.k_from; });
+}
+
+// J_m, K_τ or the current limit from sample k on: a new discretisation of the same plant state.
+void PlantLoop::apply_parameter_changes() {
+  if (change_cursor_ >= changes_.size() || changes_[change_cursor_].k_from > k_) return;
+  PlantParams p = plant_.params();
+  for (; change_cursor_ < changes_.size() && changes_[change_cursor_].k_from <= k_; ++change_cursor_) {
+    const Fault& f = changes_[change_cursor_];
+    if (f.kind == FaultKind::inertia_change) p.inertia = *f.value;
+    if (f.kind == FaultKind::torque_constant_change) p.torque_constant = *f.value;
+    if (f.kind == FaultKind::current_limit_change) p.current_limit = f.value;
+  }
+  plant_ = ServoPlant(p, ts_);
+}
+
+bool PlantLoop::controller_answers(std::int64_t k) {
+  if (standby_) return true;  // the standby answers while the primary is down (§8)
+  while (down_cursor_ < controller_down_.size() && controller_down_[down_cursor_].second <= k) ++down_cursor_;
+  return !(down_cursor_ < controller_down_.size() && controller_down_[down_cursor_].first <= k);
 }
 
 Measurement PlantLoop::sample() {
-  const Measurement m = sensor_.sample(state_);
+  apply_parameter_changes();
+  const Measurement m = sensor_faults_.apply(k_, sensor_.sample(state_));
   record_.k = k_;
   record_.t = t();
   record_.q = state_.q;
@@ -33,10 +77,11 @@ Measurement PlantLoop::sample() {
 SampleFate PlantLoop::fate() {
   const LinkDecision s = state_link_.next();
   const LinkDecision c = command_link_.next();
-  SampleFate f{!s.lost, !s.lost && !c.lost, s.delay_samples + c.delay_samples};
+  const bool answered = controller_answers(k_);
+  SampleFate f{!s.lost, answered, !s.lost && answered && !c.lost, s.delay_samples + c.delay_samples};
   if (f.command_delivered) {
     expected_[k_] = f.loop_delay_samples;
-  } else if (f.state_delivered) {
+  } else if (f.state_delivered && f.answered) {
     lost_by_model_.insert(k_);
   }
   return f;

@@ -4,6 +4,9 @@
 //   fate():     seeded link decisions for state k and for the command answering it (lockstep)
 //   command():  command k received; it takes effect at t_k + δ (δ from fate())
 //   advance():  integrate [t_k, t_{k+1}) with the ZoH pieces due in it, then k ← k + 1
+// The plant-side faults of the timeline (DESIGN.md §8) act here: link windows (link_model.hpp),
+// sensor faults (sensor_faults.hpp), load pulses (two load steps at t_from and t_to), plant
+// parameter changes from their sample on, and the controller's down intervals (no answer).
 #pragma once
 
 #include <cstdint>
@@ -16,6 +19,7 @@
 #include "core/link_model.hpp"
 #include "core/scenario.hpp"
 #include "core/sensor.hpp"
+#include "core/sensor_faults.hpp"
 #include "core/servo_plant.hpp"
 
 namespace doblab {
@@ -34,7 +38,8 @@ struct PlantRecord {
 enum class CommandOutcome { applied, lost_by_model, unexpected };
 
 struct SampleFate {
-  bool state_delivered = true;
+  bool state_delivered = true;   // the state path delivers state k
+  bool answered = true;          // a controller answers it (none crashed or frozen at k, §8)
   bool command_delivered = true;
   double loop_delay_samples = 0.0;  // state path + command path
 };
@@ -68,13 +73,22 @@ class PlantLoop {
   const ServoPlant& plant() const { return plant_; }
   const std::vector<ZohPiece>& last_pieces() const { return pieces_; }
   std::int64_t stale_commands() const { return timeline_.stale_dropped(); }
+  // Is a controller answering state k? (no controller crash/freeze at k, or a hot standby)
+  bool controller_answers(std::int64_t k);
 
  private:
+  void apply_parameter_changes();
+  bool standby_;
+  std::vector<std::pair<std::int64_t, std::int64_t>> controller_down_;
+  std::size_t down_cursor_ = 0;
+  std::vector<Fault> changes_;  // inertia/torque_constant/current_limit changes, by k
+  std::size_t change_cursor_ = 0;
   double ts_;
   std::int64_t n_;
   double bound_;
   ServoPlant plant_;
   Sensor sensor_;
+  SensorFaults sensor_faults_;
   LinkModel state_link_;
   LinkModel command_link_;
   CommandTimeline timeline_;

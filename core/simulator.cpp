@@ -3,20 +3,33 @@
 #include "core/runtime/controller_engine.hpp"
 #include "core/runtime/plant_engine.hpp"
 
+#include <memory>
+
 namespace doblab {
 
 // The same engines as the nodes, connected by function calls instead of DDS ports: a state
 // goes straight to the controller engine and its command straight back to the plant engine,
 // which applies the link model's fate exactly as the plant node does.
-SimulationResult simulate(const Scenario& s, bool record) {
+SimulationResult simulate(const Scenario& s, bool record, runtime::EventSink* plant_events,
+                          runtime::EventSink* controller_events) {
   SimulationResult r;
   if (record) r.samples.reserve(static_cast<std::size_t>(s.samples()));
-  runtime::NullEventSink events;
+  runtime::NullEventSink none;
+  runtime::EventSink& events = plant_events ? *plant_events : none;
+  runtime::EventSink& c_events = controller_events ? *controller_events : none;
   runtime::PlantEngine plant(s, events, /*simulated_time=*/true);  // in either mode
-  runtime::ControllerEngine controller(s, events);
+  auto controller = std::make_unique<runtime::ControllerEngine>(s, c_events);
   auto no_clock = [] { return std::int64_t{0}; };
+  std::vector<ProcessStep> restarts;
+  for (const ProcessStep& p : s.faults.process_steps()) {
+    if (p.action == ProcessAction::restart_cold) restarts.push_back(p);
+  }
+  std::size_t next_restart = 0;
   ControllerOutput last;
   while (!plant.finished()) {
+    for (; next_restart < restarts.size() && restarts[next_restart].k <= plant.k(); ++next_restart) {
+      controller = std::make_unique<runtime::ControllerEngine>(s, c_events);  // fresh memory
+    }
     const runtime::PlantEngine::Sample smp = plant.begin_sample();
     SampleRecord rec;
     if (plant.diverged()) {
@@ -31,10 +44,12 @@ SimulationResult simulate(const Scenario& s, bool record) {
     rec.command_delivered = false;
     if (smp.publish) {
       const runtime::StateMsg st{runtime::kAxis, plant.k(), plant.t(), smp.m.q, smp.m.v, 0};
-      const runtime::ControllerReply reply = controller.on_state(st, true, 0, no_clock);
+      const runtime::ControllerReply reply = controller->on_state(st, true, 0, no_clock);
       last = reply.record.out;
       rec.command_delivered = plant.offer(reply.command, true, 0) == runtime::Offer::applied;
       if (!rec.command_delivered) ++r.commands_lost;
+    } else if (smp.state_delivered) {
+      ++r.commands_lost;  // delivered to no controller (crashed or frozen)
     } else {
       ++r.states_lost;
     }

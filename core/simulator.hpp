@@ -8,6 +8,7 @@
 
 #include "core/controller.hpp"
 #include "core/plant_loop.hpp"
+#include "core/runtime/ports.hpp"
 #include "core/scenario.hpp"
 
 namespace doblab {
@@ -28,6 +29,10 @@ struct SimulationResult {
 };
 
 // `record` = false skips the per-sample records (benchmarks); the summary fields stay valid.
-SimulationResult simulate(const Scenario& s, bool record = true);
+// Events (faults, watchdog, rejections) go to the plant's and the controller's sinks when given. The fault timeline is modelled as the
+// nodes execute it: no answers while the controller is crashed or frozen, a fresh controller on
+// a cold restart, the same memory on a warm one (its checkpoint is its state at the crash).
+SimulationResult simulate(const Scenario& s, bool record = true, runtime::EventSink* plant_events = nullptr,
+                          runtime::EventSink* controller_events = nullptr);
 
 }  // namespace doblab

@@ -15,20 +15,43 @@ PlantEngine::PlantEngine(const Scenario& s, EventSink& events, bool simulated_ti
       horizon_(s.samples()),
       loop_delay_whole_(static_cast<std::int64_t>(
           std::floor(s.network.state_delay.nominal_samples() + s.network.command_delay.nominal_samples()))),
-      simulated_time_(simulated_time) {}
+      simulated_time_(simulated_time) {
+  for (const Fault& f : s.faults.faults) {
+    if (is_window(f.kind)) {
+      fault_marks_.push_back({f.k_from, f.index, "fault_start"});
+      if (f.k_to < s.samples()) fault_marks_.push_back({f.k_to, f.index, "fault_end"});
+    } else {
+      fault_marks_.push_back({f.k_from, f.index, "fault"});
+    }
+  }
+  std::stable_sort(fault_marks_.begin(), fault_marks_.end(),
+                   [](const FaultMark& a, const FaultMark& b) { return a.k < b.k; });
+}
+
+void PlantEngine::announce_faults() {
+  for (; mark_cursor_ < fault_marks_.size() && fault_marks_[mark_cursor_].k <= loop_.k(); ++mark_cursor_) {
+    const FaultMark& m = fault_marks_[mark_cursor_];
+    const Fault& f = s_.faults.faults[m.fault];
+    events_.event(m.event, m.k, json{{"fault", f.index}, {"kind", to_string(f.kind)}, {"t", loop_.t()}}.dump());
+  }
+}
 
 PlantEngine::Sample PlantEngine::begin_sample() {
   Sample out;
+  announce_faults();
   out.m = loop_.sample();
   rec_ = TelemetryRecord{};
   rec_.plant = loop_.record();
-  expected_ = false;
   applied_ = false;
   if (loop_.diverged()) {
     out.publish = false;
     return out;
   }
-  if (simulated_time_) out.publish = loop_.fate().state_delivered;
+  if (simulated_time_) {
+    const SampleFate f = loop_.fate();
+    out.publish = f.state_delivered && f.answered;
+    out.state_delivered = f.state_delivered;
+  }
   if (out.publish) ++stats_.states_published;
   return out;
 }
@@ -80,7 +103,6 @@ Offer PlantEngine::offer(const CommandMsg& c, bool trusted, std::int64_t now_ns)
 void PlantEngine::peer_lost() {
   if (!loop_.awaited_command()) return;
   loop_.abandon_awaited();
-  expected_ = true;
   ++stats_.given_up;
   ++stats_.deadline_misses;
   rec_.flags |= kFlagDeadlineMiss | kFlagPeerLost;
@@ -103,9 +125,10 @@ void PlantEngine::close_interval(bool valid) {
 }
 
 const TelemetryRecord& PlantEngine::end_interval() {
-  // Intervals in which no command was due (loop delay, model loss) leave the watchdog alone.
-  if (loop_.awaited_command()) expected_ = true;
-  if (expected_ || applied_) close_interval(applied_);
+  // Lockstep answers every state within its own sample, so every interval counts for the
+  // watchdog: a lost state or command, a crashed or frozen controller, a lost peer all leave it
+  // without a valid command (DESIGN.md §3: "no valid command for N samples").
+  close_interval(applied_);
   return rec_;
 }
 

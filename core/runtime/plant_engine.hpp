@@ -56,9 +56,13 @@ class PlantEngine {
 
   struct Sample {
     Measurement m;
-    bool publish = true;  // false: the link model loses this state (lockstep) or the run ended
+    bool publish = true;  // false: the link model loses this state (lockstep), no controller
+                          // answers it (crashed/frozen, §8), or the run ended
+    bool state_delivered = true;  // the state path delivers it (lockstep model)
   };
-  // Samples the sensor at t_k and starts the telemetry record of sample k.
+  // Samples the sensor at t_k and starts the telemetry record of sample k; the faults of the
+  // timeline that start or end at k go out as events first (fault_start / fault_end, `fault`
+  // for an instant).
   Sample begin_sample();
   bool finished() const { return loop_.finished(); }
   bool diverged() const { return loop_.diverged(); }
@@ -101,6 +105,7 @@ class PlantEngine {
  private:
   void reject(Rejection r, std::int64_t k);
   void close_interval(bool valid);
+  void announce_faults();
 
   const Scenario& s_;
   EventSink& events_;
@@ -112,10 +117,16 @@ class PlantEngine {
   std::int64_t last_applied_k_ = -1;
   std::int64_t horizon_;
   std::int64_t loop_delay_whole_ = 0;  // realtime: ⌊injected loop delay⌋ in samples
-  bool expected_ = false;               // lockstep: a command was due in this interval
   bool applied_ = false;                // a valid command arrived for this interval
   bool deterministic_ = true;
   bool simulated_time_;
+  struct FaultMark {
+    std::int64_t k;
+    std::size_t fault;
+    const char* event;
+  };
+  std::vector<FaultMark> fault_marks_;  // sorted by k
+  std::size_t mark_cursor_ = 0;
 };
 
 }  // namespace doblab::runtime
