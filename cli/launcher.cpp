@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <thread>
 
 #include "cli/options.hpp"
@@ -62,6 +63,18 @@ void lock_run_dir(const std::string& dir) {
 
 bool has(const std::vector<std::string>& v, const char* x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
+// waitpid until `done(status)` or ~5 s; false if it never came.
+template <class Done>
+bool wait_status(pid_t pid, int options, int& status, Done done) {
+  for (int i = 0; i < 2500; ++i) {
+    const pid_t r = waitpid(pid, &status, options | WNOHANG);
+    if (r == pid && done(status)) return true;
+    if (r < 0) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
+
 }  // namespace
 
 bool NodeOutcome::exited_ok() const { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
@@ -76,8 +89,8 @@ std::string NodeOutcome::describe() const {
 }
 
 const NodeOutcome* LaunchResult::node(const std::string& name) const {
-  for (const auto& n : nodes) {
-    if (n.name == name) return &n;
+  for (auto it = nodes.rbegin(); it != nodes.rend(); ++it) {  // the last one started (restarts)
+    if (it->name == name) return &*it;
   }
   return nullptr;
 }
@@ -113,23 +126,142 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
   sigaction(SIGTERM, &sa, nullptr);
   // Ctrl-C reaches the nodes through the terminal's process group too; they stop cleanly.
   std::vector<Child> children;
-  auto start = [&](const std::string& name, std::vector<std::string> extra, bool log_to_file) {
+  std::map<std::string, std::vector<std::string>> extras;  // per node, for restarts
+  auto start = [&](const std::string& name, std::vector<std::string> extra, const std::string& log_name) {
     std::vector<std::string> argv = common;
     argv.insert(argv.end(), extra.begin(), extra.end());
     Child c;
     c.outcome.name = name;
-    const std::string log = log_to_file ? r.dir + "/" + name + ".log" : "";
+    const std::string log = log_name.empty() ? "" : r.dir + "/" + log_name;
     c.outcome.pid = spawn_process(bins + "/doblab-" + name, argv, log, log);
     c.running = true;
     children.push_back(c);
   };
   if (has(r.nodes, "monitor")) {
-    std::vector<std::string> args{"--out", r.dir};
-    args.insert(args.end(), r.monitor_args.begin(), r.monitor_args.end());
-    start("monitor", args, false);
+    extras["monitor"] = {"--out", r.dir};
+    extras["monitor"].insert(extras["monitor"].end(), r.monitor_args.begin(), r.monitor_args.end());
+    start("monitor", extras["monitor"], "");
   }
-  if (has(r.nodes, "controller")) start("controller", {}, true);
-  if (has(r.nodes, "plant")) start("plant", {}, true);
+  if (has(r.nodes, "controller")) start("controller", {}, "controller.log");
+  if (has(r.nodes, "plant")) start("plant", {}, "plant.log");
+
+  // The process faults of the timeline (DESIGN.md §8): executed here for the nodes started
+  // here, in lockstep when the plant holds for them, in realtime when its progress reaches them.
+  const std::vector<ProcessStep> steps = s.faults.process_steps();
+  std::size_t next_step = 0;
+  auto running = [&](const std::string& name) -> Child* {
+    for (auto it = children.rbegin(); it != children.rend(); ++it) {
+      if (it->outcome.name == name && it->running) return &*it;
+    }
+    return nullptr;
+  };
+  auto execute = [&](const ProcessStep& st) -> nlohmann::json {
+    nlohmann::json d{{"fault", st.fault}, {"action", to_string(st.action)}, {"node", st.node}};
+    Child* c = running(st.node);
+    if (!c) {
+      d["error"] = "doblab-" + st.node + " is not running";
+      return d;
+    }
+    const pid_t pid = c->outcome.pid;
+    d["pid"] = pid;
+    // Lockstep: the controller publishes its unsent records before it is stopped or killed.
+    if (st.node == "controller" && s.mode == TimingMode::lockstep &&
+        (st.action == ProcessAction::kill || st.action == ProcessAction::stop)) {
+      const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+      while (!link.ready(next_step) && std::chrono::steady_clock::now() < end) {
+        link.poll();
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      d["records_flushed"] = link.ready(next_step);
+    }
+    int status = 0;
+    bool ok = false;
+    switch (st.action) {
+      case ProcessAction::kill:
+        c->stopped_by_us = true;
+        c->outcome.killed_by_fault = true;
+        ::kill(pid, SIGKILL);
+        ok = wait_status(pid, 0, status, [](int st) { return WIFSIGNALED(st) || WIFEXITED(st); });
+        if (ok) {
+          c->running = false;
+          c->outcome.status = status;
+        }
+        break;
+      case ProcessAction::stop:
+        ::kill(pid, SIGSTOP);
+        ok = wait_status(pid, WUNTRACED, status, [](int st) { return WIFSTOPPED(st); });
+        break;
+      case ProcessAction::resume:
+        ::kill(pid, SIGCONT);
+        ok = wait_status(pid, WCONTINUED, status, [](int st) { return WIFCONTINUED(st); });
+        break;
+      case ProcessAction::restart_cold:
+      case ProcessAction::restart_warm:
+        break;
+    }
+    if (st.action == ProcessAction::restart_cold || st.action == ProcessAction::restart_warm) {
+      d["error"] = "doblab-" + st.node + " is still running";
+      return d;
+    }
+    if (!ok) d["error"] = "no confirmation from waitpid within 5 s";
+    return d;
+  };
+  auto restart = [&](const ProcessStep& st) -> nlohmann::json {
+    nlohmann::json d{{"fault", st.fault}, {"action", to_string(st.action)}, {"node", st.node}};
+    if (running(st.node)) {
+      d["error"] = "doblab-" + st.node + " is still running";
+      return d;
+    }
+    const auto before = link.members(st.node, /*all=*/true);
+    std::vector<std::string> extra = extras[st.node];
+    if (st.node == "monitor") extra.push_back("--resume");
+    start(st.node, extra, st.node == "monitor" ? "" : st.node + "-restart-" + std::to_string(st.fault) + ".log");
+    d["pid"] = children.back().outcome.pid;
+    // Done when its participant joined the session (the plant then waits for its readers).
+    const auto end = std::chrono::steady_clock::now() + match;
+    while (std::chrono::steady_clock::now() < end) {
+      for (const auto& p : link.members(st.node)) {
+        if (std::find(before.begin(), before.end(), p) == before.end()) return d;
+      }
+      int status = 0;
+      if (waitpid(children.back().outcome.pid, &status, WNOHANG) == children.back().outcome.pid) {
+        children.back().running = false;
+        children.back().outcome.status = status;
+        d["error"] = "the restarted doblab-" + st.node + " exited (" + children.back().outcome.describe() + ")";
+        return d;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    d["error"] = "the restarted doblab-" + st.node + " did not join the session within the match timeout";
+    return d;
+  };
+  auto run_due_steps = [&](std::int64_t progress_k) {
+    while (next_step < steps.size() && !result.failure) {
+      const ProcessStep& st = steps[next_step];
+      if (!has(r.nodes, st.node.c_str())) {  // another host's launcher executes it
+        ++next_step;
+        continue;
+      }
+      const bool due = s.mode == TimingMode::lockstep ? link.held(next_step) : progress_k >= st.k;
+      if (!due) return;
+      const bool is_restart = st.action == ProcessAction::restart_cold || st.action == ProcessAction::restart_warm;
+      nlohmann::json d = is_restart ? restart(st) : execute(st);
+      d["k"] = st.k;
+      d["t"] = static_cast<double>(st.k) * s.sample_time;
+      if (d.contains("error")) {
+        result.failure = "fault " + std::to_string(st.fault) + " (" + to_string(st.action) + " " + st.node +
+                         "): " + d["error"].get<std::string>();
+      } else {
+        link.done(next_step, st.k, d);
+      }
+      std::ofstream(r.dir + "/launcher.jsonl", std::ios::app)
+          << nlohmann::json{{"kind", "fault_executed"}, {"step", next_step}, {"detail", d}}.dump() << "\n";
+      std::cout << "doblab run: fault " << st.fault << ": " << to_string(st.action) << " doblab-" << st.node << " at t="
+                << d["t"].get<double>() << " s" << (d.contains("error") ? " FAILED: " + d["error"].get<std::string>() : "")
+                << std::endl;
+      ++next_step;
+    }
+  };
 
   std::vector<bool> kill_done(r.kills.size(), false);
   const auto t_start = std::chrono::steady_clock::now();
@@ -177,7 +309,9 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
       killed_any = true;
       stop_deadline = std::chrono::steady_clock::now() + std::chrono::hours(1);
     }
-    const double sim_time = static_cast<double>(link.poll()) * s.sample_time;
+    const std::int64_t progress_k = link.poll();
+    run_due_steps(progress_k);
+    const double sim_time = static_cast<double>(progress_k) * s.sample_time;
     for (std::size_t i = 0; i < r.kills.size(); ++i) {
       if (kill_done[i] || sim_time < r.kills[i].time) continue;
       kill_done[i] = true;
@@ -196,11 +330,14 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
       }
     }
     // Poll finely only while a --kill is pending (its timing precision); otherwise stay cheap.
-    const bool pending = std::find(kill_done.begin(), kill_done.end(), false) != kill_done.end();
+    const bool pending = std::find(kill_done.begin(), kill_done.end(), false) != kill_done.end() ||
+                         next_step < steps.size();
     std::this_thread::sleep_for(std::chrono::microseconds(pending ? 300 : 5000));
   }
   link.poll();
-  if (killed_any) clean_shared_memory();
+  if (killed_any || std::any_of(children.begin(), children.end(), [](const Child& c) { return c.outcome.killed_by_fault; })) {
+    clean_shared_memory();
+  }
   for (const auto& c : children) result.nodes.push_back(c.outcome);
   result.plant_end = link.plant_end();
   result.controller_end = link.controller_end();

@@ -148,13 +148,13 @@ int cmd_run(const Args& args_in) {
       dashboard_port = std::stoi(v);
     }
   }
-  const ScenarioArgs a = parse_scenario_args(args, {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id"},
+  ScenarioArgs a = parse_scenario_args(args, {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id"},
                                              {"--no-monitor"});
   if (a.help) {
     std::cout << kRunHelp;
     return 0;
   }
-  const Scenario s = load_scenario(a.config, a.overrides);
+  Scenario s = load_scenario(a.config, a.overrides);
   LaunchRequest req;
   req.config = a.config;
   req.overrides = a.overrides;
@@ -175,6 +175,23 @@ int cmd_run(const Args& args_in) {
     }
     req.kills.push_back({name, time});
   }
+  // --kill controller@T and monitor@T are shortcuts for a controller_crash / monitor_crash entry
+  // of the fault timeline (deterministic in lockstep); --kill plant@T stays a plain SIGKILL.
+  nlohmann::json added = runtime::resolved_scenario(s)["faults"];
+  const std::size_t written = added.size();
+  for (auto it = req.kills.begin(); it != req.kills.end();) {
+    if (it->node == "plant") {
+      ++it;
+      continue;
+    }
+    added.push_back({{"kind", it->node + "_crash"}, {"at", it->time}});
+    it = req.kills.erase(it);
+  }
+  if (added.size() != written) {
+    a.overrides.push_back("faults=" + added.dump());  // JSON is YAML flow; passed as one argv item
+    s = load_scenario(a.config, a.overrides);
+    req.overrides = a.overrides;
+  }
   req.expect_monitor = !has_flag(a.rest, "--no-monitor");
   if (const auto nodes = flag_value(a.rest, "--nodes")) {
     req.nodes.clear();
@@ -191,7 +208,7 @@ int cmd_run(const Args& args_in) {
     if (req.nodes.empty()) throw UsageError("--nodes: expected at least one node");
   }
   if (!req.expect_monitor) req.nodes.erase(std::remove(req.nodes.begin(), req.nodes.end(), "monitor"), req.nodes.end());
-  for (const auto& k : req.kills) {
+  for (const auto& k : req.kills) {  // (--kill plant@T: the others are timeline entries now)
     if (std::find(req.nodes.begin(), req.nodes.end(), k.node) == req.nodes.end()) {
       throw UsageError("--kill " + k.node + "@...: doblab-" + k.node + " is not started here" +
                        (k.node == "monitor" && !req.expect_monitor ? " (--no-monitor)" : ""));
@@ -229,7 +246,7 @@ int cmd_run(const Args& args_in) {
 
   std::cout << "doblab run: nodes finished:";
   for (const auto& n : run.nodes) {
-    std::cout << " " << n.name << "=" << n.describe() << (n.killed_by_fault ? " (killed by --kill)" : "");
+    std::cout << " " << n.name << "=" << n.describe() << (n.killed_by_fault ? " (killed by a fault)" : "");
   }
   std::cout << "\n";
   const NodeOutcome* monitor = run.node("monitor");

@@ -37,7 +37,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         id_(SessionIdentity::of(s, session_run_id(o, s))),
         scheduling_(realtime_scheduling_json(s, "doblab-controller")),
         ts_ns_(std::llround(s.sample_time * 1e9)),
-        state_link_(s.network.state_delay, s.network.loss.state, s.network.loss, kStateStream),
+        state_link_(LinkModel::of(s, FaultPath::state)),
         delayed_(s.mode == TimingMode::realtime &&
                  (s.network.state_delay.nominal_samples() > 0.0 || state_link_.impaired())),
         dds_(s.network.domain, s.network.profile, "doblab-controller", runtime::encode_tag(id_.tag("controller")),
@@ -129,17 +129,33 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     return plants_.any_alive();
   }
 
+  // The plant's events that concern us: the end of the run, and (lockstep) a hold for a fault
+  // that will stop or kill this process: our unpublished status records go out first, and
+  // `fault_ready` tells the launcher it may act (DESIGN.md §8).
   bool plant_ended() {
     msg::Event e;
     eprosima::fastdds::dds::SampleInfo info;
     while (event_r_.take(e, info)) {
-      if (e.source() == "plant" && e.kind() == "end") {
-        if (event_plants_.trusted(info)) {
-          ended_ = true;
-        } else {
-          ++foreign_events_;
-        }
+      if (e.source() != "plant" || (e.kind() != "end" && e.kind() != "fault_hold")) continue;
+      if (!event_plants_.trusted(info)) {
+        ++foreign_events_;
+        continue;
       }
+      if (e.kind() == "end") {
+        ended_ = true;
+        continue;
+      }
+      const auto d = json::parse(e.detail(), nullptr, false);
+      if (!d.is_object() || d.value("node", "") != "controller" || !d.contains("step")) continue;
+      const std::string action = d.value("action", "");
+      if (action != "kill" && action != "stop") continue;
+      {
+        std::lock_guard<std::mutex> lock(step_mutex_);
+        status_.flush();
+      }
+      status_w_.wait_acknowledged(std::chrono::seconds(2));
+      event("fault_ready", e.k(), json{{"step", d["step"]}, {"action", action}}.dump());
+      event_w_.wait_acknowledged(std::chrono::seconds(2));
     }
     return ended_;
   }
@@ -174,7 +190,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
       for (const auto& a : batch_) {
         std::lock_guard<std::mutex> lock(step_mutex_);
         engine_.count_received();
-        const LinkDecision d = state_link_.next();
+        const LinkDecision d = state_link_.next(a.sample.k());
         if (d.lost) {
           engine_.count_lost_by_model();
           continue;

@@ -140,23 +140,23 @@ bool FaultTimeline::monitor_up(std::int64_t k) const {
 
 std::vector<std::pair<std::int64_t, std::int64_t>> FaultTimeline::controller_down(std::int64_t samples) const {
   std::vector<std::pair<std::int64_t, std::int64_t>> out;
-  std::optional<std::int64_t> crashed;
+  std::int64_t down_from = -1;  // −1: up
   for (const ProcessStep& p : process_steps()) {
     if (p.node != "controller") continue;
     switch (p.action) {
       case ProcessAction::stop:
       case ProcessAction::kill:
-        if (!crashed) crashed = p.k;
+        if (down_from < 0) down_from = p.k;
         break;
       case ProcessAction::resume:
       case ProcessAction::restart_cold:
       case ProcessAction::restart_warm:
-        if (crashed && p.k > *crashed) out.emplace_back(*crashed, p.k);
-        crashed.reset();
+        if (down_from >= 0 && p.k > down_from) out.emplace_back(down_from, p.k);
+        down_from = -1;
         break;
     }
   }
-  if (crashed && *crashed < samples) out.emplace_back(*crashed, samples);
+  if (down_from >= 0 && down_from < samples) out.emplace_back(down_from, samples);
   return out;
 }
 

@@ -7,6 +7,7 @@
 //             max(T_s, 1 ms) of wall time per sample so that a returning controller can recover.
 //   realtime: absolute-deadline loop; commands reach the loop through a lock-free inbox and take
 //             effect at their arrival instant plus the injected command-path delay.
+#include <algorithm>
 #include <atomic>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include "core/recent_window.hpp"
 #include "core/runtime/plant_engine.hpp"
 #include "transport/arrival_inbox.hpp"
+#include "transport/fault_hold.hpp"
 #include "transport/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
@@ -39,6 +41,7 @@ class PlantNode : public runtime::EventSink {
         command_r_(dds_, kCommandTopic, loop_reader_qos(s), s.mode == TimingMode::realtime ? &inbox_ : nullptr),
         telemetry_w_(dds_, kTelemetryTopic, record_writer_qos()),
         event_w_(dds_, kEventTopic, event_writer_qos()),
+        faults_(dds_, s, id_),
         telemetry_(telemetry_w_, runtime::kAxis, s.network.telemetry_batch),
         controllers_(dds_, "controller", id_.run_id, id_.digest),
         engine_(s, *this, s.mode == TimingMode::lockstep) {}
@@ -86,6 +89,8 @@ class PlantNode : public runtime::EventSink {
                : command_r_.matched() < 1                      ? "no doblab-controller publishes doblab/command"
                : !telemetry_w_.matched_with(monitor)           ? "no doblab-monitor subscribed to doblab/telemetry"
                : !event_w_.matched_with(both)                  ? "the session's nodes did not subscribe to doblab/event"
+               : faults_.any() && !faults_.launcher_present()  ? "no doblab launcher in the session (process faults "
+                                                                 "of `faults:` are executed by `doblab run`)"
                                                                : nullptr;
       if (!failed || monotonic_ns() > end || stop_requested()) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -163,12 +168,63 @@ class PlantNode : public runtime::EventSink {
     }
   }
 
+  // Lockstep process faults: hold simulated time at the step's sample until the launcher has
+  // executed it, then until the restarted or resumed node's readers are matched again (a state
+  // published before that would be lost to it). False: the launcher is gone or a stop signal.
+  bool hold_for_process_faults() {
+    while (const ProcessStep* p = faults_.due(engine_.k())) {
+      const ProcessStep step = *p;
+      std::vector<GuidPrefix> before;
+      dds_.peers().members(step.node, id_.run_id, id_.digest, before, /*alive_only=*/false);
+      report_progress();
+      event("fault_hold", engine_.k(),
+            json{{"step", faults_.next_index()}, {"fault", step.fault}, {"action", to_string(step.action)},
+                 {"node", step.node}, {"t", engine_.t()}}.dump());
+      if (!faults_.wait_done([this] { return stop_requested(); })) return false;
+      const bool restarted = step.action == ProcessAction::restart_cold || step.action == ProcessAction::restart_warm;
+      if (restarted || step.action == ProcessAction::resume) {
+        if (!wait_rejoined(step.node, restarted ? before : std::vector<GuidPrefix>{})) return false;
+      }
+    }
+    return true;
+  }
+
+  // The node's new participant (not one of `old`) is alive and subscribed to what the plant
+  // publishes for it.
+  bool wait_rejoined(const std::string& node, const std::vector<GuidPrefix>& old) {
+    std::vector<GuidPrefix> alive, fresh;
+    while (!stop_requested()) {
+      dds_.peers().members(node, id_.run_id, id_.digest, alive);
+      fresh.clear();
+      for (const auto& p : alive) {
+        if (std::find(old.begin(), old.end(), p) == old.end()) fresh.push_back(p);
+      }
+      const bool ready = !fresh.empty() && (node == "controller" ? state_w_.matched_with(fresh)
+                                                                 : telemetry_w_.matched_with(fresh)) &&
+                         event_w_.matched_with(fresh);
+      if (ready) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));  // its writers match ours too
+        return true;
+      }
+      if (!faults_.launcher_present()) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
+
   // ---- lockstep ----
   int run_lockstep() {
     const bool resend = s_.network.lockstep_qos == LockstepQos::best_effort;
     const std::int64_t lost_pace_ns = std::max<std::int64_t>(1'000'000, std::llround(s_.sample_time * 1e9));
     while (!engine_.finished() && !stop_requested()) {
       report_progress();
+      if (!hold_for_process_faults()) {
+        if (stop_requested()) break;
+        std::cerr << "doblab-plant: the launcher executing the fault timeline is gone (DDS): stopping at t="
+                  << engine_.t() << " s\n";
+        event("error", engine_.k(), json{{"why", "launcher gone during a process fault"}, {"t", engine_.t()}}.dump());
+        return 4;
+      }
       const runtime::PlantEngine::Sample smp = engine_.begin_sample();
       if (engine_.diverged()) {
         add_telemetry(engine_.end_interval());
@@ -211,7 +267,7 @@ class PlantNode : public runtime::EventSink {
   // ---- realtime ----
   int run_realtime() {
     const std::int64_t ts_ns = std::llround(s_.sample_time * 1e9);
-    LinkModel command_link(s_.network.command_delay, s_.network.loss.command, s_.network.loss, kCommandStream);
+    LinkModel command_link = LinkModel::of(s_, FaultPath::command);
     std::vector<runtime::PlantEngine::Arrival> pending;
     pending.reserve(256);
     std::vector<Inbox::Arrival> batch;
@@ -228,7 +284,7 @@ class PlantNode : public runtime::EventSink {
         // Interval j−1 = [deadline_{j−1}, deadline_j): the commands effective in it.
         inbox_.take_all(batch);
         for (const Inbox::Arrival& a : batch) {
-          const LinkDecision d = command_link.next();
+          const LinkDecision d = command_link.next(a.sample.k());
           if (d.lost) continue;
           const msg::Command& c = a.sample;
           pending.push_back({{c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()},
@@ -290,6 +346,7 @@ class PlantNode : public runtime::EventSink {
   CommandReader command_r_;
   TelemetryWriter telemetry_w_;
   EventWriter event_w_;
+  FaultHold faults_;
   Batcher<msg::Telemetry, msg::PlantSample, TelemetryWriter> telemetry_;
   TrustedWriters controllers_;
   runtime::PlantEngine engine_;

@@ -1,5 +1,7 @@
 #include "transport/launcher_link.hpp"
 
+#include "core/runtime/ports.hpp"
+
 #include <iostream>
 
 namespace doblab::transport {
@@ -11,6 +13,7 @@ LauncherLink::LauncherLink(const Scenario& s, const SessionIdentity& id)
            id.partition()),
       session_r_(dds_, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition),
       event_r_(dds_, kEventTopic, event_reader_qos()),
+      event_w_(dds_, kEventTopic, event_writer_qos()),
       plants_(dds_, "plant", id.run_id, id.digest),
       controllers_(dds_, "controller", id.run_id, id.digest) {}
 
@@ -29,13 +32,39 @@ std::int64_t LauncherLink::poll() {
   }
   msg::Event e;
   while (event_r_.take(e, info)) {
-    if (e.kind() != "end") continue;
+    if (e.kind() != "end" && e.kind() != "fault_hold" && e.kind() != "fault_ready") continue;
     const auto detail = nlohmann::json::parse(e.detail(), nullptr, false);
     if (detail.is_discarded()) continue;
+    if (e.kind() == "fault_ready") {
+      if (e.source() == "controller" && controllers_.trusted(info) && detail.contains("step") &&
+          detail["step"].is_number_unsigned()) {
+        ready_.insert(detail["step"].get<std::size_t>());
+      }
+      continue;
+    }
+    if (e.kind() == "fault_hold") {
+      if (e.source() == "plant" && plants_.trusted(info) && detail.contains("step") &&
+          detail["step"].is_number_unsigned()) {
+        holds_.insert(detail["step"].get<std::size_t>());
+      }
+      continue;
+    }
     if (e.source() == "plant" && plants_.trusted(info)) plant_end_ = detail;
     if (e.source() == "controller" && controllers_.trusted(info)) controller_end_ = detail;
   }
   return k_;
+}
+
+void LauncherLink::done(std::size_t step, std::int64_t k, const nlohmann::json& detail) {
+  nlohmann::json d = detail;
+  d["step"] = step;
+  publish_event(event_w_, runtime::kAxis, "launcher", "fault_done", k, d.dump());
+}
+
+std::vector<GuidPrefix> LauncherLink::members(const std::string& role, bool all) {
+  std::vector<GuidPrefix> out;
+  dds_.peers().members(role, id_.run_id, id_.digest, out, !all);
+  return out;
 }
 
 }  // namespace doblab::transport

@@ -1,6 +1,8 @@
 // The launcher's view of a run over DDS (DESIGN.md §1: no side channel a remote host would not
 // have): the session's progress k from doblab/session and the nodes' end records from
 // doblab/event (transient-local, so records published before it looked are still there).
+// Process faults (DESIGN.md §8): the plant's `fault_hold` {step} events say which step it holds
+// for (lockstep); the launcher answers with `fault_done` {step} on doblab/event once executed.
 #pragma once
 
 #include <cstdint>
@@ -21,6 +23,13 @@ class LauncherLink {
   std::int64_t poll();
   const nlohmann::json& plant_end() const { return plant_end_; }
   const nlohmann::json& controller_end() const { return controller_end_; }
+  // Steps of FaultTimeline::process_steps() the plant holds for (lockstep).
+  bool held(std::size_t step) const { return holds_.count(step) > 0; }
+  // The controller published its records before a stop/kill step (`fault_ready`).
+  bool ready(std::size_t step) const { return ready_.count(step) > 0; }
+  void done(std::size_t step, std::int64_t k, const nlohmann::json& detail);
+  // Participants of the session with this role (alive ones; `all`: also those gone).
+  std::vector<GuidPrefix> members(const std::string& role, bool all = false);
 
  private:
   SessionIdentity id_;
@@ -29,11 +38,14 @@ class LauncherLink {
   Participant dds_;
   SessionReader session_r_;
   EventReader event_r_;
+  EventWriter event_w_;
   TrustedWriters plants_;
   TrustedWriters controllers_;
   std::int64_t k_ = -1;
   nlohmann::json plant_end_;
   nlohmann::json controller_end_;
+  std::set<std::size_t> holds_;
+  std::set<std::size_t> ready_;
 };
 
 }  // namespace doblab::transport

@@ -1,0 +1,41 @@
+// The plant's side of process faults (DESIGN.md §8). The launcher executes them (kill, stop,
+// continue, restart); in lockstep the plant holds simulated time at each step's sample: it
+// publishes `fault_hold` {step, fault, action, node, k} on doblab/event and waits for the
+// `fault_done` {step} of the session's launcher (a participant tagged role=launcher that joined
+// the session; anyone else's is foreign). The wait ends only when the launcher says so or DDS
+// says the launcher is gone — then the run cannot go on deterministically and the plant stops.
+#pragma once
+
+#include <functional>
+#include <set>
+#include <vector>
+
+#include "core/fault_timeline.hpp"
+#include "transport/qos.hpp"
+#include "transport/records.hpp"
+#include "transport/session_link.hpp"
+
+namespace doblab::transport {
+
+class FaultHold {
+ public:
+  FaultHold(Participant& p, const Scenario& s, const SessionIdentity& id);
+  bool any() const { return !steps_.empty(); }
+  // The next step if it is due at sample k.
+  const ProcessStep* due(std::int64_t k) const;
+  std::size_t next_index() const { return next_; }
+  // Waits for fault_done of the next step; true and advances when it came, false when the
+  // launcher is gone or `stop()` says so.
+  bool wait_done(const std::function<bool()>& stop);
+  bool launcher_present();
+
+ private:
+  void take_done();
+  std::vector<ProcessStep> steps_;
+  std::size_t next_ = 0;
+  EventReader event_r_;
+  TrustedWriters launchers_;
+  std::set<std::int64_t> done_;
+};
+
+}  // namespace doblab::transport
