@@ -83,14 +83,14 @@ class PlantNode : public runtime::EventSink {
       both = controller;
       both.insert(both.end(), monitor.begin(), monitor.end());
       // Matched with the readers of the session's own nodes, not with just any reader.
-      failed = controller.empty()                              ? "no doblab-controller joined the session"
+      failed = faults_.any() && !faults_.launcher_present()    ? "no doblab launcher in the session (the process "
+                                                                 "faults of `faults:` are executed by `doblab run`)"
+               : controller.empty()                            ? "no doblab-controller joined the session"
                : opt_.expect_monitor && monitor.empty()        ? "no doblab-monitor joined the session"
                : !state_w_.matched_with(controller)            ? "no doblab-controller subscribed to doblab/state"
                : command_r_.matched() < 1                      ? "no doblab-controller publishes doblab/command"
                : !telemetry_w_.matched_with(monitor)           ? "no doblab-monitor subscribed to doblab/telemetry"
                : !event_w_.matched_with(both)                  ? "the session's nodes did not subscribe to doblab/event"
-               : faults_.any() && !faults_.launcher_present()  ? "no doblab launcher in the session (process faults "
-                                                                 "of `faults:` are executed by `doblab run`)"
                                                                : nullptr;
       if (!failed || monotonic_ns() > end || stop_requested()) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
