@@ -18,6 +18,8 @@
 
 #include "cli/options.hpp"
 #include "cli/process.hpp"
+#include "core/atomic_file.hpp"
+#include "core/controller_checkpoint.hpp"
 #include "core/install_layout.hpp"
 #include "core/run_identity.hpp"
 #include "core/runtime/session.hpp"
@@ -215,6 +217,19 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     const auto before = link.members(st.node, /*all=*/true);
     std::vector<std::string> extra = extras[st.node];
     if (st.node == "monitor") extra.push_back("--resume");
+    if (st.action == ProcessAction::restart_warm) {  // the crashed controller's last checkpoint
+      link.poll();
+      if (!link.checkpoint()) {
+        d["error"] = "no checkpoint of the controller was received (warm restart)";
+        return d;
+      }
+      const std::string file = r.dir + "/checkpoint-" + std::to_string(st.fault) + ".json";
+      AtomicFile f(file);
+      f.write(checkpoint_text(*link.checkpoint()));
+      f.commit();
+      extra.insert(extra.end(), {"--warm-start", file});
+      d["checkpoint_k"] = link.checkpoint()->k;
+    }
     start(st.node, extra, st.node == "monitor" ? "" : st.node + "-restart-" + std::to_string(st.fault) + ".log");
     d["pid"] = children.back().outcome.pid;
     // Done when its participant joined the session (the plant then waits for its readers).

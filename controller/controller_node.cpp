@@ -6,12 +6,14 @@
 //   realtime with an injected state delay or loss: the listener stamps arrivals into a
 //   lock-free inbox; the main thread holds each state until arrival + delay (the delay line).
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <queue>
 #include <thread>
 
 #include "core/link_model.hpp"
+#include "core/regular_file.hpp"
 #include "core/runtime/controller_engine.hpp"
 #include "transport/arrival_inbox.hpp"
 #include "transport/node_main.hpp"
@@ -46,6 +48,9 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         status_w_(dds_, kControllerStatusTopic, record_writer_qos()),
         event_w_(dds_, kEventTopic, event_writer_qos()),
         event_r_(dds_, kEventTopic, event_reader_qos()),
+        checkpoint_w_(s.faults.has_warm_restart()
+                          ? std::make_unique<CheckpointWriter>(dds_, kCheckpointTopic, checkpoint_writer_qos())
+                          : nullptr),
         status_(status_w_, runtime::kAxis, s.network.telemetry_batch),
         plants_(dds_, "plant", id_.run_id, id_.digest),
         event_plants_(dds_, "plant", id_.run_id, id_.digest),
@@ -59,6 +64,16 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   }
 
   int run() {
+    if (opt_.warm_start) {  // a warm restart: the memory of the controller that crashed
+      const FileText f = read_regular_file(*opt_.warm_start, 1 << 16);
+      if (f.error) throw SessionError("doblab-controller: --warm-start " + *opt_.warm_start + ": " + *f.error);
+      try {
+        engine_.restore(checkpoint_from_text(f.text, *opt_.warm_start));
+      } catch (const std::runtime_error& e) {
+        throw SessionError(std::string("doblab-controller: --warm-start: ") + e.what());
+      }
+      std::cerr << "doblab-controller: warm start from the checkpoint of state k=" << engine_.last_k() << "\n";
+    }
     const auto t = std::chrono::milliseconds(static_cast<long>(opt_.match_timeout * 1000));
     join_session(dds_, id_, t, "doblab-controller");
     // Our own event writer matches our event reader too: 2 = ours + the plant's.
@@ -124,6 +139,16 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     return false;
   }
 
+  // After every answered state when the timeline has a warm restart (the launcher keeps the last).
+  void publish_checkpoint() {
+    const ControllerCheckpoint c = engine_.checkpoint();
+    checkpoint_.axis(runtime::kAxis);
+    checkpoint_.k(c.k);
+    checkpoint_.stamp_ns(monotonic_ns());
+    checkpoint_.state(checkpoint_values(c.state));
+    checkpoint_w_->write(checkpoint_);
+  }
+
   bool plants_alive() {
     std::lock_guard<std::mutex> lock(step_mutex_);
     return plants_.any_alive();
@@ -154,6 +179,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         status_.flush();
       }
       status_w_.wait_acknowledged(std::chrono::seconds(2));
+      if (checkpoint_w_) checkpoint_w_->wait_acknowledged(std::chrono::seconds(2));
       event("fault_ready", e.k(), json{{"step", d["step"]}, {"action", action}}.dump());
       event_w_.wait_acknowledged(std::chrono::seconds(2));
     }
@@ -170,6 +196,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     cmd_.state_stamp_ns(r.command.state_stamp_ns);
     cmd_.stamp_ns(r.command.stamp_ns);
     command_w_.write(cmd_);
+    if (checkpoint_w_ && r.kind == runtime::ControllerReply::answer) publish_checkpoint();
     if (r.kind != runtime::ControllerReply::answer) return;
     msg::ControllerSample rec;
     rec.k(r.record.k);
@@ -250,6 +277,8 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   StatusWriter status_w_;
   EventWriter event_w_;
   EventReader event_r_;
+  std::unique_ptr<CheckpointWriter> checkpoint_w_;  // only with a warm restart in the timeline
+  msg::Checkpoint checkpoint_;
   Batcher<msg::ControllerStatus, msg::ControllerSample, StatusWriter> status_;
   TrustedWriters plants_;        // states (listener thread, under step_mutex_)
   TrustedWriters event_plants_;  // events (main thread)

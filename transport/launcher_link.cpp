@@ -14,6 +14,9 @@ LauncherLink::LauncherLink(const Scenario& s, const SessionIdentity& id)
       session_r_(dds_, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition),
       event_r_(dds_, kEventTopic, event_reader_qos()),
       event_w_(dds_, kEventTopic, event_writer_qos()),
+      checkpoint_r_(s.faults.has_warm_restart()
+                        ? std::make_unique<CheckpointReader>(dds_, kCheckpointTopic, checkpoint_reader_qos())
+                        : nullptr),
       plants_(dds_, "plant", id.run_id, id.digest),
       controllers_(dds_, "controller", id.run_id, id.digest) {}
 
@@ -29,6 +32,11 @@ std::int64_t LauncherLink::poll() {
                 << runtime::run_id_text(s.run_id()) << " (" << s.name() << ", " << s.mode() << ", host " << s.host()
                 << ")\n";
     }
+  }
+  msg::Checkpoint c;
+  while (checkpoint_r_ && checkpoint_r_->take(c, info)) {
+    if (!controllers_.trusted(info)) continue;
+    if (const auto state = state_from_values(c.state()); state && c.k() >= 0) checkpoint_ = ControllerCheckpoint{c.k(), *state};
   }
   msg::Event e;
   while (event_r_.take(e, info)) {

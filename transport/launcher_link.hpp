@@ -8,7 +8,10 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <memory>
 #include <set>
+
+#include "core/controller_checkpoint.hpp"
 
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
@@ -28,6 +31,8 @@ class LauncherLink {
   // The controller published its records before a stop/kill step (`fault_ready`).
   bool ready(std::size_t step) const { return ready_.count(step) > 0; }
   void done(std::size_t step, std::int64_t k, const nlohmann::json& detail);
+  // The newest checkpoint of the session's controller (warm restart), if any came.
+  const std::optional<ControllerCheckpoint>& checkpoint() const { return checkpoint_; }
   // Participants of the session with this role (alive ones; `all`: also those gone).
   std::vector<GuidPrefix> members(const std::string& role, bool all = false);
 
@@ -39,6 +44,8 @@ class LauncherLink {
   SessionReader session_r_;
   EventReader event_r_;
   EventWriter event_w_;
+  std::unique_ptr<CheckpointReader> checkpoint_r_;
+  std::optional<ControllerCheckpoint> checkpoint_;
   TrustedWriters plants_;
   TrustedWriters controllers_;
   std::int64_t k_ = -1;

@@ -32,7 +32,9 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
                    "  --run-id HEX  the session to own (plant) or join (controller, monitor); without it\n"
                    "                the plant makes one and the others join the one live session\n"
                    "  --parent PID  (set by doblab run) stop when that process is gone\n"
-                   "  --http [ADDR:]PORT  (monitor) serve the live dashboard, 127.0.0.1 unless ADDR\n\n"
+                   "  --http [ADDR:]PORT  (monitor) serve the live dashboard, 127.0.0.1 unless ADDR\n"
+                   "  --warm-start FILE   (controller) start from this checkpoint (set by doblab run)\n"
+                   "  --standby           (controller) run as the hot standby (set by doblab run)\n\n"
                 << description << "\n";
       std::exit(0);
     } else if (a == "--config") {
@@ -63,6 +65,10 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
       o.expect_monitor = false;
     } else if (a == "--http") {
       o.http = value();
+    } else if (a == "--warm-start") {
+      o.warm_start = value();
+    } else if (a == "--standby") {
+      o.standby = true;
     } else {
       usage_error(program, "unknown argument '" + a + "'");
     }

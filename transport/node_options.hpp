@@ -22,6 +22,8 @@ struct NodeOptions {
   std::optional<std::uint64_t> run_id;  // the session to own (plant) or join (controller, monitor)
   bool expect_monitor = true;      // plant/controller wait for the monitor to match
   std::optional<std::string> http;  // monitor: serve the live dashboard on [ADDR:]PORT
+  std::optional<std::string> warm_start;  // controller: restore this checkpoint file (warm restart)
+  bool standby = false;                   // controller: the hot standby (lower ownership strength)
 };
 
 // Parses argv and loads the scenario; on bad input prints a clear message and exits 2.

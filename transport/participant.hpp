@@ -54,6 +54,7 @@ inline constexpr const char* kTelemetryTopic = "doblab/telemetry";
 inline constexpr const char* kControllerStatusTopic = "doblab/controller_status";
 inline constexpr const char* kEventTopic = "doblab/event";
 inline constexpr const char* kSessionTopic = "doblab/session";
+inline constexpr const char* kCheckpointTopic = "doblab/checkpoint";
 
 std::string default_profile_path();
 

@@ -136,4 +136,16 @@ DataReaderQos session_reader_qos() {
   return q;
 }
 
+DataWriterQos checkpoint_writer_qos() {
+  DataWriterQos q = session_writer_qos();
+  q.reliable_writer_qos().times.heartbeatPeriod = duration(0.01);
+  return q;
+}
+
+DataReaderQos checkpoint_reader_qos() {
+  DataReaderQos q = session_reader_qos();
+  q.history().depth = 1;
+  return q;
+}
+
 }  // namespace doblab::transport

@@ -30,5 +30,8 @@ eprosima::fastdds::dds::DataReaderQos event_reader_qos();
 // Session announcements (default partition): reliable, transient-local, keep-last 1.
 eprosima::fastdds::dds::DataWriterQos session_writer_qos();
 eprosima::fastdds::dds::DataReaderQos session_reader_qos();
+// Controller checkpoints (warm restart): reliable, transient-local, keep-last 1.
+eprosima::fastdds::dds::DataWriterQos checkpoint_writer_qos();
+eprosima::fastdds::dds::DataReaderQos checkpoint_reader_qos();
 
 }  // namespace doblab::transport

@@ -21,6 +21,8 @@ using StatusWriter = Writer<msg::ControllerStatus, msg::ControllerStatusPubSubTy
 using StatusReader = Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType>;
 using EventWriter = Writer<msg::Event, msg::EventPubSubType>;
 using EventReader = Reader<msg::Event, msg::EventPubSubType>;
+using CheckpointWriter = Writer<msg::Checkpoint, msg::CheckpointPubSubType>;
+using CheckpointReader = Reader<msg::Checkpoint, msg::CheckpointPubSubType>;
 using SessionWriter = Writer<msg::Session, msg::SessionPubSubType>;
 using SessionReader = Reader<msg::Session, msg::SessionPubSubType>;
 

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/controller.hpp"
+#include "core/controller_checkpoint.hpp"
 #include "core/recent_window.hpp"
 #include "core/runtime/ports.hpp"
 #include "core/sample_check.hpp"
@@ -43,6 +44,12 @@ class ControllerEngine {
   ControllerReply on_state(const StateMsg& st, bool trusted, std::int64_t arrival_ns, Now now);
 
   std::int64_t last_k() const { return last_k_; }
+  // Warm restart (DESIGN.md §8): the memory after the last answered state, and back.
+  ControllerCheckpoint checkpoint() const { return {last_k_, cs_}; }
+  void restore(const ControllerCheckpoint& c) {
+    cs_ = c.state;
+    last_k_ = c.k;
+  }
   nlohmann::json end_record() const;
   void count_lost_by_model() { ++lost_by_model_; }
   void count_received() { ++received_; }

@@ -111,3 +111,46 @@ TEST(Faults, ProcessFaultsNeedTheLauncher) {
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("no doblab launcher in the session (the process faults of `faults:` are executed by `doblab run`)"), std::string::npos) << r.output;
 }
+
+namespace {
+// max |I| commanded on samples [from, to) of a trajectory.csv (column `current`).
+double max_abs_current(const std::string& csv, long from, long to) {
+  std::istringstream in(read_text(csv));
+  std::string line;
+  std::getline(in, line);  // header: k,t,q_ref,q,qdot,current,...
+  double m = 0.0;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string cell;
+    std::vector<std::string> cells;
+    while (std::getline(row, cell, ',')) cells.push_back(cell);
+    const long k = std::stol(cells[0]);
+    if (k >= from && k < to) m = std::max(m, std::abs(std::stod(cells[5])));
+  }
+  return m;
+}
+}  // namespace
+
+TEST(Faults, WarmRestartEqualsSimulateAndHasASmallerCurrentTransientThanCold) {
+  // Crash at 0.15 s with the 0.2 N·m load carried by τ̂, restart 10 samples later.
+  double transient[2] = {0, 0};
+  for (int warm = 0; warm < 2; ++warm) {
+    TempDir dir, run_dir, sim_dir;
+    const TestDomain domain;
+    const std::string cfg = scenario(dir, std::string("[{kind: controller_crash, at: 0.15}, {kind: controller_restart, "
+                                                      "at: 0.16, memory: ") + (warm ? "warm" : "cold") + "}]");
+    ASSERT_EQ(doblab_simulate(cfg, sim_dir.str()).exit_code, 0);
+    const auto run = doblab_run(cfg, run_dir.str(), domain, "", 120);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+    if (warm) {  // the checkpoint the launcher handed over: the last state answered before the crash
+      const auto cp = nlohmann::json::parse(read_text(run_dir.str() + "/checkpoint-1.json"));
+      EXPECT_EQ(cp["k"], 149);
+      EXPECT_EQ(cp["state"].size(), 7u);
+    }
+    transient[warm] = max_abs_current(run_dir.str() + "/trajectory.csv", 160, 200);
+    expect_nothing_left(domain);
+  }
+  std::cout << "restart transient max |I|: cold " << transient[0] << " A, warm " << transient[1] << " A\n";
+  EXPECT_LT(transient[1], 0.5 * transient[0]);
+}
