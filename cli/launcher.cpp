@@ -135,7 +135,8 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     Child c;
     c.outcome.name = name;
     const std::string log = log_name.empty() ? "" : r.dir + "/" + log_name;
-    c.outcome.pid = spawn_process(bins + "/doblab-" + name, argv, log, log);
+    const std::string program = name == "standby" ? "controller" : name;  // the standby is a controller
+    c.outcome.pid = spawn_process(bins + "/doblab-" + program, argv, log, log);
     c.running = true;
     children.push_back(c);
   };
@@ -145,6 +146,7 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     start("monitor", extras["monitor"], "");
   }
   if (has(r.nodes, "controller")) start("controller", {}, "controller.log");
+  if (has(r.nodes, "controller") && s.controller.standby) start("standby", {"--standby"}, "standby.log");
   if (has(r.nodes, "plant")) start("plant", {}, "plant.log");
 
   // The process faults of the timeline (DESIGN.md §8): executed here for the nodes started

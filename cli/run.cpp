@@ -257,6 +257,14 @@ int cmd_run(const Args& args_in) {
     write_summary_without_monitor(s, req.dir, run, monitor != nullptr);
     if (monitor) std::cout << "  the monitor died: summary.json says complete: false and what is missing\n";
   }
+  if (run.plant_end.is_object() && run.plant_end.contains("longest_command_gap")) {
+    const auto& g = run.plant_end["longest_command_gap"];
+    if (g.value("samples", 0LL) > 0) {
+      std::cout << "  longest gap without a valid command: " << g.value("samples", 0LL) << " samples ("
+                << 1e3 * g.value("seconds", 0.0) << " ms) from t=" << static_cast<double>(g.value("from_k", 0LL)) * s.sample_time
+                << " s" << (s.controller.standby ? " (hot-standby takeover included)" : "") << "\n";
+    }
+  }
   std::cout << "  session " << run.run_id << "\n";
   // A node killed by --kill is a fault the user asked for, but the record of that run is
   // incomplete when it was the monitor: exit 1 so that scripts notice.

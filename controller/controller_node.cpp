@@ -42,9 +42,9 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         state_link_(LinkModel::of(s, FaultPath::state)),
         delayed_(s.mode == TimingMode::realtime &&
                  (s.network.state_delay.nominal_samples() > 0.0 || state_link_.impaired())),
-        dds_(s.network.domain, s.network.profile, "doblab-controller", runtime::encode_tag(id_.tag("controller")),
-             id_.partition()),
-        command_w_(dds_, kCommandTopic, loop_writer_qos(s)),
+        dds_(s.network.domain, s.network.profile, o.standby ? "doblab-controller-standby" : "doblab-controller",
+             runtime::encode_tag(id_.tag("controller")), id_.partition()),
+        command_w_(dds_, kCommandTopic, command_writer_qos(s, o.standby)),
         status_w_(dds_, kControllerStatusTopic, record_writer_qos()),
         event_w_(dds_, kEventTopic, event_writer_qos()),
         event_r_(dds_, kEventTopic, event_reader_qos()),

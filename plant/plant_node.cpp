@@ -38,7 +38,7 @@ class PlantNode : public runtime::EventSink {
         dds_(s.network.domain, s.network.profile, "doblab-plant", runtime::encode_tag(id_.tag("plant")),
              id_.partition()),
         state_w_(dds_, kStateTopic, loop_writer_qos(s)),
-        command_r_(dds_, kCommandTopic, loop_reader_qos(s), s.mode == TimingMode::realtime ? &inbox_ : nullptr),
+        command_r_(dds_, kCommandTopic, command_reader_qos(s), s.mode == TimingMode::realtime ? &inbox_ : nullptr),
         telemetry_w_(dds_, kTelemetryTopic, record_writer_qos()),
         event_w_(dds_, kEventTopic, event_writer_qos()),
         faults_(dds_, s, id_),
@@ -86,6 +86,8 @@ class PlantNode : public runtime::EventSink {
       failed = faults_.any() && !faults_.launcher_present()    ? "no doblab launcher in the session (the process "
                                                                  "faults of `faults:` are executed by `doblab run`)"
                : controller.empty()                            ? "no doblab-controller joined the session"
+               : s_.controller.standby && controller.size() < 2 ? "the hot-standby doblab-controller did not join "
+                                                                  "the session (controller.standby: true)"
                : opt_.expect_monitor && monitor.empty()        ? "no doblab-monitor joined the session"
                : !state_w_.matched_with(controller)            ? "no doblab-controller subscribed to doblab/state"
                : command_r_.matched() < 1                      ? "no doblab-controller publishes doblab/command"
@@ -163,9 +165,26 @@ class PlantNode : public runtime::EventSink {
     msg::Command c;
     eprosima::fastdds::dds::SampleInfo info;
     while (command_r_.take(c, info)) {
-      engine_.offer({c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()}, controllers_.trusted(info),
-                    monotonic_ns());
+      const bool trusted = controllers_.trusted(info);
+      if (engine_.offer({c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()}, trusted, monotonic_ns()) ==
+          runtime::Offer::applied) {
+        note_commander(writer_prefix(info));
+      }
     }
+  }
+
+  // The participant whose commands the plant applies; a change is a takeover (hot standby:
+  // the ownership of doblab/command moved), reported with the gap it left.
+  void note_commander(const GuidPrefix& p) {
+    // Before 10 commands from one participant the ownership is still settling (start-up).
+    if (commander_ && *commander_ != p && commander_count_ >= 10) {
+      event("takeover", engine_.k(),
+            json{{"t", engine_.t()}, {"gap_samples", engine_.stats().longest_gap},
+                 {"gap_from_k", engine_.stats().longest_gap_from}}.dump());
+      std::cerr << "doblab-plant: takeover: another controller's commands from t=" << engine_.t() << " s\n";
+    }
+    commander_count_ = commander_ && *commander_ == p ? commander_count_ + 1 : 1;
+    commander_ = p;
   }
 
   // Lockstep process faults: hold simulated time at the step's sample until the launcher has
@@ -214,7 +233,9 @@ class PlantNode : public runtime::EventSink {
 
   // ---- lockstep ----
   int run_lockstep() {
-    const bool resend = s_.network.lockstep_qos == LockstepQos::best_effort;
+    // Resends also with a hot standby: its answer to a state sent before the takeover was
+    // dropped by the ownership filter; it answers the resend again (idempotent).
+    const bool resend = s_.network.lockstep_qos == LockstepQos::best_effort || s_.controller.standby;
     const std::int64_t lost_pace_ns = std::max<std::int64_t>(1'000'000, std::llround(s_.sample_time * 1e9));
     while (!engine_.finished() && !stop_requested()) {
       report_progress();
@@ -287,8 +308,9 @@ class PlantNode : public runtime::EventSink {
           const LinkDecision d = command_link.next(a.sample.k());
           if (d.lost) continue;
           const msg::Command& c = a.sample;
-          pending.push_back({{c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()},
-                             controllers_.trusted(a.writer),
+          const bool trusted = controllers_.trusted(a.writer);
+          if (trusted) note_commander(a.writer);
+          pending.push_back({{c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()}, trusted,
                              a.at_ns + std::llround(d.delay_samples * static_cast<double>(ts_ns))});
         }
         last_record_ = engine_.apply_realtime(pending, last_deadline, deadline, ts_ns);
@@ -358,6 +380,8 @@ class PlantNode : public runtime::EventSink {
   std::atomic<bool> progress_stop_{false};
   std::thread progress_thread_;
   bool controller_alive_ = true;
+  std::optional<GuidPrefix> commander_;
+  std::int64_t commander_count_ = 0;
   runtime::TelemetryRecord last_record_;
   double loop_seconds_ = 0.0;
 };

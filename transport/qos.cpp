@@ -15,8 +15,9 @@ Duration_t duration(double seconds) {
 template <class Q>
 void loop_common(Q& q, const Scenario& s) {
   if (s.mode == TimingMode::lockstep) {
-    q.reliability().kind = s.network.lockstep_qos == LockstepQos::reliable ? RELIABLE_RELIABILITY_QOS
-                                                                           : BEST_EFFORT_RELIABILITY_QOS;
+    // With a hot standby both controllers must see every state (identical memory): reliable.
+    const bool reliable = s.network.lockstep_qos == LockstepQos::reliable || s.controller.standby;
+    q.reliability().kind = reliable ? RELIABLE_RELIABILITY_QOS : BEST_EFFORT_RELIABILITY_QOS;
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = 64;
   } else {
@@ -145,6 +146,31 @@ DataWriterQos checkpoint_writer_qos() {
 DataReaderQos checkpoint_reader_qos() {
   DataReaderQos q = session_reader_qos();
   q.history().depth = 1;
+  return q;
+}
+
+// Hot standby (DESIGN.md §8): exclusive ownership of doblab/command; the reader takes the
+// strongest alive writer's commands only. Liveliness AUTOMATIC with a 100 ms lease, asserted
+// every 25 ms: a killed primary loses ownership about 0.1 s after its last assertion.
+constexpr double kCommandLease = 0.1, kCommandAssert = 0.025;
+
+DataWriterQos command_writer_qos(const Scenario& s, bool standby) {
+  DataWriterQos q = loop_writer_qos(s);
+  if (!s.controller.standby) return q;
+  q.ownership().kind = EXCLUSIVE_OWNERSHIP_QOS;
+  q.ownership_strength().value = standby ? 10 : 20;
+  q.liveliness().kind = AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(kCommandLease);
+  q.liveliness().announcement_period = duration(kCommandAssert);
+  return q;
+}
+
+DataReaderQos command_reader_qos(const Scenario& s) {
+  DataReaderQos q = loop_reader_qos(s);
+  if (!s.controller.standby) return q;
+  q.ownership().kind = EXCLUSIVE_OWNERSHIP_QOS;
+  q.liveliness().kind = AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(kCommandLease);
   return q;
 }
 

@@ -30,6 +30,10 @@ eprosima::fastdds::dds::DataReaderQos event_reader_qos();
 // Session announcements (default partition): reliable, transient-local, keep-last 1.
 eprosima::fastdds::dds::DataWriterQos session_writer_qos();
 eprosima::fastdds::dds::DataReaderQos session_reader_qos();
+// doblab/command: the loop QoS, plus exclusive ownership with a hot standby (strength 20 for
+// the primary, 10 for the standby) and a short writer liveliness lease.
+eprosima::fastdds::dds::DataWriterQos command_writer_qos(const Scenario& s, bool standby);
+eprosima::fastdds::dds::DataReaderQos command_reader_qos(const Scenario& s);
 // Controller checkpoints (warm restart): reliable, transient-local, keep-last 1.
 eprosima::fastdds::dds::DataWriterQos checkpoint_writer_qos();
 eprosima::fastdds::dds::DataReaderQos checkpoint_reader_qos();

@@ -110,6 +110,11 @@ void PlantEngine::peer_lost() {
 }
 
 void PlantEngine::close_interval(bool valid) {
+  gap_ = valid ? 0 : gap_ + 1;
+  if (gap_ > stats_.longest_gap) {
+    stats_.longest_gap = gap_;
+    stats_.longest_gap_from = loop_.k() - gap_ + 1;
+  }
   switch (watchdog_.update(valid)) {
     case Watchdog::Change::tripped:
       loop_.safe_state();
@@ -200,6 +205,9 @@ json PlantEngine::end_record() const {
               {"duplicate_commands", stats_.duplicates},
               {"commands_given_up", stats_.given_up},
               {"overruns", stats_.overruns},
+              {"longest_command_gap", {{"samples", stats_.longest_gap},
+                                       {"from_k", stats_.longest_gap_from},
+                                       {"seconds", static_cast<double>(stats_.longest_gap) * s_.sample_time}}},
               {"watchdog_trips", watchdog_.trips()},
               {"watchdog_recoveries", watchdog_.recoveries()},
               {"rejected_commands", stats_.rejected.total()},

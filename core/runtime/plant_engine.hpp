@@ -45,6 +45,8 @@ struct PlantStats {
   std::int64_t duplicates = 0;
   std::int64_t given_up = 0;         // awaited commands abandoned because the peer was lost
   std::int64_t overruns = 0;         // realtime: woke after the next deadline
+  // The longest run of intervals without a valid command (a crash, a partition, a takeover).
+  std::int64_t longest_gap = 0, longest_gap_from = -1;
   RejectionCounts rejected;
 };
 
@@ -120,6 +122,7 @@ class PlantEngine {
   bool applied_ = false;                // a valid command arrived for this interval
   bool deterministic_ = true;
   bool simulated_time_;
+  std::int64_t gap_ = 0;  // intervals without a valid command, so far
   struct FaultMark {
     std::int64_t k;
     std::size_t fault;

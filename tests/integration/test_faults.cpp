@@ -154,3 +154,36 @@ TEST(Faults, WarmRestartEqualsSimulateAndHasASmallerCurrentTransientThanCold) {
   std::cout << "restart transient max |I|: cold " << transient[0] << " A, warm " << transient[1] << " A\n";
   EXPECT_LT(transient[1], 0.5 * transient[0]);
 }
+
+TEST(Faults, HotStandbyTakesOverAndTheLockstepRunEqualsTheFaultFreeOne) {
+  TempDir dir, run_dir, sim_dir;
+  const TestDomain domain;
+  const std::string cfg = scenario(dir, "[{kind: controller_crash, at: 0.3}]", ", standby: true");
+  ASSERT_EQ(doblab_simulate(cfg, sim_dir.str(), "--set 'faults=[]'").exit_code, 0);  // no fault at all
+  const auto run = doblab_run(cfg, run_dir.str(), domain, "", 120);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  EXPECT_NE(run.output.find("standby=exit code 0"), std::string::npos) << run.output;
+  const std::string events = read_text(run_dir.str() + "/events.jsonl");
+  EXPECT_NE(events.find("\"kind\":\"takeover\""), std::string::npos);
+  EXPECT_EQ(events.find("\"kind\":\"watchdog_trip\""), std::string::npos);
+  expect_nothing_left(domain);
+}
+
+TEST(Faults, HotStandbyTakeoverInRealtimeIsMeasuredAndReported) {
+  TempDir dir, run_dir;
+  const TestDomain domain;
+  const std::string cfg = scenario(dir, "[{kind: controller_crash, at: 0.3}]", ", standby: true");
+  const auto run = doblab_run(cfg, run_dir.str(), domain, "--set mode=realtime", 120);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  // The gap the takeover left: at least one sample, and bounded by the 100 ms command lease
+  // plus scheduling slack (never the rest of the run).
+  const auto pos = run.output.find("longest gap without a valid command: ");
+  ASSERT_NE(pos, std::string::npos) << run.output;
+  const long gap = std::stol(run.output.substr(pos + 37));
+  std::cout << "realtime takeover gap: " << gap << " samples\n";
+  EXPECT_GE(gap, 1);
+  EXPECT_LT(gap, 250);
+  EXPECT_NE(read_text(run_dir.str() + "/events.jsonl").find("\"kind\":\"takeover\""), std::string::npos);
+  expect_nothing_left(domain);
+}
