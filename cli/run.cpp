@@ -30,14 +30,16 @@ namespace {
 const char* kRunHelp =
     "usage: doblab run CONFIG [--out DIR] [--set key.path=value]... [--kill NAME@TIME]...\n"
     "                  [--no-monitor] [--nodes LIST] [--run-id HEX] [--match-timeout S] [--timeout S]\n"
-    "                  [--dashboard [PORT]]\n"
+    "                  [--dashboard [PORT]] [--standby]\n"
     "\n"
     "Runs the scenario as three processes over Fast DDS (loopback profile by default):\n"
     "doblab-plant, doblab-controller and doblab-monitor. Writes DIR/trajectory.csv, timing.csv,\n"
     "events.jsonl, summary.json and the nodes' logs; DIR defaults to <output.dir>/<name>-run.\n"
     "\n"
-    "  --kill NAME@TIME   kill node NAME (plant | controller | monitor) with SIGKILL when the\n"
-    "                     simulated time reaches TIME s (e.g. controller@0.3 trips the watchdog)\n"
+    "  --kill NAME@TIME   kill node NAME (plant | controller | monitor) with SIGKILL at TIME s;\n"
+    "                     controller@T and monitor@T add a controller_crash / monitor_crash entry\n"
+    "                     to the fault timeline (deterministic in lockstep; see `faults:`)\n"
+    "  --standby          run a hot-standby controller too (= --set controller.standby=true)\n"
     "  --no-monitor       run without the monitor (summary.json then holds only the nodes'\n"
     "                     end records; for benchmarks)\n"
     "  --nodes LIST       start only these nodes here (comma-separated: plant, controller,\n"
@@ -149,11 +151,12 @@ int cmd_run(const Args& args_in) {
     }
   }
   ScenarioArgs a = parse_scenario_args(args, {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id"},
-                                             {"--no-monitor"});
+                                             {"--no-monitor", "--standby"});
   if (a.help) {
     std::cout << kRunHelp;
     return 0;
   }
+  if (has_flag(a.rest, "--standby")) a.overrides.push_back("controller.standby=true");
   Scenario s = load_scenario(a.config, a.overrides);
   LaunchRequest req;
   req.config = a.config;
