@@ -273,9 +273,11 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
       }
       std::ofstream(r.dir + "/launcher.jsonl", std::ios::app)
           << nlohmann::json{{"kind", "fault_executed"}, {"step", next_step}, {"detail", d}}.dump() << "\n";
-      std::cout << "doblab run: fault " << st.fault << ": " << to_string(st.action) << " doblab-" << st.node << " at t="
-                << d["t"].get<double>() << " s" << (d.contains("error") ? " FAILED: " + d["error"].get<std::string>() : "")
-                << std::endl;
+      static const char* const kDone[] = {"stopped", "continued", "killed", "restarted (cold)", "restarted (warm)"};
+      std::cout << "doblab run: fault injected: " << kDone[static_cast<int>(st.action)] << " doblab-" << st.node
+                << (d.contains("pid") ? " (pid " + d["pid"].dump() + ")" : "") << " at t=" << d["t"].get<double>()
+                << " s (faults[" << st.fault << "])"
+                << (d.contains("error") ? " FAILED: " + d["error"].get<std::string>() : "") << std::endl;
       ++next_step;
     }
   };

@@ -178,23 +178,6 @@ int cmd_run(const Args& args_in) {
     }
     req.kills.push_back({name, time});
   }
-  // --kill controller@T and monitor@T are shortcuts for a controller_crash / monitor_crash entry
-  // of the fault timeline (deterministic in lockstep); --kill plant@T stays a plain SIGKILL.
-  nlohmann::json added = runtime::resolved_scenario(s)["faults"];
-  const std::size_t written = added.size();
-  for (auto it = req.kills.begin(); it != req.kills.end();) {
-    if (it->node == "plant") {
-      ++it;
-      continue;
-    }
-    added.push_back({{"kind", it->node + "_crash"}, {"at", it->time}});
-    it = req.kills.erase(it);
-  }
-  if (added.size() != written) {
-    a.overrides.push_back("faults=" + added.dump());  // JSON is YAML flow; passed as one argv item
-    s = load_scenario(a.config, a.overrides);
-    req.overrides = a.overrides;
-  }
   req.expect_monitor = !has_flag(a.rest, "--no-monitor");
   if (const auto nodes = flag_value(a.rest, "--nodes")) {
     req.nodes.clear();
@@ -215,6 +198,28 @@ int cmd_run(const Args& args_in) {
     if (std::find(req.nodes.begin(), req.nodes.end(), k.node) == req.nodes.end()) {
       throw UsageError("--kill " + k.node + "@...: doblab-" + k.node + " is not started here" +
                        (k.node == "monitor" && !req.expect_monitor ? " (--no-monitor)" : ""));
+    }
+  }
+  // --kill controller@T and monitor@T are shortcuts for a controller_crash / monitor_crash entry
+  // of the fault timeline (deterministic in lockstep); --kill plant@T stays a plain SIGKILL.
+  nlohmann::json added = runtime::resolved_scenario(s)["faults"];
+  const std::size_t written = added.size();
+  for (auto it = req.kills.begin(); it != req.kills.end();) {
+    if (it->node == "plant") {
+      ++it;
+      continue;
+    }
+    added.push_back({{"kind", it->node + "_crash"}, {"at", it->time}});
+    it = req.kills.erase(it);
+  }
+  if (added.size() != written) {
+    a.overrides.push_back("faults=" + added.dump());  // JSON is YAML flow; passed as one argv item
+    s = load_scenario(a.config, a.overrides);
+    req.overrides = a.overrides;
+  }
+  for (const Fault& f : s.faults.faults) {
+    if ((f.kind == FaultKind::monitor_crash || f.kind == FaultKind::monitor_restart) && !req.expect_monitor) {
+      throw UsageError(std::string("faults: ") + to_string(f.kind) + " needs the monitor (drop --no-monitor)");
     }
   }
   if (const auto id = flag_value(a.rest, "--run-id")) {
