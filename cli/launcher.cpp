@@ -271,8 +271,11 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
       } else {
         link.done(next_step, st.k, d);
       }
-      std::ofstream(r.dir + "/launcher.jsonl", std::ios::app)
-          << nlohmann::json{{"kind", "fault_executed"}, {"step", next_step}, {"detail", d}}.dump() << "\n";
+      // launcher.jsonl: {kind, node, t} as the dashboard places it, plus what was done.
+      nlohmann::json line = d;
+      line["kind"] = "fault_injected";
+      line["step"] = next_step;
+      std::ofstream(r.dir + "/launcher.jsonl", std::ios::app) << line.dump() << "\n";
       static const char* const kDone[] = {"stopped", "continued", "killed", "restarted (cold)", "restarted (warm)"};
       std::cout << "doblab run: fault injected: " << kDone[static_cast<int>(st.action)] << " doblab-" << st.node
                 << (d.contains("pid") ? " (pid " + d["pid"].dump() + ")" : "") << " at t=" << d["t"].get<double>()
