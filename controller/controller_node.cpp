@@ -55,7 +55,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         plants_(dds_, "plant", id_.run_id, id_.digest),
         event_plants_(dds_, "plant", id_.run_id, id_.digest),
         engine_(s, *this),
-        state_r_(dds_, kStateTopic, loop_reader_qos(s), delayed_ ? static_cast<DataReaderListener*>(&inbox_) : this) {}
+        state_r_(dds_, kStateTopic, loop_reader_qos(s)) {}
 
   ~ControllerNode() override { state_r_.get()->set_listener(nullptr); }
 
@@ -87,6 +87,12 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
                 << s_.network.domain << ")\n";
       return 3;
     }
+    // Answer states only now: a status record published before the monitor's reader matched
+    // would be lost to the record (a restarted controller starts under a running session).
+    DataReaderListener* listener = delayed_ ? static_cast<DataReaderListener*>(&inbox_) : this;
+    state_r_.get()->set_listener(listener, eprosima::fastdds::dds::StatusMask::data_available());
+    // What arrived before (the inbox, a single-producer ring, waits for the next arrival instead).
+    if (!delayed_) on_data_available(state_r_.get());
     // The plant gone for longer than this (DDS says so) ends the controller with an error.
     const std::int64_t lost_limit = 5'000'000'000LL;
     std::int64_t lost_since = -1;
@@ -287,7 +293,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   msg::Command cmd_;
   std::int64_t foreign_events_ = 0;
   bool ended_ = false;
-  StateReader state_r_;  // last: its listener may fire as soon as it exists
+  StateReader state_r_;  // last: its listener (set in run()) uses everything above
 };
 
 }  // namespace
