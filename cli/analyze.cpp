@@ -1,4 +1,6 @@
 // doblab analyze CONFIG [--json] [--export DIR] [--gamma-s G] [--gamma-t G] [--set key=value]...
+#include <cstdio>
+#include <optional>
 #include <filesystem>
 #include <iostream>
 
@@ -7,6 +9,7 @@
 #include "cli/python_script.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/export_data.hpp"
+#include "core/analysis/segments.hpp"
 #include "core/config.hpp"
 #include "core/install_layout.hpp"
 
@@ -29,6 +32,10 @@ static const char* kAnalyzeHelp =
     "  --gamma-s G     Gamma_S of Eq. 13, ||S_i|| <= 1/G, 0 < G < 1 (default 0.5)\n"
     "  --gamma-t G     Gamma_T of Eq. 14, ||T_i|| <= 1/G, 0 < G < 1 (default 0.5)\n"
     "\n"
+    "With linear faults in `faults:` (delay windows, inertia_change, torque_constant_change) the\n"
+    "analysis is also made for each segment of the timeline (docs/faults.md): from, to, alpha, x,\n"
+    "the loop delay, max|p|, verdict (`segments` in --json).\n"
+    "\n"
     "A scenario that fails a constraint is reported (exit 0); bad options exit 2.\n";
 
 namespace {
@@ -39,6 +46,61 @@ double gamma_option(const std::vector<std::string>& rest, const std::string& fla
   if (!(g > 0.0 && g < 1.0)) throw UsageError(flag + " must be in (0, 1), got " + *text);
   return g;
 }
+// The analysis of each segment of the fault timeline (analysis/segments.hpp), when it has linear
+// faults: the whole analyzer on the segment's loop.
+std::optional<nlohmann::json> segment_analysis(const Scenario& s, const analysis::AnalysisOptions& options) {
+  if (!analysis::has_linear_faults(s.faults)) return std::nullopt;
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& seg : analysis::timeline_segments(s)) {
+    nlohmann::json j = analysis::segments_json({analysis::predict_segment(seg)})[0];
+    try {
+      const analysis::AnalysisResult r = analysis::analyze(seg.scenario, options);
+      j["max_pole_modulus"] = r.outer.max_pole_modulus;
+      j["verdict"] = r.outer.stable ? "stable" : "unstable";
+      j["inner_stable"] = r.inner.stable;
+      j["x_max"] = r.inner.x_max;
+      j["delay_margin_samples"] = r.outer.input.delay_margin_samples ? nlohmann::json(*r.outer.input.delay_margin_samples)
+                                                                     : nlohmann::json(nullptr);
+      j["flags"] = r.flags;
+    } catch (const std::invalid_argument& e) {
+      j["verdict"] = "outside the analysis range";
+      j["note"] = e.what();
+    }
+    out.push_back(j);
+  }
+  return out;
+}
+
+std::string segments_report(const nlohmann::json& segs) {
+  std::string text = "\nfault timeline segments (linear faults applied; docs/faults.md):\n";
+  char line[320];
+  std::snprintf(line, sizeof line, "  %-17s %-9s %-9s %-8s %-12s %-14s %-10s %s\n", "from - to (s)", "alpha", "x",
+                "x_max", "delay (smp)", "max|p|", "verdict", "faults");
+  text += line;
+  for (const auto& j : segs) {
+    std::string faults;
+    for (const auto& f : j["faults"]) faults += (faults.empty() ? "" : ",") + std::to_string(f.get<std::size_t>());
+    char range[40], mod[32], xmax[32];
+    std::snprintf(range, sizeof range, "%.4g - %.4g", j["from"].get<double>(), j["to"].get<double>());
+    if (j["max_pole_modulus"].is_number()) {
+      std::snprintf(mod, sizeof mod, "%.10g", j["max_pole_modulus"].get<double>());
+    } else {
+      std::snprintf(mod, sizeof mod, "n/a");
+    }
+    if (j.contains("x_max") && j["x_max"].is_number()) {
+      std::snprintf(xmax, sizeof xmax, "%.4g", j["x_max"].get<double>());
+    } else {
+      std::snprintf(xmax, sizeof xmax, "n/a");
+    }
+    std::snprintf(line, sizeof line, "  %-17s %-9.4g %-9.4g %-8s %4.3g + %-5.3g %-14s %-10s %s\n", range,
+                  j["alpha"].get<double>(), j["x"].get<double>(), xmax, j["state_delay_samples"].get<double>(),
+                  j["command_delay_samples"].get<double>(), mod, j["verdict"].get<std::string>().c_str(),
+                  faults.empty() ? "-" : ("faults[" + faults + "]").c_str());
+    text += line;
+  }
+  return text;
+}
+
 }  // namespace
 
 int cmd_analyze(const Args& args) {
@@ -60,10 +122,14 @@ int cmd_analyze(const Args& args) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(s.source_file + ": " + e.what());  // exit 2: a range the analysis cannot handle
   }
+  const auto segments = segment_analysis(s, options);
   if (has_flag(a.rest, "--json")) {
-    std::cout << analysis::to_json(r).dump(2) << "\n";
+    nlohmann::json j = analysis::to_json(r);
+    if (segments) j["segments"] = *segments;
+    std::cout << j.dump(2) << "\n";
   } else {
     std::cout << analysis::human_report(r);
+    if (segments) std::cout << segments_report(*segments);
   }
   if (export_dir) {
     std::error_code ec;

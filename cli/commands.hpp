@@ -20,5 +20,6 @@ int cmd_sweep(const Args& args);
 int cmd_profile(const Args& args);
 int cmd_dashboard(const Args& args);
 int cmd_plot(const Args& args);
+int cmd_check(const Args& args);
 
 }  // namespace doblab::cli

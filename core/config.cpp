@@ -1,6 +1,7 @@
 #include "core/config.hpp"
 #include "core/config_reader.hpp"
 #include "core/fault_config.hpp"
+#include "core/expectation_config.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -338,6 +339,7 @@ Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
   read_network(top.child("network"), config_dir, s.network);
   if (top.has_non_null("about")) s.about = top.string("about", std::nullopt);
   read_faults(top, s);
+  read_expectations(top, s);
   {
     MapReader rt = top.child("realtime");
     s.realtime.late_policy = rt.choice("late_policy", std::optional(LatePolicy::apply_late), kLate);

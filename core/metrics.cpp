@@ -83,6 +83,7 @@ Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, boo
   }
   out.rms_error = std::sqrt(sq / static_cast<double>(rows.size()));
   observe_and_predict(s, rows, out);
+  if (analysis::has_linear_faults(s.faults)) out.predicted_segments = analysis::predict_segments(s);
 
   const auto& ref = s.controller.reference;
   const bool step_like = ref.type == ReferenceType::step || ref.type == ReferenceType::smooth_step;

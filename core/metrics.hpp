@@ -14,6 +14,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/analysis/segments.hpp"
 #include "core/envelope_growth.hpp"
 #include "core/scenario.hpp"
 
@@ -57,6 +58,7 @@ struct Summary {
   std::optional<double> predicted_omega_n;
   std::optional<double> predicted_time_constant;
   std::string predicted_class;  // decaying | growing (max|p| < 1 or not), "" without prediction
+  std::vector<analysis::SegmentPrediction> predicted_segments;  // with linear faults only (segments.hpp)
 };
 
 // Order statistics of a sample (nearest-rank percentiles); all zero for an empty sample.

@@ -105,7 +105,8 @@ nlohmann::json summary_json(const Summary& s) {
                           {"zeta", finite(s.predicted_zeta)},
                           {"omega_n", finite(s.predicted_omega_n)},
                           {"time_constant", finite(s.predicted_time_constant)},
-                          {"classification", s.predicted_class}}}};
+                          {"classification", s.predicted_class}}},
+                        {"predicted_segments", analysis::segments_json(s.predicted_segments)}};
 }
 
 nlohmann::json scenario_json(const Scenario& s) {
@@ -172,6 +173,10 @@ std::string human_summary(const Scenario& s, const Summary& sum) {
                   sum.predicted_class == "decaying" ? "stable" : "UNSTABLE", sum.predicted_class.c_str(), *sum.predicted_growth_rate, *sum.predicted_max_pole_modulus,
                   *sum.predicted_zeta, *sum.predicted_omega_n, o(sum.predicted_time_constant, 1.0, " s").c_str());
     text += buf;
+  }
+  // Per segment of the fault timeline (analysis/segments.hpp), when it has linear faults.
+  if (analysis::has_linear_faults(s.faults)) {
+    text += "\n  " + analysis::prediction_line(sum.predicted_segments.empty() ? analysis::predict_segments(s) : sum.predicted_segments);
   }
   return text + "\n";
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/delay_params.hpp"
+#include "core/expectations.hpp"
 #include "core/fault_timeline.hpp"
 
 namespace doblab {
@@ -127,6 +128,7 @@ struct Scenario {
   std::string output_dir = "runs";
   std::string about;          // one line: what the scenario shows (scenario library)
   FaultTimeline faults;       // `faults:` (DESIGN.md §8)
+  Expectations expect;        // `expect:` (DESIGN.md §8, core/expectations.hpp)
   std::string source_file;  // where it was loaded from (for messages)
 
   std::int64_t samples() const;  // number of samples in `duration`

@@ -166,6 +166,7 @@ json resolved_scenario(const Scenario& s) {
       {"output", {{"dir", s.output_dir}}},
       {"about", s.about.empty() ? json(nullptr) : json(s.about)},
       {"faults", faults_json(s.faults)},
+      {"expect", expectations_json(s.expect)},
   };
 }
 

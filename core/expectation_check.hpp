@@ -1,0 +1,48 @@
+// Evaluating `expect:` (core/expectations.hpp) against what a run left in its directory:
+// summary.json, trajectory.csv, events.jsonl, and the per-segment prediction of the scenario.
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/analysis/segments.hpp"
+#include "core/metrics.hpp"
+#include "core/scenario.hpp"
+
+namespace doblab {
+
+struct Observation {
+  nlohmann::json summary;                     // summary.json (null when missing)
+  std::string summary_error;                  // why it is missing or unreadable
+  std::vector<TrajectoryRow> rows;            // trajectory.csv
+  std::string trajectory_error;
+  std::optional<std::map<std::string, std::int64_t>> event_counts;  // events.jsonl lines per kind
+  std::string events_error;
+  std::vector<analysis::SegmentPrediction> segments;
+};
+
+// Reads DIR/{summary.json,trajectory.csv,events.jsonl} (each missing file noted, never a throw)
+// and predicts the segments of `s`.
+Observation observe_run(const Scenario& s, const std::string& dir);
+// events.jsonl text -> lines per "kind"; throws std::runtime_error naming the line on a bad one.
+std::map<std::string, std::int64_t> count_events(const std::string& text, const std::string& shown);
+
+struct ExpectationResult {
+  std::string expectation;  // e.g. "rms_error", "window error max_abs [0.6 s, end)", "events.watchdog_trip"
+  std::string expected;     // e.g. "<= 0.01", "in [1, 1]"
+  std::string observed;     // e.g. "0.00342", "missing: no events.jsonl"
+  bool pass = false;
+};
+
+// One result per single check, in the order of core/expectations.hpp.
+std::vector<ExpectationResult> evaluate(const Scenario& s, const Observation& o);
+
+// The statistic `stat` of one trajectory signal over rows with k_from ≤ k < k_to; nullopt when
+// no row falls in the window.
+std::optional<double> window_statistic(const std::vector<TrajectoryRow>& rows, const std::string& signal,
+                                       const std::string& stat, std::int64_t k_from, std::int64_t k_to);
+
+}  // namespace doblab
