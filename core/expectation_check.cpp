@@ -37,6 +37,7 @@ std::string read_all(const std::string& path) {
 double signal_of(const TrajectoryRow& r, const std::string& name) {
   if (name == "error") return r.q_ref - r.q;
   if (name == "measured_error") return r.q_ref - r.q_meas;
+  if (name == "sensor_error") return r.q_meas - r.q;
   if (name == "q") return r.q;
   if (name == "q_ref") return r.q_ref;
   if (name == "qdot") return r.qdot;
@@ -258,6 +259,11 @@ std::vector<ExpectationResult> evaluate(const Scenario& s, const Observation& o)
     double m = 0.0;
     for (const auto& g : o.segments) m = std::max(m, g.x);
     out.push_back({"predicted.max_x", bounds_text(p.max_x), num(m), p.max_x.contains(m)});
+  }
+  if (p.min_x.min || p.min_x.max) {
+    double m = o.segments.empty() ? 0.0 : o.segments.front().x;
+    for (const auto& g : o.segments) m = std::min(m, g.x);
+    out.push_back({"predicted.min_x", bounds_text(p.min_x), num(m), p.min_x.contains(m)});
   }
   if (p.max_pole_modulus.min || p.max_pole_modulus.max) {
     ExpectationResult r{"predicted.max_pole_modulus", bounds_text(p.max_pole_modulus), "", false};

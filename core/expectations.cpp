@@ -17,6 +17,7 @@ std::size_t Expectations::count() const {
     n += b ? 1 : 0;
   }
   if (predicted.max_x.min || predicted.max_x.max) ++n;
+  if (predicted.min_x.min || predicted.min_x.max) ++n;
   if (predicted.max_pole_modulus.min || predicted.max_pole_modulus.max) ++n;
   return n;
 }
@@ -129,10 +130,11 @@ void read_predicted(MapReader m, const Scenario& s, PredictedExpectation& p) {
   }
   p.segments = m.optional_integer("segments", 1, 100000);
   if (m.has_non_null("max_x")) p.max_x = read_bounds(m.child("max_x"), 0.0, 1e6);
+  if (m.has_non_null("min_x")) p.min_x = read_bounds(m.child("min_x"), 0.0, 1e6);
   if (m.has_non_null("max_pole_modulus")) p.max_pole_modulus = read_bounds(m.child("max_pole_modulus"), 0.0, kBig);
   m.finish();
   if (p.empty()) {
-    m.fail_at(m.path(), m.node(), "expected at least one of stable, unstable_from, segments, max_x, max_pole_modulus",
+    m.fail_at(m.path(), m.node(), "expected at least one of stable, unstable_from, segments, max_x, min_x, max_pole_modulus",
               m.node());
   }
 }
@@ -245,6 +247,7 @@ json expectations_json(const Expectations& x) {
     if (p.has_unstable_from) o["unstable_from"] = p.unstable_from ? json(*p.unstable_from) : json(nullptr);
     if (p.segments) o["segments"] = *p.segments;
     if (p.max_x.min || p.max_x.max) o["max_x"] = bounds_json(p.max_x);
+    if (p.min_x.min || p.min_x.max) o["min_x"] = bounds_json(p.min_x);
     if (p.max_pole_modulus.min || p.max_pole_modulus.max) o["max_pole_modulus"] = bounds_json(p.max_pole_modulus);
     j["predicted"] = o;
   }

@@ -14,7 +14,7 @@
 //   events              events.jsonl lines per kind: `kind: n` (exactly) or `kind: {min, max}`
 //   predicted           the per-segment prediction: stable (every segment), unstable_from (the
 //                       first unstable segment's start, s, within T_s/2; null = none), segments
-//                       (their number), max_x and max_pole_modulus (over the segments)
+//                       (their number), max_x, min_x and max_pole_modulus (over the segments)
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -50,11 +50,12 @@ struct FigureExpectation {
   Bounds bounds;
 };
 
-// Trajectory signals (trajectory.csv columns; `error` = q_ref − q, `measured_error` = q_ref − q_meas)
+// Trajectory signals (trajectory.csv columns; `error` = q_ref − q, `measured_error` = q_ref − q_meas,
+// `sensor_error` = q_meas − q)
 // and statistics over a window.
-inline constexpr const char* kSignals[] = {"error", "measured_error", "q",       "q_ref",       "qdot",    "q_meas",
-                                           "v_meas", "current",      "current_applied", "tau_dis", "tau_dis_hat",
-                                           "qdd_des"};
+inline constexpr const char* kSignals[] = {"error",  "measured_error", "sensor_error",    "q",       "q_ref",
+                                           "qdot",   "q_meas",         "v_meas",          "current", "current_applied",
+                                           "tau_dis", "tau_dis_hat",   "qdd_des"};
 inline constexpr const char* kStats[] = {"max_abs", "max", "min", "mean", "rms", "final"};
 
 struct WindowExpectation {
@@ -75,10 +76,10 @@ struct PredictedExpectation {
   bool has_unstable_from = false;
   std::optional<double> unstable_from;  // s; nullopt with has_unstable_from = never unstable
   std::optional<std::int64_t> segments;
-  Bounds max_x, max_pole_modulus;
+  Bounds max_x, min_x, max_pole_modulus;  // over the segments
   bool empty() const {
-    return !stable && !has_unstable_from && !segments && !max_x.min && !max_x.max && !max_pole_modulus.min &&
-           !max_pole_modulus.max;
+    return !stable && !has_unstable_from && !segments && !max_x.min && !max_x.max && !min_x.min && !min_x.max &&
+           !max_pole_modulus.min && !max_pole_modulus.max;
   }
 };
 
