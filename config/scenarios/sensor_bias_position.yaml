@@ -12,13 +12,13 @@ controller:
   nominal_torque_constant: 0.25
   dob: {bandwidth: 750.0, variant: paper}
   pd: {kp: 1000.0, kd: 250.0, derivative_on: error}
-  reference: {type: step, amplitude: 1.0, time: 0.0}
+  reference: {type: step, amplitude: 0.0, time: 0.0}   # regulation at rest: only the bias moves it
 faults:
   - {kind: sensor_bias, from: 0.4, to: 0.7, position: 0.01}
 expect:
-  stable: true
+  diverged: false
   windows:
-    - {signal: error, stat: mean, from: 0.45, to: 0.7, min: 0.0097, max: 0.0103}
+    - {signal: error, stat: mean, from: 0.45, to: 0.7, min: 0.0099, max: 0.0102}
     - {signal: measured_error, stat: max_abs, from: 0.45, to: 0.7, max: 0.0003}
     - {signal: tau_dis_hat, stat: max_abs, from: 0.4, to: 0.7, max: 0.01}
   max_abs_error_after: {t: 0.75, max: 0.0003}

@@ -12,11 +12,11 @@ controller:
   nominal_torque_constant: 0.25
   dob: {bandwidth: 750.0, variant: paper}
   pd: {kp: 1000.0, kd: 250.0, derivative_on: error}
-  reference: {type: step, amplitude: 1.0, time: 0.0}
+  reference: {type: step, amplitude: 0.0, time: 0.0}   # regulation at rest: only the bias moves it
 faults:
   - {kind: sensor_bias, from: 0.4, to: 0.7, velocity: 0.5}
 expect:
-  stable: true
+  diverged: false
   windows:
     - {signal: tau_dis_hat, stat: min, from: 0.4, to: 0.41, max: -1.0}
     - {signal: tau_dis_hat, stat: max_abs, from: 0.45, to: 0.7, max: 0.01}

@@ -19,5 +19,5 @@ expect:
   diverged: false
   windows:
     - {signal: sensor_error, stat: max_abs, from: 0.5, to: 0.52, min: 0.13}
-  max_abs_error_after: {t: 0.9, max: 0.02}
+  max_abs_error_after: {t: 0.9, max: 0.035}   # fault-free tracking error 0.0288 + what is left of the transient
   events: {fault_start: 1, fault_end: 1}
