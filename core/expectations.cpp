@@ -7,8 +7,9 @@
 namespace doblab {
 
 const std::vector<std::string> kKnownEventKinds{
-    "fault_start", "fault_end",  "watchdog_trip", "watchdog_recover", "peer_lost", "peer_back", "takeover",
-    "rejected",    "fault_injected", "mode",      "end",              "restart",   "checkpoint"};
+    "fault_start", "fault_end",      "fault",      "watchdog_trip", "watchdog_recover", "peer_lost",
+    "peer_back",   "takeover",       "rejected",   "fault_hold",    "fault_ready",      "fault_done",
+    "fault_executed", "fault_injected", "mode",   "end",           "error"};
 
 std::size_t Expectations::count() const {
   std::size_t n = figures.size() + windows.size() + events.size();

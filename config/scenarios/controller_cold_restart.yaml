@@ -21,5 +21,5 @@ expect:
   max_abs_current_between: {from: 0.501, to: 0.52, max: 80.0}
   windows:
     - {signal: current, stat: max_abs, from: 0.501, to: 0.52, min: 40.0}
-  events: {watchdog_trip: 0}
+  events: {fault: 2, watchdog_trip: 0}
   max_abs_error_after: {t: 0.9, max: 0.035}   # fault-free tracking error 0.0288 + what is left of the transient

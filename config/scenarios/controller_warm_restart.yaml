@@ -19,5 +19,5 @@ faults:
 expect:
   diverged: false
   max_abs_current_between: {from: 0.501, to: 0.52, max: 5.0}
-  events: {watchdog_trip: 0}
+  events: {fault: 2, watchdog_trip: 0}
   max_abs_error_after: {t: 0.9, max: 0.035}   # fault-free tracking error 0.0288 + what is left of the transient

@@ -21,3 +21,4 @@ expect:
   samples: {min: 10000, max: 10000}
   rms_error: {min: 0.141284925946, max: 0.141284925947}
   stable: true
+  events: {fault: 2}

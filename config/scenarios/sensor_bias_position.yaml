@@ -20,6 +20,7 @@ expect:
   windows:
     - {signal: error, stat: mean, from: 0.45, to: 0.7, min: 0.0099, max: 0.0102}
     - {signal: measured_error, stat: max_abs, from: 0.45, to: 0.7, max: 0.0003}
-    - {signal: tau_dis_hat, stat: max_abs, from: 0.4, to: 0.7, max: 0.01}
+    - {signal: tau_dis_hat, stat: max_abs, from: 0.4, to: 0.401, min: 5.64, max: 5.65}  # g*J_mn*T_s*K_D*b/T_s
+    - {signal: tau_dis_hat, stat: max_abs, from: 0.45, to: 0.7, max: 0.01}   # no steady torque
   max_abs_error_after: {t: 0.75, max: 0.0003}
   events: {fault_start: 1, fault_end: 1}

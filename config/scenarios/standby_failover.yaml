@@ -20,4 +20,4 @@ expect:
   stable: true
   rms_error: {min: 0.141284925946, max: 0.141284925947}
   max_abs_current: {min: 3313.1999999, max: 3313.2000001}
-  events: {watchdog_trip: 0}
+  events: {fault: 1, watchdog_trip: 0}
