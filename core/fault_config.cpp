@@ -78,12 +78,17 @@ void read_kind_fields(MapReader& m, Fault& f) {
     case FaultKind::sensor_bias:
       f.position = m.number("position", 0.0, -kBig, kBig);
       f.velocity = m.number("velocity", 0.0, -kBig, kBig);
-      if (f.position == 0.0 && f.velocity == 0.0) m.fail("position", "a non-zero position or velocity bias");
+      if (f.position == 0.0 && f.velocity == 0.0) {
+        // neither written: a mistyped key (positon) is named rather than reported as missing
+        if (!m.has("position") && !m.has("velocity")) m.missing("position", "a non-zero position or velocity bias");
+        m.fail("position", "a non-zero position or velocity bias");
+      }
       break;
     case FaultKind::sensor_noise:
       f.position_std = m.number("position_std", 0.0, 0.0, kBig);
       f.velocity_std = m.number("velocity_std", 0.0, 0.0, kBig);
       if (f.position_std == 0.0 && f.velocity_std == 0.0) {
+        if (!m.has("position_std") && !m.has("velocity_std")) m.missing("velocity_std", "a position_std or velocity_std > 0");
         m.fail("velocity_std", "a position_std or velocity_std > 0");
       }
       break;

@@ -109,7 +109,7 @@ TEST(ExpectConfig, ReadsEveryKindOfExpectation) {
   EXPECT_TRUE(x.predicted.has_unstable_from);
   EXPECT_FALSE(x.predicted.unstable_from);
   EXPECT_EQ(x.predicted.segments, 1);
-  EXPECT_EQ(x.count(), 19u);
+  EXPECT_EQ(x.count(), 18u);
 }
 
 TEST(ExpectConfig, AbsentOrNullIsNoExpectations) {
@@ -133,9 +133,9 @@ TEST(ExpectConfig, ResolvedFormLoadsBackToTheSame) {
 TEST(ExpectConfig, BadEntriesGiveExactMessages) {
   EXPECT_EQ(error_of("{rms_eror: {max: 1}}"),
             "e.yaml:6: expect.rms_eror: unknown key, did you mean 'rms_error'? (expected one of: classification, "
-            "commands_lost, complete, diverged, events, growth_rate, max_abs_current, max_abs_current_between, "
-            "max_abs_error_after, max_abs_q, overshoot_pct, predicted, rms_error, samples, settling_time_2pct, "
-            "stable, states_lost, t_diverge, windows)");
+            "complete, diverged, events, growth_rate, max_abs_current, max_abs_current_between, max_abs_error_after, "
+            "max_abs_q, overshoot_pct, predicted, rms_error, samples, settling_time_2pct, stable, t_diverge, "
+            "windows)");
   EXPECT_EQ(error_of("{rms_error: 0.1}"), "e.yaml:6: expect.rms_error: expected a mapping, got '0.1'");
   EXPECT_EQ(error_of("{rms_error: {}}"),
             "e.yaml:6: expect.rms_error: expected {min: …, max: …} with at least one of them, got a mapping");
@@ -221,7 +221,7 @@ TEST(ExpectCheck, PassAndFailForEveryCheck) {
       {"{complete: true}", true},
       {"{classification: decaying}", true},
       {"{classification: growing}", false},
-      // error at k = 600: 0.1·0.99^600 = 2.4e-4
+      // error at k = 600: 0.1·0.99^600 = 2.40501e-4
       {"{max_abs_error_after: {t: 0.6, max: 0.00025}}", true},
       {"{max_abs_error_after: {t: 0.6, max: 0.00024}}", false},
       {"{max_abs_current_between: {from: 0.0, to: 0.01, max: 9}}", true},
@@ -253,7 +253,7 @@ TEST(ExpectCheck, PassAndFailForEveryCheck) {
   const auto r = check("{max_abs_error_after: {t: 0.6, max: 0.00025}}");
   EXPECT_EQ(r[0].expectation, "max_abs error [0.6 s, end]");
   EXPECT_EQ(r[0].expected, "<= 0.00025");
-  EXPECT_EQ(r[0].observed, "0.000240843");
+  EXPECT_EQ(r[0].observed, "0.000240501");
 }
 
 TEST(ExpectCheck, StableMeansNotDivergedAndDecaying) {

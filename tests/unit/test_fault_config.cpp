@@ -92,7 +92,8 @@ TEST(FaultConfig, DelayDefaultsAndJitter) {
 }
 
 TEST(FaultConfig, LossPartition) {
-  const Fault& f = only(load("  - {kind: loss, path: state, from: 0.40, to: 0.45, rate: 1.0}\n"));
+  const Scenario s = load("  - {kind: loss, path: state, from: 0.40, to: 0.45, rate: 1.0}\n");
+  const Fault& f = only(s);
   EXPECT_EQ(f.kind, FaultKind::loss);
   EXPECT_EQ(f.path, FaultPath::state);
   EXPECT_DOUBLE_EQ(f.rate, 1.0);
@@ -123,7 +124,8 @@ TEST(FaultConfig, SensorFaults) {
 }
 
 TEST(FaultConfig, LoadPulse) {
-  const Fault& f = only(load("  - {kind: load_pulse, from: 0.60, to: 0.65, torque: -0.3}\n"));
+  const Scenario s = load("  - {kind: load_pulse, from: 0.60, to: 0.65, torque: -0.3}\n");
+  const Fault& f = only(s);
   EXPECT_EQ(f.kind, FaultKind::load_pulse);
   EXPECT_DOUBLE_EQ(f.torque, -0.3);
   EXPECT_EQ(f.k_from, 600);
@@ -275,14 +277,23 @@ INSTANTIATE_TEST_SUITE_P(
         BadFault{"  - {kind: sensor_freeze, from: 0.1, to: 0.2, position: 0.1}\n",
                  "f.yaml:7: faults[0].position: unknown key (expected one of: from, kind, to)"},
         BadFault{"  - {kind: sensor_bias, from: 0.1, to: 0.2}\n",
-                 "f.yaml:7: faults[0].position: expected a non-zero position or velocity bias, got null"},
+                 "f.yaml:7: faults[0].position: required key is missing (expected a non-zero position or velocity "
+                 "bias)"},
+        BadFault{"  - {kind: sensor_bias, from: 0.1, to: 0.2, position: 0, velocity: 0.0}\n",
+                 "f.yaml:7: faults[0].position: expected a non-zero position or velocity bias, got '0'"},
         BadFault{"  - {kind: sensor_bias, from: 0.1, to: 0.2, positon: 0.1}\n",
-                 "f.yaml:7: faults[0].positon: unknown key, did you mean 'position'? (expected one of: from, kind, "
-                 "position, to, velocity)"},
+                 "f.yaml:7: faults[0].positon: unknown key, did you mean 'position'? (faults[0].position is required: "
+                 "a non-zero position or velocity bias)"},
         BadFault{"  - {kind: sensor_noise, from: 0.1, to: 0.2, velocity_std: -1}\n",
                  "f.yaml:7: faults[0].velocity_std: expected a number in [0, 1e+09], got '-1'"},
         BadFault{"  - {kind: sensor_noise, from: 0.1, to: 0.2}\n",
-                 "f.yaml:7: faults[0].velocity_std: expected a position_std or velocity_std > 0, got null"},
+                 "f.yaml:7: faults[0].velocity_std: required key is missing (expected a position_std or velocity_std "
+                 "> 0)"},
+        BadFault{"  - {kind: sensor_noise, from: 0.1, to: 0.2, velocity_std: 0}\n",
+                 "f.yaml:7: faults[0].velocity_std: expected a position_std or velocity_std > 0, got '0'"},
+        BadFault{"  - {kind: sensor_noise, from: 0.1, to: 0.2, velocty_std: 0.5}\n",
+                 "f.yaml:7: faults[0].velocty_std: unknown key, did you mean 'velocity_std'? (faults[0].velocity_std is "
+                 "required: a position_std or velocity_std > 0)"},
         // load
         BadFault{"  - {kind: load_pulse, from: 0.1, to: 0.2}\n",
                  "f.yaml:7: faults[0].torque: required key is missing (expected a number in [-1e+09, 1e+09])"},
@@ -351,7 +362,7 @@ TEST(FaultConfig, NotAListAndSetOverride) {
     ADD_FAILURE() << "no ConfigError";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "--set faults=[{kind: controller_crash, at: 2.0}]: faults[0].at: expected a time before the end of the "
+              "--set faults: faults[0].at: expected a time before the end of the "
               "run, got '2.0' (the run has 1000 samples (duration 1 s))");
   }
 }
