@@ -297,11 +297,11 @@ TEST(ConfigStrict, UnknownKeysSuggestTheClosestKnownKey) {
   EXPECT_EQ(text_error(fig6_with("mode:", "mode: lockstep\nsampletime: 1")),
             "t.yaml:" + std::to_string(m + 1) +
                 ": sampletime: unknown key, did you mean 'sample_time'? (expected one of: about, controller, "
-                "divergence_bound, duration, faults, mode, name, network, output, plant, realtime, sample_time)");
+                "divergence_bound, duration, expect, faults, mode, name, network, output, plant, realtime, sample_time)");
   // nothing close: no suggestion
   EXPECT_EQ(text_error(fig6_with("mode:", "mode: lockstep\nzzz: 1")),
             "t.yaml:" + std::to_string(m + 1) +
-                ": zzz: unknown key (expected one of: about, controller, divergence_bound, duration, faults, mode, name, "
+                ": zzz: unknown key (expected one of: about, controller, divergence_bound, duration, expect, faults, mode, name, "
                 "network, output, plant, realtime, sample_time)");
 }
 
@@ -309,7 +309,7 @@ TEST(ConfigStrict, SetErrorsNameTheSet) {
   const std::string cfg = test::paper("fig6_regulation.yaml");
   EXPECT_EQ(config_error(cfg, {"bogus.deep.key=1"}),
             "--set bogus.deep.key: bogus: unknown key (expected one of: about, controller, divergence_bound, "
-            "duration, faults, mode, name, network, output, plant, realtime, sample_time)");
+            "duration, expect, faults, mode, name, network, output, plant, realtime, sample_time)");
   EXPECT_EQ(config_error(cfg, {"plant.disturbance.fricton.coulomb=1"}),
             "--set plant.disturbance.fricton.coulomb: plant.disturbance.fricton: unknown key, did you mean "
             "'friction'? (expected one of: friction, load_steps, sine)");
