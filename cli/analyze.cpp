@@ -78,8 +78,12 @@ std::string segments_report(const nlohmann::json& segs) {
                 "x_max", "delay (smp)", "max|p|", "verdict", "faults");
   text += line;
   for (const auto& j : segs) {
-    std::string faults;
-    for (const auto& f : j["faults"]) faults += (faults.empty() ? "" : ",") + std::to_string(f.get<std::size_t>());
+    std::string faults;  // "faults[0,2]" or "-"
+    for (const auto& f : j["faults"]) {
+      faults += faults.empty() ? "faults[" : ",";
+      faults += std::to_string(f.get<std::size_t>());
+    }
+    faults += faults.empty() ? "-" : "]";
     char range[40], mod[32], xmax[32];
     std::snprintf(range, sizeof range, "%.4g - %.4g", j["from"].get<double>(), j["to"].get<double>());
     if (j["max_pole_modulus"].is_number()) {
@@ -95,7 +99,7 @@ std::string segments_report(const nlohmann::json& segs) {
     std::snprintf(line, sizeof line, "  %-17s %-9.4g %-9.4g %-8s %4.3g + %-5.3g %-14s %-10s %s\n", range,
                   j["alpha"].get<double>(), j["x"].get<double>(), xmax, j["state_delay_samples"].get<double>(),
                   j["command_delay_samples"].get<double>(), mod, j["verdict"].get<std::string>().c_str(),
-                  faults.empty() ? "-" : ("faults[" + faults + "]").c_str());
+                  faults.c_str());
     text += line;
   }
   return text;
