@@ -94,7 +94,7 @@ TEST(Check, BadInputExits2BeforeAnyRun) {
   // an unknown key in expect:
   const auto unknown = check(scenarios("latency_spike.yaml") + " --out " + out.str() + " --set expect.rms_eror.max=1");
   EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
-  EXPECT_NE(unknown.output.find("--set expect.rms_eror.max=1: expect.rms_eror: unknown key, did you mean 'rms_error'?"),
+  EXPECT_NE(unknown.output.find("--set expect.rms_eror.max: expect.rms_eror: unknown key, did you mean 'rms_error'?"),
             std::string::npos)
       << unknown.output;
   const auto mode = check(scenarios() + " --mode fast");
