@@ -16,6 +16,7 @@ find_package(fastrtps 2.9 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)  # transport/security.cpp checks the DDS Security files
 
 # Our own code builds warning-free; generated code gets no warning flags.
 set(DOBLAB_WARNINGS -Wall -Wextra -Wpedantic)
@@ -57,7 +58,7 @@ set_source_files_properties(core/version.cpp PROPERTIES
 file(GLOB DOBLAB_TRANSPORT_SRC CONFIGURE_DEPENDS transport/*.cpp)
 if(DOBLAB_TRANSPORT_SRC)
   add_library(doblab_transport STATIC ${DOBLAB_TRANSPORT_SRC})
-  target_link_libraries(doblab_transport PUBLIC doblab_core doblab_types Threads::Threads)
+  target_link_libraries(doblab_transport PUBLIC doblab_core doblab_types Threads::Threads OpenSSL::Crypto)
   target_compile_options(doblab_transport PRIVATE ${DOBLAB_WARNINGS})
   target_compile_definitions(doblab_transport PUBLIC
     DOBLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -10,6 +10,7 @@
 #include "core/config.hpp"
 #include "core/utf8.hpp"
 #include "core/version.hpp"
+#include "transport/participant.hpp"
 
 namespace {
 
@@ -73,6 +74,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const doblab::ConfigError& e) {
     std::cerr << cmd << ": config error: " << e.what() << "\n";
+    return 2;
+  } catch (const doblab::transport::ProfileError& e) {  // a bad DDS profile or DDS Security file
+    std::cerr << cmd << ": error: " << doblab::printable(e.what()) << "\n";
     return 2;
   } catch (const doblab::OutputError& e) {
     std::cerr << cmd << ": error: " << e.what() << "\n";

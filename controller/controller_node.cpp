@@ -43,7 +43,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         delayed_(s.mode == TimingMode::realtime &&
                  (s.network.state_delay.nominal_samples() > 0.0 || state_link_.impaired())),
         dds_(s.network.domain, s.network.profile, o.standby ? "doblab-controller-standby" : "doblab-controller",
-             runtime::encode_tag(id_.tag("controller")), id_.partition()),
+             runtime::encode_tag(id_.tag("controller")), id_.partition(), credentials(s.network.security, "controller")),
         command_w_(dds_, kCommandTopic, command_writer_qos(s, o.standby)),
         status_w_(dds_, kControllerStatusTopic, record_writer_qos()),
         event_w_(dds_, kEventTopic, event_writer_qos()),

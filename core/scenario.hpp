@@ -9,6 +9,7 @@
 
 #include "core/delay_params.hpp"
 #include "core/fault_timeline.hpp"
+#include "core/security_config.hpp"
 
 namespace doblab {
 
@@ -106,6 +107,7 @@ struct NetworkParams {
   LossParams loss;
   int telemetry_batch = 100;  // samples per telemetry/controller_status message
   LockstepQos lockstep_qos = LockstepQos::best_effort;
+  SecurityParams security;  // DDS Security (core/security_config.hpp)
 };
 
 struct RealtimeParams {

@@ -39,7 +39,7 @@ class MonitorNode {
         dir_(o.out.value_or(s.output_dir + "/" + s.name + "-run")),
         id_(SessionIdentity::of(s, session_run_id(o, s))),
         dds_(s.network.domain, s.network.profile, "doblab-monitor", runtime::encode_tag(id_.tag("monitor")),
-             id_.partition()),
+             id_.partition(), credentials(s.network.security, "monitor")),
         telemetry_r_(dds_, kTelemetryTopic, record_reader_qos()),
         status_r_(dds_, kControllerStatusTopic, record_reader_qos()),
         event_r_(dds_, kEventTopic, event_reader_qos()),

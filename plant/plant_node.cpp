@@ -36,7 +36,7 @@ class PlantNode : public runtime::EventSink {
         id_(SessionIdentity::of(s, o.run_id.value_or(runtime::new_run_id()))),
         scheduling_(realtime_scheduling_json(s, "doblab-plant")),
         dds_(s.network.domain, s.network.profile, "doblab-plant", runtime::encode_tag(id_.tag("plant")),
-             id_.partition()),
+             id_.partition(), credentials(s.network.security, "plant")),
         state_w_(dds_, kStateTopic, loop_writer_qos(s)),
         command_r_(dds_, kCommandTopic, command_reader_qos(s), s.mode == TimingMode::realtime ? &inbox_ : nullptr),
         telemetry_w_(dds_, kTelemetryTopic, record_writer_qos()),

@@ -73,6 +73,7 @@ class Writer {
     auto* pub = scope == Scope::session ? p.publisher() : p.session_publisher();
     writer_ = pub->create_datawriter(p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos,
                                      &matched_readers_, eprosima::fastdds::dds::StatusMask::publication_matched());
+    if (!writer_ && p.security()) throw p.denied(topic, "publishing", scope == Scope::session);
     if (!writer_) throw TransportError(std::string("cannot create DDS writer on ") + topic);
   }
   bool write(T& sample) { return writer_->write(&sample); }
@@ -114,6 +115,7 @@ class Reader {
     reader_ = sub->create_datareader(p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())),
                                                 qos, listener,
                                                 listener ? StatusMask::data_available() : StatusMask::none());
+    if (!reader_ && p.security()) throw p.denied(topic, "subscribing", scope == Scope::session);
     if (!reader_) throw TransportError(std::string("cannot create DDS reader on ") + topic);
     reader_->get_statuscondition().set_enabled_statuses(StatusMask::data_available());
     waitset_.attach_condition(reader_->get_statuscondition());

@@ -150,7 +150,8 @@ bool TrustedWriters::any_alive() {
 
 // ---- Participant ----
 Participant::Participant(int domain, const std::string& profile, const std::string& name, const std::string& tag,
-                         const std::string& partition) {
+                         const std::string& partition, std::optional<Credentials> security)
+    : security_(std::move(security)), partition_(partition) {
   profile_path_ = profile == "loopback" ? default_profile_path() : profile;
   load_profiles(profile_path_);
   auto* factory = DomainParticipantFactory::get_instance();
@@ -162,7 +163,16 @@ Participant::Participant(int domain, const std::string& profile, const std::stri
   }
   qos.name(name);
   if (!tag.empty()) qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(tag.begin(), tag.end()));
+  if (security_) add_security_properties(qos, *security_);
   participant_ = factory->create_participant(static_cast<DomainId_t>(domain), qos, this, StatusMask::none());
+  if (!participant_ && security_) {
+    // The files passed check_credentials, so Fast DDS refused what it alone checks (the grant's
+    // validity and domains, the governance rules); its log above says which.
+    throw SecurityError("Fast DDS refused the DDS Security credentials of '" + name + "' (role " + security_->role +
+                        ") on domain " + std::to_string(domain) + ": permissions " + security_->permissions +
+                        ", governance " + security_->governance + ", certificate " + security_->certificate +
+                        " (see the Fast DDS error above)");
+  }
   if (!participant_) throw TransportError("cannot create DDS participant '" + name + "' on domain " + std::to_string(domain));
   PublisherQos pq = PUBLISHER_QOS_DEFAULT;
   SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
@@ -185,6 +195,13 @@ Participant::~Participant() {
     participant_->delete_contained_entities();
     DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
+}
+
+SecurityError Participant::denied(const std::string& topic, const char* action, bool session_scope) const {
+  const std::string part = session_scope ? partition_ : std::string();
+  return SecurityError("permissions " + security_->permissions + " deny " + security_->role + " " + action + " " +
+                       topic + " (partition " + (part.empty() ? "<default>" : "'" + part + "'") +
+                       "; governance " + security_->governance + ")");
 }
 
 GuidPrefix Participant::prefix() const { return to_prefix(participant_->guid().guidPrefix); }

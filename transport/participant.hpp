@@ -9,6 +9,10 @@
 // the session topic uses a second publisher/subscriber in the default partition. Every remote
 // participant's tag is kept in a PeerDirectory, from which the nodes learn whom to trust and
 // when a peer is gone (lease expired or participant removed: DDS says so).
+//
+// Security (DESIGN.md §10, transport/security.hpp): given Credentials, the participant loads the
+// DDS Security plugins with them; a writer or reader that its permissions refuse (Fast DDS
+// returns no entity) is a SecurityError naming the permissions file, the role and the topic.
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -28,6 +32,7 @@
 #include <vector>
 
 #include "core/runtime/session.hpp"
+#include "transport/security.hpp"
 
 namespace doblab::transport {
 
@@ -39,6 +44,12 @@ class TransportError : public std::runtime_error {
 class ProfileError : public TransportError {
  public:
   using TransportError::TransportError;
+};
+
+// Bad or refused DDS Security credentials (transport/security.hpp): exit 2, naming the file.
+class SecurityError : public ProfileError {
+ public:
+  using ProfileError::ProfileError;
 };
 
 // The peers never appeared within the match timeout: exit 3.
@@ -95,9 +106,10 @@ class PeerDirectory {
 class Participant : private eprosima::fastdds::dds::DomainParticipantListener {
  public:
   // profile: "loopback" or the path of a Fast DDS XML file; tag: peer tag in the user data;
-  // partition: "" = the default partition for the loop/record publisher and subscriber.
+  // partition: "" = the default partition for the loop/record publisher and subscriber;
+  // security: DDS Security with these (checked) credentials, none = an unsecured participant.
   Participant(int domain, const std::string& profile, const std::string& name, const std::string& tag = "",
-              const std::string& partition = "");
+              const std::string& partition = "", std::optional<Credentials> security = std::nullopt);
   ~Participant() override;
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -113,6 +125,10 @@ class Participant : private eprosima::fastdds::dds::DomainParticipantListener {
   const PeerDirectory& peers() const { return peers_; }
   GuidPrefix prefix() const;
   const std::string& profile_path() const { return profile_path_; }
+  const std::optional<Credentials>& security() const { return security_; }
+  const std::string& partition() const { return partition_; }
+  // The SecurityError for an endpoint that Fast DDS refused to create ("publishing"/"subscribing").
+  SecurityError denied(const std::string& topic, const char* action, bool session_scope) const;
 
  private:
   void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
@@ -120,6 +136,8 @@ class Participant : private eprosima::fastdds::dds::DomainParticipantListener {
 
   PeerDirectory peers_;
   std::string profile_path_;
+  std::optional<Credentials> security_;
+  std::string partition_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -89,8 +89,18 @@ msg::Session join_session(Participant& p, const SessionIdentity& ours, std::chro
                        " within " + std::to_string(timeout.count() / 1000.0) + " s");
 }
 
+namespace {
+// Whose credentials a lobby uses (it only reads doblab/session): the node's own, or the
+// launcher's for `doblab run`.
+std::string lobby_role(const std::string& program) {
+  const std::string node = "doblab-";
+  return program.rfind(node, 0) == 0 ? program.substr(node.size()) : "launcher";
+}
+}  // namespace
+
 std::uint64_t find_run_id(const Scenario& s, std::chrono::milliseconds timeout, const char* program) {
-  Participant lobby(s.network.domain, s.network.profile, std::string(program) + "-lobby");
+  Participant lobby(s.network.domain, s.network.profile, std::string(program) + "-lobby", "", "",
+                    credentials(s.network.security, lobby_role(program)));
   const auto end = std::chrono::steady_clock::now() + timeout;
   std::vector<msg::Session> live;
   while (live.empty() && std::chrono::steady_clock::now() < end) {
