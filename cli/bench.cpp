@@ -5,6 +5,8 @@
 // next to its baseline, the order reversed on odd repetitions: A B | B A | A B ... so drift cancels):
 //   baseline lockstep   ping-pong as fast as possible, reliable and best-effort: exchanges/s, RTT;
 //   lockstep            `doblab run` (mode lockstep), plant.steps_per_second, with and without monitor;
+//   security            the same with DDS Security (a PKI made by scripts/make-pki.sh in the temp
+//                       dir) against the unsecured run and a secure bare ping-pong (--pki);
 //   realtime            `doblab run` at 1, 2, 5, 10 kHz: latency percentiles, deadline-miss %,
 //                       period jitter; the baseline's periodic ping-pong at the same period;
 //   simulate / analyze  in process (core/simulator.hpp, core/analysis/analyzer.hpp), plus the
@@ -60,6 +62,8 @@ const char* kBenchHelp =
     "doblab / baseline:\n"
     "  baseline   ping-pong lockstep rate and round trip, reliable and best-effort;\n"
     "  lockstep   `doblab run` samples/s (plant.steps_per_second), with and without the monitor;\n"
+    "  security   the lockstep rate with DDS Security (docs/security.md) vs without, and vs a\n"
+    "             secure bare ping-pong (same PKI, governance and QoS);\n"
     "  realtime   `doblab run` at 1, 2, 5, 10 kHz: state->command latency p50/p90/p99/p99.9/max,\n"
     "             deadline-miss %, period jitter; the baseline's periodic overrun rate and RTT;\n"
     "  simulate   in-process samples/s with and without friction; analyze time;\n"
@@ -220,6 +224,7 @@ class Bench {
     run_domain_ = 20 + static_cast<int>(::getpid() % 100) * 2;
     base_domain_ = run_domain_ + 1;
     scenario_ = load_scenario(config_);
+    make_pki();
   }
 
   int run() {
@@ -240,7 +245,7 @@ class Bench {
     result_["machine"] = machine();
     result_["started"] = now_iso();
 
-    std::vector<json> be, rel, nomon, mon, nomon_rel;
+    std::vector<json> be, rel, nomon, mon, nomon_rel, sec_base, sec_lock;
     std::map<int, std::vector<json>> rt, per;
     for (int rep = 0; rep < plan_.repetitions && !g_interrupted; ++rep) {
       const bool reverse = rep % 2 == 1;
@@ -253,6 +258,10 @@ class Bench {
           [&] { nomon.push_back(doblab_lockstep(false)); },
           [&] { be.push_back(baseline_lockstep(false)); },
           [&] { mon.push_back(doblab_lockstep(true)); }};
+      if (!pki_.empty()) {  // secure pair, next to each other: secure ping-pong | secure doblab
+        steps.push_back([&] { sec_base.push_back(baseline_lockstep(secure_reliable(), pki_)); });
+        steps.push_back([&] { sec_lock.push_back(doblab_lockstep(false, false, pki_)); });
+      }
       if (reverse) std::reverse(steps.begin(), steps.end());
       for (auto& s : steps) {
         if (!g_interrupted) s();
@@ -283,6 +292,11 @@ class Bench {
     lock["no_monitor"] = lockstep_json(nomon);
     lock["no_monitor_reliable_qos"] = lockstep_json(nomon_rel);
     lock["monitor"] = lockstep_json(mon);
+    json sec{{"pki", pki_.empty() ? json(nullptr) : json("scripts/make-pki.sh in the temp dir")},
+             {"baseline_qos", secure_reliable() ? "reliable" : "best_effort"},
+             {"lockstep", lockstep_json(sec_lock)},
+             {"baseline", lockstep_baseline_json(sec_base)}};
+    result_["security"] = sec;
     json rts = json::array();
     for (int hz : plan_.rates_hz) rts.push_back(realtime_json(hz, rt[hz], per[hz]));
     base["periodic"] = json::array();
@@ -300,6 +314,11 @@ class Bench {
                 {"lockstep_vs_best_effort", num_or_null(ratio(r_nomon, r_be))},
                 {"lockstep_reliable_qos_vs_reliable", num_or_null(ratio(r_nomon_rel, r_rel))},
                 {"lockstep_with_monitor_vs_reliable", num_or_null(ratio(r_mon, r_rel))},
+                {"secure_lockstep_vs_lockstep",
+                 num_or_null(ratio(median_at(sec_lock, "/steps_per_second"), r_nomon))},
+                {"secure_lockstep_vs_secure_pingpong",
+                 num_or_null(ratio(median_at(sec_lock, "/steps_per_second"),
+                                   median_at(sec_base, "/exchanges_per_second")))},
                 {"monitor_cost", num_or_null(std::isfinite(ratio(r_mon, r_nomon)) ? 1.0 - ratio(r_mon, r_nomon)
                                                                                   : std::nan(""))}};
     for (const auto& r : rts) {
@@ -376,13 +395,31 @@ class Bench {
     return j;
   }
 
-  json baseline_lockstep(bool reliable) {
+  json baseline_lockstep(bool reliable, const std::string& pki = "") {
     const std::int64_t n = lockstep_samples();
-    const std::vector<std::string> common{"--mode", "lockstep", "--qos", reliable ? "reliable" : "best_effort",
-                                          "--count", std::to_string(n), "--warmup", "0"};
+    std::vector<std::string> common{"--mode", "lockstep", "--qos", reliable ? "reliable" : "best_effort",
+                                    "--count", std::to_string(n), "--warmup", "0"};
+    if (!pki.empty()) common.insert(common.end(), {"--pki", pki});
     // 2 ms per exchange is 20x the expected round trip; plus discovery.
-    return pingpong(reliable ? "baseline-reliable" : "baseline-best-effort", common,
-                    30.0 + 2e-3 * static_cast<double>(n));
+    return pingpong(std::string(pki.empty() ? "" : "secure-") + (reliable ? "baseline-reliable" : "baseline-best-effort"),
+                    common, 30.0 + 2e-3 * static_cast<double>(n));
+  }
+
+  // The secure baseline uses the loop QoS of the secure doblab run it is compared with.
+  bool secure_reliable() const { return scenario_.network.lockstep_qos == LockstepQos::reliable; }
+
+  // A PKI of our own (scripts/make-pki.sh, argv); without one the security case is skipped.
+  void make_pki() {
+    const std::string script = doblab::data_file("scripts/make-pki.sh");
+    const std::string dir = (tmp_.path / "pki").string();
+    const Spawned p = spawn_process("/bin/bash", {script, dir, "--nodes", "plant,controller,monitor,launcher"},
+                                    (tmp_.path / "make-pki.log").string(), (tmp_.path / "make-pki.log").string());
+    const Finished f = wait_process(p, 60);
+    if (f.ok()) {
+      pki_ = dir;
+    } else {
+      error("security: scripts/make-pki.sh " + f.describe() + ": " + tail_of((tmp_.path / "make-pki.log").string()));
+    }
   }
 
   json baseline_periodic(int hz) {
@@ -454,12 +491,18 @@ class Bench {
 
   // reliable_qos: network.lockstep_qos=reliable (like for like with the reliable baseline);
   // otherwise the scenario's own lockstep QoS.
-  json doblab_lockstep(bool monitor, bool reliable_qos = false) {
+  // pki: with DDS Security, that PKI.
+  json doblab_lockstep(bool monitor, bool reliable_qos = false, const std::string& pki = "") {
     const double bound = 30.0 + 2e-3 * static_cast<double>(lockstep_samples());
     std::vector<std::string> sets{"mode=lockstep"};
     if (reliable_qos) sets.push_back("network.lockstep_qos=reliable");
-    return doblab_run(std::string(monitor ? "lockstep-monitor" : "lockstep") + (reliable_qos ? "-reliable" : ""), sets,
-                      monitor, plan_.lockstep_duration, bound);
+    if (!pki.empty()) {
+      sets.push_back("network.security.enabled=true");
+      sets.push_back("network.security.pki_dir=" + pki);
+    }
+    return doblab_run(std::string(pki.empty() ? "" : "secure-") + (monitor ? "lockstep-monitor" : "lockstep") +
+                          (reliable_qos ? "-reliable" : ""),
+                      sets, monitor, plan_.lockstep_duration, bound);
   }
 
   json doblab_realtime(int hz) {
@@ -562,6 +605,8 @@ class Bench {
     add("lockstep rate / best-effort baseline rate (aim)", ratios["lockstep_vs_best_effort"], ">= 0.9",
         ge(ratios["lockstep_vs_best_effort"], 0.9));
     add("monitor cost (1 - with/without)", ratios["monitor_cost"], "<= 0.10", le(ratios["monitor_cost"], 0.10));
+    add("secure lockstep rate / secure ping-pong rate", ratios["secure_lockstep_vs_secure_pingpong"], ">= 0.9",
+        ge(ratios["secure_lockstep_vs_secure_pingpong"], 0.9));
     for (const auto& r : rts) {
       const int hz = r["rate_hz"].get<int>();
       const std::string k = std::to_string(hz / 1000) + " kHz";
@@ -670,6 +715,7 @@ class Bench {
   std::string config_;
   Scenario scenario_;
   std::string bins_, doblab_, pingpong_;
+  std::string pki_;  // the security case's PKI ("" = none: skipped)
   int run_domain_ = 0, base_domain_ = 0;
   TempDir tmp_;
   int counter_ = 0;
@@ -731,6 +777,16 @@ std::string markdown_table(const json& j) {
     << fmt(j["ratios"]["monitor_cost"].is_number() ? json(100.0 * j["ratios"]["monitor_cost"].get<double>()) : json(nullptr),
            "%.1f %%")
     << " | <= 10 % | " << met(t, "monitor cost (1 - with/without)") << " |\n";
+  if (j.contains("security")) {
+    const json& sc = j["security"];
+    o << "| secure lockstep rate (DDS Security) vs secure ping-pong (" << sc.value("baseline_qos", "?") << ") | "
+      << fmt(sc["lockstep"]["steps_per_second"], "%.0f") << " | " << fmt(sc["baseline"]["exchanges_per_second"], "%.0f")
+      << " | " << fmt(j["ratios"]["secure_lockstep_vs_secure_pingpong"], "%.2f") << " | >= 0.9 | "
+      << met(t, "secure lockstep rate / secure ping-pong rate") << " |\n";
+    o << "| secure lockstep rate vs unsecured lockstep rate | " << fmt(sc["lockstep"]["steps_per_second"], "%.0f")
+      << " | unsecured: " << fmt(lk["no_monitor"]["steps_per_second"], "%.0f") << " | "
+      << fmt(j["ratios"]["secure_lockstep_vs_lockstep"], "%.2f") << " | (the cost of security) | |\n";
+  }
   for (const auto& r : rt) {
     const int hz = r["rate_hz"].get<int>();
     const std::string k = std::to_string(hz / 1000) + " kHz";

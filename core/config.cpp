@@ -244,6 +244,7 @@ void read_network(MapReader m, const std::string& config_dir, NetworkParams& n) 
   }
   n.telemetry_batch = static_cast<int>(m.integer("telemetry_batch", 100, 1, 10000));
   n.lockstep_qos = m.choice("lockstep_qos", std::optional(LockstepQos::best_effort), kLockstepQos);
+  read_security(m.child("security"), config_dir, n.security);
   m.finish();
 }
 

@@ -2,6 +2,9 @@
 
 #include <filesystem>
 
+// GCC 12 reports a false -Wrestrict inside std::string's operator+ once config_reader.hpp's
+// Source::where is inlined here (GCC bug 105329); nothing in this file copies overlapping memory.
+#pragma GCC diagnostic ignored "-Wrestrict"
 #include "core/config_reader.hpp"
 
 namespace doblab {

@@ -59,7 +59,7 @@ void on_signal(int) { g_stop = true; }
 const char* kHelp =
     "usage: doblab-pingpong --role ping|pong --domain N [--qos reliable|best_effort]\n"
     "                       [--mode lockstep|periodic] [--count N] [--warmup N] [--period S]\n"
-    "                       [--resend-us US] [--match-timeout S] [--timeout S] [--no-fifo]\n"
+    "                       [--resend-us US] [--match-timeout S] [--timeout S] [--no-fifo] [--pki DIR]\n"
     "\n"
     "Bare Fast DDS ping-pong with doblab's types, loopback profile and loop QoS (the baseline of\n"
     "`doblab bench`). Both roles must use the same --domain, --qos, --mode and --period.\n"
@@ -70,6 +70,9 @@ const char* kHelp =
     "  --match-timeout S  bound on discovery; default 15\n"
     "  --timeout S      bound on the whole process; default 120\n"
     "  --no-fifo        periodic mode: do not try SCHED_FIFO (timer slack 1 ns only)\n"
+    "  --pki DIR        DDS Security with the PKI of scripts/make-pki.sh: ping as the plant, pong\n"
+    "                   as the controller, on doblab/state and doblab/command in partition\n"
+    "                   doblab.pingpong (what their permissions allow; docs/security.md)\n"
     "ping prints its result as one JSON line on stdout. Exit 0 ok, 1 timeout/failure, 2 usage.\n";
 
 struct Options {
@@ -84,7 +87,16 @@ struct Options {
   double match_timeout = 15.0;
   double timeout = 120.0;
   bool try_fifo = true;
+  std::string pki;  // DDS Security: the plant's (ping) and the controller's (pong) credentials
 };
+
+// Secure: the loop topics and a doblab.* partition, as the permissions of the roles allow.
+const char* ping_topic(const Options& o) { return o.pki.empty() ? kPingTopic : kStateTopic; }
+const char* pong_topic(const Options& o) { return o.pki.empty() ? kPongTopic : kCommandTopic; }
+std::string partition(const Options& o) { return o.pki.empty() ? "" : "doblab.pingpong"; }
+std::optional<Credentials> security(const Options& o, const char* role) {
+  return credentials(SecurityParams{!o.pki.empty(), o.pki}, role);
+}
 
 [[noreturn]] void usage(const std::string& msg) {
   std::cerr << "doblab-pingpong: " << msg << "\n\n" << kHelp;
@@ -132,6 +144,8 @@ Options parse(int argc, char** argv) {
       o.match_timeout = number(a, value());
     } else if (a == "--timeout") {
       o.timeout = number(a, value());
+    } else if (a == "--pki") {
+      o.pki = value();
     } else if (a == "--no-fifo") {
       o.try_fifo = false;
     } else {
@@ -181,9 +195,9 @@ class Pong : public eprosima::fastdds::dds::DataReaderListener {
  public:
   explicit Pong(const Options& o)
       : o_(o),
-        dds_(o.domain, "loopback", "doblab-pingpong-pong"),
-        w_(dds_, kPongTopic, writer_qos(o)),
-        r_(dds_, kPingTopic, reader_qos(o), this) {}
+        dds_(o.domain, "loopback", "doblab-pingpong-pong", "", partition(o), security(o, "controller")),
+        w_(dds_, pong_topic(o), writer_qos(o)),
+        r_(dds_, ping_topic(o), reader_qos(o), this) {}
   ~Pong() override { r_.get()->set_listener(nullptr); }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
@@ -242,9 +256,9 @@ class Ping {
  public:
   explicit Ping(const Options& o)
       : o_(o),
-        dds_(o.domain, "loopback", "doblab-pingpong-ping"),
-        w_(dds_, kPingTopic, writer_qos(o)),
-        r_(dds_, kPongTopic, reader_qos(o)) {
+        dds_(o.domain, "loopback", "doblab-pingpong-ping", "", partition(o), security(o, "plant")),
+        w_(dds_, ping_topic(o), writer_qos(o)),
+        r_(dds_, pong_topic(o), reader_qos(o)) {
     end_ = monotonic_ns() + seconds_ns(o.timeout);
   }
 
@@ -476,6 +490,9 @@ int main(int argc, char** argv) {
     }
     Ping p(o);
     return p.run();
+  } catch (const ProfileError& e) {  // bad profile or DDS Security file
+    std::cerr << "doblab-pingpong " << o.role << ": error: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "doblab-pingpong " << o.role << ": error: " << e.what() << "\n";
     return 1;

@@ -158,7 +158,8 @@ json resolved_scenario(const Scenario& s) {
           {"burst_length", n.loss.burst_length},
           {"seed", n.loss.seed}}},
         {"telemetry_batch", n.telemetry_batch},
-        {"lockstep_qos", to_string(n.lockstep_qos)}}},
+        {"lockstep_qos", to_string(n.lockstep_qos)},
+        {"security", security_json(n.security)}}},
       {"realtime",
        {{"late_policy", to_string(s.realtime.late_policy)},
         {"fifo", s.realtime.try_fifo},
@@ -172,6 +173,7 @@ json resolved_scenario(const Scenario& s) {
 std::string canonical_text(const Scenario& s) {
   json j = resolved_scenario(s);
   j["network"].erase("profile");
+  j["network"].erase("security");  // host-local paths; nodes without it never meet anyway
   j["realtime"].erase("fifo");
   j["realtime"].erase("fifo_priority");
   j.erase("output");

@@ -19,11 +19,21 @@ namespace doblab::test {
 
 // DDS domains 200–231 are reserved for tests (user configs default to 0): each test takes a
 // free one under an exclusive flock on /tmp/doblab-test-domain-N.lock, so parallel test runs
-// on one machine never share a domain. Released when the object goes.
+// on one machine never share a domain. Released when the object goes. DOBLAB_TEST_DOMAINS=A-B
+// narrows the range (a developer's own block of domain ids).
 class TestDomain {
  public:
   static constexpr int kFirst = 200, kCount = 32;
   TestDomain() {
+    int kFirst = TestDomain::kFirst, kCount = TestDomain::kCount;
+    if (const char* r = std::getenv("DOBLAB_TEST_DOMAINS")) {
+      int a = -1, b = -1;
+      if (std::sscanf(r, "%d-%d", &a, &b) == 2 && 0 <= a && a <= b && b <= 232) {
+        kFirst = a;
+        kCount = b - a + 1;
+      }
+    }
+    id_ = kFirst;
     const int start = static_cast<int>(::getpid() % kCount);
     for (int i = 0; i < kCount * 20 && fd_ < 0; ++i) {
       const int d = kFirst + (start + i) % kCount;
