@@ -55,7 +55,7 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 const char* kBenchHelp =
-    "usage: doblab bench [--quick] [--out FILE.json] [--repetitions N] [--config CONFIG]\n"
+    "usage: doblab bench [--quick] [--out FILE.json] [--repetitions N] [--config CONFIG] [--domain N]\n"
     "\n"
     "Measures doblab against a bare Fast DDS ping-pong (doblab-pingpong: the same generated types,\n"
     "loopback profile and loop QoS) in one invocation, and prints a Markdown table of the ratios\n"
@@ -74,6 +74,7 @@ const char* kBenchHelp =
     "  --out FILE.json  write the full result (every repetition) as JSON\n"
     "  --repetitions N  repetitions per figure, N >= 3 (default 3)\n"
     "  --config CONFIG  scenario (default config/paper/fig6_regulation.yaml)\n"
+    "  --domain N       doblab runs on DDS domain N, the baselines on N+1 (default: from the pid)\n"
     "The full run (lockstep 2 s simulated; realtime 20 s at 1 kHz, 10 s at the other rates) takes\n"
     "about 6 minutes. Measurements are noisy while other work runs on the machine: see the load.\n"
     "Exit 0 ok, 1 a measurement failed (the JSON says which), 2 bad options.\n";
@@ -207,6 +208,7 @@ struct Plan {
   double realtime_duration = 10.0;  // 2, 5, 10 kHz
   std::vector<int> rates_hz{1000, 2000, 5000, 10000};
   int simulate_repetitions = 5;
+  std::optional<int> domain;  // doblab's domain (baselines on +1); default from the pid
 };
 
 // ---------------------------------------------------------------- the bench
@@ -221,7 +223,7 @@ class Bench {
       if (!fs::exists(exe)) throw std::runtime_error("doblab bench: " + exe + " not found (build it first)");
     }
     // A domain pair of our own, from the pid: doblab runs on run_domain_, the baseline on +1.
-    run_domain_ = 20 + static_cast<int>(::getpid() % 100) * 2;
+    run_domain_ = plan_.domain.value_or(20 + static_cast<int>(::getpid() % 100) * 2);
     base_domain_ = run_domain_ + 1;
     scenario_ = load_scenario(config_);
     make_pki();
@@ -878,6 +880,11 @@ int cmd_bench(const Args& args) {
       reps = parse_int(a, value());
     } else if (a == "--config") {
       config = value();
+    } else if (a == "--domain") {
+      const std::string v = value();
+      const double d = parse_double(a, v);
+      if (d != std::floor(d) || d < 0 || d > 231) throw UsageError("--domain: expected an integer in [0, 231], got '" + v + "'");
+      plan.domain = static_cast<int>(d);
     } else {
       throw UsageError("unknown option '" + a + "'");
     }

@@ -64,6 +64,11 @@ TEST(Bench, TinyRunWritesTheSchema) {
   for (const char* run : {"no_monitor", "monitor", "no_monitor_reliable_qos"}) {
     expect_positive(j, std::string("/lockstep/") + run + "/steps_per_second");
   }
+  // The security case (docs/security.md): secure lockstep run and secure bare ping-pong.
+  expect_positive(j, "/security/lockstep/steps_per_second");
+  expect_positive(j, "/security/baseline/exchanges_per_second");
+  expect_positive(j, "/ratios/secure_lockstep_vs_secure_pingpong");
+  expect_positive(j, "/ratios/secure_lockstep_vs_lockstep");
 
   ASSERT_TRUE(j["realtime"].is_array());
   ASSERT_EQ(j["realtime"].size(), 4u);
