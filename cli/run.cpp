@@ -284,7 +284,11 @@ int cmd_run(const Args& args_in) {
         std::cerr << "--- " << n.name << ".log (tail) ---\n" << tail_of_file(req.dir + "/" + n.name + ".log", 1500) << "\n";
       }
     }
-    return run.interrupted ? 130 : 1;
+    // A node that refused its input (exit 2: a DDS profile or security file, a session mismatch) is bad input.
+    const bool refused = std::any_of(run.nodes.begin(), run.nodes.end(), [](const NodeOutcome& n) {
+      return !n.killed_by_fault && WIFEXITED(n.status) && WEXITSTATUS(n.status) == 2;
+    });
+    return run.interrupted ? 130 : refused ? 2 : 1;
   }
   return 0;
 }

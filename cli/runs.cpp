@@ -14,10 +14,12 @@ namespace doblab::cli {
 
 namespace {
 const char* kRunsHelp =
-    "usage: doblab runs [--domain N] [--profile loopback|FILE] [--wait S]\n"
+    "usage: doblab runs [--domain N] [--profile loopback|FILE] [--wait S] [--pki DIR]\n"
     "\n"
     "Lists the doblab sessions alive on DDS domain N (default 0): name, run id, mode, progress k\n"
-    "of the samples, the plant's host and the nodes that joined. Listens for S s (default 1.5).\n";
+    "of the samples, the plant's host and the nodes that joined. Listens for S s (default 1.5).\n"
+    "With --pki DIR (scripts/make-pki.sh) it joins a DDS Security domain as the launcher role;\n"
+    "without it, sessions of secure runs are invisible.\n";
 }
 
 int cmd_runs(const Args& args) {
@@ -37,6 +39,8 @@ int cmd_runs(const Args& args) {
       s.network.domain = static_cast<int>(*d);
     } else if (a == "--profile") {
       s.network.profile = v;
+    } else if (a == "--pki") {
+      s.network.security = SecurityParams{true, v};
     } else if (a == "--wait") {
       const auto w = parse_finite_number(v);
       if (!w || *w <= 0 || *w > 60) throw UsageError("--wait: expected seconds in (0, 60], got '" + v + "'");
@@ -46,7 +50,8 @@ int cmd_runs(const Args& args) {
     }
   }
   transport::Participant p(s.network.domain, s.network.profile, "doblab-runs",
-                           runtime::encode_tag({"tool", 0xffffffffffffffffULL, ""}));
+                           runtime::encode_tag({"tool", 0xffffffffffffffffULL, ""}), "",
+                           transport::credentials(s.network.security, "launcher"));
   const auto sessions = transport::read_sessions(p, std::chrono::milliseconds(static_cast<long>(wait * 1000)));
   const auto peers = p.peers().snapshot();
   std::printf("%-24s %-16s %-9s %-21s %-16s %s\n", "NAME", "RUN ID", "MODE", "K / SAMPLES", "PLANT HOST", "NODES");

@@ -6,7 +6,8 @@
 # Results: the monitor's run directory, ${DOBLAB_RESULTS:-./results}/${DOBLAB_RUN:-run} (next to
 # this file by default). Variables: DOBLAB_IMAGE, BASE_IMAGE, DOBLAB_SCENARIO (a path inside the
 # container; ../config is mounted at /scenarios), DOBLAB_SET ("key=value key=value" for all nodes),
-# DOBLAB_LINGER (docker/doblab-node.sh).
+# DOBLAB_LINGER (docker/doblab-node.sh), DOBLAB_PKI (the PKI directory mounted at /pki, default
+# ./pki next to this file; docs/security.md).
 version: "2.4"
 
 x-node: &node
@@ -15,6 +16,9 @@ x-node: &node
   volumes:
     - ../config:/scenarios:ro
     - ${DOBLAB_RESULTS:-./results}:/results
+    # DDS Security (docs/security.md): the PKI of scripts/make-pki.sh, read-only; used when
+    # DOBLAB_SET has network.security.enabled=true network.security.pki_dir=/pki
+    - ${DOBLAB_PKI:-./pki}:/pki:ro
   environment: &env
     DOBLAB_SCENARIO: ${DOBLAB_SCENARIO:-/opt/doblab/share/doblab/config/paper/fig6_regulation.yaml}
     DOBLAB_SET: ${DOBLAB_SET:-}

@@ -69,8 +69,6 @@ Spawned make_pki(const fs::path& dir, std::vector<std::string> extra = {}) {
   return spawn_argv(argv, dir.string() + ".make-pki.log");
 }
 
-std::string fig6_short() { return fig6(); }
-
 // The PKI of the whole suite (made once: ~2 s each) and a foreign CA's.
 struct Pki {
   TempDir tmp;
@@ -158,7 +156,7 @@ TEST(Security, SecureLockstepRunEqualsSimulateWhileStrangersGetNothing) {
   // Strangers first, so that they are there from the run's first sample.
   Stranger bare(domain, "stranger-bare", partition, std::nullopt);
   Stranger foreign(domain, "stranger-foreign", partition, transport::credentials(secure(pki().foreign), "controller"));
-  std::vector<std::string> argv{doblab_bin(), "run", fig6_short(), "--out", dir.str() + "/run", "--run-id", run_id,
+  std::vector<std::string> argv{doblab_bin(), "run", fig6(), "--out", dir.str() + "/run", "--run-id", run_id,
                                 "--match-timeout", "20", "--set", "network.domain=" + std::to_string(domain.id()),
                                 "--set", "duration=0.2"};
   for (const auto& a : security_set(pki().ours)) argv.push_back(a);
@@ -177,7 +175,7 @@ TEST(Security, SecureLockstepRunEqualsSimulateWhileStrangersGetNothing) {
   }
   t.join();
   ASSERT_EQ(run.code, 0) << run.out;
-  const auto sim = doblab_simulate(fig6_short(), dir.str() + "/sim", "--set duration=0.2");
+  const auto sim = doblab_simulate(fig6(), dir.str() + "/sim", "--set duration=0.2");
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
   // Bit for bit: not one forged command reached the plant.
   expect_same_trajectory(dir.str() + "/run/trajectory.csv", dir.str() + "/sim/trajectory.csv");
@@ -270,6 +268,11 @@ TEST(Security, BadPkiInputsExitTwoNamingTheFile) {
     EXPECT_NE(m.out.find("signed " + (d / "plant.permissions.p7s").string()), std::string::npos) << m.out;
     expect_exit2(plant(d), "permissions " + (d / "plant.permissions.p7s").string() +
                                " deny plant publishing doblab/telemetry");
+    // Through the launcher: the plant's refusal is the run's exit 2, its message in the log tail.
+    std::vector<std::string> argv{doblab_bin(), "run", fig6(), "--out", (tmp.path / "deny-run").string(),
+                                  "--match-timeout", "10", "--set", "network.domain=" + std::to_string(domain.id())};
+    for (const auto& a : security_set(d)) argv.push_back(a);
+    expect_exit2(spawn_argv(argv, tmp.path / "deny-run.log"), "deny plant publishing doblab/telemetry");
   }
   {  // the scenario's own checks: no such pki_dir; enabled without one
     std::vector<std::string> argv{doblab_bin(), "run", fig6(), "--set", "network.security.enabled=true", "--set",
