@@ -22,7 +22,7 @@ void read_security(config::MapReader m, const std::string& config_dir, SecurityP
     // Like network.profile: as given (from the working directory), else beside the scenario file.
     fs::path dir(text);
     std::error_code ec;
-    if (dir.is_relative() && !fs::is_directory(dir, ec) && fs::is_directory(fs::path(config_dir) / dir, ec)) {
+    if (dir.is_relative() && !fs::exists(dir, ec) && fs::exists(fs::path(config_dir) / dir, ec)) {
       dir = fs::path(config_dir) / dir;
     }
     // Checked only when used: `--set network.security.enabled=false` must not need the PKI.
