@@ -229,7 +229,7 @@ topics_xml() {
 write_permissions() {  # name role subject
   local pub_session="" sub_session="" pub="" sub=""
   case "$2" in
-    plant) pub_session="session"; pub="state telemetry event"; sub="command" ;;
+    plant) pub_session="session"; pub="state telemetry event"; sub="command event" ;;  # event: the launcher's fault_done
     controller) sub_session="session"; pub="command controller_status event"; sub="state event" ;;
     monitor) sub_session="session"; sub="state command telemetry controller_status event" ;;
     launcher) sub_session="session"; pub="event"; sub="event" ;;
