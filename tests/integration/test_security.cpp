@@ -188,6 +188,27 @@ TEST(Security, SecureLockstepRunEqualsSimulateWhileStrangersGetNothing) {
   EXPECT_EQ(summary["samples"].get<std::int64_t>(), 2000);
 }
 
+// Process faults under security: the launcher kills and restarts the controller (its fault_done
+// reaches the plant through the launcher's own grant), the restarted controller authenticates
+// again; the result still equals simulate bit for bit.
+TEST(Security, ProcessFaultsUnderSecurityEqualSimulate) {
+  ASSERT_TRUE(pki().error.empty()) << pki().error;
+  TestDomain domain;
+  TempDir dir;
+  const std::string faults =
+      "faults=[{kind: controller_crash, at: 0.05}, {kind: controller_restart, at: 0.1, memory: cold}]";
+  std::vector<std::string> argv{doblab_bin(), "run", fig6(), "--out", dir.str() + "/run", "--match-timeout", "20",
+                                "--set", "network.domain=" + std::to_string(domain.id()), "--set", "duration=0.2",
+                                "--set", faults};
+  for (const auto& a : security_set(pki().ours)) argv.push_back(a);
+  const Spawned run = spawn_argv(argv, dir.path / "run.log", 120);
+  ASSERT_EQ(run.code, 0) << run.out;
+  const auto sim = doblab_simulate(fig6(), dir.str() + "/sim", "--set duration=0.2 --set '" + faults + "'");
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  expect_same_trajectory(dir.str() + "/run/trajectory.csv", dir.str() + "/sim/trajectory.csv");
+  expect_nothing_left(domain);
+}
+
 TEST(Security, MonitorPermissionsRefuseACommandWriter) {
   ASSERT_TRUE(pki().error.empty()) << pki().error;
   TestDomain domain;
