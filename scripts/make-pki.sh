@@ -230,9 +230,9 @@ write_permissions() {  # name role subject
   local pub_session="" sub_session="" pub="" sub=""
   case "$2" in
     plant) pub_session="session"; pub="state telemetry event"; sub="command event" ;;  # event: the launcher's fault_done
-    controller) sub_session="session"; pub="command controller_status event"; sub="state event" ;;
+    controller) sub_session="session"; pub="command controller_status event checkpoint"; sub="state event" ;;  # checkpoint: warm restarts
     monitor) sub_session="session"; sub="state command telemetry controller_status event" ;;
-    launcher) sub_session="session"; pub="event"; sub="event" ;;
+    launcher) sub_session="session"; pub="event"; sub="event checkpoint" ;;
   esac
   cat <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
