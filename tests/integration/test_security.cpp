@@ -188,15 +188,15 @@ TEST(Security, SecureLockstepRunEqualsSimulateWhileStrangersGetNothing) {
   EXPECT_EQ(summary["samples"].get<std::int64_t>(), 2000);
 }
 
-// Process faults under security: the launcher kills and restarts the controller (fault_done goes
-// through the launcher's own grant), the restarted controller authenticates
+// Process faults under security: the launcher kills and warm-restarts the controller (fault_done and
+// the checkpoint go through the launcher's own grant), the restarted controller authenticates
 // again; the result still equals simulate bit for bit.
 TEST(Security, ProcessFaultsUnderSecurityEqualSimulate) {
   ASSERT_TRUE(pki().error.empty()) << pki().error;
   TestDomain domain;
   TempDir dir;
   const std::string faults =
-      "faults=[{kind: controller_crash, at: 0.05}, {kind: controller_restart, at: 0.1, memory: cold}]";
+      "faults=[{kind: controller_crash, at: 0.05}, {kind: controller_restart, at: 0.1, memory: warm}]";
   std::vector<std::string> argv{doblab_bin(), "run", fig6(), "--out", dir.str() + "/run", "--match-timeout", "20",
                                 "--set", "network.domain=" + std::to_string(domain.id()), "--set", "duration=0.2",
                                 "--set", faults};
