@@ -10,6 +10,7 @@
 #include "core/delay_params.hpp"
 #include "core/expectations.hpp"
 #include "core/fault_timeline.hpp"
+#include "core/security_config.hpp"
 
 namespace doblab {
 
@@ -107,6 +108,7 @@ struct NetworkParams {
   LossParams loss;
   int telemetry_batch = 100;  // samples per telemetry/controller_status message
   LockstepQos lockstep_qos = LockstepQos::best_effort;
+  SecurityParams security;  // DDS Security (core/security_config.hpp)
 };
 
 struct RealtimeParams {
