@@ -37,7 +37,7 @@ int cmd_simulate(const Args& args) {
   const SimulationResult r = simulate(s, true, &plant_events, &controller_events);
   const auto rows = trajectory_rows(r);
   const Summary sum = summarize(s, rows, r.diverged, r.t_diverge);
-  write_trajectory_csv(dir + "/trajectory.csv", rows);
+  write_run_trajectory(dir, rows, s);  // trajectory.csv at output.precision + its columns sidecar
   {
     AtomicFile events(dir + "/events.jsonl");
     events.write(event_lines.str());

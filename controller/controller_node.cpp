@@ -45,9 +45,9 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         dds_(s.network.domain, s.network.profile, o.standby ? "doblab-controller-standby" : "doblab-controller",
              runtime::encode_tag(id_.tag("controller")), id_.partition()),
         command_w_(dds_, kCommandTopic, command_writer_qos(s, o.standby)),
-        status_w_(dds_, kControllerStatusTopic, record_writer_qos()),
-        event_w_(dds_, kEventTopic, event_writer_qos()),
-        event_r_(dds_, kEventTopic, event_reader_qos()),
+        status_w_(dds_, kControllerStatusTopic, record_writer_qos(s)),
+        event_w_(dds_, kEventTopic, event_writer_qos(s)),
+        event_r_(dds_, kEventTopic, event_reader_qos(s)),
         checkpoint_w_(s.faults.has_warm_restart()
                           ? std::make_unique<CheckpointWriter>(dds_, kCheckpointTopic, checkpoint_writer_qos())
                           : nullptr),

@@ -348,6 +348,7 @@ Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
   {
     MapReader out = top.child("output");
     s.output_dir = out.string("dir", std::string("runs"));
+    s.output_precision = static_cast<int>(out.integer("precision", 17, 3, 17));  // 17: bit-exact round trip
     out.finish();
   }
   top.finish();

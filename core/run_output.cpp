@@ -32,28 +32,86 @@ std::vector<TrajectoryRow> trajectory_rows(const SimulationResult& r) {
 
 static const char* kHeader = "k,t,q_ref,q,qdot,current,tau_dis,tau_dis_hat,current_applied,qdd_des,q_meas,v_meas";
 
-TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path) : file_(path) {
+const char* trajectory_csv_header() { return kHeader; }
+
+void append_trajectory_line(std::string& out, const TrajectoryRow& r, int precision) {
+  char line[512];
+  const int p = precision;
+  const int n = std::snprintf(line, sizeof line,
+                              "%lld,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g\n",
+                              static_cast<long long>(r.k), p, r.t, p, r.q_ref, p, r.q, p, r.qdot, p, r.current, p,
+                              r.tau_dis, p, r.tau_dis_hat, p, r.current_applied, p, r.qdd_des, p, r.q_meas, p, r.v_meas);
+  // 11 numbers of at most 24 characters and a 20-digit k always fit in 512 bytes
+  out.append(line, static_cast<std::size_t>(n));
+}
+
+TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path, int precision)
+    : file_(path), precision_(precision) {
   file_.write(kHeader);
   file_.write("\n");
 }
 
 void TrajectoryCsvWriter::append(const TrajectoryRow& r) {
-  char line[512];
-  const int n = std::snprintf(line, sizeof line,
-                              "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                              static_cast<long long>(r.k), r.t, r.q_ref, r.q, r.qdot, r.current, r.tau_dis,
-                              r.tau_dis_hat, r.current_applied, r.qdd_des, r.q_meas, r.v_meas);
-  // 11 numbers of at most 24 characters and a 20-digit k always fit in 512 bytes
-  file_.write(std::string_view(line, static_cast<std::size_t>(n)));
+  line_.clear();
+  append_trajectory_line(line_, r, precision_);
+  file_.write(line_);
   ++rows_;
 }
 
 void TrajectoryCsvWriter::commit() { file_.commit(); }
 
-void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryRow>& rows) {
-  TrajectoryCsvWriter w(path);
+void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryRow>& rows, int precision) {
+  TrajectoryCsvWriter w(path, precision);
   for (const auto& r : rows) w.append(r);
   w.commit();
+}
+
+namespace {
+nlohmann::json column(const char* name, const char* unit, const char* description) {
+  return nlohmann::json{{"name", name}, {"unit", unit}, {"description", description}};
+}
+}  // namespace
+
+nlohmann::json trajectory_columns_json(int precision) {
+  using nlohmann::json;
+  return json{{"file", "trajectory.csv"},
+              {"precision", precision},
+              {"columns",
+               json::array({column("k", "1", "sample index; t_k = k*T_s"),
+                            column("t", "s", "time of sample k (simulated in lockstep, nominal in realtime)"),
+                            column("q_ref", "rad", "reference position at t_k"),
+                            column("q", "rad", "true position at t_k"),
+                            column("qdot", "rad/s", "true velocity at t_k"),
+                            column("current", "A", "I[k] computed by the controller, held on [t_k, t_k+1)"),
+                            column("tau_dis", "N*m", "physical load + friction torque at t_k"),
+                            column("tau_dis_hat", "N*m", "the DOb's disturbance estimate tau_hat[k]"),
+                            column("current_applied", "A", "current in effect at the plant at t_k (after saturation)"),
+                            column("qdd_des", "rad/s^2", "desired acceleration of the PD law"),
+                            column("q_meas", "rad", "measured position sent to the controller"),
+                            column("v_meas", "rad/s", "measured velocity sent to the controller")})}};
+}
+
+nlohmann::json timing_columns_json() {
+  using nlohmann::json;
+  return json{{"file", "timing.csv"},
+              {"columns",
+               json::array({column("k", "1", "sample index"),
+                            column("t", "s", "time of sample k"),
+                            column("command_latency_us", "us",
+                                   "state stamp -> command effective at the plant (incl. injected delay); -0.001: none"),
+                            column("plant_period_error_us", "us", "actual - nominal start of the plant's sample (realtime)"),
+                            column("controller_period_error_us", "us", "state arrival interval - T_s at the controller"),
+                            column("compute_us", "us", "controller step compute time"),
+                            column("deadline_miss", "0|1", "no command applied in the interval it was due for"),
+                            column("watchdog", "0|1", "the watchdog holds the plant in its safe state"),
+                            column("late", "0|1", "a late command was applied"),
+                            column("controller_sample", "0|1",
+                                   "the controller's record of this k arrived (else its values are held)")})}};
+}
+
+void write_run_trajectory(const std::string& dir, const std::vector<TrajectoryRow>& rows, const Scenario& s) {
+  write_trajectory_csv(dir + "/trajectory.csv", rows, s.output_precision);
+  write_json(dir + "/trajectory.columns.json", trajectory_columns_json(s.output_precision));
 }
 
 std::vector<TrajectoryRow> read_trajectory_csv(const std::string& path) {

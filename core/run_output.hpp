@@ -13,23 +13,37 @@ namespace doblab {
 
 std::vector<TrajectoryRow> trajectory_rows(const SimulationResult& r);
 // Columns: k,t,q_ref,q,qdot,current,tau_dis,tau_dis_hat,current_applied,qdd_des,q_meas,v_meas
-// written with 17 significant digits so that runs can be compared bit for bit.
+// written with `precision` significant digits (output.precision; 17, the default, round-trips
+// every double, so runs can be compared bit for bit; fewer make the file smaller).
 // Every write is checked and the file appears only complete (core/atomic_file.hpp): a failure
 // throws OutputError naming the path and strerror, and leaves no partial file behind.
-void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryRow>& rows);
+void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryRow>& rows, int precision = 17);
+
+const char* trajectory_csv_header();  // without the newline
+// One row with its newline, appended to `out`.
+void append_trajectory_line(std::string& out, const TrajectoryRow& r, int precision = 17);
 
 // The same file written row by row as a run goes (O(1) memory); commit() publishes it.
 class TrajectoryCsvWriter {
  public:
-  explicit TrajectoryCsvWriter(const std::string& path);  // writes the header
+  explicit TrajectoryCsvWriter(const std::string& path, int precision = 17);  // writes the header
   void append(const TrajectoryRow& r);
   void commit();
   std::int64_t rows() const { return rows_; }
 
  private:
   AtomicFile file_;
+  int precision_;
+  std::string line_;
   std::int64_t rows_ = 0;
 };
+
+// The column sidecars (DESIGN.md §6): `trajectory.columns.json` and `timing.columns.json`,
+// {"file", "precision", "columns": [{"name", "unit", "description"}…]} in the CSV's order.
+nlohmann::json trajectory_columns_json(int precision);
+nlohmann::json timing_columns_json();
+// trajectory.csv at the scenario's output.precision plus its sidecar, in `dir` (simulate).
+void write_run_trajectory(const std::string& dir, const std::vector<TrajectoryRow>& rows, const Scenario& s);
 
 std::vector<TrajectoryRow> read_trajectory_csv(const std::string& path);
 nlohmann::json summary_json(const Summary& s);

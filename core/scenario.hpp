@@ -125,6 +125,7 @@ struct Scenario {
   NetworkParams network;
   RealtimeParams realtime;
   std::string output_dir = "runs";
+  int output_precision = 17;  // significant digits in the CSV files (17 = round-trip exact)
   std::string about;          // one line: what the scenario shows (scenario library)
   FaultTimeline faults;       // `faults:` (DESIGN.md §8)
   std::string source_file;  // where it was loaded from (for messages)

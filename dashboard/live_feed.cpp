@@ -60,34 +60,40 @@ std::size_t FeedClient::queued_bytes() const {
 
 // ---------------- LiveFeed ----------------
 
-LiveFeed::LiveFeed(FeedConfig c)
-    : c_(c), ring_(c.ring_capacity), events_(1024), ctrl_slots_(1u << 14) {
-  for (auto& s : ctrl_slots_) s.k = -1;
-  tokens_ = c_.burst_points;
+FeedSample FeedSample::of(const runtime::JoinedSample& j, bool controller_seen) {
+  FeedSample f;
+  f.k = j.row.k;
+  f.t = j.row.t;
+  f.q = j.row.q;
+  f.current_applied = j.row.current_applied;
+  f.tau_dis = j.row.tau_dis;
+  if (controller_seen) {  // held values, as in trajectory.csv
+    f.q_ref = j.row.q_ref;
+    f.current = j.row.current;
+    f.tau_hat = j.row.tau_dis_hat;
+  }
+  f.latency_us = j.command_latency_ns >= 0 ? static_cast<double>(j.command_latency_ns) / 1e3 : -1.0;
+  f.plant_flags = j.plant_flags;
+  f.controller_flags = j.has_controller ? j.controller_flags : 0;
+  f.has_controller = j.has_controller;
+  return f;
 }
+
+LiveFeed::LiveFeed(FeedConfig c) : c_(c), ring_(c.ring_capacity), events_(1024) { tokens_ = c_.burst_points; }
 
 LiveFeed::~LiveFeed() { stop(); }
 
-void LiveFeed::push_plant(const PlantPoint& p) {
-  Item it;
-  it.kind = Item::plant;
-  it.p = p;
-  if (ring_.try_push(it)) {
-    plant_pushed_.fetch_add(1, std::memory_order_relaxed);
+void LiveFeed::push(const FeedSample& s) {
+  if (ring_.try_push(s)) {
+    pushed_.fetch_add(1, std::memory_order_relaxed);
   } else {
     overflow_.fetch_add(1, std::memory_order_relaxed);
   }
 }
 
-void LiveFeed::push_controller(const ControllerPoint& c) {
-  Item it;
-  it.kind = Item::controller;
-  it.c = c;
-  if (ring_.try_push(it)) {
-    controller_pushed_.fetch_add(1, std::memory_order_relaxed);
-  } else {
-    overflow_.fetch_add(1, std::memory_order_relaxed);
-  }
+void LiveFeed::push(const runtime::JoinedSample& j) {
+  controller_seen_ = controller_seen_ || j.has_controller;
+  push(FeedSample::of(j, controller_seen_));
 }
 
 void LiveFeed::push_event(FeedEvent e) {
@@ -108,68 +114,43 @@ void LiveFeed::set_meta(json meta) {
   broadcast(msg);
 }
 
-void LiveFeed::drain(double now_s) {
+void LiveFeed::drain(std::vector<SeriesPoint>& ready) {
   // At most one ring's worth per tick: a producer faster than the feed cannot starve it.
   for (std::size_t n = 0; n < ring_.capacity(); ++n) {
     auto it = ring_.try_pop();
     if (!it) break;
-    if (it->kind == Item::plant) {
-      pending_.push_back({it->p, now_s});
-    } else {
-      const auto& c = it->c;
-      if (c.k < 0) continue;
-      ctrl_slots_[static_cast<std::size_t>(c.k) & (ctrl_slots_.size() - 1)] = c;
-      ctrl_max_k_ = std::max(ctrl_max_k_, c.k);
-      if (c.flags & 1) ++overruns_;
-      if (c.flags & 2) ++ctrl_missed_;
-    }
-  }
-}
-
-void LiveFeed::join(double now_s, std::vector<SeriesPoint>& ready) {
-  while (!pending_.empty()) {
-    const Pending& pd = pending_.front();
-    const PlantPoint& p = pd.p;
-    if (p.k > ctrl_max_k_ && now_s - pd.arrived_s < c_.join_wait_s) break;  // wait for its controller half
-    if (p.k <= max_k_) {  // a sample already shown (a resent batch): the stream stays monotonic in k
+    const FeedSample& p = *it;
+    if (p.k <= max_k_) {  // a sample already shown: the stream stays monotonic in k
       ++duplicates_;
-      pending_.pop_front();
       continue;
-    }
-    const ControllerPoint& slot = ctrl_slots_[static_cast<std::size_t>(std::max<std::int64_t>(p.k, 0)) &
-                                              (ctrl_slots_.size() - 1)];
-    if (slot.k == p.k) {
-      ctrl_held_ = slot;
-      have_ctrl_ = true;
     }
     SeriesPoint s;
     s.k = p.k;
     s.t = p.t;
     s.q = p.q;
+    s.q_ref = p.q_ref;
+    s.current = p.current;
+    s.tau_hat = p.tau_hat;
     s.current_applied = p.current_applied;
     s.tau_dis = p.tau_dis;
     s.latency_us = p.latency_us >= 0.0 ? p.latency_us : kNaN;
-    if (have_ctrl_) {  // the last command computed at or before k (held, as in trajectory.csv)
-      s.q_ref = ctrl_held_.q_ref;
-      s.current = ctrl_held_.current;
-      s.tau_hat = ctrl_held_.tau_hat;
-    }
+    if (p.controller_flags & 1) ++overruns_;
+    if (p.controller_flags & 2) ++ctrl_missed_;
     ++received_;
     joined_.fetch_add(1, std::memory_order_relaxed);
     if (first_k_ < 0) first_k_ = p.k;
-    max_k_ = std::max(max_k_, p.k);
-    misses_ += (p.flags & 1) != 0;
-    late_ += (p.flags & 4) != 0;
+    max_k_ = p.k;
+    misses_ += (p.plant_flags & 1) != 0;
+    late_ += (p.plant_flags & 4) != 0;
     s.misses = misses_;
     s.late = late_;
-    s.watchdog = (p.flags & 2) ? 1 : 0;
+    s.watchdog = (p.plant_flags & 2) ? 1 : 0;
     s.lost = std::max<std::int64_t>(0, (max_k_ - first_k_ + 1) - received_);
     s.overruns = overruns_;
     s.ctrl_missed = ctrl_missed_;
     latency_.add(s.latency_us);
     stats_dirty_ = true;
     ready.push_back(s);
-    pending_.pop_front();
   }
 }
 
@@ -201,9 +182,8 @@ std::string LiveFeed::stats_message() {
 
 void LiveFeed::process(double now_s) {
   std::lock_guard<std::mutex> work(work_m_);
-  drain(now_s);
   std::vector<SeriesPoint> ready;
-  join(now_s, ready);
+  drain(ready);
 
   // Events: every one is sent (they are rare and they are what a person looks for).
   std::vector<std::string> ev_msgs;
@@ -290,14 +270,14 @@ void LiveFeed::start() {
 void LiveFeed::stop() {
   if (running_.exchange(false) && thread_.joinable()) thread_.join();
   if (stopped_.exchange(true)) return;
-  // Everything still pending is joined without waiting for controller halves (on the clock that
-  // drove process(), so a test's simulated clock is not mixed with the monotonic one).
+  // Everything still in the ring is sent (on the clock that drove process(), so a test's
+  // simulated clock is not mixed with the monotonic one).
   double now = 0.0;
   {
     std::lock_guard<std::mutex> work(work_m_);
     now = last_now_ >= 0.0 ? last_now_ : monotonic_s();
   }
-  process(now + c_.join_wait_s + 1e-3);
+  process(now + c_.tick_s);
   flush_final();
   std::lock_guard<std::mutex> l(clients_m_);
   for (auto& c : clients_) c->close();
@@ -323,8 +303,7 @@ std::shared_ptr<FeedClient> LiveFeed::subscribe() {
 
 FeedStats LiveFeed::stats() const {
   FeedStats s;
-  s.plant_pushed = plant_pushed_.load();
-  s.controller_pushed = controller_pushed_.load();
+  s.samples_pushed = pushed_.load();
   s.events_pushed = events_pushed_.load();
   s.overflow = overflow_.load();
   s.points_sent = points_sent_.load();

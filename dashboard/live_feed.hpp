@@ -1,17 +1,17 @@
 // LiveFeed: the thread-safe, decimating live stream behind the dashboard (DESIGN.md §9).
 //
-// Producer side (the monitor's receive loop): push_plant / push_controller / push_event copy one
-// record into a bounded lock-free ring (BoundedQueue) and return at once; a full ring counts the
-// record as `overflow` and drops it. Nothing on the producer path locks, waits or allocates
-// (events carry strings: they are rare).
+// Producer side (the monitor's receive loop): push() copies one joined sample — the row that
+// MonitorEngine's SampleJoin (core/runtime/monitor_engine.hpp) released for the record, so the
+// page and trajectory.csv come from one join — and push_event() one event into bounded
+// lock-free rings (BoundedQueue) and return at once; a full ring counts the record as `overflow`
+// and drops it. Nothing on the producer path locks, waits or allocates (events carry strings:
+// they are rare).
 //
 // Feed side (its own thread, or process(now) called by a test with a simulated clock):
-//   join       plant sample k + controller sample k (q_ref, I commanded, τ̂); a plant sample waits
-//              at most `join_wait_s` for its controller half, then takes the last one held; a
-//              plant sample at or below the newest k joined (a resent batch) is dropped;
 //   counters   cumulative deadline misses, late commands, watchdog state, telemetry lost
 //              (k gaps), controller overruns/missed samples — over EVERY sample, not the decimated
-//              ones, so decimation never hides a miss;
+//              ones, so decimation never hides a miss; a sample at or below the newest k is
+//              dropped (the stream stays monotonic in k);
 //   decimate   a token bucket of `max_points_per_second` (burst ≤ `burst_points`): from the n
 //              samples ready in a tick, m ≤ tokens evenly spaced ones are sent, always including
 //              the newest; points sent over T seconds ≤ burst_points + rate·T (+1 at the end);
@@ -34,27 +34,28 @@
 #include <thread>
 #include <vector>
 
+#include "core/runtime/monitor_engine.hpp"
 #include "dashboard/bounded_queue.hpp"
 #include "dashboard/series.hpp"
 
 namespace doblab::dashboard {
 
-struct PlantPoint {
+// One joined sample as the page needs it (from runtime::JoinedSample).
+struct FeedSample {
   std::int64_t k = 0;
   double t = 0.0;
+  double q_ref = kNaN;           // rad
   double q = 0.0;                // rad
+  double current = kNaN;         // A, commanded (held without a controller sample yet)
   double current_applied = 0.0;  // A
   double tau_dis = 0.0;          // N·m
-  double latency_us = -1.0;      // state stamp → command arrival; < 0: none
-  std::uint8_t flags = 0;        // bit0 deadline miss, bit1 watchdog active, bit2 late command applied
-};
+  double tau_hat = kNaN;         // N·m
+  double latency_us = -1.0;      // state stamp → command effective; < 0: none
+  std::uint8_t plant_flags = 0;  // bit0 deadline miss, bit1 watchdog active, bit2 late command applied
+  std::uint8_t controller_flags = 0;  // bit0 overrun, bit1 missed sample(s) before this one
+  bool has_controller = false;
 
-struct ControllerPoint {
-  std::int64_t k = 0;
-  double q_ref = 0.0;    // rad
-  double current = 0.0;  // A, commanded
-  double tau_hat = 0.0;  // N·m
-  std::uint8_t flags = 0;  // bit0 overrun, bit1 missed sample(s) before this one, bit2 duplicate
+  static FeedSample of(const runtime::JoinedSample& j, bool controller_seen);
 };
 
 struct FeedEvent {
@@ -72,16 +73,14 @@ struct FeedConfig {
   std::size_t max_client_bytes = 1u << 20;
   std::size_t max_clients = 8;
   std::size_t history_points = 8000;  // sent to a client that connects mid-run
-  double join_wait_s = 0.3;
   double stats_period_s = 1.0;
 };
 
 struct FeedStats {
-  std::int64_t plant_pushed = 0;
-  std::int64_t controller_pushed = 0;
+  std::int64_t samples_pushed = 0;
   std::int64_t events_pushed = 0;
   std::int64_t overflow = 0;        // records the ring had no room for
-  std::int64_t samples_joined = 0;  // plant samples processed by the feed
+  std::int64_t samples_joined = 0;  // samples processed by the feed
   std::int64_t points_sent = 0;     // decimated points sent (each client gets all of them)
   std::int64_t clients = 0;
   std::int64_t clients_dropped = 0;
@@ -123,8 +122,8 @@ class LiveFeed {
   LiveFeed& operator=(const LiveFeed&) = delete;
 
   // ---- producer side: lock-free, never blocks ----
-  void push_plant(const PlantPoint& p);
-  void push_controller(const ControllerPoint& c);
+  void push(const FeedSample& s);
+  void push(const runtime::JoinedSample& j);  // one producer thread
   void push_event(FeedEvent e);
 
   // Run metadata (name, run id, mode, T_s, x, prediction…): a setup call, not per sample.
@@ -141,34 +140,20 @@ class LiveFeed {
   const FeedConfig& config() const { return c_; }
 
  private:
-  struct Item {
-    enum Kind : std::uint8_t { plant, controller } kind = plant;
-    PlantPoint p;
-    ControllerPoint c;
-  };
-  struct Pending {
-    PlantPoint p;
-    double arrived_s = 0.0;
-  };
-  void drain(double now_s);
-  void join(double now_s, std::vector<SeriesPoint>& ready);
+  void drain(std::vector<SeriesPoint>& ready);
   void broadcast(const std::string& message);
   void flush_final();
   std::string stats_message();
   std::string meta_message();
 
   const FeedConfig c_;
-  BoundedQueue<Item> ring_;
+  BoundedQueue<FeedSample> ring_;
+  bool controller_seen_ = false;  // producer side: no q_ref/I/τ̂ before the first controller sample
   BoundedQueue<FeedEvent> events_;
-  std::atomic<std::int64_t> plant_pushed_{0}, controller_pushed_{0}, events_pushed_{0}, overflow_{0};
+  std::atomic<std::int64_t> pushed_{0}, events_pushed_{0}, overflow_{0};
 
   // feed-thread state (process() is serialised by work_m_)
   std::mutex work_m_;
-  std::deque<Pending> pending_;
-  std::vector<ControllerPoint> ctrl_slots_;  // indexed by k mod size, tagged by k
-  ControllerPoint ctrl_held_;
-  bool have_ctrl_ = false;
-  std::int64_t ctrl_max_k_ = -1;
   std::int64_t misses_ = 0, late_ = 0, overruns_ = 0, ctrl_missed_ = 0, received_ = 0;
   std::int64_t first_k_ = -1, max_k_ = -1;
   std::int64_t duplicates_ = 0;  // plant samples at or below the newest k already joined

@@ -1,19 +1,17 @@
-// doblab-monitor: subscriber-only monitor (DESIGN.md §3, §6). It only ever receives, so it cannot
-// slow the loop. Records the run directory: trajectory.csv (the same columns as `simulate`),
-// timing.csv, events.jsonl and summary.json with the timing figures; prints a live one-line status
-// about twice a second.
-#include <filesystem>
-#include <atomic>
+// doblab-monitor: subscriber-only monitor (DESIGN.md §3, §6, §9). It only ever receives, so it
+// cannot slow the loop. A thin adapter: DDS readers → MonitorEngine (join, metrics, trust,
+// completeness: core/runtime/monitor_engine.hpp) → RunRecord (trajectory.csv, timing.csv,
+// events.jsonl, written as the run goes) and the live dashboard; summary.json at the end.
+// `--resume` (a restarted monitor): the record on disk is reopened and continued; what was
+// missed while down comes from the record writers' transient-local history.
 #include <cstdio>
-#include <fstream>
+#include <filesystem>
 #include <iostream>
-#include <map>
-#include <nlohmann/json.hpp>
 
-#include "core/metrics.hpp"
-#include "core/run_output.hpp"
 #include "core/run_identity.hpp"
-#include "core/version.hpp"
+#include "core/run_output.hpp"
+#include "core/runtime/monitor_engine.hpp"
+#include "core/runtime/run_record.hpp"
 #include "dashboard/live_dashboard.hpp"
 #include "transport/node_main.hpp"
 #include "transport/qos.hpp"
@@ -25,11 +23,29 @@ using nlohmann::json;
 
 namespace {
 
-
 std::uint64_t session_run_id(const NodeOptions& o, const Scenario& s) {
   if (o.run_id) return *o.run_id;
   return find_run_id(s, std::chrono::milliseconds(static_cast<long>(o.match_timeout * 1000)), "doblab-monitor");
 }
+
+// Rows go to the files and, with --http, to the page (the same joined rows).
+class Fanout : public runtime::RowSink {
+ public:
+  explicit Fanout(runtime::RunRecord& r) : record_(r) {}
+  void row(const runtime::JoinedSample& s) override {
+    record_.row(s);
+    if (dash_) dash_->feed().push(s);
+  }
+  void event(const json& e) override {
+    record_.event(e);
+    if (dash_) dash_->feed().push_event({e["k"].get<std::int64_t>(), e["source"].get<std::string>(), e["kind"].get<std::string>(),
+                                         e["detail"].dump()});
+  }
+  dashboard::LiveDashboard* dash_ = nullptr;
+
+ private:
+  runtime::RunRecord& record_;
+};
 
 class MonitorNode {
  public:
@@ -40,14 +56,17 @@ class MonitorNode {
         id_(SessionIdentity::of(s, session_run_id(o, s))),
         dds_(s.network.domain, s.network.profile, "doblab-monitor", runtime::encode_tag(id_.tag("monitor")),
              id_.partition()),
-        telemetry_r_(dds_, kTelemetryTopic, record_reader_qos()),
-        status_r_(dds_, kControllerStatusTopic, record_reader_qos()),
-        event_r_(dds_, kEventTopic, event_reader_qos()),
+        telemetry_r_(dds_, kTelemetryTopic, record_reader_qos(s)),
+        status_r_(dds_, kControllerStatusTopic, record_reader_qos(s)),
+        event_r_(dds_, kEventTopic, event_reader_qos(s)),
         plants_(dds_, "plant", id_.run_id, id_.digest),
-        controllers_(dds_, "controller", id_.run_id, id_.digest) {}
+        controllers_(dds_, "controller", id_.run_id, id_.digest),
+        record_(dir_, s.output_precision),
+        out_(record_),
+        engine_(s, runtime::run_id_text(id_.run_id), id_.digest, out_) {}
 
   int run() {
-    if (opt_.http) {  // the live page: its own threads; drain() only pushes into its lock-free feed
+    if (opt_.http) {  // the live page: its own threads; the loop only pushes into its lock-free feed
       try {
         dash_ = std::make_unique<dashboard::LiveDashboard>(
             *opt_.http, s_, json{{"dir", dir_}, {"run_id", runtime::run_id_text(id_.run_id)}});
@@ -55,6 +74,7 @@ class MonitorNode {
         std::cerr << "doblab-monitor: --http " << *opt_.http << ": " << e.what() << "\n";
         return 2;
       }
+      out_.dash_ = dash_.get();
       std::cerr << "doblab-monitor: dashboard at " << dash_->url() << "\n";
     }
     const int rc = record();
@@ -65,7 +85,14 @@ class MonitorNode {
  private:
   int record() {
     std::filesystem::create_directories(dir_);
-    events_.open(dir_ + "/events.jsonl");
+    if (opt_.resume) {
+      const auto r = record_.resume();
+      engine_.restore(r.rows, r.timing, r.events);
+      std::cerr << "doblab-monitor: resuming " << dir_ << " after " << r.rows.size() << " rows"
+                << (r.torn_lines ? " (a torn last line dropped)" : "") << "\n";
+    } else {
+      record_.create();
+    }
     const auto t = std::chrono::milliseconds(static_cast<long>(opt_.match_timeout * 1000));
     join_session(dds_, id_, t, "doblab-monitor");
     write_run_identity(dir_, s_, runtime::run_id_text(id_.run_id), id_.digest);
@@ -74,92 +101,65 @@ class MonitorNode {
                 << " s (domain " << s_.network.domain << ")\n";
       return 3;
     }
-    std::int64_t next_status = monotonic_ns();
-    std::int64_t deadline = -1;  // after the plant's end: wait for stragglers until then
-    std::int64_t silent_since = monotonic_ns();
-    std::size_t last_count = 0;
-    std::int64_t stop_grace_until = -1;  // on Ctrl-C: a short wait for the plant's final record
+    const std::int64_t start = monotonic_ns();
+    std::int64_t next_status = start, end_seen = -1, stop_at = -1, progress_at = start;
+    std::int64_t last_rows = -1;
     while (true) {
       telemetry_r_.wait(std::chrono::milliseconds(20));
       drain();
+      engine_.poll();
+      record_.flush();
       const std::int64_t now = monotonic_ns();
-      if (stop_requested()) {
-        if (stop_grace_until < 0) stop_grace_until = now + 2'000'000'000LL;
-        if (plant_end_.is_object() || now > stop_grace_until) break;
-      }
       if (now >= next_status) {
         print_status();
         next_status = now + 500'000'000;
       }
-      if (plant_end_.is_object() && deadline < 0) deadline = now + 5'000'000'000LL;
-      if (plant_end_.is_object()) {
-        const auto expected = plant_end_.value("samples", std::int64_t{0});
-        const bool all = static_cast<std::int64_t>(plant_.size()) >= expected;
-        if ((all && controller_end_.is_object()) || now > deadline) break;
+      if (engine_.rows_written() != last_rows) last_rows = engine_.rows_written(), progress_at = now;
+      if (engine_.plant_ended() && end_seen < 0) end_seen = now;
+      // after the plant's end: wait up to 5 s for stragglers and the controller's end record
+      if (engine_.done() && engine_.controller_ended()) break;
+      if (end_seen >= 0 && now - end_seen > 5'000'000'000LL) break;
+      if (stop_requested()) {  // Ctrl-C: a short wait for the plant's final record
+        if (stop_at < 0) stop_at = now + 2'000'000'000LL;
+        if (engine_.plant_ended() || now > stop_at) break;
       }
-      if (plant_.size() != last_count) {
-        last_count = plant_.size();
-        silent_since = now;
-      } else if (!plant_end_.is_object() && now - silent_since > 30'000'000'000LL) {
+      if (end_seen < 0 && now - progress_at > 30'000'000'000LL) {
         std::cerr << "\ndoblab-monitor: no telemetry for 30 s and no end of run: giving up\n";
-        write_outputs();
+        finish();
         return 1;
       }
     }
     std::cerr << "\n";
-    write_outputs();
-    return plant_end_.is_object() ? 0 : 1;
+    finish();
+    return engine_.plant_ended() ? 0 : 1;
   }
 
-  // Records only from the session's plant and controller; anything else is counted as foreign.
+  // Records only from the session's plant and controller (the engine counts the rest as foreign).
   void drain() {
     eprosima::fastdds::dds::SampleInfo info;
     msg::Telemetry tm;
     while (telemetry_r_.take(tm, info)) {
-      if (!plants_.trusted(info)) {
-        ++foreign_;
-        continue;
+      batch_p_.clear();
+      for (const auto& p : tm.samples()) {
+        batch_p_.push_back({{p.k(), p.t(), p.q(), p.qdot(), p.q_meas(), p.v_meas(), p.current_applied(), p.tau_dis()},
+                            p.command_latency_ns(), p.period_error_ns(), p.flags()});
       }
-      for (const auto& p : tm.samples()) plant_[p.k()] = p;
-      if (dash_) {
-        for (const auto& p : tm.samples()) {
-          dash_->feed().push_plant({p.k(), p.t(), p.q(), p.current_applied(), p.tau_dis(),
-                                    p.command_latency_ns() >= 0 ? p.command_latency_ns() / 1e3 : -1.0, p.flags()});
-        }
-      }
+      engine_.telemetry(tm.axis(), batch_p_, plants_.trusted(info));
     }
     msg::ControllerStatus cs;
     while (status_r_.take(cs, info)) {
-      if (!controllers_.trusted(info)) {
-        ++foreign_;
-        continue;
+      batch_c_.clear();
+      for (const auto& c : cs.samples()) {
+        batch_c_.push_back({c.k(), {c.q_ref(), c.qdd_des(), c.tau_hat(), c.current()}, c.compute_ns(),
+                            c.period_error_ns(), c.flags()});
       }
-      for (const auto& c : cs.samples()) controller_[c.k()] = c;
-      if (dash_) {
-        for (const auto& c : cs.samples()) dash_->feed().push_controller({c.k(), c.q_ref(), c.current(), c.tau_hat(), c.flags()});
-      }
+      engine_.controller_status(cs.axis(), batch_c_, controllers_.trusted(info));
     }
     msg::Event e;
     while (event_r_.take(e, info)) {
-      const bool from_plant = plants_.trusted(info), from_controller = controllers_.trusted(info);
-      if (!from_plant && !from_controller) {
-        ++foreign_;
-        continue;
-      }
-      if ((e.source() == "plant" && !from_plant) || (e.source() == "controller" && !from_controller)) {
-        ++foreign_;
-        continue;
-      }
-      json j{{"k", e.k()}, {"stamp_ns", e.stamp_ns()}, {"source", e.source()}, {"kind", e.kind()}};
-      json detail = json::parse(e.detail(), nullptr, false);
-      j["detail"] = detail.is_discarded() ? json(e.detail()) : detail;
-      events_ << j.dump() << "\n";
-      if (dash_) dash_->feed().push_event({e.k(), e.source(), e.kind(), e.detail()});
-      events_.flush();
-      if (e.kind() == "end" && e.source() == "plant") plant_end_ = j["detail"];
-      if (e.kind() == "end" && e.source() == "controller") controller_end_ = j["detail"];
-      if (e.kind() == "watchdog_trip") ++watchdog_trips_;
-      if (e.kind() != "end" && e.kind() != "mode") {
+      const bool fresh = engine_.event({e.k(), e.stamp_ns(), e.source(), e.kind(), e.detail()}, plants_.trusted(info),
+                                       controllers_.trusted(info));
+      if (fresh && e.kind() != "end" && e.kind() != "mode") {
         std::cerr << "\ndoblab-monitor: event " << e.source() << "/" << e.kind() << " at k=" << e.k() << ": "
                   << e.detail() << "\n";
       }
@@ -167,107 +167,19 @@ class MonitorNode {
   }
 
   void print_status() {
-    if (plant_.empty()) return;
-    const auto& last = plant_.rbegin()->second;
-    if (last.k() + 1 == last_status_k_) return;  // nothing new
-    std::int64_t misses = 0;
-    for (auto it = plant_.lower_bound(last_status_k_); it != plant_.end(); ++it) misses += (it->second.flags() & 1) != 0;
-    misses_seen_ += misses;
-    last_status_k_ = last.k() + 1;
-    std::fprintf(stderr, "\r[monitor] t=%.3f s  k=%lld  q=%+.5f rad  I=%+.4g A  latency=%.1f us  misses=%lld   ",
-                 last.t(), static_cast<long long>(last.k()), last.q(), last.current_applied(),
-                 last.command_latency_ns() / 1e3, static_cast<long long>(misses_seen_));
+    const auto& rows = engine_.rows();
+    if (rows.empty() || rows.back().k == last_status_k_) return;
+    const auto& r = rows.back();
+    last_status_k_ = r.k;
+    std::fprintf(stderr, "\r[monitor] t=%.3f s  k=%lld  q=%+.5f rad  I=%+.4g A  misses=%lld   ", r.t,
+                 static_cast<long long>(r.k), r.q, r.current_applied, static_cast<long long>(engine_.deadline_misses()));
   }
 
-  void write_outputs() {
-    std::vector<TrajectoryRow> rows;
-    rows.reserve(plant_.size());
-    std::vector<double> latency_us, period_err_us, ctrl_period_err_us, compute_us;
-    std::int64_t misses = 0;
-    std::ofstream timing(dir_ + "/timing.csv");
-    timing << "k,t,command_latency_us,plant_period_error_us,controller_period_error_us,compute_us,deadline_miss,"
-              "watchdog,late\n";
-    const msg::ControllerSample* held = nullptr;
-    for (const auto& [k, p] : plant_) {
-      auto c = controller_.find(k);
-      if (c != controller_.end()) held = &c->second;
-      TrajectoryRow r;
-      r.k = k;
-      r.t = p.t();
-      r.q = p.q();
-      r.qdot = p.qdot();
-      r.current_applied = p.current_applied();
-      r.tau_dis = p.tau_dis();
-      r.q_meas = p.q_meas();
-      r.v_meas = p.v_meas();
-      if (held) {
-        r.q_ref = held->q_ref();
-        r.current = held->current();
-        r.tau_dis_hat = held->tau_hat();
-        r.qdd_des = held->qdd_des();
-      }
-      rows.push_back(r);
-      const bool miss = (p.flags() & 1) != 0;
-      misses += miss;
-      if (p.command_latency_ns() >= 0) latency_us.push_back(p.command_latency_ns() / 1e3);
-      period_err_us.push_back(p.period_error_ns() / 1e3);
-      char line[256];
-      const bool has_c = c != controller_.end();
-      std::snprintf(line, sizeof line, "%lld,%.9g,%.3f,%.3f,%.3f,%.3f,%d,%d,%d\n", static_cast<long long>(k), p.t(),
-                    p.command_latency_ns() / 1e3, p.period_error_ns() / 1e3,
-                    has_c ? c->second.period_error_ns() / 1e3 : 0.0, has_c ? c->second.compute_ns() / 1e3 : 0.0,
-                    miss ? 1 : 0, (p.flags() & 2) ? 1 : 0, (p.flags() & 4) ? 1 : 0);
-      timing << line;
-      if (has_c) {
-        ctrl_period_err_us.push_back(c->second.period_error_ns() / 1e3);
-        compute_us.push_back(c->second.compute_ns() / 1e3);
-      }
-    }
-    write_trajectory_csv(dir_ + "/trajectory.csv", rows);
-    const bool diverged = plant_end_.is_object() && plant_end_.value("diverged", false);
-    std::optional<double> t_div;
-    if (diverged && plant_end_["t_diverge"].is_number()) t_div = plant_end_["t_diverge"].get<double>();
-    json j = summary_json(summarize(s_, rows, diverged, t_div));
-    auto pct = [](const Percentiles& p) {
-      return json{{"count", p.count}, {"p50", p.p50}, {"p90", p.p90}, {"p99", p.p99},
-                  {"p99_9", p.p999}, {"max", p.max},  {"mean", p.mean}};
-    };
-    const std::int64_t published = plant_end_.is_object() ? plant_end_.value("telemetry_published", std::int64_t{-1}) : -1;
-    const std::int64_t rejected = (plant_end_.is_object() ? plant_end_.value("rejected_commands", std::int64_t{0}) : 0) +
-                                  (controller_end_.is_object() ? controller_end_.value("rejected_states", std::int64_t{0}) : 0);
-    j["command"] = "run";
-    j["mode"] = to_string(s_.mode);
-    j["scenario"] = scenario_json(s_);
-    j["timing"] = json{{"command_latency_us", pct(percentiles(latency_us))},
-                       {"plant_period_error_us", pct(percentiles(period_err_us))},
-                       {"controller_period_error_us", pct(percentiles(ctrl_period_err_us))},
-                       {"controller_compute_us", pct(percentiles(compute_us))},
-                       {"deadline_misses", misses},
-                       {"deadline_miss_pct", rows.empty() ? 0.0 : 100.0 * misses / static_cast<double>(rows.size())},
-                       {"rejected_samples", rejected},
-                       {"watchdog_trips", plant_end_.is_object() ? plant_end_.value("watchdog_trips", watchdog_trips_)
-                                                                 : watchdog_trips_},
-                       {"samples_published", published},
-                       {"samples_received", static_cast<std::int64_t>(plant_.size())},
-                       {"controller_samples_received", static_cast<std::int64_t>(controller_.size())}};
-    j["plant"] = plant_end_;
-    j["controller"] = controller_end_;
-    j["run_id"] = runtime::run_id_text(id_.run_id);
-    j["scenario_digest"] = id_.digest;
-    j["version"] = version();
-    j["foreign_samples"] = foreign_;
-    j["deterministic"] = s_.mode == TimingMode::lockstep && plant_end_.is_object() && plant_end_.value("deterministic", false);
-    json missing = json::array();
-    if (!plant_end_.is_object()) missing.push_back("plant end record (the plant did not finish)");
-    if (!controller_end_.is_object()) missing.push_back("controller end record (the controller did not finish)");
-    if (published >= 0 && static_cast<std::int64_t>(rows.size()) < published) {
-      missing.push_back("telemetry: " + std::to_string(published - static_cast<std::int64_t>(rows.size())) +
-                        " of " + std::to_string(published) + " samples");
-    }
-    j["complete"] = missing.empty();
-    j["missing"] = missing;
-    write_json(dir_ + "/summary.json", j);
-    std::cerr << "doblab-monitor: wrote " << dir_ << " (" << rows.size() << " samples)\n";
+  void finish() {
+    engine_.poll(true);
+    record_.flush();
+    write_json(dir_ + "/summary.json", engine_.summary());
+    std::cerr << "doblab-monitor: wrote " << dir_ << " (" << engine_.rows_written() << " samples)\n";
   }
 
   const NodeOptions& opt_;
@@ -280,15 +192,12 @@ class MonitorNode {
   EventReader event_r_;
   TrustedWriters plants_;
   TrustedWriters controllers_;
-  std::int64_t foreign_ = 0;
-  std::ofstream events_;
-  std::map<std::int64_t, msg::PlantSample> plant_;
-  std::map<std::int64_t, msg::ControllerSample> controller_;
-  json plant_end_;
-  json controller_end_;
-  std::int64_t watchdog_trips_ = 0;
-  std::int64_t last_status_k_ = 0;
-  std::int64_t misses_seen_ = 0;
+  runtime::RunRecord record_;
+  Fanout out_;
+  runtime::MonitorEngine engine_;
+  std::vector<runtime::TelemetryRecord> batch_p_;
+  std::vector<runtime::ControllerRecord> batch_c_;
+  std::int64_t last_status_k_ = -1;
   std::unique_ptr<dashboard::LiveDashboard> dash_;
 };
 

@@ -6,7 +6,7 @@ namespace doblab::transport {
 
 FaultHold::FaultHold(Participant& p, const Scenario& s, const SessionIdentity& id)
     : steps_(s.faults.process_steps()),
-      event_r_(p, kEventTopic, event_reader_qos()),
+      event_r_(p, kEventTopic, event_reader_qos(s)),
       launchers_(p, "launcher", id.run_id, id.digest) {}
 
 const ProcessStep* FaultHold::due(std::int64_t k) const {

@@ -12,8 +12,8 @@ LauncherLink::LauncherLink(const Scenario& s, const SessionIdentity& id)
       dds_(s.network.domain, s.network.profile, "doblab-launcher", runtime::encode_tag(id.tag("launcher")),
            id.partition()),
       session_r_(dds_, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition),
-      event_r_(dds_, kEventTopic, event_reader_qos()),
-      event_w_(dds_, kEventTopic, event_writer_qos()),
+      event_r_(dds_, kEventTopic, event_reader_qos(s)),
+      event_w_(dds_, kEventTopic, event_writer_qos(s)),
       checkpoint_r_(s.faults.has_warm_restart()
                         ? std::make_unique<CheckpointReader>(dds_, kCheckpointTopic, checkpoint_reader_qos())
                         : nullptr),

@@ -28,13 +28,15 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
     if (a == "-h" || a == "--help") {
       std::cout << "usage: " << program
                 << " --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]\n"
-                   "       [--run-id HEX] [--parent PID] [--no-monitor] [--http [ADDR:]PORT]\n\n"
+                   "       [--run-id HEX] [--parent PID] [--no-monitor] [--http [ADDR:]PORT] [--resume]\n\n"
                    "  --run-id HEX  the session to own (plant) or join (controller, monitor); without it\n"
                    "                the plant makes one and the others join the one live session\n"
                    "  --parent PID  (set by doblab run) stop when that process is gone\n"
                    "  --http [ADDR:]PORT  (monitor) serve the live dashboard, 127.0.0.1 unless ADDR\n"
                    "  --warm-start FILE   (controller) start from this checkpoint (set by doblab run)\n"
-                   "  --standby           (controller) run as the hot standby (set by doblab run)\n\n"
+                   "  --standby           (controller) run as the hot standby (set by doblab run)\n"
+                   "  --resume            (monitor) a restart: reopen --out's record (trajectory.csv,\n"
+                   "                      timing.csv, events.jsonl), drop a torn last line, append after it\n\n"
                 << description << "\n";
       std::exit(0);
     } else if (a == "--config") {
@@ -69,6 +71,8 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
       o.warm_start = value();
     } else if (a == "--standby") {
       o.standby = true;
+    } else if (a == "--resume") {
+      o.resume = true;
     } else {
       usage_error(program, "unknown argument '" + a + "'");
     }

@@ -1,6 +1,9 @@
 #include "transport/qos.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include "core/record_history.hpp"
 
 namespace doblab::transport {
 
@@ -35,13 +38,12 @@ void loop_common(Q& q, const Scenario& s) {
   q.data_sharing().off();
 }
 
+// Record topics: reliable, transient-local, keep-last `record_history_depth` batches (see
+// core/record_history.hpp): what a restarted monitor missed while down is still in the writers.
 template <class Q>
 void record_common(Q& q) {
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.history().kind = KEEP_ALL_HISTORY_QOS;
-  q.durability().kind = VOLATILE_DURABILITY_QOS;
-  q.resource_limits().max_samples = 100000;
-  q.resource_limits().allocated_samples = 64;
+  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
   q.data_sharing().off();
 }
 }  // namespace
@@ -79,38 +81,55 @@ DataReaderQos loop_reader_qos(TimingMode mode, double ts, LockstepQos lockstep) 
   return loop_reader_qos(mode_only(mode, ts, lockstep));
 }
 
-DataWriterQos record_writer_qos() {
+DataWriterQos record_writer_qos(const Scenario& s) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   record_common(q);
+  const auto depth = static_cast<int32_t>(record_history_depth(s));
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
+  q.resource_limits().max_samples = depth;
+  q.resource_limits().max_samples_per_instance = depth;
+  q.resource_limits().allocated_samples = std::min<int32_t>(64, depth);
   q.reliable_writer_qos().times.heartbeatPeriod = duration(0.05);
   q.representation().m_value.clear();
   q.representation().m_value.push_back(XCDR_DATA_REPRESENTATION);
   return q;
 }
 
-DataReaderQos record_reader_qos() {
+// The reader keeps all until taken (the monitor takes as they come); transient-local: it gets
+// the writers' history when it joins.
+DataReaderQos record_reader_qos(const Scenario&) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
   record_common(q);
+  q.history().kind = KEEP_ALL_HISTORY_QOS;
+  q.resource_limits().max_samples = static_cast<int32_t>(kMaxRecordHistory);
+  q.resource_limits().allocated_samples = 64;
   return q;
 }
 
 // Events: transient-local with a bounded history, so a late joiner (dashboard, restarted
 // monitor) still gets the mode, the watchdog history and the end records.
-DataWriterQos event_writer_qos() {
-  DataWriterQos q = record_writer_qos();
-  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+DataWriterQos event_writer_qos(const Scenario&) {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  record_common(q);
   q.history().kind = KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1000;
-  q.resource_limits().max_samples = 1000;
+  q.history().depth = static_cast<int32_t>(kEventHistory);
+  q.resource_limits().max_samples = static_cast<int32_t>(kEventHistory);
+  q.resource_limits().max_samples_per_instance = static_cast<int32_t>(kEventHistory);
+  q.resource_limits().allocated_samples = 64;
+  q.reliable_writer_qos().times.heartbeatPeriod = duration(0.05);
+  q.representation().m_value.clear();
+  q.representation().m_value.push_back(XCDR_DATA_REPRESENTATION);
   return q;
 }
 
-DataReaderQos event_reader_qos() {
-  DataReaderQos q = record_reader_qos();
-  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+DataReaderQos event_reader_qos(const Scenario&) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  record_common(q);
   q.history().kind = KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1000;
-  q.resource_limits().max_samples = 100000;
+  q.history().depth = static_cast<int32_t>(kEventHistory);
+  q.resource_limits().max_samples = static_cast<int32_t>(kMaxRecordHistory);
+  q.resource_limits().allocated_samples = 64;
   return q;
 }
 

@@ -3,8 +3,10 @@
 //   the default) best-effort: the plant then resends state k when command k is late, and the
 //   controller answers a resend idempotently from its recent commands;
 // - realtime loop topics: best-effort, keep-last 1, deadline = watchdog_samples·T_s (see qos.cpp);
-// - telemetry, controller_status, event: reliable, keep-all (the monitor loses nothing, and it
-//   only ever receives, so it cannot slow the loop).
+// - telemetry, controller_status: reliable, transient-local, keep-last record_history_depth(s)
+//   batches (core/record_history.hpp): a restarted monitor gets what it missed while down; the
+//   monitor only ever receives, so it cannot slow the loop;
+// - event: reliable, transient-local, keep-last kEventHistory.
 // All writers use XCDR1 so that other vendors can read the @final types.
 #pragma once
 
@@ -22,11 +24,11 @@ eprosima::fastdds::dds::DataWriterQos loop_writer_qos(TimingMode mode, double sa
                                                       LockstepQos lockstep = LockstepQos::reliable);
 eprosima::fastdds::dds::DataReaderQos loop_reader_qos(TimingMode mode, double sample_time,
                                                       LockstepQos lockstep = LockstepQos::reliable);
-eprosima::fastdds::dds::DataWriterQos record_writer_qos();
-eprosima::fastdds::dds::DataReaderQos record_reader_qos();
+eprosima::fastdds::dds::DataWriterQos record_writer_qos(const Scenario& s);
+eprosima::fastdds::dds::DataReaderQos record_reader_qos(const Scenario& s);
 // Events: transient-local, bounded history (late joiners get the mode and the end records).
-eprosima::fastdds::dds::DataWriterQos event_writer_qos();
-eprosima::fastdds::dds::DataReaderQos event_reader_qos();
+eprosima::fastdds::dds::DataWriterQos event_writer_qos(const Scenario& s);
+eprosima::fastdds::dds::DataReaderQos event_reader_qos(const Scenario& s);
 // Session announcements (default partition): reliable, transient-local, keep-last 1.
 eprosima::fastdds::dds::DataWriterQos session_writer_qos();
 eprosima::fastdds::dds::DataReaderQos session_reader_qos();

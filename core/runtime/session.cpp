@@ -163,7 +163,7 @@ json resolved_scenario(const Scenario& s) {
        {{"late_policy", to_string(s.realtime.late_policy)},
         {"fifo", s.realtime.try_fifo},
         {"fifo_priority", s.realtime.fifo_priority}}},
-      {"output", {{"dir", s.output_dir}}},
+      {"output", {{"dir", s.output_dir}, {"precision", s.output_precision}}},
       {"about", s.about.empty() ? json(nullptr) : json(s.about)},
       {"faults", faults_json(s.faults)},
   };

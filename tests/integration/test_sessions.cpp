@@ -42,7 +42,7 @@ struct Rogue {
     dds = std::make_unique<transport::Participant>(domain, "loopback", "rogue", "", session.partition());
     state = std::make_unique<transport::StateWriter>(*dds, transport::kStateTopic, transport::loop_writer_qos(mode, ts));
     command = std::make_unique<transport::CommandWriter>(*dds, transport::kCommandTopic, transport::loop_writer_qos(mode, ts));
-    event = std::make_unique<transport::EventWriter>(*dds, transport::kEventTopic, transport::event_writer_qos());
+    event = std::make_unique<transport::EventWriter>(*dds, transport::kEventTopic, transport::event_writer_qos(Scenario{}));
   }
   bool joined() const { return dds != nullptr; }
 

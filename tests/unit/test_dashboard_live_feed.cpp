@@ -8,24 +8,20 @@ using doblab::test::take_sse;
 
 namespace {
 
-PlantPoint plant(std::int64_t k, double ts = 1e-4) {
-  PlantPoint p;
-  p.k = k;
-  p.t = static_cast<double>(k) * ts;
-  p.q = 0.001 * static_cast<double>(k);
-  p.current_applied = 2.0 * static_cast<double>(k);
-  p.tau_dis = 0.1;
-  p.latency_us = static_cast<double>(k % 100) + 1.0;
-  return p;
-}
-
-ControllerPoint controller(std::int64_t k) {
-  ControllerPoint c;
-  c.k = k;
-  c.q_ref = 1.0 + static_cast<double>(k);
-  c.current = -static_cast<double>(k);
-  c.tau_hat = 0.5 * static_cast<double>(k);
-  return c;
+// The row MonitorEngine's join releases for plant sample k and controller sample k.
+doblab::runtime::JoinedSample joined(std::int64_t k, double ts = 1e-4) {
+  doblab::runtime::JoinedSample j;
+  j.row.k = k;
+  j.row.t = static_cast<double>(k) * ts;
+  j.row.q = 0.001 * static_cast<double>(k);
+  j.row.current_applied = 2.0 * static_cast<double>(k);
+  j.row.tau_dis = 0.1;
+  j.command_latency_ns = (k % 100 + 1) * 1000;
+  j.has_controller = true;
+  j.row.q_ref = 1.0 + static_cast<double>(k);
+  j.row.current = -static_cast<double>(k);
+  j.row.tau_dis_hat = 0.5 * static_cast<double>(k);
+  return j;
 }
 
 // All "samples" messages a client has queued, concatenated column by column.
@@ -62,14 +58,11 @@ void collect(FeedClient& c, Received& r) {
 
 }  // namespace
 
-TEST(DashboardLiveFeed, JoinsPlantAndControllerHalvesByK) {
+TEST(DashboardLiveFeed, SendsTheJoinedRowsAsTheyCame) {
   LiveFeed feed;
   auto client = feed.subscribe();
   ASSERT_TRUE(client);
-  for (std::int64_t k = 0; k < 10; ++k) {
-    feed.push_controller(controller(k));  // order of arrival does not matter within a tick
-    feed.push_plant(plant(k));
-  }
+  for (std::int64_t k = 0; k < 10; ++k) feed.push(joined(k));
   feed.process(0.0);
   Received r;
   collect(*client, r);
@@ -86,10 +79,7 @@ TEST(DashboardLiveFeed, JoinsPlantAndControllerHalvesByK) {
 TEST(DashboardLiveFeed, ResentSamplesAreDroppedSoTheStreamStaysMonotonic) {
   LiveFeed feed;
   auto client = feed.subscribe();
-  for (std::int64_t k : {0, 1, 2, 1, 2, 3}) {  // a batch resent
-    feed.push_controller(controller(k));
-    feed.push_plant(plant(k));
-  }
+  for (std::int64_t k : {0, 1, 2, 1, 2, 3}) feed.push(joined(k));  // never from the engine; still guarded
   feed.process(0.0);
   Received r;
   collect(*client, r);
@@ -97,26 +87,40 @@ TEST(DashboardLiveFeed, ResentSamplesAreDroppedSoTheStreamStaysMonotonic) {
   EXPECT_EQ(feed.stats().samples_joined, 4);
 }
 
-TEST(DashboardLiveFeed, PlantSampleWaitsForItsControllerHalfThenTakesTheHeldOne) {
-  FeedConfig c;
-  c.join_wait_s = 0.3;
-  LiveFeed feed(c);
+TEST(DashboardLiveFeed, RowsFromTheEngineJoinCarryItsHeldValues) {
+  // The page shows what trajectory.csv holds: the engine's join (not a second one) decides.
+  doblab::Scenario sc;
+  sc.duration = 1.0;
+  struct Null : doblab::runtime::RowSink {
+    LiveFeed* feed = nullptr;
+    void row(const doblab::runtime::JoinedSample& j) override { feed->push(j); }
+    void event(const nlohmann::json&) override {}
+  } sink;
+  LiveFeed feed;
+  sink.feed = &feed;
+  doblab::runtime::MonitorEngine engine(sc, "1", "d", sink);
   auto client = feed.subscribe();
-  feed.push_plant(plant(0));
-  feed.push_controller(controller(0));
-  feed.push_plant(plant(1));  // its controller half is late
+  doblab::runtime::TelemetryRecord p0, p1, p2;
+  p0.plant.k = 0, p1.plant.k = 1, p2.plant.k = 2;
+  p0.plant.q = 0.5, p1.plant.q = 0.6, p2.plant.q = 0.7;
+  doblab::runtime::ControllerRecord c0, c2;
+  c0.k = 0, c0.out.q_ref = 1.0;
+  c2.k = 2, c2.out.q_ref = 3.0;
+  engine.telemetry(0, {p0, p1, p2}, true);
+  engine.controller_status(0, {c0}, true);
+  engine.poll();  // k = 1 waits: its controller half may still come
   feed.process(0.0);
   Received r;
   collect(*client, r);
-  ASSERT_EQ(r.k.size(), 1u);  // k = 1 waits
-  feed.process(0.2);
-  collect(*client, r);
   ASSERT_EQ(r.k.size(), 1u);
-  feed.process(0.31);
+  engine.controller_status(0, {c2}, true);  // the controller answered k = 2: k = 1 never will
+  engine.poll();
+  feed.process(0.1);
   collect(*client, r);
-  ASSERT_EQ(r.k.size(), 2u);
-  EXPECT_EQ(r.k[1], 1);
+  ASSERT_EQ(r.k.size(), 3u);
   EXPECT_DOUBLE_EQ(r.q_ref[1], 1.0);  // controller(0) held, as trajectory.csv does
+  EXPECT_DOUBLE_EQ(r.q_ref[2], 3.0);
+  EXPECT_DOUBLE_EQ(r.q[2], 0.7);
 }
 
 TEST(DashboardLiveFeed, DecimationBoundsPointsPerSecondAndCountsEveryMiss) {
@@ -132,13 +136,12 @@ TEST(DashboardLiveFeed, DecimationBoundsPointsPerSecondAndCountsEveryMiss) {
   const int ticks = static_cast<int>(seconds / c.tick_s);
   for (int tick = 1; tick <= ticks; ++tick) {
     for (int i = 0; i < 1000; ++i, ++k) {  // 10 kHz
-      PlantPoint p = plant(k);
+      auto p = joined(k);
       if (k % 7 == 3) {
-        p.flags |= 1;
+        p.plant_flags |= 1;
         ++misses;
       }
-      feed.push_controller(controller(k));
-      feed.push_plant(p);
+      feed.push(p);
     }
     feed.process(tick * c.tick_s);
     collect(*client, r);
@@ -169,13 +172,13 @@ TEST(DashboardLiveFeed, FullRingDropsRecordsWithoutBlocking) {
   FeedConfig c;
   c.ring_capacity = 16;
   LiveFeed feed(c);
-  for (std::int64_t k = 0; k < 100; ++k) feed.push_plant(plant(k));
+  for (std::int64_t k = 0; k < 100; ++k) feed.push(joined(k));
   const auto s = feed.stats();
-  EXPECT_EQ(s.plant_pushed, 16);
+  EXPECT_EQ(s.samples_pushed, 16);
   EXPECT_EQ(s.overflow, 84);
   feed.process(1.0);
-  for (std::int64_t k = 100; k < 110; ++k) feed.push_plant(plant(k));  // room again
-  EXPECT_EQ(feed.stats().plant_pushed, 26);
+  for (std::int64_t k = 100; k < 110; ++k) feed.push(joined(k));  // room again
+  EXPECT_EQ(feed.stats().samples_pushed, 26);
 }
 
 TEST(DashboardLiveFeed, ClientThatDoesNotReadIsDroppedOthersKeepReceiving) {
@@ -189,10 +192,7 @@ TEST(DashboardLiveFeed, ClientThatDoesNotReadIsDroppedOthersKeepReceiving) {
   Received r;
   std::int64_t k = 0;
   for (int tick = 1; tick <= 50; ++tick) {
-    for (int i = 0; i < 1000; ++i, ++k) {
-      feed.push_controller(controller(k));
-      feed.push_plant(plant(k));
-    }
+    for (int i = 0; i < 1000; ++i, ++k) feed.push(joined(k));
     feed.process(tick * 0.1);
     collect(*reader, r);  // the reader reads, the stalled one never does
   }
@@ -209,10 +209,7 @@ TEST(DashboardLiveFeed, ClientThatDoesNotReadIsDroppedOthersKeepReceiving) {
 TEST(DashboardLiveFeed, LateClientGetsMetaHistoryEventsAndTheEndCountersByReason) {
   LiveFeed feed;
   feed.set_meta({{"name", "fig6"}, {"sample_time", 1e-4}});
-  for (std::int64_t k = 0; k < 20; ++k) {
-    feed.push_controller(controller(k));
-    feed.push_plant(plant(k));
-  }
+  for (std::int64_t k = 0; k < 20; ++k) feed.push(joined(k));
   feed.push_event({3, "plant", "watchdog_trip", "{\"missing_samples\":20}"});
   feed.push_event({20, "plant", "end", "{\"rejected_by_reason\":{\"stale\":4,\"non_finite\":1}}"});
   feed.process(0.0);

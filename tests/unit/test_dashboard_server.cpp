@@ -27,16 +27,14 @@ double now_s() {
 double produce(LiveFeed& feed, std::int64_t k0, std::int64_t n) {
   const double t0 = now_s();
   for (std::int64_t k = k0; k < k0 + n; ++k) {
-    ControllerPoint c;
-    c.k = k;
-    c.q_ref = 1.0;
-    feed.push_controller(c);
-    PlantPoint p;
+    FeedSample p;
     p.k = k;
+    p.q_ref = 1.0;
     p.t = 1e-4 * static_cast<double>(k);
     p.q = 1e-6 * static_cast<double>(k);
     p.latency_us = 60.0;
-    feed.push_plant(p);
+    p.has_controller = true;
+    feed.push(p);
   }
   return static_cast<double>(n) / (now_s() - t0);
 }
@@ -247,8 +245,17 @@ TEST(DashboardServer, LiveDashboardServesMetaWithPredictionThenTheEnd) {
   ASSERT_EQ(url.rfind("http://127.0.0.1:", 0), 0u) << url;
   const int port = std::stoi(url.substr(17));
   for (std::int64_t k = 0; k < 100; ++k) {
-    dash.feed().push_controller({k, 1.0, 2.0, 0.1, 0});
-    dash.feed().push_plant({k, 1e-4 * static_cast<double>(k), 0.01 * static_cast<double>(k), 2.0, 0.0, 50.0, 0});
+    FeedSample p;
+    p.k = k;
+    p.t = 1e-4 * static_cast<double>(k);
+    p.q_ref = 1.0;
+    p.q = 0.01 * static_cast<double>(k);
+    p.current = 2.0;
+    p.current_applied = 2.0;
+    p.tau_dis = 0.0;
+    p.tau_hat = 0.1;
+    p.latency_us = 50.0;
+    dash.feed().push(p);
   }
   std::thread ender([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));

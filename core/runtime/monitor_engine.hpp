@@ -1,0 +1,176 @@
+// MonitorEngine: the monitor's recording logic without DDS (DESIGN.md §3, §6). The node feeds it
+// what arrives on doblab/telemetry, doblab/controller_status and doblab/event (with the trust
+// verdict of the DDS side); the engine
+//   validates   each sample: axis, 0 ≤ k < samples (the horizon); rejected ones are counted by
+//               reason, samples from outside the session as `foreign`;
+//   joins       plant sample k with controller sample k into one trajectory row (SampleJoin);
+//   measures    incrementally: the rows for summarize(), the timing percentiles, deadline misses;
+//   dedupes     events (a restarted monitor gets the event history again) and keeps the end
+//               records;
+//   resumes     from the rows already on disk (restore()), appending from the next k;
+//   judges      completeness: `complete` and what is missing (gaps in k, end records).
+// Joined rows leave through a RowSink (the run directory's files, the live dashboard).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/metrics.hpp"
+#include "core/runtime/controller_engine.hpp"
+#include "core/runtime/plant_engine.hpp"
+#include "core/scenario.hpp"
+
+namespace doblab::runtime {
+
+// One joined sample: the trajectory row and the timing of both halves.
+struct JoinedSample {
+  TrajectoryRow row;
+  std::int64_t command_latency_ns = -1;  // plant: state stamp → command effective; −1 none
+  std::int64_t plant_period_error_ns = 0;
+  std::uint8_t plant_flags = 0;          // kFlagDeadlineMiss | kFlagWatchdog | kFlagLate | …
+  bool has_controller = false;           // the controller's record of this very k (else held)
+  std::int64_t compute_ns = 0;
+  std::int64_t controller_period_error_ns = 0;
+  std::uint8_t controller_flags = 0;
+};
+
+// The k-join (one class: the record and the live dashboard use the same one). Rows leave in
+// increasing k, exactly once each:
+//   row k is ready when plant sample k is in and its controller half is settled: controller
+//   sample k is in, or the controller has answered a later k (in-order delivery per writer: k
+//   will never come), or finish(). Without its own half a row holds the last controller values
+//   joined before it (as the plant holds I[k]).
+//   a missing plant sample k (lost, or missed while a monitor was down) is declared a gap when
+//   `patience` later plant samples are waiting, or at finish(); the row is skipped.
+//   samples at or below the last row (resends, a restarted monitor's transient-local history)
+//   and repeats of waiting ones are duplicates.
+//   `max_wait` bounds the rows waiting for their controller half (a controller that never
+//   comes back): beyond it the oldest is released with held values.
+class SampleJoin {
+ public:
+  SampleJoin(std::int64_t patience, std::int64_t max_wait);
+
+  void plant(const TelemetryRecord& p);
+  void controller(const ControllerRecord& c);
+  // Moves every ready row into `out` (appended, increasing k); `final`: settle everything.
+  void release(std::vector<JoinedSample>& out, bool final = false);
+  // Resume after row `last_k` (written earlier) whose controller values are held.
+  void resume_after(const TrajectoryRow& last);
+
+  std::int64_t next_k() const { return next_; }
+  std::int64_t plant_duplicates() const { return plant_dup_; }
+  std::int64_t controller_duplicates() const { return ctrl_dup_; }
+  std::int64_t controller_late() const { return ctrl_late_; }  // arrived after its row left
+  std::int64_t controller_received() const { return ctrl_received_; }
+  std::int64_t plant_received() const { return plant_received_; }
+  // Gaps declared so far: [first, last] ranges of k with no plant sample.
+  const std::vector<std::pair<std::int64_t, std::int64_t>>& gaps() const { return gaps_; }
+  std::size_t waiting() const { return plant_.size(); }
+
+ private:
+  bool settled(std::int64_t k) const;
+  const std::int64_t patience_, max_wait_;
+  std::map<std::int64_t, TelemetryRecord> plant_;
+  std::map<std::int64_t, ControllerRecord> ctrl_;
+  std::int64_t next_ = 0;
+  std::int64_t ctrl_max_k_ = -1;
+  bool have_held_ = false;
+  ControllerOutput held_;
+  std::int64_t plant_dup_ = 0, ctrl_dup_ = 0, ctrl_late_ = 0, ctrl_received_ = 0, plant_received_ = 0;
+  std::vector<std::pair<std::int64_t, std::int64_t>> gaps_;
+};
+
+// One event as it came over doblab/event.
+struct EventRecord {
+  std::int64_t k = 0;
+  std::int64_t stamp_ns = 0;
+  std::string source;
+  std::string kind;
+  std::string detail;  // JSON text (or free text)
+};
+
+class RowSink {
+ public:
+  virtual ~RowSink() = default;
+  virtual void row(const JoinedSample& s) = 0;
+  virtual void event(const nlohmann::json& line) = 0;  // one events.jsonl line
+};
+
+class MonitorEngine {
+ public:
+  MonitorEngine(const Scenario& s, std::string run_id, std::string digest, RowSink& sink);
+
+  // ---- input (trusted = from the session's plant / controller writers) ----
+  void telemetry(std::uint32_t axis, const std::vector<TelemetryRecord>& batch, bool trusted);
+  void controller_status(std::uint32_t axis, const std::vector<ControllerRecord>& batch, bool trusted);
+  // `from_plant` / `from_controller`: the writer's session role. An event claiming to be from the
+  // plant must come from the plant's writer (the same for the controller); false: rejected.
+  // Returns true when the event is new (it was written), false for a duplicate or a rejection.
+  bool event(const EventRecord& e, bool from_plant, bool from_controller);
+  void count_foreign() { ++foreign_; }
+
+  // Joins what is ready and hands the rows to the sink; `final` settles everything.
+  void poll(bool final = false);
+
+  // ---- resume (a restarted monitor: DESIGN.md §6) ----
+  // The rows and timing already on disk, in k order (timing by k, may be shorter), and the
+  // events.jsonl lines; the metrics are re-fed from them, the join resumes after the last row.
+  struct TimingRow {
+    std::int64_t k = 0;
+    double command_latency_us = 0.0, plant_period_error_us = 0.0, controller_period_error_us = 0.0, compute_us = 0.0;
+    bool deadline_miss = false, watchdog = false, late = false;
+    bool has_controller = true;
+  };
+  void restore(const std::vector<TrajectoryRow>& rows, const std::vector<TimingRow>& timing,
+               const std::vector<nlohmann::json>& events);
+
+  // ---- state ----
+  bool plant_ended() const { return plant_end_.is_object(); }
+  bool controller_ended() const { return controller_end_.is_object(); }
+  // The plant has ended and every sample it published is written (or settled as a gap).
+  bool done() const;
+  std::int64_t expected_samples() const;  // from the plant's end record (else the scenario's)
+  std::int64_t rows_written() const { return static_cast<std::int64_t>(rows_.size()); }
+  const std::vector<TrajectoryRow>& rows() const { return rows_; }
+  std::int64_t deadline_misses() const { return misses_; }
+  std::int64_t foreign() const { return foreign_; }
+  std::int64_t rejected(const std::string& reason) const;
+  const SampleJoin& join() const { return join_; }
+  const nlohmann::json& plant_end() const { return plant_end_; }
+  const nlohmann::json& controller_end() const { return controller_end_; }
+
+  // What the record lacks (empty = complete): end records, samples never received.
+  nlohmann::json missing() const;
+  // summary.json (DESIGN.md §6): metrics, timing, end records, completeness, identity.
+  nlohmann::json summary() const;
+
+ private:
+  void reject(const std::string& reason) { ++rejected_[reason]; }
+  void account(const JoinedSample& j);
+
+  const Scenario& s_;
+  std::string run_id_, digest_;
+  RowSink& sink_;
+  SampleJoin join_;
+  std::vector<JoinedSample> ready_;
+  std::vector<TrajectoryRow> rows_;
+  std::vector<double> latency_us_, period_err_us_, ctrl_period_err_us_, compute_us_;
+  std::int64_t misses_ = 0;
+  std::int64_t foreign_ = 0;
+  std::map<std::string, std::int64_t> rejected_;
+  std::set<std::string> seen_events_;
+  std::int64_t events_duplicate_ = 0;
+  std::int64_t watchdog_trips_ = 0;
+  std::int64_t restored_rows_ = 0;
+  nlohmann::json plant_end_, controller_end_;
+};
+
+// The key by which an event is recognised again: source, kind, k, stamp and detail.
+std::string event_key(const std::string& source, const std::string& kind, std::int64_t k, std::int64_t stamp_ns,
+                      const std::string& detail_dump);
+
+}  // namespace doblab::runtime
