@@ -44,6 +44,7 @@
 #include "core/config.hpp"
 #include "core/install_layout.hpp"
 #include "core/simulator.hpp"
+#include "cli/bench_dashboard.hpp"
 
 namespace doblab::cli {
 
@@ -240,7 +241,7 @@ class Bench {
     result_["machine"] = machine();
     result_["started"] = now_iso();
 
-    std::vector<json> be, rel, nomon, mon, nomon_rel;
+    std::vector<json> be, rel, nomon, mon, nomon_rel, dash;
     std::map<int, std::vector<json>> rt, per;
     for (int rep = 0; rep < plan_.repetitions && !g_interrupted; ++rep) {
       const bool reverse = rep % 2 == 1;
@@ -252,7 +253,8 @@ class Bench {
           [&] { nomon_rel.push_back(doblab_lockstep(false, true)); },
           [&] { nomon.push_back(doblab_lockstep(false)); },
           [&] { be.push_back(baseline_lockstep(false)); },
-          [&] { mon.push_back(doblab_lockstep(true)); }};
+          [&] { mon.push_back(doblab_lockstep(true)); },
+          [&] { dash.push_back(doblab_lockstep_dashboard()); }};
       if (reverse) std::reverse(steps.begin(), steps.end());
       for (auto& s : steps) {
         if (!g_interrupted) s();
@@ -283,6 +285,7 @@ class Bench {
     lock["no_monitor"] = lockstep_json(nomon);
     lock["no_monitor_reliable_qos"] = lockstep_json(nomon_rel);
     lock["monitor"] = lockstep_json(mon);
+    lock["monitor_dashboard_client"] = lockstep_json(dash);  // the monitor serving a connected page
     json rts = json::array();
     for (int hz : plan_.rates_hz) rts.push_back(realtime_json(hz, rt[hz], per[hz]));
     base["periodic"] = json::array();
@@ -294,6 +297,7 @@ class Bench {
     const double r_nomon = median_at(nomon, "/steps_per_second");
     const double r_mon = median_at(mon, "/steps_per_second");
     const double r_nomon_rel = median_at(nomon_rel, "/steps_per_second");
+    const double r_dash = median_at(dash, "/steps_per_second");
     const double r_rel = median_at(rel, "/exchanges_per_second");
     const double r_be = median_at(be, "/exchanges_per_second");
     json ratios{{"lockstep_vs_reliable", num_or_null(ratio(r_nomon, r_rel))},
@@ -301,7 +305,10 @@ class Bench {
                 {"lockstep_reliable_qos_vs_reliable", num_or_null(ratio(r_nomon_rel, r_rel))},
                 {"lockstep_with_monitor_vs_reliable", num_or_null(ratio(r_mon, r_rel))},
                 {"monitor_cost", num_or_null(std::isfinite(ratio(r_mon, r_nomon)) ? 1.0 - ratio(r_mon, r_nomon)
-                                                                                  : std::nan(""))}};
+                                                                                  : std::nan(""))},
+                {"dashboard_vs_monitor", num_or_null(ratio(r_dash, r_mon))},
+                {"dashboard_cost", num_or_null(std::isfinite(ratio(r_dash, r_mon)) ? 1.0 - ratio(r_dash, r_mon)
+                                                                                   : std::nan(""))}};
     for (const auto& r : rts) {
       const std::string hz = std::to_string(r["rate_hz"].get<int>());
       ratios["realtime_" + hz + "hz_p99_vs_baseline"] = r["ratios"]["p99"];
@@ -397,7 +404,8 @@ class Bench {
 
   // ---- doblab: the real launcher
   json doblab_run(const std::string& tag, std::vector<std::string> sets, bool monitor, double duration,
-                  double run_bound) {
+                  double run_bound, const std::vector<std::string>& extra = {},
+                  const std::function<json(const std::string& launcher_log)>& while_running = {}) {
     const std::string dir = fresh_dir(tag);
     const std::string out = dir + "/run";
     std::vector<std::string> args{"run", config_, "--out", out, "--set",
@@ -414,8 +422,13 @@ class Bench {
     args.push_back("15");
     args.push_back("--timeout");
     args.push_back(std::to_string(run_bound));
+    args.insert(args.end(), extra.begin(), extra.end());
     const Spawned p = spawn_process(doblab_, args, dir + "/launcher.log", dir + "/launcher.log");
+    json beside;  // what `while_running` measured next to the run (the dashboard client)
+    std::thread side;
+    if (while_running) side = std::thread([&] { beside = while_running(dir + "/launcher.log"); });
     const Finished f = wait_process(p, run_bound + 15);
+    if (side.joinable()) side.join();
     json j;
     if (f.ok()) {
       if (monitor) {
@@ -446,6 +459,7 @@ class Bench {
     r["steps_per_second"] = j["plant"].value("steps_per_second", 0.0);
     r["loop_seconds"] = j["plant"].value("loop_seconds", 0.0);
     r["plant"] = j["plant"];
+    if (!beside.is_null()) r["beside"] = beside;
     if (j.contains("timing")) r["timing"] = j["timing"];
     if (j.contains("controller")) r["controller"] = j["controller"];
     if (r["diverged"].get<bool>()) error("doblab " + tag + ": the loop diverged (figures cover fewer samples)");
@@ -460,6 +474,20 @@ class Bench {
     if (reliable_qos) sets.push_back("network.lockstep_qos=reliable");
     return doblab_run(std::string(monitor ? "lockstep-monitor" : "lockstep") + (reliable_qos ? "-reliable" : ""), sets,
                       monitor, plan_.lockstep_duration, bound);
+  }
+
+  // The monitor serves the live page (--dashboard 0) and one client reads the stream throughout.
+  json doblab_lockstep_dashboard() {
+    const double bound = 30.0 + 2e-3 * static_cast<double>(lockstep_samples());
+    std::atomic<bool> never{false};
+    json r = doblab_run("lockstep-dashboard", {"mode=lockstep"}, true, plan_.lockstep_duration, bound,
+                        {"--dashboard", "0"}, [&](const std::string& log) {
+                          return bench::watch_dashboard(log, bound + 10, never).json();
+                        });
+    if (r.contains("beside") && !r["beside"].value("connected", false)) {
+      error("doblab lockstep-dashboard: the page client did not connect: " + r["beside"].value("error", ""));
+    }
+    return r;
   }
 
   json doblab_realtime(int hz) {
@@ -562,6 +590,8 @@ class Bench {
     add("lockstep rate / best-effort baseline rate (aim)", ratios["lockstep_vs_best_effort"], ">= 0.9",
         ge(ratios["lockstep_vs_best_effort"], 0.9));
     add("monitor cost (1 - with/without)", ratios["monitor_cost"], "<= 0.10", le(ratios["monitor_cost"], 0.10));
+    add("dashboard cost (1 - with a page client/monitor alone)", ratios["dashboard_cost"], "<= 0.05",
+        le(ratios["dashboard_cost"], 0.05));
     for (const auto& r : rts) {
       const int hz = r["rate_hz"].get<int>();
       const std::string k = std::to_string(hz / 1000) + " kHz";
@@ -731,6 +761,13 @@ std::string markdown_table(const json& j) {
     << fmt(j["ratios"]["monitor_cost"].is_number() ? json(100.0 * j["ratios"]["monitor_cost"].get<double>()) : json(nullptr),
            "%.1f %%")
     << " | <= 10 % | " << met(t, "monitor cost (1 - with/without)") << " |\n";
+  o << "| lockstep rate, monitor serving a connected dashboard client (cost vs monitor alone) | "
+    << fmt(lk["monitor_dashboard_client"]["steps_per_second"], "%.0f") << " | monitor alone: "
+    << fmt(lk["monitor"]["steps_per_second"], "%.0f") << " | cost "
+    << fmt(j["ratios"]["dashboard_cost"].is_number() ? json(100.0 * j["ratios"]["dashboard_cost"].get<double>())
+                                                     : json(nullptr),
+           "%.1f %%")
+    << " | <= 5 % | " << met(t, "dashboard cost (1 - with a page client/monitor alone)") << " |\n";
   for (const auto& r : rt) {
     const int hz = r["rate_hz"].get<int>();
     const std::string k = std::to_string(hz / 1000) + " kHz";

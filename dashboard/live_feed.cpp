@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/runtime/monitor_engine.hpp"
+
 namespace doblab::dashboard {
 
 using nlohmann::json;

@@ -34,9 +34,12 @@
 #include <thread>
 #include <vector>
 
-#include "core/runtime/monitor_engine.hpp"
 #include "dashboard/bounded_queue.hpp"
 #include "dashboard/series.hpp"
+
+namespace doblab::runtime {
+struct JoinedSample;  // core/runtime/monitor_engine.hpp (not included: no Eigen in the page's headers)
+}
 
 namespace doblab::dashboard {
 

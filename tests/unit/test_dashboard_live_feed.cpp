@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "core/runtime/monitor_engine.hpp"
 #include "dashboard/live_feed.hpp"
 #include "dashboard_sse_parse.hpp"
 

@@ -219,7 +219,7 @@ TEST(DashboardServer, StalledClientIsDroppedWhileTheProducerKeepsItsRate) {
   const auto s = feed.stats();
   EXPECT_EQ(s.clients_dropped, 1);
   EXPECT_EQ(s.clients, 1);  // the reader is still there
-  EXPECT_EQ(s.plant_pushed + s.controller_pushed + s.overflow, 2 * k);  // every push returned
+  EXPECT_EQ(s.samples_pushed + s.overflow, k);  // every push returned
   const std::int64_t before = read_bytes.load();
   produce(feed, k, 1000);
   for (int i = 0; i < 100 && read_bytes.load() == before; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -233,7 +233,7 @@ TEST(DashboardServer, StalledClientIsDroppedWhileTheProducerKeepsItsRate) {
   std::printf("producer: %.3g samples/s with a reading client, %.3g with a stalled one too (ratio %.2f); "
               "feed overflow %lld of %lld records (the feed drains at its tick, the producer here runs unpaced)\n",
               with_reader, with_stalled, with_stalled / with_reader, static_cast<long long>(s.overflow),
-              static_cast<long long>(2 * k));
+              static_cast<long long>(k));
   RecordProperty("producer_rate_reading_client", std::to_string(with_reader));
   RecordProperty("producer_rate_stalled_client", std::to_string(with_stalled));
 }

@@ -77,14 +77,14 @@ TEST(MonitorEngine, JoinsPlantAndControllerByKWhateverTheArrivalOrder) {
   const Scenario s = scenario();
   Rows out;
   MonitorEngine e(s, "1", "d", out);
-  e.controller_status(0, controllers(10, 20), true);  // controller batch first
-  e.telemetry(0, plants(10, 20), true);               // a later plant batch before the first one
+  e.controller_status(0, controllers(0, 10), true);  // the controller's first batch first
+  e.telemetry(0, plants(10, 20), true);              // a later plant batch before the first one
   e.poll();
   EXPECT_TRUE(out.rows.empty());  // k = 0 has not come: nothing may leave out of order
   e.telemetry(0, plants(0, 10), true);
   e.poll();
-  EXPECT_EQ(out.rows.size(), 0u);  // controller 0..9 not in, and it has not passed them: wait
-  e.controller_status(0, controllers(0, 10), true);
+  EXPECT_EQ(out.rows.size(), 10u);  // k = 10: its controller half may still come, wait
+  e.controller_status(0, controllers(10, 20), true);
   e.poll();
   ASSERT_EQ(out.rows.size(), 20u);
   for (std::int64_t k = 0; k < 20; ++k) {
@@ -192,7 +192,7 @@ TEST(MonitorEngine, ForeignAndInvalidSamplesAreCountedNeverJoined) {
   e.controller_status(0, controllers(0, 10), true);
   e.poll();
   ASSERT_EQ(out.rows.size(), 10u);
-  EXPECT_EQ(out.rows[9].row.q, 0.009);
+  EXPECT_EQ(out.rows[9].row.q, 0.001 * 9.0);
 }
 
 TEST(MonitorEngine, EventsAreDedupedAndTheCompleteRecordSaysSo) {

@@ -1,0 +1,145 @@
+// A restarted monitor resumes the record (DESIGN.md §6, issue 9 monitor_crash/monitor_restart):
+// the three nodes run as separate processes (spawned with an argv, as the launcher does); the
+// monitor is killed with SIGKILL mid-run and a new one with the same argv plus --resume reopens
+// the run directory; what it missed while down comes from the record writers' transient-local
+// history. The lockstep trajectory must equal `doblab simulate` byte for byte.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "tests/integration/run_support.hpp"
+
+extern char** environ;
+
+using namespace doblab;
+using namespace doblab::test;
+using nlohmann::json;
+
+namespace {
+
+// A node process: spawned from an argv (no shell), stderr+stdout to a log; killed at the end of
+// the test if still running.
+class Node {
+ public:
+  Node(const std::string& program, const std::vector<std::string>& args, const std::string& log) {
+    std::vector<std::string> argv{program};
+    argv.insert(argv.end(), args.begin(), args.end());
+    std::vector<char*> c;
+    for (auto& a : argv) c.push_back(a.data());
+    c.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    if (posix_spawn(&pid_, program.c_str(), &fa, nullptr, c.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  ~Node() {
+    if (pid_ > 0 && !done_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  pid_t pid() const { return pid_; }
+  // Exit code (128 + signal when killed), or -1 if still running after `timeout`.
+  int wait(std::chrono::milliseconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (!done_ && std::chrono::steady_clock::now() < until) {
+      int st = 0;
+      if (::waitpid(pid_, &st, WNOHANG) == pid_) {
+        done_ = true;
+        code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return done_ ? code_ : -1;
+  }
+  void kill_now() {
+    ::kill(pid_, SIGKILL);
+    wait(std::chrono::seconds(10));
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool done_ = false;
+  int code_ = -1;
+};
+
+std::size_t lines_in(const std::string& path) {
+  std::ifstream in(path);
+  std::size_t n = 0;
+  for (std::string l; std::getline(in, l);) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST(MonitorResume, KilledMonitorRestartedWithResumeGivesTheSimulateTrajectoryByteForByte) {
+  TempDir run_dir, sim_dir, logs;
+  const TestDomain domain;
+  // 20 000 samples in batches of 1000: the record history (core/record_history.hpp, 2 s of
+  // samples + 16 batches = 36 batches) holds the whole run, so the restart may take its time.
+  const std::vector<std::string> sets{"--set", "duration=2", "--set", "network.telemetry_batch=1000",
+                                      "--set", "network.domain=" + std::to_string(domain.id())};
+  std::string sim_extra;
+  for (std::size_t i = 0; i + 1 < sets.size(); i += 2) {
+    if (sets[i + 1].rfind("network.domain", 0) != 0) sim_extra += " --set " + sets[i + 1];
+  }
+  ASSERT_EQ(doblab_simulate(fig6(), sim_dir.str(), sim_extra).exit_code, 0);
+
+  std::vector<std::string> common{"--config", fig6(), "--run-id", "00000000000005e1", "--match-timeout", "20"};
+  common.insert(common.end(), sets.begin(), sets.end());
+  std::vector<std::string> monitor_args = common;
+  monitor_args.insert(monitor_args.end(), {"--out", run_dir.str()});
+  const std::string log = logs.str() + "/nodes.log";
+
+  auto monitor = std::make_unique<Node>(bin("doblab-monitor"), monitor_args, logs.str() + "/monitor1.log");
+  Node controller(bin("doblab-controller"), common, log);
+  Node plant(bin("doblab-plant"), common, log);
+  ASSERT_GT(monitor->pid(), 0);
+  ASSERT_GT(plant.pid(), 0);
+
+  // Kill the monitor once it has written rows (the first batch), by its PID.
+  const std::string traj = run_dir.str() + "/trajectory.csv";
+  for (int i = 0; i < 600 && lines_in(traj) < 1001; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const std::size_t before = lines_in(traj);
+  ASSERT_GE(before, 1001u) << read_text(logs.str() + "/monitor1.log") << read_text(log);
+  monitor->kill_now();
+  const std::size_t at_kill = lines_in(traj);
+
+  std::vector<std::string> resume_args = monitor_args;
+  resume_args.push_back("--resume");
+  Node second(bin("doblab-monitor"), resume_args, logs.str() + "/monitor2.log");
+  ASSERT_GT(second.pid(), 0);
+
+  EXPECT_EQ(plant.wait(std::chrono::seconds(120)), 0) << read_text(log);
+  EXPECT_EQ(controller.wait(std::chrono::seconds(30)), 0) << read_text(log);
+  ASSERT_EQ(second.wait(std::chrono::seconds(30)), 0) << read_text(logs.str() + "/monitor2.log");
+  const std::string second_log = read_text(logs.str() + "/monitor2.log");
+  EXPECT_NE(second_log.find("doblab-monitor: resuming " + run_dir.str() + " after "), std::string::npos) << second_log;
+
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", traj);
+  const json s = read_json(run_dir.str() + "/summary.json");
+  EXPECT_TRUE(s["complete"].get<bool>()) << s["missing"].dump();
+  EXPECT_EQ(s["samples"], 20000);
+  EXPECT_TRUE(s["deterministic"].get<bool>());
+  const auto resumed = s["record"]["resumed_after_rows"].get<std::int64_t>();
+  EXPECT_GE(resumed, 1000);  // the first monitor's rows were kept…
+  EXPECT_LE(resumed, static_cast<std::int64_t>(at_kill) - 1);
+  EXPECT_LT(resumed, 20000);  // …and the second one wrote the rest
+  EXPECT_EQ(lines_in(run_dir.str() + "/timing.csv"), 20001u);
+  // Every event once: the end records came from the event history, deduped against events.jsonl.
+  const std::string events = read_text(run_dir.str() + "/events.jsonl");
+  std::size_t ends = 0;
+  for (std::size_t at = events.find("\"kind\":\"end\""); at != std::string::npos; at = events.find("\"kind\":\"end\"", at + 1)) ++ends;
+  EXPECT_EQ(ends, 2u) << events;
+  EXPECT_EQ(s["plant"]["samples"], 20000);
+  expect_nothing_left(domain);
+}
