@@ -116,6 +116,17 @@ void LiveFeed::set_meta(json meta) {
   broadcast(msg);
 }
 
+void LiveFeed::set_sessions(json sessions) {
+  std::string msg;
+  {
+    std::lock_guard<std::mutex> l(clients_m_);
+    if (sessions == sessions_) return;
+    sessions_ = std::move(sessions);
+    msg = sse_message("sessions", sessions_.dump(), ++seq_);
+  }
+  broadcast(msg);
+}
+
 void LiveFeed::drain(std::vector<SeriesPoint>& ready) {
   // At most one ring's worth per tick: a producer faster than the feed cannot starve it.
   for (std::size_t n = 0; n < ring_.capacity(); ++n) {
@@ -291,6 +302,7 @@ std::shared_ptr<FeedClient> LiveFeed::subscribe() {
   if (clients_.size() >= c_.max_clients) return nullptr;
   auto client = std::make_shared<FeedClient>(c_.max_client_bytes);
   client->prime(sse_message("meta", meta_.dump(), seq_));
+  if (!sessions_.empty()) client->prime(sse_message("sessions", sessions_.dump(), seq_));
   if (!history_.empty()) client->prime(sse_message("samples", series_json(history_).dump(), seq_));
   for (const auto& e : event_messages_) client->prime(e);
   if (!last_stats_.empty()) client->prime(last_stats_);

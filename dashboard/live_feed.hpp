@@ -131,6 +131,10 @@ class LiveFeed {
 
   // Run metadata (name, run id, mode, T_s, x, prediction…): a setup call, not per sample.
   void set_meta(nlohmann::json meta);
+  // The sessions live on the domain (the session picker): [{run_id, name, mode, k, samples,
+  // host, state, watched, dashboard}…]; sent as an SSE "sessions" message when it changed, and
+  // to every client that connects later. Called about once a second, not per sample.
+  void set_sessions(nlohmann::json sessions);
 
   // ---- feed side ----
   void start();  // the feed thread: process(monotonic seconds) every tick
@@ -176,6 +180,7 @@ class LiveFeed {
   std::vector<std::string> event_messages_;
   std::string last_stats_;
   nlohmann::json meta_ = nlohmann::json::object();
+  nlohmann::json sessions_ = nlohmann::json::array();
   std::int64_t seq_ = 0;
 
   std::thread thread_;

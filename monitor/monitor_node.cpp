@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 
 #include "core/run_identity.hpp"
 #include "core/run_output.hpp"
@@ -47,6 +48,22 @@ class Fanout : public runtime::RowSink {
   runtime::RunRecord& record_;
 };
 
+// --http: the page is bound before the participant exists, so that the participant's name can
+// carry its URL ("doblab-monitor http://127.0.0.1:PORT/"): the other sessions' pages find it in
+// discovery and their session pickers link to it.
+std::unique_ptr<dashboard::LiveDashboard> open_dashboard(const NodeOptions& o, const Scenario& s,
+                                                         const std::string& dir, std::uint64_t run_id,
+                                                         std::string& error) {
+  if (!o.http) return nullptr;
+  try {
+    return std::make_unique<dashboard::LiveDashboard>(*o.http, s,
+                                                      json{{"dir", dir}, {"run_id", runtime::run_id_text(run_id)}});
+  } catch (const std::exception& e) {
+    error = e.what();
+    return nullptr;
+  }
+}
+
 class MonitorNode {
  public:
   MonitorNode(const NodeOptions& o, const Scenario& s)
@@ -54,8 +71,9 @@ class MonitorNode {
         s_(s),
         dir_(o.out.value_or(s.output_dir + "/" + s.name + "-run")),
         id_(SessionIdentity::of(s, session_run_id(o, s))),
-        dds_(s.network.domain, s.network.profile, "doblab-monitor", runtime::encode_tag(id_.tag("monitor")),
-             id_.partition()),
+        dash_(open_dashboard(o, s, dir_, id_.run_id, dash_error_)),
+        dds_(s.network.domain, s.network.profile, dash_ ? "doblab-monitor " + dash_->url() : "doblab-monitor",
+             runtime::encode_tag(id_.tag("monitor")), id_.partition()),
         telemetry_r_(dds_, kTelemetryTopic, record_reader_qos(s)),
         status_r_(dds_, kControllerStatusTopic, record_reader_qos(s)),
         event_r_(dds_, kEventTopic, event_reader_qos(s)),
@@ -67,14 +85,13 @@ class MonitorNode {
 
   int run() {
     if (opt_.http) {  // the live page: its own threads; the loop only pushes into its lock-free feed
-      try {
-        dash_ = std::make_unique<dashboard::LiveDashboard>(
-            *opt_.http, s_, json{{"dir", dir_}, {"run_id", runtime::run_id_text(id_.run_id)}});
-      } catch (const std::exception& e) {
-        std::cerr << "doblab-monitor: --http " << *opt_.http << ": " << e.what() << "\n";
+      if (!dash_) {
+        std::cerr << "doblab-monitor: --http " << *opt_.http << ": " << dash_error_ << "\n";
         return 2;
       }
       out_.dash_ = dash_.get();
+      lobby_ = std::make_unique<SessionReader>(dds_, kSessionTopic, session_reader_qos(), nullptr,
+                                               Scope::default_partition);
       std::cerr << "doblab-monitor: dashboard at " << dash_->url() << "\n";
     }
     const int rc = record();
@@ -112,6 +129,7 @@ class MonitorNode {
       const std::int64_t now = monotonic_ns();
       if (now >= next_status) {
         print_status();
+        if (lobby_ && ++status_ticks_ % 2 == 1) publish_sessions();  // about once a second
         next_status = now + 500'000'000;
       }
       if (engine_.rows_written() != last_rows) last_rows = engine_.rows_written(), progress_at = now;
@@ -175,6 +193,31 @@ class MonitorNode {
                  static_cast<long long>(r.k), r.q, r.current_applied, static_cast<long long>(engine_.deadline_misses()));
   }
 
+  // The session picker: every session announced on the domain whose plant is alive (or ours),
+  // with the URL of its monitor's page when one serves it.
+  void publish_sessions() {
+    msg::Session a;
+    while (lobby_->take(a)) sessions_[a.run_id()] = a;
+    std::map<std::uint64_t, std::string> pages;
+    const std::string prefix = "doblab-monitor http";
+    for (const auto& p : dds_.peers().snapshot()) {
+      if (p.alive && p.tag && p.tag->role == "monitor" && p.name.rfind(prefix, 0) == 0) {
+        pages[p.tag->run_id] = p.name.substr(std::string("doblab-monitor ").size());
+      }
+    }
+    if (dash_) pages[id_.run_id] = dash_->url();
+    json list = json::array();
+    for (const auto& [run, x] : sessions_) {
+      const bool ours = run == id_.run_id;
+      if (!ours && (x.state() == "finished" || dds_.peers().alive_members("plant", run) == 0)) continue;
+      const auto page = pages.find(run);
+      list.push_back(json{{"run_id", runtime::run_id_text(run)}, {"name", x.name()}, {"mode", x.mode()},
+                          {"k", x.k()}, {"samples", x.samples()}, {"host", x.host()}, {"state", x.state()},
+                          {"watched", ours}, {"dashboard", page == pages.end() ? json(nullptr) : json(page->second)}});
+    }
+    dash_->feed().set_sessions(list);
+  }
+
   void finish() {
     engine_.poll(true);
     record_.flush();
@@ -186,6 +229,8 @@ class MonitorNode {
   const Scenario& s_;
   std::string dir_;
   SessionIdentity id_;
+  std::string dash_error_;
+  std::unique_ptr<dashboard::LiveDashboard> dash_;
   Participant dds_;
   TelemetryReader telemetry_r_;
   StatusReader status_r_;
@@ -198,7 +243,9 @@ class MonitorNode {
   std::vector<runtime::TelemetryRecord> batch_p_;
   std::vector<runtime::ControllerRecord> batch_c_;
   std::int64_t last_status_k_ = -1;
-  std::unique_ptr<dashboard::LiveDashboard> dash_;
+  std::unique_ptr<SessionReader> lobby_;
+  std::map<std::uint64_t, msg::Session> sessions_;
+  std::int64_t status_ticks_ = 0;
 };
 
 }  // namespace

@@ -16,7 +16,7 @@
 
   const state = {
     mode: null, runs: [], charts: {}, ended: false, dirty: false, userZoom: null,
-    test: { ready: false, errors: [], panels: {}, series: [], markers: 0, samplesMessages: 0, stats: 0 },
+    test: { ready: false, errors: [], panels: {}, series: [], markers: 0, samplesMessages: 0, stats: 0, sessions: [] },
   };
   window.__doblab = state.test;
   // For the tests: each time panel's x range.
@@ -341,6 +341,27 @@
     state.test.ready = true;
   }
 
+  // ---------------- session picker (live) ----------------
+  // The sessions live on the domain (from doblab/session): picking one opens its monitor's page;
+  // a session whose monitor serves none shows the command that would serve it.
+  function sessionLabel(x) {
+    const pct = x.samples ? ` ${Math.min(100, Math.round((100 * x.k) / x.samples))} %` : "";
+    return `${x.name} · ${x.run_id} · ${x.mode}${pct} · ${x.host}${x.watched ? " (watching)" : x.dashboard ? "" : " (no page)"}`;
+  }
+  function showSessions(list) {
+    state.test.sessions = list;
+    const sel = $("sessions");
+    sel.innerHTML = list.map((x, i) =>
+      `<option value="${i}"${x.watched ? " selected" : ""}>${esc(sessionLabel(x))}</option>`).join("");
+    $("picker").hidden = list.length < 2 && !list.some((x) => !x.watched);
+    sel.onchange = () => {
+      const x = list[+sel.value];
+      if (!x || x.watched) { $("session-hint").textContent = ""; return; }
+      if (x.dashboard) { window.location.href = x.dashboard; return; }
+      $("session-hint").textContent = `no page: doblab run CONFIG --nodes monitor --run-id ${x.run_id} --dashboard`;
+    };
+  }
+
   // ---------------- live ----------------
   function live() {
     const run = newRun(0);
@@ -356,6 +377,7 @@
       run.prediction = m.prediction || null;
       scheduleRedraw();
     });
+    es.addEventListener("sessions", (ev) => showSessions(JSON.parse(ev.data)));
     es.addEventListener("samples", (ev) => {
       const s = JSON.parse(ev.data);
       appendSeries(run, s);

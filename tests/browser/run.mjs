@@ -248,10 +248,36 @@ async function liveTest(pw) {
     check(during.n > 0 && during.messages >= 3 && !during.ended, "samples stream in while the run is going on",
           JSON.stringify(during));
     await page.screenshot({ path: path.join(artifacts, "dashboard-live-during.png"), fullPage: true });
+    // Session picker: a second run on the same domain, with its own page, is listed (from
+    // doblab/session), and picking it opens that page.
+    const other = start(doblab, ["run", cfg, "--out", path.join(tmp, "other"), "--dashboard", "0",
+                                 "--set", `network.domain=${domain}`, "--set", "mode=realtime",
+                                 "--set", "sample_time=0.001", "--set", "duration=6.0"], "live-other.log");
+    const otherUrl = await waitFor(() => (other.out.match(/dashboard at (http:\/\/127\.0\.0\.1:\d+\/)/) || [])[1],
+                                   30000, "the second run's dashboard URL");
+    await page.waitForFunction((u) => (window.__doblab.sessions || []).some((x) => !x.watched && x.dashboard === u),
+                               otherUrl, { timeout: 30000 }).catch(() => {});
+    const sessions = await page.evaluate(() => window.__doblab.sessions);
+    check(sessions.length >= 2 && sessions.filter((x) => x.watched).length === 1 &&
+          sessions.some((x) => !x.watched && x.dashboard === otherUrl && x.name === "fig6-regulation"),
+          "session picker lists both sessions on the domain, the other with its page", JSON.stringify(sessions));
+    const picked = await browser.newPage();
+    await picked.goto(url, { waitUntil: "load", timeout: 30000 });
+    await picked.waitForFunction(() => (window.__doblab.sessions || []).length >= 2, null, { timeout: 30000 }).catch(() => {});
+    const idx = await picked.evaluate((u) => (window.__doblab.sessions || []).findIndex((x) => x.dashboard === u), otherUrl);
+    if (idx >= 0) {
+      await Promise.all([picked.waitForURL(otherUrl, { timeout: 15000 }).catch(() => {}),
+                         picked.selectOption("#sessions", String(idx))]);
+    }
+    check(picked.url() === otherUrl, "picking the other session opens its page", `${picked.url()} vs ${otherUrl}`);
+    await picked.screenshot({ path: path.join(artifacts, "dashboard-live-picked.png"), fullPage: true });
+    await picked.close();
     await page.waitForFunction(() => window.__doblab.ended === true, null, { timeout: 60000 });
     await page.waitForTimeout(400);
     const ex = await Promise.race([run.exited, new Promise((r) => setTimeout(() => r(null), 60000))]);
     check(ex !== null, "doblab run ends", JSON.stringify(ex));
+    const exOther = await Promise.race([other.exited, new Promise((r) => setTimeout(() => r(null), 60000))]);
+    check(exOther !== null && exOther.code === 0, "the second run ends cleanly", JSON.stringify(exOther));
     const snap = await page.evaluate(() => window.__doblab);
     // The launcher's --kill is not on the event topic: the live markers are the plant's watchdog events.
     checkPage(snap, [readTrajectory(path.join(tmp, "run", "trajectory.csv"))], consoleErrors, 1);

@@ -134,6 +134,8 @@ TEST(MonitorResume, KilledMonitorRestartedWithResumeGivesTheSimulateTrajectoryBy
   EXPECT_GE(resumed, 1000);  // the first monitor's rows were kept…
   EXPECT_LE(resumed, static_cast<std::int64_t>(at_kill) - 1);
   EXPECT_LT(resumed, 20000);  // …and the second one wrote the rest
+  std::printf("monitor killed with %zu rows on disk; resumed after %lld rows; %lld duplicates from the history\n",
+              at_kill - 1, static_cast<long long>(resumed), s["record"]["plant_duplicates"].get<long long>());
   EXPECT_EQ(lines_in(run_dir.str() + "/timing.csv"), 20001u);
   // Every event once: the end records came from the event history, deduped against events.jsonl.
   const std::string events = read_text(run_dir.str() + "/events.jsonl");

@@ -231,3 +231,28 @@ TEST(DashboardLiveFeed, LateClientGetsMetaHistoryEventsAndTheEndCountersByReason
   EXPECT_EQ(stats.event, "stats");
   EXPECT_EQ(stats.data["counters"]["plant"]["rejected_by_reason"]["stale"], 4);
 }
+
+TEST(DashboardLiveFeed, SessionPickerListGoesToEveryClientOnlyWhenItChanges) {
+  LiveFeed feed;
+  auto early = feed.subscribe();
+  const nlohmann::json two = nlohmann::json::array(
+      {{{"run_id", "00000000000000aa"}, {"name", "fig6"}, {"watched", true}, {"dashboard", "http://127.0.0.1:1/"}},
+       {{"run_id", "00000000000000bb"}, {"name", "fig5"}, {"watched", false}, {"dashboard", nullptr}}});
+  feed.set_sessions(two);
+  feed.set_sessions(two);  // unchanged: not sent again
+  std::string buf, chunk;
+  while (early->next(chunk, std::chrono::milliseconds(0)) && !chunk.empty()) buf += chunk;
+  auto msgs = take_sse(buf);
+  int n = 0;
+  for (const auto& m : msgs) n += m.event == "sessions";
+  EXPECT_EQ(n, 1);
+  auto late = feed.subscribe();  // a page opened later gets the list at once
+  buf.clear();
+  while (late->next(chunk, std::chrono::milliseconds(0)) && !chunk.empty()) buf += chunk;
+  msgs = take_sse(buf);
+  ASSERT_GE(msgs.size(), 2u);
+  EXPECT_EQ(msgs[1].event, "sessions");
+  ASSERT_EQ(msgs[1].data.size(), 2u);
+  EXPECT_EQ(msgs[1].data[1]["run_id"], "00000000000000bb");
+  EXPECT_TRUE(msgs[1].data[0]["watched"].get<bool>());
+}

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/config.hpp"
 #include "core/run_output.hpp"
 #include "test_support.hpp"
 
@@ -58,4 +59,52 @@ TEST(RunOutput, SimulationRowsAndSummaryJson) {
   EXPECT_DOUBLE_EQ(sj.at("x").get<double>(), 0.75);
   EXPECT_EQ(sj.at("dob_variant").get<std::string>(), "paper");
   EXPECT_NE(human_summary(s, sum).find("stable"), std::string::npos);
+}
+
+TEST(RunOutput, PrecisionSetsSignificantDigitsAndTheSidecarNamesUnits) {
+  TrajectoryRow r;
+  r.k = 7;
+  r.t = 1.0 / 3.0;
+  r.q = -2.0 / 7.0;
+  std::string line;
+  append_trajectory_line(line, r, 6);
+  EXPECT_EQ(line, "7,0.333333,0,-0.285714,0,0,0,0,0,0,0,0\n");
+  line.clear();
+  append_trajectory_line(line, r);  // default 17: round trip
+  EXPECT_EQ(line.rfind("7,0.33333333333333331,0,-0.2857142857142857,", 0), 0u) << line;
+  const auto j = trajectory_columns_json(6);
+  EXPECT_EQ(j["precision"], 6);
+  ASSERT_EQ(j["columns"].size(), 12u);  // one per CSV column, in order
+  std::string names;
+  for (const auto& c : j["columns"]) {
+    if (!names.empty()) names += ',';
+    names += c["name"].get<std::string>();
+  }
+  EXPECT_EQ(names, trajectory_csv_header());
+  EXPECT_EQ(j["columns"][4]["unit"], "rad/s");        // qdot
+  EXPECT_EQ(j["columns"][9]["unit"], "rad/s^2");      // qdd_des
+  EXPECT_EQ(timing_columns_json()["columns"].size(), 10u);
+  // simulate's writer takes output.precision from the scenario
+  Scenario s = test::paper_scenario("fig5.yaml");
+  s.output_precision = 5;
+  test::TempDir dir;
+  write_run_trajectory(dir.str(), {r}, s);
+  EXPECT_EQ(test::read_text(dir.str() + "/trajectory.csv"),
+            std::string(trajectory_csv_header()) + "\n7,0.33333,0,-0.28571,0,0,0,0,0,0,0,0\n");
+  EXPECT_EQ(nlohmann::json::parse(test::read_text(dir.str() + "/trajectory.columns.json"))["precision"], 5);
+}
+
+TEST(RunOutput, OutputPrecisionIsValidated) {
+  const std::string cfg = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig6_regulation.yaml";
+  EXPECT_EQ(load_scenario(cfg).output_precision, 17);
+  EXPECT_EQ(load_scenario(cfg, {"output.precision=6"}).output_precision, 6);
+  for (const char* bad : {"20", "2", "abc"}) {
+    try {
+      load_scenario(cfg, {std::string("output.precision=") + bad});
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(std::string(e.what()), std::string("--set output.precision: output.precision: expected an integer in "
+                                                   "[3, 17], got '") + bad + "'");
+    }
+  }
 }
