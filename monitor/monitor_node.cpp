@@ -124,6 +124,7 @@ class MonitorNode {
     while (true) {
       telemetry_r_.wait(std::chrono::milliseconds(20));
       drain();
+      drain_lobby();
       engine_.poll();
       record_.flush();
       const std::int64_t now = monotonic_ns();
@@ -195,9 +196,14 @@ class MonitorNode {
 
   // The session picker: every session announced on the domain whose plant is alive (or ours),
   // with the URL of its monitor's page when one serves it.
-  void publish_sessions() {
+  // Taken every loop: the reader's keep-last history is shared by every plant's frequent
+  // progress announcements (an unkeyed topic), so a slow take would lose the quieter ones.
+  void drain_lobby() {
+    if (!lobby_) return;
     msg::Session a;
     while (lobby_->take(a)) sessions_[a.run_id()] = a;
+  }
+  void publish_sessions() {
     std::map<std::uint64_t, std::string> pages;
     const std::string prefix = "doblab-monitor http";
     for (const auto& p : dds_.peers().snapshot()) {

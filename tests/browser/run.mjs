@@ -231,6 +231,17 @@ async function liveTest(pw) {
   try {
     // Realtime at 1 kHz for 5 s (slow enough to watch), a load step, the controller killed at
     // 2.5 s (watchdog trip); x = αgT_s = 0.1.
+    // First another session on the same domain, with its own page, for the session picker: a
+    // plant that announces it and waits for a controller, and that session's monitor serving its
+    // page; both idle (no CPU taken from the run and Chromium), ended by their pids.
+    const bin = path.dirname(doblab);
+    const otherArgs = ["--config", cfg, "--run-id", "00000000000000b2", "--set", `network.domain=${domain}`,
+                       "--set", "mode=realtime", "--set", "sample_time=0.001", "--match-timeout", "120"];
+    const otherPlant = start(path.join(bin, "doblab-plant"), otherArgs, "live-other-plant.log");
+    const otherMonitor = start(path.join(bin, "doblab-monitor"),
+                               [...otherArgs, "--http", "0", "--out", path.join(tmp, "other")], "live-other-monitor.log");
+    const otherUrl = await waitFor(() => (fs.readFileSync(path.join(artifacts, "live-other-monitor.log"), "utf8")
+      .match(/dashboard at (http:\/\/127\.0\.0\.1:\d+\/)/) || [])[1], 30000, "the other session's page URL");
     const run = start(doblab, ["run", cfg, "--out", path.join(tmp, "run"), "--dashboard", "0",
                                "--set", `network.domain=${domain}`, "--set", "mode=realtime",
                                "--set", "sample_time=0.001", "--set", "duration=5.0",
@@ -241,6 +252,8 @@ async function liveTest(pw) {
                               30000, "the dashboard URL from doblab run");
     check(Boolean(url), "doblab run --dashboard prints the URL", url);
     const { page, consoleErrors } = await openPage(pw, url, opened);
+    const picked = await browser.newPage();  // a second page of this run: it picks the other session
+    await picked.goto(url, { waitUntil: "load", timeout: 30000 });
     await page.waitForFunction(() => window.__doblab && (window.__doblab.samplesMessages >= 3 || window.__doblab.ended),
                                null, { timeout: 30000 });
     const during = await page.evaluate(() => ({ n: window.__doblab.series.length ? window.__doblab.series[0].k.length : 0,
@@ -248,22 +261,16 @@ async function liveTest(pw) {
     check(during.n > 0 && during.messages >= 3 && !during.ended, "samples stream in while the run is going on",
           JSON.stringify(during));
     await page.screenshot({ path: path.join(artifacts, "dashboard-live-during.png"), fullPage: true });
-    // Session picker: a second run on the same domain, with its own page, is listed (from
+    // Session picker: the second run on the same domain, with its own page, is listed (from
     // doblab/session), and picking it opens that page.
-    const other = start(doblab, ["run", cfg, "--out", path.join(tmp, "other"), "--dashboard", "0",
-                                 "--set", `network.domain=${domain}`, "--set", "mode=realtime",
-                                 "--set", "sample_time=0.001", "--set", "duration=6.0"], "live-other.log");
-    const otherUrl = await waitFor(() => (other.out.match(/dashboard at (http:\/\/127\.0\.0\.1:\d+\/)/) || [])[1],
-                                   30000, "the second run's dashboard URL");
     await page.waitForFunction((u) => (window.__doblab.sessions || []).some((x) => !x.watched && x.dashboard === u),
                                otherUrl, { timeout: 30000 }).catch(() => {});
     const sessions = await page.evaluate(() => window.__doblab.sessions);
     check(sessions.length >= 2 && sessions.filter((x) => x.watched).length === 1 &&
-          sessions.some((x) => !x.watched && x.dashboard === otherUrl && x.name === "fig6-regulation"),
+          sessions.some((x) => !x.watched && x.dashboard === otherUrl && x.run_id === "00000000000000b2"),
           "session picker lists both sessions on the domain, the other with its page", JSON.stringify(sessions));
-    const picked = await browser.newPage();
-    await picked.goto(url, { waitUntil: "load", timeout: 30000 });
-    await picked.waitForFunction(() => (window.__doblab.sessions || []).length >= 2, null, { timeout: 30000 }).catch(() => {});
+    await picked.waitForFunction((u) => window.__doblab && (window.__doblab.sessions || []).some((x) => x.dashboard === u),
+                                 otherUrl, { timeout: 30000 }).catch(() => {});
     const idx = await picked.evaluate((u) => (window.__doblab.sessions || []).findIndex((x) => x.dashboard === u), otherUrl);
     if (idx >= 0) {
       await Promise.all([picked.waitForURL(otherUrl, { timeout: 15000 }).catch(() => {}),
@@ -276,8 +283,7 @@ async function liveTest(pw) {
     await page.waitForTimeout(400);
     const ex = await Promise.race([run.exited, new Promise((r) => setTimeout(() => r(null), 60000))]);
     check(ex !== null, "doblab run ends", JSON.stringify(ex));
-    const exOther = await Promise.race([other.exited, new Promise((r) => setTimeout(() => r(null), 60000))]);
-    check(exOther !== null && exOther.code === 0, "the second run ends cleanly", JSON.stringify(exOther));
+    for (const p of [otherMonitor, otherPlant]) process.kill(p.pid, "SIGTERM");
     const snap = await page.evaluate(() => window.__doblab);
     // The launcher's --kill is not on the event topic: the live markers are the plant's watchdog events.
     checkPage(snap, [readTrajectory(path.join(tmp, "run", "trajectory.csv"))], consoleErrors, 1);
