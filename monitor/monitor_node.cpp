@@ -7,13 +7,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <map>
 
 #include "core/run_identity.hpp"
 #include "core/run_output.hpp"
 #include "core/runtime/monitor_engine.hpp"
 #include "core/runtime/run_record.hpp"
 #include "dashboard/live_dashboard.hpp"
+#include "monitor/session_picker.hpp"
 #include "transport/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
@@ -79,6 +79,7 @@ class MonitorNode {
         event_r_(dds_, kEventTopic, event_reader_qos(s)),
         plants_(dds_, "plant", id_.run_id, id_.digest),
         controllers_(dds_, "controller", id_.run_id, id_.digest),
+        launchers_(dds_, "launcher", id_.run_id, id_.digest),
         record_(dir_, s.output_precision),
         out_(record_),
         engine_(s, runtime::run_id_text(id_.run_id), id_.digest, out_) {}
@@ -90,8 +91,7 @@ class MonitorNode {
         return 2;
       }
       out_.dash_ = dash_.get();
-      lobby_ = std::make_unique<SessionReader>(dds_, kSessionTopic, session_reader_qos(), nullptr,
-                                               Scope::default_partition);
+      picker_ = std::make_unique<monitor::SessionPicker>(dds_, id_.run_id, dash_->url());
       std::cerr << "doblab-monitor: dashboard at " << dash_->url() << "\n";
     }
     const int rc = record();
@@ -124,13 +124,13 @@ class MonitorNode {
     while (true) {
       telemetry_r_.wait(std::chrono::milliseconds(20));
       drain();
-      drain_lobby();
+      if (picker_) picker_->drain();
       engine_.poll();
       record_.flush();
       const std::int64_t now = monotonic_ns();
       if (now >= next_status) {
         print_status();
-        if (lobby_ && ++status_ticks_ % 2 == 1) publish_sessions();  // about once a second
+        if (picker_ && ++status_ticks_ % 2 == 1) dash_->feed().set_sessions(picker_->list());  // ~1/s
         next_status = now + 500'000'000;
       }
       if (engine_.rows_written() != last_rows) last_rows = engine_.rows_written(), progress_at = now;
@@ -176,8 +176,10 @@ class MonitorNode {
     }
     msg::Event e;
     while (event_r_.take(e, info)) {
-      const bool fresh = engine_.event({e.k(), e.stamp_ns(), e.source(), e.kind(), e.detail()}, plants_.trusted(info),
-                                       controllers_.trusted(info));
+      const char* role = plants_.trusted(info) ? "plant" : controllers_.trusted(info) ? "controller"
+                         : launchers_.trusted(info)                                 ? "launcher"
+                                                                                     : "";
+      const bool fresh = engine_.event({e.k(), e.stamp_ns(), e.source(), e.kind(), e.detail()}, role);
       if (fresh && e.kind() != "end" && e.kind() != "mode") {
         std::cerr << "\ndoblab-monitor: event " << e.source() << "/" << e.kind() << " at k=" << e.k() << ": "
                   << e.detail() << "\n";
@@ -196,34 +198,6 @@ class MonitorNode {
 
   // The session picker: every session announced on the domain whose plant is alive (or ours),
   // with the URL of its monitor's page when one serves it.
-  // Taken every loop: the reader's keep-last history is shared by every plant's frequent
-  // progress announcements (an unkeyed topic), so a slow take would lose the quieter ones.
-  void drain_lobby() {
-    if (!lobby_) return;
-    msg::Session a;
-    while (lobby_->take(a)) sessions_[a.run_id()] = a;
-  }
-  void publish_sessions() {
-    std::map<std::uint64_t, std::string> pages;
-    const std::string prefix = "doblab-monitor http";
-    for (const auto& p : dds_.peers().snapshot()) {
-      if (p.alive && p.tag && p.tag->role == "monitor" && p.name.rfind(prefix, 0) == 0) {
-        pages[p.tag->run_id] = p.name.substr(std::string("doblab-monitor ").size());
-      }
-    }
-    if (dash_) pages[id_.run_id] = dash_->url();
-    json list = json::array();
-    for (const auto& [run, x] : sessions_) {
-      const bool ours = run == id_.run_id;
-      if (!ours && (x.state() == "finished" || dds_.peers().alive_members("plant", run) == 0)) continue;
-      const auto page = pages.find(run);
-      list.push_back(json{{"run_id", runtime::run_id_text(run)}, {"name", x.name()}, {"mode", x.mode()},
-                          {"k", x.k()}, {"samples", x.samples()}, {"host", x.host()}, {"state", x.state()},
-                          {"watched", ours}, {"dashboard", page == pages.end() ? json(nullptr) : json(page->second)}});
-    }
-    dash_->feed().set_sessions(list);
-  }
-
   void finish() {
     engine_.poll(true);
     record_.flush();
@@ -243,14 +217,14 @@ class MonitorNode {
   EventReader event_r_;
   TrustedWriters plants_;
   TrustedWriters controllers_;
+  TrustedWriters launchers_;
   runtime::RunRecord record_;
   Fanout out_;
   runtime::MonitorEngine engine_;
   std::vector<runtime::TelemetryRecord> batch_p_;
   std::vector<runtime::ControllerRecord> batch_c_;
   std::int64_t last_status_k_ = -1;
-  std::unique_ptr<SessionReader> lobby_;
-  std::map<std::uint64_t, msg::Session> sessions_;
+  std::unique_ptr<monitor::SessionPicker> picker_;
   std::int64_t status_ticks_ = 0;
 };
 

@@ -159,13 +159,9 @@ void MonitorEngine::controller_status(std::uint32_t axis, const std::vector<Cont
   }
 }
 
-bool MonitorEngine::event(const EventRecord& e, bool from_plant, bool from_controller) {
-  if (!from_plant && !from_controller) {
-    ++foreign_;
-    return false;
-  }
-  if ((e.source == "plant" && !from_plant) || (e.source == "controller" && !from_controller)) {
-    ++foreign_;  // a session member speaking for another one
+bool MonitorEngine::event(const EventRecord& e, const std::string& writer_role) {
+  if (writer_role.empty() || e.source != writer_role) {
+    ++foreign_;  // a stranger, or a session member speaking for another one
     return false;
   }
   json detail = json::parse(e.detail, nullptr, false);

@@ -107,10 +107,11 @@ class MonitorEngine {
   // ---- input (trusted = from the session's plant / controller writers) ----
   void telemetry(std::uint32_t axis, const std::vector<TelemetryRecord>& batch, bool trusted);
   void controller_status(std::uint32_t axis, const std::vector<ControllerRecord>& batch, bool trusted);
-  // `from_plant` / `from_controller`: the writer's session role. An event claiming to be from the
-  // plant must come from the plant's writer (the same for the controller); false: rejected.
+  // `writer_role`: the session role of the event's writer ("plant", "controller", "launcher"; ""
+  // for a writer outside the session: foreign). An event must name its writer's role as its
+  // source (a member speaking for another is foreign too).
   // Returns true when the event is new (it was written), false for a duplicate or a rejection.
-  bool event(const EventRecord& e, bool from_plant, bool from_controller);
+  bool event(const EventRecord& e, const std::string& writer_role);
   void count_foreign() { ++foreign_; }
 
   // Joins what is ready and hands the rows to the sink; `final` settles everything.

@@ -145,3 +145,31 @@ TEST(MonitorResume, KilledMonitorRestartedWithResumeGivesTheSimulateTrajectoryBy
   EXPECT_EQ(s["plant"]["samples"], 20000);
   expect_nothing_left(domain);
 }
+
+// The same through the fault timeline: `doblab run` kills the monitor at its monitor_crash sample
+// and restarts it with --resume at monitor_restart; the plant holds simulated time at both, and
+// the record writers' history (sized from this timeline) carries the samples in between.
+TEST(MonitorResume, MonitorCrashAndRestartInTheTimelineKeepTheRecordBitForBit) {
+  TempDir run_dir, sim_dir, cfg_dir;
+  const TestDomain domain;
+  const std::string cfg = cfg_dir.str() + "/monitor_restart.yaml";
+  {
+    std::ofstream f(cfg);
+    f << read_text(fig6()) << "\nfaults:\n  - {kind: monitor_crash, at: 0.3}\n  - {kind: monitor_restart, at: 0.6}\n";
+  }
+  ASSERT_EQ(doblab_simulate(cfg, sim_dir.str(), "--set duration=1").exit_code, 0);
+  const auto run = doblab_run(cfg, run_dir.str(), domain, "--set duration=1");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  const json s = read_json(run_dir.str() + "/summary.json");
+  EXPECT_TRUE(s["complete"].get<bool>()) << s["missing"].dump();
+  EXPECT_EQ(s["samples"], 10000);
+  EXPECT_TRUE(s["deterministic"].get<bool>());
+  // The first monitor recorded up to the crash (k = 3000, less what was still in flight); the
+  // second one resumed there and got 3000…5999 from the history while it was down.
+  const auto resumed = s["record"]["resumed_after_rows"].get<std::int64_t>();
+  EXPECT_GE(resumed, 100);
+  EXPECT_LE(resumed, 3000);
+  EXPECT_EQ(lines_in(run_dir.str() + "/timing.csv"), 10001u);
+  expect_nothing_left(domain);
+}

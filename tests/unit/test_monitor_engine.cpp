@@ -157,8 +157,8 @@ TEST(MonitorEngine, AGapIsDeclaredAfterPatienceAndNamedInMissing) {
   EXPECT_EQ(e.join().gaps()[0], std::make_pair(std::int64_t{20}, std::int64_t{29}));
   e.telemetry(0, plants(20, 30), true);  // too late now
   e.telemetry(0, plants(70, 100), true);
-  e.event(end_event("plant", {{"samples", 100}, {"telemetry_published", 100}}), true, false);
-  e.event(end_event("controller", {{"steps", 100}}), false, true);
+  e.event(end_event("plant", {{"samples", 100}, {"telemetry_published", 100}}), "plant");
+  e.event(end_event("controller", {{"steps", 100}}), "controller");
   e.poll();
   EXPECT_TRUE(e.done());
   const json j = e.summary();
@@ -178,13 +178,14 @@ TEST(MonitorEngine, ForeignAndInvalidSamplesAreCountedNeverJoined) {
   e.controller_status(0, controllers(0, 10), false);
   e.telemetry(3, plants(0, 10), true);             // wrong axis
   e.telemetry(0, {plant(-1), plant(1000), plant(1LL << 40)}, true);  // beyond the horizon
-  EXPECT_FALSE(e.event(end_event("plant", {{"samples", 1}}), false, true));  // the controller speaking for the plant
-  EXPECT_FALSE(e.event(end_event("plant", {{"samples", 1}}), false, false));  // a stranger
+  EXPECT_FALSE(e.event(end_event("plant", {{"samples", 1}}), "controller"));  // the controller speaking for the plant
+  EXPECT_FALSE(e.event(end_event("plant", {{"samples", 1}}), ""));            // a stranger
+  EXPECT_FALSE(e.event(end_event("launcher", {{"samples", 1}}), "plant"));
   e.poll(true);
   EXPECT_TRUE(out.rows.empty());
   EXPECT_TRUE(out.events.empty());
   EXPECT_FALSE(e.plant_ended());
-  EXPECT_EQ(e.foreign(), 4);
+  EXPECT_EQ(e.foreign(), 5);
   EXPECT_EQ(e.rejected("axis"), 1);
   EXPECT_EQ(e.rejected("horizon"), 3);
   // the genuine samples still join
@@ -200,15 +201,16 @@ TEST(MonitorEngine, EventsAreDedupedAndTheCompleteRecordSaysSo) {
   Rows out;
   MonitorEngine e(s, "1", "d", out);
   const EventRecord trip{40, 123, "plant", "watchdog_trip", "{\"missing_samples\":20}"};
-  EXPECT_TRUE(e.event(trip, true, false));
-  EXPECT_FALSE(e.event(trip, true, false));  // the transient-local history again
+  EXPECT_TRUE(e.event(trip, "plant"));
+  EXPECT_FALSE(e.event(trip, "plant"));  // the transient-local history again
+  EXPECT_TRUE(e.event({500, 9, "launcher", "fault_done", "{\"action\":\"kill\"}"}, "launcher"));
   e.telemetry(0, plants(0, 1000), true);
   e.controller_status(0, controllers(0, 1000), true);
-  e.event(end_event("plant", {{"samples", 1000}, {"telemetry_published", 1000}}), true, false);
-  e.event(end_event("controller", {{"steps", 1000}}), false, true);
+  e.event(end_event("plant", {{"samples", 1000}, {"telemetry_published", 1000}}), "plant");
+  e.event(end_event("controller", {{"steps", 1000}}), "controller");
   e.poll();
   EXPECT_TRUE(e.done());
-  ASSERT_EQ(out.events.size(), 3u);
+  ASSERT_EQ(out.events.size(), 4u);
   EXPECT_EQ(out.events[0]["detail"]["missing_samples"], 20);
   const json j = e.summary();
   EXPECT_TRUE(j["complete"].get<bool>()) << j["missing"].dump();
@@ -252,7 +254,7 @@ TEST(RunRecord, AResumedRecordEqualsAnUnbrokenOneByteForByte) {
       e.poll();
       rec.flush();
     }
-    e.event(end_event("plant", plant_end), true, false);
+    e.event(end_event("plant", plant_end), "plant");
     e.poll(true);
     rec.flush();
   }
@@ -287,7 +289,7 @@ TEST(RunRecord, AResumedRecordEqualsAnUnbrokenOneByteForByte) {
       e.poll();
       rec.flush();
     }
-    e.event(end_event("plant", plant_end), true, false);
+    e.event(end_event("plant", plant_end), "plant");
     e.poll(true);
     rec.flush();
     EXPECT_EQ(e.join().plant_duplicates(), 150);
