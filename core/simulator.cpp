@@ -22,7 +22,7 @@ SimulationResult simulate(const Scenario& s, bool record, runtime::EventSink* pl
   auto no_clock = [] { return std::int64_t{0}; };
   std::vector<ProcessStep> restarts;
   for (const ProcessStep& p : s.faults.process_steps()) {
-    if (p.action == ProcessAction::restart_cold) restarts.push_back(p);
+    if (p.action == ProcessAction::restart_cold && p.node == "controller") restarts.push_back(p);  // not the monitor's
   }
   std::size_t next_restart = 0;
   ControllerOutput last;
