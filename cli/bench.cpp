@@ -46,6 +46,7 @@
 #include "core/config.hpp"
 #include "core/install_layout.hpp"
 #include "core/simulator.hpp"
+#include "cli/bench_dashboard.hpp"
 
 namespace doblab::cli {
 
@@ -247,7 +248,7 @@ class Bench {
     result_["machine"] = machine();
     result_["started"] = now_iso();
 
-    std::vector<json> be, rel, nomon, mon, nomon_rel, sec_base, sec_lock;
+    std::vector<json> be, rel, nomon, mon, nomon_rel, sec_base, sec_lock, dash;
     std::map<int, std::vector<json>> rt, per;
     for (int rep = 0; rep < plan_.repetitions && !g_interrupted; ++rep) {
       const bool reverse = rep % 2 == 1;
@@ -259,7 +260,8 @@ class Bench {
           [&] { nomon_rel.push_back(doblab_lockstep(false, true)); },
           [&] { nomon.push_back(doblab_lockstep(false)); },
           [&] { be.push_back(baseline_lockstep(false)); },
-          [&] { mon.push_back(doblab_lockstep(true)); }};
+          [&] { mon.push_back(doblab_lockstep(true)); },
+          [&] { dash.push_back(doblab_lockstep_dashboard()); }};
       if (!pki_.empty()) {  // secure pair, next to each other: secure ping-pong | secure doblab
         steps.push_back([&] { sec_base.push_back(baseline_lockstep(secure_reliable(), pki_)); });
         steps.push_back([&] { sec_lock.push_back(doblab_lockstep(false, false, pki_)); });
@@ -299,6 +301,7 @@ class Bench {
              {"lockstep", lockstep_json(sec_lock)},
              {"baseline", lockstep_baseline_json(sec_base)}};
     result_["security"] = sec;
+    lock["monitor_dashboard_client"] = lockstep_json(dash);  // the monitor serving a connected page
     json rts = json::array();
     for (int hz : plan_.rates_hz) rts.push_back(realtime_json(hz, rt[hz], per[hz]));
     base["periodic"] = json::array();
@@ -310,6 +313,7 @@ class Bench {
     const double r_nomon = median_at(nomon, "/steps_per_second");
     const double r_mon = median_at(mon, "/steps_per_second");
     const double r_nomon_rel = median_at(nomon_rel, "/steps_per_second");
+    const double r_dash = median_at(dash, "/steps_per_second");
     const double r_rel = median_at(rel, "/exchanges_per_second");
     const double r_be = median_at(be, "/exchanges_per_second");
     json ratios{{"lockstep_vs_reliable", num_or_null(ratio(r_nomon, r_rel))},
@@ -322,7 +326,10 @@ class Bench {
                  num_or_null(ratio(median_at(sec_lock, "/steps_per_second"),
                                    median_at(sec_base, "/exchanges_per_second")))},
                 {"monitor_cost", num_or_null(std::isfinite(ratio(r_mon, r_nomon)) ? 1.0 - ratio(r_mon, r_nomon)
-                                                                                  : std::nan(""))}};
+                                                                                  : std::nan(""))},
+                {"dashboard_vs_monitor", num_or_null(ratio(r_dash, r_mon))},
+                {"dashboard_cost", num_or_null(std::isfinite(ratio(r_dash, r_mon)) ? 1.0 - ratio(r_dash, r_mon)
+                                                                                   : std::nan(""))}};
     for (const auto& r : rts) {
       const std::string hz = std::to_string(r["rate_hz"].get<int>());
       ratios["realtime_" + hz + "hz_p99_vs_baseline"] = r["ratios"]["p99"];
@@ -436,7 +443,8 @@ class Bench {
 
   // ---- doblab: the real launcher
   json doblab_run(const std::string& tag, std::vector<std::string> sets, bool monitor, double duration,
-                  double run_bound) {
+                  double run_bound, const std::vector<std::string>& extra = {},
+                  const std::function<json(const std::string& launcher_log)>& while_running = {}) {
     const std::string dir = fresh_dir(tag);
     const std::string out = dir + "/run";
     std::vector<std::string> args{"run", config_, "--out", out, "--set",
@@ -453,8 +461,13 @@ class Bench {
     args.push_back("15");
     args.push_back("--timeout");
     args.push_back(std::to_string(run_bound));
+    args.insert(args.end(), extra.begin(), extra.end());
     const Spawned p = spawn_process(doblab_, args, dir + "/launcher.log", dir + "/launcher.log");
+    json beside;  // what `while_running` measured next to the run (the dashboard client)
+    std::thread side;
+    if (while_running) side = std::thread([&] { beside = while_running(dir + "/launcher.log"); });
     const Finished f = wait_process(p, run_bound + 15);
+    if (side.joinable()) side.join();
     json j;
     if (f.ok()) {
       if (monitor) {
@@ -485,6 +498,7 @@ class Bench {
     r["steps_per_second"] = j["plant"].value("steps_per_second", 0.0);
     r["loop_seconds"] = j["plant"].value("loop_seconds", 0.0);
     r["plant"] = j["plant"];
+    if (!beside.is_null()) r["beside"] = beside;
     if (j.contains("timing")) r["timing"] = j["timing"];
     if (j.contains("controller")) r["controller"] = j["controller"];
     if (r["diverged"].get<bool>()) error("doblab " + tag + ": the loop diverged (figures cover fewer samples)");
@@ -505,6 +519,20 @@ class Bench {
     return doblab_run(std::string(pki.empty() ? "" : "secure-") + (monitor ? "lockstep-monitor" : "lockstep") +
                           (reliable_qos ? "-reliable" : ""),
                       sets, monitor, plan_.lockstep_duration, bound);
+  }
+
+  // The monitor serves the live page (--dashboard 0) and one client reads the stream throughout.
+  json doblab_lockstep_dashboard() {
+    const double bound = 30.0 + 2e-3 * static_cast<double>(lockstep_samples());
+    std::atomic<bool> never{false};
+    json r = doblab_run("lockstep-dashboard", {"mode=lockstep"}, true, plan_.lockstep_duration, bound,
+                        {"--dashboard", "0"}, [&](const std::string& log) {
+                          return bench::watch_dashboard(log, bound + 10, never).json();
+                        });
+    if (r.contains("beside") && !r["beside"].value("connected", false)) {
+      error("doblab lockstep-dashboard: the page client did not connect: " + r["beside"].value("error", ""));
+    }
+    return r;
   }
 
   json doblab_realtime(int hz) {
@@ -609,6 +637,8 @@ class Bench {
     add("monitor cost (1 - with/without)", ratios["monitor_cost"], "<= 0.10", le(ratios["monitor_cost"], 0.10));
     add("secure lockstep rate / secure ping-pong rate", ratios["secure_lockstep_vs_secure_pingpong"], ">= 0.9",
         ge(ratios["secure_lockstep_vs_secure_pingpong"], 0.9));
+    add("dashboard cost (1 - with a page client/monitor alone)", ratios["dashboard_cost"], "<= 0.05",
+        le(ratios["dashboard_cost"], 0.05));
     for (const auto& r : rts) {
       const int hz = r["rate_hz"].get<int>();
       const std::string k = std::to_string(hz / 1000) + " kHz";
@@ -789,6 +819,13 @@ std::string markdown_table(const json& j) {
       << " | unsecured: " << fmt(lk["no_monitor"]["steps_per_second"], "%.0f") << " | "
       << fmt(j["ratios"]["secure_lockstep_vs_lockstep"], "%.2f") << " | (the cost of security) | |\n";
   }
+  o << "| lockstep rate, monitor serving a connected dashboard client (cost vs monitor alone) | "
+    << fmt(lk["monitor_dashboard_client"]["steps_per_second"], "%.0f") << " | monitor alone: "
+    << fmt(lk["monitor"]["steps_per_second"], "%.0f") << " | cost "
+    << fmt(j["ratios"]["dashboard_cost"].is_number() ? json(100.0 * j["ratios"]["dashboard_cost"].get<double>())
+                                                     : json(nullptr),
+           "%.1f %%")
+    << " | <= 5 % | " << met(t, "dashboard cost (1 - with a page client/monitor alone)") << " |\n";
   for (const auto& r : rt) {
     const int hz = r["rate_hz"].get<int>();
     const std::string k = std::to_string(hz / 1000) + " kHz";

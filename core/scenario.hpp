@@ -128,6 +128,7 @@ struct Scenario {
   NetworkParams network;
   RealtimeParams realtime;
   std::string output_dir = "runs";
+  int output_precision = 17;  // significant digits in the CSV files (17 = round-trip exact)
   std::string about;          // one line: what the scenario shows (scenario library)
   FaultTimeline faults;       // `faults:` (DESIGN.md §8)
   Expectations expect;        // `expect:` (DESIGN.md §8, core/expectations.hpp)

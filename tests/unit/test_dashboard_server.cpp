@@ -27,16 +27,14 @@ double now_s() {
 double produce(LiveFeed& feed, std::int64_t k0, std::int64_t n) {
   const double t0 = now_s();
   for (std::int64_t k = k0; k < k0 + n; ++k) {
-    ControllerPoint c;
-    c.k = k;
-    c.q_ref = 1.0;
-    feed.push_controller(c);
-    PlantPoint p;
+    FeedSample p;
     p.k = k;
+    p.q_ref = 1.0;
     p.t = 1e-4 * static_cast<double>(k);
     p.q = 1e-6 * static_cast<double>(k);
     p.latency_us = 60.0;
-    feed.push_plant(p);
+    p.has_controller = true;
+    feed.push(p);
   }
   return static_cast<double>(n) / (now_s() - t0);
 }
@@ -221,7 +219,7 @@ TEST(DashboardServer, StalledClientIsDroppedWhileTheProducerKeepsItsRate) {
   const auto s = feed.stats();
   EXPECT_EQ(s.clients_dropped, 1);
   EXPECT_EQ(s.clients, 1);  // the reader is still there
-  EXPECT_EQ(s.plant_pushed + s.controller_pushed + s.overflow, 2 * k);  // every push returned
+  EXPECT_EQ(s.samples_pushed + s.overflow, k);  // every push returned
   const std::int64_t before = read_bytes.load();
   produce(feed, k, 1000);
   for (int i = 0; i < 100 && read_bytes.load() == before; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -235,7 +233,7 @@ TEST(DashboardServer, StalledClientIsDroppedWhileTheProducerKeepsItsRate) {
   std::printf("producer: %.3g samples/s with a reading client, %.3g with a stalled one too (ratio %.2f); "
               "feed overflow %lld of %lld records (the feed drains at its tick, the producer here runs unpaced)\n",
               with_reader, with_stalled, with_stalled / with_reader, static_cast<long long>(s.overflow),
-              static_cast<long long>(2 * k));
+              static_cast<long long>(k));
   RecordProperty("producer_rate_reading_client", std::to_string(with_reader));
   RecordProperty("producer_rate_stalled_client", std::to_string(with_stalled));
 }
@@ -247,8 +245,17 @@ TEST(DashboardServer, LiveDashboardServesMetaWithPredictionThenTheEnd) {
   ASSERT_EQ(url.rfind("http://127.0.0.1:", 0), 0u) << url;
   const int port = std::stoi(url.substr(17));
   for (std::int64_t k = 0; k < 100; ++k) {
-    dash.feed().push_controller({k, 1.0, 2.0, 0.1, 0});
-    dash.feed().push_plant({k, 1e-4 * static_cast<double>(k), 0.01 * static_cast<double>(k), 2.0, 0.0, 50.0, 0});
+    FeedSample p;
+    p.k = k;
+    p.t = 1e-4 * static_cast<double>(k);
+    p.q_ref = 1.0;
+    p.q = 0.01 * static_cast<double>(k);
+    p.current = 2.0;
+    p.current_applied = 2.0;
+    p.tau_dis = 0.0;
+    p.tau_hat = 0.1;
+    p.latency_us = 50.0;
+    dash.feed().push(p);
   }
   std::thread ender([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
