@@ -99,7 +99,7 @@ CommandOutcome PlantLoop::command(std::int64_t k, double current) {
 }
 
 void PlantLoop::abandon_awaited() {
-  if (!expected_.empty()) expected_.erase(expected_.begin());
+  if (const auto k = awaited_command()) expected_.erase(*k);
 }
 
 void PlantLoop::command_now(std::int64_t k, double current, double fraction) {
@@ -107,10 +107,12 @@ void PlantLoop::command_now(std::int64_t k, double current, double fraction) {
 }
 
 std::optional<std::int64_t> PlantLoop::awaited_command() const {
-  if (expected_.empty()) return std::nullopt;
-  const auto& [k, delay] = *expected_.begin();
-  // Due in the interval [t_k', t_k'+1) with k' = k + ⌊δ⌋.
-  if (k + static_cast<std::int64_t>(std::floor(delay)) <= k_) return k;
+  // Command k is due in the interval [t_k', t_k'+1) with k' = k + ⌊δ_k⌋. Delays differ per
+  // sample (jitter, a delay window ending): a later k may be due before an earlier one, so every
+  // expected command is looked at, not only the lowest k (at most the loop delay's count).
+  for (const auto& [k, delay] : expected_) {
+    if (k + static_cast<std::int64_t>(std::floor(delay)) <= k_) return k;
+  }
   return std::nullopt;
 }
 

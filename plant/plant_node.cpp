@@ -133,14 +133,18 @@ class PlantNode : public runtime::EventSink {
     telemetry_.add(p);
   }
 
-  // The session's progress goes out from its own (non-realtime) thread every 2 ms: the loop
-  // only stores k. The launcher times --kill faults from it.
+  // The session's progress goes out from its own (non-realtime) thread: the loop only stores k.
+  // The launcher times --kill plant@T and realtime faults from it.
   void report_progress() { progress_k_.store(engine_.k(), std::memory_order_relaxed); }
   void start_progress_thread() {
-    progress_thread_ = std::thread([this] {
+    // Realtime: every 2 ms (the launcher times realtime faults from it). Lockstep: every 20 ms —
+    // process faults are held for exactly, and each announcement carries the whole scenario
+    // text (every 2 ms it cost the loop more than half its rate on two cores).
+    const auto progress_period = std::chrono::milliseconds(s_.mode == TimingMode::realtime ? 2 : 20);
+    progress_thread_ = std::thread([this, progress_period] {
       while (!progress_stop_.load()) {
         announcer_->progress(progress_k_.load(std::memory_order_relaxed));
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        std::this_thread::sleep_for(progress_period);
       }
     });
   }
