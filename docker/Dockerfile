@@ -12,7 +12,7 @@ RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       cmake g++ make pkg-config fastddsgen \
       libfastrtps-dev libfastcdr-dev libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
-      libgtest-dev libbenchmark-dev libcpp-httplib-dev npm \
+      libgtest-dev libbenchmark-dev libcpp-httplib-dev libssl-dev npm \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # What the build reads, nothing else: a change elsewhere (docs, docker/, scripts) keeps the
@@ -30,7 +30,7 @@ COPY tests tests
 COPY config config
 COPY dashboard dashboard
 COPY web web
-COPY scripts/*.py scripts/
+COPY scripts/*.py scripts/make-pki.sh scripts/
 # Two jobs: the image builds on machines where other work shares the cores.
 # UPLOT_DIR: uPlot's dist files staged in the context by the builder (scripts/docker-test.sh
 # stages the host build's, from the same lock file); empty = `npm ci` inside the build.
@@ -42,7 +42,7 @@ RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DDOBLAB_UPLOT_DIR=${UPLOT_D
 FROM ${BASE_IMAGE}
 ENV DEBIAN_FRONTEND=noninteractive
 RUN apt-get update \
- && apt-get install -y --no-install-recommends libfastrtps2.9 libfastcdr1 libyaml-cpp0.7 libcpp-httplib0.11 \
+ && apt-get install -y --no-install-recommends libfastrtps2.9 libfastcdr1 libyaml-cpp0.7 libcpp-httplib0.11 libssl3 openssl \
  && apt-get clean \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/doblab /opt/doblab
