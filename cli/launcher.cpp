@@ -201,11 +201,7 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
         break;
       case ProcessAction::restart_cold:
       case ProcessAction::restart_warm:
-        break;
-    }
-    if (st.action == ProcessAction::restart_cold || st.action == ProcessAction::restart_warm) {
-      d["error"] = "doblab-" + st.node + " is still running";
-      return d;
+        break;  // restart() handles these
     }
     if (!ok) d["error"] = "no confirmation from waitpid within 5 s";
     return d;

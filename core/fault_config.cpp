@@ -141,15 +141,15 @@ void check_process_order(const Scenario& s, const std::vector<MapReader>& reader
   for (const Fault& f : faults) {
     const MapReader& m = readers[f.index];
     const char* key = is_window(f.kind) ? "from" : "at";
+    FaultTimeline earlier;  // the faults before this one in time (and file order at equal k)
+    for (const Fault& g : faults) {
+      if (g.index != f.index && (g.k_from < f.k_from || (g.k_from == f.k_from && g.index < f.index))) {
+        earlier.faults.push_back(g);
+      }
+    }
     switch (f.kind) {
       case FaultKind::controller_crash:
       case FaultKind::monitor_crash: {
-        FaultTimeline earlier;  // the faults before this one in time (and file order at equal k)
-        for (const Fault& g : faults) {
-          if (g.index != f.index && (g.k_from < f.k_from || (g.k_from == f.k_from && g.index < f.index))) {
-            earlier.faults.push_back(g);
-          }
-        }
         const bool up = f.kind == FaultKind::controller_crash ? earlier.controller_up(f.k_from) : earlier.monitor_up(f.k_from);
         if (!up) m.fail(key, std::string("a time when the ") + (f.kind == FaultKind::controller_crash ? "controller" : "monitor") +
                                  " is running (it is already down or frozen then)");
@@ -157,12 +157,6 @@ void check_process_order(const Scenario& s, const std::vector<MapReader>& reader
       }
       case FaultKind::controller_restart:
       case FaultKind::monitor_restart: {
-        FaultTimeline earlier;
-        for (const Fault& g : faults) {
-          if (g.index != f.index && (g.k_from < f.k_from || (g.k_from == f.k_from && g.index < f.index))) {
-            earlier.faults.push_back(g);
-          }
-        }
         const bool ctl = f.kind == FaultKind::controller_restart;
         bool down = false;  // a crash of this node before it and no restart in between
         for (const Fault& g : earlier.faults) {

@@ -121,7 +121,10 @@ std::int64_t wait_bound(const Scenario& s) {
 MonitorEngine::MonitorEngine(const Scenario& s, std::string run_id, std::string digest, RowSink& sink)
     : s_(s), run_id_(std::move(run_id)), digest_(std::move(digest)), sink_(sink), join_(batch_patience(s), wait_bound(s)) {}
 
-void MonitorEngine::telemetry(std::uint32_t axis, const std::vector<TelemetryRecord>& batch, bool trusted) {
+// One batch of records: trusted sender, right axis, every k inside [0, samples); the rest is
+// counted by reason and never joined.
+template <class Record, class K, class Add>
+void MonitorEngine::admit(std::uint32_t axis, const std::vector<Record>& batch, bool trusted, K k_of, Add add) {
   if (!trusted) {
     ++foreign_;
     return;
@@ -131,32 +134,24 @@ void MonitorEngine::telemetry(std::uint32_t axis, const std::vector<TelemetryRec
     return;
   }
   const std::int64_t n = s_.samples();
-  for (const auto& p : batch) {
-    if (p.plant.k < 0 || p.plant.k >= n) {
+  for (const auto& r : batch) {
+    const std::int64_t k = k_of(r);
+    if (k < 0 || k >= n) {
       reject("horizon");
       continue;
     }
-    join_.plant(p);
+    add(r);
   }
 }
 
+void MonitorEngine::telemetry(std::uint32_t axis, const std::vector<TelemetryRecord>& batch, bool trusted) {
+  admit(axis, batch, trusted, [](const TelemetryRecord& p) { return p.plant.k; },
+        [this](const TelemetryRecord& p) { join_.plant(p); });
+}
+
 void MonitorEngine::controller_status(std::uint32_t axis, const std::vector<ControllerRecord>& batch, bool trusted) {
-  if (!trusted) {
-    ++foreign_;
-    return;
-  }
-  if (axis != kAxis) {
-    reject("axis");
-    return;
-  }
-  const std::int64_t n = s_.samples();
-  for (const auto& c : batch) {
-    if (c.k < 0 || c.k >= n) {
-      reject("horizon");
-      continue;
-    }
-    join_.controller(c);
-  }
+  admit(axis, batch, trusted, [](const ControllerRecord& c) { return c.k; },
+        [this](const ControllerRecord& c) { join_.controller(c); });
 }
 
 bool MonitorEngine::event(const EventRecord& e, const std::string& writer_role) {

@@ -151,6 +151,8 @@ class MonitorEngine {
 
  private:
   void reject(const std::string& reason) { ++rejected_[reason]; }
+  template <class Record, class K, class Add>
+  void admit(std::uint32_t axis, const std::vector<Record>& batch, bool trusted, K k_of, Add add);
   void account(const JoinedSample& j);
 
   const Scenario& s_;
