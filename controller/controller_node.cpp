@@ -14,6 +14,7 @@
 
 #include "core/link_model.hpp"
 #include "core/regular_file.hpp"
+#include "core/runtime/background_batcher.hpp"
 #include "core/runtime/controller_engine.hpp"
 #include "transport/arrival_inbox.hpp"
 #include "transport/node_main.hpp"
@@ -51,7 +52,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         checkpoint_w_(s.faults.has_warm_restart()
                           ? std::make_unique<CheckpointWriter>(dds_, kCheckpointTopic, checkpoint_writer_qos())
                           : nullptr),
-        status_(status_w_, runtime::kAxis, s.network.telemetry_batch),
+        status_(s.network.telemetry_batch, group_writer<msg::ControllerStatus, runtime::ControllerRecord>(status_w_, runtime::kAxis)),
         plants_(dds_, "plant", id_.run_id, id_.digest),
         event_plants_(dds_, "plant", id_.run_id, id_.digest),
         engine_(s, *this),
@@ -203,17 +204,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     cmd_.stamp_ns(r.command.stamp_ns);
     command_w_.write(cmd_);
     if (checkpoint_w_ && r.kind == runtime::ControllerReply::answer) publish_checkpoint();
-    if (r.kind != runtime::ControllerReply::answer) return;
-    msg::ControllerSample rec;
-    rec.k(r.record.k);
-    rec.q_ref(r.record.out.q_ref);
-    rec.qdd_des(r.record.out.qdd_des);
-    rec.tau_hat(r.record.out.tau_hat);
-    rec.current(r.record.out.current);
-    rec.compute_ns(r.record.compute_ns);
-    rec.period_error_ns(r.record.period_error_ns);
-    rec.flags(r.record.flags);
-    status_.add(rec);
+    if (r.kind == runtime::ControllerReply::answer) status_.push(r.record);  // written on its own thread
   }
 
   // Delay line (realtime): held states are released at arrival + drawn delay, in order.
@@ -248,10 +239,11 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   void finish() {
     state_r_.get()->set_listener(nullptr);
     std::lock_guard<std::mutex> lock(step_mutex_);
-    status_.flush();
+    status_.stop();
     status_w_.wait_acknowledged(std::chrono::seconds(5));
     json detail = engine_.end_record();
     detail["status_published"] = status_.published();
+    detail["status_stalls"] = status_.stalls();
     detail["foreign_events"] = foreign_events_;
     detail["inbox_overflow"] = inbox_.overflow();
     detail["run_id"] = runtime::run_id_text(id_.run_id);
@@ -285,7 +277,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   EventReader event_r_;
   std::unique_ptr<CheckpointWriter> checkpoint_w_;  // only with a warm restart in the timeline
   msg::Checkpoint checkpoint_;
-  Batcher<msg::ControllerStatus, msg::ControllerSample, StatusWriter> status_;
+  runtime::BackgroundBatcher<runtime::ControllerRecord> status_;
   TrustedWriters plants_;        // states (listener thread, under step_mutex_)
   TrustedWriters event_plants_;  // events (main thread)
   std::mutex step_mutex_;

@@ -15,6 +15,7 @@
 
 #include "core/link_model.hpp"
 #include "core/recent_window.hpp"
+#include "core/runtime/background_batcher.hpp"
 #include "core/runtime/plant_engine.hpp"
 #include "transport/arrival_inbox.hpp"
 #include "transport/fault_hold.hpp"
@@ -42,7 +43,7 @@ class PlantNode : public runtime::EventSink {
         telemetry_w_(dds_, kTelemetryTopic, record_writer_qos(s)),
         event_w_(dds_, kEventTopic, event_writer_qos(s)),
         faults_(dds_, s, id_),
-        telemetry_(telemetry_w_, runtime::kAxis, s.network.telemetry_batch),
+        telemetry_(s.network.telemetry_batch, group_writer<msg::Telemetry, runtime::TelemetryRecord>(telemetry_w_, runtime::kAxis)),
         controllers_(dds_, "controller", id_.run_id, id_.digest),
         engine_(s, *this, s.mode == TimingMode::lockstep) {}
 
@@ -117,21 +118,8 @@ class PlantNode : public runtime::EventSink {
     state_w_.write(st_);
   }
 
-  void add_telemetry(const runtime::TelemetryRecord& r) {
-    msg::PlantSample p;
-    p.k(r.plant.k);
-    p.t(r.plant.t);
-    p.q(r.plant.q);
-    p.qdot(r.plant.qdot);
-    p.q_meas(r.plant.q_meas);
-    p.v_meas(r.plant.v_meas);
-    p.current_applied(r.plant.current_applied);
-    p.tau_dis(r.plant.tau_dis);
-    p.command_latency_ns(r.command_latency_ns);
-    p.period_error_ns(r.period_error_ns);
-    p.flags(r.flags);
-    telemetry_.add(p);
-  }
+  // The record leaves on the batcher's thread (serialised and written there, not in the loop).
+  void add_telemetry(const runtime::TelemetryRecord& r) { telemetry_.push(r); }
 
   // The session's progress goes out from its own (non-realtime) thread: the loop only stores k.
   // The launcher times --kill plant@T and realtime faults from it.
@@ -343,10 +331,11 @@ class PlantNode : public runtime::EventSink {
   void finish() {
     report_progress();
     stop_progress_thread();
-    telemetry_.flush();
+    telemetry_.stop();
     json detail = engine_.end_record();
     detail["samples"] = telemetry_.published();
     detail["telemetry_published"] = telemetry_.published();
+    detail["telemetry_stalls"] = telemetry_.stalls();
     detail["states_resent"] = states_resent_;
     detail["inbox_overflow"] = inbox_.overflow();
     detail["loop_seconds"] = loop_seconds_;
@@ -373,7 +362,7 @@ class PlantNode : public runtime::EventSink {
   TelemetryWriter telemetry_w_;
   EventWriter event_w_;
   FaultHold faults_;
-  Batcher<msg::Telemetry, msg::PlantSample, TelemetryWriter> telemetry_;
+  runtime::BackgroundBatcher<runtime::TelemetryRecord> telemetry_;
   TrustedWriters controllers_;
   runtime::PlantEngine engine_;
   std::optional<SessionAnnouncer> announcer_;

@@ -10,13 +10,12 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <array>
 #include <atomic>
 #include <cstdint>
-#include <memory>
 #include <mutex>
 #include <vector>
 
+#include "core/spsc_ring.hpp"
 #include "transport/clock.hpp"
 #include "transport/participant.hpp"
 
@@ -32,34 +31,24 @@ class ArrivalInbox : public eprosima::fastdds::dds::DataReaderListener {
     GuidPrefix writer{};
   };
 
-  ArrivalInbox() : ring_(new std::array<Arrival, kCapacity>()) {}
+  ArrivalInbox() : ring_(kCapacity) {}
 
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
     std::lock_guard<std::mutex> producers(producer_mutex_);
     eprosima::fastdds::dds::SampleInfo info;
     while (r->take_next_sample(&scratch_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      const std::int64_t now = monotonic_ns();
-      const std::size_t tail = tail_.load(std::memory_order_relaxed);
-      if (tail - head_.load(std::memory_order_acquire) >= kCapacity) {
-        overflow_.fetch_add(1, std::memory_order_relaxed);
-        continue;
-      }
-      Arrival& slot = (*ring_)[tail % kCapacity];
-      slot.sample = scratch_;
-      slot.at_ns = now;
-      slot.writer = writer_prefix(info);
-      tail_.store(tail + 1, std::memory_order_release);
+      arrival_.at_ns = monotonic_ns();
+      arrival_.sample = scratch_;
+      arrival_.writer = writer_prefix(info);
+      if (!ring_.push(arrival_)) overflow_.fetch_add(1, std::memory_order_relaxed);
     }
   }
 
   // Replaces `out` with everything that arrived since the last call (single consumer).
   void take_all(std::vector<Arrival>& out) {
     out.clear();
-    std::size_t head = head_.load(std::memory_order_relaxed);
-    const std::size_t tail = tail_.load(std::memory_order_acquire);
-    for (; head != tail; ++head) out.push_back((*ring_)[head % kCapacity]);
-    head_.store(head, std::memory_order_release);
+    ring_.drain([&out](const Arrival& a) { out.push_back(a); });
   }
 
   std::int64_t overflow() const { return overflow_.load(std::memory_order_relaxed); }
@@ -67,9 +56,8 @@ class ArrivalInbox : public eprosima::fastdds::dds::DataReaderListener {
  private:
   std::mutex producer_mutex_;
   T scratch_;
-  std::unique_ptr<std::array<Arrival, kCapacity>> ring_;
-  std::atomic<std::size_t> head_{0};
-  std::atomic<std::size_t> tail_{0};
+  Arrival arrival_;
+  SpscRing<Arrival> ring_;
   std::atomic<std::int64_t> overflow_{0};
 };
 

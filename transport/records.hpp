@@ -1,11 +1,16 @@
-// Helpers for the record topics (telemetry, controller_status, event): batching and events.
+// Helpers for the record topics (telemetry, controller_status, event): wire form and events.
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "doblab.h"
 #include "doblabPubSubTypes.h"
+#include "core/runtime/controller_engine.hpp"
+#include "core/runtime/plant_engine.hpp"
 #include "transport/clock.hpp"
 #include "transport/endpoint.hpp"
 
@@ -38,30 +43,49 @@ inline void publish_event(EventWriter& w, std::uint32_t axis, const std::string&
   w.write(e);
 }
 
-// Collects per-sample records and publishes them `batch` at a time.
-template <class Message, class Sample, class W>
-class Batcher {
- public:
-  Batcher(W& writer, std::uint32_t axis, int batch) : writer_(writer), batch_(batch) { msg_.axis(axis); }
-  void add(const Sample& s) {
-    if (msg_.samples().empty()) msg_.k(s.k());
-    msg_.samples().push_back(s);
-    if (static_cast<int>(msg_.samples().size()) >= batch_) flush();
-  }
-  void flush() {
-    if (msg_.samples().empty()) return;
-    msg_.stamp_ns(monotonic_ns());
-    writer_.write(msg_);
-    published_ += static_cast<std::int64_t>(msg_.samples().size());
-    msg_.samples().clear();
-  }
-  std::int64_t published() const { return published_; }
+// The wire form of the per-sample records (docs/topics.md).
+inline msg::PlantSample to_sample(const runtime::TelemetryRecord& r) {
+  msg::PlantSample p;
+  p.k(r.plant.k);
+  p.t(r.plant.t);
+  p.q(r.plant.q);
+  p.qdot(r.plant.qdot);
+  p.q_meas(r.plant.q_meas);
+  p.v_meas(r.plant.v_meas);
+  p.current_applied(r.plant.current_applied);
+  p.tau_dis(r.plant.tau_dis);
+  p.command_latency_ns(r.command_latency_ns);
+  p.period_error_ns(r.period_error_ns);
+  p.flags(r.flags);
+  return p;
+}
 
- private:
-  W& writer_;
-  int batch_;
-  Message msg_;
-  std::int64_t published_ = 0;
-};
+inline msg::ControllerSample to_sample(const runtime::ControllerRecord& r) {
+  msg::ControllerSample c;
+  c.k(r.k);
+  c.q_ref(r.out.q_ref);
+  c.qdd_des(r.out.qdd_des);
+  c.tau_hat(r.out.tau_hat);
+  c.current(r.out.current);
+  c.compute_ns(r.compute_ns);
+  c.period_error_ns(r.period_error_ns);
+  c.flags(r.flags);
+  return c;
+}
+
+// The publish step of a runtime::BackgroundBatcher (its thread): one Message per group of
+// records, stamped when it is written, k = its first sample's.
+template <class Message, class Record, class W>
+std::function<void(const std::vector<Record>&)> group_writer(W& writer, std::uint32_t axis) {
+  auto m = std::make_shared<Message>();
+  m->axis(axis);
+  return [&writer, m](const std::vector<Record>& group) {
+    m->samples().clear();
+    for (const Record& r : group) m->samples().push_back(to_sample(r));
+    m->k(m->samples().front().k());
+    m->stamp_ns(monotonic_ns());
+    writer.write(*m);
+  };
+}
 
 }  // namespace doblab::transport
