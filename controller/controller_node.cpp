@@ -9,10 +9,9 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <queue>
 #include <thread>
 
-#include "core/link_model.hpp"
+#include "core/delay_line.hpp"
 #include "core/regular_file.hpp"
 #include "core/runtime/background_batcher.hpp"
 #include "core/runtime/controller_engine.hpp"
@@ -39,10 +38,9 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         s_(s),
         id_(SessionIdentity::of(s, session_run_id(o, s))),
         scheduling_(realtime_scheduling_json(s, "doblab-controller")),
-        ts_ns_(std::llround(s.sample_time * 1e9)),
-        state_link_(LinkModel::of(s, FaultPath::state)),
+        state_line_(s, FaultPath::state),
         delayed_(s.mode == TimingMode::realtime &&
-                 (s.network.state_delay.nominal_samples() > 0.0 || state_link_.impaired())),
+                 (s.network.state_delay.nominal_samples() > 0.0 || state_line_.impaired())),
         dds_(s.network.domain, s.network.profile, o.standby ? "doblab-controller-standby" : "doblab-controller",
              runtime::encode_tag(id_.tag("controller")), id_.partition(), credentials(s.network.security, "controller")),
         command_w_(dds_, kCommandTopic, command_writer_qos(s, o.standby)),
@@ -214,24 +212,18 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
       for (const auto& a : batch_) {
         std::lock_guard<std::mutex> lock(step_mutex_);
         engine_.count_received();
-        const LinkDecision d = state_link_.next(a.sample.k());
-        if (d.lost) {
+        if (!state_line_.admit(a.sample.k(), {a.sample, plants_.trusted(a.writer)}, a.at_ns)) {
           engine_.count_lost_by_model();
-          continue;
         }
-        held_.push({a.at_ns + std::llround(d.delay_samples * static_cast<double>(ts_ns_)), a.sample,
-                    plants_.trusted(a.writer)});
       }
       const std::int64_t now = monotonic_ns();
-      if (!held_.empty() && (flush || held_.top().release_ns <= now)) {
-        const Held h = held_.top();
-        held_.pop();
+      if (state_line_.pop_due(now + 1, held_, flush)) {
         std::lock_guard<std::mutex> lock(step_mutex_);
-        handle(h.st, h.trusted, h.release_ns);
+        handle(held_.sample.st, held_.sample.trusted, held_.release_ns);
         continue;
       }
       if (flush || now >= until_ns) return;
-      const std::int64_t next = held_.empty() ? now + 200'000 : std::min(held_.top().release_ns, now + 200'000);
+      const std::int64_t next = std::min(state_line_.next_release().value_or(now + 200'000), now + 200'000);
       sleep_until_ns(std::min(next, until_ns));
     }
   }
@@ -253,23 +245,20 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     std::cerr << "doblab-controller: done: " << detail.dump() << "\n";
   }
 
-  struct Held {
-    std::int64_t release_ns;
+  struct Received {
     msg::State st;
-    bool trusted;
-    bool operator<(const Held& o) const { return release_ns > o.release_ns; }  // min-heap
+    bool trusted = false;
   };
 
   const NodeOptions& opt_;
   const Scenario& s_;
   SessionIdentity id_;
   nlohmann::json scheduling_;  // before dds_: DDS threads (our listener) inherit the policy
-  std::int64_t ts_ns_;
-  LinkModel state_link_;
+  DelayLine<Received> state_line_;
   bool delayed_;
   ArrivalInbox<msg::State> inbox_;
   std::vector<ArrivalInbox<msg::State>::Arrival> batch_;
-  std::priority_queue<Held> held_;
+  DelayLine<Received>::Held held_;
   Participant dds_;
   CommandWriter command_w_;
   StatusWriter status_w_;

@@ -27,8 +27,8 @@ PlantLoop::PlantLoop(const Scenario& s)
       plant_(with_load_pulses(s.plant, s.faults, s.sample_time), s.sample_time),
       sensor_(s.plant.sensor),
       sensor_faults_(s.faults, s.plant.sensor.seed),
-      state_link_(LinkModel::of(s, FaultPath::state)),
-      command_link_(LinkModel::of(s, FaultPath::command)),
+      state_line_(s, FaultPath::state),
+      command_line_(s, FaultPath::command),
       state_(plant_.initial_state()) {
   pieces_.reserve(4);
   for (const Fault& f : s.faults.faults) {
@@ -75,8 +75,8 @@ Measurement PlantLoop::sample() {
 }
 
 SampleFate PlantLoop::fate() {
-  const LinkDecision s = state_link_.next();
-  const LinkDecision c = command_link_.next();
+  const LinkDecision s = state_line_.fate(k_);
+  const LinkDecision c = command_line_.fate(k_);
   const bool answered = controller_answers(k_);
   SampleFate f{!s.lost, answered, !s.lost && answered && !c.lost, s.delay_samples + c.delay_samples};
   if (f.command_delivered) {

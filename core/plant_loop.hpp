@@ -4,7 +4,7 @@
 //   fate():     seeded link decisions for state k and for the command answering it (lockstep)
 //   command():  command k received; it takes effect at t_k + δ (δ from fate())
 //   advance():  integrate [t_k, t_{k+1}) with the ZoH pieces due in it, then k ← k + 1
-// The plant-side faults of the timeline (DESIGN.md §8) act here: link windows (link_model.hpp),
+// The plant-side faults of the timeline (DESIGN.md §8) act here: link windows (delay_line.hpp),
 // sensor faults (sensor_faults.hpp), load pulses (two load steps at t_from and t_to), plant
 // parameter changes from their sample on, and the controller's down intervals (no answer).
 #pragma once
@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "core/command_timeline.hpp"
-#include "core/link_model.hpp"
+#include "core/delay_line.hpp"
 #include "core/scenario.hpp"
 #include "core/sensor.hpp"
 #include "core/sensor_faults.hpp"
@@ -89,8 +89,8 @@ class PlantLoop {
   ServoPlant plant_;
   Sensor sensor_;
   SensorFaults sensor_faults_;
-  LinkModel state_link_;
-  LinkModel command_link_;
+  DelayLine<> state_line_;    // simulated-time policy: δ enters the ZoH
+  DelayLine<> command_line_;
   CommandTimeline timeline_;
   PlantState state_;
   PlantRecord record_;

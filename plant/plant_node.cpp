@@ -13,10 +13,11 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "core/link_model.hpp"
+#include "core/delay_line.hpp"
 #include "core/recent_window.hpp"
 #include "core/runtime/background_batcher.hpp"
 #include "core/runtime/plant_engine.hpp"
+#include "core/runtime/takeover_watch.hpp"
 #include "transport/arrival_inbox.hpp"
 #include "transport/fault_hold.hpp"
 #include "transport/node_main.hpp"
@@ -47,8 +48,6 @@ class PlantNode : public runtime::EventSink {
         controllers_(dds_, "controller", id_.run_id, id_.digest),
         engine_(s, *this, s.mode == TimingMode::lockstep) {}
 
-  ~PlantNode() override { stop_progress_thread(); }
-
   void event(const std::string& kind, std::int64_t k, const std::string& detail) override {
     publish_event(event_w_, runtime::kAxis, "plant", kind, k, detail);
   }
@@ -63,7 +62,7 @@ class PlantNode : public runtime::EventSink {
     std::cerr << "doblab-plant: session " << runtime::run_id_text(id_.run_id) << " (" << s_.name << ", digest "
               << id_.digest << ")\n";
     if (!match()) return 3;
-    start_progress_thread();
+    announcer_->start_progress(std::chrono::milliseconds(s_.mode == TimingMode::realtime ? 2 : 20));
     event("mode", 0, json{{"mode", to_string(s_.mode)}, {"samples", s_.samples()},
                           {"run_id", runtime::run_id_text(id_.run_id)}}.dump());
     const std::int64_t t0 = monotonic_ns();
@@ -121,25 +120,10 @@ class PlantNode : public runtime::EventSink {
   // The record leaves on the batcher's thread (serialised and written there, not in the loop).
   void add_telemetry(const runtime::TelemetryRecord& r) { telemetry_.push(r); }
 
-  // The session's progress goes out from its own (non-realtime) thread: the loop only stores k.
-  // The launcher times --kill plant@T and realtime faults from it.
-  void report_progress() { progress_k_.store(engine_.k(), std::memory_order_relaxed); }
-  void start_progress_thread() {
-    // Realtime: every 2 ms (the launcher times realtime faults from it). Lockstep: every 20 ms —
-    // process faults are held for exactly, and each announcement carries the whole scenario
-    // text (every 2 ms it cost the loop more than half its rate on two cores).
-    const auto progress_period = std::chrono::milliseconds(s_.mode == TimingMode::realtime ? 2 : 20);
-    progress_thread_ = std::thread([this, progress_period] {
-      while (!progress_stop_.load()) {
-        announcer_->progress(progress_k_.load(std::memory_order_relaxed));
-        std::this_thread::sleep_for(progress_period);
-      }
-    });
-  }
-  void stop_progress_thread() {
-    progress_stop_ = true;
-    if (progress_thread_.joinable()) progress_thread_.join();
-  }
+  // The session's progress goes out from the announcer's thread: the loop only stores k.
+  // Realtime every 2 ms (the launcher times realtime faults from it); lockstep every 20 ms
+  // (process faults are held for exactly, and each announcement carries the whole scenario).
+  void report_progress() { announcer_->set_k(engine_.k()); }
 
   // Peer presence as DDS reports it; edges become events.
   bool controller_alive() {
@@ -165,63 +149,31 @@ class PlantNode : public runtime::EventSink {
     }
   }
 
-  // The participant whose commands the plant applies; a change is a takeover (hot standby:
-  // the ownership of doblab/command moved), reported with the gap it left.
+  // Hot standby: the participant whose commands are applied changed (ownership moved).
   void note_commander(const GuidPrefix& p) {
-    // Before 10 commands from one participant the ownership is still settling (start-up).
-    if (commander_ && *commander_ != p && commander_count_ >= 10) {
-      event("takeover", engine_.k(),
-            json{{"t", engine_.t()}, {"gap_samples", engine_.stats().longest_gap},
-                 {"gap_from_k", engine_.stats().longest_gap_from}}.dump());
-      std::cerr << "doblab-plant: takeover: another controller's commands from t=" << engine_.t() << " s\n";
-    }
-    commander_count_ = commander_ && *commander_ == p ? commander_count_ + 1 : 1;
-    commander_ = p;
+    if (!commanders_.applied_from(p)) return;
+    event("takeover", engine_.k(),
+          json{{"t", engine_.t()}, {"gap_samples", engine_.stats().longest_gap},
+               {"gap_from_k", engine_.stats().longest_gap_from}}.dump());
+    std::cerr << "doblab-plant: takeover: another controller's commands from t=" << engine_.t() << " s\n";
   }
 
-  // Lockstep process faults: hold simulated time at the step's sample until the launcher has
-  // executed it, then until the restarted or resumed node's readers are matched again (a state
-  // published before that would be lost to it). False: the launcher is gone or a stop signal.
+  // Lockstep process faults (transport/fault_hold.hpp): simulated time holds at this sample.
   bool hold_for_process_faults() {
-    while (const ProcessStep* p = faults_.due(engine_.k())) {
-      const ProcessStep step = *p;
-      std::vector<GuidPrefix> before;
-      dds_.peers().members(step.node, id_.run_id, id_.digest, before, /*alive_only=*/false);
-      report_progress();
-      event("fault_hold", engine_.k(),
-            json{{"step", faults_.next_index()}, {"fault", step.fault}, {"action", to_string(step.action)},
-                 {"node", step.node}, {"t", engine_.t()}}.dump());
-      if (!faults_.wait_done([this] { return stop_requested(); })) return false;
-      const bool restarted = step.action == ProcessAction::restart_cold || step.action == ProcessAction::restart_warm;
-      if (restarted || step.action == ProcessAction::resume) {
-        if (!wait_rejoined(step.node, restarted ? before : std::vector<GuidPrefix>{})) return false;
-      }
-    }
-    return true;
+    report_progress();
+    return faults_.hold_at(engine_.k(), hold_hooks_);
   }
-
-  // The node's new participant (not one of `old`) is alive and subscribed to what the plant
-  // publishes for it.
-  bool wait_rejoined(const std::string& node, const std::vector<GuidPrefix>& old) {
-    std::vector<GuidPrefix> alive, fresh;
-    while (!stop_requested()) {
-      dds_.peers().members(node, id_.run_id, id_.digest, alive);
-      fresh.clear();
-      for (const auto& p : alive) {
-        if (std::find(old.begin(), old.end(), p) == old.end()) fresh.push_back(p);
-      }
-      const bool ready = !fresh.empty() && (node == "controller" ? state_w_.matched_with(fresh)
-                                                                 : telemetry_w_.matched_with(fresh)) &&
-                         event_w_.matched_with(fresh);
-      if (ready) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));  // its writers match ours too
-        return true;
-      }
-      if (!faults_.launcher_present()) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return false;
-  }
+  const FaultHold::Hooks hold_hooks_{
+      [this](const ProcessStep& step, std::size_t index) {
+        event("fault_hold", engine_.k(),
+              json{{"step", index}, {"fault", step.fault}, {"action", to_string(step.action)}, {"node", step.node},
+                   {"t", engine_.t()}}.dump());
+      },
+      [this](const std::string& node, const std::vector<GuidPrefix>& fresh) {
+        return (node == "controller" ? state_w_.matched_with(fresh) : telemetry_w_.matched_with(fresh)) &&
+               event_w_.matched_with(fresh);
+      },
+      [] { return stop_requested(); }};
 
   // ---- lockstep ----
   int run_lockstep() {
@@ -230,7 +182,6 @@ class PlantNode : public runtime::EventSink {
     const bool resend = s_.network.lockstep_qos == LockstepQos::best_effort || s_.controller.standby;
     const std::int64_t lost_pace_ns = std::max<std::int64_t>(1'000'000, std::llround(s_.sample_time * 1e9));
     while (!engine_.finished() && !stop_requested()) {
-      report_progress();
       if (!hold_for_process_faults()) {
         if (stop_requested()) break;
         std::cerr << "doblab-plant: the launcher executing the fault timeline is gone (DDS): stopping at t="
@@ -280,7 +231,8 @@ class PlantNode : public runtime::EventSink {
   // ---- realtime ----
   int run_realtime() {
     const std::int64_t ts_ns = std::llround(s_.sample_time * 1e9);
-    LinkModel command_link = LinkModel::of(s_, FaultPath::command);
+    DelayLine<runtime::PlantEngine::Arrival> command_line(s_, FaultPath::command);
+    DelayLine<runtime::PlantEngine::Arrival>::Held due;
     std::vector<runtime::PlantEngine::Arrival> pending;
     pending.reserve(256);
     std::vector<Inbox::Arrival> batch;
@@ -297,13 +249,18 @@ class PlantNode : public runtime::EventSink {
         // Interval j−1 = [deadline_{j−1}, deadline_j): the commands effective in it.
         inbox_.take_all(batch);
         for (const Inbox::Arrival& a : batch) {
-          const LinkDecision d = command_link.next(a.sample.k());
-          if (d.lost) continue;
           const msg::Command& c = a.sample;
           const bool trusted = controllers_.trusted(a.writer);
-          if (trusted) note_commander(a.writer);
-          pending.push_back({{c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()}, trusted,
-                             a.at_ns + std::llround(d.delay_samples * static_cast<double>(ts_ns))});
+          if (command_line.admit(c.k(), {{c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()}, trusted, 0},
+                                 a.at_ns) &&
+              trusted) {
+            note_commander(a.writer);
+          }
+        }
+        // The commands effective before the interval's end, at arrival + the injected delay.
+        while (command_line.pop_due(deadline, due)) {
+          due.sample.effective_ns = due.release_ns;
+          pending.push_back(due.sample);
         }
         last_record_ = engine_.apply_realtime(pending, last_deadline, deadline, ts_ns);
         have_record = true;
@@ -329,8 +286,7 @@ class PlantNode : public runtime::EventSink {
   }
 
   void finish() {
-    report_progress();
-    stop_progress_thread();
+    announcer_->stop_progress();
     telemetry_.stop();
     json detail = engine_.end_record();
     detail["samples"] = telemetry_.published();
@@ -369,12 +325,8 @@ class PlantNode : public runtime::EventSink {
   msg::State st_;
   RecentWindow<msg::State> recent_states_;  // for resends (best-effort lockstep)
   std::int64_t states_resent_ = 0;
-  std::atomic<std::int64_t> progress_k_{0};
-  std::atomic<bool> progress_stop_{false};
-  std::thread progress_thread_;
   bool controller_alive_ = true;
-  std::optional<GuidPrefix> commander_;
-  std::int64_t commander_count_ = 0;
+  runtime::TakeoverWatch<GuidPrefix> commanders_;
   runtime::TelemetryRecord last_record_;
   double loop_seconds_ = 0.0;
 };

@@ -1,11 +1,14 @@
 #include "transport/fault_hold.hpp"
 
 #include <nlohmann/json.hpp>
+#include <thread>
 
 namespace doblab::transport {
 
 FaultHold::FaultHold(Participant& p, const Scenario& s, const SessionIdentity& id)
-    : steps_(s.faults.process_steps()),
+    : p_(p),
+      id_(id),
+      steps_(s.faults.process_steps()),
       event_r_(p, kEventTopic, event_reader_qos(s)),
       launchers_(p, "launcher", id.run_id, id.digest) {}
 
@@ -38,5 +41,40 @@ bool FaultHold::wait_done(const std::function<bool()>& stop) {
 }
 
 bool FaultHold::launcher_present() { return launchers_.any_alive(); }
+
+bool FaultHold::hold_at(std::int64_t k, const Hooks& h) {
+  while (const ProcessStep* due_step = due(k)) {
+    const ProcessStep step = *due_step;
+    std::vector<GuidPrefix> before;
+    p_.peers().members(step.node, id_.run_id, id_.digest, before, /*alive_only=*/false);
+    h.announce(step, next_);
+    if (!wait_done(h.stop)) return false;
+    const bool restarted = step.action == ProcessAction::restart_cold || step.action == ProcessAction::restart_warm;
+    if ((restarted || step.action == ProcessAction::resume) &&
+        !wait_rejoined(step.node, restarted ? before : std::vector<GuidPrefix>{}, h)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The node's new participant (not one of `old`) is alive and subscribed.
+bool FaultHold::wait_rejoined(const std::string& node, const std::vector<GuidPrefix>& old, const Hooks& h) {
+  std::vector<GuidPrefix> alive, fresh;
+  while (!h.stop()) {
+    p_.peers().members(node, id_.run_id, id_.digest, alive);
+    fresh.clear();
+    for (const auto& p : alive) {
+      if (std::find(old.begin(), old.end(), p) == old.end()) fresh.push_back(p);
+    }
+    if (!fresh.empty() && h.subscribed(node, fresh)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));  // its writers match ours too
+      return true;
+    }
+    if (!launcher_present()) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
 
 }  // namespace doblab::transport

@@ -6,8 +6,10 @@
 // says the launcher is gone — then the run cannot go on deterministically and the plant stops.
 #pragma once
 
+#include <algorithm>
 #include <functional>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "core/fault_timeline.hpp"
@@ -20,6 +22,21 @@ namespace doblab::transport {
 class FaultHold {
  public:
   FaultHold(Participant& p, const Scenario& s, const SessionIdentity& id);
+
+  // What the plant does while it holds: publish the `fault_hold` event of a step (`step` = its
+  // index), tell whether a node's new participant(s) `fresh` subscribed to what the plant
+  // publishes for it, and whether to give up (a stop signal).
+  struct Hooks {
+    std::function<void(const ProcessStep&, std::size_t step)> announce;
+    std::function<bool(const std::string& node, const std::vector<GuidPrefix>& fresh)> subscribed;
+    std::function<bool()> stop;
+  };
+  // Lockstep: holds simulated time at sample k while steps are due at k: each is announced, then
+  // the launcher's fault_done is awaited, then (restart, resume) the node's new participant and
+  // its subscriptions — a state published before that would be lost to it. False: the launcher
+  // is gone, or stop().
+  bool hold_at(std::int64_t k, const Hooks& h);
+
   bool any() const { return !steps_.empty(); }
   // The next step if it is due at sample k.
   const ProcessStep* due(std::int64_t k) const;
@@ -31,6 +48,9 @@ class FaultHold {
 
  private:
   void take_done();
+  bool wait_rejoined(const std::string& node, const std::vector<GuidPrefix>& old, const Hooks& h);
+  Participant& p_;
+  const SessionIdentity& id_;
   std::vector<ProcessStep> steps_;
   std::size_t next_ = 0;
   EventReader event_r_;

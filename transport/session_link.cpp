@@ -1,5 +1,7 @@
 #include "transport/session_link.hpp"
 
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -48,6 +50,22 @@ void SessionAnnouncer::progress(std::int64_t k, const char* state) {
   msg_.k(k);
   msg_.state(state);
   writer_.write(msg_);
+}
+
+void SessionAnnouncer::start_progress(std::chrono::milliseconds period) {
+  thread_ = std::thread([this, period] {
+    sched_param normal{};  // a realtime plant's threads start SCHED_FIFO; this one must not
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+    while (!stop_.load()) {
+      progress(k_.load(std::memory_order_relaxed));
+      std::this_thread::sleep_for(period);
+    }
+  });
+}
+
+void SessionAnnouncer::stop_progress() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
 }
 
 std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait) {

@@ -3,6 +3,10 @@
 // (exit 2 naming the first differing key otherwise) and then joins the run's partition.
 #pragma once
 
+#include <atomic>
+#include <chrono>
+#include <thread>
+
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -33,12 +37,21 @@ struct SessionIdentity {
 class SessionAnnouncer {
  public:
   SessionAnnouncer(Participant& p, const Scenario& s, const SessionIdentity& id);
-  // Republishes the announcement with the plant's progress (cheap: call at most every ~10 ms).
+  ~SessionAnnouncer() { stop_progress(); }
+  // Republishes the announcement with the plant's progress.
   void progress(std::int64_t k, const char* state = "running");
+  // The progress from a thread of its own (normal priority) every `period`: the loop only
+  // stores k (set_k, an atomic store). The launcher times realtime faults and --kill from it.
+  void start_progress(std::chrono::milliseconds period);
+  void set_k(std::int64_t k) { k_.store(k, std::memory_order_relaxed); }
+  void stop_progress();
 
  private:
   SessionWriter writer_;
   msg::Session msg_;
+  std::atomic<std::int64_t> k_{0};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
 };
 
 // The live sessions announced on the domain, read for up to `wait` (several plants: several).
