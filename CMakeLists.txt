@@ -117,6 +117,33 @@ if(DOBLAB_INTEGRATION_SRC)
                        PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
+# ---- an outside client of another DDS vendor (tests/cyclone, issue 8): Cyclone DDS C types
+# generated from the same IDL by idlc; built when Cyclone is installed (scripts/install-deps.sh) ----
+find_package(CycloneDDS 0.10 QUIET)
+find_program(IDLC idlc)
+if(CycloneDDS_FOUND AND IDLC)
+  enable_language(C)
+  set(CYCLONE_OUT ${CMAKE_BINARY_DIR}/cyclone)  # apart from fastddsgen's doblab.h
+  add_custom_command(
+    OUTPUT ${CYCLONE_OUT}/doblab.c ${CYCLONE_OUT}/doblab.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CYCLONE_OUT}
+    COMMAND ${IDLC} -o ${CYCLONE_OUT} ${IDL_SRC}
+    DEPENDS ${IDL_SRC}
+    COMMENT "idlc: generating the Cyclone DDS C types of doblab.idl"
+    VERBATIM)
+  add_executable(doblab-outsider tests/cyclone/doblab_outsider.c ${CYCLONE_OUT}/doblab.c)
+  target_include_directories(doblab-outsider SYSTEM PRIVATE ${CYCLONE_OUT})
+  target_link_libraries(doblab-outsider PRIVATE CycloneDDS::ddsc m)
+  set_target_properties(doblab-outsider PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
+  target_compile_options(doblab-outsider PRIVATE ${DOBLAB_WARNINGS})
+  if(TARGET integration_tests)
+    add_dependencies(integration_tests doblab-outsider)
+    target_compile_definitions(integration_tests PRIVATE DOBLAB_HAVE_CYCLONE=1)
+  endif()
+else()
+  message(STATUS "Cyclone DDS (cyclonedds-dev, cyclonedds-tools) not found: doblab-outsider is not built")
+endif()
+
 # ---- bare Fast DDS baseline for `doblab bench` ----
 file(GLOB DOBLAB_PINGPONG_SRC CONFIGURE_DEPENDS bench/pingpong/*.cpp)
 if(DOBLAB_PINGPONG_SRC)
