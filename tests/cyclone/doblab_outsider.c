@@ -16,6 +16,7 @@
  * multicast, unicast peers); without it this program refuses to start, because Cyclone's
  * defaults multicast on every interface. Every wait is bounded by --seconds.
  * Exit: 0 done, 1 no session seen in time or a DDS call failed, 2 bad arguments. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include <dds/dds.h>
 #include <errno.h>
 #include <inttypes.h>
