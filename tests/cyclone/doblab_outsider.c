@@ -475,9 +475,15 @@ static int forge_mode(dds_entity_t domain_pp, int domain, long flood, const char
     forge_command(&f, 0, k + 1, 0.5);
     dds_sleepfor(DDS_MSECS(5));
   }
-  /* The flood: invalid commands (k = -1 or far ahead, NaN, wrong axes). */
+  /* The flood: invalid commands (k = -1 or far ahead, NaN, wrong axes). Its span in the real
+   * loop's k and in wall time is reported, to compare the loop inside and outside it. */
+  follow_real_states(&f);
+  const int64_t flood_from_k = f.latest_k, flood_t0 = now_ns();
   for (long i = 0; i < flood && !g_stop && now_ns() < deadline; ++i)
     forge_command(&f, (uint32_t)(i % 3), (i % 2) ? -1 : f.latest_k + 7, (i % 2) ? 1.0 : NAN);
+  const double flood_ms = (double)(now_ns() - flood_t0) / 1e6;
+  follow_real_states(&f);
+  const int64_t flood_to_k = f.latest_k;
   forge_event(&f, "plant", "end", "{\"samples\": 2}");
   /* Let the reliable events reach the readers (bounded) before the participant goes. */
   const dds_return_t acked = dds_wait_for_acks(f.event, DDS_SECS(2));
@@ -487,9 +493,11 @@ static int forge_mode(dds_entity_t domain_pp, int domain, long flood, const char
   json_str(stdout, s.mode);
   printf(",\"copied_tag\":%s,\"matched\":{\"state\":%d,\"command\":%d,\"event\":%d},"
          "\"written\":{\"state\":%ld,\"command\":%ld,\"event\":%ld},\"failed\":%ld,\"real_states_seen\":%ld,"
-         "\"latest_k\":%" PRId64 ",\"events_acked\":%s}\n",
+         "\"latest_k\":%" PRId64 ",\"flood\":{\"from_k\":%" PRId64 ",\"to_k\":%" PRId64 ",\"ms\":%.1f},"
+         "\"events_acked\":%s}\n",
          copy_tag ? "true" : "false", m_state, m_command, m_event, f.written_state, f.written_command, f.written_event,
-         f.failed, f.real_states_seen, f.latest_k, acked == DDS_RETCODE_OK ? "true" : "false");
+         f.failed, f.real_states_seen, f.latest_k, flood_from_k, flood_to_k, flood_ms,
+         acked == DDS_RETCODE_OK ? "true" : "false");
   if (pp != domain_pp) dds_delete(pp);
   return 0;
 }
