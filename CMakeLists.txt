@@ -91,6 +91,7 @@ include(GoogleTest)
 file(GLOB DOBLAB_UNIT_SRC CONFIGURE_DEPENDS tests/unit/*.cpp)
 add_executable(unit_tests ${DOBLAB_UNIT_SRC})
 target_link_libraries(unit_tests PRIVATE doblab_core GTest::gtest_main)
+target_sources(unit_tests PRIVATE cli/shm_cleanup.cpp)  # the launcher's shm cleanup, tested alone
 target_compile_options(unit_tests PRIVATE ${DOBLAB_WARNINGS})
 target_compile_definitions(unit_tests PRIVATE DOBLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                               DOBLAB_BIN_DIR="${CMAKE_BINARY_DIR}")

@@ -1,4 +1,5 @@
 #include "cli/launcher.hpp"
+#include "cli/shm_cleanup.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -40,18 +41,6 @@ struct Child {
 
 // The nodes are the launcher's siblings, installed or in the build tree.
 std::string bin_dir() { return doblab::bin_dir().string(); }
-
-// Removes Fast DDS shared-memory segments that no live process uses (left by killed nodes).
-void clean_shared_memory() {
-  const pid_t pid = spawn_process("/usr/bin/fastdds", {"shm", "clean"}, "/dev/null", "/dev/null");
-  for (int i = 0; i < 500; ++i) {
-    int st = 0;
-    if (waitpid(pid, &st, WNOHANG) == pid) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, nullptr, 0);
-}
 
 // One launcher per run directory: an exclusive lock held for the launcher's lifetime.
 void lock_run_dir(const std::string& dir) {
@@ -149,6 +138,18 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
   if (has(r.nodes, "controller") && s.controller.standby) start("standby", {"--standby"}, "standby.log");
   if (has(r.nodes, "plant")) start("plant", {}, "plant.log");
 
+  // Our nodes' Fast DDS shared-memory files, recorded while they live, removed after they end
+  // (a killed node leaves them): nobody else's (shm_cleanup.hpp).
+  ShmOwnership shm;
+  auto t_observed = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  auto observe_shm = [&] {
+    std::vector<pid_t> pids;
+    for (const auto& c : children) {
+      if (c.running) pids.push_back(c.outcome.pid);
+    }
+    shm.observe(pids);
+    t_observed = std::chrono::steady_clock::now();
+  };
   // The process faults of the timeline (DESIGN.md §8): executed here for the nodes started
   // here, in lockstep when the plant holds for them, in realtime when its progress reaches them.
   const std::vector<ProcessStep> steps = s.faults.process_steps();
@@ -182,6 +183,7 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     bool ok = false;
     switch (st.action) {
       case ProcessAction::kill:
+        observe_shm();
         c->stopped_by_us = true;
         c->outcome.killed_by_fault = true;
         ::kill(pid, SIGKILL);
@@ -292,7 +294,7 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     }
   };
   auto any_running = [&] { return std::any_of(children.begin(), children.end(), [](const Child& c) { return c.running; }); };
-  bool stopping = false, killed_any = false;
+  bool stopping = false;
   std::chrono::steady_clock::time_point stop_deadline;
   while (any_running()) {
     int status = 0;
@@ -323,22 +325,23 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
         stop_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
       }
     } else if (std::chrono::steady_clock::now() > stop_deadline) {
+      observe_shm();
       stop_all(SIGKILL);
-      killed_any = true;
       stop_deadline = std::chrono::steady_clock::now() + std::chrono::hours(1);
     }
+    if (std::chrono::steady_clock::now() - t_observed > std::chrono::milliseconds(100)) observe_shm();
     const std::int64_t progress_k = link.poll();
     run_due_steps(progress_k);
     const double sim_time = static_cast<double>(progress_k) * s.sample_time;
     for (std::size_t i = 0; i < r.kills.size(); ++i) {
       if (kill_done[i] || sim_time < r.kills[i].time) continue;
       kill_done[i] = true;
+      observe_shm();
       for (auto& c : children) {
         if (c.outcome.name != r.kills[i].node || !c.running) continue;
         c.stopped_by_us = true;
         c.outcome.killed_by_fault = true;
         kill(c.outcome.pid, SIGKILL);
-        killed_any = true;
         std::cout << "doblab run: fault injected: killed doblab-" << c.outcome.name << " (pid " << c.outcome.pid
                   << ") at t=" << sim_time << " s\n";
         std::ofstream(r.dir + "/launcher.jsonl", std::ios::app)
@@ -353,8 +356,13 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     std::this_thread::sleep_for(std::chrono::microseconds(pending ? 300 : 5000));
   }
   link.poll();
-  if (killed_any || std::any_of(children.begin(), children.end(), [](const Child& c) { return c.outcome.killed_by_fault; })) {
-    clean_shared_memory();
+  for (const auto& c : children) {
+    const std::vector<std::string> removed = shm.clean(c.outcome.pid);
+    if (removed.empty()) continue;
+    std::cout << "doblab run: removed " << removed.size() << " shared-memory files left by doblab-" << c.outcome.name
+              << " (pid " << c.outcome.pid << "):";
+    for (const auto& f : removed) std::cout << " " << f;
+    std::cout << "\n";
   }
   for (const auto& c : children) result.nodes.push_back(c.outcome);
   result.plant_end = link.plant_end();

@@ -1,6 +1,5 @@
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
@@ -23,6 +22,22 @@ static const char* kSimulateHelp =
     "DIR/run.json.\n"
     "DIR defaults to <output.dir>/<name>-simulate.\n";
 
+namespace {
+// events.jsonl lines (runtime/event_log.hpp's format) straight into the checked temporary file.
+class FileEventLog : public runtime::EventSink {
+ public:
+  FileEventLog(AtomicFile& out, std::string source) : out_(out), source_(std::move(source)) {}
+  void event(const std::string& kind, std::int64_t k, const std::string& detail) override {
+    out_.write(runtime::event_line(k, 0, source_, kind, detail).dump());
+    out_.write("\n");
+  }
+
+ private:
+  AtomicFile& out_;
+  std::string source_;
+};
+}  // namespace
+
 int cmd_simulate(const Args& args) {
   const ScenarioArgs a = parse_scenario_args(args);
   if (a.help) {
@@ -32,17 +47,25 @@ int cmd_simulate(const Args& args) {
   const Scenario s = load_scenario(a.config, a.overrides);
   const std::string dir = a.out.value_or(s.output_dir + "/" + s.name + "-simulate");
   std::filesystem::create_directories(dir);
-  std::ostringstream event_lines;  // written with the other outputs, all or nothing
-  runtime::EventLog plant_events(event_lines, "plant"), controller_events(event_lines, "controller");
-  const SimulationResult r = simulate(s, true, &plant_events, &controller_events);
-  const auto rows = trajectory_rows(r);
-  const Summary sum = summarize(s, rows, r.diverged, r.t_diverge);
-  write_run_trajectory(dir, rows, s);  // trajectory.csv at output.precision + its columns sidecar
-  {
-    AtomicFile events(dir + "/events.jsonl");
-    events.write(event_lines.str());
-    events.commit();
-  }
+  // Rows are written and measured as the run makes them (O(1) memory per sample); every file
+  // goes to a temporary name and appears only when the whole run has been written (all or
+  // nothing: a failure leaves no partial output).
+  TrajectoryCsvWriter csv(dir + "/trajectory.csv", s.output_precision);
+  AtomicFile events(dir + "/events.jsonl");
+  FileEventLog plant_events(events, "plant"), controller_events(events, "controller");
+  RunMetrics metrics(s);
+  const SimulationResult r = simulate_streaming(
+      s,
+      [&](const SampleRecord& rec) {
+        const TrajectoryRow row = trajectory_row(rec);
+        csv.append(row);
+        metrics.add(row);
+      },
+      &plant_events, &controller_events);
+  const Summary sum = metrics.summary(r.diverged, r.t_diverge);
+  csv.commit();
+  write_json(dir + "/trajectory.columns.json", trajectory_columns_json(s.output_precision));
+  events.commit();
   nlohmann::json j = summary_json(sum);
   j["command"] = "simulate";
   j["scenario"] = scenario_json(s);

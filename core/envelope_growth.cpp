@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace doblab {
@@ -15,21 +16,32 @@ std::int64_t envelope_window(double pole_angle, std::size_t n) {
 }
 
 EnvelopeGrowth envelope_growth(const std::vector<double>& e, std::int64_t window, std::size_t usable) {
-  EnvelopeGrowth g;
-  g.window = window;
   usable = std::min(usable, e.size());
-  if (window < 1) return g;
+  if (window < 1) {
+    EnvelopeGrowth g;
+    g.window = window;
+    return g;
+  }
   const std::size_t w = static_cast<std::size_t>(window);
   const std::size_t count = usable / w;
-  if (count < 3) return g;
   std::vector<double> env(count);
-  double top = 0.0;
   for (std::size_t i = 0; i < count; ++i) {
     double m = 0.0;
     for (std::size_t k = i * w; k < (i + 1) * w; ++k) m = std::max(m, std::abs(e[k]));
     env[i] = m;
-    top = std::max(top, m);
   }
+  return fit_envelopes(env, window);
+}
+
+EnvelopeGrowth fit_envelopes(const std::vector<double>& env, std::int64_t window) {
+  EnvelopeGrowth g;
+  g.window = window;
+  if (window < 1) return g;
+  const std::size_t w = static_cast<std::size_t>(window);
+  const std::size_t count = env.size();
+  if (count < 3) return g;
+  double top = 0.0;
+  for (double m : env) top = std::max(top, m);
   if (!(top > 0.0)) {
     g.rate = -std::numeric_limits<double>::infinity();
     g.classification = "decaying";
@@ -70,6 +82,46 @@ EnvelopeGrowth envelope_growth(const std::vector<double>& e, std::int64_t window
   const double change = rate * static_cast<double>(g.fit_last - g.fit_first);
   g.classification = hit_floor || change < -0.05 ? "decaying" : change > 0.05 ? "growing" : "sustained";
   return g;
+}
+
+void EnvelopeTracker::add(double error) {
+  const double a = std::abs(error);
+  ++n_;
+  if (!windowed_) {
+    if (raw_.size() < kRawSamples) {
+      raw_.push_back(a);
+      return;
+    }
+    // raw buffer full: fix the window and keep only window maxima from here on
+    w_ = envelope_window(angle_, raw_.size());
+    for (std::size_t i = 0; i < raw_.size(); ++i) {
+      open_max_ = std::max(open_max_, raw_[i]);
+      if (++open_n_ == w_) {
+        env_.push_back(open_max_);
+        open_max_ = 0.0;
+        open_n_ = 0;
+      }
+    }
+    std::vector<double>().swap(raw_);
+    windowed_ = true;
+  }
+  open_max_ = std::max(open_max_, a);
+  if (++open_n_ < w_) return;
+  env_.push_back(open_max_);
+  open_max_ = 0.0;
+  open_n_ = 0;
+  if (env_.size() < kMaxWindows) return;
+  // merge pairs: windows of 2·w_ (kMaxWindows is even, so the open window starts a pair)
+  for (std::size_t i = 0; i < env_.size() / 2; ++i) env_[i] = std::max(env_[2 * i], env_[2 * i + 1]);
+  env_.resize(env_.size() / 2);
+  w_ *= 2;
+}
+
+std::int64_t EnvelopeTracker::window() const { return windowed_ ? w_ : envelope_window(angle_, n_); }
+
+EnvelopeGrowth EnvelopeTracker::result() const {
+  if (windowed_) return fit_envelopes(env_, w_);
+  return envelope_growth(raw_, envelope_window(angle_, n_), n_);
 }
 
 }  // namespace doblab

@@ -30,9 +30,40 @@ struct EnvelopeGrowth {
 
 // `usable` = number of leading samples that belong to the linear loop (the rest is ignored).
 EnvelopeGrowth envelope_growth(const std::vector<double>& error, std::int64_t window, std::size_t usable);
+// The fit above from the window maxima E_i (windows of `window` samples) alone.
+EnvelopeGrowth fit_envelopes(const std::vector<double>& env, std::int64_t window);
 
 // A window of about two periods of the predicted dominant oscillation (pole angle φ, rad per
 // sample), at least 8 samples, at most n/12.
 std::int64_t envelope_window(double pole_angle, std::size_t n);
+
+// The same observation fed one sample at a time in bounded memory (a run of any length):
+//   the first kRawSamples |e| are kept, so while n ≤ kRawSamples the result is exactly
+//   envelope_growth(e, envelope_window(φ, n), n);
+//   beyond, the window is fixed at envelope_window(φ, kRawSamples) — the same as for any longer n
+//   when 2 periods ≤ kRawSamples/12 (or without a period: 64) — and only the window maxima are
+//   kept; at kMaxWindows of them adjacent pairs merge (max of maxes: exactly the envelope of
+//   windows twice as long), so memory stays ≤ 8·(kRawSamples + kMaxWindows) bytes.
+class EnvelopeTracker {
+ public:
+  static constexpr std::size_t kRawSamples = std::size_t{1} << 16;
+  static constexpr std::size_t kMaxWindows = std::size_t{1} << 16;
+
+  explicit EnvelopeTracker(double pole_angle) : angle_(pole_angle) {}
+  void add(double error);  // the next sample of the linear loop
+  std::size_t samples() const { return n_; }
+  std::int64_t window() const;  // the window result() fits with
+  EnvelopeGrowth result() const;
+
+ private:
+  double angle_;
+  std::size_t n_ = 0;
+  std::vector<double> raw_;  // |e| while n ≤ kRawSamples
+  bool windowed_ = false;
+  std::int64_t w_ = 0;       // window of env_ once windowed_
+  std::vector<double> env_;  // complete windows' maxima
+  double open_max_ = 0.0;    // the window being filled
+  std::int64_t open_n_ = 0;
+};
 
 }  // namespace doblab

@@ -102,8 +102,17 @@ Observation observe_run(const Scenario& s, const std::string& dir) {
   if (!fs::is_regular_file(tp)) {
     o.trajectory_error = "no trajectory.csv";
   } else {
+    // every window's statistic in one pass over the file (the trajectory is never held)
     try {
-      o.rows = read_trajectory_csv(tp);
+      std::vector<WindowStatistic> stats;
+      for (const WindowExpectation& w : s.expect.windows) {
+        const auto k_of = [&](double t) { return static_cast<std::int64_t>(std::llround(t / s.sample_time)); };
+        stats.emplace_back(w.signal, w.stat, k_of(w.from), w.to ? k_of(*w.to) : s.samples());
+      }
+      for_each_trajectory_row(tp, [&stats](const TrajectoryRow& r) {
+        for (auto& st : stats) st.add(r);
+      });
+      for (const auto& st : stats) o.window_values.push_back(st.value());
     } catch (const std::exception& e) {
       o.trajectory_error = e.what();
     }
@@ -121,30 +130,40 @@ Observation observe_run(const Scenario& s, const std::string& dir) {
   return o;
 }
 
+WindowStatistic::WindowStatistic(std::string signal, std::string stat, std::int64_t k_from, std::int64_t k_to)
+    : signal_(std::move(signal)), stat_(std::move(stat)), k_from_(k_from), k_to_(k_to) {
+  (void)signal_of(TrajectoryRow{}, signal_);  // unknown names throw here, not at the first row
+}
+
+void WindowStatistic::add(const TrajectoryRow& r) {
+  if (r.k < k_from_ || r.k >= k_to_) return;
+  const double v = signal_of(r, signal_);
+  if (n_ == 0) lo_ = hi_ = v;
+  lo_ = std::min(lo_, v);
+  hi_ = std::max(hi_, v);
+  abs_max_ = std::max(abs_max_, std::abs(v));
+  sum_ += v;
+  sq_ += v * v;
+  last_ = v;
+  ++n_;
+}
+
+std::optional<double> WindowStatistic::value() const {
+  if (n_ == 0) return std::nullopt;
+  if (stat_ == "max_abs") return abs_max_;
+  if (stat_ == "max") return hi_;
+  if (stat_ == "min") return lo_;
+  if (stat_ == "mean") return sum_ / static_cast<double>(n_);
+  if (stat_ == "rms") return std::sqrt(sq_ / static_cast<double>(n_));
+  if (stat_ == "final") return last_;
+  throw std::invalid_argument("unknown statistic " + stat_);
+}
+
 std::optional<double> window_statistic(const std::vector<TrajectoryRow>& rows, const std::string& signal,
                                        const std::string& stat, std::int64_t k_from, std::int64_t k_to) {
-  std::size_t n = 0;
-  double sum = 0.0, sq = 0.0, lo = 0.0, hi = 0.0, abs_max = 0.0, last = 0.0;
-  for (const TrajectoryRow& r : rows) {
-    if (r.k < k_from || r.k >= k_to) continue;
-    const double v = signal_of(r, signal);
-    if (n == 0) lo = hi = v;
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-    abs_max = std::max(abs_max, std::abs(v));
-    sum += v;
-    sq += v * v;
-    last = v;
-    ++n;
-  }
-  if (n == 0) return std::nullopt;
-  if (stat == "max_abs") return abs_max;
-  if (stat == "max") return hi;
-  if (stat == "min") return lo;
-  if (stat == "mean") return sum / static_cast<double>(n);
-  if (stat == "rms") return std::sqrt(sq / static_cast<double>(n));
-  if (stat == "final") return last;
-  throw std::invalid_argument("unknown statistic " + stat);
+  WindowStatistic w(signal, stat, k_from, k_to);
+  for (const TrajectoryRow& r : rows) w.add(r);
+  return w.value();
 }
 
 std::vector<ExpectationResult> evaluate(const Scenario& s, const Observation& o) {
@@ -192,10 +211,13 @@ std::vector<ExpectationResult> evaluate(const Scenario& s, const Observation& o)
     }
     out.push_back(r);
   }
-  for (const WindowExpectation& w : x.windows) {
+  for (std::size_t i = 0; i < x.windows.size(); ++i) {
+    const WindowExpectation& w = x.windows[i];
     ExpectationResult r{window_name(w), bounds_text(w.bounds), "", false};
     const auto k_of = [&](double t) { return static_cast<std::int64_t>(std::llround(t / s.sample_time)); };
-    const auto v = window_statistic(o.rows, w.signal, w.stat, k_of(w.from), w.to ? k_of(*w.to) : s.samples());
+    const auto v = i < o.window_values.size()
+                       ? o.window_values[i]
+                       : window_statistic(o.rows, w.signal, w.stat, k_of(w.from), w.to ? k_of(*w.to) : s.samples());
     if (!o.trajectory_error.empty()) {
       r.observed = "missing: " + o.trajectory_error;
     } else if (!v) {

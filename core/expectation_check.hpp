@@ -17,7 +17,11 @@ namespace doblab {
 struct Observation {
   nlohmann::json summary;                     // summary.json (null when missing)
   std::string summary_error;                  // why it is missing or unreadable
-  std::vector<TrajectoryRow> rows;            // trajectory.csv
+  // The `windows` statistics, in s.expect.windows' order: observe_run() computes them while it
+  // streams trajectory.csv (O(1) memory); when empty, evaluate() computes them from `rows`
+  // (a trajectory already in memory).
+  std::vector<std::optional<double>> window_values;
+  std::vector<TrajectoryRow> rows;
   std::string trajectory_error;
   std::optional<std::map<std::string, std::int64_t>> event_counts;  // events.jsonl lines per kind
   std::string events_error;
@@ -40,8 +44,22 @@ struct ExpectationResult {
 // One result per single check, in the order of core/expectations.hpp.
 std::vector<ExpectationResult> evaluate(const Scenario& s, const Observation& o);
 
-// The statistic `stat` of one trajectory signal over rows with k_from ≤ k < k_to; nullopt when
-// no row falls in the window.
+// The statistic `stat` of one trajectory signal over rows with k_from ≤ k < k_to, fed row by
+// row; value() is nullopt when no row fell in the window.
+class WindowStatistic {
+ public:
+  WindowStatistic(std::string signal, std::string stat, std::int64_t k_from, std::int64_t k_to);
+  void add(const TrajectoryRow& r);
+  std::optional<double> value() const;
+
+ private:
+  std::string signal_, stat_;
+  std::int64_t k_from_, k_to_;
+  std::size_t n_ = 0;
+  double sum_ = 0.0, sq_ = 0.0, lo_ = 0.0, hi_ = 0.0, abs_max_ = 0.0, last_ = 0.0;
+};
+
+// The same over a whole trajectory in memory.
 std::optional<double> window_statistic(const std::vector<TrajectoryRow>& rows, const std::string& signal,
                                        const std::string& stat, std::int64_t k_from, std::int64_t k_to);
 

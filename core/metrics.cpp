@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "core/analysis/analyzer.hpp"
@@ -32,9 +33,11 @@ Percentiles percentiles(std::vector<double> v) {
 
 namespace {
 
-// Observed envelope growth next to the predicted dominant mode (DESIGN.md §6).
-void observe_and_predict(const Scenario& s, const std::vector<TrajectoryRow>& rows, Summary& out) {
-  double angle = 0.0;
+// The prediction of the linear analysis (DESIGN.md §6); `angle` = arg of the dominant pole (0
+// outside the analysis' range: observation only).
+Summary predict(const Scenario& s, double& angle) {
+  Summary out;
+  angle = 0.0;
   try {
     const analysis::LoopParams p = analysis::LoopParams::from(s);
     analysis::check_analysis_range(p);
@@ -49,71 +52,94 @@ void observe_and_predict(const Scenario& s, const std::vector<TrajectoryRow>& ro
   } catch (const std::invalid_argument&) {
     // outside the analysis' range: observation only
   }
-  std::vector<double> e(rows.size());
-  std::size_t usable = rows.size();
-  const auto& limit = s.plant.current_limit;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    e[i] = rows[i].q_ref - rows[i].q;
-    // The linear loop ends at the current limit, and where the engines stop closing the loop:
-    // states or commands beyond the physical bounds are rejected (sample_check.hpp).
-    const auto& w = rows[i];
-    const bool saturated = limit && std::abs(w.current) >= *limit * (1.0 - 1e-12);
-    const bool absurd = std::abs(w.q) > kAbsurdPosition || std::abs(w.qdot) > kAbsurdPosition ||
-                        std::abs(w.v_meas) > kAbsurdPosition || std::abs(w.current) > kAbsurdCurrent;
-    if (usable == rows.size() && (saturated || absurd)) usable = i;
-  }
-  out.observed = envelope_growth(e, envelope_window(angle, usable), usable);
+  return out;
 }
 
 }  // namespace
 
-Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, bool diverged,
-                  std::optional<double> t_diverge) {
+RunMetrics::RunMetrics(const Scenario& s) : s_(s), envelope_(0.0) {
+  last_.k = -1;
+  double angle = 0.0;
+  predicted_ = predict(s, angle);
+  envelope_ = EnvelopeTracker(angle);
+  const auto& ref = s.controller.reference;
+  step_like_ = ref.type == ReferenceType::step || ref.type == ReferenceType::smooth_step;
+  size_ = ref.amplitude - s.plant.initial_position;
+  // Window [t0, first load step after t0): a load step is a disturbance response, not the
+  // reference step's overshoot or settling.
+  load_end_ = std::numeric_limits<double>::infinity();
+  for (const auto& l : s.plant.disturbance.load_steps) {
+    if (l.time > ref.time && l.torque != 0.0) load_end_ = std::min(load_end_, l.time);
+  }
+}
+
+void RunMetrics::add(const TrajectoryRow& r) {
+  ++n_;
+  last_ = r;
+  const double e = r.q_ref - r.q;
+  sq_ += e * e;
+  max_abs_q_ = std::max(max_abs_q_, std::abs(r.q));
+  max_abs_current_ = std::max(max_abs_current_, std::abs(r.current));
+  // The linear loop ends at the current limit, and where the engines stop closing the loop:
+  // states or commands beyond the physical bounds are rejected (sample_check.hpp).
+  if (linear_) {
+    const auto& limit = s_.plant.current_limit;
+    const bool saturated = limit && std::abs(r.current) >= *limit * (1.0 - 1e-12);
+    const bool absurd = std::abs(r.q) > kAbsurdPosition || std::abs(r.qdot) > kAbsurdPosition ||
+                        std::abs(r.v_meas) > kAbsurdPosition || std::abs(r.current) > kAbsurdCurrent;
+    if (saturated || absurd) {
+      linear_ = false;
+    } else {
+      envelope_.add(e);
+    }
+  }
+  if (!step_like_ || size_ == 0.0 || past_window_) return;
+  const auto& ref = s_.controller.reference;
+  if (r.t < ref.time) return;
+  if (r.t >= load_end_) {
+    past_window_ = true;
+    return;
+  }
+  const double sign = size_ > 0 ? 1.0 : -1.0;
+  peak_ = std::max(peak_, sign * (r.q - ref.amplitude));
+  if (std::abs(r.q - ref.amplitude) <= 0.02 * std::abs(size_)) {
+    if (!first_inside_t_) first_inside_t_ = r.t;
+  } else {
+    first_inside_t_.reset();
+  }
+}
+
+Summary RunMetrics::summary(bool diverged, std::optional<double> t_diverge) const {
   Summary out;
   out.diverged = diverged;
   out.t_diverge = t_diverge;
-  out.samples = static_cast<std::int64_t>(rows.size());
-  if (rows.empty()) return out;
-  double sq = 0.0;
-  for (const auto& r : rows) {
-    const double e = r.q_ref - r.q;
-    sq += e * e;
-    out.max_abs_q = std::max(out.max_abs_q, std::abs(r.q));
-    out.max_abs_current = std::max(out.max_abs_current, std::abs(r.current));
-  }
-  out.rms_error = std::sqrt(sq / static_cast<double>(rows.size()));
-  observe_and_predict(s, rows, out);
-  if (analysis::has_linear_faults(s.faults)) out.predicted_segments = analysis::predict_segments(s);
-
-  const auto& ref = s.controller.reference;
-  const bool step_like = ref.type == ReferenceType::step || ref.type == ReferenceType::smooth_step;
-  const double size = ref.amplitude - s.plant.initial_position;
-  if (!step_like || size == 0.0 || diverged) return out;
-  const double sign = size > 0 ? 1.0 : -1.0;
-  const double band = 0.02 * std::abs(size);
-  double peak = 0.0;
-  std::optional<std::size_t> first_inside;
-  // Window [t0, first load step after t0): a load step is a disturbance response, not the
-  // reference step's overshoot or settling.
-  double window_end = rows.back().t + s.sample_time;
-  for (const auto& l : s.plant.disturbance.load_steps) {
-    if (l.time > ref.time && l.torque != 0.0) window_end = std::min(window_end, l.time);
-  }
+  out.samples = n_;
+  if (n_ == 0) return out;
+  out.rms_error = std::sqrt(sq_ / static_cast<double>(n_));
+  out.max_abs_q = max_abs_q_;
+  out.max_abs_current = max_abs_current_;
+  out.observed = envelope_.result();
+  out.predicted_max_pole_modulus = predicted_.predicted_max_pole_modulus;
+  out.predicted_growth_rate = predicted_.predicted_growth_rate;
+  out.predicted_zeta = predicted_.predicted_zeta;
+  out.predicted_omega_n = predicted_.predicted_omega_n;
+  out.predicted_time_constant = predicted_.predicted_time_constant;
+  out.predicted_class = predicted_.predicted_class;
+  if (analysis::has_linear_faults(s_.faults)) out.predicted_segments = analysis::predict_segments(s_);
+  if (!step_like_ || size_ == 0.0 || diverged) return out;
+  const auto& ref = s_.controller.reference;
   out.step_window_start = ref.time;
-  out.step_window_end = window_end;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    if (rows[i].t < ref.time) continue;
-    if (rows[i].t >= window_end) break;
-    peak = std::max(peak, sign * (rows[i].q - ref.amplitude));
-    if (std::abs(rows[i].q - ref.amplitude) <= band) {
-      if (!first_inside) first_inside = i;
-    } else {
-      first_inside.reset();
-    }
-  }
-  out.overshoot_pct = 100.0 * peak / std::abs(size);
-  if (first_inside) out.settling_time_2pct = rows[*first_inside].t - ref.time;
+  out.step_window_end = std::min(last_.t + s_.sample_time, load_end_);
+  out.overshoot_pct = 100.0 * peak_ / std::abs(size_);
+  if (first_inside_t_) out.settling_time_2pct = *first_inside_t_ - ref.time;
   return out;
+}
+
+Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, bool diverged,
+                  std::optional<double> t_diverge) {
+  RunMetrics m(s);
+  for (const auto& r : rows) m.add(r);
+  return m.summary(diverged, t_diverge);
 }
 
 }  // namespace doblab

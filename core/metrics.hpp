@@ -68,6 +68,36 @@ struct Percentiles {
 };
 Percentiles percentiles(std::vector<double> values);
 
+// The metrics of summary.json fed one row at a time (rows in increasing k), in bounded memory:
+// sums and extrema, the step window's peak and last entry into the band, and the envelope
+// observation (EnvelopeTracker: exact up to its kRawSamples, bounded beyond). `simulate` and the
+// monitor both record through it. `s` must outlive it.
+class RunMetrics {
+ public:
+  explicit RunMetrics(const Scenario& s);
+  void add(const TrajectoryRow& r);
+  std::int64_t samples() const { return n_; }
+  const TrajectoryRow& last() const { return last_; }  // the last row added (k = −1: none)
+  Summary summary(bool diverged, std::optional<double> t_diverge) const;
+
+ private:
+  const Scenario& s_;
+  std::int64_t n_ = 0;
+  TrajectoryRow last_;
+  double sq_ = 0.0, max_abs_q_ = 0.0, max_abs_current_ = 0.0;
+  // prediction (scenario only) and the envelope of the linear part of the run
+  Summary predicted_;
+  EnvelopeTracker envelope_;
+  bool linear_ = true;  // no sample has left the linear loop yet
+  // step response over [ref.time, first load step after it)
+  bool step_like_ = false;
+  double size_ = 0.0, load_end_ = 0.0;
+  bool past_window_ = false;
+  double peak_ = 0.0;
+  std::optional<double> first_inside_t_;
+};
+
+// summary.json's metrics of a whole trajectory: RunMetrics fed every row.
 Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, bool diverged,
                   std::optional<double> t_diverge);
 

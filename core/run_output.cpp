@@ -8,25 +8,27 @@
 
 namespace doblab {
 
+TrajectoryRow trajectory_row(const SampleRecord& s) {
+  TrajectoryRow row;
+  row.k = s.plant.k;
+  row.t = s.plant.t;
+  row.q_ref = s.controller.q_ref;
+  row.q = s.plant.q;
+  row.qdot = s.plant.qdot;
+  row.current = s.controller.current;
+  row.current_applied = s.plant.current_applied;
+  row.tau_dis = s.plant.tau_dis;
+  row.tau_dis_hat = s.controller.tau_hat;
+  row.qdd_des = s.controller.qdd_des;
+  row.q_meas = s.plant.q_meas;
+  row.v_meas = s.plant.v_meas;
+  return row;
+}
+
 std::vector<TrajectoryRow> trajectory_rows(const SimulationResult& r) {
   std::vector<TrajectoryRow> rows;
   rows.reserve(r.samples.size());
-  for (const auto& s : r.samples) {
-    TrajectoryRow row;
-    row.k = s.plant.k;
-    row.t = s.plant.t;
-    row.q_ref = s.controller.q_ref;
-    row.q = s.plant.q;
-    row.qdot = s.plant.qdot;
-    row.current = s.controller.current;
-    row.current_applied = s.plant.current_applied;
-    row.tau_dis = s.plant.tau_dis;
-    row.tau_dis_hat = s.controller.tau_hat;
-    row.qdd_des = s.controller.qdd_des;
-    row.q_meas = s.plant.q_meas;
-    row.v_meas = s.plant.v_meas;
-    rows.push_back(row);
-  }
+  for (const auto& s : r.samples) rows.push_back(trajectory_row(s));
   return rows;
 }
 
@@ -114,13 +116,12 @@ void write_run_trajectory(const std::string& dir, const std::vector<TrajectoryRo
   write_json(dir + "/trajectory.columns.json", trajectory_columns_json(s.output_precision));
 }
 
-std::vector<TrajectoryRow> read_trajectory_csv(const std::string& path) {
+void for_each_trajectory_row(const std::string& path, const std::function<void(const TrajectoryRow&)>& row) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path);
   std::string line;
   std::getline(in, line);
   if (line != kHeader) throw std::runtime_error(path + ": unexpected header");
-  std::vector<TrajectoryRow> rows;
   while (std::getline(in, line)) {
     TrajectoryRow r;
     long long k = 0;
@@ -130,8 +131,13 @@ std::vector<TrajectoryRow> read_trajectory_csv(const std::string& path) {
       throw std::runtime_error(path + ": malformed row: " + line);
     }
     r.k = k;
-    rows.push_back(r);
+    row(r);
   }
+}
+
+std::vector<TrajectoryRow> read_trajectory_csv(const std::string& path) {
+  std::vector<TrajectoryRow> rows;
+  for_each_trajectory_row(path, [&rows](const TrajectoryRow& r) { rows.push_back(r); });
   return rows;
 }
 

@@ -1,6 +1,7 @@
 // Run directory files (DESIGN.md §6): trajectory.csv and summary.json.
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 
 namespace doblab {
 
+TrajectoryRow trajectory_row(const SampleRecord& s);  // one sample's trajectory.csv row
 std::vector<TrajectoryRow> trajectory_rows(const SimulationResult& r);
 // Columns: k,t,q_ref,q,qdot,current,tau_dis,tau_dis_hat,current_applied,qdd_des,q_meas,v_meas
 // written with `precision` significant digits (output.precision; 17, the default, round-trips
@@ -46,6 +48,9 @@ nlohmann::json timing_columns_json();
 void write_run_trajectory(const std::string& dir, const std::vector<TrajectoryRow>& rows, const Scenario& s);
 
 std::vector<TrajectoryRow> read_trajectory_csv(const std::string& path);
+// The same file row by row (O(1) memory): `row` is called for each in file order. Throws
+// std::runtime_error naming the path on a bad header or row.
+void for_each_trajectory_row(const std::string& path, const std::function<void(const TrajectoryRow&)>& row);
 nlohmann::json summary_json(const Summary& s);
 nlohmann::json scenario_json(const Scenario& s);  // the resolved parameters that a result used
 // Checked and atomic like the CSV; invalid UTF-8 in strings is replaced (U+FFFD), never a throw.

@@ -12,8 +12,19 @@ namespace doblab {
 // which applies the link model's fate exactly as the plant node does.
 SimulationResult simulate(const Scenario& s, bool record, runtime::EventSink* plant_events,
                           runtime::EventSink* controller_events) {
+  std::vector<SampleRecord> samples;
+  if (!record) return simulate_streaming(s, nullptr, plant_events, controller_events);
+  samples.reserve(static_cast<std::size_t>(s.samples()));
+  SimulationResult r = simulate_streaming(
+      s, [&samples](const SampleRecord& rec) { samples.push_back(rec); }, plant_events, controller_events);
+  r.samples = std::move(samples);
+  return r;
+}
+
+SimulationResult simulate_streaming(const Scenario& s, const SampleSink& sink, runtime::EventSink* plant_events,
+                                    runtime::EventSink* controller_events) {
   SimulationResult r;
-  if (record) r.samples.reserve(static_cast<std::size_t>(s.samples()));
+  const bool record = static_cast<bool>(sink);
   runtime::NullEventSink none;
   runtime::EventSink& events = plant_events ? *plant_events : none;
   runtime::EventSink& c_events = controller_events ? *controller_events : none;
@@ -37,7 +48,7 @@ SimulationResult simulate(const Scenario& s, bool record, runtime::EventSink* pl
       r.t_diverge = plant.t();
       rec.plant = plant.loop().record();
       rec.controller = last;
-      if (record) r.samples.push_back(rec);
+      if (record) sink(rec);
       break;
     }
     rec.state_delivered = smp.publish;
@@ -57,7 +68,7 @@ SimulationResult simulate(const Scenario& s, bool record, runtime::EventSink* pl
     if (record) {
       rec.plant = plant.loop().record();
       rec.controller = last;
-      r.samples.push_back(rec);
+      sink(rec);
     }
     plant.advance();
   }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -34,5 +35,11 @@ struct SimulationResult {
 // a cold restart, the same memory on a warm one (its checkpoint is its state at the crash).
 SimulationResult simulate(const Scenario& s, bool record = true, runtime::EventSink* plant_events = nullptr,
                           runtime::EventSink* controller_events = nullptr);
+
+// The same run handing each sample to `sink` as it is made (k increasing, the diverged one
+// last) instead of keeping it: O(1) memory per sample. The result's `samples` stays empty.
+using SampleSink = std::function<void(const SampleRecord&)>;
+SimulationResult simulate_streaming(const Scenario& s, const SampleSink& sink, runtime::EventSink* plant_events = nullptr,
+                                    runtime::EventSink* controller_events = nullptr);
 
 }  // namespace doblab

@@ -188,9 +188,8 @@ class MonitorNode {
   }
 
   void print_status() {
-    const auto& rows = engine_.rows();
-    if (rows.empty() || rows.back().k == last_status_k_) return;
-    const auto& r = rows.back();
+    const auto& r = engine_.last_row();
+    if (r.k < 0 || r.k == last_status_k_) return;
     last_status_k_ = r.k;
     std::fprintf(stderr, "\r[monitor] t=%.3f s  k=%lld  q=%+.5f rad  I=%+.4g A  misses=%lld   ", r.t,
                  static_cast<long long>(r.k), r.q, r.current_applied, static_cast<long long>(engine_.deadline_misses()));

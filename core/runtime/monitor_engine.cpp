@@ -119,7 +119,7 @@ std::int64_t wait_bound(const Scenario& s) {
 }  // namespace
 
 MonitorEngine::MonitorEngine(const Scenario& s, std::string run_id, std::string digest, RowSink& sink)
-    : s_(s), run_id_(std::move(run_id)), digest_(std::move(digest)), sink_(sink), join_(batch_patience(s), wait_bound(s)) {}
+    : s_(s), run_id_(std::move(run_id)), digest_(std::move(digest)), sink_(sink), join_(batch_patience(s), wait_bound(s)), metrics_(s) {}
 
 // One batch of records: trusted sender, right axis, every k inside [0, samples); the rest is
 // counted by reason and never joined.
@@ -175,13 +175,13 @@ bool MonitorEngine::event(const EventRecord& e, const std::string& writer_role) 
 }
 
 void MonitorEngine::account(const JoinedSample& j) {
-  rows_.push_back(j.row);
+  metrics_.add(j.row);
   misses_ += (j.plant_flags & kFlagDeadlineMiss) != 0;
-  if (j.command_latency_ns >= 0) latency_us_.push_back(static_cast<double>(j.command_latency_ns) / 1e3);
-  period_err_us_.push_back(static_cast<double>(j.plant_period_error_ns) / 1e3);
+  if (j.command_latency_ns >= 0) latency_us_.add(static_cast<double>(j.command_latency_ns) / 1e3);
+  period_err_us_.add(static_cast<double>(j.plant_period_error_ns) / 1e3);
   if (j.has_controller) {
-    ctrl_period_err_us_.push_back(static_cast<double>(j.controller_period_error_ns) / 1e3);
-    compute_us_.push_back(static_cast<double>(j.compute_ns) / 1e3);
+    ctrl_period_err_us_.add(static_cast<double>(j.controller_period_error_ns) / 1e3);
+    compute_us_.add(static_cast<double>(j.compute_ns) / 1e3);
   }
 }
 
@@ -196,15 +196,15 @@ void MonitorEngine::poll(bool final) {
 
 void MonitorEngine::restore(const std::vector<TrajectoryRow>& rows, const std::vector<TimingRow>& timing,
                             const std::vector<json>& events) {
-  rows_ = rows;
+  for (const auto& r : rows) metrics_.add(r);
   restored_rows_ = static_cast<std::int64_t>(rows.size());
   for (const auto& t : timing) {
     misses_ += t.deadline_miss;
-    if (t.command_latency_us >= 0.0) latency_us_.push_back(t.command_latency_us);
-    period_err_us_.push_back(t.plant_period_error_us);
+    if (t.command_latency_us >= 0.0) latency_us_.add(t.command_latency_us);
+    period_err_us_.add(t.plant_period_error_us);
     if (t.has_controller) {
-      ctrl_period_err_us_.push_back(t.controller_period_error_us);
-      compute_us_.push_back(t.compute_us);
+      ctrl_period_err_us_.add(t.controller_period_error_us);
+      compute_us_.add(t.compute_us);
     }
   }
   if (!rows.empty()) join_.resume_after(rows.back());
@@ -260,7 +260,7 @@ json MonitorEngine::missing() const {
       }
       add(a, b);
     }
-    const std::int64_t last = rows_.empty() ? -1 : rows_.back().k;
+    const std::int64_t last = metrics_.last().k;  // −1 before the first row
     if (last + 1 < expected && shown <= 8) add(last + 1, expected - 1);
     m.push_back("trajectory: " + std::to_string(expected - have) + " of " + std::to_string(expected) +
                 " samples (k " + ranges + ")");
@@ -272,7 +272,7 @@ json MonitorEngine::summary() const {
   const bool diverged = plant_end_.is_object() && plant_end_.value("diverged", false);
   std::optional<double> t_div;
   if (diverged && plant_end_["t_diverge"].is_number()) t_div = plant_end_["t_diverge"].get<double>();
-  json j = summary_json(summarize(s_, rows_, diverged, t_div));
+  json j = summary_json(metrics_.summary(diverged, t_div));
   auto pct = [](const Percentiles& p) {
     return json{{"count", p.count}, {"p50", p.p50}, {"p90", p.p90}, {"p99", p.p99},
                 {"p99_9", p.p999}, {"max", p.max},  {"mean", p.mean}};
@@ -282,17 +282,17 @@ json MonitorEngine::summary() const {
   const std::int64_t rejected =
       (plant_end_.is_object() ? plant_end_.value("rejected_commands", std::int64_t{0}) : 0) +
       (controller_end_.is_object() ? controller_end_.value("rejected_states", std::int64_t{0}) : 0);
-  const auto n = static_cast<double>(rows_.size());
+  const auto n = static_cast<double>(rows_written());
   j["command"] = "run";
   j["mode"] = to_string(s_.mode);
   j["scenario"] = scenario_json(s_);
   j["timing"] = json{
-      {"command_latency_us", pct(percentiles(latency_us_))},
-      {"plant_period_error_us", pct(percentiles(period_err_us_))},
-      {"controller_period_error_us", pct(percentiles(ctrl_period_err_us_))},
-      {"controller_compute_us", pct(percentiles(compute_us_))},
+      {"command_latency_us", pct(latency_us_.result())},
+      {"plant_period_error_us", pct(period_err_us_.result())},
+      {"controller_period_error_us", pct(ctrl_period_err_us_.result())},
+      {"controller_compute_us", pct(compute_us_.result())},
       {"deadline_misses", misses_},
-      {"deadline_miss_pct", rows_.empty() ? 0.0 : 100.0 * static_cast<double>(misses_) / n},
+      {"deadline_miss_pct", rows_written() == 0 ? 0.0 : 100.0 * static_cast<double>(misses_) / n},
       {"rejected_samples", rejected},
       {"watchdog_trips", plant_end_.is_object() ? plant_end_.value("watchdog_trips", watchdog_trips_) : watchdog_trips_},
       {"samples_published", published},

@@ -4,7 +4,8 @@
 //   validates   each sample: axis, 0 ≤ k < samples (the horizon); rejected ones are counted by
 //               reason, samples from outside the session as `foreign`;
 //   joins       plant sample k with controller sample k into one trajectory row (SampleJoin);
-//   measures    incrementally: the rows for summarize(), the timing percentiles, deadline misses;
+//   measures    incrementally, in bounded memory: the run metrics (RunMetrics, as `simulate`),
+//               the timing percentiles (StreamingPercentiles), deadline misses;
 //   dedupes     events (a restarted monitor gets the event history again) and keeps the end
 //               records;
 //   resumes     from the rows already on disk (restore()), appending from the next k;
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "core/metrics.hpp"
+#include "core/streaming_percentiles.hpp"
 #include "core/runtime/controller_engine.hpp"
 #include "core/runtime/plant_engine.hpp"
 #include "core/scenario.hpp"
@@ -135,8 +137,9 @@ class MonitorEngine {
   // The plant has ended and every sample it published is written (or settled as a gap).
   bool done() const;
   std::int64_t expected_samples() const;  // from the plant's end record (else the scenario's)
-  std::int64_t rows_written() const { return static_cast<std::int64_t>(rows_.size()); }
-  const std::vector<TrajectoryRow>& rows() const { return rows_; }
+  std::int64_t rows_written() const { return metrics_.samples(); }
+  // The last row written (k = −1 before the first).
+  const TrajectoryRow& last_row() const { return metrics_.last(); }
   std::int64_t deadline_misses() const { return misses_; }
   std::int64_t foreign() const { return foreign_; }
   std::int64_t rejected(const std::string& reason) const;
@@ -160,8 +163,8 @@ class MonitorEngine {
   RowSink& sink_;
   SampleJoin join_;
   std::vector<JoinedSample> ready_;
-  std::vector<TrajectoryRow> rows_;
-  std::vector<double> latency_us_, period_err_us_, ctrl_period_err_us_, compute_us_;
+  RunMetrics metrics_;
+  StreamingPercentiles latency_us_, period_err_us_, ctrl_period_err_us_, compute_us_;
   std::int64_t misses_ = 0;
   std::int64_t foreign_ = 0;
   std::map<std::string, std::int64_t> rejected_;

@@ -1,0 +1,82 @@
+#include "core/streaming_percentiles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace doblab {
+namespace {
+
+constexpr int kDropBits = 52 - StreamingPercentiles::kMantissaBits;
+
+// IEEE-754 bits mapped so that unsigned order is numeric order (negative values reversed).
+std::uint64_t ordered_bits(double v) {
+  std::uint64_t u = 0;
+  std::memcpy(&u, &v, sizeof u);
+  return (u >> 63) ? ~u : u | (std::uint64_t{1} << 63);
+}
+
+double from_ordered(std::uint64_t o) {
+  const std::uint64_t u = (o >> 63) ? o & ~(std::uint64_t{1} << 63) : ~o;
+  double v = 0.0;
+  std::memcpy(&v, &u, sizeof v);
+  return v;
+}
+
+// Midpoint of the bucket `key` (all values whose ordered bits share the top bits).
+double bucket_mid(std::uint64_t key) {
+  const std::uint64_t lo = key << kDropBits;
+  const std::uint64_t hi = lo | ((std::uint64_t{1} << kDropBits) - 1);
+  return 0.5 * (from_ordered(lo) + from_ordered(hi));
+}
+
+}  // namespace
+
+void StreamingPercentiles::bucket(double v) { ++buckets_[ordered_bits(v) >> kDropBits]; }
+
+void StreamingPercentiles::add(double v) {
+  if (count_ == 0) {
+    min_ = max_ = v;
+  } else {
+    min_ = std::min(min_, v);
+    max_ = std::max(max_, v);
+  }
+  ++count_;
+  sum_ += v;
+  if (!histogram_) {
+    if (exact_.size() < kExact) {
+      exact_.push_back(v);
+      return;
+    }
+    for (double x : exact_) bucket(x);  // full: from here on the histogram holds everything
+    std::vector<double>().swap(exact_);
+    histogram_ = true;
+  }
+  bucket(v);
+}
+
+Percentiles StreamingPercentiles::result() const {
+  if (!histogram_) return percentiles(exact_);
+  Percentiles p;
+  p.count = count_;
+  p.max = max_;
+  p.mean = sum_ / static_cast<double>(count_);
+  // nearest rank: the ceil(q·n)-th smallest value (1-based), as percentiles()
+  const auto at_rank = [this](double q) {
+    auto rank = static_cast<std::int64_t>(std::ceil(q * static_cast<double>(count_)));
+    rank = std::clamp<std::int64_t>(rank, 1, count_);
+    std::int64_t seen = 0;
+    for (const auto& [key, n] : buckets_) {
+      seen += n;
+      if (seen >= rank) return std::clamp(bucket_mid(key), min_, max_);
+    }
+    return max_;
+  };
+  p.p50 = at_rank(0.50);
+  p.p90 = at_rank(0.90);
+  p.p99 = at_rank(0.99);
+  p.p999 = at_rank(0.999);
+  return p;
+}
+
+}  // namespace doblab
