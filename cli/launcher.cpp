@@ -1,5 +1,4 @@
 #include "cli/launcher.hpp"
-#include "cli/shm_cleanup.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -19,6 +18,7 @@
 
 #include "cli/options.hpp"
 #include "cli/process.hpp"
+#include "cli/shm_cleanup.hpp"
 #include "core/atomic_file.hpp"
 #include "core/controller_checkpoint.hpp"
 #include "core/install_layout.hpp"

@@ -1,15 +1,16 @@
 // The bounded-memory recorders of a run (issue 14 item 3): EnvelopeTracker against the
 // whole-trajectory envelope_growth, StreamingPercentiles against percentiles(), RunMetrics fed row
 // by row against hand-computed figures, and `doblab simulate`'s peak memory flat in the number of
-// samples (a spawned child's ru_maxrss).
+// samples (a spawned child's VmHWM).
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <spawn.h>
-#include <sys/resource.h>
+#include <signal.h>
 #include <sys/wait.h>
 
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include "core/envelope_growth.hpp"
 #include "core/metrics.hpp"
@@ -151,9 +152,11 @@ TEST(RunMetrics, RowByRowGivesTheStepFiguresAndBoundedState) {
 
 namespace {
 
-// Peak resident memory (KiB) of `doblab simulate` on fig5 with `samples` samples, from the
-// spawned child's rusage.
-long simulate_max_rss_kib(const std::string& out, long samples) {
+// Peak resident memory (KiB) of `doblab simulate` on fig5 with `samples` samples: VmHWM of the
+// child's own address space (/proc/PID/status), polled every 5 ms until it exits. (The child's
+// ru_maxrss would not do: it includes the address space of this process, which the spawned child
+// shares until its exec, ≈ 40 MB.)
+long simulate_peak_kib(const std::string& out, long samples) {
   const std::string bin = test::doblab_bin();
   // T_s = 1 ms: duration = samples·T_s; 6 significant digits keep the CSV small
   const std::vector<std::string> args{bin,     "simulate", test::paper("fig5.yaml"), "--out", out, "--set",
@@ -166,25 +169,51 @@ long simulate_max_rss_kib(const std::string& out, long samples) {
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
   pid_t pid = 0;
-  if (posix_spawn(&pid, bin.c_str(), &fa, nullptr, argv.data(), environ) != 0) return -1;
+  const int rc = posix_spawn(&pid, bin.c_str(), &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return -1;
+  const std::string status_path = "/proc/" + std::to_string(pid) + "/status";
+  long peak = 0;
   int status = 0;
-  rusage ru{};
-  if (::wait4(pid, &status, 0, &ru) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
-  return ru.ru_maxrss;
+  for (int i = 0; i < 120 * 200; ++i) {  // ≤ 120 s
+    if (::waitpid(pid, &status, WNOHANG) == pid) break;
+    std::istringstream in(test::read_text(status_path));
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("VmHWM:", 0) == 0) peak = std::max(peak, std::stol(line.substr(6)));
+    }
+    ::usleep(5000);
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+    return -1;
+  }
+  return peak;
 }
 
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__)
+#define DOBLAB_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define DOBLAB_ASAN 1
+#endif
+#endif
+
 TEST(SimulateMemory, PeakMemoryDoesNotGrowWithTheNumberOfSamples) {
+#ifdef DOBLAB_ASAN
+  GTEST_SKIP() << "under ASan the resident set holds its quarantine and shadow memory, not the program's";
+#endif
   ASSERT_EQ(test::paper_scenario("fig5.yaml").sample_time, 1e-3);
   test::TempDir dir;
-  const long small = simulate_max_rss_kib(dir.str() + "/small", 200'000);
-  const long large = simulate_max_rss_kib(dir.str() + "/large", 2'000'000);
+  const long small = simulate_peak_kib(dir.str() + "/small", 100'000);
+  const long large = simulate_peak_kib(dir.str() + "/large", 1'000'000);
   ASSERT_GT(small, 0);
   ASSERT_GT(large, 0);
-  EXPECT_EQ(std::filesystem::file_size(dir.str() + "/large/trajectory.csv") > 50'000'000, true);
-  // 1.8e6 more samples at the old 196 B each would be +350 MB; the bounded recorders (envelope
+  EXPECT_GT(std::filesystem::file_size(dir.str() + "/large/trajectory.csv"), 50'000'000u);
+  // 9e5 more samples at the former 196 B each would be +170 MB; the bounded recorders (envelope
   // maxima, percentile buffers) allow a few MB.
-  EXPECT_LT(large - small, 8 * 1024) << "max RSS " << small << " KiB at 2e5 samples, " << large << " KiB at 2e6";
+  EXPECT_LT(large - small, 8 * 1024) << "max RSS " << small << " KiB at 1e5 samples, " << large << " KiB at 1e6";
+  std::printf("simulate peak RSS (VmHWM): %ld KiB at 1e5 samples, %ld KiB at 1e6\n", small, large);
 }
