@@ -93,49 +93,10 @@ Spawned spawn_process(const std::string& exe, const std::vector<std::string>& ar
   return {cli::spawn_process(exe, args, out_path, err_path)};
 }
 
-struct Finished {
-  int exit_code = -1;
-  bool timed_out = false;
-  bool interrupted = false;
-  double seconds = 0.0;
-  bool ok() const { return exit_code == 0 && !timed_out && !interrupted; }
-  std::string describe() const {
-    if (interrupted) return "interrupted";
-    if (timed_out) return "exceeded its time bound and was killed";
-    if (exit_code < 0) return "killed by a signal";
-    return "exit code " + std::to_string(exit_code);
-  }
-};
+using Finished = ChildExit;
 
 // Waits for p at most timeout_s; then (or when interrupted) SIGTERM, SIGKILL 5 s later; reaps it.
-Finished wait_process(const Spawned& p, double timeout_s) {
-  Finished f;
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  int status = 0;
-  bool signalled = false;
-  double kill_at = 0.0;
-  while (true) {
-    const pid_t r = ::waitpid(p.pid, &status, WNOHANG);
-    if (r == p.pid) break;
-    if (r < 0 && errno != EINTR) break;
-    const double t = elapsed();
-    if (!signalled && (t > timeout_s || g_interrupted.load())) {
-      f.interrupted = g_interrupted.load() != 0;
-      f.timed_out = !f.interrupted;
-      ::kill(p.pid, SIGTERM);
-      signalled = true;
-      kill_at = t + 5.0;
-    } else if (signalled && t > kill_at) {
-      ::kill(p.pid, SIGKILL);
-      kill_at = t + 3600.0;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  f.seconds = elapsed();
-  if (WIFEXITED(status)) f.exit_code = WEXITSTATUS(status);
-  return f;
-}
+Finished wait_process(const Spawned& p, double timeout_s) { return wait_child(p.pid, timeout_s, 5.0, &g_interrupted); }
 
 std::string tail_of(const std::string& path, std::size_t n = 600) { return tail_of_file(path, n); }
 
@@ -153,8 +114,6 @@ struct TempDir {
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
 };
-
-std::string bin_dir() { return doblab::bin_dir().string(); }  // nodes and ping-pong are siblings
 
 // ---------------------------------------------------------------- statistics
 double median(std::vector<double> v) {
@@ -216,11 +175,10 @@ struct Plan {
 class Bench {
  public:
   Bench(Plan plan, std::string config) : plan_(std::move(plan)), config_(std::move(config)) {
-    bins_ = bin_dir();
-    doblab_ = bins_ + "/doblab";
-    pingpong_ = bins_ + "/doblab-pingpong";
-    for (const auto& exe : {doblab_, pingpong_, bins_ + "/doblab-plant", bins_ + "/doblab-controller",
-                            bins_ + "/doblab-monitor"}) {
+    doblab_ = sibling_executable("doblab");  // the nodes and the ping-pong are siblings
+    pingpong_ = sibling_executable("doblab-pingpong");
+    for (const auto& exe : {doblab_, pingpong_, sibling_executable("doblab-plant"),
+                            sibling_executable("doblab-controller"), sibling_executable("doblab-monitor")}) {
       if (!fs::exists(exe)) throw std::runtime_error("doblab bench: " + exe + " not found (build it first)");
     }
     // A domain pair of our own, from the pid: doblab runs on run_domain_, the baseline on +1.
@@ -746,7 +704,7 @@ class Bench {
   Plan plan_;
   std::string config_;
   Scenario scenario_;
-  std::string bins_, doblab_, pingpong_;
+  std::string doblab_, pingpong_;
   std::string pki_;  // the security case's PKI ("" = none: skipped)
   int run_domain_ = 0, base_domain_ = 0;
   TempDir tmp_;

@@ -21,7 +21,6 @@
 #include "cli/shm_cleanup.hpp"
 #include "core/atomic_file.hpp"
 #include "core/controller_checkpoint.hpp"
-#include "core/install_layout.hpp"
 #include "core/run_identity.hpp"
 #include "core/runtime/session.hpp"
 #include "transport/launcher_link.hpp"
@@ -38,9 +37,6 @@ struct Child {
   bool running = false;
   bool stopped_by_us = false;  // --kill fault or shutdown
 };
-
-// The nodes are the launcher's siblings, installed or in the build tree.
-std::string bin_dir() { return doblab::bin_dir().string(); }
 
 // One launcher per run directory: an exclusive lock held for the launcher's lifetime.
 void lock_run_dir(const std::string& dir) {
@@ -109,7 +105,6 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     common.push_back(o);
   }
   if (!r.expect_monitor) common.push_back("--no-monitor");
-  const std::string bins = bin_dir();
   g_signal = 0;
   struct sigaction sa {};
   sa.sa_handler = on_signal;
@@ -125,7 +120,8 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     c.outcome.name = name;
     const std::string log = log_name.empty() ? "" : r.dir + "/" + log_name;
     const std::string program = name == "standby" ? "controller" : name;  // the standby is a controller
-    c.outcome.pid = spawn_process(bins + "/doblab-" + program, argv, log, log);
+    // The nodes are the launcher's siblings, installed or in the build tree.
+    c.outcome.pid = spawn_process(sibling_executable("doblab-" + program), argv, log, log);
     c.running = true;
     children.push_back(c);
   };

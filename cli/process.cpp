@@ -1,14 +1,20 @@
 #include "cli/process.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
+
+#include "core/install_layout.hpp"
 
 namespace doblab::cli {
 
@@ -20,6 +26,8 @@ void redirect_to(int fd, int target) {
   ::dup2(fd, target);
 }
 }  // namespace
+
+std::string sibling_executable(const std::string& name) { return (doblab::bin_dir() / name).string(); }
 
 pid_t spawn_process(const std::string& exe, const std::vector<std::string>& args, const std::string& out_path,
                     const std::string& err_path) {
@@ -39,6 +47,47 @@ pid_t spawn_process(const std::string& exe, const std::vector<std::string>& args
     ::_exit(127);
   }
   return pid;
+}
+
+std::string ChildExit::describe() const {
+  if (interrupted) return "interrupted";
+  if (timed_out) return "exceeded its time bound and was killed";
+  if (exit_code < 0) return "killed by a signal";
+  return "exit code " + std::to_string(exit_code);
+}
+
+ChildExit wait_child(pid_t pid, double timeout_s, double grace_s, const std::atomic<int>* interrupt) {
+  ChildExit f;
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  int status = 0;
+  bool reaped = false, signalled = false, killed = false;
+  double kill_at = 0.0;
+  while (true) {
+    const pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid) {
+      reaped = true;
+      break;
+    }
+    if (r < 0 && errno != EINTR) break;  // not our child (any more): nothing to reap
+    const double t = elapsed();
+    const bool interrupted = interrupt && interrupt->load() != 0;
+    if (!signalled && (t > timeout_s || interrupted)) {
+      f.interrupted = interrupted;
+      f.timed_out = !interrupted;
+      signalled = true;
+      kill_at = t + grace_s;
+      if (grace_s > 0.0) ::kill(pid, SIGTERM);
+    }
+    if (signalled && !killed && t >= kill_at) {
+      ::kill(pid, SIGKILL);
+      killed = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  f.seconds = elapsed();
+  if (reaped && WIFEXITED(status)) f.exit_code = WEXITSTATUS(status);
+  return f;
 }
 
 std::string read_text_file(const std::string& path) {
