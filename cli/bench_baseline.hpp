@@ -1,0 +1,29 @@
+// The bare Fast DDS baseline of `doblab bench`: doblab-pingpong (bench/pingpong: the same
+// generated types, loopback profile and loop QoS as doblab, nothing else) started as a pong and
+// a ping on the baseline domain; the ping's last JSON line on stdout is the measurement.
+//   lockstep  as fast as possible for the lockstep measurement's sample count, reliable or
+//             best-effort, optionally with DDS Security (--pki): exchanges/s, RTT percentiles;
+//   periodic  one exchange per period at a realtime rate, best-effort: overrun %, RTT from the
+//             deadline and from the send, wake-up latency (compared in bench_realtime).
+// Both children are bounded in time; a failure is an error of the result, not an exception.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli/bench_context.hpp"
+
+namespace doblab::bench {
+
+// One lockstep ping-pong; pki: with DDS Security, that PKI ("" = without).
+nlohmann::json baseline_lockstep(Context& ctx, bool reliable, const std::string& pki = "");
+// One periodic ping-pong at `hz` for the realtime duration of that rate.
+nlohmann::json baseline_periodic(Context& ctx, int hz);
+// The secure baseline uses the loop QoS of the secure doblab run it is compared with.
+bool secure_baseline_reliable(const Scenario& s);
+
+// Medians of lockstep repetitions: {exchanges_per_second, rtt_us, resends (sum), repetitions}.
+nlohmann::json lockstep_baseline_json(const std::vector<nlohmann::json>& reps);
+
+}  // namespace doblab::bench

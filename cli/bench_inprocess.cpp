@@ -1,0 +1,64 @@
+#include "cli/bench_inprocess.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "cli/bench_stats.hpp"
+#include "core/analysis/analyzer.hpp"
+#include "core/config.hpp"
+#include "core/simulator.hpp"
+
+namespace doblab::bench {
+
+using nlohmann::json;
+
+json simulate_figures(const Context& ctx) {
+  json out;
+  for (const bool friction : {true, false}) {
+    std::vector<std::string> o{"duration=1.0"};
+    if (!friction) {
+      o.push_back("plant.disturbance.friction.coulomb=0");
+      o.push_back("plant.disturbance.friction.viscous=0");
+    }
+    const Scenario s = load_scenario(ctx.config(), o);
+    std::vector<double> rates, secs;
+    for (int i = 0; i < ctx.plan().simulate_repetitions; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const SimulationResult r = simulate(s, false);
+      const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      secs.push_back(dt);
+      rates.push_back(static_cast<double>(s.samples()) / dt);
+      (void)r;
+    }
+    out[friction ? "with_friction" : "without_friction"] =
+        json{{"samples", s.samples()}, {"samples_per_second", median(rates)}, {"seconds", median(secs)},
+             {"repetitions", ctx.plan().simulate_repetitions}};
+  }
+  return out;
+}
+
+json analyze_figures(Context& ctx) {
+  std::vector<double> in_ms, sub_ms;
+  const Scenario s = load_scenario(ctx.config());
+  for (int i = 0; i < std::max(3, ctx.plan().repetitions); ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const analysis::AnalysisResult r = analysis::analyze(s);
+    in_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    (void)r;
+  }
+  bool sub_ok = true;
+  for (int i = 0; i < 3 && sub_ok; ++i) {
+    const pid_t p = cli::spawn_process(ctx.doblab(), {"analyze", ctx.config(), "--json"}, "/dev/null", "/dev/null");
+    const cli::ChildExit f = Context::wait(p, 120);
+    sub_ok = f.ok();
+    if (sub_ok) sub_ms.push_back(f.seconds * 1e3);
+  }
+  if (!sub_ok) ctx.error("doblab analyze --json as a subprocess failed");
+  return json{{"in_process_ms", num_or_null(median(in_ms))},
+              {"subprocess_ms", sub_ok ? num_or_null(median(sub_ms)) : json(nullptr)},
+              {"note", "subprocess_ms = wall time of `doblab analyze CONFIG --json` (process start, YAML, JSON)"}};
+}
+
+}  // namespace doblab::bench
