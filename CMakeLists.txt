@@ -89,7 +89,7 @@ target_compile_definitions(doblab PRIVATE DOBLAB_BIN_DIR="${CMAKE_BINARY_DIR}"
 enable_testing()
 include(GoogleTest)
 file(GLOB DOBLAB_UNIT_SRC CONFIGURE_DEPENDS tests/unit/*.cpp)
-add_executable(unit_tests ${DOBLAB_UNIT_SRC})
+add_executable(unit_tests ${DOBLAB_UNIT_SRC} cli/process.cpp)  # cli/process: test_cli_process
 target_link_libraries(unit_tests PRIVATE doblab_core GTest::gtest_main)
 target_sources(unit_tests PRIVATE cli/shm_cleanup.cpp)  # the launcher's shm cleanup, tested alone
 target_compile_options(unit_tests PRIVATE ${DOBLAB_WARNINGS})
