@@ -213,7 +213,8 @@ endforeach()
 install(TARGETS ${DOBLAB_INSTALL_PROGRAMS} RUNTIME DESTINATION bin)
 install(DIRECTORY config/ DESTINATION share/doblab/config)
 install(DIRECTORY idl/ DESTINATION share/doblab/idl)
-install(PROGRAMS scripts/plot_analysis.py scripts/plot_sweep.py scripts/make-pki.sh DESTINATION share/doblab/scripts)
+install(PROGRAMS scripts/plot_analysis.py scripts/plot_sweep.py scripts/plot_measured.py scripts/make-pki.sh
+        DESTINATION share/doblab/scripts)
 
 # ---- dashboard: HTTP + Server-Sent Events (Debian's cpp-httplib), live feed, replay; no DDS ----
 # The page (web/) and uPlot (npm, pinned by web/package-lock.json) are embedded into the binaries:

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "cli/analyze_measured.hpp"
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "cli/python_script.hpp"
@@ -17,6 +18,7 @@ namespace doblab::cli {
 
 static const char* kAnalyzeHelp =
     "usage: doblab analyze CONFIG [--json] [--export DIR] [--gamma-s G] [--gamma-t G]\n"
+    "                      [--measured RUN_DIR [--settle T]]\n"
     "                      [--set key.path=value]...\n"
     "\n"
     "Discrete-time stability and robustness analysis of a scenario (docs/analysis.md). The loop\n"
@@ -31,6 +33,10 @@ static const char* kAnalyzeHelp =
     "                  matplotlib, otherwise only the CSVs are written (with a warning)\n"
     "  --gamma-s G     Gamma_S of Eq. 13, ||S_i|| <= 1/G, 0 < G < 1 (default 0.5)\n"
     "  --gamma-t G     Gamma_T of Eq. 14, ||T_i|| <= 1/G, 0 < G < 1 (default 0.5)\n"
+    "  --measured RUN_DIR  measured |S_i|, |T_i|, |S_o| and plant-input |S| of a run with a\n"
+    "                  multisine load (plant.disturbance.multisine) at its tones, vs this\n"
+    "                  prediction; writes measured_sensitivity.csv (into --export DIR, which\n"
+    "                  also gets the plot, or RUN_DIR); --settle T overrides the settling time (s)\n"
     "\n"
     "With linear faults in `faults:` (delay windows, inertia_change, torque_constant_change) the\n"
     "analysis is also made for each segment of the timeline (docs/faults.md): from, to, alpha, x,\n"
@@ -108,7 +114,7 @@ std::string segments_report(const nlohmann::json& segs) {
 }  // namespace
 
 int cmd_analyze(const Args& args) {
-  const ScenarioArgs a = parse_scenario_args(args, {"--export", "--gamma-s", "--gamma-t"}, {"--json"});
+  const ScenarioArgs a = parse_scenario_args(args, {"--export", "--gamma-s", "--gamma-t", "--measured", "--settle"}, {"--json"});
   if (a.help) {
     std::cout << kAnalyzeHelp;
     return 0;
@@ -120,6 +126,12 @@ int cmd_analyze(const Args& args) {
   const auto export_dir = flag_value(a.rest, "--export");
   if (export_dir && export_dir->empty()) throw UsageError("--export needs a directory");
   const Scenario s = load_scenario(a.config, a.overrides);
+  if (const auto run_dir = flag_value(a.rest, "--measured")) {  // analyze_measured.hpp
+    const auto settle = flag_value(a.rest, "--settle");
+    const std::optional<double> settle_s = settle ? std::optional(parse_double("--settle", *settle)) : std::nullopt;
+    if (settle_s && !(*settle_s >= 0.0)) throw UsageError("--settle must be >= 0 s, got " + *settle);
+    return analyze_measured(s, *run_dir, has_flag(a.rest, "--json"), export_dir, settle_s);
+  }
   analysis::AnalysisResult r;
   try {
     r = analysis::analyze(s, options);

@@ -47,6 +47,7 @@
 #include "core/install_layout.hpp"
 #include "core/simulator.hpp"
 #include "cli/bench_dashboard.hpp"
+#include "cli/bench_sweep.hpp"
 
 namespace doblab::cli {
 
@@ -286,6 +287,11 @@ class Bench {
     progress("simulate / analyze (in process)");
     result_["simulate"] = simulate_figures();
     result_["analyze"] = analyze_figures();
+    progress("sweep throughput (doblab sweep, --jobs 1 vs all cores)");
+    const bench::SweepThroughput sweep =
+        bench::measure_sweep_throughput(doblab_, config_, tmp_.path.string(), plan_.quick || plan_.tiny);
+    result_["sweep"] = sweep.json;
+    for (const auto& e : sweep.errors) error(e);
 
     // ---- medians and ratios
     json base;
@@ -337,6 +343,8 @@ class Bench {
     }
     result_["ratios"] = ratios;
     result_["targets"] = targets(ratios, rts);
+    result_["targets"].push_back(json{{"name", "sweep scaling (all cores / 1 core)"}, {"value", sweep.json["scaling"]},
+                                      {"target", ">= 0.8 x cores"}, {"met", sweep.json["met"]}});
     result_["errors"] = errors_;
     result_["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     result_["machine"]["load_average_end"] = loadavg();
@@ -873,6 +881,11 @@ std::string markdown_table(const json& j) {
     << "| simulate without friction, samples/s | " << fmt(sim["without_friction"]["samples_per_second"], "%.0f") << " |\n"
     << "| analyze (in process), ms | " << fmt(j["analyze"]["in_process_ms"], "%.2f") << " |\n"
     << "| `doblab analyze --json` (subprocess), ms | " << fmt(j["analyze"]["subprocess_ms"], "%.1f") << " |\n";
+  for (const auto& r : j.value("sweep", json::object()).value("table", json::array())) {  // cli/bench_sweep.hpp
+    const std::string target = r[2].get<std::string>();
+    o << "| " << r[0].get<std::string>() << " | " << r[1].get<std::string>()
+      << (target.empty() ? "" : " (target " + target + ": " + r[3].get<std::string>() + ")") << " |\n";
+  }
   if (!j["errors"].empty()) {
     o << "\nErrors:\n";
     for (const auto& e : j["errors"]) o << "- " << e.get<std::string>() << "\n";

@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/disturbance.hpp"
 #include "core/edit_distance.hpp"
 #include "core/number_text.hpp"
 #include "core/regular_file.hpp"
@@ -55,6 +56,66 @@ constexpr int kMaxSubsteps = 32;
 constexpr int kMaxDelaySamples = 1000;
 constexpr std::size_t kMaxLoadSteps = 1000;
 
+constexpr std::int64_t kMaxMultisinePeriod = 10'000'000;  // samples per multisine period
+constexpr std::size_t kMaxMultisineTones = 500;
+
+// plant.disturbance.multisine (scenario.hpp: MultisineLoad). The period 1/f_0 must be a whole
+// number of samples N so that every tone falls on a DFT bin of whole periods (analyze --measured).
+void read_multisine(MapReader m, double ts, MultisineLoad& ms) {
+  ms = MultisineLoad{};
+  ms.sample_time = ts;
+  ms.amplitude = m.number("amplitude", 0.0, 0.0, kBig);
+  ms.start = m.number("start", 0.0, 0.0, kTimeMax);
+  ms.schroeder = m.choice("phases", std::optional(true), Options<bool>{{"schroeder", true}, {"zero", false}});
+  const bool active = ms.amplitude != 0.0;
+  const std::optional<double> f0 = active ? std::optional(m.number("base_frequency", std::nullopt, 0.0, 0.5 / ts, true,
+                                                                   false, "at most the Nyquist frequency 1/(2*sample_time)"))
+                                          : m.optional_number("base_frequency", 0.0, 0.5 / ts, true, false);
+  if (f0) {
+    const double n = 1.0 / (*f0 * ts);
+    const double whole = std::round(n);
+    if (std::abs(n - whole) > 1e-6 * whole || whole < 2.0 || whole > static_cast<double>(kMaxMultisinePeriod)) {
+      m.fail("base_frequency", "1/(base_frequency*sample_time) a whole number of samples in [2, 1e7]",
+             "the period is " + fmt(n) + " samples; every tone must fall on a DFT bin of whole periods");
+    }
+    ms.period_samples = static_cast<std::int64_t>(whole);
+    ms.base_frequency = *f0;
+  }
+  const std::int64_t nyquist = ms.period_samples / 2;
+  const bool has_list = m.has_non_null("harmonics");
+  const bool has_tones = m.has_non_null("tones");
+  if (has_list && has_tones) m.fail("tones", "either harmonics or tones, not both");
+  if (active && !has_list && !has_tones) m.missing("harmonics", "a list of integers m (tone at m*base_frequency), or tones: K");
+  if ((has_list || has_tones) && !f0) m.missing("base_frequency", "a number > 0 (the multisine's fundamental, Hz)");
+  if (has_list) {
+    YAML::Node list = m.raw("harmonics");
+    const std::string path = m.key_path("harmonics");
+    const std::string expected = "a list of at most " + std::to_string(kMaxMultisineTones) +
+                                 " distinct integers in [1, " + std::to_string(nyquist) + "] (1/(2*base_frequency*sample_time))";
+    if (!list.IsSequence() || list.size() == 0 || list.size() > kMaxMultisineTones) m.fail("harmonics", expected);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string item = path + "[" + std::to_string(i) + "]";
+      const auto v = is_plain(list[i]) ? parse_integer_text(list[i].Scalar()) : std::nullopt;
+      if (!v || *v < 1 || *v > nyquist) {
+        throw ConfigError(m.source().where(item, list[i]) + ": " + item + ": expected an integer in [1, " +
+                          std::to_string(nyquist) + "], got " + show(list[i]));
+      }
+      ms.harmonics.push_back(static_cast<int>(*v));
+    }
+    std::sort(ms.harmonics.begin(), ms.harmonics.end());
+    if (std::adjacent_find(ms.harmonics.begin(), ms.harmonics.end()) != ms.harmonics.end()) {
+      m.fail("harmonics", expected, "a harmonic is listed twice");
+    }
+  } else if (has_tones) {
+    // K log-spaced distinct harmonics from 1 to N/2 (the Nyquist tone included).
+    const auto k_max = static_cast<std::int64_t>(std::min<std::size_t>(kMaxMultisineTones, static_cast<std::size_t>(nyquist)));
+    const auto k = m.integer("tones", std::nullopt, 1, std::max<std::int64_t>(1, k_max));
+    ms.harmonics = log_spaced_harmonics(static_cast<int>(k), nyquist);
+  }
+  ms.phases = multisine_phases(ms.harmonics, ms.period_samples, ms.schroeder);
+  m.finish();
+}
+
 void read_plant(MapReader m, double ts, PlantParams& p) {
   p.inertia = m.number("inertia", std::nullopt, kPhysMin, kPhysMax);
   p.torque_constant = m.number("torque_constant", std::nullopt, kPhysMin, kPhysMax);
@@ -94,6 +155,7 @@ void read_plant(MapReader m, double ts, PlantParams& p) {
     p.disturbance.sine.amplitude = sine.number("amplitude", 0.0, -kBig, kBig);
     p.disturbance.sine.frequency = sine.number("frequency", 0.0, 0.0, kFreqMax);
     sine.finish();
+    read_multisine(d.child("multisine"), ts, p.disturbance.multisine);
     MapReader f = d.child("friction");
     auto& fr = p.disturbance.friction;
     fr.coulomb = f.number("coulomb", 0.0, 0.0, kPhysMax);

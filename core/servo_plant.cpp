@@ -88,8 +88,10 @@ const ServoPlant::Discretisation& ServoPlant::discretisation(double h) const {
 }
 
 PlantState ServoPlant::exact_piece(const PlantState& s, double t0, double h, double current) const {
-  // Load steps are constant on the piece (it was split at each step time).
-  const double u = (p_.torque_constant * current - step_load(p_.disturbance, t0 + 0.5 * h)) / p_.inertia;
+  // Load steps are constant on the piece (it was split at each step time), the multisine too.
+  const double mid = t0 + 0.5 * h;
+  const double load = step_load(p_.disturbance, mid) + multisine_load(p_.disturbance.multisine, mid);
+  const double u = (p_.torque_constant * current - load) / p_.inertia;
   const auto& d = discretisation(h);
   const Eigen::Vector3d x(s.q, s.qdot, s.v_filter);
   const Eigen::Vector3d y = d.phi * x + d.gamma * u;
@@ -114,7 +116,7 @@ PlantState ServoPlant::rk4_piece(const PlantState& s, double t0, double h, doubl
   // stable: h_base ≤ h_stiff): a crossing of the band costs ≈ 5·substeps steps.
   double band_budget = std::max(0.0, step_cap - n);
   const double h_base = h / n;
-  const double load = step_load(p_.disturbance, t0 + 0.5 * h);
+  const double load = step_load(p_.disturbance, t0 + 0.5 * h) + multisine_load(p_.disturbance.multisine, t0 + 0.5 * h);
   const double drive = p_.torque_constant * current - load;
   const double inv_j = 1.0 / p_.inertia;
   const double gv = analog_gv_;
