@@ -84,6 +84,16 @@ std::string report(const analysis::MeasuredSensitivity& m, const Scenario& run, 
                   std::abs(p.s_in));
     t += line;
   }
+  double worst[4] = {0, 0, 0, 0};  // max |measured/predicted − 1| over the tones
+  for (const auto& p : m.points) {
+    worst[0] = std::max(worst[0], std::abs(std::abs(p.s_i) / std::abs(p.s_i_pred) - 1.0));
+    worst[1] = std::max(worst[1], std::abs(std::abs(p.t_i) / std::abs(p.t_i_pred) - 1.0));
+    worst[2] = std::max(worst[2], std::abs(std::abs(p.s_o) / std::abs(p.s_o_pred) - 1.0));
+    worst[3] = std::max(worst[3], std::abs(std::abs(p.s_in) / std::abs(p.s_in_pred) - 1.0));
+  }
+  std::snprintf(line, sizeof line, "\nlargest |measured/predicted - 1| over the tones: S_i %.3g, T_i %.3g, S_o %.3g, S_in %.3g\n",
+                worst[0], worst[1], worst[2], worst[3]);
+  t += line;
   auto peak_line = [&](const char* name, const analysis::Peak& pred, const analysis::MeasuredPeak& meas) {
     std::snprintf(line, sizeof line, "  %-6s predicted peak %.6g at %.6g Hz (wT_s %.4f); largest measured %.6g at %.6g Hz\n",
                   name, pred.value, hz(pred.theta, ts), pred.theta, meas.value, hz(meas.theta, ts));

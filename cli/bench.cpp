@@ -287,9 +287,8 @@ class Bench {
     progress("simulate / analyze (in process)");
     result_["simulate"] = simulate_figures();
     result_["analyze"] = analyze_figures();
-    progress("sweep throughput (doblab sweep, --jobs 1 vs all cores)");
-    const bench::SweepThroughput sweep =
-        bench::measure_sweep_throughput(doblab_, config_, tmp_.path.string(), plan_.quick || plan_.tiny);
+    progress("sweep throughput (sweep points, 1 thread vs all cores)");
+    const bench::SweepThroughput sweep = bench::measure_sweep_throughput(config_, plan_.quick || plan_.tiny);
     result_["sweep"] = sweep.json;
     for (const auto& e : sweep.errors) error(e);
 

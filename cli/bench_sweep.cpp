@@ -1,38 +1,17 @@
 #include "cli/bench_sweep.hpp"
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <thread>
 
-#include "cli/process.hpp"
+#include "core/analysis/sweep.hpp"
 #include "core/config.hpp"
 
 namespace doblab::bench {
 
 namespace {
-
-// Waits for `pid` at most `seconds`; kills it (by its pid) when it overruns. Exit code or −1.
-int wait_bounded(pid_t pid, double seconds) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  int status = 0;
-  while (true) {
-    const pid_t r = ::waitpid(pid, &status, WNOHANG);
-    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    if (r < 0) return -1;
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-}
 
 std::string fmt(const std::optional<double>& v, const char* f) {
   if (!v) return "n/a";
@@ -43,8 +22,7 @@ std::string fmt(const std::optional<double>& v, const char* f) {
 
 }  // namespace
 
-SweepThroughput measure_sweep_throughput(const std::string& doblab, const std::string& config,
-                                         const std::string& work_dir, bool quick) {
+SweepThroughput measure_sweep_throughput(const std::string& config, bool quick) {
   SweepThroughput r;
   r.cores = std::max(1u, std::thread::hardware_concurrency());
   r.points = static_cast<int>(r.cores) * (quick ? 4 : 12);
@@ -55,31 +33,36 @@ SweepThroughput measure_sweep_throughput(const std::string& doblab, const std::s
   } catch (const std::exception& e) {
     r.errors.push_back(std::string("sweep: ") + e.what());
   }
+  const double lo = 0.8 * alpha, hi = 1.2 * alpha;
   char grid[128];
-  std::snprintf(grid, sizeof grid, "controller.alpha=%.17g:%.17g:%d", 0.8 * alpha, 1.2 * alpha, r.points);
+  std::snprintf(grid, sizeof grid, "controller.alpha=%.17g:%.17g:%d", lo, hi, r.points);
   r.grid = grid;
+  const analysis::SweepSetup setup{config, {}, true};
+  // The sweep's point phase on `jobs` threads (cli/sweep.cpp's parallel_for: each index once).
   auto one = [&](unsigned jobs) -> std::optional<double> {
-    const std::string dir = work_dir + "/sweep-jobs" + std::to_string(jobs);
-    const std::string log = dir + ".log";
-    const pid_t pid = cli::spawn_process(
-        doblab, {"sweep", config, "--grid", r.grid, "--observe", "simulate", "--jobs", std::to_string(jobs), "--out", dir},
-        log, log);
-    const int code = wait_bounded(pid, quick ? 60.0 : 600.0);
-    if (code != 0) {
-      r.errors.push_back("doblab sweep --jobs " + std::to_string(jobs) + " failed (exit " + std::to_string(code) +
-                         "): " + cli::tail_of_file(log, 300));
+    std::atomic<std::size_t> next{0};
+    std::atomic<int> failed{0};
+    auto worker = [&] {
+      for (std::size_t i = next++; i < static_cast<std::size_t>(r.points); i = next++) {
+        const double a = r.points > 1 ? lo + (hi - lo) * static_cast<double>(i) / (r.points - 1) : lo;
+        const analysis::SweepPoint p = analysis::evaluate_point(setup, {{"controller.alpha", a}});
+        if (!p.error.empty() || !p.observed) ++failed;
+      }
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < jobs; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (failed > 0) {
+      r.errors.push_back("sweep throughput: " + std::to_string(failed.load()) + " points not observed");
       return std::nullopt;
     }
-    try {
-      std::ifstream in(dir + "/sweep.json");
-      const nlohmann::json j = nlohmann::json::parse(in);
-      return j.at("points_per_second").get<double>();
-    } catch (const std::exception& e) {
-      r.errors.push_back("doblab sweep --jobs " + std::to_string(jobs) + ": sweep.json unreadable: " + e.what());
-      return std::nullopt;
-    }
+    return seconds > 0.0 ? r.points / seconds : std::optional<double>();
   };
   if (r.errors.empty()) {
+    (void)analysis::evaluate_point(setup, {{"controller.alpha", lo}});  // warm-up, not counted
     r.one_core_pps = one(1);
     r.all_cores_pps = one(r.cores);
   }

@@ -1,9 +1,9 @@
-// Sweep throughput in `doblab bench` (issue 13, DESIGN.md §11): points/s of the real
-// `doblab sweep CONFIG --grid controller.alpha=LO:HI:N --observe simulate` with --jobs 1 and with
-// --jobs <all cores>, each a subprocess whose sweep.json reports its own points/s (the sweep's
-// work only, no process start-up). Scaling = all-core rate / one-core rate; target ≥ 0.8·cores.
-// The grid spans a stable α range around the configured α, so every point is observed for the
-// same predicted-rate-bound number of samples.
+// Sweep throughput in `doblab bench` (issue 13, DESIGN.md §11): points/s of the point phase of
+// `doblab sweep CONFIG --grid controller.alpha=LO:HI:N --observe simulate` (analysis::evaluate_point:
+// the analysis plus the simulate observation of each point, which is what sweep.json's
+// points_per_second times) on 1 thread and on every core, in process so that no process start-up
+// or map plotting is counted. Scaling = all-core rate / one-core rate; target ≥ 0.8·cores.
+// The grid spans ±20 % around the configured α.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -28,9 +28,8 @@ struct SweepThroughput {
   nlohmann::json json;
 };
 
-// Runs the two sweeps in `work_dir` (each bounded in time; a failure is reported in errors, not
-// thrown). quick: 4 points per core, else 12.
-SweepThroughput measure_sweep_throughput(const std::string& doblab, const std::string& config,
-                                         const std::string& work_dir, bool quick);
+// A warm-up pass, then 1 thread, then all cores; a failure is reported in errors, not thrown.
+// quick: 4 points per core, else 12.
+SweepThroughput measure_sweep_throughput(const std::string& config, bool quick);
 
 }  // namespace doblab::bench

@@ -62,6 +62,9 @@ def main():
         ax.set_ylabel("dB")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8, loc="lower right")
+    if f_meas:
+        for ax in axes.flat:
+            ax.set_xlim(min(f_meas) / 3.0, max(f_pred) * 1.15)
     for ax in axes[1]:
         ax.set_xlabel("frequency (Hz); Nyquist at the right end")
     fig.suptitle("measured vs predicted sensitivities (the waterbed: ln|S_i| integrates to 0 over [0, pi])")

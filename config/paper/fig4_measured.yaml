@@ -1,12 +1,13 @@
 # Measure the waterbed (paper Fig. 4, Eq. 8): Fig. 5's loop (J_m = 0.003, K_tau = 0.25,
 # g = 750 rad/s, K_P = 1000, K_D = 250, T_s = 1 ms) at alpha = 2/3, x = alpha*g*T_s = 0.5, with a
-# multisine load of 14 log-spaced tones from 5 Hz to Nyquist (500 Hz), held per sample.
+# multisine load of 14 log-spaced tones from 5 Hz to Nyquist (500 Hz), held per sample. The
+# slowest closed-loop pole (0.99595) needs 5.1 s to decay 1e-9x: the last 2.8 s are measured.
 #   doblab simulate config/paper/fig4_measured.yaml --out runs/fig4m
 #   doblab analyze config/paper/fig4_measured.yaml --measured runs/fig4m --export runs/fig4m/plots
 # --set controller.alpha=2 gives x = 1.5 (|S_i| peaks at 4 at Nyquist).
 name: fig4-measured
 mode: lockstep
-duration: 3.0
+duration: 8.0
 sample_time: 1.0e-3
 plant:
   inertia: 0.003

@@ -164,7 +164,7 @@ TEST(MeasuredSensitivity, EstimatorsThatIgnoreTheOuterLoopFail) {
 TEST(MeasuredSensitivity, ExactWithWholeDelaysAndSiWithAFraction) {
   // 1 sample of command delay: every break exact.
   {
-    const Scenario s = fig4(0.5, {"network.command_delay.samples=1", "duration=6"});
+    const Scenario s = fig4(0.5, {"network.command_delay.samples=1", "duration=10"});
     const MeasuredSensitivity m = measure_sensitivity(s, s, signals_of(s));
     EXPECT_TRUE(m.exact);
     for (const auto& p : m.points) {
@@ -177,7 +177,7 @@ TEST(MeasuredSensitivity, ExactWithWholeDelaysAndSiWithAFraction) {
   // half a sample of state delay plus a digital velocity filter: S_i exact.
   {
     const Scenario s = fig4(0.5, {"network.state_delay.fraction=0.5", "plant.sensor.velocity_bandwidth=2000",
-                                  "duration=6"});
+                                  "duration=10"});
     const MeasuredSensitivity m = measure_sensitivity(s, s, signals_of(s));
     for (const auto& p : m.points) EXPECT_LT(rel(p.s_i, p.s_i_pred), 1e-6) << p.frequency_hz;
   }
