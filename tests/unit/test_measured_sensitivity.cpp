@@ -22,8 +22,14 @@ using doblab::test::paper;
 namespace {
 
 // Fig. 5's loop (g = 750 rad/s, T_s = 1 ms): x = 0.75·α.
+std::string alpha_for(double x) {
+  char t[64];
+  std::snprintf(t, sizeof t, "%.17g", x / 0.75);
+  return t;
+}
+
 Scenario fig4(double x, std::vector<std::string> more = {}) {
-  more.push_back("controller.alpha=" + std::to_string(x / 0.75));
+  more.push_back("controller.alpha=" + alpha_for(x));
   return load_scenario(paper("fig4_measured.yaml"), more);
 }
 
@@ -135,8 +141,9 @@ TEST(MeasuredSensitivity, MatchesThePredictionAtXHalfAndOneAndAHalf) {
 }
 
 // A wrong estimator fails: the plant-input ratio −Ū/T_d (which ignores the outer loop's share of
-// the command) or the DOb estimate over the load (τ̂/τ_d as T_i) miss S_i, T_i by far more than
-// 5 % at the low tones, where the PD loop acts.
+// the command) misses S_i by far more than 5 % at the low tones, where the PD loop acts; the DOb
+// estimate over the load (τ̂/τ_d, T_i only with the outer loop open) by more than 1e-3 where the
+// estimator is exact to 1e-6.
 TEST(MeasuredSensitivity, EstimatorsThatIgnoreTheOuterLoopFail) {
   const Scenario s = fig4(0.5);
   const RunSignals sig = signals_of(s);
@@ -151,13 +158,16 @@ TEST(MeasuredSensitivity, EstimatorsThatIgnoreTheOuterLoopFail) {
   const auto& p0 = m.points.front();  // 5 Hz
   EXPECT_LT(rel(p0.s_i, p0.s_i_pred), 1e-6);
   EXPECT_GT(std::abs(std::abs(p0.s_in) / std::abs(p0.s_i_pred) - 1.0), 0.05);
-  EXPECT_GT(std::abs(std::abs(th[0] / td[0]) / std::abs(p0.t_i_pred) - 1.0), 0.05);
+  EXPECT_GT(std::abs(std::abs(th[0] / td[0]) / std::abs(p0.t_i_pred) - 1.0), 1e-3);
+  EXPECT_LT(rel(p0.t_i, p0.t_i_pred), 1e-6);
   // a record misaligned by one sample (load taken at t_{k−1}) fails at every tone above 100 Hz
   RunSignals shifted = sig;
   for (std::size_t k = shifted.tau_dis.size() - 1; k > 0; --k) shifted.tau_dis[k] = shifted.tau_dis[k - 1];
   const MeasuredSensitivity w = measure_sensitivity(s, s, shifted);
   for (const auto& p : w.points) {
-    if (p.frequency_hz > 100) EXPECT_GT(rel(p.s_i, p.s_i_pred), 0.05) << p.frequency_hz;
+    if (p.frequency_hz > 100) {
+      EXPECT_GT(rel(p.s_i, p.s_i_pred), 0.05) << p.frequency_hz;
+    }
   }
 }
 
@@ -221,7 +231,6 @@ TEST(MeasuredSensitivity, ConfigIsStrict) {
   };
   // 1/(3 Hz · 1 ms) = 333.3 samples: not a whole period
   std::string e = error_of({"plant.disturbance.multisine.base_frequency=3"});
-  EXPECT_NE(e.find("fig4_measured.yaml:"), std::string::npos) << e;
   EXPECT_NE(e.find("plant.disturbance.multisine.base_frequency"), std::string::npos) << e;
   EXPECT_NE(e.find("whole number of samples"), std::string::npos) << e;
   e = error_of({"plant.disturbance.multisine.harmonics=[1, 101]"});
@@ -236,6 +245,17 @@ TEST(MeasuredSensitivity, ConfigIsStrict) {
   EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
   e = error_of({"plant.disturbance.multisine.base_frequency=600"});  // above Nyquist
   EXPECT_NE(e.find("base_frequency"), std::string::npos) << e;
+  // in a file: file:line: key
+  const std::string yaml = "name: t\nduration: 1.0\nsample_time: 1.0e-3\nplant:\n  inertia: 0.003\n  torque_constant: 0.25\n"
+                           "  disturbance:\n    multisine: {amplitude: 0.1, base_frequency: 5.0, harmonics: [1, 300]}\n";
+  try {
+    load_scenario_from_string(yaml, "bad.yaml");
+    FAIL() << "harmonic 300 > N/2 = 100 must be refused";
+  } catch (const ConfigError& err) {
+    e = err.what();
+  }
+  EXPECT_NE(e.find("bad.yaml:8"), std::string::npos) << e;
+  EXPECT_NE(e.find("plant.disturbance.multisine.harmonics[1]: expected an integer in [1, 100], got '300'"), std::string::npos) << e;
   // the resolved scenario (scenario.resolved.yaml) loads back to the same multisine
   const Scenario s = load_scenario(paper("fig4_measured.yaml"), {"plant.disturbance.multisine.phases=zero"});
   const Scenario back = load_scenario_from_string(resolved_yaml(s), "resolved");
@@ -250,15 +270,16 @@ TEST(MeasuredSensitivity, ConfigIsStrict) {
 TEST(MeasuredSensitivity, CliSimulateThenAnalyzeMeasured) {
   for (double x : {0.5, 1.5}) {
     doblab::test::TempDir dir;
-    const std::string alpha = "--set controller.alpha=" + std::to_string(x / 0.75);
+    const std::string alpha = "--set controller.alpha=" + alpha_for(x);
     const std::string cfg = paper("fig4_measured.yaml");
     auto r = doblab::test::run_command("timeout 120 " + doblab::test::doblab_bin() + " simulate " + cfg + " " + alpha +
                                        " --out " + dir.str() + "/run");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     r = doblab::test::run_command("timeout 120 " + doblab::test::doblab_bin() + " analyze " + cfg + " " + alpha +
-                                  " --measured " + dir.str() + "/run --json 2>/dev/null");
+                                  " --measured " + dir.str() + "/run --json");
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    const auto j = nlohmann::json::parse(r.output);
+    // stdout is the JSON; the stderr lines (merged by run_command) carry no braces
+    const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{'), r.output.rfind('}') - r.output.find('{') + 1));
     ASSERT_EQ(j["points"].size(), 14u);
     for (const auto& p : j["points"]) {
       const double pred = p["S_i"]["predicted"], meas = p["S_i"]["measured"];
