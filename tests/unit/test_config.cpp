@@ -312,7 +312,7 @@ TEST(ConfigStrict, SetErrorsNameTheSet) {
             "duration, expect, faults, mode, name, network, output, plant, realtime, sample_time)");
   EXPECT_EQ(config_error(cfg, {"plant.disturbance.fricton.coulomb=1"}),
             "--set plant.disturbance.fricton.coulomb: plant.disturbance.fricton: unknown key, did you mean "
-            "'friction'? (expected one of: friction, load_steps, sine)");
+            "'friction'? (expected one of: friction, load_steps, multisine, sine)");
   EXPECT_EQ(config_error(cfg, {"duration=[1, 2"}).rfind("--set duration=[1, 2: YAML syntax error", 0), 0u);
   EXPECT_EQ(config_error(cfg, {"duration=&a [*a]"}),
             "--set duration=&a [*a]: YAML aliases (*name) are not supported: write the value out");
