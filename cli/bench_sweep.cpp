@@ -1,9 +1,12 @@
 #include "cli/bench_sweep.hpp"
 
+#include <sys/resource.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "core/analysis/sweep.hpp"
@@ -12,6 +15,13 @@
 namespace doblab::bench {
 
 namespace {
+
+// CPU time of this process (every thread), s.
+double cpu_seconds() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 std::string fmt(const std::optional<double>& v, const char* f) {
   if (!v) return "n/a";
@@ -39,6 +49,7 @@ SweepThroughput measure_sweep_throughput(const std::string& config, bool quick) 
   r.grid = grid;
   const analysis::SweepSetup setup{config, {}, true};
   // The sweep's point phase on `jobs` threads (cli/sweep.cpp's parallel_for: each index once).
+  double cpu[2] = {0.0, 0.0}, wall[2] = {0.0, 0.0};  // per run: 1 thread, all cores
   auto one = [&](unsigned jobs) -> std::optional<double> {
     std::atomic<std::size_t> next{0};
     std::atomic<int> failed{0};
@@ -50,11 +61,14 @@ SweepThroughput measure_sweep_throughput(const std::string& config, bool quick) 
       }
     };
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = cpu_seconds();
     std::vector<std::thread> pool;
     for (unsigned t = 1; t < jobs; ++t) pool.emplace_back(worker);
     worker();
     for (auto& t : pool) t.join();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cpu[jobs > 1 ? 1 : 0] = cpu_seconds() - c0;
+    wall[jobs > 1 ? 1 : 0] = seconds;
     if (failed > 0) {
       r.errors.push_back("sweep throughput: " + std::to_string(failed.load()) + " points not observed");
       return std::nullopt;
@@ -66,6 +80,17 @@ SweepThroughput measure_sweep_throughput(const std::string& config, bool quick) 
     r.one_core_pps = one(1);
     r.all_cores_pps = one(r.cores);
   }
+  // CPU seconds per wall second: how many cores the run really got (a loaded machine gives fewer
+  // than `jobs`), and points per CPU second (equal in both runs when nothing serialises).
+  std::optional<double> busy_one, busy_all, cpu_ratio;
+  if (wall[0] > 0.0 && wall[1] > 0.0) {
+    busy_one = cpu[0] / wall[0];
+    busy_all = cpu[1] / wall[1];
+    if (cpu[1] > 0.0) cpu_ratio = cpu[0] / cpu[1];  // (points/CPU-s all) / (points/CPU-s one)
+  }
+  std::ifstream la("/proc/loadavg");
+  double load = -1.0;
+  la >> load;
   if (r.one_core_pps && r.all_cores_pps && *r.one_core_pps > 0.0) {
     r.scaling = *r.all_cores_pps / *r.one_core_pps;
     r.met = *r.scaling >= r.target;
@@ -76,7 +101,10 @@ SweepThroughput measure_sweep_throughput(const std::string& config, bool quick) 
   r.rows = {{"sweep (simulate, " + std::to_string(r.points) + " points), points/s on 1 core", fmt(r.one_core_pps, "%.1f"),
              "", ""},
             {"sweep points/s on all " + std::to_string(r.cores) + " cores", fmt(r.all_cores_pps, "%.1f"), "", ""},
-            {"sweep scaling (all cores / 1 core)", fmt(r.scaling, "%.2f"), target, met}};
+            {"sweep scaling (all cores / 1 core)", fmt(r.scaling, "%.2f"), target, met},
+            {"sweep cores actually used (CPU s / wall s), 1 thread / all cores; load average", fmt(busy_one, "%.2f") + " / " +
+                 fmt(busy_all, "%.2f") + "; " + fmt(load, "%.2f"), "", ""},
+            {"sweep points per CPU second, all cores / 1 thread (1 = no serialisation)", fmt(cpu_ratio, "%.2f"), "", ""}};
   auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
   r.json = {{"cores", r.cores},
             {"points", r.points},
@@ -87,6 +115,11 @@ SweepThroughput measure_sweep_throughput(const std::string& config, bool quick) 
             {"scaling", opt(r.scaling)},
             {"target", r.target},
             {"met", r.met ? nlohmann::json(*r.met) : nlohmann::json(nullptr)},
+            {"cpu_seconds", {cpu[0], cpu[1]}},
+            {"wall_seconds", {wall[0], wall[1]}},
+            {"cores_used", {opt(busy_one), opt(busy_all)}},
+            {"points_per_cpu_second_ratio", opt(cpu_ratio)},
+            {"load_average", load},
             {"errors", r.errors},
             {"table", r.rows}};
   return r;
