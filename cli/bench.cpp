@@ -40,6 +40,7 @@
 #include "cli/bench_machine.hpp"
 #include "cli/bench_realtime.hpp"
 #include "cli/bench_report.hpp"
+#include "cli/bench_sweep.hpp"
 #include "cli/bench_table.hpp"
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
@@ -147,8 +148,15 @@ json run_bench(bench::Context& ctx, int& rc) {
   Context::progress("simulate / analyze (in process)");
   result["simulate"] = bench::simulate_figures(ctx);
   result["analyze"] = bench::analyze_figures(ctx);
+  Context::progress("sweep throughput (sweep points, 1 thread vs all cores)");
+  const bench::SweepThroughput sweep =
+      bench::measure_sweep_throughput(ctx.config(), ctx.plan().quick || ctx.plan().tiny);
+  result["sweep"] = sweep.json;
+  for (const auto& e : sweep.errors) ctx.error(e);
 
   bench::summarize(ctx, reps, result);
+  result["targets"].push_back(json{{"name", "sweep scaling (all cores / 1 core)"}, {"value", sweep.json["scaling"]},
+                                   {"target", ">= 0.8 x cores"}, {"met", sweep.json["met"]}});
   result["errors"] = ctx.errors();
   result["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result["machine"]["load_average_end"] = bench::load_average();

@@ -132,6 +132,11 @@ std::string markdown_table(const json& j) {
     << "| simulate without friction, samples/s | " << fmt(sim["without_friction"]["samples_per_second"], "%.0f") << " |\n"
     << "| analyze (in process), ms | " << fmt(j["analyze"]["in_process_ms"], "%.2f") << " |\n"
     << "| `doblab analyze --json` (subprocess), ms | " << fmt(j["analyze"]["subprocess_ms"], "%.1f") << " |\n";
+  for (const auto& r : j.value("sweep", json::object()).value("table", json::array())) {  // cli/bench_sweep.hpp
+    const std::string target = r[2].get<std::string>();
+    o << "| " << r[0].get<std::string>() << " | " << r[1].get<std::string>()
+      << (target.empty() ? "" : " (target " + target + ": " + r[3].get<std::string>() + ")") << " |\n";
+  }
   if (!j["errors"].empty()) {
     o << "\nErrors:\n";
     for (const auto& e : j["errors"]) o << "- " << e.get<std::string>() << "\n";
