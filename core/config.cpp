@@ -126,6 +126,13 @@ void read_plant(MapReader m, double ts, PlantParams& p) {
     p.sensor.velocity_noise_std = s.number("velocity_noise_std", 0.0, 0.0, kBig);
     p.sensor.encoder_counts = s.optional_integer("encoder_counts", 1, std::int64_t{1} << 40);
     p.sensor.seed = static_cast<std::uint64_t>(s.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+    {
+      // The paper's z^−d·L_o (position_delay.hpp): only the position to the PD is old.
+      MapReader pd = s.child("position_delay");
+      p.sensor.position_delay.samples = static_cast<int>(pd.integer("samples", 0, 0, kMaxPositionDelaySamples));
+      p.sensor.position_delay.fraction = pd.number("fraction", 0.0, 0.0, 1.0, false, true);
+      pd.finish();
+    }
     s.finish();
   }
   p.watchdog_samples = static_cast<int>(m.integer("watchdog_samples", 20, 1, 1000000));

@@ -26,6 +26,8 @@ PlantLoop::PlantLoop(const Scenario& s)
       bound_(s.divergence_bound),
       plant_(with_load_pulses(s.plant, s.faults, s.sample_time), s.sample_time),
       sensor_(s.plant.sensor),
+      position_delay_(s.plant.sensor.position_delay, s.plant.initial_position),
+      partial_q_(s.plant.initial_position),
       sensor_faults_(s.faults, s.plant.sensor.seed),
       state_line_(s, FaultPath::state),
       command_line_(s, FaultPath::command),
@@ -61,7 +63,11 @@ bool PlantLoop::controller_answers(std::int64_t k) {
 
 Measurement PlantLoop::sample() {
   apply_parameter_changes();
-  const Measurement m = sensor_faults_.apply(k_, sensor_.sample(state_));
+  PlantState seen = state_;
+  if (position_delay_.active()) {
+    seen.q = position_delay_.sample(position_delay_.params().fraction > 0.0 ? partial_q_ : state_.q);
+  }
+  const Measurement m = sensor_faults_.apply(k_, sensor_.sample(seen));
   record_.k = k_;
   record_.t = t();
   record_.q = state_.q;
@@ -122,6 +128,12 @@ void PlantLoop::advance() {
   for (std::size_t i = 0; i < pieces_.size(); ++i) {
     const double start = pieces_[i].offset;
     const double end = i + 1 < pieces_.size() ? pieces_[i + 1].offset : 1.0;
+    if (position_delay_.params().fraction > 0.0) {
+      // q(t_k+1 − f·T_s): the same piece integrated again up to that instant (position_delay.hpp).
+      const double at = position_delay_.partial_offset();
+      if (at == start) partial_q_ = state_.q;
+      if (at > start && at < end) partial_q_ = plant_.advance(state_, t0 + start * ts_, (at - start) * ts_, pieces_[i].current).q;
+    }
     state_ = plant_.advance(state_, t0 + start * ts_, (end - start) * ts_, pieces_[i].current);
   }
   ++k_;

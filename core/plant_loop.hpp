@@ -5,7 +5,7 @@
 //   command():  command k received; it takes effect at t_k + δ (δ from fate())
 //   advance():  integrate [t_k, t_{k+1}) with the ZoH pieces due in it, then k ← k + 1
 // The plant-side faults of the timeline (DESIGN.md §8) act here: link windows (delay_line.hpp),
-// sensor faults (sensor_faults.hpp), load pulses (two load steps at t_from and t_to), plant
+// the position delay (position_delay.hpp), sensor faults (sensor_faults.hpp), load pulses (two load steps at t_from and t_to), plant
 // parameter changes from their sample on, and the controller's down intervals (no answer).
 #pragma once
 
@@ -17,6 +17,7 @@
 
 #include "core/command_timeline.hpp"
 #include "core/delay_line.hpp"
+#include "core/position_delay.hpp"
 #include "core/scenario.hpp"
 #include "core/sensor.hpp"
 #include "core/sensor_faults.hpp"
@@ -88,6 +89,8 @@ class PlantLoop {
   double bound_;
   ServoPlant plant_;
   Sensor sensor_;
+  PositionDelayLine position_delay_;
+  double partial_q_;  // q(t_k − f·T_s) of the sample about to be taken (position_delay.hpp)
   SensorFaults sensor_faults_;
   DelayLine<> state_line_;    // simulated-time policy: δ enters the ZoH
   DelayLine<> command_line_;

@@ -197,6 +197,7 @@ nlohmann::json scenario_json(const Scenario& s) {
       {"velocity_filter", to_string(p.sensor.velocity_filter)},
       {"state_delay_samples", s.network.state_delay.nominal_samples()},
       {"command_delay_samples", s.network.command_delay.nominal_samples()},
+      {"position_delay_samples", p.sensor.position_delay.total()},
   };
   return j;
 }

@@ -10,6 +10,7 @@
 #include "core/delay_params.hpp"
 #include "core/expectations.hpp"
 #include "core/fault_timeline.hpp"
+#include "core/position_delay.hpp"
 #include "core/security_config.hpp"
 
 namespace doblab {
@@ -55,6 +56,7 @@ struct SensorParams {
   double velocity_noise_std = 0.0;           // rad/s
   std::optional<std::int64_t> encoder_counts;  // counts per revolution
   std::uint64_t seed = 1;
+  PositionDelayParams position_delay;          // q to the controller is q(t_k − (d+f)·T_s)
 };
 
 struct PlantParams {

@@ -75,6 +75,17 @@ json intervals_json(const std::vector<StableInterval>& intervals) {
 
 void check_analysis_range(const LoopParams& p) {
   auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
+  if (!(p.position_delay.whole >= 0 && p.position_delay.whole <= kMaxPositionDelaySamples &&
+        p.position_delay.fraction >= 0.0 && p.position_delay.fraction < 1.0)) {
+    fail("plant.sensor.position_delay = " + fmt(p.position_delay.total()) + " samples: the analysis handles samples 0.." +
+         std::to_string(kMaxPositionDelaySamples) + ", fraction [0, 1)");
+  }
+  if (p.position_delay.total() > 8.0 && p.delay_samples > 400.0) {
+    // beyond the structural core: the whole loop is a dense eigenproblem
+    fail("plant.sensor.position_delay = " + fmt(p.position_delay.total()) + " samples with a loop delay of " +
+         fmt(p.delay_samples) + " samples: the analysis handles a position delay over 8 samples only with a loop "
+         "delay of at most 400 samples");
+  }
   if (!(p.delay_samples >= 0.0 && p.delay_samples <= kMaxAnalysisDelaySamples)) {
     fail("loop delay network.state_delay + network.command_delay = " + fmt(p.delay_samples) +
          " samples: the analysis handles 0.." + fmt(kMaxAnalysisDelaySamples) + " samples");
@@ -324,6 +335,8 @@ json to_json(const AnalysisResult& r) {
              {"delay_samples", p.delay_samples},
              {"delay_whole_samples", delay.whole},
              {"delay_fraction", delay.fraction},
+             {"position_delay_samples", p.position_delay.total()},
+             {"position_delay", "q to the PD is q(t_k − (d+f)·T_s), exact ZoH; the DOb's velocity is current"},
              {"outer_break", "position (Eq. 15); S_peak_input and outer.input: plant input (command)"},
              {"ignored", json::array({"friction", "load", "current limit", "noise", "quantisation", "jitter spread (its mean is in delay_samples)",
                                       "loss"})}};
@@ -415,7 +428,12 @@ std::string human_report(const AnalysisResult& r) {
     << (!p.velocity_bandwidth ? std::string("ideal")
                               : std::string(to_string(p.velocity_filter)) + " g_v = " + fmt(*p.velocity_bandwidth))
     << ", loop delay " << fmt(p.delay_samples) << " samples (" << delay.whole << " + " << fmt(delay.fraction)
-    << ", exact ZoH)\n";
+    << ", exact ZoH)";
+  if (p.position_delay.total() > 0.0) {
+    o << ", position delay " << fmt(p.position_delay.total()) << " samples (" << p.position_delay.whole << " + "
+      << fmt(p.position_delay.fraction) << ": z^−d·L_o, the PD's position only)";
+  }
+  o << "\n";
   o << "  (friction, load, saturation, noise, the jitter's spread and loss are not in the linear model; the jitter's"
        " mean is in the loop delay)\n\n";
 

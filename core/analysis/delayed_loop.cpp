@@ -10,7 +10,7 @@ namespace {
 
 using Complex = std::complex<double>;
 constexpr double kPi = std::numbers::pi;
-constexpr int kMaxCore = 10;
+constexpr int kMaxCore = kMaxStructuralCore;
 
 // Dense m×m complex matrix on the stack (m ≤ kMaxCore), Gaussian elimination with partial
 // pivoting: determinant and, optionally, the solution of M·x = rhs.

@@ -29,6 +29,11 @@
 
 namespace doblab::analysis {
 
+// The core (plant + controller + position delay states) is a small stack matrix: at most this
+// many states (plant ≤ 3 + controller ≤ 5 + position delay ≤ 8); a longer position delay keeps
+// the loop dense (structured() in loop_model.cpp).
+constexpr int kMaxStructuralCore = 16;
+
 struct DelayedLoop {
   Eigen::MatrixXd a0;
   Eigen::VectorXd b0;

@@ -52,6 +52,7 @@ LoopParams LoopParams::from(const Scenario& s) {
   p.velocity_filter = s.plant.sensor.velocity_filter;
   // Jitter enters the LTI prediction with its mean (it is not LTI; its spread is ignored).
   p.delay_samples = mean_delay_samples(s.network.state_delay) + mean_delay_samples(s.network.command_delay);
+  p.position_delay = SampleDelay{s.plant.sensor.position_delay.samples, s.plant.sensor.position_delay.fraction};
   return p;
 }
 
@@ -73,6 +74,31 @@ PlantModel plant_model(const LoopParams& p, bool with_position) {
     m.measured_velocity = offset + 1;
   }
   m.zoh = discretise_with_delay(a, b, p.sample_time, p.delay_samples);
+  if (with_position) {
+    m.position_delay = p.position_delay;
+    if (p.position_delay.fraction > 0.0) {
+      // q(t_k + h), h = (1−f_p)·T_s, with the loop delay's switch at f·T_s (zoh_delay.hpp):
+      // h ≤ f·T_s: Φ(h)·x + Γ(h)·u_old;  else Φ(h)·x + Φ(h − f·T_s)·Γ(f·T_s)·u_old + Γ(h − f·T_s)·u_new.
+      const double ts = p.sample_time;
+      const double h = (1.0 - p.position_delay.fraction) * ts;
+      const double f = m.zoh.delay.fraction * ts;
+      Eigen::MatrixXd phi_h, phi_rest;
+      Eigen::VectorXd gamma_h, gamma_rest, gamma_f;
+      zoh_matrices(a, b, h, phi_h, gamma_h);
+      m.partial_phi = phi_h.row(0);
+      if (f == 0.0) {
+        m.partial_new = gamma_h(0);
+      } else if (h <= f) {
+        m.partial_old = gamma_h(0);
+      } else {
+        Eigen::MatrixXd phi_f;
+        zoh_matrices(a, b, f, phi_f, gamma_f);
+        zoh_matrices(a, b, h - f, phi_rest, gamma_rest);
+        m.partial_old = (phi_rest * gamma_f)(0);
+        m.partial_new = gamma_rest(0);
+      }
+    }
+  }
   return m;
 }
 
@@ -193,10 +219,13 @@ DiscreteSystem compose_loop(const LoopParams& p, LoopBreak brk, const PlantModel
   const bool split = zoh.delay.fraction > 0.0;
   const int np = plant.size;
   const int nc = layout.size();
+  const int npos = plant.position_states();
   const int nd = d + (split ? 1 : 0);
-  const int n = np + nc + nd;
+  const int n = np + nc + npos + nd;
   const int c0 = np;
-  const int z0 = np + nc;
+  const int p0 = np + nc;
+  const int z0 = np + nc + npos;
+  const int q_seen = npos > 0 ? p0 + npos - 1 : 0;  // the position the controller sees
 
   // Measurements y = [q; v] = Y·x + Yw·w.
   Eigen::MatrixXd y = Eigen::MatrixXd::Zero(2, n);
@@ -204,7 +233,7 @@ DiscreteSystem compose_loop(const LoopParams& p, LoopBreak brk, const PlantModel
   if (brk == LoopBreak::position) {
     yw(0) = 1.0;
   } else if (plant.with_position) {
-    y(0, 0) = 1.0;
+    y(0, q_seen) = 1.0;
   }
   y(1, plant.measured_velocity) = 1.0;
 
@@ -237,6 +266,19 @@ DiscreteSystem compose_loop(const LoopParams& p, LoopBreak brk, const PlantModel
   sys.A.block(c0, c0, nc, nc) += ctl.a;
   bw.segment(c0, nc) = ctl.b * yw;
 
+  if (npos > 0) {
+    // Position delay chain: p_0 = q(t_k − f_p·T_s) (or q[k−1] when f_p = 0), then shifts.
+    if (plant.position_delay.fraction > 0.0) {
+      sys.A.row(p0).head(np) = plant.partial_phi;
+      sys.A.row(p0) += plant.partial_new * u_new;
+      bw(p0) += plant.partial_new * u_new_w;
+      if (split) sys.A(p0, z0 + d) += plant.partial_old;
+    } else {
+      sys.A(p0, 0) = 1.0;
+    }
+    for (int i = 1; i < npos; ++i) sys.A(p0 + i, p0 + i - 1) = 1.0;
+  }
+
   if (nd > 0) {
     sys.A.row(z0) = cmd;
     bw(z0) = cmd_w;
@@ -249,7 +291,7 @@ DiscreteSystem compose_loop(const LoopParams& p, LoopBreak brk, const PlantModel
       break;
     case LoopBreak::position:
       sys.B = bw;
-      sys.C = unit_row(n, 0);
+      sys.C = unit_row(n, q_seen);
       sys.D = 0.0;
       break;
     case LoopBreak::plant_input:
@@ -273,15 +315,18 @@ DelayedLoop compose_delayed(const LoopParams& p, LoopBreak brk, const PlantModel
   const DelayedZoh& zoh = plant.zoh;
   const int np = plant.size;
   const int nc = layout.size();
-  const int n = np + nc;
+  const int npos = plant.position_states();  // part of the core (they do not scale with d)
+  const int n = np + nc + npos;
   const int c0 = np;
+  const int p0 = np + nc;
+  const int q_seen = npos > 0 ? p0 + npos - 1 : 0;
 
   Eigen::MatrixXd y = Eigen::MatrixXd::Zero(2, n);
   Eigen::Vector2d yw = Eigen::Vector2d::Zero();
   if (brk == LoopBreak::position) {
     yw(0) = 1.0;
   } else if (plant.with_position) {
-    y(0, 0) = 1.0;
+    y(0, q_seen) = 1.0;
   }
   y(1, plant.measured_velocity) = 1.0;
   Eigen::RowVectorXd u = ctl.d * y;
@@ -305,9 +350,19 @@ DelayedLoop compose_delayed(const LoopParams& p, LoopBreak brk, const PlantModel
   sys.gamma_new.head(np) = zoh.gamma_new;
   sys.gamma_old = Eigen::VectorXd::Zero(n);
   if (sys.split) sys.gamma_old.head(np) = zoh.gamma_old;
+  if (npos > 0) {
+    if (plant.position_delay.fraction > 0.0) {
+      sys.a0.row(p0).head(np) = plant.partial_phi;
+      sys.gamma_new(p0) = plant.partial_new;
+      if (sys.split) sys.gamma_old(p0) = plant.partial_old;
+    } else {
+      sys.a0(p0, 0) = 1.0;
+    }
+    for (int i = 1; i < npos; ++i) sys.a0(p0 + i, p0 + i - 1) = 1.0;
+  }
   switch (brk) {
     case LoopBreak::position:
-      sys.c = unit_row(n, 0);
+      sys.c = unit_row(n, q_seen);
       sys.d = 0.0;
       break;
     case LoopBreak::plant_input:
@@ -393,7 +448,10 @@ bool is_stable(const std::vector<Pole>& poles) { return max_modulus(poles) < 1.0
 std::vector<Pole> outer_poles(const LoopParams& p) { return outer_poles(p, plant_model(p, true)); }
 
 bool structured(const PlantModel& plant) {
-  return plant.zoh.delay.whole + (plant.zoh.delay.fraction > 0.0 ? 1 : 0) > kDenseDelayStates;
+  // A position delay longer than the core allows keeps the loop dense (check_analysis_range
+  // bounds that case).
+  return plant.zoh.delay.whole + (plant.zoh.delay.fraction > 0.0 ? 1 : 0) > kDenseDelayStates &&
+         plant.size + 5 + plant.position_states() <= kMaxStructuralCore;
 }
 
 std::vector<Pole> outer_poles(const LoopParams& p, const PlantModel& plant) {

@@ -4,7 +4,10 @@
 //
 //   plant      ẋ_p = A_p·x_p + B_p·a,  x_p = [q, q̇] (+ v_f for an `analog` g_v: v̇_f = g_v(q̇ − v_f)),
 //              a = K_τ·I/J_m, exact ZoH with loop delay δ = (d+f)·T_s (zoh_delay.hpp);
-//   sensor     q[k] = q(t_k),  v[k] = q̇(t_k) or v_f(t_k);
+//   sensor     q[k] = q(t_k),  v[k] = q̇(t_k) or v_f(t_k); with plant.sensor.position_delay (d_p, f_p)
+//              the controller's q[k] = q(t_k − (d_p+f_p)·T_s) (position_delay.hpp): d_p + ⌈f_p⌉ shift
+//              states after the controller's, the first (f_p > 0) the exact ZoH solution at
+//              t_k + (1−f_p)·T_s: p[k+1] = φ_p·x_p[k] + γ_new·u_new[k] + γ_old·u_old[k];
 //   controller x_c[k+1] = A_c·x_c[k] + B_c·[q; v],  I[k] = C_c·x_c[k] + D_c·[q; v] — the matrices are
 //              obtained by probing controller_step() (controller.hpp: digital g_v filter, PD,
 //              DOb variant) with unit vectors, with q_ref ≡ 0 and no current limit;
@@ -39,6 +42,7 @@ struct LoopParams {
   std::optional<double> velocity_bandwidth;  // g_v; nullopt = ideal velocity
   VelocityFilter velocity_filter = VelocityFilter::digital;
   double delay_samples = 0.0;  // state path + command path, whole + fraction
+  SampleDelay position_delay;  // plant.sensor.position_delay: the PD's position only
 
   static LoopParams from(const Scenario& s);
   double x() const { return alpha * dob_bandwidth * sample_time; }
@@ -70,6 +74,15 @@ struct PlantModel {
   int velocity_index = 1;     // q̇ in x_p
   int measured_velocity = 1;  // q̇ or v_f in x_p
   int size = 2;
+  // Position delay (with_position only): the row of q(t_k + (1−f_p)·T_s) in x_p[k], u_new[k]
+  // (the command applied for the last (1−f)·T_s of the interval) and u_old[k] (the first f·T_s).
+  SampleDelay position_delay;
+  Eigen::RowVectorXd partial_phi;
+  double partial_new = 0.0;
+  double partial_old = 0.0;
+  int position_states() const {
+    return with_position ? position_delay.whole + (position_delay.fraction > 0.0 ? 1 : 0) : 0;
+  }
 };
 PlantModel plant_model(const LoopParams& p, bool with_position);
 

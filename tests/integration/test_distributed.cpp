@@ -43,6 +43,9 @@ TEST_P(LockstepEqualsSimulate, BitForBit) {
 INSTANTIATE_TEST_SUITE_P(Delays, LockstepEqualsSimulate,
                          ::testing::Values("", "--set network.command_delay.samples=1",
                                            "--set network.command_delay.fraction=0.5",
+                                           // the paper's z^-d L_o: a fractional position delay with a loop delay
+                                           "--set 'plant.sensor.position_delay={samples: 2, fraction: 0.3}'"
+                                           " --set network.command_delay.fraction=0.4",
                                            // the seeded delay line: jitter, sub-sample state delay, burst loss
                                            "--set 'network.command_delay.jitter={distribution: uniform, scale: 1.5}'"
                                            " --set network.state_delay.fraction=0.3 --set network.loss.command=0.05"
