@@ -1,14 +1,17 @@
-// doblab analyze CONFIG [--json] [--export DIR] [--gamma-s G] [--gamma-t G] [--set key=value]...
+// doblab analyze CONFIG [--json] [--export DIR] [--gamma-s G] [--gamma-t G] [--latency-from RUN_DIR]
+//                [--set key=value]...
 #include <cstdio>
 #include <optional>
 #include <filesystem>
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "cli/latency_report.hpp"
 #include "cli/options.hpp"
 #include "cli/python_script.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/export_data.hpp"
+#include "core/analysis/measured_latency.hpp"
 #include "core/analysis/segments.hpp"
 #include "core/config.hpp"
 #include "core/install_layout.hpp"
@@ -31,6 +34,12 @@ static const char* kAnalyzeHelp =
     "                  matplotlib, otherwise only the CSVs are written (with a warning)\n"
     "  --gamma-s G     Gamma_S of Eq. 13, ||S_i|| <= 1/G, 0 < G < 1 (default 0.5)\n"
     "  --gamma-t G     Gamma_T of Eq. 14, ||T_i|| <= 1/G, 0 < G < 1 (default 0.5)\n"
+    "  --latency-from RUN_DIR\n"
+    "                  predict with a recorded run's measured state->command latency as the loop\n"
+    "                  delay (its mean, replacing network.state_delay + command_delay; p50/p99\n"
+    "                  printed, and the verdict at the p99 delay): realtime runs from timing.csv,\n"
+    "                  lockstep runs and simulate directories from their seeded link model\n"
+    "                  (simulated time; docs/analysis.md)\n"
     "\n"
     "With linear faults in `faults:` (delay windows, inertia_change, torque_constant_change) the\n"
     "analysis is also made for each segment of the timeline (docs/faults.md): from, to, alpha, x,\n"
@@ -108,7 +117,8 @@ std::string segments_report(const nlohmann::json& segs) {
 }  // namespace
 
 int cmd_analyze(const Args& args) {
-  const ScenarioArgs a = parse_scenario_args(args, {"--export", "--gamma-s", "--gamma-t"}, {"--json"});
+  const ScenarioArgs a =
+      parse_scenario_args(args, {"--export", "--gamma-s", "--gamma-t", "--latency-from"}, {"--json"});
   if (a.help) {
     std::cout << kAnalyzeHelp;
     return 0;
@@ -119,7 +129,21 @@ int cmd_analyze(const Args& args) {
   options.gamma_t = gamma_option(a.rest, "--gamma-t");
   const auto export_dir = flag_value(a.rest, "--export");
   if (export_dir && export_dir->empty()) throw UsageError("--export needs a directory");
-  const Scenario s = load_scenario(a.config, a.overrides);
+  const Scenario config = load_scenario(a.config, a.overrides);
+  Scenario s = config;
+  std::optional<nlohmann::json> latency;
+  if (const auto dir = flag_value(a.rest, "--latency-from")) {
+    if (dir->empty()) throw UsageError("--latency-from needs a run directory");
+    analysis::MeasuredLatency m;
+    try {
+      m = analysis::measured_latency(*dir);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--latency-from: ") + e.what());  // exit 2
+    }
+    const double mean = analysis::in_samples_of(m, m.mean, config.sample_time);
+    s = analysis::with_loop_delay(config, mean);
+    latency = analysis::latency_prediction_json(m, config);
+  }
   analysis::AnalysisResult r;
   try {
     r = analysis::analyze(s, options);
@@ -130,8 +154,10 @@ int cmd_analyze(const Args& args) {
   if (has_flag(a.rest, "--json")) {
     nlohmann::json j = analysis::to_json(r);
     if (segments) j["segments"] = *segments;
+    if (latency) j["latency_from"] = *latency;
     std::cout << j.dump(2) << "\n";
   } else {
+    if (latency) std::cout << latency_report(*latency);
     std::cout << analysis::human_report(r);
     if (segments) std::cout << segments_report(*segments);
   }

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cli/latency_report.hpp"
 #include "cli/launcher.hpp"
 #include "cli/options.hpp"
 #include "cli/process.hpp"
@@ -261,6 +262,7 @@ int cmd_run(const Args& args_in) {
   const bool monitor_ok = monitor && WIFEXITED(monitor->status) && std::filesystem::exists(req.dir + "/summary.json");
   if (monitor_ok) {
     print_report(s, req.dir);
+    if (s.mode == TimingMode::realtime) report_measured_latency_prediction(s, req.dir, std::cout);
   } else {
     write_summary_without_monitor(s, req.dir, run, monitor != nullptr);
     if (monitor) std::cout << "  the monitor died: summary.json says complete: false and what is missing\n";

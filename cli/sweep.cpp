@@ -1,28 +1,34 @@
-// doblab sweep CONFIG --grid KEY=SPEC [--grid KEY=SPEC] [--observe simulate] [--jobs N]
+// doblab sweep CONFIG --grid KEY=SPEC [--grid KEY=SPEC] [--observe simulate|run|none] [--jobs N]
 //                     [--refine KEY] --out DIR [--set key=value]...
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <thread>
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "cli/process.hpp"
 #include "cli/python_script.hpp"
 #include "core/analysis/file_output.hpp"
 #include "core/analysis/sweep.hpp"
 #include "core/config.hpp"
 #include "core/install_layout.hpp"
+#include "core/scenario.hpp"
 
 namespace doblab::cli {
 
 static const char* kSweepHelp =
-    "usage: doblab sweep CONFIG --grid KEY=SPEC [--grid KEY=SPEC] [--observe simulate|none]\n"
+    "usage: doblab sweep CONFIG --grid KEY=SPEC [--grid KEY=SPEC] [--observe simulate|run|none]\n"
     "                    [--jobs N] [--refine KEY] --out DIR [--set key.path=value]...\n"
     "\n"
     "Predict, then observe, over a 1-D or 2-D grid of config keys (DESIGN.md §11,\n"
@@ -33,9 +39,11 @@ static const char* kSweepHelp =
     "\n"
     "  --grid KEY=SPEC   SPEC lo:hi:n (linear), lo:hi:n:log (geometric) or a,b,c; any config key\n"
     "                    (applied like --set); one or two grids\n"
-    "  --observe MODE    simulate (default, in-process, parallel) or none (prediction only);\n"
-    "                    `run` (distributed lockstep runs) is not available yet\n"
-    "  --jobs N          worker threads (default: all cores)\n"
+    "  --observe MODE    simulate (default, in-process, parallel), run (each point observed by a\n"
+    "                    distributed lockstep `doblab run` over Fast DDS, --jobs of them at once,\n"
+    "                    each its own session on network.domain; records in DIR/runs/) or none\n"
+    "                    (prediction only)\n"
+    "  --jobs N          worker threads / concurrent runs (default: all cores)\n"
     "  --refine KEY      bisect the observed boundary along KEY (a grid key) wherever the observed\n"
     "                    class changes between neighbours, next to the predicted boundary\n"
     "  --out DIR         writes sweep.csv, sweep.json and sweep_map.png (plot needs\n"
@@ -93,6 +101,77 @@ void parallel_for(std::size_t n, unsigned jobs, const std::function<void(std::si
   for (auto& t : pool) t.join();
 }
 
+// --observe run: the point's scenario as a lockstep `doblab run` (argv, never a shell line) in
+// DIR/runs/NNNN, bounded by its own --timeout and, as a backstop, SIGTERM then SIGKILL of the
+// `doblab run` process (its launcher stops its nodes on SIGTERM) 60 s later. The observation is
+// the run's own summary.json (the monitor's envelope fit, equal to simulate's for a lockstep
+// run, which is simulate bit for bit).
+class RunObserver {
+ public:
+  RunObserver(std::string config, std::string runs_dir) : config_(std::move(config)), runs_dir_(std::move(runs_dir)) {}
+
+  analysis::Observation operator()(const Scenario& s, const std::vector<std::string>& overrides) {
+    if (s.mode != TimingMode::lockstep) throw std::runtime_error("--observe run needs mode: lockstep");
+    char name[32];
+    std::snprintf(name, sizeof name, "%04zu", next_++);
+    const std::string dir = runs_dir_ + "/" + name;
+    const double timeout = 75.0 + static_cast<double>(s.samples()) / 500.0;  // doblab run's default bound
+    std::vector<std::string> argv{"run", config_, "--out", dir, "--timeout", std::to_string(timeout)};
+    for (const auto& o : overrides) {
+      argv.push_back("--set");
+      argv.push_back(o);
+    }
+    const std::string log = dir + ".log";
+    const pid_t pid = spawn_process(doblab::self_executable().string(), argv, log, log);
+    int status = 0;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout + 60.0);
+    bool done = false;
+    bool terminated = false;
+    auto kill_at = deadline;
+    while (!done) {
+      const pid_t r = ::waitpid(pid, &status, WNOHANG);
+      if (r == pid || (r < 0 && errno != EINTR)) {
+        done = true;
+        break;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (!terminated && now > deadline) {
+        ::kill(pid, SIGTERM);
+        terminated = true;
+        kill_at = now + std::chrono::seconds(15);
+      } else if (terminated && now > kill_at) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, &status, 0);
+        done = true;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (terminated) throw std::runtime_error("doblab run of " + dir + " exceeded " + std::to_string(timeout + 60.0) + " s");
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+      throw std::runtime_error("doblab run of " + dir + " failed (" +
+                               (WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status))
+                                                  : "signal " + std::to_string(WTERMSIG(status))) +
+                               "); see " + log);
+    const std::string text = read_text_file(dir + "/summary.json");
+    const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded() || !j.contains("observed")) throw std::runtime_error(dir + "/summary.json: no observation");
+    analysis::Observation o;
+    const auto& obs = j["observed"];
+    if (obs["growth_rate_per_sample"].is_number()) o.rate = obs["growth_rate_per_sample"].get<double>();
+    o.classification = obs.value("classification", std::string("unknown"));
+    o.samples = j.value("samples", std::int64_t{0});
+    o.diverged = j.value("diverged", false);
+    o.run_dir = dir;
+    return o;
+  }
+
+ private:
+  std::string config_;
+  std::string runs_dir_;
+  std::atomic<std::size_t> next_{0};
+};
+
 }  // namespace
 
 int cmd_sweep(const Args& args) {
@@ -114,10 +193,8 @@ int cmd_sweep(const Args& args) {
   if (axes.size() > 2) throw UsageError("at most two --grid axes (a 1-D or 2-D sweep)");
   if (axes.size() == 2 && axes[0].key == axes[1].key) throw UsageError("the two --grid keys must differ");
   const std::string observe = flag_value(a.rest, "--observe").value_or("simulate");
-  if (observe == "run")
-    throw UsageError("--observe run (several lockstep runs over Fast DDS) is not available yet; use --observe simulate");
-  if (observe != "simulate" && observe != "none")
-    throw UsageError("--observe must be simulate or none, got '" + observe + "'");
+  if (observe != "simulate" && observe != "run" && observe != "none")
+    throw UsageError("--observe must be simulate, run or none, got '" + observe + "'");
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
   if (const auto j = flag_value(a.rest, "--jobs")) {
     const double v = parse_double("--jobs", *j);
@@ -129,14 +206,24 @@ int cmd_sweep(const Args& args) {
     for (std::size_t i = 0; i < axes.size(); ++i)
       if (axes[i].key == *r) refine_axis = i;
     if (!refine_axis) throw UsageError("--refine " + *r + " is not one of the --grid keys");
-    if (observe != "simulate") throw UsageError("--refine needs --observe simulate");
+    if (observe == "none") throw UsageError("--refine needs --observe simulate or run");
   }
   if (!a.out) throw UsageError("--out DIR is required");
   const std::size_t total = axes.size() == 1 ? axes[0].values.size() : axes[0].values.size() * axes[1].values.size();
   if (total > 100000) throw UsageError("at most 100000 grid points, got " + std::to_string(total));
 
-  analysis::SweepSetup setup{a.config, a.overrides, observe == "simulate"};
-  (void)load_scenario(a.config, a.overrides);  // a bad CONFIG or --set: exit 2 before any work
+  analysis::SweepSetup setup{a.config, a.overrides, observe != "none", {}};
+  const Scenario base = load_scenario(a.config, a.overrides);  // a bad CONFIG or --set: exit 2 before any work
+  std::shared_ptr<RunObserver> run_observer;
+  if (observe == "run") {
+    if (base.mode != TimingMode::lockstep) throw UsageError("--observe run needs mode: lockstep (the runs must equal simulate)");
+    const std::string runs = *a.out + "/runs";
+    std::error_code ec;
+    std::filesystem::create_directories(runs, ec);
+    if (ec) throw std::runtime_error("cannot create " + runs + ": " + ec.message());
+    run_observer = std::make_shared<RunObserver>(a.config, runs);
+    setup.observer = [run_observer](const Scenario& s, const std::vector<std::string>& o) { return (*run_observer)(s, o); };
+  }
 
   // Points in row-major order: axis 0 varies fastest.
   const std::size_t n0 = axes[0].values.size();

@@ -127,15 +127,26 @@ SweepPoint evaluate_point(const SweepSetup& setup, const Assignment& values) {
     pt.predicted_class = out.stable ? "decaying" : "growing";
     if (!setup.observe) return pt;
     const std::int64_t n = observation_samples(pt.predicted_rate);
+    // As overrides too (exact: %.17g round-trips), so that an Observer's run gets this scenario.
+    std::vector<std::string> observed_overrides = overrides_for(setup, values);
+    observed_overrides.push_back(override_text("duration", static_cast<double>(n) * s.sample_time));
+    observed_overrides.push_back(override_text("divergence_bound", std::max(s.divergence_bound, 1e12)));
     s.duration = static_cast<double>(n) * s.sample_time;
     s.divergence_bound = std::max(s.divergence_bound, 1e12);
-    const SimulationResult r = simulate(s);
-    const Summary sum = summarize(s, trajectory_rows(r), r.diverged, r.t_diverge);
+    Observation o;
+    if (setup.observer) {
+      o = setup.observer(s, observed_overrides);
+    } else {
+      const SimulationResult r = simulate(s);
+      const Summary sum = summarize(s, trajectory_rows(r), r.diverged, r.t_diverge);
+      o = Observation{sum.observed.rate, sum.observed.classification, sum.samples, sum.diverged, ""};
+    }
     pt.observed = true;
-    pt.observed_rate = sum.observed.rate;
-    pt.observed_class = sum.observed.classification;
-    pt.samples = sum.samples;
-    pt.diverged = sum.diverged;
+    pt.observed_rate = o.rate;
+    pt.observed_class = o.classification;
+    pt.samples = o.samples;
+    pt.diverged = o.diverged;
+    pt.run_dir = o.run_dir;
     const bool unresolvable = std::abs(pt.predicted_rate) * static_cast<double>(n) < 0.05;
     pt.agree = pt.observed_class == pt.predicted_class || (pt.observed_class == "sustained" && unresolvable);
   } catch (const std::exception& e) {
@@ -206,6 +217,7 @@ nlohmann::json point_json(const SweepPoint& p) {
                          {"classification", p.observed_class},
                          {"samples", p.samples},
                          {"diverged", p.diverged}};
+    if (!p.run_dir.empty()) j["observed"]["run_dir"] = p.run_dir;
     j["agree"] = p.agree;
   }
   return j;

@@ -7,7 +7,9 @@
 //   observation  simulate() for N = clamp(14/|ln max|p||, 2000, 200000) samples (≈ 14 e-folds of
 //                the predicted dominant mode, so a predicted growth or decay shows), with a
 //                divergence bound of 1e12 rad (room for the growth to be fitted), then the
-//                envelope fit of summarize (envelope_growth.hpp): rate and class;
+//                envelope fit of summarize (envelope_growth.hpp): rate and class; or the same
+//                scenario observed by an Observer (`--observe run`: a distributed lockstep
+//                `doblab run`, cli/sweep.cpp), given the overrides that make it;
 //   agreement    observed class == predicted class (sustained counts as agreeing with either
 //                when |ln max|p||·N < 0.05, i.e. the run cannot tell);
 //   boundaries   predicted: bisection of the analysis verdict between two neighbouring grid
@@ -17,10 +19,13 @@
 //                resolve further; that midpoint is the boundary).
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "core/scenario.hpp"
 
 namespace doblab::analysis {
 
@@ -34,10 +39,23 @@ struct GridAxis {
 // "KEY=SPEC"; throws std::invalid_argument with a message naming the part that is wrong.
 GridAxis parse_grid(const std::string& text);
 
+// One observation of a point's scenario.
+struct Observation {
+  std::optional<double> rate;  // envelope growth rate per sample
+  std::string classification;  // decaying | sustained | growing | unknown
+  std::int64_t samples = 0;
+  bool diverged = false;
+  std::string run_dir;  // where an Observer left its record ("" for simulate)
+};
+// Observes the scenario `config` + `overrides` (the user's --set, the grid values, the
+// observation's duration and divergence bound) = `s`. Throws std::exception on failure.
+using Observer = std::function<Observation(const Scenario& s, const std::vector<std::string>& overrides)>;
+
 struct SweepSetup {
   std::string config;
   std::vector<std::string> overrides;  // the user's --set, applied before the grid values
   bool observe = true;
+  Observer observer;  // empty: simulate() in this process
 };
 
 using Assignment = std::vector<std::pair<std::string, double>>;
@@ -63,6 +81,7 @@ struct SweepPoint {
   std::int64_t samples = 0;
   bool diverged = false;
   bool agree = false;
+  std::string run_dir;  // the observing run's directory (--observe run)
 };
 
 std::string override_text(const std::string& key, double value);  // "key=%.17g"

@@ -1,0 +1,168 @@
+#include "core/analysis/measured_latency.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "core/analysis/analyzer.hpp"
+#include "core/config.hpp"
+#include "core/link_model.hpp"
+#include "core/metrics.hpp"
+
+namespace doblab::analysis {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
+
+MeasuredLatency stats(MeasuredLatency m, std::vector<double> samples) {
+  if (samples.empty()) fail(m.run_dir + ": no sample has a state->command latency (" + m.source + ")");
+  m.count = static_cast<std::int64_t>(samples.size());
+  // The mean in long double: a constant delay comes back as itself.
+  long double sum = 0.0L;
+  for (double v : samples) sum += v;
+  m.mean = static_cast<double>(sum / static_cast<long double>(samples.size()));
+  m.min = *std::min_element(samples.begin(), samples.end());
+  const Percentiles p = percentiles(std::move(samples));
+  m.p50 = p.p50;
+  m.p90 = p.p90;
+  m.p99 = p.p99;
+  m.max = p.max;
+  return m;
+}
+
+// realtime: timing.csv command_latency_us (third column), −0.001 = no command.
+std::vector<double> realtime_latency(const std::string& path, double ts) {
+  std::ifstream in(path);
+  if (!in) fail(path + ": missing (a realtime run records its latency there; was the monitor running?)");
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("k,t,command_latency_us,", 0) != 0) fail(path + ": not a doblab timing.csv (header '" + line + "')");
+  std::vector<double> out;
+  std::size_t row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty()) continue;
+    const auto a = line.find(',');
+    const auto b = a == std::string::npos ? a : line.find(',', a + 1);
+    const auto c = b == std::string::npos ? b : line.find(',', b + 1);
+    if (c == std::string::npos) fail(path + ":" + std::to_string(row) + ": malformed row '" + line + "'");
+    double us = 0.0;
+    std::istringstream field(line.substr(b + 1, c - b - 1));
+    if (!(field >> us) || !std::isfinite(us)) fail(path + ":" + std::to_string(row) + ": command_latency_us is not a number");
+    if (us >= 0.0) out.push_back(us * 1e-6 / ts);
+  }
+  return out;
+}
+
+// lockstep: the delays of the run's link models, state k by state k (PlantLoop::fate order).
+std::vector<double> lockstep_latency(const Scenario& s, std::int64_t samples) {
+  LinkModel state = LinkModel::of(s, FaultPath::state);
+  LinkModel command = LinkModel::of(s, FaultPath::command);
+  std::vector<double> out;
+  out.reserve(static_cast<std::size_t>(std::max<std::int64_t>(samples, 0)));
+  for (std::int64_t k = 0; k < samples; ++k) {
+    const LinkDecision a = state.next();
+    const LinkDecision b = command.next();
+    if (!a.lost && !b.lost) out.push_back(a.delay_samples + b.delay_samples);
+  }
+  return out;
+}
+
+}  // namespace
+
+MeasuredLatency measured_latency(const std::string& run_dir) {
+  namespace fs = std::filesystem;
+  MeasuredLatency m;
+  m.run_dir = run_dir;
+  std::error_code ec;
+  if (!fs::is_directory(run_dir, ec)) fail(run_dir + ": not a directory (expected the directory of a doblab run)");
+  const std::string summary_path = run_dir + "/summary.json";
+  std::ifstream in(summary_path);
+  if (!in) fail(summary_path + ": missing (not the directory of a doblab run or simulate)");
+  const nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
+  if (summary.is_discarded() || !summary.is_object()) fail(summary_path + ": not valid JSON");
+  const std::string command = summary.value("command", std::string());
+  if (command != "run" && command != "simulate") fail(summary_path + ": not the summary of a doblab run or simulate");
+  m.mode = command == "simulate" ? "lockstep" : summary.value("mode", std::string());
+  const std::int64_t samples = summary.value("samples", std::int64_t{0});
+  if (m.mode == "realtime") {
+    const auto& sc = summary.contains("scenario") ? summary["scenario"] : nlohmann::json();
+    if (!sc.is_object() || !sc.contains("sample_time") || !sc["sample_time"].is_number() ||
+        !(sc["sample_time"].get<double>() > 0.0))
+      fail(summary_path + ": no scenario.sample_time");
+    m.run_sample_time = sc["sample_time"].get<double>();
+    m.source = "timing.csv command_latency_us (realtime: state stamp -> command effective at the plant, wall clock)";
+    return stats(m, realtime_latency(run_dir + "/timing.csv", m.run_sample_time));
+  }
+  if (m.mode != "lockstep") fail(summary_path + ": unknown mode '" + m.mode + "'");
+  const std::string resolved = run_dir + "/scenario.resolved.yaml";
+  if (!fs::exists(resolved, ec)) fail(resolved + ": missing (the run's scenario is needed to replay its link model)");
+  Scenario s;
+  try {
+    s = load_scenario(resolved);
+  } catch (const ConfigError& e) {
+    fail(std::string(e.what()));
+  }
+  m.run_sample_time = s.sample_time;
+  m.source = std::string(command == "simulate" ? "simulate" : "lockstep run") +
+             ": simulated-time delays of its seeded link model (state + command path), replayed from "
+             "scenario.resolved.yaml over its " + std::to_string(samples) + " samples";
+  return stats(m, lockstep_latency(s, samples));
+}
+
+double in_samples_of(const MeasuredLatency& m, double latency_samples, double sample_time) {
+  return m.run_sample_time == sample_time ? latency_samples : latency_samples * m.run_sample_time / sample_time;
+}
+
+Scenario with_loop_delay(Scenario s, double delay_samples) {
+  const double whole = std::floor(delay_samples);
+  s.network.state_delay = DelayParams{};
+  s.network.command_delay = DelayParams{};
+  s.network.command_delay.samples = static_cast<int>(std::clamp(whole, 0.0, 1e6));
+  s.network.command_delay.fraction = delay_samples - whole;
+  return s;
+}
+
+nlohmann::json predict_with_delay(const Scenario& s, double delay_samples) {
+  nlohmann::json j{{"loop_delay_samples", delay_samples}};
+  try {
+    const LoopParams p = LoopParams::from(with_loop_delay(s, delay_samples));
+    check_analysis_range(p);
+    const OuterLoopResult out = analyze_outer(p);
+    const auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    j["max_pole_modulus"] = out.max_pole_modulus;
+    j["growth_rate_per_sample"] = finite(out.dominant.growth_rate);
+    j["zeta"] = finite(out.dominant.zeta);
+    j["omega_n"] = finite(out.dominant.omega_n);
+    j["stable"] = out.stable;
+    j["classification"] = out.stable ? "decaying" : "growing";
+  } catch (const std::invalid_argument& e) {
+    j["error"] = e.what();
+  }
+  return j;
+}
+
+nlohmann::json latency_prediction_json(const MeasuredLatency& m, const Scenario& s) {
+  const double mean = in_samples_of(m, m.mean, s.sample_time);
+  return nlohmann::json{
+      {"run_dir", m.run_dir},
+      {"mode", m.mode},
+      {"source", m.source},
+      {"samples_with_latency", m.count},
+      {"run_sample_time", m.run_sample_time},
+      {"mean_us", m.mean_us()},
+      {"run_samples", {{"mean", m.mean}, {"p50", m.p50}, {"p90", m.p90}, {"p99", m.p99}, {"min", m.min}, {"max", m.max}}},
+      {"loop_delay_samples", mean},
+      {"replaced_delay_samples", s.network.state_delay.nominal_samples() + s.network.command_delay.nominal_samples()},
+      {"distribution", "the mean is the loop delay of the prediction (an LTI model of a varying delay); p99 verdict too"},
+      {"prediction", predict_with_delay(s, mean)},
+      {"p99_prediction", predict_with_delay(s, in_samples_of(m, m.p99, s.sample_time))}};
+}
+
+}  // namespace doblab::analysis
