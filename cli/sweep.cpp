@@ -223,6 +223,7 @@ int cmd_sweep(const Args& args) {
     if (ec) throw std::runtime_error("cannot create " + runs + ": " + ec.message());
     run_observer = std::make_shared<RunObserver>(a.config, runs);
     setup.observer = [run_observer](const Scenario& s, const std::vector<std::string>& o) { return (*run_observer)(s, o); };
+    setup.divergence_bound = 1e6;  // the nodes reject |q|, |v| > 1e12 (sweep.hpp)
   }
 
   // Points in row-major order: axis 0 varies fastest.

@@ -130,9 +130,9 @@ SweepPoint evaluate_point(const SweepSetup& setup, const Assignment& values) {
     // As overrides too (exact: %.17g round-trips), so that an Observer's run gets this scenario.
     std::vector<std::string> observed_overrides = overrides_for(setup, values);
     observed_overrides.push_back(override_text("duration", static_cast<double>(n) * s.sample_time));
-    observed_overrides.push_back(override_text("divergence_bound", std::max(s.divergence_bound, 1e12)));
+    observed_overrides.push_back(override_text("divergence_bound", std::max(s.divergence_bound, setup.divergence_bound)));
     s.duration = static_cast<double>(n) * s.sample_time;
-    s.divergence_bound = std::max(s.divergence_bound, 1e12);
+    s.divergence_bound = std::max(s.divergence_bound, setup.divergence_bound);
     Observation o;
     if (setup.observer) {
       o = setup.observer(s, observed_overrides);

@@ -56,6 +56,10 @@ struct SweepSetup {
   std::vector<std::string> overrides;  // the user's --set, applied before the grid values
   bool observe = true;
   Observer observer;  // empty: simulate() in this process
+  // The observation's divergence bound (room for a growth to be fitted). A distributed run needs
+  // less: its nodes reject |q| or |v| > 1e12 as absurd (sample_check.hpp), so `--observe run`
+  // stops at 1e6 rad, before the velocity of a fast growth reaches 1e12.
+  double divergence_bound = 1e12;
 };
 
 using Assignment = std::vector<std::pair<std::string, double>>;

@@ -63,8 +63,11 @@ TEST(PredictObserve, SweepObservedByLockstepRunsClassifiesAsSimulateDoes) {
     const json& pr = r["points"][i];
     ASSERT_FALSE(pr.contains("error")) << pr.dump();
     EXPECT_EQ(ps["observed"]["classification"], pr["observed"]["classification"]) << i;
-    EXPECT_EQ(ps["observed"]["samples"], pr["observed"]["samples"]) << i;
-    EXPECT_EQ(ps["observed"]["growth_rate_per_sample"], pr["observed"]["growth_rate_per_sample"]) << i;  // bit for bit
+    if (!pr["observed"]["diverged"].get<bool>()) {
+      // a run stops a divergence at 1e6 rad, simulate at 1e12 (sweep.hpp); otherwise bit for bit
+      EXPECT_EQ(ps["observed"]["samples"], pr["observed"]["samples"]) << i;
+      EXPECT_EQ(ps["observed"]["growth_rate_per_sample"], pr["observed"]["growth_rate_per_sample"]) << i;
+    }
     EXPECT_EQ(pr["agree"], true) << pr.dump();
     classes.insert(pr["observed"]["classification"].get<std::string>());
     const json summary = read_json(pr["observed"]["run_dir"].get<std::string>() + "/summary.json");
