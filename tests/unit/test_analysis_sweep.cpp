@@ -65,9 +65,13 @@ TEST(AnalysisSweep, GridSpecs) {
 }
 
 TEST(AnalysisSweep, BadOptionsExitTwo) {
-  auto r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2:3 --observe run --out /tmp/x");
+  // --observe run needs lockstep runs (they equal simulate); refused before any run starts.
+  auto r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2:3 --observe run --set mode=realtime --out /tmp/x");
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--observe run"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--observe run needs mode: lockstep"), std::string::npos) << r.out;
+  r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2:3 --observe bogus --out /tmp/x");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--observe must be simulate, run or none"), std::string::npos) << r.out;
   r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2 --out /tmp/x");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("must be lo:hi:n or lo:hi:n:log"), std::string::npos) << r.out;
