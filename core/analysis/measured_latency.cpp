@@ -67,8 +67,8 @@ std::vector<double> lockstep_latency(const Scenario& s, std::int64_t samples) {
   std::vector<double> out;
   out.reserve(static_cast<std::size_t>(std::max<std::int64_t>(samples, 0)));
   for (std::int64_t k = 0; k < samples; ++k) {
-    const LinkDecision a = state.next();
-    const LinkDecision b = command.next();
+    const LinkDecision a = state.next(k);
+    const LinkDecision b = command.next(k);
     if (!a.lost && !b.lost) out.push_back(a.delay_samples + b.delay_samples);
   }
   return out;
