@@ -47,7 +47,8 @@ SweepThroughput measure_sweep_throughput(const std::string& config, bool quick) 
   char grid[128];
   std::snprintf(grid, sizeof grid, "controller.alpha=%.17g:%.17g:%d", lo, hi, r.points);
   r.grid = grid;
-  const analysis::SweepSetup setup{config, {}, true};
+  analysis::SweepSetup setup;  // observed by simulate() in this process
+  setup.config = config;
   // The sweep's point phase on `jobs` threads (cli/sweep.cpp's parallel_for: each index once).
   double cpu[2] = {0.0, 0.0}, wall[2] = {0.0, 0.0};  // per run: 1 thread, all cores
   auto one = [&](unsigned jobs) -> std::optional<double> {

@@ -17,6 +17,7 @@
 #include "core/runtime/controller_engine.hpp"
 #include "transport/arrival_inbox.hpp"
 #include "transport/node_main.hpp"
+#include "transport/plant_events.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 
@@ -46,13 +47,12 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         command_w_(dds_, kCommandTopic, command_writer_qos(s, o.standby)),
         status_w_(dds_, kControllerStatusTopic, record_writer_qos(s)),
         event_w_(dds_, kEventTopic, event_writer_qos(s)),
-        event_r_(dds_, kEventTopic, event_reader_qos(s)),
+        plant_events_(dds_, s, id_, event_w_),
         checkpoint_w_(s.faults.has_warm_restart()
                           ? std::make_unique<CheckpointWriter>(dds_, kCheckpointTopic, checkpoint_writer_qos())
                           : nullptr),
         status_(s.network.telemetry_batch, group_writer<msg::ControllerStatus, runtime::ControllerRecord>(status_w_, runtime::kAxis)),
         plants_(dds_, "plant", id_.run_id, id_.digest),
-        event_plants_(dds_, "plant", id_.run_id, id_.digest),
         engine_(s, *this),
         state_r_(dds_, kStateTopic, loop_reader_qos(s)) {}
 
@@ -75,10 +75,9 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     }
     const auto t = std::chrono::milliseconds(static_cast<long>(opt_.match_timeout * 1000));
     join_session(dds_, id_, t, "doblab-controller");
-    // Our own event writer matches our event reader too: 2 = ours + the plant's.
     const char* failed = !state_r_.wait_for_match(1, t)           ? "no doblab-plant publishes doblab/state"
                          : !command_w_.wait_for_match(1, t)        ? "no doblab-plant subscribed to doblab/command"
-                         : !event_r_.wait_for_match(2, t)          ? "no doblab-plant publishes doblab/event"
+                         : !plant_events_.wait_for_plant(t)        ? "no doblab-plant publishes doblab/event"
                          : !session_monitor_subscribed(t)          ? "no doblab-monitor subscribed to doblab/controller_status"
                                                                    : nullptr;
     if (failed) {
@@ -99,7 +98,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
       if (delayed_) {
         release_due(monotonic_ns() + 20'000'000);
       } else {
-        event_r_.wait(std::chrono::milliseconds(20));
+        plant_events_.wait(std::chrono::milliseconds(20));
       }
       const std::int64_t now = monotonic_ns();
       if (plants_alive()) {
@@ -159,36 +158,16 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     return plants_.any_alive();
   }
 
-  // The plant's events that concern us: the end of the run, and (lockstep) a hold for a fault
-  // that will stop or kill this process: our unpublished status records go out first, and
-  // `fault_ready` tells the launcher it may act (DESIGN.md §8).
+  // The end of the run, and a lockstep fault that will stop or kill us (transport/plant_events).
   bool plant_ended() {
-    msg::Event e;
-    eprosima::fastdds::dds::SampleInfo info;
-    while (event_r_.take(e, info)) {
-      if (e.source() != "plant" || (e.kind() != "end" && e.kind() != "fault_hold")) continue;
-      if (!event_plants_.trusted(info)) {
-        ++foreign_events_;
-        continue;
-      }
-      if (e.kind() == "end") {
-        ended_ = true;
-        continue;
-      }
-      const auto d = json::parse(e.detail(), nullptr, false);
-      if (!d.is_object() || d.value("node", "") != "controller" || !d.contains("step")) continue;
-      const std::string action = d.value("action", "");
-      if (action != "kill" && action != "stop") continue;
+    return plant_events_.poll([this] {
       {
         std::lock_guard<std::mutex> lock(step_mutex_);
         status_.flush();
       }
       status_w_.wait_acknowledged(std::chrono::seconds(2));
       if (checkpoint_w_) checkpoint_w_->wait_acknowledged(std::chrono::seconds(2));
-      event("fault_ready", e.k(), json{{"step", d["step"]}, {"action", action}}.dump());
-      event_w_.wait_acknowledged(std::chrono::seconds(2));
-    }
-    return ended_;
+    });
   }
 
   void handle(const msg::State& st, bool trusted, std::int64_t arrival) {
@@ -236,7 +215,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     json detail = engine_.end_record();
     detail["status_published"] = status_.published();
     detail["status_stalls"] = status_.stalls();
-    detail["foreign_events"] = foreign_events_;
+    detail["foreign_events"] = plant_events_.foreign();
     detail["inbox_overflow"] = inbox_.overflow();
     detail["run_id"] = runtime::run_id_text(id_.run_id);
     if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
@@ -263,17 +242,14 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   CommandWriter command_w_;
   StatusWriter status_w_;
   EventWriter event_w_;
-  EventReader event_r_;
+  PlantEvents plant_events_;
   std::unique_ptr<CheckpointWriter> checkpoint_w_;  // only with a warm restart in the timeline
   msg::Checkpoint checkpoint_;
   runtime::BackgroundBatcher<runtime::ControllerRecord> status_;
   TrustedWriters plants_;        // states (listener thread, under step_mutex_)
-  TrustedWriters event_plants_;  // events (main thread)
   std::mutex step_mutex_;
   runtime::ControllerEngine engine_;
   msg::Command cmd_;
-  std::int64_t foreign_events_ = 0;
-  bool ended_ = false;
   StateReader state_r_;  // last: its listener (set in run()) uses everything above
 };
 
