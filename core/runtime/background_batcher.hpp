@@ -37,9 +37,13 @@ class BackgroundBatcher {
   void push(const Record& r) {
     if (!ring_.push(r)) {
       stalls_.fetch_add(1, std::memory_order_relaxed);
-      while (!ring_.push(r)) std::this_thread::yield();
+      while (!ring_.push(r)) {
+        wake();
+        std::this_thread::yield();
+      }
     }
     ++pushed_;
+    if (++since_wake_ >= batch_) wake();  // a full group: the thread sleeps until then
   }
 
   // Returns when every record pushed so far has been published (a partial group included), or
@@ -48,6 +52,7 @@ class BackgroundBatcher {
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (published_.load(std::memory_order_acquire) < pushed_) {
       flush_requested_.store(true, std::memory_order_release);
+      wake();
       if (std::chrono::steady_clock::now() > end) return false;
       std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
@@ -58,6 +63,7 @@ class BackgroundBatcher {
   void stop() {
     if (!thread_.joinable()) return;
     stop_.store(true, std::memory_order_release);
+    wake();
     thread_.join();
   }
 
@@ -70,6 +76,7 @@ class BackgroundBatcher {
     sched_param normal{};
     pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
     while (true) {
+      const std::uint32_t seen = signal_.load(std::memory_order_acquire);
       const bool stopping = stop_.load(std::memory_order_acquire);
       const std::size_t n = ring_.drain([this](const Record& r) {
         group_.push_back(r);
@@ -78,8 +85,15 @@ class BackgroundBatcher {
       // A flush request or the end sends the partial group too, after the drain above.
       if (flush_requested_.exchange(false, std::memory_order_acq_rel) || stopping) send();
       if (stopping) return;
-      if (n == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      // No polling: sleeps until the producer signals (a full group, a flush, the end), which
+      // costs the loop a futex wake per group, not the thread a wake-up per millisecond.
+      if (n == 0) signal_.wait(seen, std::memory_order_acquire);
     }
+  }
+  void wake() {
+    since_wake_ = 0;
+    signal_.fetch_add(1, std::memory_order_release);
+    signal_.notify_one();
   }
   void send() {
     if (group_.empty()) return;
@@ -93,6 +107,8 @@ class BackgroundBatcher {
   SpscRing<Record> ring_;
   std::vector<Record> group_;  // the thread's
   std::int64_t pushed_ = 0;    // the producer's
+  std::size_t since_wake_ = 0;  // the producer's: records pushed since the last signal
+  std::atomic<std::uint32_t> signal_{0};
   std::atomic<std::int64_t> published_{0};
   std::atomic<std::int64_t> stalls_{0};
   std::atomic<bool> flush_requested_{false};
