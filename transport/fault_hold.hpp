@@ -40,7 +40,6 @@ class FaultHold {
   bool any() const { return !steps_.empty(); }
   // The next step if it is due at sample k.
   const ProcessStep* due(std::int64_t k) const;
-  std::size_t next_index() const { return next_; }
   // Waits for fault_done of the next step; true and advances when it came, false when the
   // launcher is gone or `stop()` says so.
   bool wait_done(const std::function<bool()>& stop);
