@@ -159,19 +159,13 @@ class MonitorNode {
     msg::Telemetry tm;
     while (telemetry_r_.take(tm, info)) {
       batch_p_.clear();
-      for (const auto& p : tm.samples()) {
-        batch_p_.push_back({{p.k(), p.t(), p.q(), p.qdot(), p.q_meas(), p.v_meas(), p.current_applied(), p.tau_dis()},
-                            p.command_latency_ns(), p.period_error_ns(), p.flags()});
-      }
+      for (const auto& p : tm.samples()) batch_p_.push_back(from_sample(p));
       engine_.telemetry(tm.axis(), batch_p_, plants_.trusted(info));
     }
     msg::ControllerStatus cs;
     while (status_r_.take(cs, info)) {
       batch_c_.clear();
-      for (const auto& c : cs.samples()) {
-        batch_c_.push_back({c.k(), {c.q_ref(), c.qdd_des(), c.tau_hat(), c.current()}, c.compute_ns(),
-                            c.period_error_ns(), c.flags()});
-      }
+      for (const auto& c : cs.samples()) batch_c_.push_back(from_sample(c));
       engine_.controller_status(cs.axis(), batch_c_, controllers_.trusted(info));
     }
     msg::Event e;

@@ -73,6 +73,16 @@ inline msg::ControllerSample to_sample(const runtime::ControllerRecord& r) {
   return c;
 }
 
+// ... and back (the monitor's side).
+inline runtime::TelemetryRecord from_sample(const msg::PlantSample& p) {
+  return {{p.k(), p.t(), p.q(), p.qdot(), p.q_meas(), p.v_meas(), p.current_applied(), p.tau_dis()},
+          p.command_latency_ns(), p.period_error_ns(), p.flags()};
+}
+
+inline runtime::ControllerRecord from_sample(const msg::ControllerSample& c) {
+  return {c.k(), {c.q_ref(), c.qdd_des(), c.tau_hat(), c.current()}, c.compute_ns(), c.period_error_ns(), c.flags()};
+}
+
 // The publish step of a runtime::BackgroundBatcher (its thread): one Message per group of
 // records, stamped when it is written, k = its first sample's.
 template <class Message, class Record, class W>

@@ -242,18 +242,22 @@ TEST(MonitorEngine, AControllerThatNeverReturnsDoesNotHoldRowsForever) {
 
 TEST(RunRecord, AResumedRecordEqualsAnUnbrokenOneByteForByte) {
   const Scenario s = scenario();  // 1000 samples, batches of 10
+  // Plant and controller records of k in [from, to), ten at a time, each batch polled and flushed.
+  const auto feed = [](MonitorEngine& e, RunRecord& rec, std::int64_t from, std::int64_t to) {
+    for (std::int64_t k = from; k < to; k += 10) {
+      e.telemetry(0, plants(k, k + 10), true);
+      e.controller_status(0, controllers(k, k + 10), true);
+      e.poll();
+      rec.flush();
+    }
+  };
   test::TempDir whole, broken;
   const json plant_end{{"samples", 1000}, {"telemetry_published", 1000}};
   {
     RunRecord rec(whole.str(), 17);
     rec.create();
     MonitorEngine e(s, "1", "d", rec);
-    for (std::int64_t k = 0; k < 1000; k += 10) {
-      e.telemetry(0, plants(k, k + 10), true);
-      e.controller_status(0, controllers(k, k + 10), true);
-      e.poll();
-      rec.flush();
-    }
+    feed(e, rec, 0, 1000);
     e.event(end_event("plant", plant_end), "plant");
     e.poll(true);
     rec.flush();
@@ -262,12 +266,7 @@ TEST(RunRecord, AResumedRecordEqualsAnUnbrokenOneByteForByte) {
     RunRecord rec(broken.str(), 17);
     rec.create();
     MonitorEngine e(s, "1", "d", rec);
-    for (std::int64_t k = 0; k < 450; k += 10) {
-      e.telemetry(0, plants(k, k + 10), true);
-      e.controller_status(0, controllers(k, k + 10), true);
-      e.poll();
-      rec.flush();
-    }
+    feed(e, rec, 0, 450);
   }
   {
     std::ofstream torn(broken.str() + "/trajectory.csv", std::ios::app);
@@ -283,12 +282,7 @@ TEST(RunRecord, AResumedRecordEqualsAnUnbrokenOneByteForByte) {
     MonitorEngine e(s, "1", "d", rec);
     e.restore(r.rows, r.timing, r.events);
     resumed_after = static_cast<std::int64_t>(r.rows.size());
-    for (std::int64_t k = 300; k < 1000; k += 10) {
-      e.telemetry(0, plants(k, k + 10), true);
-      e.controller_status(0, controllers(k, k + 10), true);
-      e.poll();
-      rec.flush();
-    }
+    feed(e, rec, 300, 1000);
     e.event(end_event("plant", plant_end), "plant");
     e.poll(true);
     rec.flush();
