@@ -3,10 +3,17 @@
 // SCHED_OTHER with a 1 ns timer slack (and a warning).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 
 namespace doblab::transport {
+
+// Set by SIGINT/SIGTERM (node_main.hpp): the node finishes its current sample, flushes and exits
+// (130). Every bounded wait of the transport also ends on it.
+inline std::atomic<bool> g_stop_requested{false};
+
+inline bool stop_requested() { return g_stop_requested.load(std::memory_order_relaxed); }
 
 std::int64_t monotonic_ns();
 void sleep_until_ns(std::int64_t deadline_ns);

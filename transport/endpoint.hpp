@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "transport/clock.hpp"
 #include "transport/participant.hpp"
 
 namespace doblab::transport {
@@ -23,12 +24,12 @@ inline eprosima::fastrtps::Duration_t to_dds(std::chrono::nanoseconds d) {
                                         static_cast<uint32_t>(ns % 1000000000));
 }
 
-// Polls `count()` until it reaches n or the timeout passes.
+// Polls `count()` until it reaches n, the timeout passes or a stop signal came (false).
 template <class F>
 bool wait_until_count(F count, int n, std::chrono::milliseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   while (count() < n) {
-    if (std::chrono::steady_clock::now() >= end) return false;
+    if (std::chrono::steady_clock::now() >= end || stop_requested()) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   return true;

@@ -18,11 +18,6 @@
 
 namespace doblab::transport {
 
-// Set by SIGINT/SIGTERM: the node finishes its current sample, flushes and exits (130).
-inline std::atomic<bool> g_stop_requested{false};
-
-inline bool stop_requested() { return g_stop_requested.load(std::memory_order_relaxed); }
-
 // Realtime mode: SCHED_FIFO + mlockall when permitted (else a warning), as JSON for the end
 // event; null in lockstep. Call before creating the participant so that its threads inherit it.
 inline nlohmann::json realtime_scheduling_json(const Scenario& s, const char* program) {
@@ -51,7 +46,8 @@ int node_main(int argc, char** argv, const char* program, const char* descriptio
   }
   try {
     Node node(o, s);
-    return node.run();
+    const int rc = node.run();
+    return rc == 3 && stop_requested() ? 130 : rc;  // a wait for the peers ended by the signal
   } catch (const ProfileError& e) {
     std::cerr << program << ": error: " << e.what() << "\n";
     return 2;
