@@ -284,6 +284,12 @@ async function liveTest(pw) {
     const ex = await Promise.race([run.exited, new Promise((r) => setTimeout(() => r(null), 60000))]);
     check(ex !== null, "doblab run ends", JSON.stringify(ex));
     for (const p of [otherMonitor, otherPlant]) process.kill(p.pid, "SIGTERM");
+    // Nothing outlives the test: both end within seconds of SIGTERM (else SIGKILL, and a failure).
+    for (const p of [otherMonitor, otherPlant]) {
+      const end = await Promise.race([p.exited, new Promise((r) => setTimeout(() => r(null), 10000))]);
+      if (end === null) process.kill(p.pid, "SIGKILL");
+      check(end !== null, "the other session's node ends on SIGTERM", p.spawnargs.join(" "));
+    }
     const snap = await page.evaluate(() => window.__doblab);
     // The launcher's --kill is not on the event topic: the live markers are the plant's watchdog events.
     checkPage(snap, [readTrajectory(path.join(tmp, "run", "trajectory.csv"))], consoleErrors, 1);
