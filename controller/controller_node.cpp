@@ -1,20 +1,16 @@
-// doblab-controller: DDS ports around runtime::ControllerEngine (core/runtime/controller_engine.hpp),
-// which validates, answers resends idempotently and steps core/controller.hpp (the same step as
-// `doblab simulate`). It joins the plant's session (same resolved scenario, else exit 2) and
-// accepts states and the end of the run only from the session's plant.
-//   lockstep, and realtime without a state-path impairment: replies inside on_data_available.
-//   realtime with an injected state delay or loss: the listener stamps arrivals into a
-//   lock-free inbox; the main thread holds each state until arrival + delay (the delay line).
+// doblab-controller: DDS ports around runtime::ControllerEngine (validation, idempotent resends,
+// the step of core/controller.hpp — the same as `doblab simulate`) and runtime::ControllerDriver
+// (core/runtime/controller_driver.hpp: the direct and the delayed state path, the main loop).
+// It joins the plant's session (same resolved scenario, else exit 2) and accepts states and the
+// end of the run only from the session's plant.
 #include <iostream>
 #include <memory>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "core/delay_line.hpp"
 #include "core/regular_file.hpp"
 #include "core/runtime/background_batcher.hpp"
-#include "core/runtime/controller_engine.hpp"
+#include "core/runtime/controller_driver.hpp"
 #include "transport/arrival_inbox.hpp"
 #include "transport/node_main.hpp"
 #include "transport/plant_events.hpp"
@@ -32,16 +28,15 @@ std::uint64_t session_run_id(const NodeOptions& o, const Scenario& s) {
   return find_run_id(s, std::chrono::milliseconds(static_cast<long>(o.match_timeout * 1000)), "doblab-controller");
 }
 
-class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public runtime::EventSink {
+class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public runtime::EventSink,
+                       runtime::Outbox<runtime::CommandMsg>, runtime::Outbox<ControllerCheckpoint>,
+                       runtime::RecordSink<runtime::ControllerRecord>, runtime::PlantSignals {
  public:
   ControllerNode(const NodeOptions& o, const Scenario& s)
       : opt_(o),
         s_(s),
         id_(SessionIdentity::of(s, session_run_id(o, s))),
         scheduling_(realtime_scheduling_json(s, "doblab-controller")),
-        state_line_(s, FaultPath::state),
-        delayed_(s.mode == TimingMode::realtime &&
-                 (s.network.state_delay.nominal_samples() > 0.0 || state_line_.impaired())),
         dds_(s.network.domain, s.network.profile, o.standby ? "doblab-controller-standby" : "doblab-controller",
              runtime::encode_tag(id_.tag("controller")), id_.partition(), credentials(s.network.security, "controller")),
         command_w_(dds_, kCommandTopic, command_writer_qos(s, o.standby)),
@@ -54,6 +49,8 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         status_(s.network.telemetry_batch, group_writer<msg::ControllerStatus, runtime::ControllerRecord>(status_w_, runtime::kAxis)),
         plants_(dds_, "plant", id_.run_id, id_.digest),
         engine_(s, *this),
+        ports_{clock_, *this, *this, checkpoint_w_ ? this : nullptr, plants_, *this, inbox_, std::cerr},
+        driver_(s, engine_, ports_),
         state_r_(dds_, kStateTopic, loop_reader_qos(s)) {}
 
   ~ControllerNode() override { state_r_.get()->set_listener(nullptr); }
@@ -87,45 +84,20 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     }
     // Answer states only now: a status record published before the monitor's reader matched
     // would be lost to the record (a restarted controller starts under a running session).
-    DataReaderListener* listener = delayed_ ? static_cast<DataReaderListener*>(&inbox_) : this;
+    DataReaderListener* listener = driver_.delayed() ? static_cast<DataReaderListener*>(&inbox_) : this;
     state_r_.get()->set_listener(listener, eprosima::fastdds::dds::StatusMask::data_available());
     // What arrived before (the inbox, a single-producer ring, waits for the next arrival instead).
-    if (!delayed_) on_data_available(state_r_.get());
-    // The plant gone for longer than this (DDS says so) ends the controller with an error.
-    const std::int64_t lost_limit = 5'000'000'000LL;
-    std::int64_t lost_since = -1;
-    while (!stop_requested() && !plant_ended()) {
-      if (delayed_) {
-        release_due(monotonic_ns() + 20'000'000);
-      } else {
-        plant_events_.wait(std::chrono::milliseconds(20));
-      }
-      const std::int64_t now = monotonic_ns();
-      if (plants_alive()) {
-        lost_since = -1;
-      } else if (lost_since < 0) {
-        lost_since = now;
-      } else if (now - lost_since > lost_limit) {
-        std::cerr << "doblab-controller: the session's plant is gone (DDS lease expired) for "
-                  << (now - lost_since) / 1e9 << " s\n";
-        finish();
-        return 1;
-      }
-    }
-    if (delayed_) release_due(monotonic_ns(), true);
+    if (!driver_.delayed()) on_data_available(state_r_.get());
+    const int rc = driver_.run();
     finish();
-    return stop_requested() ? 130 : 0;
+    return rc;
   }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
     msg::State st;
     eprosima::fastdds::dds::SampleInfo info;
     while (r->take_next_sample(&st, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      const std::int64_t arrival = monotonic_ns();
-      std::lock_guard<std::mutex> lock(step_mutex_);
-      engine_.count_received();
-      handle(st, plants_.trusted(info), arrival);
+      if (info.valid_data) driver_.on_state(from_wire(st), writer_prefix(info), monotonic_ns());
     }
   }
 
@@ -143,101 +115,53 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     return false;
   }
 
+  // ---- the driver's ports over DDS ----
+  void publish(const runtime::CommandMsg& c) override {
+    to_wire(c, cmd_);
+    command_w_.write(cmd_);
+  }
   // After every answered state when the timeline has a warm restart (the launcher keeps the last).
-  void publish_checkpoint() {
-    const ControllerCheckpoint c = engine_.checkpoint();
+  void publish(const ControllerCheckpoint& c) override {
     checkpoint_.axis(runtime::kAxis);
     checkpoint_.k(c.k);
     checkpoint_.stamp_ns(monotonic_ns());
     checkpoint_.state(checkpoint_values(c.state));
     checkpoint_w_->write(checkpoint_);
   }
-
-  bool plants_alive() {
-    std::lock_guard<std::mutex> lock(step_mutex_);
-    return plants_.any_alive();
-  }
-
+  void push(const runtime::ControllerRecord& r) override { status_.push(r); }  // written on its own thread
   // The end of the run, and a lockstep fault that will stop or kill us (transport/plant_events).
-  bool plant_ended() {
+  bool ended() override {
     return plant_events_.poll([this] {
-      {
-        std::lock_guard<std::mutex> lock(step_mutex_);
-        status_.flush();
-      }
+      driver_.exclusive([this] { status_.flush(); });
       status_w_.wait_acknowledged(std::chrono::seconds(2));
       if (checkpoint_w_) checkpoint_w_->wait_acknowledged(std::chrono::seconds(2));
     });
   }
-
-  void handle(const msg::State& st, bool trusted, std::int64_t arrival) {
-    const runtime::ControllerReply r = engine_.on_state({st.axis(), st.k(), st.t_k(), st.q(), st.v(), st.stamp_ns()},
-                                                        trusted, arrival, [] { return monotonic_ns(); });
-    if (r.kind == runtime::ControllerReply::rejected) return;
-    cmd_.axis(r.command.axis);
-    cmd_.k(r.command.k);
-    cmd_.current(r.command.current);
-    cmd_.state_stamp_ns(r.command.state_stamp_ns);
-    cmd_.stamp_ns(r.command.stamp_ns);
-    command_w_.write(cmd_);
-    if (checkpoint_w_ && r.kind == runtime::ControllerReply::answer) publish_checkpoint();
-    if (r.kind == runtime::ControllerReply::answer) status_.push(r.record);  // written on its own thread
-  }
-
-  // Delay line (realtime): held states are released at arrival + drawn delay, in order.
-  void release_due(std::int64_t until_ns, bool flush = false) {
-    while (true) {
-      inbox_.take_all(batch_);
-      for (const auto& a : batch_) {
-        std::lock_guard<std::mutex> lock(step_mutex_);
-        engine_.count_received();
-        if (!state_line_.admit(a.sample.k(), {a.sample, plants_.trusted(a.writer)}, a.at_ns)) {
-          engine_.count_lost_by_model();
-        }
-      }
-      const std::int64_t now = monotonic_ns();
-      if (state_line_.pop_due(now + 1, held_, flush)) {
-        std::lock_guard<std::mutex> lock(step_mutex_);
-        handle(held_.sample.st, held_.sample.trusted, held_.release_ns);
-        continue;
-      }
-      if (flush || now >= until_ns) return;
-      const std::int64_t next = std::min(state_line_.next_release().value_or(now + 200'000), now + 200'000);
-      sleep_until_ns(std::min(next, until_ns));
-    }
-  }
+  void wait(std::int64_t timeout_ns) override { plant_events_.wait(std::chrono::milliseconds(timeout_ns / 1'000'000)); }
 
   void finish() {
     state_r_.get()->set_listener(nullptr);
-    std::lock_guard<std::mutex> lock(step_mutex_);
-    status_.stop();
-    status_w_.wait_acknowledged(std::chrono::seconds(5));
-    json detail = engine_.end_record();
-    detail["status_published"] = status_.published();
-    detail["status_stalls"] = status_.stalls();
-    detail["foreign_events"] = plant_events_.foreign();
-    detail["inbox_overflow"] = inbox_.overflow();
-    detail["run_id"] = runtime::run_id_text(id_.run_id);
-    if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
-    event("end", engine_.last_k(), detail.dump());
-    event_w_.wait_acknowledged(std::chrono::seconds(5));
-    std::cerr << "doblab-controller: done: " << detail.dump() << "\n";
+    driver_.exclusive([this] {
+      status_.stop();
+      status_w_.wait_acknowledged(std::chrono::seconds(5));
+      json detail = engine_.end_record();
+      detail["status_published"] = status_.published();
+      detail["status_stalls"] = status_.stalls();
+      detail["foreign_events"] = plant_events_.foreign();
+      detail["inbox_overflow"] = inbox_.overflow();
+      detail["run_id"] = runtime::run_id_text(id_.run_id);
+      if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
+      event("end", engine_.last_k(), detail.dump());
+      event_w_.wait_acknowledged(std::chrono::seconds(5));
+      std::cerr << "doblab-controller: done: " << detail.dump() << "\n";
+    });
   }
-
-  struct Received {
-    msg::State st;
-    bool trusted = false;
-  };
 
   const NodeOptions& opt_;
   const Scenario& s_;
   SessionIdentity id_;
   nlohmann::json scheduling_;  // before dds_: DDS threads (our listener) inherit the policy
-  DelayLine<Received> state_line_;
-  bool delayed_;
-  ArrivalInbox<msg::State> inbox_;
-  std::vector<ArrivalInbox<msg::State>::Arrival> batch_;
-  DelayLine<Received>::Held held_;
+  ArrivalInbox<msg::State, runtime::StateMsg> inbox_;  // the delayed path: stamps arrivals
   Participant dds_;
   CommandWriter command_w_;
   StatusWriter status_w_;
@@ -246,9 +170,11 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   std::unique_ptr<CheckpointWriter> checkpoint_w_;  // only with a warm restart in the timeline
   msg::Checkpoint checkpoint_;
   runtime::BackgroundBatcher<runtime::ControllerRecord> status_;
-  TrustedWriters plants_;        // states (listener thread, under step_mutex_)
-  std::mutex step_mutex_;
+  TrustedWriters plants_;  // used under the driver's lock (receive thread and main thread)
   runtime::ControllerEngine engine_;
+  MonotonicClock clock_;
+  runtime::ControllerPorts ports_;
+  runtime::ControllerDriver driver_;
   msg::Command cmd_;
   StateReader state_r_;  // last: its listener (set in run()) uses everything above
 };

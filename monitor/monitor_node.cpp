@@ -4,13 +4,12 @@
 // events.jsonl, written as the run goes) and the live dashboard; summary.json at the end.
 // `--resume` (a restarted monitor): the record on disk is reopened and continued; what was
 // missed while down comes from the record writers' transient-local history.
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "core/run_identity.hpp"
 #include "core/run_output.hpp"
-#include "core/runtime/monitor_engine.hpp"
+#include "core/runtime/monitor_driver.hpp"
 #include "core/runtime/run_record.hpp"
 #include "dashboard/live_dashboard.hpp"
 #include "monitor/session_picker.hpp"
@@ -64,7 +63,11 @@ std::unique_ptr<dashboard::LiveDashboard> open_dashboard(const NodeOptions& o, c
   }
 }
 
-class MonitorNode {
+using TelemetryBatch = runtime::RecordBatch<runtime::TelemetryRecord>;
+using StatusBatch = runtime::RecordBatch<runtime::ControllerRecord>;
+
+class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>, runtime::Inbox<runtime::EventRecord>,
+                    runtime::MonitorTicks {
  public:
   MonitorNode(const NodeOptions& o, const Scenario& s)
       : opt_(o),
@@ -118,84 +121,48 @@ class MonitorNode {
                 << " s (domain " << s_.network.domain << ")\n";
       return 3;
     }
-    const std::int64_t start = monotonic_ns();
-    std::int64_t next_status = start, end_seen = -1, stop_at = -1, progress_at = start;
-    std::int64_t last_rows = -1;
-    while (true) {
-      telemetry_r_.wait(std::chrono::milliseconds(20));
-      drain();
-      if (picker_) picker_->drain();
-      engine_.poll();
-      record_.flush();
-      const std::int64_t now = monotonic_ns();
-      if (now >= next_status) {
-        print_status();
-        if (picker_ && ++status_ticks_ % 2 == 1) dash_->feed().set_sessions(picker_->list());  // ~1/s
-        next_status = now + 500'000'000;
-      }
-      if (engine_.rows_written() != last_rows) last_rows = engine_.rows_written(), progress_at = now;
-      if (engine_.plant_ended() && end_seen < 0) end_seen = now;
-      // after the plant's end: wait up to 5 s for stragglers and the controller's end record
-      if (engine_.done() && engine_.controller_ended()) break;
-      if (end_seen >= 0 && now - end_seen > 5'000'000'000LL) break;
-      if (stop_requested()) {  // Ctrl-C: a short wait for the plant's final record
-        if (stop_at < 0) stop_at = now + 2'000'000'000LL;
-        if (engine_.plant_ended() || now > stop_at) break;
-      }
-      if (end_seen < 0 && now - progress_at > 30'000'000'000LL) {
-        std::cerr << "\ndoblab-monitor: no telemetry for 30 s and no end of run: giving up\n";
-        finish();
-        return 1;
-      }
-    }
-    std::cerr << "\n";
-    finish();
-    return engine_.plant_ended() ? 0 : 1;
-  }
-
-  // Records only from the session's plant and controller (the engine counts the rest as foreign).
-  void drain() {
-    eprosima::fastdds::dds::SampleInfo info;
-    msg::Telemetry tm;
-    while (telemetry_r_.take(tm, info)) {
-      batch_p_.clear();
-      for (const auto& p : tm.samples()) batch_p_.push_back(from_sample(p));
-      engine_.telemetry(tm.axis(), batch_p_, plants_.trusted(info));
-    }
-    msg::ControllerStatus cs;
-    while (status_r_.take(cs, info)) {
-      batch_c_.clear();
-      for (const auto& c : cs.samples()) batch_c_.push_back(from_sample(c));
-      engine_.controller_status(cs.axis(), batch_c_, controllers_.trusted(info));
-    }
-    msg::Event e;
-    while (event_r_.take(e, info)) {
-      const char* role = plants_.trusted(info) ? "plant" : controllers_.trusted(info) ? "controller"
-                         : launchers_.trusted(info)                                 ? "launcher"
-                                                                                     : "";
-      const bool fresh = engine_.event({e.k(), e.stamp_ns(), e.source(), e.kind(), e.detail()}, role);
-      if (fresh && e.kind() != "end" && e.kind() != "mode") {
-        std::cerr << "\ndoblab-monitor: event " << e.source() << "/" << e.kind() << " at k=" << e.k() << ": "
-                  << e.detail() << "\n";
-      }
-    }
-  }
-
-  void print_status() {
-    const auto& r = engine_.last_row();
-    if (r.k < 0 || r.k == last_status_k_) return;
-    last_status_k_ = r.k;
-    std::fprintf(stderr, "\r[monitor] t=%.3f s  k=%lld  q=%+.5f rad  I=%+.4g A  misses=%lld   ", r.t,
-                 static_cast<long long>(r.k), r.q, r.current_applied, static_cast<long long>(engine_.deadline_misses()));
-  }
-
-  // The session picker: every session announced on the domain whose plant is alive (or ours),
-  // with the URL of its monitor's page when one serves it.
-  void finish() {
+    runtime::MonitorPorts ports{clock_, *this, *this, *this, plants_, controllers_, launchers_, *this, std::cerr};
+    const int rc = runtime::MonitorDriver(engine_, ports).run();
     engine_.poll(true);
     record_.flush();
     write_json(dir_ + "/summary.json", engine_.summary());
     std::cerr << "doblab-monitor: wrote " << dir_ << " (" << engine_.rows_written() << " samples)\n";
+    return rc;
+  }
+
+  // ---- the driver's ports over DDS: the records as they arrive, in the wire's order ----
+  bool take(runtime::Arrival<TelemetryBatch>& out) override {
+    if (!telemetry_r_.take(tm_, info_)) return false;
+    out.sample.axis = tm_.axis();
+    out.sample.records.clear();
+    for (const auto& p : tm_.samples()) out.sample.records.push_back(from_sample(p));
+    out.writer = writer_prefix(info_);
+    return true;
+  }
+  bool take(runtime::Arrival<StatusBatch>& out) override {
+    if (!status_r_.take(cs_, info_)) return false;
+    out.sample.axis = cs_.axis();
+    out.sample.records.clear();
+    for (const auto& c : cs_.samples()) out.sample.records.push_back(from_sample(c));
+    out.writer = writer_prefix(info_);
+    return true;
+  }
+  bool take(runtime::Arrival<runtime::EventRecord>& out) override {
+    if (!event_r_.take(ev_, info_)) return false;
+    out.sample = {ev_.k(), ev_.stamp_ns(), ev_.source(), ev_.kind(), ev_.detail()};
+    out.writer = writer_prefix(info_);
+    return true;
+  }
+  // One wait for the pass, on the telemetry reader (the driver waits only on that one).
+  bool wait(std::int64_t timeout_ns) override { return telemetry_r_.wait(std::chrono::nanoseconds(timeout_ns)); }
+  void pass() override {
+    if (picker_) picker_->drain();
+    record_.flush();
+  }
+  // The session picker: every session announced on the domain whose plant is alive (or ours),
+  // with the URL of its monitor's page when one serves it; refreshed about once a second.
+  void status_tick() override {
+    if (picker_ && ++status_ticks_ % 2 == 1) dash_->feed().set_sessions(picker_->list());
   }
 
   const NodeOptions& opt_;
@@ -214,9 +181,11 @@ class MonitorNode {
   runtime::RunRecord record_;
   Fanout out_;
   runtime::MonitorEngine engine_;
-  std::vector<runtime::TelemetryRecord> batch_p_;
-  std::vector<runtime::ControllerRecord> batch_c_;
-  std::int64_t last_status_k_ = -1;
+  MonotonicClock clock_;
+  eprosima::fastdds::dds::SampleInfo info_;
+  msg::Telemetry tm_;
+  msg::ControllerStatus cs_;
+  msg::Event ev_;
   std::unique_ptr<monitor::SessionPicker> picker_;
   std::int64_t status_ticks_ = 0;
 };

@@ -1,23 +1,15 @@
-// doblab-plant: DDS ports around runtime::PlantEngine (core/runtime/plant_engine.hpp), which holds
-// the logic. The plant owns the session: it announces it on doblab/session and runs every loop
-// and record topic in the partition doblab.<run id>; commands count only from the session's
-// controller (writers of live participants tagged role=controller with this run and digest).
-//   lockstep: waits for every due command however long the controller takes; gives up on one
-//             only when DDS says the controller is gone (lease expired), then runs on at
-//             max(T_s, 1 ms) of wall time per sample so that a returning controller can recover.
-//   realtime: absolute-deadline loop; commands reach the loop through a lock-free inbox and take
-//             effect at their arrival instant plus the injected command-path delay.
-#include <algorithm>
-#include <atomic>
+// doblab-plant: DDS ports around runtime::PlantEngine and its drivers (core/runtime/
+// plant_lockstep_driver.hpp, plant_realtime_driver.hpp), which hold the logic. The plant owns
+// the session: it announces it on doblab/session and runs every loop and record topic in the
+// partition doblab.<run id>; commands count only from the session's controller (writers of live
+// participants tagged role=controller with this run and digest).
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "core/delay_line.hpp"
-#include "core/recent_window.hpp"
 #include "core/runtime/background_batcher.hpp"
-#include "core/runtime/plant_engine.hpp"
-#include "core/runtime/takeover_watch.hpp"
+#include "core/runtime/plant_lockstep_driver.hpp"
+#include "core/runtime/plant_realtime_driver.hpp"
 #include "transport/arrival_inbox.hpp"
 #include "transport/fault_hold.hpp"
 #include "transport/node_main.hpp"
@@ -30,7 +22,8 @@ using nlohmann::json;
 
 namespace {
 
-class PlantNode : public runtime::EventSink {
+class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>, runtime::RecordSink<runtime::TelemetryRecord>,
+                  runtime::ProgressSink, runtime::FaultGate, runtime::Inbox<runtime::CommandMsg> {
  public:
   PlantNode(const NodeOptions& o, const Scenario& s)
       : opt_(o),
@@ -62,13 +55,22 @@ class PlantNode : public runtime::EventSink {
     std::cerr << "doblab-plant: session " << runtime::run_id_text(id_.run_id) << " (" << s_.name << ", digest "
               << id_.digest << ")\n";
     if (!match()) return 3;
+    // Progress leaves from the announcer's thread: realtime every 2 ms (the launcher times
+    // realtime faults from it), lockstep every 20 ms (each announcement carries the scenario).
     announcer_->start_progress(std::chrono::milliseconds(s_.mode == TimingMode::realtime ? 2 : 20));
     event("mode", 0, json{{"mode", to_string(s_.mode)}, {"samples", s_.samples()},
                           {"run_id", runtime::run_id_text(id_.run_id)}}.dump());
+    runtime::PlantPorts ports{clock_, *this, *this, controllers_, *this, *this, std::cerr};
     const std::int64_t t0 = monotonic_ns();
-    const int rc = s_.mode == TimingMode::lockstep ? run_lockstep() : run_realtime();
-    loop_seconds_ = static_cast<double>(monotonic_ns() - t0) * 1e-9;
-    finish();
+    int rc = 0;
+    if (s_.mode == TimingMode::lockstep) {
+      runtime::PlantLockstepDriver driver(s_, engine_, ports, *this, *this);
+      rc = driver.run();
+      states_resent_ = driver.states_resent();
+    } else {
+      rc = runtime::PlantRealtimeDriver(s_, engine_, ports, inbox_).run();
+    }
+    finish(static_cast<double>(monotonic_ns() - t0) * 1e-9);
     return rc;
   }
 
@@ -107,62 +109,23 @@ class PlantNode : public runtime::EventSink {
     return true;
   }
 
-  void publish_state(const Measurement& m, std::int64_t stamp) {
-    st_.axis(runtime::kAxis);
-    st_.k(engine_.k());
-    st_.t_k(engine_.t());
-    st_.q(m.q);
-    st_.v(m.v);
-    st_.stamp_ns(stamp);
+  // ---- the drivers' ports over DDS ----
+  void publish(const runtime::StateMsg& m) override {
+    to_wire(m, st_);
     state_w_.write(st_);
   }
-
   // The record leaves on the batcher's thread (serialised and written there, not in the loop).
-  void add_telemetry(const runtime::TelemetryRecord& r) { telemetry_.push(r); }
-
-  // The session's progress goes out from the announcer's thread: the loop only stores k.
-  // Realtime every 2 ms (the launcher times realtime faults from it); lockstep every 20 ms
-  // (process faults are held for exactly, and each announcement carries the whole scenario).
-  void report_progress() { announcer_->set_k(engine_.k()); }
-
-  // Peer presence as DDS reports it; edges become events.
-  bool controller_alive() {
-    const bool alive = controllers_.any_alive();
-    if (alive != controller_alive_) {
-      controller_alive_ = alive;
-      event(alive ? "peer_back" : "peer_lost", engine_.k(),
-            json{{"peer", "controller"}, {"t", engine_.t()}, {"why", alive ? "rediscovered" : "lease expired or participant removed"}}.dump());
-      std::cerr << "doblab-plant: controller " << (alive ? "back" : "lost (DDS lease expired)") << " at t=" << engine_.t() << " s\n";
-    }
-    return alive;
-  }
-
-  void drain_lockstep() {
-    msg::Command c;
+  void push(const runtime::TelemetryRecord& r) override { telemetry_.push(r); }
+  void set_k(std::int64_t k) override { announcer_->set_k(k); }
+  bool take(runtime::Arrival<runtime::CommandMsg>& out) override {  // lockstep: the reader's queue
     eprosima::fastdds::dds::SampleInfo info;
-    while (command_r_.take(c, info)) {
-      const bool trusted = controllers_.trusted(info);
-      if (engine_.offer({c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()}, trusted, monotonic_ns()) ==
-          runtime::Offer::applied) {
-        note_commander(writer_prefix(info));
-      }
-    }
+    if (!command_r_.take(cmd_, info)) return false;
+    out = {from_wire(cmd_), monotonic_ns(), writer_prefix(info)};
+    return true;
   }
-
-  // Hot standby: the participant whose commands are applied changed (ownership moved).
-  void note_commander(const GuidPrefix& p) {
-    if (!commanders_.applied_from(p)) return;
-    event("takeover", engine_.k(),
-          json{{"t", engine_.t()}, {"gap_samples", engine_.stats().longest_gap},
-               {"gap_from_k", engine_.stats().longest_gap_from}}.dump());
-    std::cerr << "doblab-plant: takeover: another controller's commands from t=" << engine_.t() << " s\n";
-  }
-
+  bool wait(std::int64_t timeout_ns) override { return command_r_.wait(std::chrono::nanoseconds(timeout_ns)); }
   // Lockstep process faults (transport/fault_hold.hpp): simulated time holds at this sample.
-  bool hold_for_process_faults() {
-    report_progress();
-    return faults_.hold_at(engine_.k(), hold_hooks_);
-  }
+  bool hold_at(std::int64_t k) override { return faults_.hold_at(k, hold_hooks_); }
   const FaultHold::Hooks hold_hooks_{
       [this](const ProcessStep& step, std::size_t index) {
         event("fault_hold", engine_.k(),
@@ -175,117 +138,7 @@ class PlantNode : public runtime::EventSink {
       },
       [] { return stop_requested(); }};
 
-  // ---- lockstep ----
-  int run_lockstep() {
-    // Resends also with a hot standby: its answer to a state sent before the takeover was
-    // dropped by the ownership filter; it answers the resend again (idempotent).
-    const bool resend = s_.network.lockstep_qos == LockstepQos::best_effort || s_.controller.standby;
-    const std::int64_t lost_pace_ns = std::max<std::int64_t>(1'000'000, std::llround(s_.sample_time * 1e9));
-    while (!engine_.finished() && !stop_requested()) {
-      if (!hold_for_process_faults()) {
-        if (stop_requested()) break;
-        std::cerr << "doblab-plant: the launcher executing the fault timeline is gone (DDS): stopping at t="
-                  << engine_.t() << " s\n";
-        event("error", engine_.k(), json{{"why", "launcher gone during a process fault"}, {"t", engine_.t()}}.dump());
-        return 4;
-      }
-      const runtime::PlantEngine::Sample smp = engine_.begin_sample();
-      if (engine_.diverged()) {
-        add_telemetry(engine_.end_interval());
-        break;
-      }
-      if (smp.publish) {
-        publish_state(smp.m, monotonic_ns());
-        if (resend) recent_states_.put(st_.k(), st_);
-      }
-      std::int64_t backoff_ns = 2'000'000;
-      while (auto awaited = engine_.awaited()) {
-        drain_lockstep();
-        if (engine_.awaited() != awaited) continue;
-        if (stop_requested()) break;
-        if (!controller_alive()) {
-          engine_.peer_lost();
-          sleep_until_ns(monotonic_ns() + lost_pace_ns);
-          continue;
-        }
-        if (!command_r_.wait(std::chrono::nanoseconds(backoff_ns))) {
-          drain_lockstep();
-          if (engine_.awaited() != awaited) continue;
-          if (resend) {
-            if (const msg::State* old = recent_states_.find(*awaited)) {
-              msg::State copy = *old;
-              state_w_.write(copy);  // idempotent: the controller answers it again
-              ++states_resent_;
-            }
-          }
-          backoff_ns = std::min<std::int64_t>(backoff_ns * 2, 50'000'000);
-        }
-      }
-      drain_lockstep();
-      add_telemetry(engine_.end_interval());
-      engine_.advance();
-    }
-    return stop_requested() ? 130 : 0;
-  }
-
-  // ---- realtime ----
-  int run_realtime() {
-    const std::int64_t ts_ns = std::llround(s_.sample_time * 1e9);
-    DelayLine<runtime::PlantEngine::Arrival> command_line(s_, FaultPath::command);
-    DelayLine<runtime::PlantEngine::Arrival>::Held due;
-    std::vector<runtime::PlantEngine::Arrival> pending;
-    pending.reserve(256);
-    std::vector<Inbox::Arrival> batch;
-    batch.reserve(Inbox::kCapacity);
-    const std::int64_t t0 = monotonic_ns() + 20'000'000;
-    std::int64_t last_deadline = t0;
-    bool have_record = false;
-    for (std::int64_t j = 0; !stop_requested(); ++j) {
-      const std::int64_t deadline = t0 + j * ts_ns;
-      sleep_until_ns(deadline);
-      const std::int64_t wake = monotonic_ns();
-      if (wake - deadline > ts_ns) engine_.count_overrun();
-      if (j > 0) {
-        // Interval j−1 = [deadline_{j−1}, deadline_j): the commands effective in it.
-        inbox_.take_all(batch);
-        for (const Inbox::Arrival& a : batch) {
-          const msg::Command& c = a.sample;
-          const bool trusted = controllers_.trusted(a.writer);
-          if (command_line.admit(c.k(), {{c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()}, trusted, 0},
-                                 a.at_ns) &&
-              trusted) {
-            note_commander(a.writer);
-          }
-        }
-        // The commands effective before the interval's end, at arrival + the injected delay.
-        while (command_line.pop_due(deadline, due)) {
-          due.sample.effective_ns = due.release_ns;
-          pending.push_back(due.sample);
-        }
-        last_record_ = engine_.apply_realtime(pending, last_deadline, deadline, ts_ns);
-        have_record = true;
-        engine_.advance();
-        if (engine_.finished()) break;
-      }
-      last_deadline = deadline;
-      const runtime::PlantEngine::Sample smp = engine_.begin_sample();
-      if (!engine_.diverged()) publish_state(smp.m, deadline);
-      // Bookkeeping of sample j−1 only after state j is out: it never delays the loop.
-      if (have_record) add_telemetry(last_record_);
-      have_record = false;
-      engine_.set_period_error(wake - deadline);
-      controller_alive();
-      report_progress();
-      if (engine_.diverged()) {
-        add_telemetry(engine_.end_interval());
-        break;
-      }
-    }
-    if (have_record) add_telemetry(last_record_);
-    return stop_requested() ? 130 : 0;
-  }
-
-  void finish() {
+  void finish(double loop_seconds) {
     announcer_->stop_progress();
     telemetry_.stop();
     json detail = engine_.end_record();
@@ -294,8 +147,8 @@ class PlantNode : public runtime::EventSink {
     detail["telemetry_stalls"] = telemetry_.stalls();
     detail["states_resent"] = states_resent_;
     detail["inbox_overflow"] = inbox_.overflow();
-    detail["loop_seconds"] = loop_seconds_;
-    detail["steps_per_second"] = loop_seconds_ > 0 ? static_cast<double>(telemetry_.published()) / loop_seconds_ : 0.0;
+    detail["loop_seconds"] = loop_seconds;
+    detail["steps_per_second"] = loop_seconds > 0 ? static_cast<double>(telemetry_.published()) / loop_seconds : 0.0;
     detail["run_id"] = runtime::run_id_text(id_.run_id);
     if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
     telemetry_w_.wait_acknowledged(std::chrono::seconds(5));
@@ -305,13 +158,11 @@ class PlantNode : public runtime::EventSink {
     std::cerr << "doblab-plant: done: " << detail.dump() << "\n";
   }
 
-  using Inbox = ArrivalInbox<msg::Command>;
-
   const NodeOptions& opt_;
   const Scenario& s_;
   SessionIdentity id_;
   json scheduling_;  // before dds_: DDS threads inherit the realtime policy
-  Inbox inbox_;
+  ArrivalInbox<msg::Command, runtime::CommandMsg> inbox_;  // realtime: stamps arrivals
   Participant dds_;
   StateWriter state_w_;
   CommandReader command_r_;
@@ -321,14 +172,11 @@ class PlantNode : public runtime::EventSink {
   runtime::BackgroundBatcher<runtime::TelemetryRecord> telemetry_;
   TrustedWriters controllers_;
   runtime::PlantEngine engine_;
+  MonotonicClock clock_;
   std::optional<SessionAnnouncer> announcer_;
   msg::State st_;
-  RecentWindow<msg::State> recent_states_;  // for resends (best-effort lockstep)
+  msg::Command cmd_;
   std::int64_t states_resent_ = 0;
-  bool controller_alive_ = true;
-  runtime::TakeoverWatch<GuidPrefix> commanders_;
-  runtime::TelemetryRecord last_record_;
-  double loop_seconds_ = 0.0;
 };
 
 }  // namespace

@@ -13,23 +13,22 @@
 #include <atomic>
 #include <cstdint>
 #include <mutex>
+#include <type_traits>
 #include <vector>
 
+#include "core/runtime/ports.hpp"
 #include "core/spsc_ring.hpp"
 #include "transport/clock.hpp"
 #include "transport/participant.hpp"
+#include "transport/records.hpp"
 
 namespace doblab::transport {
 
-template <class T>
-class ArrivalInbox : public eprosima::fastdds::dds::DataReaderListener {
+template <class Wire, class Msg = Wire>
+class ArrivalInbox : public eprosima::fastdds::dds::DataReaderListener, public runtime::BatchInbox<Msg> {
  public:
   static constexpr std::size_t kCapacity = 1024;
-  struct Arrival {
-    T sample;
-    std::int64_t at_ns = 0;
-    GuidPrefix writer{};
-  };
+  using Arrival = runtime::Arrival<Msg>;
 
   ArrivalInbox() : ring_(kCapacity) {}
 
@@ -39,14 +38,18 @@ class ArrivalInbox : public eprosima::fastdds::dds::DataReaderListener {
     while (r->take_next_sample(&scratch_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       arrival_.at_ns = monotonic_ns();
-      arrival_.sample = scratch_;
+      if constexpr (std::is_same_v<Wire, Msg>) {
+        arrival_.sample = scratch_;
+      } else {
+        arrival_.sample = from_wire(scratch_);
+      }
       arrival_.writer = writer_prefix(info);
       if (!ring_.push(arrival_)) overflow_.fetch_add(1, std::memory_order_relaxed);
     }
   }
 
   // Replaces `out` with everything that arrived since the last call (single consumer).
-  void take_all(std::vector<Arrival>& out) {
+  void take_all(std::vector<Arrival>& out) override {
     out.clear();
     ring_.drain([&out](const Arrival& a) { out.push_back(a); });
   }
@@ -55,7 +58,7 @@ class ArrivalInbox : public eprosima::fastdds::dds::DataReaderListener {
 
  private:
   std::mutex producer_mutex_;
-  T scratch_;
+  Wire scratch_;
   Arrival arrival_;
   SpscRing<Arrival> ring_;
   std::atomic<std::int64_t> overflow_{0};

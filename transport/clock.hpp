@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <string>
 
+#include "core/runtime/ports.hpp"
+
 namespace doblab::transport {
 
 // Set by SIGINT/SIGTERM (node_main.hpp): the node finishes its current sample, flushes and exits
@@ -17,6 +19,14 @@ inline bool stop_requested() { return g_stop_requested.load(std::memory_order_re
 
 std::int64_t monotonic_ns();
 void sleep_until_ns(std::int64_t deadline_ns);
+
+// The drivers' clock port (core/runtime/ports.hpp) in a node.
+class MonotonicClock : public runtime::Clock {
+ public:
+  std::int64_t now_ns() override { return monotonic_ns(); }
+  void sleep_until_ns(std::int64_t deadline_ns) override { transport::sleep_until_ns(deadline_ns); }
+  bool stop_requested() override { return transport::stop_requested(); }
+};
 
 struct SchedulingResult {
   std::string policy;  // "SCHED_FIFO" or "SCHED_OTHER"

@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "core/runtime/ports.hpp"
 #include "core/runtime/session.hpp"
 #include "transport/security.hpp"
 
@@ -149,14 +150,14 @@ class Participant : private eprosima::fastdds::dds::DomainParticipantListener {
 // Which writers a node accepts samples from: those of the participants that joined its session
 // with `role` (alive or since gone). Refreshed lock-free when the directory's generation changes (try-lock; on contention
 // the previous set is kept for this sample).
-class TrustedWriters {
+class TrustedWriters : public runtime::PeerTrust {
  public:
   TrustedWriters(const Participant& p, std::string role, std::uint64_t run_id, std::string digest)
       : p_(p), role_(std::move(role)), run_id_(run_id), digest_(std::move(digest)) {}
   bool trusted(const eprosima::fastdds::dds::SampleInfo& info) { return trusted(writer_prefix(info)); }
-  bool trusted(const GuidPrefix& writer);
+  bool trusted(const GuidPrefix& writer) override;
   // Is any member alive? (refreshes first)
-  bool any_alive();
+  bool any_alive() override;
 
  private:
   void refresh();

@@ -43,6 +43,27 @@ inline void publish_event(EventWriter& w, std::uint32_t axis, const std::string&
   w.write(e);
 }
 
+// The loop samples on the wire and in the engines (core/runtime/ports.hpp).
+inline runtime::StateMsg from_wire(const msg::State& s) { return {s.axis(), s.k(), s.t_k(), s.q(), s.v(), s.stamp_ns()}; }
+inline runtime::CommandMsg from_wire(const msg::Command& c) {
+  return {c.axis(), c.k(), c.current(), c.state_stamp_ns(), c.stamp_ns()};
+}
+inline void to_wire(const runtime::StateMsg& m, msg::State& s) {
+  s.axis(m.axis);
+  s.k(m.k);
+  s.t_k(m.t_k);
+  s.q(m.q);
+  s.v(m.v);
+  s.stamp_ns(m.stamp_ns);
+}
+inline void to_wire(const runtime::CommandMsg& m, msg::Command& c) {
+  c.axis(m.axis);
+  c.k(m.k);
+  c.current(m.current);
+  c.state_stamp_ns(m.state_stamp_ns);
+  c.stamp_ns(m.stamp_ns);
+}
+
 // The wire form of the per-sample records (docs/topics.md).
 inline msg::PlantSample to_sample(const runtime::TelemetryRecord& r) {
   msg::PlantSample p;
