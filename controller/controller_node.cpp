@@ -6,7 +6,6 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "core/regular_file.hpp"
 #include "core/runtime/background_batcher.hpp"
@@ -23,11 +22,6 @@ using nlohmann::json;
 
 namespace {
 
-std::uint64_t session_run_id(const NodeOptions& o, const Scenario& s) {
-  if (o.run_id) return *o.run_id;
-  return find_run_id(s, std::chrono::milliseconds(static_cast<long>(o.match_timeout * 1000)), "doblab-controller");
-}
-
 class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public runtime::EventSink,
                        runtime::Outbox<runtime::CommandMsg>, runtime::Outbox<ControllerCheckpoint>,
                        runtime::RecordSink<runtime::ControllerRecord>, runtime::PlantSignals {
@@ -35,7 +29,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   ControllerNode(const NodeOptions& o, const Scenario& s)
       : opt_(o),
         s_(s),
-        id_(SessionIdentity::of(s, session_run_id(o, s))),
+        id_(SessionIdentity::of(s, session_run_id(o, s, "doblab-controller"))),
         scheduling_(realtime_scheduling_json(s, "doblab-controller")),
         dds_(s.network.domain, s.network.profile, o.standby ? "doblab-controller-standby" : "doblab-controller",
              runtime::encode_tag(id_.tag("controller")), id_.partition(), credentials(s.network.security, "controller")),
@@ -75,7 +69,8 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     const char* failed = !state_r_.wait_for_match(1, t)           ? "no doblab-plant publishes doblab/state"
                          : !command_w_.wait_for_match(1, t)        ? "no doblab-plant subscribed to doblab/command"
                          : !plant_events_.wait_for_plant(t)        ? "no doblab-plant publishes doblab/event"
-                         : !session_monitor_subscribed(t)          ? "no doblab-monitor subscribed to doblab/controller_status"
+                         : opt_.expect_monitor && !wait_session_subscribed(dds_, id_, "monitor", status_w_, t)
+                             ? "no doblab-monitor subscribed to doblab/controller_status"
                                                                    : nullptr;
     if (failed) {
       std::cerr << "doblab-controller: " << failed << " within " << opt_.match_timeout << " s (domain "
@@ -102,19 +97,6 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   }
 
  private:
-  // The session's monitor (not any reader) reads our status; bounded by `t`.
-  bool session_monitor_subscribed(std::chrono::milliseconds t) {
-    if (!opt_.expect_monitor) return true;
-    const std::int64_t end = monotonic_ns() + t.count() * 1'000'000LL;
-    std::vector<GuidPrefix> monitor;
-    while (monotonic_ns() < end && !stop_requested()) {
-      dds_.peers().members("monitor", id_.run_id, id_.digest, monitor);
-      if (!monitor.empty() && status_w_.matched_with(monitor)) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return false;
-  }
-
   // ---- the driver's ports over DDS ----
   void publish(const runtime::CommandMsg& c) override {
     to_wire(c, cmd_);

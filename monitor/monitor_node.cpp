@@ -11,7 +11,7 @@
 #include "core/run_output.hpp"
 #include "core/runtime/monitor_driver.hpp"
 #include "core/runtime/run_record.hpp"
-#include "dashboard/live_dashboard.hpp"
+#include "monitor/record_fanout.hpp"
 #include "monitor/session_picker.hpp"
 #include "transport/node_main.hpp"
 #include "transport/qos.hpp"
@@ -23,46 +23,6 @@ using nlohmann::json;
 
 namespace {
 
-std::uint64_t session_run_id(const NodeOptions& o, const Scenario& s) {
-  if (o.run_id) return *o.run_id;
-  return find_run_id(s, std::chrono::milliseconds(static_cast<long>(o.match_timeout * 1000)), "doblab-monitor");
-}
-
-// Rows go to the files and, with --http, to the page (the same joined rows).
-class Fanout : public runtime::RowSink {
- public:
-  explicit Fanout(runtime::RunRecord& r) : record_(r) {}
-  void row(const runtime::JoinedSample& s) override {
-    record_.row(s);
-    if (dash_) dash_->feed().push(s);
-  }
-  void event(const json& e) override {
-    record_.event(e);
-    if (dash_) dash_->feed().push_event({e["k"].get<std::int64_t>(), e["source"].get<std::string>(), e["kind"].get<std::string>(),
-                                         e["detail"].dump()});
-  }
-  dashboard::LiveDashboard* dash_ = nullptr;
-
- private:
-  runtime::RunRecord& record_;
-};
-
-// --http: the page is bound before the participant exists, so that the participant's name can
-// carry its URL ("doblab-monitor http://127.0.0.1:PORT/"): the other sessions' pages find it in
-// discovery and their session pickers link to it.
-std::unique_ptr<dashboard::LiveDashboard> open_dashboard(const NodeOptions& o, const Scenario& s,
-                                                         const std::string& dir, std::uint64_t run_id,
-                                                         std::string& error) {
-  if (!o.http) return nullptr;
-  try {
-    return std::make_unique<dashboard::LiveDashboard>(*o.http, s,
-                                                      json{{"dir", dir}, {"run_id", runtime::run_id_text(run_id)}});
-  } catch (const std::exception& e) {
-    error = e.what();
-    return nullptr;
-  }
-}
-
 using TelemetryBatch = runtime::RecordBatch<runtime::TelemetryRecord>;
 using StatusBatch = runtime::RecordBatch<runtime::ControllerRecord>;
 
@@ -73,8 +33,8 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
       : opt_(o),
         s_(s),
         dir_(o.out.value_or(s.output_dir + "/" + s.name + "-run")),
-        id_(SessionIdentity::of(s, session_run_id(o, s))),
-        dash_(open_dashboard(o, s, dir_, id_.run_id, dash_error_)),
+        id_(SessionIdentity::of(s, session_run_id(o, s, "doblab-monitor"))),
+        dash_(monitor::open_dashboard(o, s, dir_, id_.run_id, dash_error_)),
         dds_(s.network.domain, s.network.profile, dash_ ? "doblab-monitor " + dash_->url() : "doblab-monitor",
              runtime::encode_tag(id_.tag("monitor")), id_.partition(), credentials(s.network.security, "monitor")),
         telemetry_r_(dds_, kTelemetryTopic, record_reader_qos(s)),
@@ -179,7 +139,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
   TrustedWriters controllers_;
   TrustedWriters launchers_;
   runtime::RunRecord record_;
-  Fanout out_;
+  monitor::Fanout out_;
   runtime::MonitorEngine engine_;
   MonotonicClock clock_;
   eprosima::fastdds::dds::SampleInfo info_;

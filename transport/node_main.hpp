@@ -9,6 +9,8 @@
 #include <csignal>
 #include <exception>
 #include <iostream>
+#include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -26,6 +28,28 @@ inline nlohmann::json realtime_scheduling_json(const Scenario& s, const char* pr
   if (!r.warning.empty()) std::cerr << program << ": warning: " << r.warning << "\n";
   return nlohmann::json{{"policy", r.policy}, {"priority", r.priority}, {"memory_locked", r.memory_locked},
                         {"timer_slack_ns", r.timer_slack_ns}};
+}
+
+// The session a controller or monitor joins: --run-id, else the one announced on the domain for
+// this scenario (bounded by --match-timeout).
+inline std::uint64_t session_run_id(const NodeOptions& o, const Scenario& s, const char* program) {
+  if (o.run_id) return *o.run_id;
+  return find_run_id(s, std::chrono::milliseconds(static_cast<long>(o.match_timeout * 1000)), program);
+}
+
+// Waits until a live member of `role` has joined the session and a reader of it is matched with
+// `writer` (the session's node, not just any reader); bounded by `t` and ended by a stop.
+template <class W>
+bool wait_session_subscribed(const Participant& p, const SessionIdentity& id, const char* role, const W& writer,
+                             std::chrono::milliseconds t) {
+  const std::int64_t end = monotonic_ns() + t.count() * 1'000'000LL;
+  std::vector<GuidPrefix> members;
+  while (monotonic_ns() < end && !stop_requested()) {
+    p.peers().members(role, id.run_id, id.digest, members);
+    if (!members.empty() && writer.matched_with(members)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
 }
 
 template <class Node>

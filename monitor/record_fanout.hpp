@@ -1,0 +1,51 @@
+// Where the monitor's joined rows and events go: the run directory's files (RunRecord) and, with
+// --http, the live dashboard's lock-free feed (the same rows). The page is bound before the
+// participant exists, so that the participant's name can carry its URL ("doblab-monitor
+// http://127.0.0.1:PORT/"): the other sessions' pages find it in discovery and link to it.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/runtime/monitor_engine.hpp"
+#include "core/runtime/run_record.hpp"
+#include "core/runtime/session.hpp"
+#include "dashboard/live_dashboard.hpp"
+#include "transport/node_options.hpp"
+
+namespace doblab::monitor {
+
+class Fanout : public runtime::RowSink {
+ public:
+  explicit Fanout(runtime::RunRecord& r) : record_(r) {}
+  void row(const runtime::JoinedSample& s) override {
+    record_.row(s);
+    if (dash_) dash_->feed().push(s);
+  }
+  void event(const nlohmann::json& e) override {
+    record_.event(e);
+    if (dash_) dash_->feed().push_event({e["k"].get<std::int64_t>(), e["source"].get<std::string>(), e["kind"].get<std::string>(),
+                                         e["detail"].dump()});
+  }
+  dashboard::LiveDashboard* dash_ = nullptr;
+
+ private:
+  runtime::RunRecord& record_;
+};
+
+// --http: the page, or null with `error` set (the node exits 2 with it); null without --http.
+inline std::unique_ptr<dashboard::LiveDashboard> open_dashboard(const transport::NodeOptions& o, const Scenario& s,
+                                                                const std::string& dir, std::uint64_t run_id,
+                                                                std::string& error) {
+  if (!o.http) return nullptr;
+  try {
+    return std::make_unique<dashboard::LiveDashboard>(*o.http, s,
+                                                      nlohmann::json{{"dir", dir}, {"run_id", runtime::run_id_text(run_id)}});
+  } catch (const std::exception& e) {
+    error = e.what();
+    return nullptr;
+  }
+}
+
+}  // namespace doblab::monitor
