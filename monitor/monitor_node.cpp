@@ -91,19 +91,14 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
   }
 
   // ---- the driver's ports over DDS: the records as they arrive, in the wire's order ----
-  bool take(runtime::Arrival<TelemetryBatch>& out) override {
-    if (!telemetry_r_.take(tm_, info_)) return false;
-    out.sample.axis = tm_.axis();
-    out.sample.records.clear();
-    for (const auto& p : tm_.samples()) out.sample.records.push_back(from_sample(p));
-    out.writer = writer_prefix(info_);
-    return true;
-  }
-  bool take(runtime::Arrival<StatusBatch>& out) override {
-    if (!status_r_.take(cs_, info_)) return false;
-    out.sample.axis = cs_.axis();
-    out.sample.records.clear();
-    for (const auto& c : cs_.samples()) out.sample.records.push_back(from_sample(c));
+  bool take(runtime::Arrival<TelemetryBatch>& out) override { return take_batch(telemetry_r_, tm_, out); }
+  bool take(runtime::Arrival<StatusBatch>& out) override { return take_batch(status_r_, cs_, out); }
+  template <class Reader, class Wire, class Batch>
+  bool take_batch(Reader& r, Wire& wire, runtime::Arrival<Batch>& out) {
+    if (!r.take(wire, info_)) return false;
+    out.sample.axis = wire.axis();
+    out.sample.records.clear();  // keeps its capacity
+    for (const auto& x : wire.samples()) out.sample.records.push_back(from_sample(x));
     out.writer = writer_prefix(info_);
     return true;
   }

@@ -83,13 +83,16 @@ TEST(ControllerDriver, DelayedPathReleasesEachStateAtItsArrivalPlusTheDelay) {
   Rig r({"mode=realtime", "network.state_delay.samples=1"});  // 1·T_s = 100 µs
   ASSERT_TRUE(r.driver.delayed());
   const std::int64_t t0 = r.clock.now;
-  for (int k = 0; k < 5; ++k) r.inbox.add(state(k, 0.001 * (k + 1)), t0 - 50'000 + k * 30'000);  // two arrive later
+  // Two states arrived before the loop starts, three while it sleeps to the first releases; the
+  // last one is taken at the 200 µs poll after an empty line (t0 + 370 µs), 10 µs before its release.
+  const std::vector<std::int64_t> arrival{t0 - 50'000, t0 - 20'000, t0 + 10'000, t0 + 40'000, t0 + 70'000, t0 + 280'000};
+  for (int k = 0; k < 6; ++k) r.inbox.add(state(k, 0.001 * (k + 1)), arrival[k]);
   r.plant.end_ns = t0 + 5'000'000;
   ASSERT_EQ(r.driver.run(), 0);
-  ASSERT_EQ(r.commands.sent.size(), 5u);
-  for (int k = 0; k < 5; ++k) {
+  ASSERT_EQ(r.commands.sent.size(), 6u);
+  for (int k = 0; k < 6; ++k) {
     EXPECT_EQ(r.commands.sent[k].k, k);
-    EXPECT_EQ(r.commands.sent[k].stamp_ns, t0 - 50'000 + k * 30'000 + 100'000) << k;  // computed at release
+    EXPECT_EQ(r.commands.sent[k].stamp_ns, arrival[k] + 100'000) << k;  // computed at its release
   }
   EXPECT_EQ(r.plant.waits, 0);  // the delayed path sleeps on the delay line, not on the plant's events
 }
