@@ -1,6 +1,6 @@
 // doblab runs: the sessions alive on a DDS domain, from their doblab/session announcements
-// (transient-local, so a late reader gets each plant's latest) and the peer tags of the
-// participants that joined them.
+// (transient-local, so a late reader gets each plant's latest), their plants' doblab/progress
+// (in the sessions' partitions) and the peer tags of the participants that joined them.
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -49,10 +49,12 @@ int cmd_runs(const Args& args) {
       throw UsageError("unknown argument '" + a + "'");
     }
   }
+  // Its subscriber in every session's partition: the progress k is on doblab/progress there.
   transport::Participant p(s.network.domain, s.network.profile, "doblab-runs",
-                           runtime::encode_tag({"tool", 0xffffffffffffffffULL, ""}), "",
+                           runtime::encode_tag({"tool", 0xffffffffffffffffULL, ""}), transport::kEverySession,
                            transport::credentials(s.network.security, "launcher"));
-  const auto sessions = transport::read_sessions(p, std::chrono::milliseconds(static_cast<long>(wait * 1000)));
+  const auto sessions =
+      transport::read_sessions(p, std::chrono::milliseconds(static_cast<long>(wait * 1000)), /*with_progress=*/true);
   const auto peers = p.peers().snapshot();
   std::printf("%-24s %-16s %-9s %-21s %-16s %s\n", "NAME", "RUN ID", "MODE", "K / SAMPLES", "PLANT HOST", "NODES");
   for (const auto& x : sessions) {

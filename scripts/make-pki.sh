@@ -225,14 +225,14 @@ topics_xml() {
 }
 
 # A role's grant (DESIGN.md §10). Two allow rules: the session topic lives in the default
-# partition, every loop and record topic in the session's partition doblab.<run id>.
+# partition, every loop, record and progress topic in the session's partition doblab.<run id>.
 write_permissions() {  # name role subject
   local pub_session="" sub_session="" pub="" sub=""
   case "$2" in
-    plant) pub_session="session"; pub="state telemetry event"; sub="command event" ;;  # event: the launcher's fault_done
+    plant) pub_session="session"; pub="state telemetry event progress"; sub="command event" ;;  # event: the launcher's fault_done
     controller) sub_session="session"; pub="command controller_status event checkpoint"; sub="state event" ;;  # checkpoint: warm restarts
-    monitor) sub_session="session"; sub="state command telemetry controller_status event" ;;
-    launcher) sub_session="session"; pub="event"; sub="event checkpoint" ;;
+    monitor) sub_session="session"; sub="state command telemetry controller_status event progress" ;;
+    launcher) sub_session="session"; pub="event"; sub="event checkpoint progress" ;;  # progress: also `doblab runs`
   esac
   cat <<EOF
 <?xml version="1.0" encoding="UTF-8"?>

@@ -12,6 +12,7 @@ LauncherLink::LauncherLink(const Scenario& s, const SessionIdentity& id)
       dds_(s.network.domain, s.network.profile, "doblab-launcher", runtime::encode_tag(id.tag("launcher")),
            id.partition(), credentials(s.network.security, "launcher")),
       session_r_(dds_, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition),
+      progress_r_(dds_, kProgressTopic, progress_reader_qos()),
       event_r_(dds_, kEventTopic, event_reader_qos(s)),
       event_w_(dds_, kEventTopic, event_writer_qos(s)),
       checkpoint_r_(s.faults.has_warm_restart()
@@ -25,13 +26,17 @@ std::int64_t LauncherLink::poll() {
   eprosima::fastdds::dds::SampleInfo info;
   while (session_r_.take(s, info)) {
     if (s.run_id() == id_.run_id && plants_.trusted(info)) {
-      k_ = std::max(k_, s.k());
+      k_ = std::max(k_, s.k());  // 0 at the start, the last k when finished
     } else if (s.run_id() != id_.run_id && s.state() == "running" && others_.insert(s.run_id()).second) {
       // Sessions never mix (partitions), but they share the machine and the middleware.
       std::cerr << "doblab run: warning: another session is live on domain " << domain_ << ": "
                 << runtime::run_id_text(s.run_id()) << " (" << s.name() << ", " << s.mode() << ", host " << s.host()
                 << ")\n";
     }
+  }
+  msg::Progress g;
+  while (progress_r_.take(g, info)) {
+    if (g.run_id() == id_.run_id && plants_.trusted(info)) k_ = std::max(k_, g.k());
   }
   msg::Checkpoint c;
   while (checkpoint_r_ && checkpoint_r_->take(c, info)) {

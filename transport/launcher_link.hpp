@@ -1,5 +1,6 @@
 // The launcher's view of a run over DDS (DESIGN.md §1: no side channel a remote host would not
-// have): the session's progress k from doblab/session and the nodes' end records from
+// have): the session's progress k from doblab/progress (session partition; other sessions are
+// noticed on doblab/session) and the nodes' end records from
 // doblab/event (transient-local, so records published before it looked are still there).
 // Process faults (DESIGN.md §8): the plant's `fault_hold` {step} events say which step it holds
 // for (lockstep); the launcher answers with `fault_done` {step} on doblab/event once executed.
@@ -42,6 +43,7 @@ class LauncherLink {
   std::set<std::uint64_t> others_;  // other live sessions seen on the domain (warned once)
   Participant dds_;
   SessionReader session_r_;
+  ProgressReader progress_r_;
   EventReader event_r_;
   EventWriter event_w_;
   std::unique_ptr<CheckpointReader> checkpoint_r_;

@@ -66,6 +66,7 @@ inline constexpr const char* kControllerStatusTopic = "doblab/controller_status"
 inline constexpr const char* kEventTopic = "doblab/event";
 inline constexpr const char* kSessionTopic = "doblab/session";
 inline constexpr const char* kCheckpointTopic = "doblab/checkpoint";
+inline constexpr const char* kProgressTopic = "doblab/progress";
 
 std::string default_profile_path();
 

@@ -156,6 +156,28 @@ DataReaderQos session_reader_qos() {
   return q;
 }
 
+DataWriterQos progress_writer_qos() {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = VOLATILE_DURABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.data_sharing().off();
+  q.representation().m_value.clear();
+  q.representation().m_value.push_back(XCDR_DATA_REPRESENTATION);
+  return q;
+}
+
+DataReaderQos progress_reader_qos(int depth) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = VOLATILE_DURABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
+  q.data_sharing().off();
+  return q;
+}
+
 DataWriterQos checkpoint_writer_qos() {
   DataWriterQos q = session_writer_qos();
   q.reliable_writer_qos().times.heartbeatPeriod = duration(0.01);

@@ -32,6 +32,10 @@ eprosima::fastdds::dds::DataReaderQos event_reader_qos(const Scenario& s);
 // Session announcements (default partition): reliable, transient-local, keep-last 1.
 eprosima::fastdds::dds::DataWriterQos session_writer_qos();
 eprosima::fastdds::dds::DataReaderQos session_reader_qos();
+// Progress (session partition): best-effort, volatile, keep-last 1 (the next sample supersedes a
+// lost one); a reader of several sessions' progress (an unkeyed topic) needs depth > 1.
+eprosima::fastdds::dds::DataWriterQos progress_writer_qos();
+eprosima::fastdds::dds::DataReaderQos progress_reader_qos(int depth = 1);
 // doblab/command: the loop QoS, plus exclusive ownership with a hot standby (strength 20 for
 // the primary, 10 for the standby) and a short writer liveliness lease.
 eprosima::fastdds::dds::DataWriterQos command_writer_qos(const Scenario& s, bool standby);

@@ -30,6 +30,8 @@ using CheckpointWriter = Writer<msg::Checkpoint, msg::CheckpointPubSubType>;
 using CheckpointReader = Reader<msg::Checkpoint, msg::CheckpointPubSubType>;
 using SessionWriter = Writer<msg::Session, msg::SessionPubSubType>;
 using SessionReader = Reader<msg::Session, msg::SessionPubSubType>;
+using ProgressWriter = Writer<msg::Progress, msg::ProgressPubSubType>;
+using ProgressReader = Reader<msg::Progress, msg::ProgressPubSubType>;
 
 inline void publish_event(EventWriter& w, std::uint32_t axis, const std::string& source, const std::string& kind,
                           std::int64_t k, const std::string& detail) {

@@ -4,10 +4,12 @@
 #include <sched.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <map>
 #include <thread>
+#include <utility>
 
 namespace doblab::transport {
 
@@ -28,7 +30,8 @@ std::string host_name() {
 }  // namespace
 
 SessionAnnouncer::SessionAnnouncer(Participant& p, const Scenario& s, const SessionIdentity& id)
-    : writer_(p, kSessionTopic, session_writer_qos(), Scope::default_partition) {
+    : writer_(p, kSessionTopic, session_writer_qos(), Scope::default_partition),
+      progress_writer_(p, kProgressTopic, progress_writer_qos()) {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
   msg_.run_id(id.run_id);
@@ -44,12 +47,20 @@ SessionAnnouncer::SessionAnnouncer(Participant& p, const Scenario& s, const Sess
   msg_.start_unix_ns(static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec);
   msg_.state("running");
   writer_.write(msg_);
+  progress_.run_id(id.run_id);
 }
 
 void SessionAnnouncer::progress(std::int64_t k, const char* state) {
-  msg_.k(k);
-  msg_.state(state);
-  writer_.write(msg_);
+  std::lock_guard<std::mutex> lock(m_);
+  progress_.k(k);
+  progress_.state(state);
+  progress_.stamp_ns(monotonic_ns());
+  progress_writer_.write(progress_);
+  if (msg_.state() != state) {  // a state change: the late joiners' announcement says so too
+    msg_.k(k);
+    msg_.state(state);
+    writer_.write(msg_);
+  }
 }
 
 void SessionAnnouncer::start_progress(std::chrono::milliseconds period) {
@@ -68,19 +79,36 @@ void SessionAnnouncer::stop_progress() {
   if (thread_.joinable()) thread_.join();
 }
 
-std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait) {
+std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait, bool with_progress) {
   SessionReader r(p, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition);
+  // Unkeyed: one history for every plant's progress, taken every 20 ms (64 >> plants × 10).
+  std::optional<ProgressReader> pr;
+  if (with_progress) pr.emplace(p, kProgressTopic, progress_reader_qos(64));
   std::map<std::uint64_t, msg::Session> latest;
+  std::map<std::pair<std::uint64_t, GuidPrefix>, std::int64_t> progress;  // (run, writer) -> newest k
   const auto end = std::chrono::steady_clock::now() + wait;
   while (std::chrono::steady_clock::now() < end) {
     r.wait(std::chrono::milliseconds(20));
     msg::Session s;
     while (r.take(s)) latest[s.run_id()] = s;
+    msg::Progress g;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (pr && pr->take(g, info)) {
+      auto& k = progress.try_emplace({g.run_id(), writer_prefix(info)}, g.k()).first->second;
+      k = std::max(k, g.k());
+    }
   }
   std::vector<msg::Session> out;
   for (auto& [id, s] : latest) {
     // Alive: announced, not finished, and its plant's participant still live on the domain.
-    if (s.state() != "finished" && p.peers().alive_members("plant", id) > 0) out.push_back(s);
+    if (s.state() == "finished" || p.peers().alive_members("plant", id) == 0) continue;
+    std::vector<GuidPrefix> plants;  // whose progress counts: the session's plants, not a stranger
+    p.peers().members("plant", id, s.digest(), plants);
+    for (const auto& w : plants) {
+      const auto it = progress.find({id, w});
+      if (it != progress.end()) s.k(std::max(s.k(), it->second));
+    }
+    out.push_back(s);
   }
   return out;
 }

@@ -1,16 +1,19 @@
 // Sessions on the wire (DESIGN.md §3): the plant announces its session on doblab/session (default
 // partition); a controller or monitor finds it, checks that it runs the same resolved scenario
-// (exit 2 naming the first differing key otherwise) and then joins the run's partition.
+// (exit 2 naming the first differing key otherwise) and then joins the run's partition. The
+// plant's progress k travels on doblab/progress in the session's partition (a few bytes,
+// best-effort), so the Session sample with the scenario text is published only at the start and
+// when its state changes (issue 8: republishing it every 2 ms cost the realtime loop).
 #pragma once
 
 #include <atomic>
 #include <chrono>
-#include <thread>
-
-#include <chrono>
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "core/runtime/session.hpp"
 #include "core/scenario.hpp"
@@ -38,7 +41,8 @@ class SessionAnnouncer {
  public:
   SessionAnnouncer(Participant& p, const Scenario& s, const SessionIdentity& id);
   ~SessionAnnouncer() { stop_progress(); }
-  // Republishes the announcement with the plant's progress.
+  // Publishes the progress k on doblab/progress; the Session itself again only when `state`
+  // differs from the announced one (running -> finished).
   void progress(std::int64_t k, const char* state = "running");
   // The progress from a thread of its own (normal priority) every `period`: the loop only
   // stores k (set_k, an atomic store). The launcher times realtime faults and --kill from it.
@@ -48,14 +52,23 @@ class SessionAnnouncer {
 
  private:
   SessionWriter writer_;
+  ProgressWriter progress_writer_;
+  std::mutex m_;  // progress() runs on the progress thread and, at the end, on the plant's
   msg::Session msg_;
+  msg::Progress progress_;
   std::atomic<std::int64_t> k_{0};
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
 
 // The live sessions announced on the domain, read for up to `wait` (several plants: several).
-std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait);
+// with_progress: each Session's k is the newest doblab/progress of its plant (a writer of a live
+// participant tagged role=plant of that run), read by a reader in p's session partition, which
+// must cover the sessions' partitions (kEverySession); otherwise k is the announced one.
+std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait, bool with_progress = false);
+
+// The partition pattern of every session (Fast DDS matches partitions as fnmatch patterns).
+inline constexpr const char* kEverySession = "doblab.*";
 
 // Waits (bounded) for the session `run_id` and checks it runs `ours`; throws SessionError.
 msg::Session join_session(Participant& p, const SessionIdentity& ours, std::chrono::milliseconds timeout,

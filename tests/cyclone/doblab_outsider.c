@@ -3,9 +3,10 @@
  * issue 8). It uses only what docs/topics.md documents: topic names, type names, partitions,
  * QoS, XCDR1. Modes:
  *
- *   listen  subscribe late (after the session's progress reaches --after-k) to the session and
- *           to every topic of the run's partition; print what arrived as JSON lines (counts,
- *           first/last k, the session's run id, mode, digest check) when the run has finished.
+ *   listen  subscribe late (after the plant's progress on doblab/progress, in the run's
+ *           partition, reaches --after-k) to the session and to every topic of the run's
+ *           partition; print what arrived as JSON lines (counts, first/last k, the session's run
+ *           id, mode, digest check) when the run has finished.
  *   idle    join the domain and do nothing, for --seconds (or until SIGTERM).
  *   forge   learn the run id from doblab/session, join partition doblab.<run id>, and write
  *           forged states (k = -1, INT64_MIN, 10^12, NaN with the latest real k), plausible
@@ -115,6 +116,9 @@ struct session {
   bool partition_ok;  /* partition == "doblab." + run id as 16 lower-case hex digits */
   bool scenario_json; /* scenario text starts as a JSON object */
   long received;      /* Session samples of this run */
+  dds_entity_t progress_rd; /* doblab/progress in the run's partition, once the session is known */
+  long progress_received;   /* Progress samples of this run */
+  int64_t progress_last_k;
 };
 
 static void copy(char *dst, size_t n, const char *src) { snprintf(dst, n, "%s", src ? src : ""); }
@@ -146,7 +150,7 @@ static void take_sessions(dds_entity_t rd, struct session *s) {
         s->partition_ok = strcmp(p, s->partition) == 0;
         s->scenario_json = m->scenario && m->scenario[0] == '{';
       }
-      s->k = m->k;
+      if (m->k > s->k) s->k = m->k; /* 0 at the start, the last k when finished */
       copy(s->state, sizeof s->state, m->state);
       ++s->received;
     }
@@ -166,22 +170,55 @@ static dds_entity_t session_reader(dds_entity_t pp) {
   return rd;
 }
 
-/* Waits (bounded) for a session, then until its progress k reaches after_k or it finished. */
-static bool await_session(dds_entity_t rd, struct session *s, int64_t after_k, int64_t deadline) {
-  while (!g_stop && now_ns() < deadline) {
-    take_sessions(rd, s);
-    if (s->have && (s->k >= after_k || strcmp(s->state, "finished") == 0)) return true;
-    dds_sleepfor(DDS_MSECS(2));
-  }
-  return false;
-}
-
 static dds_entity_t partition_entity(dds_entity_t pp, const char *partition, bool publisher) {
   dds_qos_t *q = dds_create_qos();
   dds_qset_partition1(q, partition);
   const dds_entity_t e = publisher ? dds_create_publisher(pp, q, NULL) : dds_create_subscriber(pp, q, NULL);
   dds_delete_qos(q);
   return must(e, publisher ? "publisher in the run's partition" : "subscriber in the run's partition");
+}
+
+/* doblab/progress (docs/topics.md): in the run's partition, best-effort, volatile, keep-last 1. */
+static dds_entity_t progress_reader(dds_entity_t pp, const char *partition) {
+  const dds_entity_t sub = partition_entity(pp, partition, false);
+  const dds_entity_t topic = must(dds_create_topic(pp, &doblab_msg_Progress_desc, "doblab/progress", NULL, NULL), "progress topic");
+  dds_qos_t *q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  xcdr1(q);
+  const dds_entity_t rd = must(dds_create_reader(sub, topic, q, NULL), "progress reader");
+  dds_delete_qos(q);
+  return rd;
+}
+
+/* Takes the plant's progress: k only grows. */
+static void take_progress(struct session *s) {
+  void *buf[16] = {NULL};
+  dds_sample_info_t info[16];
+  dds_return_t n;
+  while (s->progress_rd > 0 && (n = dds_take(s->progress_rd, buf, info, 16, 16)) > 0) {
+    for (int i = 0; i < n; ++i) {
+      const doblab_msg_Progress *m = buf[i];
+      if (!info[i].valid_data || m->run_id != s->run_id) continue;
+      ++s->progress_received;
+      s->progress_last_k = m->k;
+      if (m->k > s->k) s->k = m->k;
+    }
+    dds_return_loan(s->progress_rd, buf, n);
+  }
+}
+
+/* Waits (bounded) for a session, then (progress) until its k reaches after_k or it finished. */
+static bool await_session(dds_entity_t pp, dds_entity_t rd, struct session *s, int64_t after_k, bool progress,
+                          int64_t deadline) {
+  while (!g_stop && now_ns() < deadline) {
+    take_sessions(rd, s);
+    if (s->have && progress && s->progress_rd <= 0) s->progress_rd = progress_reader(pp, s->partition);
+    take_progress(s);
+    if (s->have && (s->k >= after_k || strcmp(s->state, "finished") == 0)) return true;
+    dds_sleepfor(DDS_MSECS(2));
+  }
+  return false;
 }
 
 /* ---- listen ---- */
@@ -244,7 +281,7 @@ static dds_entity_t reader(dds_entity_t pp, dds_entity_t sub, const dds_topic_de
 static int listen_mode(dds_entity_t pp, int64_t after_k, int64_t deadline) {
   const dds_entity_t srd = session_reader(pp);
   struct session s = {0};
-  if (!await_session(srd, &s, after_k, deadline)) {
+  if (!await_session(pp, srd, &s, after_k, true, deadline)) {
     printf("{\"mode\":\"listen\",\"error\":\"no session reached k >= %" PRId64 " in time\",\"session_seen\":%s}\n", after_k,
            s.have ? "true" : "false");
     return 1;
@@ -268,6 +305,7 @@ static int listen_mode(dds_entity_t pp, int64_t after_k, int64_t deadline) {
    * 2 s past finished, or the deadline. */
   while (!g_stop && now_ns() < deadline) {
     take_sessions(srd, &s);
+    take_progress(&s);
     if (finished_at < 0 && strcmp(s.state, "finished") == 0) finished_at = now_ns();
     if (finished_at >= 0) {
       const int64_t since = now_ns() - finished_at;
@@ -335,6 +373,8 @@ static int listen_mode(dds_entity_t pp, int64_t after_k, int64_t deadline) {
          ",\"digest_ok\":%s,\"partition_ok\":%s,\"scenario_json\":%s}\n",
          s.k, s.samples, s.sample_time, joined_at_k, s.digest_ok ? "true" : "false", s.partition_ok ? "true" : "false",
          s.scenario_json ? "true" : "false");
+  printf("{\"topic\":\"doblab/progress\",\"samples\":%ld,\"last_k\":%" PRId64 "}\n", s.progress_received,
+         s.progress_received ? s.progress_last_k : -1);
   ks_print("doblab/telemetry", "plant_samples", &tel_k, tel_batches);
   ks_print("doblab/controller_status", "controller_samples", &cst_k, cst_batches);
   ks_print("doblab/state", "samples", &sta_k, -1);
@@ -423,7 +463,7 @@ static int32_t matched(dds_entity_t wr) {
 static int forge_mode(dds_entity_t domain_pp, int domain, long flood, const char *copy_tag, int64_t deadline) {
   const dds_entity_t srd = session_reader(domain_pp);
   struct session s = {0};
-  if (!await_session(srd, &s, 0, deadline)) {
+  if (!await_session(domain_pp, srd, &s, 0, false, deadline)) {
     printf("{\"mode\":\"forge\",\"error\":\"no session seen in time\"}\n");
     return 1;
   }

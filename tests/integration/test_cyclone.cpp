@@ -211,6 +211,11 @@ TEST(Cyclone, ForgerIdlerAndLateListenerLockstepEqualsSimulate) {
   EXPECT_TRUE(ses["scenario_json"].get<bool>());
   const std::int64_t joined = ses["joined_at_k"].get<std::int64_t>();
   EXPECT_GE(joined, 5000) << "the listener did not join late";
+  // The progress (doblab/progress, in the run's partition) timed the late join and ran to the end.
+  const json prog = listener.line("topic", "doblab/progress");
+  ASSERT_TRUE(prog.is_object()) << listener.output();
+  EXPECT_GT(prog["samples"].get<int>(), 0) << prog.dump();
+  EXPECT_GE(prog["last_k"].get<std::int64_t>(), joined) << prog.dump();
   // Transient-local record topics: a late reader gets the writers' recent history (at least 2 s
   // of samples, 20 000 here) and everything after it, up to the last sample.
   for (const char* topic : {"doblab/telemetry", "doblab/controller_status"}) {
