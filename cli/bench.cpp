@@ -55,6 +55,7 @@ namespace fs = std::filesystem;
 
 const char* kBenchHelp =
     "usage: doblab bench [--quick] [--out FILE.json] [--repetitions N] [--config CONFIG] [--domain N]\n"
+    "                    [--only GROUP,...] [--rates HZ,...]\n"
     "\n"
     "Measures doblab against a bare Fast DDS ping-pong (doblab-pingpong: the same generated types,\n"
     "loopback profile and loop QoS) in one invocation, and prints a Markdown table of the ratios\n"
@@ -63,6 +64,9 @@ const char* kBenchHelp =
     "  lockstep   `doblab run` samples/s (plant.steps_per_second), with and without the monitor;\n"
     "  security   the lockstep rate with DDS Security (docs/security.md) vs without, and vs a\n"
     "             secure bare ping-pong (same PKI, governance and QoS);\n"
+    "  sessions   the ping-pong with doblab's session machinery (peer tags, partition, session\n"
+    "             announcement and progress, trust checks) vs the same ping-pong bare: lockstep\n"
+    "             rate and, at the highest rate, periodic overrun %;\n"
     "  realtime   `doblab run` at 1, 2, 5, 10 kHz: state->command latency p50/p90/p99/p99.9/max,\n"
     "             deadline-miss %, period jitter; the baseline's periodic overrun rate and RTT;\n"
     "  simulate   in-process samples/s with and without friction; analyze time;\n"
@@ -74,6 +78,9 @@ const char* kBenchHelp =
     "  --repetitions N  repetitions per figure, N >= 3 (default 3)\n"
     "  --config CONFIG  scenario (default config/paper/fig6_regulation.yaml)\n"
     "  --domain N       doblab runs on DDS domain N, the baselines on N+1 (default: from the pid)\n"
+    "  --only GROUPS    measure only these groups: lockstep, security, sessions, realtime,\n"
+    "                   inprocess (simulate, analyze, sweep); default all\n"
+    "  --rates HZ,...   realtime rates, each in [100, 20000] (default 1000,2000,5000,10000)\n"
     "The full run (lockstep 2 s simulated; realtime 20 s at 1 kHz, 10 s at the other rates) takes\n"
     "about 6 minutes. Measurements are noisy while other work runs on the machine: see the load.\n"
     "Exit 0 ok, 1 a measurement failed (the JSON says which), 2 bad options.\n";
@@ -96,6 +103,10 @@ json run_bench(bench::Context& ctx, int& rc) {
   result["pid"] = static_cast<long>(::getpid());
   result["temp_dir"] = ctx.temp_dir().string();
   result["domains"] = json{{"doblab", ctx.run_domain()}, {"baseline", ctx.base_domain()}};
+  result["groups"] = json::array();
+  for (const auto& g : bench::kGroups) {
+    if (plan.runs(g)) result["groups"].push_back(g);
+  }
   result["plan"] = json{{"lockstep_duration_s", plan.lockstep_duration},
                         {"lockstep_sample_time_s", ctx.scenario().sample_time},
                         {"lockstep_samples", ctx.lockstep_samples()},
@@ -113,14 +124,24 @@ json run_bench(bench::Context& ctx, int& rc) {
     Context::progress("repetition " + std::to_string(rep + 1) + "/" + std::to_string(plan.repetitions));
     // lockstep group: reliable baseline | doblab (reliable QoS) | doblab (configured QoS) |
     // best-effort baseline | doblab (configured QoS) with monitor | with a dashboard client
-    std::vector<std::function<void()>> steps{
-        [&] { reps.baseline_reliable.push_back(bench::baseline_lockstep(ctx, true)); },
-        [&] { reps.no_monitor_reliable_qos.push_back(bench::doblab_lockstep(ctx, false, true)); },
-        [&] { reps.no_monitor.push_back(bench::doblab_lockstep(ctx, false)); },
-        [&] { reps.baseline_best_effort.push_back(bench::baseline_lockstep(ctx, false)); },
-        [&] { reps.monitor.push_back(bench::doblab_lockstep(ctx, true)); },
-        [&] { reps.dashboard.push_back(bench::doblab_lockstep_dashboard(ctx)); }};
-    if (!pki.empty()) {  // secure pair, next to each other: secure ping-pong | secure doblab
+    std::vector<std::function<void()>> steps;
+    if (plan.runs("lockstep")) {
+      steps = {[&] { reps.baseline_reliable.push_back(bench::baseline_lockstep(ctx, true)); },
+               [&] { reps.no_monitor_reliable_qos.push_back(bench::doblab_lockstep(ctx, false, true)); },
+               [&] { reps.no_monitor.push_back(bench::doblab_lockstep(ctx, false)); },
+               [&] { reps.baseline_best_effort.push_back(bench::baseline_lockstep(ctx, false)); },
+               [&] { reps.monitor.push_back(bench::doblab_lockstep(ctx, true)); },
+               [&] { reps.dashboard.push_back(bench::doblab_lockstep_dashboard(ctx)); }};
+    }
+    if (plan.runs("sessions")) {  // the same ping-pong bare | with sessions, next to each other
+      const bool rel = ctx.scenario().network.lockstep_qos == LockstepQos::reliable;
+      steps.push_back([&, rel] { reps.session_bare.push_back(bench::baseline_lockstep(ctx, rel)); });
+      steps.push_back([&, rel] { reps.session_pingpong.push_back(bench::baseline_lockstep(ctx, rel, "", true)); });
+      const int hz = plan.rates_hz.back();
+      steps.push_back([&, hz] { reps.session_periodic_bare.push_back(bench::baseline_periodic(ctx, hz)); });
+      steps.push_back([&, hz] { reps.session_periodic.push_back(bench::baseline_periodic(ctx, hz, true)); });
+    }
+    if (!pki.empty() && plan.runs("security")) {  // secure pair, next to each other: secure ping-pong | secure doblab
       steps.push_back([&] {
         reps.secure_baseline.push_back(bench::baseline_lockstep(ctx, bench::secure_baseline_reliable(ctx.scenario()), pki));
       });
@@ -131,6 +152,7 @@ json run_bench(bench::Context& ctx, int& rc) {
       if (!interrupted) s();
     }
     for (int hz : plan.rates_hz) {
+      if (!plan.runs("realtime")) break;
       std::vector<std::function<void()>> pair{
           [&] { reps.periodic[hz].push_back(bench::baseline_periodic(ctx, hz)); },
           [&] { reps.realtime[hz].push_back(bench::doblab_realtime(ctx, hz)); }};
@@ -145,23 +167,42 @@ json run_bench(bench::Context& ctx, int& rc) {
     rc = 130;
     return result;
   }
-  Context::progress("simulate / analyze (in process)");
-  result["simulate"] = bench::simulate_figures(ctx);
-  result["analyze"] = bench::analyze_figures(ctx);
-  Context::progress("sweep throughput (sweep points, 1 thread vs all cores)");
-  const bench::SweepThroughput sweep =
-      bench::measure_sweep_throughput(ctx.config(), ctx.plan().quick || ctx.plan().tiny);
-  result["sweep"] = sweep.json;
-  for (const auto& e : sweep.errors) ctx.error(e);
+  std::optional<bench::SweepThroughput> sweep;
+  if (plan.runs("inprocess")) {
+    Context::progress("simulate / analyze (in process)");
+    result["simulate"] = bench::simulate_figures(ctx);
+    result["analyze"] = bench::analyze_figures(ctx);
+    Context::progress("sweep throughput (sweep points, 1 thread vs all cores)");
+    sweep = bench::measure_sweep_throughput(ctx.config(), ctx.plan().quick || ctx.plan().tiny);
+    result["sweep"] = sweep->json;
+    for (const auto& e : sweep->errors) ctx.error(e);
+  }
 
   bench::summarize(ctx, reps, result);
-  result["targets"].push_back(json{{"name", "sweep scaling (all cores / 1 core)"}, {"value", sweep.json["scaling"]},
-                                   {"target", ">= 0.8 x cores"}, {"met", sweep.json["met"]}});
+  if (sweep) {
+    result["targets"].push_back(json{{"name", "sweep scaling (all cores / 1 core)"}, {"value", sweep->json["scaling"]},
+                                     {"target", ">= 0.8 x cores"}, {"met", sweep->json["met"]}});
+  }
   result["errors"] = ctx.errors();
   result["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result["machine"]["load_average_end"] = bench::load_average();
   rc = ctx.errors().empty() ? 0 : 1;
   return result;
+}
+
+// "a,b,c" -> {a, b, c}; empty items are dropped.
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  for (char c : text + ",") {
+    if (c != ',') {
+      item += c;
+    } else if (!item.empty()) {
+      out.push_back(item);
+      item.clear();
+    }
+  }
+  return out;
 }
 
 int parse_int(const std::string& flag, const std::string& text) {
@@ -198,6 +239,26 @@ int cmd_bench(const Args& args) {
       reps = parse_int(a, value());
     } else if (a == "--config") {
       config = value();
+    } else if (a == "--only") {
+      const std::string v = value();
+      for (const auto& g : split_list(v)) {
+        if (std::find(bench::kGroups.begin(), bench::kGroups.end(), g) == bench::kGroups.end()) {
+          throw UsageError("--only: unknown group '" + g + "' (expected lockstep, security, sessions, realtime, inprocess)");
+        }
+        plan.only.insert(g);
+      }
+      if (plan.only.empty()) throw UsageError("--only needs at least one group");
+    } else if (a == "--rates") {
+      const std::string v = value();
+      std::vector<int> rates;
+      for (const auto& r : split_list(v)) {
+        const double hz = parse_double(a, r);
+        if (hz != std::floor(hz) || hz < 100 || hz > 20000) throw UsageError("--rates: expected integers in [100, 20000] Hz, got '" + r + "'");
+        rates.push_back(static_cast<int>(hz));
+      }
+      if (rates.empty()) throw UsageError("--rates needs at least one rate");
+      std::sort(rates.begin(), rates.end());
+      plan.rates_hz = rates;
     } else if (a == "--domain") {
       const std::string v = value();
       const double d = parse_double(a, v);

@@ -57,26 +57,30 @@ json pingpong(Context& ctx, const std::string& tag, const std::vector<std::strin
 
 }  // namespace
 
-json baseline_lockstep(Context& ctx, bool reliable, const std::string& pki) {
+json baseline_lockstep(Context& ctx, bool reliable, const std::string& pki, bool session) {
   const std::int64_t n = ctx.lockstep_samples();
   std::vector<std::string> common{"--mode", "lockstep", "--qos", reliable ? "reliable" : "best_effort",
                                   "--count", std::to_string(n), "--warmup", "0"};
   if (!pki.empty()) common.insert(common.end(), {"--pki", pki});
+  if (session) common.push_back("--session");
   // 2 ms per exchange is 20x the expected round trip; plus discovery.
   return pingpong(ctx,
-                  std::string(pki.empty() ? "" : "secure-") + (reliable ? "baseline-reliable" : "baseline-best-effort"),
+                  std::string(pki.empty() ? "" : "secure-") + (session ? "session-" : "") +
+                      (reliable ? "baseline-reliable" : "baseline-best-effort"),
                   common, 30.0 + 2e-3 * static_cast<double>(n));
 }
 
-json baseline_periodic(Context& ctx, int hz) {
+json baseline_periodic(Context& ctx, int hz, bool session) {
   const double period = 1.0 / hz;
   const double duration = ctx.realtime_duration(hz);
   const long n = std::lround(duration * hz);
   char p[32];
   std::snprintf(p, sizeof p, "%.9g", period);
-  const std::vector<std::string> common{"--mode", "periodic", "--qos", "best_effort", "--period", p,
-                                        "--count", std::to_string(n), "--warmup", "0"};
-  return pingpong(ctx, "baseline-periodic-" + std::to_string(hz), common, 30.0 + duration * 2);
+  std::vector<std::string> common{"--mode", "periodic", "--qos", "best_effort", "--period", p,
+                                  "--count", std::to_string(n), "--warmup", "0"};
+  if (session) common.push_back("--session");
+  return pingpong(ctx, std::string(session ? "session-" : "") + "baseline-periodic-" + std::to_string(hz), common,
+                  30.0 + duration * 2);
 }
 
 bool secure_baseline_reliable(const Scenario& s) { return s.network.lockstep_qos == LockstepQos::reliable; }

@@ -16,10 +16,12 @@
 
 namespace doblab::bench {
 
-// One lockstep ping-pong; pki: with DDS Security, that PKI ("" = without).
-nlohmann::json baseline_lockstep(Context& ctx, bool reliable, const std::string& pki = "");
-// One periodic ping-pong at `hz` for the realtime duration of that rate.
-nlohmann::json baseline_periodic(Context& ctx, int hz);
+// One lockstep ping-pong; pki: with DDS Security, that PKI ("" = without); session: with
+// doblab's session machinery (doblab-pingpong --session: peer tags, partition, announcement and
+// progress, trust checks per sample).
+nlohmann::json baseline_lockstep(Context& ctx, bool reliable, const std::string& pki = "", bool session = false);
+// One periodic ping-pong at `hz` for the realtime duration of that rate (session: as above).
+nlohmann::json baseline_periodic(Context& ctx, int hz, bool session = false);
 // The secure baseline uses the loop QoS of the secure doblab run it is compared with.
 bool secure_baseline_reliable(const Scenario& s);
 

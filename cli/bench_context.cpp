@@ -16,6 +16,8 @@ namespace fs = std::filesystem;
 
 std::atomic<int> g_interrupted{0};
 
+const std::vector<std::string> kGroups{"lockstep", "security", "sessions", "realtime", "inprocess"};
+
 TempDir::TempDir() {
   std::random_device rd;
   path = fs::temp_directory_path() / ("doblab-bench-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,13 @@ struct Plan {
   std::vector<int> rates_hz{1000, 2000, 5000, 10000};
   int simulate_repetitions = 5;
   std::optional<int> domain;  // doblab's domain (baselines on +1); default from the pid
+  // --only: the groups measured (kGroups); empty = all.
+  std::set<std::string> only;
+  bool runs(const std::string& group) const { return only.empty() || only.count(group) > 0; }
 };
+
+// The groups of --only: lockstep (with monitor, dashboard), security, sessions, realtime, inprocess.
+extern const std::vector<std::string> kGroups;
 
 // SIGINT/SIGTERM received by `doblab bench` (its handler sets it): a child being waited for is
 // stopped (SIGTERM, SIGKILL 5 s later) and no further measurement starts.

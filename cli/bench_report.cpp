@@ -43,6 +43,8 @@ json targets(const json& ratios, const json& rts) {
       ge(ratios["secure_lockstep_vs_secure_pingpong"], 0.9));
   add("dashboard cost (1 - with a page client/monitor alone)", ratios["dashboard_cost"], "<= 0.05",
       le(ratios["dashboard_cost"], 0.05));
+  add("sessions cost (1 - ping-pong with sessions/bare)", ratios["sessions_cost"], "<= 0.02",
+      le(ratios["sessions_cost"], 0.02));
   for (const auto& r : rts) {
     const int hz = r["rate_hz"].get<int>();
     const std::string k = std::to_string(hz / 1000) + " kHz";
@@ -82,8 +84,16 @@ void summarize(const Context& ctx, const Repetitions& reps, json& result) {
     const auto it = m.find(hz);
     return it == m.end() ? none : it->second;
   };
+  result["sessions"] = json{{"qos", to_string(ctx.scenario().network.lockstep_qos)},
+                            {"lockstep_bare", lockstep_baseline_json(reps.session_bare)},
+                            {"lockstep_sessions", lockstep_baseline_json(reps.session_pingpong)},
+                            {"periodic_rate_hz", ctx.plan().rates_hz.back()},
+                            {"periodic_bare", realtime_json(ctx, ctx.plan().rates_hz.back(), {}, reps.session_periodic_bare)["baseline"]},
+                            {"periodic_sessions", realtime_json(ctx, ctx.plan().rates_hz.back(), {}, reps.session_periodic)["baseline"]}};
   json rts = json::array();
-  for (int hz : ctx.plan().rates_hz) rts.push_back(realtime_json(ctx, hz, at(reps.realtime, hz), at(reps.periodic, hz)));
+  for (int hz : ctx.plan().rates_hz) {
+    if (ctx.plan().runs("realtime")) rts.push_back(realtime_json(ctx, hz, at(reps.realtime, hz), at(reps.periodic, hz)));
+  }
   base["periodic"] = json::array();
   for (const auto& r : rts) base["periodic"].push_back(json{{"rate_hz", r["rate_hz"]}, {"figures", r["baseline"]}});
   result["baseline"] = base;
@@ -106,7 +116,12 @@ void summarize(const Context& ctx, const Repetitions& reps, json& result) {
                num_or_null(ratio(r_sec, median_at(reps.secure_baseline, "/exchanges_per_second")))},
               {"monitor_cost", num_or_null(cost(r_mon, r_nomon))},
               {"dashboard_vs_monitor", num_or_null(ratio(r_dash, r_mon))},
-              {"dashboard_cost", num_or_null(cost(r_dash, r_mon))}};
+              {"dashboard_cost", num_or_null(cost(r_dash, r_mon))},
+              {"sessions_cost", num_or_null(cost(median_at(reps.session_pingpong, "/exchanges_per_second"),
+                                                 median_at(reps.session_bare, "/exchanges_per_second")))},
+              {"sessions_periodic_overrun_vs_bare",
+               num_or_null(ratio(median_at(reps.session_periodic, "/overrun_pct"),
+                                 median_at(reps.session_periodic_bare, "/overrun_pct")))}};
   for (const auto& r : rts) {
     const std::string hz = std::to_string(r["rate_hz"].get<int>());
     ratios["realtime_" + hz + "hz_p99_vs_baseline"] = r["ratios"]["p99"];

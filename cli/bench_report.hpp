@@ -16,6 +16,9 @@ struct Repetitions {
   std::vector<nlohmann::json> baseline_reliable, baseline_best_effort;  // lockstep ping-pong
   std::vector<nlohmann::json> no_monitor, no_monitor_reliable_qos, monitor, dashboard;  // doblab lockstep
   std::vector<nlohmann::json> secure_baseline, secure_lockstep;  // DDS Security
+  // Sessions cost: the same ping-pong bare and with the session machinery (--session), lockstep
+  // with the scenario's lockstep QoS, and periodic at the highest rate.
+  std::vector<nlohmann::json> session_bare, session_pingpong, session_periodic_bare, session_periodic;
   std::map<int, std::vector<nlohmann::json>> realtime, periodic;  // per rate: doblab, ping-pong
 };
 

@@ -26,6 +26,19 @@ std::string met(const json& targets, const std::string& name) {
   return "";
 }
 
+// Was `group` measured (--only)? A result without "groups" measured all.
+bool measured(const json& j, const std::string& group) {
+  if (!j.contains("groups")) return true;
+  for (const auto& g : j["groups"]) {
+    if (g == group) return true;
+  }
+  return false;
+}
+
+std::string pct(const json& fraction) {
+  return fmt(fraction.is_number() ? json(100.0 * fraction.get<double>()) : json(nullptr), "%.1f %%");
+}
+
 }  // namespace
 
 // The Markdown report: the headline ratios, then the per-rate detail and the in-process figures.
@@ -36,9 +49,8 @@ std::string markdown_table(const json& j) {
   const json& t = j["targets"];
   o << "doblab bench (" << (j["quick"].get<bool>() ? "--quick" : "full") << ", median of "
     << j["repetitions"].get<int>() << " repetitions, alternated with the baseline)\n"
-    << "machine: " << m.value("cpu_model", "?") << ", " << m.value("cores", 0) << " cores, "
-    << m.value("kernel", "?") << "; load " << m["load_average_start"].dump() << " -> "
-    << m["load_average_end"].dump() << "\n";
+    << "machine: " << m.value("cpu_model", "?") << ", " << m.value("cores", 0) << " cores, " << m.value("kernel", "?")
+    << "; load " << m["load_average_start"].dump() << " -> " << m["load_average_end"].dump() << "\n";
   if (!rt.empty()) {
     const json& rep0 = rt[0]["repetitions"]["doblab"];
     if (!rep0.empty() && rep0[0].contains("plant") && rep0[0]["plant"].contains("scheduling")) {
@@ -52,23 +64,26 @@ std::string markdown_table(const json& j) {
     << "|---|---:|---:|---:|---|---|\n";
   const json& lk = j["lockstep"];
   const json& bl = j["baseline"]["lockstep"];
-  o << "| lockstep rate (lockstep_qos=" << lk.value("lockstep_qos", "?")
-    << "), samples/s vs reliable ping-pong exchanges/s | " << fmt(lk["no_monitor"]["steps_per_second"], "%.0f")
-    << " | " << fmt(bl["reliable"]["exchanges_per_second"], "%.0f") << " | " << fmt(j["ratios"]["lockstep_vs_reliable"], "%.2f")
-    << " | >= 0.8 | " << met(t, "lockstep rate / reliable baseline rate") << " |\n";
-  o << "| lockstep rate with network.lockstep_qos=reliable vs reliable ping-pong | "
-    << fmt(lk["no_monitor_reliable_qos"]["steps_per_second"], "%.0f") << " | "
-    << fmt(bl["reliable"]["exchanges_per_second"], "%.0f") << " | "
-    << fmt(j["ratios"]["lockstep_reliable_qos_vs_reliable"], "%.2f") << " | (like for like) | |\n";
-  o << "| lockstep rate vs best-effort ping-pong | " << fmt(lk["no_monitor"]["steps_per_second"], "%.0f") << " | "
-    << fmt(bl["best_effort"]["exchanges_per_second"], "%.0f") << " | " << fmt(j["ratios"]["lockstep_vs_best_effort"], "%.2f")
-    << " | >= 0.9 (aim) | " << met(t, "lockstep rate / best-effort baseline rate (aim)") << " |\n";
-  o << "| lockstep rate with monitor (cost = 1 - with/without) | " << fmt(lk["monitor"]["steps_per_second"], "%.0f")
-    << " | without: " << fmt(lk["no_monitor"]["steps_per_second"], "%.0f") << " | cost "
-    << fmt(j["ratios"]["monitor_cost"].is_number() ? json(100.0 * j["ratios"]["monitor_cost"].get<double>()) : json(nullptr),
-           "%.1f %%")
-    << " | <= 10 % | " << met(t, "monitor cost (1 - with/without)") << " |\n";
-  if (j.contains("security")) {
+  if (measured(j, "lockstep")) {
+    o << "| lockstep rate (lockstep_qos=" << lk.value("lockstep_qos", "?")
+      << "), samples/s vs reliable ping-pong exchanges/s | " << fmt(lk["no_monitor"]["steps_per_second"], "%.0f")
+      << " | " << fmt(bl["reliable"]["exchanges_per_second"], "%.0f") << " | "
+      << fmt(j["ratios"]["lockstep_vs_reliable"], "%.2f") << " | >= 0.8 | "
+      << met(t, "lockstep rate / reliable baseline rate") << " |\n";
+    o << "| lockstep rate with network.lockstep_qos=reliable vs reliable ping-pong | "
+      << fmt(lk["no_monitor_reliable_qos"]["steps_per_second"], "%.0f") << " | "
+      << fmt(bl["reliable"]["exchanges_per_second"], "%.0f") << " | "
+      << fmt(j["ratios"]["lockstep_reliable_qos_vs_reliable"], "%.2f") << " | (like for like) | |\n";
+    o << "| lockstep rate vs best-effort ping-pong | " << fmt(lk["no_monitor"]["steps_per_second"], "%.0f") << " | "
+      << fmt(bl["best_effort"]["exchanges_per_second"], "%.0f") << " | "
+      << fmt(j["ratios"]["lockstep_vs_best_effort"], "%.2f") << " | >= 0.9 (aim) | "
+      << met(t, "lockstep rate / best-effort baseline rate (aim)") << " |\n";
+    o << "| lockstep rate with monitor (cost = 1 - with/without) | " << fmt(lk["monitor"]["steps_per_second"], "%.0f")
+      << " | without: " << fmt(lk["no_monitor"]["steps_per_second"], "%.0f") << " | cost "
+      << pct(j["ratios"]["monitor_cost"])
+      << " | <= 10 % | " << met(t, "monitor cost (1 - with/without)") << " |\n";
+  }
+  if (j.contains("security") && measured(j, "security")) {
     const json& sc = j["security"];
     o << "| secure lockstep rate (DDS Security) vs secure ping-pong (" << sc.value("baseline_qos", "?") << ") | "
       << fmt(sc["lockstep"]["steps_per_second"], "%.0f") << " | " << fmt(sc["baseline"]["exchanges_per_second"], "%.0f")
@@ -78,19 +93,33 @@ std::string markdown_table(const json& j) {
       << " | unsecured: " << fmt(lk["no_monitor"]["steps_per_second"], "%.0f") << " | "
       << fmt(j["ratios"]["secure_lockstep_vs_lockstep"], "%.2f") << " | (the cost of security) | |\n";
   }
-  o << "| lockstep rate, monitor serving a connected dashboard client (cost vs monitor alone) | "
-    << fmt(lk["monitor_dashboard_client"]["steps_per_second"], "%.0f") << " | monitor alone: "
-    << fmt(lk["monitor"]["steps_per_second"], "%.0f") << " | cost "
-    << fmt(j["ratios"]["dashboard_cost"].is_number() ? json(100.0 * j["ratios"]["dashboard_cost"].get<double>())
-                                                     : json(nullptr),
-           "%.1f %%")
-    << " | <= 5 % | " << met(t, "dashboard cost (1 - with a page client/monitor alone)") << " |\n";
+  if (measured(j, "lockstep")) {
+    o << "| lockstep rate, monitor serving a connected dashboard client (cost vs monitor alone) | "
+      << fmt(lk["monitor_dashboard_client"]["steps_per_second"], "%.0f")
+      << " | monitor alone: " << fmt(lk["monitor"]["steps_per_second"], "%.0f") << " | cost "
+      << pct(j["ratios"]["dashboard_cost"])
+      << " | <= 5 % | " << met(t, "dashboard cost (1 - with a page client/monitor alone)") << " |\n";
+  }
+  if (j.contains("sessions") && measured(j, "sessions")) {
+    const json& ss = j["sessions"];
+    o << "| sessions and partitions cost: lockstep ping-pong (" << ss.value("qos", "?")
+      << ") with doblab's sessions vs bare, exchanges/s (cost = 1 - with/without) | "
+      << fmt(ss["lockstep_sessions"]["exchanges_per_second"], "%.0f")
+      << " | bare: " << fmt(ss["lockstep_bare"]["exchanges_per_second"], "%.0f") << " | cost "
+      << pct(j["ratios"]["sessions_cost"]) << " | <= 2 % | "
+      << met(t, "sessions cost (1 - ping-pong with sessions/bare)") << " |\n";
+    o << "| sessions at " << ss.value("periodic_rate_hz", 0) / 1000
+      << " kHz: periodic ping-pong overrun % with sessions vs bare | "
+      << fmt(ss["periodic_sessions"]["overrun_pct"], "%.3f")
+      << " | bare: " << fmt(ss["periodic_bare"]["overrun_pct"], "%.3f") << " | "
+      << fmt(j["ratios"]["sessions_periodic_overrun_vs_bare"], "%.2f") << " | | |\n";
+  }
   for (const auto& r : rt) {
     const int hz = r["rate_hz"].get<int>();
     const std::string k = std::to_string(hz / 1000) + " kHz";
     const bool tgt = hz == 1000 || hz == 10000;
-    o << "| realtime " << k << " latency p99, us (baseline: RTT p99) | " << fmt(r["doblab"]["latency_us"]["p99"]) << " | "
-      << fmt(r["baseline"]["rtt_us"]["p99"]) << " | " << fmt(r["ratios"]["p99"], "%.2f") << " | "
+    o << "| realtime " << k << " latency p99, us (baseline: RTT p99) | " << fmt(r["doblab"]["latency_us"]["p99"])
+      << " | " << fmt(r["baseline"]["rtt_us"]["p99"]) << " | " << fmt(r["ratios"]["p99"], "%.2f") << " | "
       << (tgt ? "<= 1.3" : "") << " | " << (tgt ? met(t, "realtime " + k + " p99 / baseline RTT p99") : "") << " |\n";
     std::string target, m2;
     if (hz == 1000) {
@@ -100,42 +129,51 @@ std::string markdown_table(const json& j) {
       target = "<= 1.5";
       m2 = met(t, "realtime 10 kHz miss % / baseline overrun %");
     }
-    o << "| realtime " << k << " deadline-miss % (baseline: overrun %) | " << fmt(r["doblab"]["deadline_miss_pct"], "%.3f")
-      << " (" << fmt(r["doblab"]["deadline_misses_total"], "%.0f") << " of " << fmt(r["doblab"]["samples_total"], "%.0f")
-      << ") | " << fmt(r["baseline"]["overrun_pct"], "%.3f") << " (" << fmt(r["baseline"]["overruns_total"], "%.0f")
-      << " of " << fmt(r["baseline"]["periods_total"], "%.0f") << ") | " << fmt(r["ratios"]["miss_vs_overrun"], "%.2f")
-      << " | " << target << " | " << m2 << " |\n";
+    o << "| realtime " << k << " deadline-miss % (baseline: overrun %) | "
+      << fmt(r["doblab"]["deadline_miss_pct"], "%.3f") << " (" << fmt(r["doblab"]["deadline_misses_total"], "%.0f")
+      << " of " << fmt(r["doblab"]["samples_total"], "%.0f") << ") | " << fmt(r["baseline"]["overrun_pct"], "%.3f")
+      << " (" << fmt(r["baseline"]["overruns_total"], "%.0f") << " of " << fmt(r["baseline"]["periods_total"], "%.0f")
+      << ") | " << fmt(r["ratios"]["miss_vs_overrun"], "%.2f") << " | " << target << " | " << m2 << " |\n";
   }
-  o << "\nRealtime detail (us; doblab latency = state deadline stamp -> command at the plant; baseline RTT = "
-       "deadline -> pong at the ping; wake = wake-up after the deadline):\n\n"
-    << "| rate | doblab p50 | p90 | p99 | p99.9 | max | wake p99 | wake max | ctrl jitter rms | baseline p50 | p90 | p99 "
-       "| p99.9 | max | wake p99 | wake max |\n"
-    << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const auto& r : rt) {
-    const json& d = r["doblab"];
-    const json& b = r["baseline"];
-    o << "| " << r["rate_hz"].get<int>() / 1000 << " kHz";
-    for (const auto& key : kPctKeys) o << " | " << fmt(d["latency_us"][key]);
-    o << " | " << fmt(d["wake_latency_us"]["p99"]) << " | " << fmt(d["wake_latency_us"]["max"]) << " | "
-      << fmt(d["controller_jitter_rms_us"]);
-    for (const auto& key : kPctKeys) o << " | " << fmt(b["rtt_us"][key]);
-    o << " | " << fmt(b["wake_latency_us"]["p99"]) << " | " << fmt(b["wake_latency_us"]["max"]) << " |\n";
+  if (!rt.empty()) {
+    o << "\nRealtime detail (us; doblab latency = state deadline stamp -> command at the plant; baseline RTT = "
+         "deadline -> pong at the ping; wake = wake-up after the deadline):\n\n"
+      << "| rate | doblab p50 | p90 | p99 | p99.9 | max | wake p99 | wake max | ctrl jitter rms | baseline p50 | p90 | "
+         "p99 "
+         "| p99.9 | max | wake p99 | wake max |\n"
+      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& r : rt) {
+      const json& d = r["doblab"];
+      const json& b = r["baseline"];
+      o << "| " << r["rate_hz"].get<int>() / 1000 << " kHz";
+      for (const auto& key : kPctKeys) o << " | " << fmt(d["latency_us"][key]);
+      o << " | " << fmt(d["wake_latency_us"]["p99"]) << " | " << fmt(d["wake_latency_us"]["max"]) << " | "
+        << fmt(d["controller_jitter_rms_us"]);
+      for (const auto& key : kPctKeys) o << " | " << fmt(b["rtt_us"][key]);
+      o << " | " << fmt(b["wake_latency_us"]["p99"]) << " | " << fmt(b["wake_latency_us"]["max"]) << " |\n";
+    }
   }
-  o << "\nLockstep round trips (us): reliable baseline p50 " << fmt(bl["reliable"]["rtt_us"]["p50"]) << ", p99 "
-    << fmt(bl["reliable"]["rtt_us"]["p99"]) << "; best-effort baseline p50 " << fmt(bl["best_effort"]["rtt_us"]["p50"])
-    << ", p99 " << fmt(bl["best_effort"]["rtt_us"]["p99"]) << "; doblab lockstep state->command latency p50 "
-    << fmt(lk["monitor"].contains("latency_us") ? lk["monitor"]["latency_us"]["p50"] : json(nullptr)) << ", p99 "
-    << fmt(lk["monitor"].contains("latency_us") ? lk["monitor"]["latency_us"]["p99"] : json(nullptr)) << "\n";
-  const json& sim = j["simulate"];
-  o << "\n| in process | value |\n|---|---:|\n"
-    << "| simulate with friction, samples/s | " << fmt(sim["with_friction"]["samples_per_second"], "%.0f") << " |\n"
-    << "| simulate without friction, samples/s | " << fmt(sim["without_friction"]["samples_per_second"], "%.0f") << " |\n"
-    << "| analyze (in process), ms | " << fmt(j["analyze"]["in_process_ms"], "%.2f") << " |\n"
-    << "| `doblab analyze --json` (subprocess), ms | " << fmt(j["analyze"]["subprocess_ms"], "%.1f") << " |\n";
-  for (const auto& r : j.value("sweep", json::object()).value("table", json::array())) {  // cli/bench_sweep.hpp
-    const std::string target = r[2].get<std::string>();
-    o << "| " << r[0].get<std::string>() << " | " << r[1].get<std::string>()
-      << (target.empty() ? "" : " (target " + target + ": " + r[3].get<std::string>() + ")") << " |\n";
+  if (measured(j, "lockstep")) {
+    o << "\nLockstep round trips (us): reliable baseline p50 " << fmt(bl["reliable"]["rtt_us"]["p50"]) << ", p99 "
+      << fmt(bl["reliable"]["rtt_us"]["p99"]) << "; best-effort baseline p50 "
+      << fmt(bl["best_effort"]["rtt_us"]["p50"]) << ", p99 " << fmt(bl["best_effort"]["rtt_us"]["p99"])
+      << "; doblab lockstep state->command latency p50 "
+      << fmt(lk["monitor"].contains("latency_us") ? lk["monitor"]["latency_us"]["p50"] : json(nullptr)) << ", p99 "
+      << fmt(lk["monitor"].contains("latency_us") ? lk["monitor"]["latency_us"]["p99"] : json(nullptr)) << "\n";
+  }
+  if (measured(j, "inprocess")) {
+    const json& sim = j["simulate"];
+    o << "\n| in process | value |\n|---|---:|\n"
+      << "| simulate with friction, samples/s | " << fmt(sim["with_friction"]["samples_per_second"], "%.0f") << " |\n"
+      << "| simulate without friction, samples/s | " << fmt(sim["without_friction"]["samples_per_second"], "%.0f")
+      << " |\n"
+      << "| analyze (in process), ms | " << fmt(j["analyze"]["in_process_ms"], "%.2f") << " |\n"
+      << "| `doblab analyze --json` (subprocess), ms | " << fmt(j["analyze"]["subprocess_ms"], "%.1f") << " |\n";
+    for (const auto& r : j.value("sweep", json::object()).value("table", json::array())) {  // cli/bench_sweep.hpp
+      const std::string target = r[2].get<std::string>();
+      o << "| " << r[0].get<std::string>() << " | " << r[1].get<std::string>()
+        << (target.empty() ? "" : " (target " + target + ": " + r[3].get<std::string>() + ")") << " |\n";
+    }
   }
   if (!j["errors"].empty()) {
     o << "\nErrors:\n";

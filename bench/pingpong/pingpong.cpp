@@ -21,6 +21,14 @@
 //                      pong is not back before the next deadline, or a wake-up more than T late.
 //                      RTT is measured from the deadline (as doblab's command latency, whose state
 //                      stamp is the deadline) and from the write.
+//   --session          the same loop with doblab's session machinery (DESIGN.md §3), as the plant
+//                      and controller have it: both participants carry peer tags (USER_DATA) and
+//                      use the session's partition doblab.<run id>; the ping announces the session
+//                      (transport::SessionAnnouncer, with its progress thread: every 20 ms in
+//                      lockstep, 2 ms periodic, k stored per exchange) and accepts only replies
+//                      of the session's controller (TrustedWriters); the pong joins the session
+//                      (join_session: digest and scenario checked) and accepts only the plant's
+//                      states. `doblab bench` compares it with the bare loop: the sessions cost.
 // ping prints one JSON line on stdout. Every wait is bounded; on a timeout both roles exit 1 with
 // a message on stderr. Bad options exit 2.
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -42,6 +50,7 @@
 #include "transport/clock.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
+#include "transport/session_link.hpp"
 
 using namespace doblab;
 using namespace doblab::transport;
@@ -60,6 +69,7 @@ const char* kHelp =
     "usage: doblab-pingpong --role ping|pong --domain N [--qos reliable|best_effort]\n"
     "                       [--mode lockstep|periodic] [--count N] [--warmup N] [--period S]\n"
     "                       [--resend-us US] [--match-timeout S] [--timeout S] [--no-fifo] [--pki DIR]\n"
+    "                       [--session]\n"
     "\n"
     "Bare Fast DDS ping-pong with doblab's types, loopback profile and loop QoS (the baseline of\n"
     "`doblab bench`). Both roles must use the same --domain, --qos, --mode and --period.\n"
@@ -73,6 +83,9 @@ const char* kHelp =
     "  --pki DIR        DDS Security with the PKI of scripts/make-pki.sh: ping as the plant, pong\n"
     "                   as the controller, on doblab/state and doblab/command in partition\n"
     "                   doblab.pingpong (what their permissions allow; docs/security.md)\n"
+    "  --session        with doblab's sessions: peer tags, the session's partition, the ping's\n"
+    "                   session announcement and progress, trust checks on every sample (both\n"
+    "                   roles must give it)\n"
     "ping prints its result as one JSON line on stdout. Exit 0 ok, 1 timeout/failure, 2 usage.\n";
 
 struct Options {
@@ -88,12 +101,12 @@ struct Options {
   double timeout = 120.0;
   bool try_fifo = true;
   std::string pki;  // DDS Security: the plant's (ping) and the controller's (pong) credentials
+  bool session = false;
 };
 
 // Secure: the loop topics and a doblab.* partition, as the permissions of the roles allow.
 const char* ping_topic(const Options& o) { return o.pki.empty() ? kPingTopic : kStateTopic; }
 const char* pong_topic(const Options& o) { return o.pki.empty() ? kPongTopic : kCommandTopic; }
-std::string partition(const Options& o) { return o.pki.empty() ? "" : "doblab.pingpong"; }
 std::optional<Credentials> security(const Options& o, const char* role) {
   return credentials(SecurityParams{!o.pki.empty(), o.pki}, role);
 }
@@ -148,6 +161,8 @@ Options parse(int argc, char** argv) {
       o.pki = value();
     } else if (a == "--no-fifo") {
       o.try_fifo = false;
+    } else if (a == "--session") {
+      o.session = true;
     } else {
       usage("unknown option '" + a + "'");
     }
@@ -178,6 +193,19 @@ Scenario qos_scenario(const Options& o) {
 eprosima::fastdds::dds::DataWriterQos writer_qos(const Options& o) { return loop_writer_qos(qos_scenario(o)); }
 eprosima::fastdds::dds::DataReaderQos reader_qos(const Options& o) { return loop_reader_qos(qos_scenario(o)); }
 
+// --session: both roles derive the same session (run id from the domain, the QoS scenario's
+// canonical text and digest), so the pong's join check passes exactly when the options agree.
+SessionIdentity session_identity(const Options& o) {
+  return SessionIdentity::of(qos_scenario(o), 0x5e55'1000'0000'0000ULL + static_cast<std::uint64_t>(o.domain));
+}
+std::string tag(const Options& o, const SessionIdentity& id, const char* role) {
+  return o.session ? runtime::encode_tag(id.tag(role)) : "";
+}
+std::string partition(const Options& o, const SessionIdentity& id) {
+  if (o.session) return id.partition();
+  return o.pki.empty() ? "" : "doblab.pingpong";
+}
+
 std::int64_t seconds_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 
 json pct_json(const std::vector<double>& v) {
@@ -195,7 +223,10 @@ class Pong : public eprosima::fastdds::dds::DataReaderListener {
  public:
   explicit Pong(const Options& o)
       : o_(o),
-        dds_(o.domain, "loopback", "doblab-pingpong-pong", "", partition(o), security(o, "controller")),
+        id_(session_identity(o)),
+        dds_(o.domain, "loopback", "doblab-pingpong-pong", tag(o, id_, "controller"), partition(o, id_),
+             security(o, "controller")),
+        plants_(dds_, "plant", id_.run_id, id_.digest),
         w_(dds_, pong_topic(o), writer_qos(o)),
         r_(dds_, ping_topic(o), reader_qos(o), this) {}
   ~Pong() override { r_.get()->set_listener(nullptr); }
@@ -205,6 +236,10 @@ class Pong : public eprosima::fastdds::dds::DataReaderListener {
     eprosima::fastdds::dds::SampleInfo info;
     while (r->take_next_sample(&st, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
+      if (o_.session && !plants_.trusted(info)) {  // the controller's check: only the session's plant
+        ++foreign_;
+        continue;
+      }
       if (st.k() == kStopK) {
         stop_ = true;
         continue;
@@ -222,6 +257,7 @@ class Pong : public eprosima::fastdds::dds::DataReaderListener {
   int run() {
     const std::int64_t end = monotonic_ns() + seconds_ns(o_.timeout);
     const auto mt = std::chrono::milliseconds(static_cast<long>(o_.match_timeout * 1000));
+    if (o_.session) join_session(dds_, id_, mt, "doblab-pingpong pong");  // as the controller does
     if (!r_.wait_for_match(1, mt) || !w_.wait_for_match(1, mt)) {
       std::cerr << "doblab-pingpong pong: no ping matched within " << o_.match_timeout << " s (domain " << o_.domain
                 << ")\n";
@@ -237,13 +273,16 @@ class Pong : public eprosima::fastdds::dds::DataReaderListener {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     r_.get()->set_listener(nullptr);
-    std::cerr << "doblab-pingpong pong: done: " << replies_.load() << " replies\n";
+    std::cerr << "doblab-pingpong pong: done: " << replies_.load() << " replies, " << foreign_ << " foreign\n";
     return 0;
   }
 
  private:
   const Options& o_;
+  SessionIdentity id_;
   Participant dds_;
+  TrustedWriters plants_;
+  long foreign_ = 0;  // listener thread only
   CommandWriter w_;
   std::atomic<bool> stop_{false};
   std::atomic<long> replies_{0};
@@ -256,10 +295,16 @@ class Ping {
  public:
   explicit Ping(const Options& o)
       : o_(o),
-        dds_(o.domain, "loopback", "doblab-pingpong-ping", "", partition(o), security(o, "plant")),
+        id_(session_identity(o)),
+        dds_(o.domain, "loopback", "doblab-pingpong-ping", tag(o, id_, "plant"), partition(o, id_), security(o, "plant")),
+        controllers_(dds_, "controller", id_.run_id, id_.digest),
         w_(dds_, ping_topic(o), writer_qos(o)),
         r_(dds_, pong_topic(o), reader_qos(o)) {
     end_ = monotonic_ns() + seconds_ns(o.timeout);
+    if (o.session) {  // as the plant: announce, and publish the progress from a thread of its own
+      announcer_.emplace(dds_, qos_scenario(o), id_);
+      announcer_->start_progress(std::chrono::milliseconds(o.periodic ? 2 : 20));
+    }
   }
 
   int run() {
@@ -277,7 +322,13 @@ class Ping {
     json out;
     const int rc = o_.periodic ? periodic(out) : lockstep(out);
     stop_pong();
+    if (announcer_) {
+      announcer_->stop_progress();
+      announcer_->progress(last_k_, "finished");
+    }
     if (rc != 0) return rc;
+    out["session"] = o_.session;
+    out["foreign"] = foreign_;
     out["role"] = "ping";
     out["domain"] = o_.domain;
     out["qos"] = o_.reliable ? "reliable" : "best_effort";
@@ -295,12 +346,20 @@ class Ping {
     st_.v(0.25);
     st_.stamp_ns(stamp);
     w_.write(st_);
+    if (announcer_ && k >= 0 && k < 1'000'000'000'000LL) {
+      last_k_ = k;
+      announcer_->set_k(k);  // the plant's per-sample share of the progress: an atomic store
+    }
   }
 
   // Takes every reply; true once the one for k is in (`at` = when it was taken).
   bool drain(std::int64_t k, std::int64_t& at) {
     bool got = false;
-    while (r_.take(cmd_)) {
+    while (r_.take(cmd_, info_)) {
+      if (o_.session && !controllers_.trusted(info_)) {  // the plant's check: only the session's controller
+        ++foreign_;
+        continue;
+      }
       if (cmd_.k() == k) {
         got = true;
         at = monotonic_ns();
@@ -392,7 +451,9 @@ class Ping {
       inbox.take_all(batch);
       for (const auto& a : batch) {
         const std::int64_t k = a.sample.k();
-        if (k < 0 || k >= total) {
+        if (o_.session && !controllers_.trusted(a.writer)) {  // as the plant's command inbox
+          ++foreign_;
+        } else if (k < 0 || k >= total) {
           ++stray;
         } else if (arrived[static_cast<std::size_t>(k)] < 0) {
           arrived[static_cast<std::size_t>(k)] = a.at_ns;
@@ -467,11 +528,17 @@ class Ping {
   }
 
   const Options& o_;
+  SessionIdentity id_;
   Participant dds_;
+  TrustedWriters controllers_;
   StateWriter w_;
   CommandReader r_;
+  std::optional<SessionAnnouncer> announcer_;
   msg::State st_;
   msg::Command cmd_;
+  eprosima::fastdds::dds::SampleInfo info_;
+  std::int64_t last_k_ = 0;
+  long foreign_ = 0;
   std::int64_t end_ = 0;
   long resends_ = 0;
   long stray_ = 0;

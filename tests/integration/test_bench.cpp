@@ -69,6 +69,18 @@ TEST(Bench, TinyRunWritesTheSchema) {
   expect_positive(j, "/security/baseline/exchanges_per_second");
   expect_positive(j, "/ratios/secure_lockstep_vs_secure_pingpong");
   expect_positive(j, "/ratios/secure_lockstep_vs_lockstep");
+  // Sessions cost: the same ping-pong bare and with the session machinery, lockstep and periodic.
+  expect_positive(j, "/sessions/lockstep_bare/exchanges_per_second");
+  expect_positive(j, "/sessions/lockstep_sessions/exchanges_per_second");
+  EXPECT_TRUE(j["ratios"]["sessions_cost"].is_number()) << j["ratios"].dump();
+  expect_non_negative(j, "/sessions/periodic_bare/overrun_pct");
+  expect_non_negative(j, "/sessions/periodic_sessions/overrun_pct");
+  EXPECT_EQ(j["sessions"]["periodic_rate_hz"], 10000);
+  // The session ping-pong really ran with sessions and trusted its peer (no foreign replies).
+  const json& sr = j["sessions"]["lockstep_sessions"]["repetitions"][0];
+  EXPECT_TRUE(sr.value("session", false)) << sr.dump();
+  EXPECT_EQ(sr.value("foreign", -1), 0) << sr.dump();
+  EXPECT_FALSE(j["sessions"]["lockstep_bare"]["repetitions"][0].value("session", true));
 
   ASSERT_TRUE(j["realtime"].is_array());
   ASSERT_EQ(j["realtime"].size(), 4u);
@@ -111,8 +123,27 @@ TEST(Bench, TinyRunWritesTheSchema) {
   EXPECT_FALSE(std::filesystem::exists(j["temp_dir"].get<std::string>()));
 }
 
+// --only / --rates: just the selected groups run, and the table shows just their rows.
+TEST(Bench, OnlySelectsGroups) {
+  TempDir dir;
+  const std::string out = dir.str() + "/bench.json";
+  const auto r = run_command("timeout -k 10 120 " + doblab_bin() + " bench --tiny --only sessions --rates 2000 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json j = json::parse(read_text(out));
+  EXPECT_EQ(j["groups"], json::array({"sessions"}));
+  EXPECT_TRUE(j["realtime"].empty());
+  EXPECT_TRUE(j["lockstep"]["no_monitor"]["repetitions"].empty());
+  EXPECT_FALSE(j.contains("simulate"));
+  expect_positive(j, "/sessions/lockstep_sessions/exchanges_per_second");
+  EXPECT_EQ(j["sessions"]["periodic_rate_hz"], 2000);
+  EXPECT_NE(r.output.find("| sessions and partitions cost"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("| lockstep rate with monitor"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("Realtime detail"), std::string::npos) << r.output;
+}
+
 TEST(Bench, BadOptionsExit2) {
-  for (const char* args : {"--bogus", "--repetitions 2", "--repetitions x", "--out", "--config /nonexistent.yaml"}) {
+  for (const char* args : {"--bogus", "--repetitions 2", "--repetitions x", "--out", "--config /nonexistent.yaml",
+                           "--only", "--only bogus", "--only ,", "--rates 50", "--rates 1000.5", "--rates x"}) {
     const auto r = run_command(doblab_bin() + " bench " + args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find("doblab bench"), std::string::npos) << r.output;

@@ -167,6 +167,65 @@ TEST(Sessions, TwoRunsOnOneDomainEachEqualTheirOwnSimulate) {
   expect_nothing_left(domain);
 }
 
+// Issue 8: the progress travels on doblab/progress (session partition, best-effort); the Session
+// with the scenario text is published at the start and when it finishes, not with every k.
+TEST(Sessions, ProgressHasItsOwnTopicAndTheSessionIsPublishedTwice) {
+  TempDir dir;
+  const TestDomain domain;
+  CommandResult run;
+  std::thread launcher([&] {
+    run = doblab_run(fig6(), dir.str(), domain, "--set mode=realtime --set sample_time=1e-3 --set duration=3");
+  });
+  transport::Participant watcher(domain, "loopback", "progress-watcher", "", transport::kEverySession);
+  transport::SessionReader sessions(watcher, transport::kSessionTopic, transport::session_reader_qos(), nullptr,
+                                    transport::Scope::default_partition);
+  transport::ProgressReader progress(watcher, transport::kProgressTopic, transport::progress_reader_qos(64));
+  std::vector<msg::Session> announced;
+  std::vector<msg::Progress> got;
+  std::string runs_out;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < end) {
+    msg::Session a;
+    while (sessions.take(a)) announced.push_back(a);
+    msg::Progress g;
+    while (progress.take(g)) got.push_back(g);
+    if (runs_out.empty() && !got.empty() && got.back().k() > 500) {  // mid-run: what `doblab runs` shows
+      runs_out = run_command("timeout 20 " + doblab_bin() + " runs --domain " + std::to_string(domain) + " --wait 1").output;
+    }
+    if (!announced.empty() && announced.back().state() == "finished") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  launcher.join();
+  msg::Progress g;  // the last progress may come after the last Session (two writers)
+  while (progress.take(g)) got.push_back(g);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::string id = read_json(dir.str() + "/summary.json")["run_id"].get<std::string>();
+  ASSERT_EQ(announced.size(), 2u) << "the Session is published at the start and when it finishes, nothing between";
+  EXPECT_EQ(runtime::run_id_text(announced[0].run_id()), id);
+  EXPECT_EQ(announced[0].state(), "running");
+  EXPECT_EQ(announced[0].k(), 0);
+  EXPECT_EQ(announced[1].state(), "finished");
+  EXPECT_GE(announced[1].k(), 2999);
+  EXPECT_EQ(announced[1].scenario(), announced[0].scenario());
+  // Every 2 ms for 3 s: ~1500 samples (best-effort: a few may be lost); k never goes back.
+  ASSERT_GT(got.size(), 500u);
+  for (std::size_t i = 1; i < got.size(); ++i) {
+    EXPECT_GE(got[i].k(), got[i - 1].k()) << i;
+    EXPECT_EQ(got[i].run_id(), got[0].run_id());
+  }
+  EXPECT_EQ(runtime::run_id_text(got[0].run_id()), id);
+  EXPECT_EQ(got.back().state(), "finished");
+  EXPECT_EQ(got.back().k(), announced[1].k());
+  // `doblab runs` read the progress from the session's partition: its K column is past 0.
+  const auto line = runs_out.find(id);
+  ASSERT_NE(line, std::string::npos) << runs_out;
+  long long k = -1, n = -1;
+  ASSERT_EQ(std::sscanf(runs_out.c_str() + line + id.size(), " realtime %lld/%lld", &k, &n), 2) << runs_out;
+  EXPECT_GT(k, 500) << runs_out;
+  EXPECT_EQ(n, 3000);
+  expect_nothing_left(domain);
+}
+
 TEST(Sessions, SixteenIdleParticipantsDoNotStopARun) {
   TempDir run_dir, sim_dir;
   const TestDomain domain;
