@@ -133,10 +133,20 @@ json run_bench(bench::Context& ctx, int& rc) {
                [&] { reps.monitor.push_back(bench::doblab_lockstep(ctx, true)); },
                [&] { reps.dashboard.push_back(bench::doblab_lockstep_dashboard(ctx)); }};
     }
-    if (plan.runs("sessions")) {  // the same ping-pong bare | with sessions, next to each other
+    if (plan.runs("sessions")) {
+      // The same ping-pong bare | with sessions, next to each other, three pairs (A B B A A B: a
+      // pair takes ~2 s and single pairs scatter by 2x on a loaded machine). Both skip the first
+      // tenth: the session's extra endpoints are still being discovered then (doblab's own
+      // figures exclude discovery too).
       const bool rel = ctx.scenario().network.lockstep_qos == LockstepQos::reliable;
-      steps.push_back([&, rel] { reps.session_bare.push_back(bench::baseline_lockstep(ctx, rel)); });
-      steps.push_back([&, rel] { reps.session_pingpong.push_back(bench::baseline_lockstep(ctx, rel, "", true)); });
+      const std::int64_t warm = std::max<std::int64_t>(100, ctx.lockstep_samples() / 10);
+      for (int i = 0; i < 3; ++i) {
+        std::vector<std::function<void()>> pair{
+            [&, rel, warm] { reps.session_bare.push_back(bench::baseline_lockstep(ctx, rel, "", false, warm)); },
+            [&, rel, warm] { reps.session_pingpong.push_back(bench::baseline_lockstep(ctx, rel, "", true, warm)); }};
+        if (i % 2 == 1) std::reverse(pair.begin(), pair.end());
+        steps.insert(steps.end(), pair.begin(), pair.end());
+      }
       const int hz = plan.rates_hz.back();
       steps.push_back([&, hz] { reps.session_periodic_bare.push_back(bench::baseline_periodic(ctx, hz)); });
       steps.push_back([&, hz] { reps.session_periodic.push_back(bench::baseline_periodic(ctx, hz, true)); });

@@ -57,17 +57,17 @@ json pingpong(Context& ctx, const std::string& tag, const std::vector<std::strin
 
 }  // namespace
 
-json baseline_lockstep(Context& ctx, bool reliable, const std::string& pki, bool session) {
+json baseline_lockstep(Context& ctx, bool reliable, const std::string& pki, bool session, std::int64_t warmup) {
   const std::int64_t n = ctx.lockstep_samples();
   std::vector<std::string> common{"--mode", "lockstep", "--qos", reliable ? "reliable" : "best_effort",
-                                  "--count", std::to_string(n), "--warmup", "0"};
+                                  "--count", std::to_string(n), "--warmup", std::to_string(warmup)};
   if (!pki.empty()) common.insert(common.end(), {"--pki", pki});
   if (session) common.push_back("--session");
   // 2 ms per exchange is 20x the expected round trip; plus discovery.
   return pingpong(ctx,
                   std::string(pki.empty() ? "" : "secure-") + (session ? "session-" : "") +
                       (reliable ? "baseline-reliable" : "baseline-best-effort"),
-                  common, 30.0 + 2e-3 * static_cast<double>(n));
+                  common, 30.0 + 2e-3 * static_cast<double>(n + warmup));
 }
 
 json baseline_periodic(Context& ctx, int hz, bool session) {

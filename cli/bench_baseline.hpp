@@ -8,6 +8,7 @@
 // Both children are bounded in time; a failure is an error of the result, not an exception.
 #pragma once
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -18,8 +19,9 @@ namespace doblab::bench {
 
 // One lockstep ping-pong; pki: with DDS Security, that PKI ("" = without); session: with
 // doblab's session machinery (doblab-pingpong --session: peer tags, partition, announcement and
-// progress, trust checks per sample).
-nlohmann::json baseline_lockstep(Context& ctx, bool reliable, const std::string& pki = "", bool session = false);
+// progress, trust checks per sample); warmup: unmeasured exchanges first.
+nlohmann::json baseline_lockstep(Context& ctx, bool reliable, const std::string& pki = "", bool session = false,
+                                 std::int64_t warmup = 0);
 // One periodic ping-pong at `hz` for the realtime duration of that rate (session: as above).
 nlohmann::json baseline_periodic(Context& ctx, int hz, bool session = false);
 // The secure baseline uses the loop QoS of the secure doblab run it is compared with.

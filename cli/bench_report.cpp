@@ -119,6 +119,10 @@ void summarize(const Context& ctx, const Repetitions& reps, json& result) {
               {"dashboard_cost", num_or_null(cost(r_dash, r_mon))},
               {"sessions_cost", num_or_null(cost(median_at(reps.session_pingpong, "/exchanges_per_second"),
                                                  median_at(reps.session_bare, "/exchanges_per_second")))},
+              // The round trip is robust where the rate is not: on a loaded machine a few lost
+              // best-effort samples (2 ms resend each) dominate a 1 s rate.
+              {"sessions_rtt_p50_vs_bare", num_or_null(ratio(median_at(reps.session_pingpong, "/rtt_us/p50"),
+                                                             median_at(reps.session_bare, "/rtt_us/p50")))},
               {"sessions_periodic_overrun_vs_bare",
                num_or_null(ratio(median_at(reps.session_periodic, "/overrun_pct"),
                                  median_at(reps.session_periodic_bare, "/overrun_pct")))}};

@@ -113,6 +113,9 @@ std::string markdown_table(const json& j) {
       << fmt(ss["periodic_sessions"]["overrun_pct"], "%.3f")
       << " | bare: " << fmt(ss["periodic_bare"]["overrun_pct"], "%.3f") << " | "
       << fmt(j["ratios"]["sessions_periodic_overrun_vs_bare"], "%.2f") << " | | |\n";
+    o << "| sessions: lockstep ping-pong round trip p50 with sessions vs bare, us | "
+      << fmt(ss["lockstep_sessions"]["rtt_us"]["p50"]) << " | bare: " << fmt(ss["lockstep_bare"]["rtt_us"]["p50"])
+      << " | " << fmt(j["ratios"]["sessions_rtt_p50_vs_bare"], "%.2f") << " | | |\n";
   }
   for (const auto& r : rt) {
     const int hz = r["rate_hz"].get<int>();
