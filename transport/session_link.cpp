@@ -60,6 +60,8 @@ void SessionAnnouncer::progress(std::int64_t k, const char* state) {
     msg_.k(k);
     msg_.state(state);
     writer_.write(msg_);
+    // Rare (start and end): the plant exits right after `finished`, so let the readers have it.
+    writer_.wait_acknowledged(std::chrono::milliseconds(500));
   }
 }
 
