@@ -11,6 +11,9 @@
 
 namespace doblab::runtime {
 
+// The longest events.jsonl line a reader takes (an event's detail is a small JSON object).
+inline constexpr std::size_t kMaxEventLine = 1024 * 1024;
+
 inline nlohmann::json event_line(std::int64_t k, std::int64_t stamp_ns, const std::string& source,
                                  const std::string& kind, const std::string& detail) {
   nlohmann::json j{{"k", k}, {"stamp_ns", stamp_ns}, {"source", source}, {"kind", kind}};

@@ -194,29 +194,24 @@ void MonitorEngine::poll(bool final) {
   }
 }
 
-void MonitorEngine::restore(const std::vector<TrajectoryRow>& rows, const std::vector<TimingRow>& timing,
-                            const std::vector<json>& events) {
-  for (const auto& r : rows) metrics_.add(r);
-  restored_rows_ = static_cast<std::int64_t>(rows.size());
-  for (const auto& t : timing) {
-    misses_ += t.deadline_miss;
-    if (t.command_latency_us >= 0.0) latency_us_.add(t.command_latency_us);
-    period_err_us_.add(t.plant_period_error_us);
-    if (t.has_controller) {
-      ctrl_period_err_us_.add(t.controller_period_error_us);
-      compute_us_.add(t.compute_us);
-    }
+void MonitorEngine::restore_timing(const TimingRow& t) {
+  misses_ += t.deadline_miss;
+  if (t.command_latency_us >= 0.0) latency_us_.add(t.command_latency_us);
+  period_err_us_.add(t.plant_period_error_us);
+  if (t.has_controller) {
+    ctrl_period_err_us_.add(t.controller_period_error_us);
+    compute_us_.add(t.compute_us);
   }
-  if (!rows.empty()) join_.resume_after(rows.back());
-  for (const auto& line : events) {
-    const std::string source = line.value("source", ""), kind = line.value("kind", "");
-    const json detail = line.contains("detail") ? line["detail"] : json(nullptr);
-    seen_events_.insert(event_key(source, kind, line.value("k", std::int64_t{0}), line.value("stamp_ns", std::int64_t{0}),
-                                  detail.dump()));
-    if (kind == "end" && source == "plant") plant_end_ = detail;
-    if (kind == "end" && source == "controller") controller_end_ = detail;
-    if (kind == "watchdog_trip") ++watchdog_trips_;
-  }
+}
+
+void MonitorEngine::restore_event(const json& line) {
+  const std::string source = line.value("source", ""), kind = line.value("kind", "");
+  const json detail = line.contains("detail") ? line["detail"] : json(nullptr);
+  seen_events_.insert(
+      event_key(source, kind, line.value("k", std::int64_t{0}), line.value("stamp_ns", std::int64_t{0}), detail.dump()));
+  if (kind == "end" && source == "plant") plant_end_ = detail;
+  if (kind == "end" && source == "controller") controller_end_ = detail;
+  if (kind == "watchdog_trip") ++watchdog_trips_;
 }
 
 std::int64_t MonitorEngine::expected_samples() const {

@@ -128,8 +128,16 @@ class MonitorEngine {
     bool deadline_miss = false, watchdog = false, late = false;
     bool has_controller = true;
   };
-  void restore(const std::vector<TrajectoryRow>& rows, const std::vector<TimingRow>& timing,
-               const std::vector<nlohmann::json>& events);
+  // Each argument is visited with for_each(f) in file order (RunRecord::resume()'s RowsOnDisk,
+  // which streams the files: the rows are never all in memory); `rows` also gives size(), back().
+  template <class Rows, class Timing, class Events>
+  void restore(const Rows& rows, const Timing& timing, const Events& events) {
+    rows.for_each([this](const TrajectoryRow& r) { metrics_.add(r); });
+    restored_rows_ = static_cast<std::int64_t>(rows.size());
+    timing.for_each([this](const TimingRow& t) { restore_timing(t); });
+    if (!rows.empty()) join_.resume_after(rows.back());
+    events.for_each([this](const nlohmann::json& line) { restore_event(line); });
+  }
 
   // ---- state ----
   bool plant_ended() const { return plant_end_.is_object(); }
@@ -157,6 +165,8 @@ class MonitorEngine {
   template <class Record, class K, class Add>
   void admit(std::uint32_t axis, const std::vector<Record>& batch, bool trusted, K k_of, Add add);
   void account(const JoinedSample& j);
+  void restore_timing(const TimingRow& t);
+  void restore_event(const nlohmann::json& line);
 
   const Scenario& s_;
   std::string run_id_, digest_;

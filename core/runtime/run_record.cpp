@@ -6,11 +6,13 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
+#include <limits>
+#include <type_traits>
 
 #include "core/atomic_file.hpp"
+#include "core/line_reader.hpp"
 #include "core/run_output.hpp"
+#include "core/runtime/event_log.hpp"
 
 namespace doblab::runtime {
 
@@ -30,50 +32,13 @@ int open_file(const std::string& path, int flags) {
   return fd;
 }
 
-// The whole file, or nullopt-like empty with `exists` false.
-bool read_all(const std::string& path, std::string& text) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  text = ss.str();
-  return true;
-}
+constexpr std::size_t kMaxCsvLine = 4096;         // a trajectory row at 17 digits is ≈ 300 bytes
 
-// Complete lines of `text` after the header: [begin, end) offsets of each line without its
-// newline; a last segment without a newline is torn (counted, not returned).
-struct Lines {
-  std::vector<std::pair<std::size_t, std::size_t>> spans;
-  std::size_t header_end = 0;  // offset after the header's newline
-  bool torn = false;
-};
-
-Lines split(const std::string& path, const std::string& text, const char* header) {
-  Lines l;
-  const std::size_t nl = text.find('\n');
-  if (nl == std::string::npos || text.compare(0, nl, header) != 0) {
-    throw OutputError(path + ": not a record of this doblab (header '" + text.substr(0, std::min(nl, text.size())) +
-                      "', expected '" + header + "')");
-  }
-  l.header_end = nl + 1;
-  std::size_t at = l.header_end;
-  while (at < text.size()) {
-    const std::size_t e = text.find('\n', at);
-    if (e == std::string::npos) {
-      l.torn = true;
-      break;
-    }
-    l.spans.emplace_back(at, e);
-    at = e + 1;
-  }
-  return l;
-}
-
-void truncate_to(const std::string& path, std::size_t size) {
+void truncate_to(const std::string& path, std::uint64_t size) {
   if (::truncate(path.c_str(), static_cast<off_t>(size)) != 0) fail(path, "cannot truncate", errno);
 }
 
-bool parse_row(const std::string& line, TrajectoryRow& r) {
+bool parse_line(const std::string& line, TrajectoryRow& r) {
   long long k = 0;
   int used = 0;
   const int n = std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf%n", &k, &r.t, &r.q_ref,
@@ -83,7 +48,7 @@ bool parse_row(const std::string& line, TrajectoryRow& r) {
   return n == 12 && static_cast<std::size_t>(used) == line.size();
 }
 
-bool parse_timing(const std::string& line, MonitorEngine::TimingRow& t) {
+bool parse_line(const std::string& line, MonitorEngine::TimingRow& t) {
   long long k = 0;
   double time = 0.0;
   int miss = 0, wd = 0, late = 0, ctrl = 1, used = 0;
@@ -96,6 +61,61 @@ bool parse_timing(const std::string& line, MonitorEngine::TimingRow& t) {
   t.late = late != 0;
   t.has_controller = ctrl != 0;
   return n == 10 && static_cast<std::size_t>(used) == line.size();
+}
+
+bool parse_line(const std::string& line, nlohmann::json& j) {
+  j = nlohmann::json::parse(line, nullptr, false);
+  return !j.is_discarded();
+}
+
+// What one pass over a record CSV found.
+struct Scan {
+  bool exists = false;
+  std::uint64_t header_end = 0;
+  std::int64_t torn = 0;
+};
+
+// One pass over a record CSV, a line at a time: the header checked, then every row parsed in
+// order and handed to take(row, offset after its newline). A line that does not parse, is too
+// long or does not increase k is torn when nothing follows it (a kill mid-write that happened to
+// end in a newline), else an OutputError naming file:line.
+template <class Row, class Take>
+Scan scan_csv(const std::string& path, const char* header, Take take) {
+  Scan sc;
+  LineReader in(path, kMaxCsvLine);
+  if (!in.is_open()) return sc;
+  sc.exists = true;
+  std::string_view line;
+  std::string text;
+  const LineReader::Status h = in.next(line);
+  if (h == LineReader::Status::end || h == LineReader::Status::torn || line != header) {
+    throw OutputError(path + ": not a record of this doblab (header '" + std::string(line) + "', expected '" + header +
+                      "')");
+  }
+  sc.header_end = in.end_offset();
+  bool bad = false, have = false;  // bad: the last line did not parse (an error unless it is the last)
+  std::int64_t bad_line = 0, last_k = 0;
+  std::string bad_text;
+  for (LineReader::Status st; (st = in.next(line)) != LineReader::Status::end;) {
+    if (bad) throw OutputError(path + ":" + std::to_string(bad_line) + ": malformed row: " + bad_text);
+    if (st == LineReader::Status::torn) {
+      ++sc.torn;
+      break;
+    }
+    Row r;
+    text.assign(line);
+    if (st == LineReader::Status::line && parse_line(text, r) && (!have || r.k > last_k)) {
+      have = true;
+      last_k = r.k;
+      take(r, in.end_offset());
+    } else {
+      bad = true;
+      bad_line = in.number();
+      bad_text = st == LineReader::Status::too_long ? "(longer than " + std::to_string(kMaxCsvLine) + " bytes)" : text;
+    }
+  }
+  sc.torn += bad;
+  return sc;
 }
 
 }  // namespace
@@ -139,92 +159,111 @@ void RunRecord::create() {
   open_append();
 }
 
+// Three passes of one line each in memory: timing.csv (its last k), trajectory.csv (the rows up to
+// that k), and timing.csv again only when it holds rows past the trajectory's last one.
 RunRecord::Restored RunRecord::resume() {
   Restored r;
   const std::string tp = dir_ + "/trajectory.csv", mp = dir_ + "/timing.csv", ep = dir_ + "/events.jsonl";
-  std::string traj, timing, events;
-  if (!read_all(tp, traj)) {
+  if (!LineReader(tp, 1).is_open()) {
     create();
     return r;
   }
-  const Lines tl = split(tp, traj, trajectory_csv_header());
-  r.torn_lines += tl.torn;
-  std::vector<std::size_t> traj_end;  // offset after each kept row's newline
-  for (std::size_t i = 0; i < tl.spans.size(); ++i) {
-    TrajectoryRow row;
-    const auto [a, b] = tl.spans[i];
-    if (!parse_row(traj.substr(a, b - a), row) || (!r.rows.empty() && row.k <= r.rows.back().k)) {
-      if (i + 1 == tl.spans.size()) {  // a torn write that happened to end in a newline
-        ++r.torn_lines;
-        break;
-      }
-      throw OutputError(tp + ":" + std::to_string(i + 2) + ": malformed row: " + traj.substr(a, b - a));
-    }
-    r.rows.push_back(row);
-    traj_end.push_back(b + 1);
-  }
-  std::vector<std::size_t> timing_end;
-  if (read_all(mp, timing)) {
-    const Lines ml = split(mp, timing, kTimingHeader);
-    r.torn_lines += ml.torn;
-    for (std::size_t i = 0; i < ml.spans.size(); ++i) {
-      MonitorEngine::TimingRow t;
-      const auto [a, b] = ml.spans[i];
-      if (!parse_timing(timing.substr(a, b - a), t)) {
-        if (i + 1 == ml.spans.size()) {
-          ++r.torn_lines;
-          break;
-        }
-        throw OutputError(mp + ":" + std::to_string(i + 2) + ": malformed row: " + timing.substr(a, b - a));
-      }
-      r.timing.push_back(t);
-      timing_end.push_back(b + 1);
-    }
-  }
+  using TimingRow = MonitorEngine::TimingRow;
+  const auto start = [](auto& rows, const std::string& path, std::size_t max_line) {
+    rows.path_ = path;
+    rows.max_line_ = max_line;
+  };
+  const auto keep = [](auto& rows, const auto& row, std::uint64_t end) {
+    ++rows.count_;
+    rows.last_ = row;
+    rows.end_ = end;
+  };
+  const auto timing_up_to = [&](std::int64_t k_max) {
+    start(r.timing, mp, kMaxCsvLine);
+    r.timing.count_ = 0;
+    const Scan sc = scan_csv<TimingRow>(mp, kTimingHeader, [&](const TimingRow& t, std::uint64_t end) {
+      if (t.k <= k_max) keep(r.timing, t, end);
+    });
+    r.timing.begin_ = sc.header_end;
+    if (r.timing.count_ == 0) r.timing.end_ = sc.header_end;
+    return sc;
+  };
+  const Scan ms = timing_up_to(std::numeric_limits<std::int64_t>::max());
+  r.torn_lines += ms.torn;
   // Both files hold the rows up to the same k (a kill between their writes leaves one longer).
-  while (!r.rows.empty() && !r.timing.empty() && r.rows.back().k > r.timing.back().k) {
-    r.rows.pop_back();
-    traj_end.pop_back();
+  start(r.rows, tp, kMaxCsvLine);
+  const bool any_timing = !r.timing.empty();
+  const std::int64_t timing_last = r.timing.back().k;
+  const Scan ts = scan_csv<TrajectoryRow>(tp, trajectory_csv_header(), [&](const TrajectoryRow& row, std::uint64_t end) {
+    if (any_timing && row.k <= timing_last) keep(r.rows, row, end);
+  });
+  r.torn_lines += ts.torn;
+  r.rows.begin_ = ts.header_end;
+  if (r.rows.empty()) r.rows.end_ = ts.header_end;
+  if (any_timing && (r.rows.empty() || r.rows.back().k < timing_last)) {
+    timing_up_to(r.rows.empty() ? std::numeric_limits<std::int64_t>::min() : r.rows.back().k);
   }
-  if (r.timing.empty()) {
-    r.rows.clear();
-    traj_end.clear();
-  }
-  while (!r.timing.empty() && (r.rows.empty() || r.timing.back().k > r.rows.back().k)) {
-    r.timing.pop_back();
-    timing_end.pop_back();
-  }
-  truncate_to(tp, traj_end.empty() ? tl.header_end : traj_end.back());
-  if (!timing.empty()) {
-    truncate_to(mp, timing_end.empty() ? timing.find('\n') + 1 : timing_end.back());
+  truncate_to(tp, r.rows.end_);
+  if (ms.exists) {
+    truncate_to(mp, r.timing.end_);
   } else {
     const std::string header = std::string(kTimingHeader) + "\n";
     const int fd = open_file(mp, O_WRONLY | O_CREAT | O_TRUNC);
     write_all(fd, header.data(), header.size(), mp);
     ::close(fd);
   }
-  if (read_all(ep, events)) {
-    std::size_t at = 0, kept = 0;
-    while (at < events.size()) {
-      const std::size_t e = events.find('\n', at);
-      if (e == std::string::npos) {
-        ++r.torn_lines;
-        break;
-      }
-      auto j = nlohmann::json::parse(events.substr(at, e - at), nullptr, false);
-      if (j.is_discarded()) {
-        ++r.torn_lines;  // only a kill mid-line makes one; the rest is kept
+  // events.jsonl: a line that does not parse is skipped (only a kill mid-line makes one) but
+  // kept in the file; the unterminated tail is cut.
+  start(r.events, ep, kMaxEventLine);
+  LineReader in(ep, kMaxEventLine);
+  if (in.is_open()) {
+    std::string_view line;
+    std::string text;
+    nlohmann::json j;
+    for (LineReader::Status st; (st = in.next(line)) != LineReader::Status::end;) {
+      text.assign(line);
+      if (st == LineReader::Status::line && parse_line(text, j)) {
+        keep(r.events, j, in.end_offset());
       } else {
-        r.events.push_back(std::move(j));
+        ++r.torn_lines;
+        if (st != LineReader::Status::torn) r.events.end_ = in.end_offset();
       }
-      kept = e + 1;
-      at = e + 1;
     }
-    truncate_to(ep, kept);
+    truncate_to(ep, r.events.end_);
   }
   open_append();
   return r;
 }
+
+template <class Row>
+void RowsOnDisk<Row>::for_each(const std::function<void(const Row&)>& f) const {
+  if (end_ == begin_) return;
+  LineReader in(path_, max_line_);
+  const auto changed = [&](const std::string& what) {
+    throw OutputError(path_ + ":" + std::to_string(in.number()) + ": " + what + " since the record was resumed");
+  };
+  std::string_view line;
+  std::string text;
+  std::size_t n = 0;
+  while (in.end_offset() < end_) {
+    const LineReader::Status st = in.next(line);
+    if (st == LineReader::Status::end) changed("cut");
+    if (in.begin_offset() < begin_) continue;  // the header
+    Row row;
+    text.assign(line);
+    if (st == LineReader::Status::line && parse_line(text, row)) {
+      f(row);
+      ++n;
+    } else if (!std::is_same_v<Row, nlohmann::json>) {  // events.jsonl keeps the lines that do not parse
+      changed("changed");
+    }
+  }
+  if (n != count_) changed("changed");
+}
+
+template class RowsOnDisk<TrajectoryRow>;
+template class RowsOnDisk<MonitorEngine::TimingRow>;
+template class RowsOnDisk<nlohmann::json>;
 
 void RunRecord::open_append() {
   traj_fd_ = open_file(dir_ + "/trajectory.csv", O_WRONLY | O_APPEND);

@@ -10,6 +10,7 @@
 #include "core/run_output.hpp"
 #include "core/runtime/monitor_engine.hpp"
 #include "core/runtime/run_record.hpp"
+#include "test_memory.hpp"
 #include "test_support.hpp"
 
 using namespace doblab;
@@ -323,6 +324,106 @@ TEST(RunRecord, TimingLongerThanTheTrajectoryIsCutBackToTheSameK) {
   EXPECT_EQ(r.timing.back().k, 19);
   const std::string timing = test::read_text(d.str() + "/timing.csv");
   EXPECT_EQ(std::count(timing.begin(), timing.end(), '\n'), 21);
+}
+
+TEST(RunRecord, AResumeOfManyRowsRestoresTheStateOfTheMonitorThatWroteThem) {
+  const std::int64_t n = 100000;
+  const Scenario s = scenario(10.0, 100);  // 1e5 samples
+  test::TempDir d;
+  const std::string traj = d.str() + "/trajectory.csv";
+  json before;
+  TrajectoryRow last;
+  {
+    RunRecord rec(d.str(), 17);
+    rec.create();
+    MonitorEngine e(s, "1", "d", rec);
+    for (std::int64_t k = 0; k < n; k += 100) {
+      e.telemetry(0, plants(k, k + 100), true);
+      if (k % 1000 != 500) e.controller_status(0, controllers(k, k + 100), true);  // some rows hold
+      e.poll();
+      rec.flush();
+    }
+    e.event(EventRecord{5, 9, "plant", "watchdog_trip", "{}"}, "plant");
+    e.poll(true);
+    rec.flush();
+    before = e.summary();
+    last = e.last_row();
+  }
+  const auto size = std::filesystem::file_size(traj);
+  std::ofstream(traj, std::ios::app) << "100000,10.000000000000002,1.0,0.";  // a torn last line
+  RunRecord rec(d.str(), 17);
+  const auto r = rec.resume();
+  EXPECT_EQ(r.torn_lines, 1);
+  EXPECT_EQ(std::filesystem::file_size(traj), size);  // the torn line is cut
+  ASSERT_EQ(r.rows.size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(r.timing.size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(r.events.size(), 1u);
+  MonitorEngine e(s, "1", "d", rec);
+  e.restore(r.rows, r.timing, r.events);
+  json after = e.summary();
+  // what only the first monitor saw: the controller's samples and that it did not resume
+  for (json* j : {&before, &after}) {
+    j->at("timing").erase("controller_samples_received");
+    j->erase("record");
+  }
+  EXPECT_EQ(before, after) << before.dump(1) << "\n" << after.dump(1);
+  EXPECT_GT(after["timing"]["command_latency_us"]["count"], 65536);  // past the exact buffer
+  EXPECT_EQ(after["timing"]["deadline_misses"], 1000);
+  EXPECT_EQ(after["timing"]["watchdog_trips"], 1);
+  EXPECT_EQ(e.rows_written(), n);
+  EXPECT_EQ(e.last_row().k, n - 1);
+  EXPECT_EQ(e.last_row().current, last.current);
+  EXPECT_EQ(e.last_row().q_meas, last.q_meas);
+  EXPECT_EQ(e.join().next_k(), n);
+}
+
+TEST(RunRecord, ResumeMemoryDoesNotGrowWithTheRecord) {
+#ifdef DOBLAB_ASAN
+  GTEST_SKIP() << "under ASan the resident set holds its quarantine and shadow memory, not the program's";
+#endif
+  const std::int64_t n = 300000;
+  test::TempDir d;
+  {  // the files of a 3e5-row run, written a thousand rows at a time
+    std::ofstream traj(d.str() + "/trajectory.csv"), timing(d.str() + "/timing.csv");
+    traj << trajectory_csv_header() << "\n";
+    timing << RunRecord::timing_header() << "\n";
+    std::string t, m;
+    for (std::int64_t k = 0; k < n; ++k) {
+      JoinedSample j;
+      const double x = static_cast<double>(k) / 3.0;  // 17 significant digits in every column
+      j.row = TrajectoryRow{k, 1e-4 * static_cast<double>(k), x, x / 7, x / 11, x / 13, x / 17, x / 19, x / 23,
+                            x / 29, x / 31, x / 37};
+      j.command_latency_ns = 1000 * (k % 10 + 1);
+      j.has_controller = true;
+      append_trajectory_line(t, j.row, 17);
+      RunRecord::append_timing_line(m, j);
+      if (k % 1000 == 999) {
+        traj << t;
+        timing << m;
+        t.clear();
+        m.clear();
+      }
+    }
+  }
+  const auto bytes = std::filesystem::file_size(d.str() + "/trajectory.csv");
+  ASSERT_GT(bytes, 50'000'000u);
+  if (!test::reset_peak_memory()) GTEST_SKIP() << "no /proc/self/clear_refs";
+  const long base = test::peak_memory_kib();
+  const Scenario s = scenario(30.0, 100);
+  RunRecord rec(d.str(), 17);
+  MonitorEngine e(s, "1", "d", rec);
+  {
+    const auto r = rec.resume();
+    e.restore(r.rows, r.timing, r.events);
+  }
+  const long peak = test::peak_memory_kib();
+  EXPECT_EQ(e.rows_written(), n);
+  EXPECT_EQ(e.last_row().k, n - 1);
+  // Reading the files whole cost their size and more (≈ 100 MB here); line by line it is the
+  // read buffers and the percentiles' bounded buffers (4 × 64 Ki doubles = 2 MB).
+  EXPECT_LT(peak - base, 8 * 1024) << "peak RSS +" << peak - base << " KiB resuming " << bytes << " bytes";
+  std::printf("resume of %lld rows (%llu B trajectory.csv): peak RSS +%ld KiB\n", static_cast<long long>(n),
+              static_cast<unsigned long long>(bytes), peak - base);
 }
 
 TEST(RunRecord, AForeignFileIsNotResumed) {
