@@ -262,7 +262,14 @@ int cmd_check(const Args& args) {
     for (const char* f : {"summary.json", "trajectory.csv", "events.jsonl"}) fs::remove(c.run_dir + "/" + f, ec);
     const ExpectationResult ran = a.mode == "run" ? run_into(c, a) : simulate_into(c, a);
     if (!ran.pass || a.mode == "run") c.results.push_back(ran);
-    const auto results = evaluate(c.scenario, observe_run(c.scenario, c.run_dir));
+    Observation o;
+    try {
+      o = observe_run(c.scenario, c.run_dir);
+    } catch (const LineTooLong& e) {  // events.jsonl is read a bounded line at a time
+      std::cerr << "doblab check: " << printable(e.what()) << " (not an events.jsonl of doblab)\n";
+      return 2;
+    }
+    const auto results = evaluate(c.scenario, o);
     c.results.insert(c.results.end(), results.begin(), results.end());
   }
   print_table(all);

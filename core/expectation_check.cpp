@@ -71,15 +71,17 @@ const json& at(const json& j, const char* pointer) {
 
 }  // namespace
 
-std::map<std::string, std::int64_t> count_events(const std::string& text, const std::string& shown) {
+std::map<std::string, std::int64_t> count_events(const std::string& path, std::size_t max_line) {
   std::map<std::string, std::int64_t> n;
-  std::istringstream in(text);
-  std::string line;
-  for (int i = 1; std::getline(in, line); ++i) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const json e = json::parse(line, nullptr, false);
+  LineReader in(path, max_line);
+  if (!in.is_open()) throw std::runtime_error("cannot read " + path);
+  std::string_view line;
+  for (LineReader::Status st; (st = in.next(line)) != LineReader::Status::end;) {
+    if (st == LineReader::Status::too_long) throw LineTooLong(in.too_long_message());
+    if (line.find_first_not_of(" \t\r") == std::string_view::npos) continue;  // a torn last line is read too
+    const json e = json::parse(line.begin(), line.end(), nullptr, false);
     if (e.is_discarded() || !e.is_object() || !e.contains("kind") || !e["kind"].is_string()) {
-      throw std::runtime_error(shown + ":" + std::to_string(i) + ": not a JSON object with a string \"kind\"");
+      throw std::runtime_error(path + ":" + std::to_string(in.number()) + ": not a JSON object with a string \"kind\"");
     }
     ++n[e["kind"].get<std::string>()];
   }
@@ -121,7 +123,9 @@ Observation observe_run(const Scenario& s, const std::string& dir) {
     o.events_error = "no events.jsonl";
   } else {
     try {
-      o.event_counts = count_events(read_all(ep), ep);
+      o.event_counts = count_events(ep);
+    } catch (const LineTooLong&) {
+      throw;
     } catch (const std::exception& e) {
       o.events_error = e.what();
     }

@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "core/analysis/segments.hpp"
+#include "core/line_reader.hpp"
 #include "core/metrics.hpp"
+#include "core/runtime/event_log.hpp"
 #include "core/scenario.hpp"
 
 namespace doblab {
@@ -28,11 +30,14 @@ struct Observation {
   std::vector<analysis::SegmentPrediction> segments;
 };
 
-// Reads DIR/{summary.json,trajectory.csv,events.jsonl} (each missing file noted, never a throw)
-// and predicts the segments of `s`.
+// Reads DIR/{summary.json,trajectory.csv,events.jsonl} (each missing or bad file noted) and
+// predicts the segments of `s`. Throws LineTooLong (core/line_reader.hpp) for an events.jsonl
+// line over kMaxEventLine bytes: not a doblab record, bad input.
 Observation observe_run(const Scenario& s, const std::string& dir);
-// events.jsonl text -> lines per "kind"; throws std::runtime_error naming the line on a bad one.
-std::map<std::string, std::int64_t> count_events(const std::string& text, const std::string& shown);
+// events.jsonl, read a line at a time -> lines per "kind" (blank lines skipped); throws
+// std::runtime_error naming path:line on a bad line, LineTooLong on one over `max_line` bytes.
+std::map<std::string, std::int64_t> count_events(const std::string& path,
+                                                 std::size_t max_line = runtime::kMaxEventLine);
 
 struct ExpectationResult {
   std::string expectation;  // e.g. "rms_error", "window error max_abs [0.6 s, end)", "events.watchdog_trip"

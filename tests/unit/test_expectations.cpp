@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "core/config.hpp"
 #include "core/expectation_check.hpp"
 #include "core/runtime/session.hpp"
+#include "test_memory.hpp"
+#include "test_support.hpp"
 
 using namespace doblab;
 
@@ -292,13 +295,56 @@ TEST(ExpectCheck, MissingFilesFailWithTheReason) {
 }
 
 TEST(ExpectCheck, CountEventsPerKindAndBadLines) {
-  const auto n = count_events("{\"k\":1,\"kind\":\"fault_start\"}\n\n{\"k\":2,\"kind\":\"fault_start\"}\n{\"kind\":\"x\"}\n", "ev");
+  test::TempDir d;
+  const std::string ev = d.str() + "/ev.jsonl", bad = d.str() + "/bad.jsonl";
+  std::ofstream(ev) << "{\"k\":1,\"kind\":\"fault_start\"}\n\n{\"k\":2,\"kind\":\"fault_start\"}\n{\"kind\":\"x\"}";
+  const auto n = count_events(ev);
   EXPECT_EQ(n.at("fault_start"), 2);
-  EXPECT_EQ(n.at("x"), 1);
+  EXPECT_EQ(n.at("x"), 1);  // a last line without its newline counts too
+  std::ofstream(bad) << "{\"kind\":\"a\"}\n[1]\n";
   try {
-    count_events("{\"kind\":\"a\"}\n[1]\n", "ev.jsonl");
+    count_events(bad);
     ADD_FAILURE() << "no throw";
   } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "ev.jsonl:2: not a JSON object with a string \"kind\"");
+    EXPECT_EQ(std::string(e.what()), bad + ":2: not a JSON object with a string \"kind\"");
   }
+}
+
+TEST(ExpectCheck, CountEventsStreamsABigFileAndRejectsALineOverTheBound) {
+  test::TempDir d;
+  const std::string ev = d.str() + "/events.jsonl";
+  const std::int64_t lines = 300000;  // ≈ 30 MB
+  {
+    std::ofstream out(ev);
+    for (std::int64_t i = 0; i < lines; ++i) {
+      out << "{\"k\":" << i << ",\"stamp_ns\":0,\"source\":\"plant\",\"kind\":\"" << (i % 3 ? "fault" : "watchdog_trip")
+          << "\",\"detail\":{\"note\":\"" << std::string(40, 'x') << "\"}}\n";
+    }
+  }
+#ifndef DOBLAB_ASAN
+  const bool measure = test::reset_peak_memory();
+  const long base = test::peak_memory_kib();
+#endif
+  const auto n = count_events(ev);
+#ifndef DOBLAB_ASAN
+  // line by line: the 1 MiB line buffer, not the 30 MB file
+  if (measure) {
+    EXPECT_LT(test::peak_memory_kib() - base, 4 * 1024);
+  }
+#endif
+  EXPECT_EQ(n.at("watchdog_trip"), lines / 3);
+  EXPECT_EQ(n.at("fault"), lines - lines / 3);
+  std::ofstream(ev, std::ios::app) << "{\"kind\":\"" << std::string(2 * 1024 * 1024, 'y') << "\"}\n{\"kind\":\"x\"}\n";
+  try {
+    count_events(ev);
+    ADD_FAILURE() << "a 2 MiB line was read";
+  } catch (const LineTooLong& e) {
+    EXPECT_EQ(std::string(e.what()), ev + ":" + std::to_string(lines + 1) + ": a line longer than 1048576 bytes");
+  }
+  // observe_run passes it on (bad input, `doblab check` exits 2); other bad lines are noted
+  Scenario s;
+  EXPECT_THROW(observe_run(s, d.str()), LineTooLong);
+  std::ofstream(ev) << "not json\n";
+  const Observation o = observe_run(s, d.str());
+  EXPECT_EQ(o.events_error, ev + ":1: not a JSON object with a string \"kind\"");
 }
