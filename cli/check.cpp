@@ -1,25 +1,17 @@
 // doblab check SCENARIO|DIR... [--mode simulate|run] [--out DIR] [--set key=value]... [--timeout S]
 // Runs each scenario and evaluates its `expect:` (core/expectations.hpp) against the run directory.
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "cli/process.hpp"
 #include "core/config.hpp"
 #include "core/expectation_check.hpp"
-#include "core/install_layout.hpp"
 #include "core/run_output.hpp"
 #include "core/utf8.hpp"
 
@@ -160,37 +152,16 @@ ExpectationResult run_into(const Checked& c, const CheckArgs& a) {
     run.push_back(o);
   }
   ExpectationResult r{"run", "exit 0", "", false};
-  const pid_t pid = spawn_process(self_executable().string(), run, c.log, c.log);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.timeout);
-  int status = 0;
-  bool done = false, timed_out = false;
-  while (!done) {
-    const pid_t w = ::waitpid(pid, &status, WNOHANG);
-    if (w == pid || (w < 0 && errno != EINTR)) {
-      done = true;
-    } else if (std::chrono::steady_clock::now() > deadline) {
-      // SIGTERM lets `doblab run` stop its nodes; SIGKILL 15 s later if it does not end.
-      timed_out = true;
-      ::kill(pid, SIGTERM);
-      for (int i = 0; i < 300 && ::waitpid(pid, &status, WNOHANG) == 0; ++i) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      }
-      if (::waitpid(pid, &status, WNOHANG) == 0) {
-        ::kill(pid, SIGKILL);
-        ::waitpid(pid, &status, 0);
-      }
-      done = true;
-    } else {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  }
-  if (timed_out) {
+  const pid_t pid = spawn_process(sibling_executable("doblab"), run, c.log, c.log);
+  // past the timeout SIGTERM lets `doblab run` stop its nodes; SIGKILL 15 s later if it does not end
+  const ChildExit f = wait_child(pid, a.timeout, 15.0);
+  if (f.timed_out) {
     r.observed = "timed out after " + std::to_string(static_cast<long long>(a.timeout)) + " s";
-  } else if (WIFEXITED(status)) {
-    r.observed = "exit " + std::to_string(WEXITSTATUS(status));
-    r.pass = WEXITSTATUS(status) == 0;
+  } else if (f.exit_code >= 0) {
+    r.observed = "exit " + std::to_string(f.exit_code);
+    r.pass = f.exit_code == 0;
   } else {
-    r.observed = WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status)) : "ended abnormally";
+    r.observed = f.signal ? "killed by signal " + std::to_string(f.signal) : "ended abnormally";
   }
   return r;
 }

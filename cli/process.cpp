@@ -87,6 +87,7 @@ ChildExit wait_child(pid_t pid, double timeout_s, double grace_s, const std::ato
   }
   f.seconds = elapsed();
   if (reaped && WIFEXITED(status)) f.exit_code = WEXITSTATUS(status);
+  if (reaped && WIFSIGNALED(status)) f.signal = WTERMSIG(status);
   return f;
 }
 

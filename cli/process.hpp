@@ -23,6 +23,7 @@ pid_t spawn_process(const std::string& exe, const std::vector<std::string>& args
 // How a child waited for by wait_child ended.
 struct ChildExit {
   int exit_code = -1;        // WEXITSTATUS; -1 when it did not exit normally (signal, not reaped)
+  int signal = 0;            // WTERMSIG when a signal ended it, else 0
   bool timed_out = false;    // it exceeded the time bound and was signalled
   bool interrupted = false;  // *interrupt became non-zero first and it was signalled
   double seconds = 0.0;      // from the call until it was reaped

@@ -1,14 +1,11 @@
 #include "cli/python_script.hpp"
 
-#include <signal.h>
 #include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <chrono>
 #include <cstring>
-#include <thread>
+
+#include "cli/process.hpp"
 
 extern char** environ;
 
@@ -34,24 +31,9 @@ ScriptResult run_python_script(const std::string& python, const std::string& scr
     return r;
   }
   r.started = true;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_seconds);
-  int status = 0;
-  for (;;) {
-    const pid_t w = ::waitpid(pid, &status, WNOHANG);
-    if (w == pid) break;
-    if (w < 0 && errno != EINTR) {
-      r.error = std::string("waitpid: ") + std::strerror(errno);
-      return r;
-    }
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      r.timed_out = true;
-      return r;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const ChildExit f = wait_child(pid, timeout_seconds, 0.0);  // past the limit: SIGKILL at once
+  r.timed_out = f.timed_out;
+  r.exit_code = f.exit_code;
   return r;
 }
 
