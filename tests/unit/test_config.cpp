@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "core/config.hpp"
+#include "test_config_error.hpp"
 #include "test_support.hpp"
 
 using namespace doblab;
@@ -27,13 +28,7 @@ int line_of(const std::string& file, const std::string& needle) {
 }
 
 std::string config_error(const std::string& path, const std::vector<std::string>& overrides = {}) {
-  try {
-    load_scenario(path, overrides);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << path << ": no ConfigError";
-  return "";
+  return test::config_error_of([&] { load_scenario(path, overrides); }, path);
 }
 
 struct BadCase {
@@ -210,13 +205,7 @@ TEST(Config, CliExitsWithCode2AndTheMessage) {
 namespace {
 
 std::string text_error(const std::string& yaml, const std::vector<std::string>& overrides = {}) {
-  try {
-    load_scenario_from_string(yaml, "t.yaml", overrides);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no ConfigError for:\n" << yaml;
-  return "";
+  return test::config_error_of([&] { load_scenario_from_string(yaml, "t.yaml", overrides); }, yaml);
 }
 
 // The Fig. 6 file with line `from` (a prefix) replaced by `to`.

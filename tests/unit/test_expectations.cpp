@@ -8,6 +8,7 @@
 #include "core/config.hpp"
 #include "core/expectation_check.hpp"
 #include "core/runtime/session.hpp"
+#include "test_config_error.hpp"
 #include "test_memory.hpp"
 #include "test_support.hpp"
 
@@ -28,13 +29,7 @@ Scenario with_expect(const std::string& expect, const std::string& faults = "") 
 }
 
 std::string error_of(const std::string& expect) {
-  try {
-    with_expect(expect);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no ConfigError for " << expect;
-  return "";
+  return test::config_error_of([&] { with_expect(expect); }, expect);
 }
 
 // A run of 1000 rows: q_ref = 1, q = 1 − 0.1·0.99^k (error 0.1·0.99^k), current = k for k < 10

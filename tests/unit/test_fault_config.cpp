@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/config.hpp"
+#include "test_config_error.hpp"
 
 using namespace doblab;
 
@@ -25,23 +26,11 @@ Scenario load(const std::string& entries, const std::vector<std::string>& overri
 }
 
 std::string error_of(const std::string& entries, const std::vector<std::string>& overrides = {}) {
-  try {
-    load(entries, overrides);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no ConfigError for:\n" << entries;
-  return "";
+  return test::config_error_of([&] { load(entries, overrides); }, entries);
 }
 
 std::string error_of_text(const std::string& text) {
-  try {
-    load_scenario_from_string(text, "f.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no ConfigError for:\n" << text;
-  return "";
+  return test::config_error_of([&] { load_scenario_from_string(text, "f.yaml"); }, text);
 }
 
 const Fault& only(const Scenario& s) {
@@ -179,6 +168,36 @@ TEST(FaultConfig, ControllerProcessFaults) {
   EXPECT_TRUE(s.faults.controller_up(500));   // restarted
   EXPECT_FALSE(s.faults.controller_up(650));
   EXPECT_TRUE(s.faults.controller_up(700));
+}
+
+TEST(FaultConfig, ControllerDownIntervalsAgreeWithControllerUp) {
+  using Intervals = std::vector<std::pair<std::int64_t, std::int64_t>>;
+  const Scenario s = load(
+      "  - {kind: controller_freeze, from: 0.20, to: 0.25}\n"
+      "  - {kind: controller_crash, at: 0.30}\n"
+      "  - {kind: controller_restart, at: 0.50, memory: warm}\n"
+      "  - {kind: load_pulse, from: 0.55, to: 0.58, torque: 0.1}\n"  // not a controller fault
+      "  - {kind: controller_crash, at: 0.60}\n"
+      "  - {kind: controller_freeze, from: 0.10, to: 0.12}\n");  // out of time order in the file
+  EXPECT_EQ(s.faults.controller_down(1000), (Intervals{{100, 120}, {200, 250}, {300, 500}, {600, 1000}}));
+  EXPECT_EQ(s.faults.controller_down(650), (Intervals{{100, 120}, {200, 250}, {300, 500}, {600, 650}}));
+  EXPECT_EQ(s.faults.controller_down(250), (Intervals{{100, 120}, {200, 250}}));
+  for (std::int64_t k = 0; k < 1000; ++k) {
+    bool down = false;
+    for (const auto& [a, b] : s.faults.controller_down(1000)) down = down || (a <= k && k < b);
+    ASSERT_EQ(s.faults.controller_up(k), !down) << "k = " << k;
+  }
+  // touching intervals merge (a timeline the config would reject: a crash where a freeze ends)
+  FaultTimeline t;
+  t.faults.resize(2);
+  t.faults[0].kind = FaultKind::controller_freeze;
+  t.faults[0].k_from = 200;
+  t.faults[0].k_to = 300;
+  t.faults[1].kind = FaultKind::controller_crash;
+  t.faults[1].k_from = t.faults[1].k_to = 300;
+  EXPECT_EQ(t.controller_down(1000), (Intervals{{200, 1000}}));
+  // no controller fault: none
+  EXPECT_TRUE(load("  - {kind: monitor_crash, at: 0.3}\n").faults.controller_down(1000).empty());
 }
 
 TEST(FaultConfig, MonitorProcessFaultsAndStandbyCrash) {
@@ -357,12 +376,9 @@ TEST(FaultConfig, NotAListAndSetOverride) {
   EXPECT_EQ(error_of_text(kBase + "faults: {kind: delay}\n"),
             "f.yaml:6: faults: expected a list of faults ({kind, from, to, ...} or {kind, at, ...}), got a mapping");
   // A fault written by --set is reported as the --set that wrote it.
-  try {
-    load_scenario_from_string(kBase, "f.yaml", {"faults=[{kind: controller_crash, at: 2.0}]"});
-    ADD_FAILURE() << "no ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "--set faults: faults[0].at: expected a time before the end of the "
-              "run, got '2.0' (the run has 1000 samples (duration 1 s))");
-  }
+  EXPECT_EQ(test::config_error_of(
+                [] { load_scenario_from_string(kBase, "f.yaml", {"faults=[{kind: controller_crash, at: 2.0}]"}); },
+                "--set faults=[{kind: controller_crash, at: 2.0}]"),
+            "--set faults: faults[0].at: expected a time before the end of the "
+            "run, got '2.0' (the run has 1000 samples (duration 1 s))");
 }

@@ -8,6 +8,7 @@
 #include "core/config.hpp"
 #include "core/run_identity.hpp"
 #include "core/runtime/session.hpp"
+#include "tests/unit/test_config_error.hpp"
 #include "tests/unit/test_support.hpp"
 
 using namespace doblab;
@@ -16,13 +17,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string error_of(const std::string& path, const std::vector<std::string>& overrides) {
-  try {
-    load_scenario(path, overrides);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no ConfigError for " << path;
-  return "";
+  return test::config_error_of([&] { load_scenario(path, overrides); }, path);
 }
 
 // The Fig. 6 scenario in `dir` with a network.security mapping (line 2 of the file).
