@@ -138,25 +138,30 @@ bool FaultTimeline::monitor_up(std::int64_t k) const {
   return node_up(faults, k, FaultKind::monitor_crash, FaultKind::monitor_restart, std::nullopt);
 }
 
+// controller_up(k) changes only where a controller fault starts or ends (node_up depends on the
+// crashes/restarts at or before k and the freezes covering k): between two such boundaries it is
+// constant, so the down intervals are the boundary segments where it is false, merged.
 std::vector<std::pair<std::int64_t, std::int64_t>> FaultTimeline::controller_down(std::int64_t samples) const {
-  std::vector<std::pair<std::int64_t, std::int64_t>> out;
-  std::int64_t down_from = -1;  // −1: up
-  for (const ProcessStep& p : process_steps()) {
-    if (p.node != "controller") continue;
-    switch (p.action) {
-      case ProcessAction::stop:
-      case ProcessAction::kill:
-        if (down_from < 0) down_from = p.k;
-        break;
-      case ProcessAction::resume:
-      case ProcessAction::restart_cold:
-      case ProcessAction::restart_warm:
-        if (down_from >= 0 && p.k > down_from) out.emplace_back(down_from, p.k);
-        down_from = -1;
-        break;
+  std::vector<std::int64_t> at{0};
+  for (const Fault& f : faults) {
+    if (f.kind == FaultKind::controller_freeze || f.kind == FaultKind::controller_crash ||
+        f.kind == FaultKind::controller_restart) {
+      at.push_back(f.k_from);
+      at.push_back(f.k_to);
     }
   }
-  if (down_from >= 0 && down_from < samples) out.emplace_back(down_from, samples);
+  std::sort(at.begin(), at.end());
+  at.erase(std::unique(at.begin(), at.end()), at.end());
+  std::vector<std::pair<std::int64_t, std::int64_t>> out;
+  for (std::size_t i = 0; i < at.size() && at[i] < samples; ++i) {
+    const std::int64_t a = at[i], b = i + 1 < at.size() ? std::min(at[i + 1], samples) : samples;
+    if (a < 0 || controller_up(a)) continue;
+    if (!out.empty() && out.back().second == a) {
+      out.back().second = b;
+    } else {
+      out.emplace_back(a, b);
+    }
+  }
   return out;
 }
 
