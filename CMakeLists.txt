@@ -102,6 +102,7 @@ file(GLOB DOBLAB_INTEGRATION_SRC CONFIGURE_DEPENDS tests/integration/*.cpp)
 if(DOBLAB_INTEGRATION_SRC)
   add_executable(integration_tests ${DOBLAB_INTEGRATION_SRC})
   target_link_libraries(integration_tests PRIVATE doblab_core GTest::gtest_main)
+  target_sources(integration_tests PRIVATE cli/shm_cleanup.cpp)  # test_sessions: a killed launcher's segment
   if(TARGET doblab_transport)
     target_link_libraries(integration_tests PRIVATE doblab_transport)
   endif()

@@ -5,13 +5,17 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <vector>
 
+#include "cli/shm_cleanup.hpp"
 #include "core/run_output.hpp"
 #include "tests/integration/run_support.hpp"
 #include "transport/qos.hpp"
@@ -387,7 +391,19 @@ TEST(Sessions, NodesStopWhenTheLauncherIsKilled) {
   ASSERT_FALSE(pid.empty());
   ASSERT_FALSE(wait_for_pid("doblab-plant .*network.domain=" + std::to_string(domain) + "( |$)").empty());
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  ASSERT_EQ(::kill(std::stoi(pid), SIGKILL), 0);
+  // The Fast DDS shared-memory segments each process holds now (cli/shm_cleanup). The nodes
+  // remove theirs when they stop; a SIGKILLed launcher cannot remove its own participant's, so
+  // the test removes exactly that one afterwards (never `fastdds shm clean`).
+  const pid_t launcher_pid = std::stoi(pid);
+  std::vector<pid_t> nodes;
+  for (const char* node : {"plant", "controller", "monitor"}) {
+    const std::string p = wait_for_pid(std::string("doblab-") + node + " .*network.domain=" + std::to_string(domain) + "( |$)");
+    if (!p.empty()) nodes.push_back(std::stoi(p));
+  }
+  cli::ShmOwnership shm;
+  shm.observe(nodes);
+  shm.observe({launcher_pid});
+  ASSERT_EQ(::kill(launcher_pid, SIGKILL), 0);
   launcher.join();
   // Each node saw its parent die (PR_SET_PDEATHSIG → SIGTERM) and stopped cleanly.
   bool gone = false;
@@ -396,6 +412,26 @@ TEST(Sessions, NodesStopWhenTheLauncherIsKilled) {
     gone = run_command("pgrep -f 'network.domain=" + std::to_string(domain) + "( |$)'").exit_code != 0;
   }
   EXPECT_TRUE(gone) << run_command("pgrep -af 'network.domain=" + std::to_string(domain) + "( |$)'").output;
+  // a segment and its lock (a port's files are shared with the other listeners of the port)
+  const auto segment_files = [](const std::string& lock) {
+    const auto files = cli::shm_files_of_lock(lock);
+    return files.size() == 2 ? files : std::vector<std::string>{};
+  };
+  EXPECT_EQ(nodes.size(), 3u);
+  for (pid_t n : nodes) {
+    for (const std::string& lock : shm.owned(n)) {
+      for (const auto& f : segment_files(lock)) EXPECT_FALSE(std::filesystem::exists("/dev/shm/" + f)) << n << ": " << f;
+    }
+  }
+  const std::vector<std::string> own = shm.owned(launcher_pid);
+  EXPECT_FALSE(own.empty()) << "the launcher held no segment";
+  const std::vector<std::string> removed = shm.clean(launcher_pid);
+  for (const std::string& lock : own) {
+    for (const auto& f : segment_files(lock)) {
+      EXPECT_NE(std::find(removed.begin(), removed.end(), f), removed.end()) << f << " not removed";
+      EXPECT_FALSE(std::filesystem::exists("/dev/shm/" + f)) << f;
+    }
+  }
 }
 
 TEST(Sessions, OneRunPerOutputDirectoryAndStrictKillSpecs) {
