@@ -1,29 +1,17 @@
 // The doblab binary: analyze/design options, exit codes and messages.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "test_support.hpp"
+
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out;
-};
-
-Run run(const std::string& args) {
-  const std::string cmd = std::string(DOBLAB_BIN_DIR) + "/doblab " + args + " 2>&1";
-  Run r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+// `doblab ARGS` (fixed arguments only, no user text: a shell line is fine here).
+doblab::test::CommandResult run(const std::string& args) {
+  return doblab::test::run_command(doblab::test::doblab_bin() + " " + args);
 }
 
 const std::string kFig5 = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig5.yaml";
@@ -32,38 +20,38 @@ const std::string kFig5 = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig5.y
 
 TEST(AnalysisCli, BadOptionsExitTwoWithAMessage) {
   auto r = run("analyze " + kFig5 + " --gamma-s 1.5");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("--gamma-s must be in (0, 1)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--gamma-s must be in (0, 1)"), std::string::npos) << r.output;
   r = run("analyze " + kFig5 + " --gamma-t 0");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("--gamma-t must be in (0, 1)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--gamma-t must be in (0, 1)"), std::string::npos) << r.output;
   r = run("analyze " + kFig5 + " --gamma-s abc");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("expected a number"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("expected a number"), std::string::npos) << r.output;
   r = run("analyze " + kFig5 + " --bogus");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("unknown option '--bogus'"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown option '--bogus'"), std::string::npos) << r.output;
   r = run("analyze");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("missing CONFIG"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("missing CONFIG"), std::string::npos) << r.output;
   r = run("design --inertia-range 0.001 0.002");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("--sample-time TS is required"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--sample-time TS is required"), std::string::npos) << r.output;
   r = run("design --sample-time 1e-3 --inertia-range 0.004 0.002");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("LO must be <= HI"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("LO must be <= HI"), std::string::npos) << r.output;
   r = run("design --sample-time 1e-3 --inertia-range 0.001 0.002 --kp 100");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("--kp and --kd go together"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--kp and --kd go together"), std::string::npos) << r.output;
   r = run("design --sample-time -1 --inertia-range 0.001 0.002");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("--sample-time must be > 0"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--sample-time must be > 0"), std::string::npos) << r.output;
 }
 
 TEST(AnalysisCli, JsonHasTheContractKeys) {
   const auto r = run("analyze " + kFig5 + " --json");
-  ASSERT_EQ(r.code, 0) << r.out;
-  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
   for (const char* k : {"alpha", "x", "inner", "outer", "continuous", "intervals"}) EXPECT_TRUE(j.contains(k)) << k;
   for (const char* k : {"stable", "oscillatory", "pole", "S_peak", "T_peak"}) EXPECT_TRUE(j["inner"].contains(k)) << k;
   for (const char* k : {"poles", "max_pole_modulus", "stable", "S_peak", "S_peak_input", "gain_margin", "phase_margin_deg"})
@@ -76,10 +64,10 @@ TEST(AnalysisCli, JsonHasTheContractKeys) {
 
 TEST(AnalysisCli, BadDesignIsReportedWithExitZero) {
   const auto r = run("analyze " + std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig6_regulation_g22000.yaml");
-  EXPECT_EQ(r.code, 0);
-  EXPECT_NE(r.out.find("inner (DOb) loop unstable"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("continuous-time analysis predicts stability"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.output.find("inner (DOb) loop unstable"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("continuous-time analysis predicts stability"), std::string::npos) << r.output;
   const auto d = run("design --sample-time 1e-3 --inertia-range 0.002 0.004 --kp 1000 --kd 250 --json");
-  EXPECT_EQ(d.code, 0) << d.out;
-  EXPECT_TRUE(nlohmann::json::parse(d.out)["feasible"].get<bool>());
+  EXPECT_EQ(d.exit_code, 0) << d.output;
+  EXPECT_TRUE(nlohmann::json::parse(d.output)["feasible"].get<bool>());
 }

@@ -1,10 +1,8 @@
 // doblab sweep: grid specs, and the observed boundary (simulate, --refine) against the analysis'
 // stable α interval of Fig. 5 with and without loop delay.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+
+#include "test_support.hpp"
 
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/sweep.hpp"
@@ -23,23 +23,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct CliResult {
-  int code = -1;
-  std::string out;
-};
-
-// Fixed arguments only (no user text): popen is fine here.
-CliResult doblab_cli(const std::string& args) {
-  const std::string cmd = std::string(DOBLAB_BIN_DIR) + "/doblab " + args + " 2>&1";
-  CliResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+// `doblab ARGS` (fixed arguments only, no user text: a shell line is fine here).
+test::CommandResult doblab_cli(const std::string& args) { return test::run_command(test::doblab_bin() + " " + args); }
 
 const std::string kFig5 = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig5.yaml";
 
@@ -67,19 +52,19 @@ TEST(AnalysisSweep, GridSpecs) {
 TEST(AnalysisSweep, BadOptionsExitTwo) {
   // --observe run needs lockstep runs (they equal simulate); refused before any run starts.
   auto r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2:3 --observe run --set mode=realtime --out /tmp/x");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--observe run needs mode: lockstep"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--observe run needs mode: lockstep"), std::string::npos) << r.output;
   r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2:3 --observe bogus --out /tmp/x");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--observe must be simulate, run or none"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--observe must be simulate, run or none"), std::string::npos) << r.output;
   r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2 --out /tmp/x");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("must be lo:hi:n or lo:hi:n:log"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("must be lo:hi:n or lo:hi:n:log"), std::string::npos) << r.output;
   r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2:3 --refine controller.kp --out /tmp/x");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("is not one of the --grid keys"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("is not one of the --grid keys"), std::string::npos) << r.output;
   r = doblab_cli("sweep " + kFig5 + " --grid controller.alpha=1:2:3");
-  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 
 TEST(AnalysisSweep, RefinedObservedBoundaryIsTheAnalysisIntervalWithAndWithoutDelay) {
@@ -90,22 +75,22 @@ TEST(AnalysisSweep, RefinedObservedBoundaryIsTheAnalysisIntervalWithAndWithoutDe
     const auto r = doblab_cli("sweep " + kFig5 + " " + set +
                               " --grid controller.alpha=0.003:4:12:log --refine controller.alpha --jobs 2 --out " +
                               dir.string());
-    ASSERT_EQ(r.code, 0) << r.out;
+    ASSERT_EQ(r.exit_code, 0) << r.output;
     std::ifstream in(dir / "sweep.json");
     const auto j = nlohmann::json::parse(in);
     EXPECT_EQ(j["points"].size(), 12u);
-    EXPECT_EQ(j["agreement"]["agree"].get<int>(), 12) << r.out;
+    EXPECT_EQ(j["agreement"]["agree"].get<int>(), 12) << r.output;
     // The analysis' stable α interval of the same scenario.
     const Scenario s = load_scenario(kFig5, {std::string("network.command_delay.samples=") + delay});
     const auto intervals = discrete_alpha_intervals(LoopParams::from(s));
     ASSERT_EQ(intervals.size(), 1u);
     ASSERT_TRUE(intervals[0].hi);
-    ASSERT_EQ(j["boundaries"].size(), 2u) << r.out;
+    ASSERT_EQ(j["boundaries"].size(), 2u) << r.output;
     const double ends[2] = {intervals[0].lo, *intervals[0].hi};
     for (int i = 0; i < 2; ++i) {
       const auto& b = j["boundaries"][static_cast<std::size_t>(i)];
-      ASSERT_FALSE(b["observed"].is_null()) << r.out;
-      EXPECT_NEAR(b["observed"].get<double>(), ends[i], 0.01 * ends[i]) << "delay " << delay << "\n" << r.out;
+      ASSERT_FALSE(b["observed"].is_null()) << r.output;
+      EXPECT_NEAR(b["observed"].get<double>(), ends[i], 0.01 * ends[i]) << "delay " << delay << "\n" << r.output;
       EXPECT_NEAR(b["predicted"].get<double>(), ends[i], 1e-8 * ends[i]) << "delay " << delay;
     }
     // sweep.csv: header + one row per point
