@@ -41,10 +41,8 @@ RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DDOBLAB_UPLOT_DIR=${UPLOT_D
 
 FROM ${BASE_IMAGE}
 ENV DEBIAN_FRONTEND=noninteractive
-RUN apt-get update \
- && apt-get install -y --no-install-recommends libfastrtps2.9 libfastcdr1 libyaml-cpp0.7 libcpp-httplib0.11 libssl3 openssl \
- && apt-get clean \
- && rm -rf /var/lib/apt/lists/*
+COPY docker/install-runtime.sh /tmp/install-runtime.sh
+RUN sh /tmp/install-runtime.sh && rm /tmp/install-runtime.sh
 COPY --from=build /opt/doblab /opt/doblab
 COPY docker/doblab-node.sh /opt/doblab/bin/doblab-node
 ENV PATH=/opt/doblab/bin:/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin

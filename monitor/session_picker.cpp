@@ -12,11 +12,14 @@ SessionPicker::SessionPicker(transport::Participant& p, std::uint64_t ours, std:
       ours_(ours),
       our_url_(std::move(our_url)),
       reader_(p, transport::kSessionTopic, transport::session_reader_qos(), nullptr,
-              transport::Scope::default_partition) {}
+              transport::Scope::default_partition),
+      progress_r_(p, transport::kProgressTopic, transport::progress_reader_qos(64), nullptr,
+                  transport::Scope::every_session) {}
 
 void SessionPicker::drain() {
   msg::Session a;
   while (reader_.take(a)) sessions_[a.run_id()] = a;
+  progress_.take(p_, progress_r_);
 }
 
 json SessionPicker::list() const {
@@ -32,7 +35,7 @@ json SessionPicker::list() const {
     const bool watched = run == ours_;
     if (!watched && (x.state() == "finished" || p_.peers().alive_members("plant", run) == 0)) continue;
     const auto page = pages.find(run);
-    out.push_back(json{{"run_id", runtime::run_id_text(run)}, {"name", x.name()}, {"mode", x.mode()}, {"k", x.k()},
+    out.push_back(json{{"run_id", runtime::run_id_text(run)}, {"name", x.name()}, {"mode", x.mode()}, {"k", progress_.k_of(p_, x)},
                        {"samples", x.samples()}, {"host", x.host()}, {"state", x.state()}, {"watched", watched},
                        {"dashboard", page == pages.end() ? json(nullptr) : json(page->second)}});
   }

@@ -11,6 +11,7 @@
 
 #include "transport/participant.hpp"
 #include "transport/records.hpp"
+#include "transport/session_link.hpp"
 
 namespace doblab::monitor {
 
@@ -29,6 +30,8 @@ class SessionPicker {
   std::uint64_t ours_;
   std::string our_url_;
   transport::SessionReader reader_;
+  transport::ProgressReader progress_r_;  // the other sessions' k (doblab/progress, every partition)
+  transport::ProgressBook progress_;
   std::map<std::uint64_t, msg::Session> sessions_;
 };
 

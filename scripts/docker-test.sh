@@ -10,16 +10,23 @@
 # compose bridge, ip_forward. Every docker network is in 198.51.100.0/24 (daemon.json written
 # before dockerd starts). Prints "SKIP: reason" and exits 0 only when no engine can run here.
 #
-# usage: scripts/docker-test.sh [--bench]   (env: BUILD=build dir with doblab, default ./build)
-#   --bench  then, on the same engine, docker/bench-compose.sh: lockstep rate across containers
-#            against bare doblab-pingpong across the same two containers
+# usage: scripts/docker-test.sh [--from-source] [--bench]   (env: BUILD=build dir, default ./build)
+#   (default)      the image is docker/Dockerfile.prebuilt around `cmake --install $BUILD`: the
+#                  binaries the host's tests ran (a bookworm host only; otherwise as --from-source)
+#   --from-source  the image is docker/Dockerfile, which compiles doblab inside its build stage
+#                  (what `docker-compose build` does; `make test-full`)
+#   --bench        then, on the same engine, docker/bench-compose.sh: lockstep rate across
+#                  containers against bare doblab-pingpong across the same two containers
 set -euo pipefail
 BENCH=0
-case "${1:-}" in
-  "") ;;
-  --bench) BENCH=1 ;;
-  *) echo "usage: scripts/docker-test.sh [--bench]" >&2; exit 2 ;;
-esac
+FROM_SOURCE=0
+for arg in "$@"; do
+  case "$arg" in
+    --bench) BENCH=1 ;;
+    --from-source) FROM_SOURCE=1 ;;
+    *) echo "usage: scripts/docker-test.sh [--from-source] [--bench]" >&2; exit 2 ;;
+  esac
+done
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BUILD=${BUILD:-$ROOT/build}
@@ -198,19 +205,40 @@ else
 fi
 
 # ---------------------------------------------------------------- image
-say "building $IMAGE (legacy builder, BASE_IMAGE=$BASE, --add-host $mirror_host:$mirror_ip)"
-# uPlot from the host build (same web/package-lock.json): a container build may not reach the
-# npm registry (a TLS-intercepting proxy's CA is the host's only).
-uplot_args=()
-if [ -f "$BUILD/web/node_modules/uplot/dist/uPlot.iife.min.js" ]; then
-  rm -rf "$ROOT/web/.uplot-dist" && mkdir -p "$ROOT/web/.uplot-dist"
-  cp "$BUILD/web/node_modules/uplot/dist/uPlot.iife.min.js" "$BUILD/web/node_modules/uplot/dist/uPlot.min.css" \
-     "$ROOT/web/.uplot-dist/"
-  uplot_args=(--build-arg "UPLOT_DIR=/src/web/.uplot-dist")
+if [ "$FROM_SOURCE" -eq 0 ]; then
+  codename=$(. /etc/os-release 2>/dev/null && echo "${VERSION_CODENAME:-}")
+  if [ "$codename" != bookworm ]; then
+    say "this host is not Debian bookworm (${codename:-unknown}): its binaries may not run in the image; building from source"
+    FROM_SOURCE=1
+  fi
+fi
+if [ "$FROM_SOURCE" -eq 0 ]; then
+  # The host build's install tree in a context of its own (nothing else is sent to the engine).
+  ctx=$WORK/context
+  mkdir -p "$ctx"
+  cmake --install "$BUILD" --prefix "$ctx/doblab" >"$WORK/install.log" 2>&1 ||
+    { tail -20 "$WORK/install.log" >&2; fail "cmake --install $BUILD failed"; }
+  cp "$ROOT/docker/Dockerfile.prebuilt" "$ctx/Dockerfile"
+  cp "$ROOT/docker/doblab-node.sh" "$ROOT/docker/install-runtime.sh" "$ctx/"
+  say "building $IMAGE from the host build's install tree (docker/Dockerfile.prebuilt, BASE_IMAGE=$BASE)"
+  timeout 900 "$DOCKER" build -f "$ctx/Dockerfile" --build-arg "BASE_IMAGE=$BASE" \
+    --add-host "$mirror_host:$mirror_ip" -t "$IMAGE" "$ctx" >"$WORK/build.log" 2>&1 ||
+    { tail -30 "$WORK/build.log" >&2; fail "docker build (prebuilt) failed"; }
+else
+  say "building $IMAGE from source (docker/Dockerfile, legacy builder, BASE_IMAGE=$BASE, --add-host $mirror_host:$mirror_ip)"
+  # uPlot from the host build (same web/package-lock.json): a container build may not reach the
+  # npm registry (a TLS-intercepting proxy's CA is the host's only).
+  uplot_args=()
+  if [ -f "$BUILD/web/node_modules/uplot/dist/uPlot.iife.min.js" ]; then
+    rm -rf "$ROOT/web/.uplot-dist" && mkdir -p "$ROOT/web/.uplot-dist"
+    cp "$BUILD/web/node_modules/uplot/dist/uPlot.iife.min.js" "$BUILD/web/node_modules/uplot/dist/uPlot.min.css" \
+       "$ROOT/web/.uplot-dist/"
+    uplot_args=(--build-arg "UPLOT_DIR=/src/web/.uplot-dist")
 fi
 timeout 1200 "$DOCKER" build -f "$ROOT/docker/Dockerfile" --build-arg "BASE_IMAGE=$BASE" "${uplot_args[@]}" \
   --add-host "$mirror_host:$mirror_ip" --add-host "$npm_host:$npm_ip" -t "$IMAGE" "$ROOT" >"$WORK/build.log" 2>&1 ||
   { tail -30 "$WORK/build.log" >&2; fail "docker build failed"; }
+fi
 say "image $IMAGE: $("$DOCKER" image inspect -f '{{.Size}}' "$IMAGE" | awk '{printf "%.0f MB", $1 / 1e6}')," \
     "base $BASE: $("$DOCKER" image inspect -f '{{.Size}}' "$BASE" | awk '{printf "%.0f MB", $1 / 1e6}')"
 

@@ -16,7 +16,8 @@ FUZZ_SECONDS=${FUZZ_SECONDS:-20}
 JOBS=${JOBS:-2}
 FUZZERS=(fuzz_config fuzz_set fuzz_sample_check)
 
-log() { echo "sanitize-test: $*"; }
+T0=$(date +%s)
+log() { echo "sanitize-test [$(( $(date +%s) - T0 )) s]: $*"; }
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 
 fuzzer_runtime_present() {
@@ -52,8 +53,26 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=0:halt_on_error=1:detect_stac
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 
 # ---- unit tests ----
-log "unit tests under ASan + UBSan"
-timeout 900 "$BUILD/unit_tests" --gtest_brief=1
+# In $JOBS gtest shards at once (the tests' files and directories are per process): one core
+# each instead of one core in all.
+log "unit tests under ASan + UBSan ($JOBS shards)"
+shard_pids=()
+for ((i = 0; i < JOBS; i++)); do
+  GTEST_TOTAL_SHARDS=$JOBS GTEST_SHARD_INDEX=$i timeout 900 "$BUILD/unit_tests" --gtest_brief=1 \
+    >"$BUILD/unit-shard-$i.log" 2>&1 &
+  shard_pids+=($!)
+done
+unit_status=0
+for ((i = 0; i < JOBS; i++)); do
+  if wait "${shard_pids[$i]}"; then
+    log "shard $i: $(grep -E '^\[  PASSED  \]' "$BUILD/unit-shard-$i.log" | tail -1)"
+  else
+    unit_status=1
+    log "shard $i FAILED (log: $BUILD/unit-shard-$i.log):"
+    tail -60 "$BUILD/unit-shard-$i.log"
+  fi
+done
+[ "$unit_status" -eq 0 ] || exit 1
 
 # ---- fuzzers ----
 mkdir -p "$BUILD/fuzz"

@@ -35,8 +35,9 @@ bool wait_until_count(F count, int n, std::chrono::milliseconds timeout) {
   return true;
 }
 
-// Loop and record topics live in the session's partition; the session topic in the default one.
-enum class Scope { session, default_partition };
+// Loop and record topics live in the session's partition; the session topic in the default one;
+// every_session: a reader in every session's partition (kEverySession), e.g. for all progress.
+enum class Scope { session, default_partition, every_session };
 
 // Which participants' readers a writer is matched with (from on_publication_matched; the DDS
 // call for the list is unsupported in Fast DDS 2.9), so that "the monitor is subscribed" means
@@ -112,11 +113,13 @@ class Reader {
          eprosima::fastdds::dds::DataReaderListener* listener = nullptr, Scope scope = Scope::session)
       : topic_(topic) {
     using eprosima::fastdds::dds::StatusMask;
-    auto* sub = scope == Scope::session ? p.subscriber() : p.session_subscriber();
+    auto* sub = scope == Scope::session             ? p.subscriber()
+                : scope == Scope::default_partition ? p.session_subscriber()
+                                                    : p.every_session_subscriber();
     reader_ = sub->create_datareader(p.topic(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())),
                                                 qos, listener,
                                                 listener ? StatusMask::data_available() : StatusMask::none());
-    if (!reader_ && p.security()) throw p.denied(topic, "subscribing", scope == Scope::session);
+    if (!reader_ && p.security()) throw p.denied(topic, "subscribing", scope != Scope::default_partition);
     if (!reader_) throw TransportError(std::string("cannot create DDS reader on ") + topic);
     reader_->get_statuscondition().set_enabled_statuses(StatusMask::data_available());
     waitset_.attach_condition(reader_->get_statuscondition());

@@ -204,6 +204,16 @@ SecurityError Participant::denied(const std::string& topic, const char* action, 
                        "; governance " + security_->governance + ")");
 }
 
+eprosima::fastdds::dds::Subscriber* Participant::every_session_subscriber() {
+  if (!every_session_subscriber_) {
+    SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
+    sq.partition().push_back(kEverySession);
+    every_session_subscriber_ = participant_->create_subscriber(sq);
+    if (!every_session_subscriber_) throw TransportError("cannot create DDS subscriber in partition " + std::string(kEverySession));
+  }
+  return every_session_subscriber_;
+}
+
 GuidPrefix Participant::prefix() const { return to_prefix(participant_->guid().guidPrefix); }
 
 void Participant::on_participant_discovery(DomainParticipant*, ParticipantDiscoveryInfo&& info) {

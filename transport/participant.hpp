@@ -105,6 +105,9 @@ class PeerDirectory {
   std::atomic<std::uint64_t> generation_{0};
 };
 
+// The partition pattern of every session (Fast DDS matches partitions as fnmatch patterns).
+inline constexpr const char* kEverySession = "doblab.*";
+
 class Participant : private eprosima::fastdds::dds::DomainParticipantListener {
  public:
   // profile: "loopback" or the path of a Fast DDS XML file; tag: peer tag in the user data;
@@ -122,6 +125,8 @@ class Participant : private eprosima::fastdds::dds::DomainParticipantListener {
   // Default partition: the session topic only.
   eprosima::fastdds::dds::Publisher* session_publisher() const { return session_publisher_; }
   eprosima::fastdds::dds::Subscriber* session_subscriber() const { return session_subscriber_; }
+  // In every session's partition (kEverySession): made on first use.
+  eprosima::fastdds::dds::Subscriber* every_session_subscriber();
   // Registers the type on first use and returns the topic.
   eprosima::fastdds::dds::Topic* topic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
   const PeerDirectory& peers() const { return peers_; }
@@ -145,6 +150,7 @@ class Participant : private eprosima::fastdds::dds::DomainParticipantListener {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   eprosima::fastdds::dds::Publisher* session_publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* session_subscriber_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* every_session_subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };
 

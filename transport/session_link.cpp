@@ -81,35 +81,51 @@ void SessionAnnouncer::stop_progress() {
   if (thread_.joinable()) thread_.join();
 }
 
+void ProgressBook::take(const Participant& p, ProgressReader& r) {
+  msg::Progress g;
+  eprosima::fastdds::dds::SampleInfo info;
+  while (r.take(g, info)) {
+    if (p.peers().alive_members("plant", g.run_id()) == 0) continue;
+    const auto key = std::make_pair(g.run_id(), writer_prefix(info));
+    const auto it = newest_.find(key);
+    if (it != newest_.end()) {
+      it->second = std::max(it->second, g.k());
+    } else if (newest_.size() < kMaxEntries) {
+      newest_.emplace(key, g.k());
+    }
+  }
+}
+
+std::int64_t ProgressBook::k_of(const Participant& p, const msg::Session& s) const {
+  std::vector<GuidPrefix> plants;  // whose progress counts: the session's plants, not a stranger
+  p.peers().members("plant", s.run_id(), s.digest(), plants);
+  std::int64_t k = s.k();
+  for (const auto& w : plants) {
+    const auto it = newest_.find({s.run_id(), w});
+    if (it != newest_.end()) k = std::max(k, it->second);
+  }
+  return k;
+}
+
 std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait, bool with_progress) {
   SessionReader r(p, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition);
   // Unkeyed: one history for every plant's progress, taken every 20 ms (64 >> plants × 10).
   std::optional<ProgressReader> pr;
-  if (with_progress) pr.emplace(p, kProgressTopic, progress_reader_qos(64));
+  if (with_progress) pr.emplace(p, kProgressTopic, progress_reader_qos(64), nullptr, Scope::every_session);
   std::map<std::uint64_t, msg::Session> latest;
-  std::map<std::pair<std::uint64_t, GuidPrefix>, std::int64_t> progress;  // (run, writer) -> newest k
+  ProgressBook progress;
   const auto end = std::chrono::steady_clock::now() + wait;
   while (std::chrono::steady_clock::now() < end) {
     r.wait(std::chrono::milliseconds(20));
     msg::Session s;
     while (r.take(s)) latest[s.run_id()] = s;
-    msg::Progress g;
-    eprosima::fastdds::dds::SampleInfo info;
-    while (pr && pr->take(g, info)) {
-      auto& k = progress.try_emplace({g.run_id(), writer_prefix(info)}, g.k()).first->second;
-      k = std::max(k, g.k());
-    }
+    if (pr) progress.take(p, *pr);
   }
   std::vector<msg::Session> out;
   for (auto& [id, s] : latest) {
     // Alive: announced, not finished, and its plant's participant still live on the domain.
     if (s.state() == "finished" || p.peers().alive_members("plant", id) == 0) continue;
-    std::vector<GuidPrefix> plants;  // whose progress counts: the session's plants, not a stranger
-    p.peers().members("plant", id, s.digest(), plants);
-    for (const auto& w : plants) {
-      const auto it = progress.find({id, w});
-      if (it != progress.end()) s.k(std::max(s.k(), it->second));
-    }
+    if (pr) s.k(progress.k_of(p, s));
     out.push_back(s);
   }
   return out;

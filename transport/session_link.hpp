@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -61,14 +62,25 @@ class SessionAnnouncer {
   std::thread thread_;
 };
 
-// The live sessions announced on the domain, read for up to `wait` (several plants: several).
-// with_progress: each Session's k is the newest doblab/progress of its plant (a writer of a live
-// participant tagged role=plant of that run), read by a reader in p's session partition, which
-// must cover the sessions' partitions (kEverySession); otherwise k is the announced one.
-std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait, bool with_progress = false);
+// The newest doblab/progress k of each session's plant, from a reader in every session's
+// partition. Only a writer of a live participant tagged role=plant of that run (and, when read,
+// of the session's digest) counts: a stranger's progress is never shown. Bounded: samples of
+// runs without a live plant are dropped, and at most kMaxEntries (run, writer) pairs are kept.
+class ProgressBook {
+ public:
+  static constexpr std::size_t kMaxEntries = 1024;
+  void take(const Participant& p, ProgressReader& r);
+  // s.k() raised to the newest progress of the session's plants.
+  std::int64_t k_of(const Participant& p, const msg::Session& s) const;
 
-// The partition pattern of every session (Fast DDS matches partitions as fnmatch patterns).
-inline constexpr const char* kEverySession = "doblab.*";
+ private:
+  std::map<std::pair<std::uint64_t, GuidPrefix>, std::int64_t> newest_;
+};
+
+// The live sessions announced on the domain, read for up to `wait` (several plants: several).
+// with_progress: each Session's k is the newest doblab/progress of its plant (ProgressBook),
+// read in every session's partition; otherwise k is the announced one.
+std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait, bool with_progress = false);
 
 // Waits (bounded) for the session `run_id` and checks it runs `ours`; throws SessionError.
 msg::Session join_session(Participant& p, const SessionIdentity& ours, std::chrono::milliseconds timeout,

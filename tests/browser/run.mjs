@@ -265,7 +265,13 @@ async function liveTest(pw) {
     // doblab/session), and picking it opens that page.
     await page.waitForFunction((u) => (window.__doblab.sessions || []).some((x) => !x.watched && x.dashboard === u),
                                otherUrl, { timeout: 30000 }).catch(() => {});
+    // The watched session's k is its plant's progress (doblab/progress), not the announced 0.
+    await page.waitForFunction(() => (window.__doblab.sessions || []).some((x) => x.watched && x.k > 0),
+                               null, { timeout: 15000 }).catch(() => {});
     const sessions = await page.evaluate(() => window.__doblab.sessions);
+    const watched = sessions.find((x) => x.watched) || {};
+    check(watched.k > 0 && watched.k <= watched.samples, "session picker shows the running session's progress k",
+          JSON.stringify(watched));
     check(sessions.length >= 2 && sessions.filter((x) => x.watched).length === 1 &&
           sessions.some((x) => !x.watched && x.dashboard === otherUrl && x.run_id === "00000000000000b2"),
           "session picker lists both sessions on the domain, the other with its page", JSON.stringify(sessions));
