@@ -133,17 +133,24 @@ DataReaderQos event_reader_qos(const Scenario&) {
   return q;
 }
 
-// Session: the latest announcement of each plant, for late joiners too.
-DataWriterQos session_writer_qos() {
+namespace {
+// The latest sample only (keep-last 1), XCDR1 for other vendors, no data sharing.
+DataWriterQos latest_only_writer_qos(ReliabilityQosPolicyKind reliability, DurabilityQosPolicyKind durability) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
-  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.reliability().kind = reliability;
+  q.durability().kind = durability;
   q.history().kind = KEEP_LAST_HISTORY_QOS;
   q.history().depth = 1;
   q.data_sharing().off();
   q.representation().m_value.clear();
   q.representation().m_value.push_back(XCDR_DATA_REPRESENTATION);
   return q;
+}
+}  // namespace
+
+// Session: the latest announcement of each plant, for late joiners too.
+DataWriterQos session_writer_qos() {
+  return latest_only_writer_qos(RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS);
 }
 
 DataReaderQos session_reader_qos() {
@@ -157,15 +164,7 @@ DataReaderQos session_reader_qos() {
 }
 
 DataWriterQos progress_writer_qos() {
-  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
-  q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = VOLATILE_DURABILITY_QOS;
-  q.history().kind = KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
-  q.data_sharing().off();
-  q.representation().m_value.clear();
-  q.representation().m_value.push_back(XCDR_DATA_REPRESENTATION);
-  return q;
+  return latest_only_writer_qos(BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS);
 }
 
 DataReaderQos progress_reader_qos(int depth) {
