@@ -7,7 +7,8 @@
 #   3. builds the libFuzzer targets of tests/fuzz and runs each from its committed seed corpus
 #      for FUZZ_SECONDS (default 20) seconds.
 # Any sanitizer report, test failure or fuzzer finding exits non-zero. Installs clang and
-# libFuzzer with apt when they are missing. Runs in about 6–8 minutes on 2 cores from scratch.
+# libFuzzer with apt when they are missing. From scratch on 2 cores about 15 minutes (measured
+# 2026-12-20: build 600 s, unit tests 231 s in two shards, fuzzers 64 s).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
