@@ -55,8 +55,9 @@ class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>,
     std::cerr << "doblab-plant: session " << runtime::run_id_text(id_.run_id) << " (" << s_.name << ", digest "
               << id_.digest << ")\n";
     if (!match()) return 3;
-    // Progress leaves from the announcer's thread: realtime every 2 ms (the launcher times
-    // realtime faults from it), lockstep every 20 ms (each announcement carries the scenario).
+    // Progress (doblab/progress) leaves from the announcer's thread: realtime every 2 ms (the
+    // launcher times realtime faults from it), lockstep every 20 ms (process faults hold the
+    // plant at their sample, so nothing is timed from it).
     announcer_->start_progress(std::chrono::milliseconds(s_.mode == TimingMode::realtime ? 2 : 20));
     event("mode", 0, json{{"mode", to_string(s_.mode)}, {"samples", s_.samples()},
                           {"run_id", runtime::run_id_text(id_.run_id)}}.dump());

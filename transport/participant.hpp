@@ -71,7 +71,7 @@ inline constexpr const char* kProgressTopic = "doblab/progress";
 
 std::string default_profile_path();
 
-using GuidPrefix = std::array<unsigned char, 12>;
+using GuidPrefix = runtime::WriterId;  // a participant's DDS GUID prefix
 GuidPrefix writer_prefix(const eprosima::fastdds::dds::SampleInfo& info);
 GuidPrefix handle_prefix(const eprosima::fastdds::dds::InstanceHandle_t& h);
 
