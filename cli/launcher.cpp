@@ -146,6 +146,14 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     shm.observe(pids);
     t_observed = std::chrono::steady_clock::now();
   };
+  auto clean_shm_of = [&](const std::string& name, pid_t pid) {
+    const std::vector<std::string> removed = shm.clean(pid);
+    if (removed.empty()) return;
+    std::cout << "doblab run: removed " << removed.size() << " shared-memory files left by doblab-" << name
+              << " (pid " << pid << "):";
+    for (const auto& f : removed) std::cout << " " << f;
+    std::cout << "\n";
+  };
   // The process faults of the timeline (DESIGN.md §8): executed here for the nodes started
   // here, in lockstep when the plant holds for them, in realtime when its progress reaches them.
   const std::vector<ProcessStep> steps = s.faults.process_steps();
@@ -187,6 +195,7 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
         if (ok) {
           c->running = false;
           c->outcome.status = status;
+          clean_shm_of(c->outcome.name, pid);  // now: a restart replaces c->outcome.pid
         }
         break;
       case ProcessAction::stop:
@@ -352,14 +361,7 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     std::this_thread::sleep_for(std::chrono::microseconds(pending ? 300 : 5000));
   }
   link.poll();
-  for (const auto& c : children) {
-    const std::vector<std::string> removed = shm.clean(c.outcome.pid);
-    if (removed.empty()) continue;
-    std::cout << "doblab run: removed " << removed.size() << " shared-memory files left by doblab-" << c.outcome.name
-              << " (pid " << c.outcome.pid << "):";
-    for (const auto& f : removed) std::cout << " " << f;
-    std::cout << "\n";
-  }
+  for (const auto& c : children) clean_shm_of(c.outcome.name, c.outcome.pid);
   for (const auto& c : children) result.nodes.push_back(c.outcome);
   result.plant_end = link.plant_end();
   result.controller_end = link.controller_end();

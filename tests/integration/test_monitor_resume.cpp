@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli/shm_cleanup.hpp"
 #include "tests/integration/run_support.hpp"
 
 extern char** environ;
@@ -61,9 +62,13 @@ class Node {
     }
     return done_ ? code_ : -1;
   }
+  // SIGKILL, then its Fast DDS segment, which a killed process cannot remove (noted before).
   void kill_now() {
+    cli::ShmOwnership shm;
+    shm.observe({pid_});
     ::kill(pid_, SIGKILL);
     wait(std::chrono::seconds(10));
+    if (done_) shm.clean(pid_);
   }
 
  private:
