@@ -5,6 +5,15 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Unity build: each target's sources compiled in batches of 8 per translation unit. Parsing the
+# headers (gtest, Eigen, Fast DDS, yaml-cpp, httplib: 1.5-3 s each per translation unit) is most of
+# a full build's time. File-local names must therefore be unique across a target's files (an
+# anonymous namespace is one per batch). -DDOBLAB_UNITY_BUILD=OFF for quick one-file rebuilds.
+option(DOBLAB_UNITY_BUILD "Compile each target's sources in batches of 8" ON)
+if(DOBLAB_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()

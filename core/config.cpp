@@ -45,7 +45,7 @@ const Options<LatePolicy> kLate{{"apply_late", LatePolicy::apply_late}, {"hold_p
 // The ranges (README "Configuration reference"): every accepted value keeps the simulation
 // bounded in time and memory. Dimensionless products with T_s are what the discrete loop sees.
 constexpr double kPhysMin = 1e-9, kPhysMax = 1e6;  // inertias, torque constants, v_s
-constexpr double kBig = 1e9;                        // torques, currents, positions, velocities
+constexpr double kPhysicalBound = 1e9;  // torques, currents, positions, velocities
 constexpr double kTimeMax = 1e6;                    // s (the longest duration)
 constexpr double kFreqMax = 1e7;                    // Hz
 constexpr double kMaxFrictionStiffness = 10.0;      // F_c·T_s/(J_m·v_s)
@@ -64,7 +64,7 @@ constexpr std::size_t kMaxMultisineTones = 500;
 void read_multisine(MapReader m, double ts, MultisineLoad& ms) {
   ms = MultisineLoad{};
   ms.sample_time = ts;
-  ms.amplitude = m.number("amplitude", 0.0, 0.0, kBig);
+  ms.amplitude = m.number("amplitude", 0.0, 0.0, kPhysicalBound);
   ms.start = m.number("start", 0.0, 0.0, kTimeMax);
   ms.schroeder = m.choice("phases", std::optional(true), Options<bool>{{"schroeder", true}, {"zero", false}});
   const bool active = ms.amplitude != 0.0;
@@ -119,11 +119,11 @@ void read_multisine(MapReader m, double ts, MultisineLoad& ms) {
 void read_plant(MapReader m, double ts, PlantParams& p) {
   p.inertia = m.number("inertia", std::nullopt, kPhysMin, kPhysMax);
   p.torque_constant = m.number("torque_constant", std::nullopt, kPhysMin, kPhysMax);
-  p.current_limit = m.optional_number("current_limit", 0.0, kBig, true, false);
+  p.current_limit = m.optional_number("current_limit", 0.0, kPhysicalBound, true, false);
   {
     MapReader init = m.child("initial");
-    p.initial_position = init.number("position", 0.0, -kBig, kBig);
-    p.initial_velocity = init.number("velocity", 0.0, -kBig, kBig);
+    p.initial_position = init.number("position", 0.0, -kPhysicalBound, kPhysicalBound);
+    p.initial_velocity = init.number("velocity", 0.0, -kPhysicalBound, kPhysicalBound);
     init.finish();
   }
   // substeps first: the RK4 bounds below depend on it.
@@ -146,13 +146,13 @@ void read_plant(MapReader m, double ts, PlantParams& p) {
         MapReader s(list[i], item, m.source());
         LoadStep step;
         step.time = s.number("time", std::nullopt, 0.0, kTimeMax);
-        step.torque = s.number("torque", std::nullopt, -kBig, kBig);
+        step.torque = s.number("torque", std::nullopt, -kPhysicalBound, kPhysicalBound);
         s.finish();
         p.disturbance.load_steps.push_back(step);
       }
     }
     MapReader sine = d.child("sine");
-    p.disturbance.sine.amplitude = sine.number("amplitude", 0.0, -kBig, kBig);
+    p.disturbance.sine.amplitude = sine.number("amplitude", 0.0, -kPhysicalBound, kPhysicalBound);
     p.disturbance.sine.frequency = sine.number("frequency", 0.0, 0.0, kFreqMax);
     sine.finish();
     read_multisine(d.child("multisine"), ts, p.disturbance.multisine);
@@ -185,7 +185,7 @@ void read_plant(MapReader m, double ts, PlantParams& p) {
       p.sensor.velocity_bandwidth = s.optional_number("velocity_bandwidth", 0.0, kMaxGainProduct / ts, true, false,
                                                       "velocity_bandwidth*sample_time <= 1e6");
     }
-    p.sensor.velocity_noise_std = s.number("velocity_noise_std", 0.0, 0.0, kBig);
+    p.sensor.velocity_noise_std = s.number("velocity_noise_std", 0.0, 0.0, kPhysicalBound);
     p.sensor.encoder_counts = s.optional_integer("encoder_counts", 1, std::int64_t{1} << 40);
     p.sensor.seed = static_cast<std::uint64_t>(s.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
     {
@@ -203,7 +203,7 @@ void read_plant(MapReader m, double ts, PlantParams& p) {
 
 void read_reference(MapReader r, ReferenceParams& ref) {
   ref.type = r.choice("type", std::optional(ReferenceType::step), kReferences);
-  ref.amplitude = r.number("amplitude", 1.0, -kBig, kBig);
+  ref.amplitude = r.number("amplitude", 1.0, -kPhysicalBound, kPhysicalBound);
   switch (ref.type) {
     case ReferenceType::step:
       ref.time = r.number("time", 0.0, 0.0, kTimeMax);
@@ -308,7 +308,7 @@ void read_network(MapReader m, const std::string& config_dir, NetworkParams& n) 
     n.loss.state = l.number("state", 0.0, 0.0, 1.0, false, true);
     n.loss.command = l.number("command", 0.0, 0.0, 1.0, false, true);
     n.loss.model = l.choice("model", std::optional(LossModel::bernoulli), kLoss);
-    n.loss.burst_length = l.number("burst_length", 4.0, 1.0, kBig);
+    n.loss.burst_length = l.number("burst_length", 4.0, 1.0, kPhysicalBound);
     n.loss.seed = static_cast<std::uint64_t>(l.integer("seed", 7, 0, std::numeric_limits<std::int64_t>::max()));
     l.finish();
   }

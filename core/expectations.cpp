@@ -35,13 +35,13 @@ json bounds_json(const Bounds& b) {
   return j;
 }
 
-constexpr double kBig = 1e12;
+constexpr double kMetricBound = 1e12;
 constexpr std::int64_t kMaxCount = 1'000'000'000;
 
 std::int64_t sample_of(double t, double ts) { return static_cast<std::int64_t>(std::llround(t / ts)); }
 
 // {min, max}, at least one, min ≤ max.
-Bounds read_bounds(MapReader b, double lo = -kBig, double hi = kBig) {
+Bounds read_bounds(MapReader b, double lo = -kMetricBound, double hi = kMetricBound) {
   Bounds out;
   out.min = b.optional_number("min", lo, hi, false, false);
   out.max = b.optional_number("max", lo, hi, false, false);
@@ -111,8 +111,8 @@ WindowExpectation read_window(MapReader m, const Scenario& s) {
   w.stat = m.choice<std::string>("stat", std::nullopt, options_of(kStats));
   w.from = m.number("from", 0.0, 0.0, s.duration);
   w.to = m.optional_number("to", 0.0, s.duration, false, false, "null = the end of the run");
-  w.bounds.min = m.optional_number("min", -kBig, kBig, false, false);
-  w.bounds.max = m.optional_number("max", -kBig, kBig, false, false);
+  w.bounds.min = m.optional_number("min", -kMetricBound, kMetricBound, false, false);
+  w.bounds.max = m.optional_number("max", -kMetricBound, kMetricBound, false, false);
   m.finish();
   if (!w.bounds.min && !w.bounds.max) m.missing("max", "a bound: min, max or both");
   if (w.bounds.min && w.bounds.max && *w.bounds.min > *w.bounds.max) {
@@ -132,7 +132,7 @@ void read_predicted(MapReader m, const Scenario& s, PredictedExpectation& p) {
   p.segments = m.optional_integer("segments", 1, 100000);
   if (m.has_non_null("max_x")) p.max_x = read_bounds(m.child("max_x"), 0.0, 1e6);
   if (m.has_non_null("min_x")) p.min_x = read_bounds(m.child("min_x"), 0.0, 1e6);
-  if (m.has_non_null("max_pole_modulus")) p.max_pole_modulus = read_bounds(m.child("max_pole_modulus"), 0.0, kBig);
+  if (m.has_non_null("max_pole_modulus")) p.max_pole_modulus = read_bounds(m.child("max_pole_modulus"), 0.0, kMetricBound);
   m.finish();
   if (p.empty()) {
     m.fail_at(m.path(), m.node(), "expected at least one of stable, unstable_from, segments, max_x, min_x, max_pole_modulus",
@@ -170,7 +170,7 @@ void read_expectations(MapReader& top, Scenario& s) {
     MapReader m = e.child("max_abs_error_after");
     WindowExpectation w;
     w.from = m.number("t", std::nullopt, 0.0, s.duration);
-    w.bounds.max = m.number("max", std::nullopt, 0.0, kBig);
+    w.bounds.max = m.number("max", std::nullopt, 0.0, kMetricBound);
     m.finish();
     check_window(m, w, s, "t", "t");
     x.windows.push_back(w);
@@ -181,7 +181,7 @@ void read_expectations(MapReader& top, Scenario& s) {
     w.signal = "current";
     w.from = m.number("from", std::nullopt, 0.0, s.duration);
     w.to = m.number("to", std::nullopt, 0.0, s.duration);
-    w.bounds.max = m.number("max", std::nullopt, 0.0, kBig);
+    w.bounds.max = m.number("max", std::nullopt, 0.0, kMetricBound);
     m.finish();
     check_window(m, w, s, "from", "to");
     x.windows.push_back(w);

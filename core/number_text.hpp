@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -88,6 +89,16 @@ inline std::optional<std::int64_t> parse_integer_text(std::string_view text) {
   const auto res = std::from_chars(text.data() + from, text.data() + text.size(), v);
   if (res.ec != std::errc() || res.ptr != text.data() + text.size()) return std::nullopt;
   return v;
+}
+
+// The inverse for reports: v with `precision` significant digits, as printf's %g writes it
+// (std::ostream's default); a non-finite v is "inf", "-inf" or "nan" (no "-nan").
+inline std::string write_number_text(double v, int precision = 6) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[40];
+  const int n = std::snprintf(buf, sizeof buf, "%.*g", precision < 1 ? 1 : (precision > 17 ? 17 : precision), v);
+  return std::string(buf, static_cast<std::size_t>(n));
 }
 
 }  // namespace doblab

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/analysis/closed_forms.hpp"
+#include "core/number_text.hpp"
 
 namespace doblab::analysis {
 
@@ -39,12 +40,7 @@ json poles_json(const std::vector<Pole>& poles) {
   return a;
 }
 
-std::string fmt(double v, int precision = 6) {
-  if (!std::isfinite(v)) return v > 0 ? "inf" : (v < 0 ? "-inf" : "nan");
-  std::ostringstream o;
-  o << std::setprecision(precision) << v;
-  return o.str();
-}
+std::string fmt(double v, int precision = 6) { return write_number_text(v, precision); }
 
 std::string fmt(const std::optional<double>& v, const char* none = "none") { return v ? fmt(*v) : none; }
 

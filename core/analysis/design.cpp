@@ -8,6 +8,7 @@
 
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/closed_forms.hpp"
+#include "core/number_text.hpp"
 
 namespace doblab::analysis {
 
@@ -26,12 +27,6 @@ LoopParams loop_for(const DesignRequest& r, double g, double alpha) {
 
 double x_max_of(const DesignRequest& r) {
   return std::min(closed_form::eq13_x_max(r.gamma_s), closed_form::eq14_x_max(r.gamma_t));
-}
-
-std::string fmt(double v) {
-  std::ostringstream o;
-  o << std::setprecision(6) << v;
-  return o.str();
 }
 
 }  // namespace
@@ -212,8 +207,8 @@ DesignResult design(const DesignRequest& r) {
   const double disc = r.kd * r.kd - 4.0 * r.kp;
   const double outer_bw = disc > 0 ? 0.5 * (r.kd + std::sqrt(disc)) : std::sqrt(r.kp);
   if (d.g_design < outer_bw) {
-    d.warnings.push_back("g_DOb = " + fmt(d.g_design) + " rad/s is below the outer (PD) loop's bandwidth ≈ " +
-                         fmt(outer_bw) + " rad/s: the DOb cannot reject disturbances in the loop's band — narrow the "
+    d.warnings.push_back("g_DOb = " + write_number_text(d.g_design) + " rad/s is below the outer (PD) loop's bandwidth ≈ " +
+                         write_number_text(outer_bw) + " rad/s: the DOb cannot reject disturbances in the loop's band — narrow the "
                          "inertia range, lower K_P/K_D or shorten the delay");
   }
   if (d.worst_s_peak > 1.0 / r.gamma_s * (1 + 1e-9) || d.worst_t_peak > 1.0 / r.gamma_t * (1 + 1e-9)) {
@@ -286,49 +281,49 @@ nlohmann::json to_json(const DesignResult& d) {
 std::string human_report(const DesignResult& d) {
   const auto& r = d.request;
   std::ostringstream o;
-  o << "doblab design: T_s = " << fmt(r.sample_time) << " s, J_m ∈ [" << fmt(r.inertia_lo) << ", "
-    << fmt(r.inertia_hi) << "], K_τ = K_τn = " << fmt(r.torque_constant) << ", K_P = " << fmt(r.kp)
-    << ", K_D = " << fmt(r.kd) << ", loop delay " << fmt(r.delay_samples) << " samples\n";
+  o << "doblab design: T_s = " << write_number_text(r.sample_time) << " s, J_m ∈ [" << write_number_text(r.inertia_lo) << ", "
+    << write_number_text(r.inertia_hi) << "], K_τ = K_τn = " << write_number_text(r.torque_constant) << ", K_P = " << write_number_text(r.kp)
+    << ", K_D = " << write_number_text(r.kd) << ", loop delay " << write_number_text(r.delay_samples) << " samples\n";
   if (r.numerical_inner) {
-    o << "  Eq. 13/14 with Γ_S = " << fmt(r.gamma_s) << ", Γ_T = " << fmt(r.gamma_t)
+    o << "  Eq. 13/14 with Γ_S = " << write_number_text(r.gamma_s) << ", Γ_T = " << write_number_text(r.gamma_t)
       << ": this loop's numerical ‖S_i‖∞, ‖T_i‖∞ (delay included) for the largest α = J_mn/J_lo"
-      << " (the no-delay closed form would allow x ≤ " << fmt(d.x_max) << ")\n";
+      << " (the no-delay closed form would allow x ≤ " << write_number_text(d.x_max) << ")\n";
   } else {
-    o << "  Eq. 13/14 with Γ_S = " << fmt(r.gamma_s) << ", Γ_T = " << fmt(r.gamma_t) << ": x = α·g·T_s ≤ "
-      << fmt(d.x_max) << " for the largest α = J_mn/J_lo (closed form)\n";
+    o << "  Eq. 13/14 with Γ_S = " << write_number_text(r.gamma_s) << ", Γ_T = " << write_number_text(r.gamma_t) << ": x = α·g·T_s ≤ "
+      << write_number_text(d.x_max) << " for the largest α = J_mn/J_lo (closed form)\n";
   }
   if (!d.feasible) {
-    o << "  INFEASIBLE: no g_DOb ≤ " << fmt(r.max_bandwidth.value_or(1.0 / r.sample_time))
+    o << "  INFEASIBLE: no g_DOb ≤ " << write_number_text(r.max_bandwidth.value_or(1.0 / r.sample_time))
       << " rad/s keeps the outer loop stable over the whole inertia range under Eq. 13/14\n"
       << "  (narrow the inertia range, change K_P/K_D, or relax Γ_S/Γ_T)\n";
     return o.str();
   }
-  o << "  largest g_DOb = " << fmt(d.g_max) << " rad/s"
+  o << "  largest g_DOb = " << write_number_text(d.g_max) << " rad/s"
     << (d.limited_by_cap ? " (limited by the bandwidth cap, --max-bandwidth, default 1/T_s)" : " (where the admissible J_mn range closes)") << "\n";
   if (d.range_at_g_max) {
-    o << "    admissible J_mn there: [" << fmt(d.range_at_g_max->lo) << ", " << fmt(d.range_at_g_max->hi) << "]\n";
+    o << "    admissible J_mn there: [" << write_number_text(d.range_at_g_max->lo) << ", " << write_number_text(d.range_at_g_max->hi) << "]\n";
   }
   if (d.range_at_design) {
-    o << "  design g_DOb = " << fmt(d.g_design) << " rad/s (" << fmt(r.bandwidth_margin) << "·max)\n";
-    o << "    admissible J_mn: [" << fmt(d.range_at_design->lo) << ", " << fmt(d.range_at_design->hi)
-      << "] (ratio " << fmt(d.range_ratio) << ")\n";
-    o << "    recommended J_mn = " << fmt(d.nominal_inertia)
+    o << "  design g_DOb = " << write_number_text(d.g_design) << " rad/s (" << write_number_text(r.bandwidth_margin) << "·max)\n";
+    o << "    admissible J_mn: [" << write_number_text(d.range_at_design->lo) << ", " << write_number_text(d.range_at_design->hi)
+      << "] (ratio " << write_number_text(d.range_ratio) << ")\n";
+    o << "    recommended J_mn = " << write_number_text(d.nominal_inertia)
       << (r.minimise_worst_sensitivity ? " (smallest worst-case ‖S_o‖∞ over the inertia range)" : " (geometric mean)")
       << "\n";
     o << "  inner constraint: "
       << (r.numerical_inner ? "numerical Eq. 13/14 of this loop (delay included)" : "closed-form Eq. 13/14 x ≤ x_max");
-    if (d.x_max_loop) o << "; this loop's limit at the design g: x ≤ " << fmt(*d.x_max_loop);
+    if (d.x_max_loop) o << "; this loop's limit at the design g: x ≤ " << write_number_text(*d.x_max_loop);
     o << "\n";
-    o << "  margin left over J_m ∈ [" << fmt(r.inertia_lo) << ", " << fmt(r.inertia_hi) << "]:\n";
-    o << "    worst max |pole| = " << fmt(d.worst_max_pole_modulus) << " (< 1)\n";
-    o << "    worst x = " << fmt(d.worst_x) << " (≤ " << fmt(d.x_max) << ")\n";
-    o << "    worst ‖S_i‖∞ = " << fmt(d.worst_s_peak) << " (≤ " << fmt(1.0 / r.gamma_s) << "), worst ‖T_i‖∞ = "
-      << fmt(d.worst_t_peak) << " (≤ " << fmt(1.0 / r.gamma_t) << ")\n";
-    o << "    outer loop: worst ‖S_o‖∞ = " << fmt(d.worst_so_peak) << ", smallest gain margin "
-      << (d.worst_gain_margin ? fmt(*d.worst_gain_margin) : std::string("∞")) << ", phase margin "
-      << (d.worst_phase_margin_deg ? fmt(*d.worst_phase_margin_deg) + "°" : std::string("n/a"))
+    o << "  margin left over J_m ∈ [" << write_number_text(r.inertia_lo) << ", " << write_number_text(r.inertia_hi) << "]:\n";
+    o << "    worst max |pole| = " << write_number_text(d.worst_max_pole_modulus) << " (< 1)\n";
+    o << "    worst x = " << write_number_text(d.worst_x) << " (≤ " << write_number_text(d.x_max) << ")\n";
+    o << "    worst ‖S_i‖∞ = " << write_number_text(d.worst_s_peak) << " (≤ " << write_number_text(1.0 / r.gamma_s) << "), worst ‖T_i‖∞ = "
+      << write_number_text(d.worst_t_peak) << " (≤ " << write_number_text(1.0 / r.gamma_t) << ")\n";
+    o << "    outer loop: worst ‖S_o‖∞ = " << write_number_text(d.worst_so_peak) << ", smallest gain margin "
+      << (d.worst_gain_margin ? write_number_text(*d.worst_gain_margin) : std::string("∞")) << ", phase margin "
+      << (d.worst_phase_margin_deg ? write_number_text(*d.worst_phase_margin_deg) + "°" : std::string("n/a"))
       << " (position break), delay margin "
-      << (d.worst_delay_margin_samples ? fmt(*d.worst_delay_margin_samples) : std::string("∞"))
+      << (d.worst_delay_margin_samples ? write_number_text(*d.worst_delay_margin_samples) : std::string("∞"))
       << " samples (plant-input break)\n";
     for (const auto& w : d.warnings) o << "  WARNING: " << w << "\n";
     o << "  scenario snippet (K_tau_n = K_tau):\n";

@@ -11,7 +11,6 @@
 namespace doblab::analysis {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 using Complex = std::complex<double>;
 
 double golden_max(const std::function<double(double)>& f, double lo, double hi, double& arg) {
@@ -92,16 +91,16 @@ std::vector<double> frequency_grid(double theta_min, int log_points, int linear_
   std::vector<double> g;
   g.reserve(static_cast<std::size_t>(log_points + linear_points + 1));
   const double l0 = std::log(theta_min);
-  const double l1 = std::log(kPi);
+  const double l1 = std::log(std::numbers::pi);
   for (int i = 0; i < log_points; ++i) g.push_back(std::exp(l0 + (l1 - l0) * i / (log_points - 1)));
   for (int i = 1; i <= linear_points; ++i) {
-    const double t = kPi * i / linear_points;
+    const double t = std::numbers::pi * i / linear_points;
     if (t > theta_min) g.push_back(t);
   }
-  g.push_back(kPi);
+  g.push_back(std::numbers::pi);
   std::sort(g.begin(), g.end());
   g.erase(std::unique(g.begin(), g.end(), [](double a, double b) { return std::abs(a - b) < 1e-15 * b; }), g.end());
-  g.back() = kPi;
+  g.back() = std::numbers::pi;
   return g;
 }
 
@@ -179,12 +178,12 @@ Margins loop_margins(const Response& loop, const std::vector<double>& grid) {
     const double b = std::abs(l[i + 1]) - 1.0;
     if ((a < 0) == (b < 0)) continue;
     const double t = bisect_root([&](double th) { return std::abs(loop(th)) - 1.0; }, grid[i], grid[i + 1]);
-    const double pm = wrap_degrees(180.0 + std::arg(loop(t)) * 180.0 / kPi);
+    const double pm = wrap_degrees(180.0 + std::arg(loop(t)) * 180.0 / std::numbers::pi);
     if (!m.phase_margin_deg || pm < *m.phase_margin_deg) {
       m.phase_margin_deg = pm;
       m.phase_margin_theta = t;
     }
-    const double dm = pm > 0 ? pm * kPi / 180.0 / t : 0.0;
+    const double dm = pm > 0 ? pm * std::numbers::pi / 180.0 / t : 0.0;
     if (!m.delay_margin_samples || dm < *m.delay_margin_samples) m.delay_margin_samples = dm;
   }
   return m;
@@ -205,10 +204,10 @@ double bode_integral(const Response& loop) {
     return s * h;
   };
   double sum = 0.0;
-  const double split = kPi / 64.0;
+  const double split = std::numbers::pi / 64.0;
   const int uniform = 256;
   for (int i = 0; i < uniform; ++i) {
-    sum += gauss(split + (kPi - split) * i / uniform, split + (kPi - split) * (i + 1) / uniform);
+    sum += gauss(split + (std::numbers::pi - split) * i / uniform, split + (std::numbers::pi - split) * (i + 1) / uniform);
   }
   double hi = split;
   for (int k = 0; k < 50; ++k) {

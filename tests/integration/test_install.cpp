@@ -30,7 +30,10 @@ bool inside(const fs::path& p, const fs::path& dir) {
   return a == b || a.rfind(b + "/", 0) == 0;
 }
 
-// One installation shared by the tests of this file.
+}  // namespace
+
+// One installation shared by the tests of this file (not in the anonymous namespace: a unity
+// build would warn of TEST_F bases of internal linkage, -Wsubobject-linkage).
 class Install : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -49,7 +52,6 @@ class Install : public ::testing::Test {
   static inline CommandResult install_;
 };
 
-}  // namespace
 
 TEST_F(Install, PrefixHoldsTheProgramsTheScenariosTheProfilesTheIdlAndThePlotScript) {
   for (const char* p : kPrograms) {

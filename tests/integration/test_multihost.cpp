@@ -10,7 +10,7 @@
 #include <sstream>
 #include <thread>
 
-#include "tests/unit/test_support.hpp"
+#include "tests/integration/run_support.hpp"
 
 using namespace doblab::test;
 
@@ -66,7 +66,6 @@ void write_host_profile(const std::string& self, const std::string& peer, bool u
   ASSERT_EQ(r.exit_code, 0) << r.output;
 }
 
-std::string bin(const std::string& name) { return std::string(DOBLAB_BIN_DIR) + "/" + name; }
 
 }  // namespace
 

@@ -14,7 +14,7 @@ doblab::test::CommandResult run(const std::string& args) {
   return doblab::test::run_command(doblab::test::doblab_bin() + " " + args);
 }
 
-const std::string kFig5 = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig5.yaml";
+using doblab::test::kFig5;
 
 }  // namespace
 

@@ -72,7 +72,7 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-const std::string kFig5 = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig5.yaml";
+using doblab::test::kFig5;
 
 }  // namespace
 

@@ -26,7 +26,7 @@ namespace {
 // `doblab ARGS` (fixed arguments only, no user text: a shell line is fine here).
 test::CommandResult doblab_cli(const std::string& args) { return test::run_command(test::doblab_bin() + " " + args); }
 
-const std::string kFig5 = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig5.yaml";
+using doblab::test::kFig5;
 
 }  // namespace
 

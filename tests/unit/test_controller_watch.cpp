@@ -12,7 +12,7 @@ using namespace doblab;
 using namespace doblab::runtime;
 
 namespace {
-struct Rig {
+struct WatchRig {
   Scenario s = test::paper_scenario("fig6_regulation.yaml");
   test::FakeClock clock;
   test::Recorder<StateMsg> states;
@@ -28,7 +28,7 @@ struct Rig {
 }  // namespace
 
 TEST(ControllerWatch, AnnouncesEachPresenceChangeOnce) {
-  Rig r;
+  WatchRig r;
   bool alive = true;
   r.peers.alive = [&] { return alive; };
   EXPECT_TRUE(r.watch.alive());
@@ -47,7 +47,7 @@ TEST(ControllerWatch, AnnouncesEachPresenceChangeOnce) {
 }
 
 TEST(ControllerWatch, ATakeoverNeedsTenCommandsInARowFromTheFormerController) {
-  Rig r;
+  WatchRig r;
   for (int i = 0; i < 9; ++i) r.watch.applied_from(test::kMember);
   r.watch.applied_from(test::kOther);  // after 9: still settling
   EXPECT_EQ(r.events.count("takeover"), 0);

@@ -12,20 +12,20 @@ using namespace doblab;
 namespace {
 
 // 1000 samples of 1 ms; `faults:` starts at line 6, its first entry is line 7.
-const std::string kBase =
+const std::string kFaultBase =
     "name: t\n"
     "duration: 1.0\n"
     "sample_time: 1.0e-3\n"
     "plant: {inertia: 0.003, torque_constant: 0.25}\n"
     "controller: {alpha: 1.0, nominal_torque_constant: 0.25, dob: {bandwidth: 750.0}, pd: {kp: 1000.0, kd: 250.0}}\n";
 
-std::string with_faults(const std::string& entries) { return kBase + "faults:\n" + entries; }
+std::string with_faults(const std::string& entries) { return kFaultBase + "faults:\n" + entries; }
 
 Scenario load(const std::string& entries, const std::vector<std::string>& overrides = {}) {
   return load_scenario_from_string(with_faults(entries), "f.yaml", overrides);
 }
 
-std::string error_of(const std::string& entries, const std::vector<std::string>& overrides = {}) {
+std::string fault_error_of(const std::string& entries, const std::vector<std::string>& overrides = {}) {
   return test::config_error_of([&] { load(entries, overrides); }, entries);
 }
 
@@ -217,9 +217,9 @@ TEST(FaultConfig, MonitorProcessFaultsAndStandbyCrash) {
 }
 
 TEST(FaultConfig, NoFaultsAndNull) {
-  EXPECT_TRUE(load_scenario_from_string(kBase, "f.yaml").faults.empty());
-  EXPECT_TRUE(load_scenario_from_string(kBase + "faults: null\n", "f.yaml").faults.empty());
-  EXPECT_TRUE(load_scenario_from_string(kBase + "faults: []\n", "f.yaml").faults.empty());
+  EXPECT_TRUE(load_scenario_from_string(kFaultBase, "f.yaml").faults.empty());
+  EXPECT_TRUE(load_scenario_from_string(kFaultBase + "faults: null\n", "f.yaml").faults.empty());
+  EXPECT_TRUE(load_scenario_from_string(kFaultBase + "faults: []\n", "f.yaml").faults.empty());
 }
 
 TEST(FaultConfig, WindowsOfOneKindOnOtherPathsOrTouchingMayCoexist) {
@@ -240,7 +240,7 @@ struct BadFault {
 
 class FaultConfigBad : public ::testing::TestWithParam<BadFault> {};
 
-TEST_P(FaultConfigBad, ExactMessage) { EXPECT_EQ(error_of(GetParam().entries), GetParam().message); }
+TEST_P(FaultConfigBad, ExactMessage) { EXPECT_EQ(fault_error_of(GetParam().entries), GetParam().message); }
 
 INSTANTIATE_TEST_SUITE_P(
     EveryKind, FaultConfigBad,
@@ -361,23 +361,23 @@ INSTANTIATE_TEST_SUITE_P(
                  "then), got '0.5'"}));
 
 TEST(FaultConfig, StandbyForbidsRestartAndFreeze) {
-  EXPECT_EQ(error_of("  - {kind: controller_crash, at: 0.3}\n  - {kind: controller_restart, at: 0.5}\n",
+  EXPECT_EQ(fault_error_of("  - {kind: controller_crash, at: 0.3}\n  - {kind: controller_restart, at: 0.5}\n",
                      {"controller.standby=true"}),
             "f.yaml:8: faults[1].kind: expected no controller_restart with controller.standby: true, got "
             "'controller_restart' (after a failover the standby owns doblab/command; a restarted primary would take "
             "it back with other memory)");
-  EXPECT_EQ(error_of("  - {kind: controller_freeze, from: 0.2, to: 0.3}\n", {"controller.standby=true"}),
+  EXPECT_EQ(fault_error_of("  - {kind: controller_freeze, from: 0.2, to: 0.3}\n", {"controller.standby=true"}),
             "f.yaml:7: faults[0].kind: expected no controller_freeze with controller.standby: true, got "
             "'controller_freeze' (a resumed primary would take ownership back with memory that differs from the "
             "standby's)");
 }
 
 TEST(FaultConfig, NotAListAndSetOverride) {
-  EXPECT_EQ(error_of_text(kBase + "faults: {kind: delay}\n"),
+  EXPECT_EQ(error_of_text(kFaultBase + "faults: {kind: delay}\n"),
             "f.yaml:6: faults: expected a list of faults ({kind, from, to, ...} or {kind, at, ...}), got a mapping");
   // A fault written by --set is reported as the --set that wrote it.
   EXPECT_EQ(test::config_error_of(
-                [] { load_scenario_from_string(kBase, "f.yaml", {"faults=[{kind: controller_crash, at: 2.0}]"}); },
+                [] { load_scenario_from_string(kFaultBase, "f.yaml", {"faults=[{kind: controller_crash, at: 2.0}]"}); },
                 "--set faults=[{kind: controller_crash, at: 2.0}]"),
             "--set faults: faults[0].at: expected a time before the end of the "
             "run, got '2.0' (the run has 1000 samples (duration 1 s))");

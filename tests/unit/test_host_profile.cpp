@@ -104,7 +104,7 @@ TEST(HostProfile, RejectsEverythingElseNamingTheOptionAndTheText) {
     } catch (const HostProfileError& e) {
       const std::string what = e.what();
       EXPECT_EQ(what.rfind("--peer: ", 0), 0u) << what;
-      EXPECT_NE(what.find("'" + std::string(bad) + "'"), std::string::npos) << what;
+      EXPECT_NE(what.find(std::string("'") + bad + "'"), std::string::npos) << what;
     }
   }
   EXPECT_THROW(host_profile_xml({"198.51.100.2", {}, false}), HostProfileError);

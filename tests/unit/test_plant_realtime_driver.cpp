@@ -19,8 +19,8 @@ constexpr std::int64_t kTs = 100'000;  // T_s = 1e-4 s
 constexpr std::int64_t kStart = 1'000'000'000;
 
 // A fake controller answers state k (stamped d_k) with I = 0.1·(k+1), arriving reply_ns later.
-struct Rig {
-  explicit Rig(std::vector<std::string> overrides)
+struct RealtimeRig {
+  explicit RealtimeRig(std::vector<std::string> overrides)
       : s(test::paper_scenario("fig6_regulation.yaml", [&] {
           overrides.push_back("mode=realtime");
           return overrides;
@@ -54,7 +54,7 @@ struct Rig {
 }  // namespace
 
 TEST(PlantRealtimeDriver, SleepsToAbsoluteDeadlinesAndCountsOverrunsBeyondOnePeriod) {
-  Rig r({"duration=0.001"});  // 10 samples
+  RealtimeRig r({"duration=0.001"});  // 10 samples
   // Period 3 wakes 150 µs late (> T_s: an overrun), period 6 wakes 60 µs late (not one).
   r.clock.late = [&](std::int64_t d) { return d == r.deadline(3) ? 150'000 : d == r.deadline(6) ? 60'000 : 0; };
   ASSERT_EQ(r.driver.run(), 0);
@@ -72,12 +72,12 @@ TEST(PlantRealtimeDriver, SleepsToAbsoluteDeadlinesAndCountsOverrunsBeyondOnePer
 
 TEST(PlantRealtimeDriver, ACommandTakesEffectAtItsArrivalPlusTheInjectedDelay) {
   {
-    Rig r({"duration=0.001"});  // no injected delay: effective at arrival, d_k + 30 µs
+    RealtimeRig r({"duration=0.001"});  // no injected delay: effective at arrival, d_k + 30 µs
     ASSERT_EQ(r.driver.run(), 0);
     EXPECT_EQ(r.telemetry.sent[4].command_latency_ns, 30'000);
     EXPECT_EQ(r.engine.stats().deadline_misses, 0);
   }
-  Rig r({"duration=0.001", "network.command_delay.samples=2"});
+  RealtimeRig r({"duration=0.001", "network.command_delay.samples=2"});
   ASSERT_EQ(r.driver.run(), 0);
   // The answer to state k arrives at d_k + 30 µs and takes effect 2·T_s later, in interval k+2:
   // its latency (state stamp → effective) is 230 µs, and it is no deadline miss.
@@ -88,7 +88,7 @@ TEST(PlantRealtimeDriver, ACommandTakesEffectAtItsArrivalPlusTheInjectedDelay) {
 }
 
 TEST(PlantRealtimeDriver, TheTelemetryOfSampleJMinusOneLeavesAfterStateJ) {
-  Rig r({"duration=0.0005"});  // 5 samples
+  RealtimeRig r({"duration=0.0005"});  // 5 samples
   ASSERT_EQ(r.driver.run(), 0);
   const std::vector<std::string> expected{"state 0",     "state 1", "telemetry 0", "state 2", "telemetry 1",
                                           "state 3",     "telemetry 2", "state 4", "telemetry 3", "telemetry 4"};
@@ -97,7 +97,7 @@ TEST(PlantRealtimeDriver, TheTelemetryOfSampleJMinusOneLeavesAfterStateJ) {
 }
 
 TEST(PlantRealtimeDriver, CommandsFromOutsideTheSessionAreNotApplied) {
-  Rig r({"duration=0.001"});
+  RealtimeRig r({"duration=0.001"});
   r.states.then = [&](const StateMsg& st) {
     r.inbox.add({kAxis, st.k, 5.0, st.stamp_ns, 0}, st.stamp_ns + 10'000, test::kStranger);
   };

@@ -11,7 +11,7 @@
 using namespace doblab;
 
 namespace {
-constexpr double kTs = 1e-4;
+constexpr double kPlantTs = 1e-4;
 PlantParams stiff(double coulomb, double v_s) {
   PlantParams p;
   p.inertia = 0.003;
@@ -24,11 +24,11 @@ PlantParams stiff(double coulomb, double v_s) {
 // Constant drive K_τ·I below F_c: the velocity settles where K_τ·I = F_c·tanh(q̇/v_s), i.e.
 // q̇* = v_s·atanh(K_τ·I/F_c), at the stiffest accepted friction.
 TEST(PlantWorkBound, StiffestAcceptedFrictionReachesTheTanhEquilibrium) {
-  const double fc = 0.05, vs = fc * kTs / (10.0 * 0.003);  // ratio exactly 10
-  const ServoPlant plant(stiff(fc, vs), kTs);
+  const double fc = 0.05, vs = fc * kPlantTs / (10.0 * 0.003);  // ratio exactly 10
+  const ServoPlant plant(stiff(fc, vs), kPlantTs);
   PlantState s = plant.initial_state();
   const double current = 0.1;  // K_τ·I = 0.025 = F_c/2
-  for (int k = 0; k < 2000; ++k) s = plant.advance(s, k * kTs, kTs, current);
+  for (int k = 0; k < 2000; ++k) s = plant.advance(s, k * kPlantTs, kPlantTs, current);
   EXPECT_NEAR(s.qdot, vs * std::atanh(0.5), 1e-6 * vs);
 }
 
@@ -38,9 +38,9 @@ TEST(PlantWorkBound, RefusedParametersStillEndAndStayDefined) {
   int finished = 0;
   for (const auto& [fc, vs] : {std::pair{0.05, 1e-308}, std::pair{9223372036854775808.0, 0.01},
                                std::pair{1e300, 1e-300}}) {
-    const ServoPlant plant(stiff(fc, vs), kTs);
+    const ServoPlant plant(stiff(fc, vs), kPlantTs);
     PlantState s = plant.initial_state();
-    for (int k = 0; k < 20; ++k) s = plant.advance(s, k * kTs, kTs, (k % 2 ? 1.0 : -1.0) * 1e3);
+    for (int k = 0; k < 20; ++k) s = plant.advance(s, k * kPlantTs, kPlantTs, (k % 2 ? 1.0 : -1.0) * 1e3);
     ++finished;
   }
   EXPECT_EQ(finished, 3);

@@ -11,7 +11,7 @@ using namespace doblab;
 using namespace doblab::runtime;
 
 namespace {
-struct Recorder : EventSink {
+struct PlantEventRecorder : EventSink {
   std::vector<std::pair<std::string, std::int64_t>> events;
   void event(const std::string& kind, std::int64_t k, const std::string&) override { events.push_back({kind, k}); }
   int count(const std::string& kind) const {
@@ -25,7 +25,7 @@ CommandMsg command(std::int64_t k, double current) { return {kAxis, k, current, 
 
 TEST(PlantEngine, LockstepValidatesBeforeTheDuplicateShortcut) {
   const Scenario s = test::paper_scenario("fig6_regulation.yaml");
-  Recorder ev;
+  PlantEventRecorder ev;
   PlantEngine e(s, ev, s.mode == TimingMode::lockstep);
   e.begin_sample();
   ASSERT_EQ(e.awaited(), 0);
@@ -56,7 +56,7 @@ TEST(PlantEngine, LockstepValidatesBeforeTheDuplicateShortcut) {
 
 TEST(PlantEngine, LockstepWatchdogTripsWhenThePeerIsLostAndRecovers) {
   const Scenario s = test::paper_scenario("fig6_regulation.yaml");  // watchdog_samples 20
-  Recorder ev;
+  PlantEventRecorder ev;
   PlantEngine e(s, ev, s.mode == TimingMode::lockstep);
   for (int k = 0; k < 5; ++k) {
     e.begin_sample();
@@ -98,7 +98,7 @@ TEST(PlantEngine, RealtimeInjectedDelayIsDueLaterNotLate) {
     const Scenario s = test::paper_scenario(
         "fig6_regulation.yaml",
         {"mode=realtime", "sample_time=0.001", "network.command_delay.samples=2", std::string("realtime.late_policy=") + policy});
-    Recorder ev;
+    PlantEventRecorder ev;
     PlantEngine e(s, ev, s.mode == TimingMode::lockstep);
     const std::int64_t T = 1'000'000, t0 = 50'000'000;
     std::vector<PlantEngine::Arrival> pending;
@@ -126,7 +126,7 @@ TEST(PlantEngine, RealtimeLateCommandsFollowThePolicy) {
   for (const char* policy : {"apply_late", "hold_previous"}) {
     const Scenario s = test::paper_scenario("fig6_regulation.yaml", {"mode=realtime", "sample_time=0.001",
                                                                      std::string("realtime.late_policy=") + policy});
-    Recorder ev;
+    PlantEventRecorder ev;
     PlantEngine e(s, ev, s.mode == TimingMode::lockstep);
     const std::int64_t T = 1'000'000;
     std::vector<PlantEngine::Arrival> pending;

@@ -19,6 +19,7 @@
 namespace doblab::test {
 
 inline std::string paper(const std::string& name) { return std::string(DOBLAB_SOURCE_DIR) + "/config/paper/" + name; }
+inline const std::string kFig5 = paper("fig5.yaml");
 inline std::string fixture(const std::string& name) {
   return std::string(DOBLAB_SOURCE_DIR) + "/tests/unit/configs/" + name;
 }
