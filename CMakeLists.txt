@@ -54,6 +54,8 @@ add_library(doblab_core STATIC ${DOBLAB_CORE_SRC})
 target_include_directories(doblab_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(doblab_core PUBLIC Eigen3::Eigen yaml-cpp)
 target_compile_options(doblab_core PRIVATE ${DOBLAB_WARNINGS})
+# Its file-wide GCC -Wrestrict pragma (a false positive, see the file) stays in its own unit.
+set_source_files_properties(core/security_config.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # `doblab --version`: git describe at configure time (only core/version.cpp sees it).
 execute_process(COMMAND git describe --always --dirty --tags WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE DOBLAB_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

@@ -4,7 +4,9 @@
 
 // GCC 12 reports a false -Wrestrict inside std::string's operator+ once config_reader.hpp's
 // Source::where is inlined here (GCC bug 105329); nothing in this file copies overlapping memory.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wrestrict"
+#endif
 #include "core/config_reader.hpp"
 
 namespace doblab {

@@ -53,7 +53,7 @@ int DashboardServer::start() {
   // DNS rebinding guard: on a loopback address only a loopback Host is served (a page from another
   // origin that rebinds its name to 127.0.0.1 gets 403 and never reads the run).
   const bool loopback = o_.address == "127.0.0.1" || o_.address == "::1" || o_.address == "localhost";
-  s.set_pre_routing_handler([this, loopback](const httplib::Request& req, httplib::Response& res) {
+  s.set_pre_routing_handler([loopback](const httplib::Request& req, httplib::Response& res) {
     if (!loopback) return httplib::Server::HandlerResponse::Unhandled;
     std::string host = req.get_header_value("Host");  // name[:port] or [v6]:port
     if (!host.empty() && host.front() == '[') {

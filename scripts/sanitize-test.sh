@@ -7,8 +7,8 @@
 #   3. builds the libFuzzer targets of tests/fuzz and runs each from its committed seed corpus
 #      for FUZZ_SECONDS (default 20) seconds.
 # Any sanitizer report, test failure or fuzzer finding exits non-zero. Installs clang and
-# libFuzzer with apt when they are missing. From scratch on 2 cores about 15 minutes (measured
-# 2026-12-20: build 600 s, unit tests 231 s in two shards, fuzzers 64 s).
+# libFuzzer with apt when they are missing. From scratch on 2 cores about 9 minutes (measured
+# 2026-12-23, unity build: build 270 s, unit tests 216 s in two gtest shards, fuzzers 64 s).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -54,26 +54,51 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=0:halt_on_error=1:detect_stac
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 
 # ---- unit tests ----
-# In $JOBS gtest shards at once (the tests' files and directories are per process): one core
-# each instead of one core in all.
-log "unit tests under ASan + UBSan ($JOBS shards)"
-shard_pids=()
-for ((i = 0; i < JOBS; i++)); do
-  GTEST_TOTAL_SHARDS=$JOBS GTEST_SHARD_INDEX=$i timeout 900 "$BUILD/unit_tests" --gtest_brief=1 \
-    >"$BUILD/unit-shard-$i.log" 2>&1 &
-  shard_pids+=($!)
+# One process per test suite, $JOBS at a time, the longest suites first (measured under ASan on
+# 2026-12-23: AnalysisDesignConfig 89 s, AnalysisSweep 38 s, AnalysisDesign 35 s, ... of 307 s in
+# all), so that both cores stay busy to the end: gtest's own shards split by test index and
+# left one shard idle for two minutes. Every listed test must have passed (no suite lost).
+log "unit tests under ASan + UBSan ($JOBS suites at a time)"
+logs="$BUILD/unit-logs"
+rm -rf "$logs" && mkdir -p "$logs"
+listing=$("$BUILD/unit_tests" --gtest_list_tests)
+mapfile -t suites < <(sed -n 's|^\([A-Za-z0-9_/]*\)\.$|\1|p' <<<"$listing")
+listed=$(grep -c '^  ' <<<"$listing")
+first=(AnalysisDesignConfig AnalysisSweep AnalysisDesign ExpectCheck AnalysisIntervals AnalysisCli DashboardPlot)
+order=()
+for s in "${first[@]}"; do printf '%s\n' "${suites[@]}" | grep -qx "$s" && order+=("$s"); done
+for s in "${suites[@]}"; do printf '%s\n' "${first[@]}" | grep -qx "$s" || order+=("$s"); done
+run_suite() {
+  local log="$logs/${1//\//_}.log"
+  timeout 900 "$BUILD/unit_tests" --gtest_filter="$1.*" --gtest_brief=1 >"$log" 2>&1
+  echo $? >"$log.rc"
+}
+running=0
+for s in "${order[@]}"; do
+  if ((running >= JOBS)); then wait -n || true; running=$((running - 1)); fi
+  run_suite "$s" &
+  running=$((running + 1))
 done
+wait
 unit_status=0
-for ((i = 0; i < JOBS; i++)); do
-  if wait "${shard_pids[$i]}"; then
-    log "shard $i: $(grep -E '^\[  PASSED  \]' "$BUILD/unit-shard-$i.log" | tail -1)"
-  else
+passed=0
+for s in "${order[@]}"; do
+  log_file="$logs/${s//\//_}.log"
+  if [ "$(cat "$log_file.rc" 2>/dev/null)" != 0 ]; then
     unit_status=1
-    log "shard $i FAILED (log: $BUILD/unit-shard-$i.log):"
-    tail -60 "$BUILD/unit-shard-$i.log"
+    log "suite $s FAILED (log: $log_file):"
+    tail -60 "$log_file"
   fi
+  n=$(sed -n 's/^\[  PASSED  \] \([0-9]*\) tests\{0,1\}\.$/\1/p' "$log_file" | tail -1)
+  k=$(sed -n 's/^\[  SKIPPED \] \([0-9]*\) tests\{0,1\}[.,].*$/\1/p' "$log_file" | tail -1)
+  passed=$((passed + ${n:-0} + ${k:-0}))
 done
 [ "$unit_status" -eq 0 ] || exit 1
+if [ "$passed" -ne "$listed" ]; then
+  log "unit tests: $passed passed or skipped of $listed listed"
+  exit 1
+fi
+log "unit tests: all $passed of ${#order[@]} suites passed"
 
 # ---- fuzzers ----
 mkdir -p "$BUILD/fuzz"

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "core/number_text.hpp"
 
 using doblab::parse_finite_number;
@@ -44,4 +46,18 @@ TEST(NumberText, Integers) {
   EXPECT_FALSE(doblab::parse_integer_text("1.0").has_value());
   EXPECT_FALSE(doblab::parse_integer_text("1e3").has_value());
   EXPECT_FALSE(doblab::parse_integer_text("007").has_value());
+}
+
+TEST(NumberText, WritesSignificantDigitsAsPrintfG) {
+  using doblab::write_number_text;
+  EXPECT_EQ(write_number_text(1234.5678), "1234.57");
+  EXPECT_EQ(write_number_text(1234.5678, 3), "1.23e+03");
+  EXPECT_EQ(write_number_text(-0.000012345, 2), "-1.2e-05");
+  EXPECT_EQ(write_number_text(0.1, 17), "0.10000000000000001");
+  EXPECT_EQ(write_number_text(2.0), "2");
+  EXPECT_EQ(write_number_text(std::numeric_limits<double>::infinity()), "inf");
+  EXPECT_EQ(write_number_text(-std::numeric_limits<double>::infinity()), "-inf");
+  EXPECT_EQ(write_number_text(-std::numeric_limits<double>::quiet_NaN()), "nan");
+  // What it reads back is the number it wrote, to the digits asked for.
+  EXPECT_EQ(doblab::parse_finite_number(write_number_text(0.1, 17)), 0.1);
 }
