@@ -5,15 +5,31 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-# Unity build: each target's sources compiled in batches of 8 per translation unit. Parsing the
+# Unity build: each target's sources compiled in groups of about 8 per translation unit. Parsing the
 # headers (gtest, Eigen, Fast DDS, yaml-cpp, httplib: 1.5-3 s each per translation unit) is most of
-# a full build's time. File-local names must therefore be unique across a target's files (an
-# anonymous namespace is one per batch). -DDOBLAB_UNITY_BUILD=OFF for quick one-file rebuilds.
-option(DOBLAB_UNITY_BUILD "Compile each target's sources in batches of 8" ON)
-if(DOBLAB_UNITY_BUILD)
-  set(CMAKE_UNITY_BUILD ON)
-  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
-endif()
+# a full build's time. A source's group is a hash of its file name, so adding a file changes one
+# group only. File-local names must be unique within a group (one anonymous namespace per group).
+# -DDOBLAB_UNITY_BUILD=OFF for quick one-file rebuilds.
+option(DOBLAB_UNITY_BUILD "Compile each target's sources in groups of about 8" ON)
+# doblab_unity_groups(TARGET GROUPS): a fixed number of groups per target, so that the groups stay.
+function(doblab_unity_groups target groups)
+  if(NOT DOBLAB_UNITY_BUILD)
+    return()
+  endif()
+  get_target_property(sources ${target} SOURCES)
+  foreach(src IN LISTS sources)
+    get_source_file_property(skip ${src} TARGET_DIRECTORY ${target} SKIP_UNITY_BUILD_INCLUSION)
+    if(skip)
+      continue()
+    endif()
+    get_filename_component(name ${src} NAME)
+    string(MD5 h ${name})
+    string(SUBSTRING ${h} 0 6 h)
+    math(EXPR g "0x${h} % ${groups}")
+    set_property(SOURCE ${src} TARGET_DIRECTORY ${target} PROPERTY UNITY_GROUP ${target}_${g})
+  endforeach()
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+endfunction()
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -307,4 +323,16 @@ else()
 endif()
 if(TARGET doblab-monitor)
   target_link_libraries(doblab-monitor PRIVATE doblab_dashboard)  # --http: the live page
+endif()
+
+# ---- unity groups (see DOBLAB_UNITY_BUILD at the top): about 8 sources a group ----
+doblab_unity_groups(doblab_core 8)
+doblab_unity_groups(doblab_dashboard 2)
+doblab_unity_groups(doblab 5)
+doblab_unity_groups(unit_tests 11)
+if(TARGET doblab_transport)
+  doblab_unity_groups(doblab_transport 2)
+endif()
+if(TARGET integration_tests)
+  doblab_unity_groups(integration_tests 3)
 endif()

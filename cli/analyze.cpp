@@ -1,5 +1,6 @@
 // doblab analyze CONFIG [--json] [--export DIR] [--gamma-s G] [--gamma-t G] [--latency-from RUN_DIR]
 //                [--set key=value]...
+#include <algorithm>
 #include <cstdio>
 #include <optional>
 #include <filesystem>
@@ -66,10 +67,27 @@ double gamma_option(const std::vector<std::string>& rest, const std::string& fla
 std::optional<nlohmann::json> segment_analysis(const Scenario& s, const analysis::AnalysisOptions& options) {
   if (!analysis::has_linear_faults(s.faults)) return std::nullopt;
   nlohmann::json out = nlohmann::json::array();
+  // The outer-loop predictions and the whole analyses, each once per distinct loop and within a
+  // budget (loop_memo.hpp).
+  analysis::LoopMemo<double> poles;
+  analysis::LoopMemo<analysis::AnalysisResult> analyses;
   for (const auto& seg : analysis::timeline_segments(s)) {
-    nlohmann::json j = analysis::segments_json({analysis::predict_segment(seg)})[0];
+    const analysis::SegmentPrediction prediction = analysis::predict_segment(seg, poles);
+    nlohmann::json j = analysis::segments_json({prediction})[0];
+    if (prediction.note == analysis::kBudgetSpent) {
+      out.push_back(j);
+      continue;
+    }
     try {
-      const analysis::AnalysisResult r = analysis::analyze(seg.scenario, options);
+      const auto whole = analyses.get(analysis::LoopParams::from(seg.scenario),
+                                      [&](const analysis::LoopParams&) { return analysis::analyze(seg.scenario, options); });
+      if (!whole) {
+        j["verdict"] = "outside the analysis range";
+        j["note"] = analysis::kBudgetSpent;
+        out.push_back(j);
+        continue;
+      }
+      const analysis::AnalysisResult& r = *whole;
       j["max_pole_modulus"] = r.outer.max_pole_modulus;
       j["verdict"] = r.outer.stable ? "stable" : "unstable";
       j["inner_stable"] = r.inner.stable;
@@ -117,6 +135,16 @@ std::string segments_report(const nlohmann::json& segs) {
                   faults.c_str());
     text += line;
   }
+  // Why segments are outside the analysis range, each reason once with its count.
+  std::vector<std::pair<std::string, int>> notes;
+  for (const auto& j : segs) {
+    if (!j.contains("note")) continue;
+    const std::string n = j["note"].get<std::string>();
+    auto it = std::find_if(notes.begin(), notes.end(), [&](const auto& e) { return e.first == n; });
+    if (it == notes.end()) notes.emplace_back(n, 1);
+    else ++it->second;
+  }
+  for (const auto& [n, count] : notes) text += "  " + std::to_string(count) + " segment(s) outside the range: " + n + "\n";
   return text;
 }
 

@@ -48,6 +48,7 @@ struct LoopParams {
   double x() const { return alpha * dob_bandwidth * sample_time; }
   bool analog_filter() const { return velocity_bandwidth && velocity_filter == VelocityFilter::analog; }
   bool digital_filter() const { return velocity_bandwidth && velocity_filter == VelocityFilter::digital; }
+  bool operator==(const LoopParams&) const = default;  // same loop, same analysis
 };
 
 // Mean loop delay of one link in samples: nominal + the jitter's mean (uniform U[0, s): s/2,

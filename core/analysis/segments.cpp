@@ -67,7 +67,7 @@ std::vector<TimelineSegment> timeline_segments(const Scenario& s) {
   return out;
 }
 
-SegmentPrediction predict_segment(const TimelineSegment& seg) {
+SegmentPrediction predict_segment(const TimelineSegment& seg, LoopMemo<double>& memo) {
   const Scenario& s = seg.scenario;
   SegmentPrediction p;
   p.k_from = seg.k_from;
@@ -84,10 +84,15 @@ SegmentPrediction predict_segment(const TimelineSegment& seg) {
   try {
     const LoopParams lp = LoopParams::from(s);
     check_analysis_range(lp);
-    const double m = max_modulus(outer_poles(lp));
-    p.max_pole_modulus = m;
-    p.growth_rate = std::log(m);
-    p.verdict = m < 1.0 - kStabilityTolerance ? "stable" : "unstable";
+    const auto m = memo.get(lp, [](const LoopParams& q) { return max_modulus(outer_poles(q)); });
+    if (!m) {
+      p.verdict = "outside the analysis range";
+      p.note = kBudgetSpent;
+      return p;
+    }
+    p.max_pole_modulus = *m;
+    p.growth_rate = std::log(*m);
+    p.verdict = *m < 1.0 - kStabilityTolerance ? "stable" : "unstable";
   } catch (const std::invalid_argument& e) {
     p.verdict = "outside the analysis range";
     p.note = e.what();
@@ -95,9 +100,15 @@ SegmentPrediction predict_segment(const TimelineSegment& seg) {
   return p;
 }
 
+SegmentPrediction predict_segment(const TimelineSegment& seg) {
+  LoopMemo<double> memo;
+  return predict_segment(seg, memo);
+}
+
 std::vector<SegmentPrediction> predict_segments(const Scenario& s) {
   std::vector<SegmentPrediction> out;
-  for (const TimelineSegment& seg : timeline_segments(s)) out.push_back(predict_segment(seg));
+  LoopMemo<double> memo;
+  for (const TimelineSegment& seg : timeline_segments(s)) out.push_back(predict_segment(seg, memo));
   return out;
 }
 

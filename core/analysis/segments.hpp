@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/analysis/loop_memo.hpp"
 #include "core/scenario.hpp"
 
 namespace doblab::analysis {
@@ -45,7 +46,12 @@ struct SegmentPrediction {
 };
 
 // Per segment: max|p| of the closed outer loop (loop_model.hpp outer_poles), stable ⇔
-// max|p| < 1 − kStabilityTolerance.
+// max|p| < 1 − kStabilityTolerance. Segments of one timeline share `memo` (loop_memo.hpp): a
+// segment whose loop would exceed its budget is "outside the analysis range" with kBudgetSpent.
+inline constexpr const char* kBudgetSpent =
+    "not analysed: the timeline has more distinct loops (delay-weighted) than one analysis run "
+    "takes (core/analysis/loop_memo.hpp); use fewer distinct fault windows or shorter delays";
+SegmentPrediction predict_segment(const TimelineSegment& seg, LoopMemo<double>& memo);
 SegmentPrediction predict_segment(const TimelineSegment& seg);
 std::vector<SegmentPrediction> predict_segments(const Scenario& s);
 

@@ -18,6 +18,7 @@ struct SampleDelay {
   double fraction = 0.0;
   static SampleDelay from_samples(double delay_samples);
   double total() const { return whole + fraction; }
+  bool operator==(const SampleDelay&) const = default;
 };
 
 struct DelayedZoh {

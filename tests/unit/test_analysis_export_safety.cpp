@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "test_support.hpp"
+
 extern char** environ;
 
 namespace fs = std::filesystem;
