@@ -1,6 +1,7 @@
 #include "core/line_reader.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,7 +17,14 @@ constexpr std::size_t kChunk = 64 * 1024;
 // The buffer holds a whole line of max_line bytes and its newline, and reads at least kChunk.
 LineReader::LineReader(std::string path, std::size_t max_line)
     : path_(std::move(path)), max_line_(max_line), buf_(std::max(max_line + 1, kChunk)) {
-  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; only a regular file is read.
+  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  struct stat st {};
+  if (fd_ >= 0 && (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode))) {
+    ::close(fd_);
+    fd_ = -1;
+    not_regular_ = true;
+  }
 }
 
 LineReader::~LineReader() {

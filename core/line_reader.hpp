@@ -34,6 +34,8 @@ class LineReader {
   LineReader& operator=(const LineReader&) = delete;
 
   bool is_open() const { return fd_ >= 0; }
+  // The path exists but is no regular file (a FIFO, device, directory): not opened, not read.
+  bool not_regular() const { return not_regular_; }
   // `line` stays valid until the next call (empty for too_long).
   Status next(std::string_view& line);
   std::int64_t number() const { return number_; }
@@ -53,6 +55,7 @@ class LineReader {
   std::size_t pos_ = 0, len_ = 0;  // unread bytes are buf_[pos_, len_)
   std::uint64_t base_ = 0;         // file offset of buf_[0]
   bool eof_ = false;
+  bool not_regular_ = false;
   std::int64_t number_ = 0;
   std::uint64_t begin_ = 0, end_ = 0;
 };

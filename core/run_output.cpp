@@ -1,3 +1,4 @@
+#include "core/regular_file.hpp"
 #include "core/run_output.hpp"
 
 #include <cmath>
@@ -117,6 +118,7 @@ void write_run_trajectory(const std::string& dir, const std::vector<TrajectoryRo
 }
 
 void for_each_trajectory_row(const std::string& path, const std::function<void(const TrajectoryRow&)>& row) {
+  if (const auto why = regular_file_problem(path)) throw std::runtime_error("cannot read " + path + ": " + *why);
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path);
   std::string line;

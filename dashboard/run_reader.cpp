@@ -10,6 +10,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "core/regular_file.hpp"
 #include "core/config.hpp"
 
 namespace doblab::dashboard {
@@ -57,6 +58,7 @@ struct Table {
 };
 
 Table read_csv(const std::string& path, const std::vector<std::string>& required) {
+  if (const auto why = regular_file_problem(path)) throw RunDirError(path + ": " + *why);
   std::ifstream in(path);
   if (!in) throw RunDirError(path + ": cannot read");
   Table t;
@@ -84,6 +86,9 @@ Table read_csv(const std::string& path, const std::vector<std::string>& required
 
 std::vector<json> read_jsonl(const std::string& path) {
   std::vector<json> out;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return out;
+  if (const auto why = regular_file_problem(path)) throw RunDirError(path + ": " + *why);
   std::ifstream in(path);
   if (!in) return out;
   std::string line;
@@ -110,6 +115,7 @@ RunDirectory read_run_directory(const std::string& dir) {
   if (!fs::exists(traj)) throw RunDirError(dir + ": no trajectory.csv (not a doblab run directory)");
 
   if (fs::exists(dir + "/summary.json")) {
+    if (const auto why = regular_file_problem(dir + "/summary.json")) throw RunDirError(dir + "/summary.json: " + *why);
     std::ifstream in(dir + "/summary.json");
     json j = json::parse(in, nullptr, false);
     if (j.is_discarded() || !j.is_object()) throw RunDirError(dir + "/summary.json: not a JSON object");
@@ -123,6 +129,7 @@ RunDirectory read_run_directory(const std::string& dir) {
     }
   }
   if (fs::exists(dir + "/run.json")) {
+    if (const auto why = regular_file_problem(dir + "/run.json")) throw RunDirError(dir + "/run.json: " + *why);
     std::ifstream in(dir + "/run.json");
     json j = json::parse(in, nullptr, false);
     if (j.is_discarded() || !j.is_object()) throw RunDirError(dir + "/run.json: not a JSON object");

@@ -1,3 +1,4 @@
+#include "core/regular_file.hpp"
 #include "core/analysis/measured_latency.hpp"
 
 #include <algorithm>
@@ -38,8 +39,10 @@ MeasuredLatency stats(MeasuredLatency m, std::vector<double> samples) {
 
 // realtime: timing.csv command_latency_us (third column), −0.001 = no command.
 std::vector<double> realtime_latency(const std::string& path, double ts) {
+  if (const auto why = regular_file_problem(path))
+    fail(path + ": " + *why + " (a realtime run records its latency there; was the monitor running?)");
   std::ifstream in(path);
-  if (!in) fail(path + ": missing (a realtime run records its latency there; was the monitor running?)");
+  if (!in) fail(path + ": cannot be read");
   std::string line;
   std::getline(in, line);
   if (line.rfind("k,t,command_latency_us,", 0) != 0) fail(path + ": not a doblab timing.csv (header '" + line + "')");
@@ -83,8 +86,10 @@ MeasuredLatency measured_latency(const std::string& run_dir) {
   std::error_code ec;
   if (!fs::is_directory(run_dir, ec)) fail(run_dir + ": not a directory (expected the directory of a doblab run)");
   const std::string summary_path = run_dir + "/summary.json";
+  if (const auto why = regular_file_problem(summary_path))
+    fail(summary_path + ": " + *why + " (not the directory of a doblab run or simulate)");
   std::ifstream in(summary_path);
-  if (!in) fail(summary_path + ": missing (not the directory of a doblab run or simulate)");
+  if (!in) fail(summary_path + ": cannot be read");
   const nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
   if (summary.is_discarded() || !summary.is_object()) fail(summary_path + ": not valid JSON");
   const std::string command = summary.value("command", std::string());

@@ -26,6 +26,11 @@ const char* kTimingHeader =
   throw OutputError(path + ": " + what + ": " + std::strerror(err));
 }
 
+// A FIFO or device where a record file belongs: never opened (a FIFO would block the monitor).
+[[noreturn]] void fail_not_regular(const std::string& path) {
+  throw OutputError(path + ": not a regular file (a FIFO or device in the run directory?)");
+}
+
 int open_file(const std::string& path, int flags) {
   const int fd = ::open(path.c_str(), flags | O_CLOEXEC, 0644);
   if (fd < 0) fail(path, "cannot open", errno);
@@ -83,6 +88,7 @@ template <class Row, class Take>
 Scan scan_csv(const std::string& path, const char* header, Take take) {
   Scan sc;
   LineReader in(path, kMaxCsvLine);
+  if (in.not_regular()) fail_not_regular(path);
   if (!in.is_open()) return sc;
   sc.exists = true;
   std::string_view line;
@@ -164,7 +170,9 @@ void RunRecord::create() {
 RunRecord::Restored RunRecord::resume() {
   Restored r;
   const std::string tp = dir_ + "/trajectory.csv", mp = dir_ + "/timing.csv", ep = dir_ + "/events.jsonl";
-  if (!LineReader(tp, 1).is_open()) {
+  if (const LineReader t(tp, 1); t.not_regular()) {
+    fail_not_regular(tp);
+  } else if (!t.is_open()) {
     create();
     return r;
   }
@@ -216,6 +224,7 @@ RunRecord::Restored RunRecord::resume() {
   // kept in the file; the unterminated tail is cut.
   start(r.events, ep, kMaxEventLine);
   LineReader in(ep, kMaxEventLine);
+  if (in.not_regular()) fail_not_regular(ep);
   if (in.is_open()) {
     std::string_view line;
     std::string text;

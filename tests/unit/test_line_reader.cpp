@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <fstream>
 
 #include "test_support.hpp"
@@ -110,4 +112,16 @@ TEST(LineReader, AMissingFileIsNotOpenAndEmpty) {
 }
 
 }  // namespace
+TEST(LineReader, AFifoIsNotOpenedAndSaysSo) {
+  test::TempDir d;
+  const std::string fifo = d.str() + "/fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  LineReader r(fifo, 100);  // returns at once: no writer is waited for
+  EXPECT_FALSE(r.is_open());
+  EXPECT_TRUE(r.not_regular());
+  const LineReader missing(d.str() + "/none", 100);
+  EXPECT_FALSE(missing.is_open());
+  EXPECT_FALSE(missing.not_regular());  // absent is not "not regular"
+}
+
 }  // namespace doblab

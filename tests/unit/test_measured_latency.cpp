@@ -3,6 +3,9 @@
 // recorded run with a known fractional delay predicted exactly.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -80,7 +83,7 @@ TEST(MeasuredLatency, BadRecordsAreNamed) {
     analysis::measured_latency(d.str());
     ADD_FAILURE();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("summary.json: missing"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("summary.json: file not found"), std::string::npos) << e.what();
   }
   write(d.str() + "/summary.json", R"({"command": "run", "mode": "realtime", "scenario": {"sample_time": 1e-4}})");
   write(d.str() + "/timing.csv", "k,t,command_latency_us,x\n0,0,abc,1\n");
@@ -93,6 +96,22 @@ TEST(MeasuredLatency, BadRecordsAreNamed) {
   const auto r = run_command(doblab_bin() + " analyze " + paper("fig5.yaml") + " --latency-from " + d.str() + "/nope");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--latency-from: " + d.str() + "/nope: not a directory"), std::string::npos) << r.output;
+
+  // A FIFO where a record file belongs is named, never opened (it would block for a writer).
+  TempDir f;
+  ASSERT_EQ(::mkfifo((f.str() + "/summary.json").c_str(), 0600), 0);
+  const auto fifo = run_command("timeout 20 " + doblab_bin() + " analyze " + paper("fig5.yaml") + " --latency-from " + f.str());
+  EXPECT_EQ(fifo.exit_code, 2) << fifo.output;
+  EXPECT_NE(fifo.output.find(f.str() + "/summary.json: is a FIFO (named pipe)"), std::string::npos) << fifo.output;
+  ::unlink((f.str() + "/summary.json").c_str());
+  write(f.str() + "/summary.json", R"({"command": "run", "mode": "realtime", "scenario": {"sample_time": 1e-4}})");
+  ASSERT_EQ(::mkfifo((f.str() + "/timing.csv").c_str(), 0600), 0);
+  try {
+    analysis::measured_latency(f.str());
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("timing.csv: is a FIFO"), std::string::npos) << e.what();
+  }
 }
 
 TEST(MeasuredLatency, SimulateRecordWithAFractionalDelayIsPredictedExactly) {
