@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +20,8 @@
 #include "cli/shm_cleanup.hpp"
 #include "core/atomic_file.hpp"
 #include "core/controller_checkpoint.hpp"
+#include "core/number_text.hpp"
+#include "core/run_dir_lock.hpp"
 #include "core/run_identity.hpp"
 #include "core/runtime/session.hpp"
 #include "transport/launcher_link.hpp"
@@ -37,16 +38,6 @@ struct Child {
   bool running = false;
   bool stopped_by_us = false;  // --kill fault or shutdown
 };
-
-// One launcher per run directory: an exclusive lock held for the launcher's lifetime.
-void lock_run_dir(const std::string& dir) {
-  const int fd = ::open((dir + "/.doblab-run.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    if (fd >= 0) ::close(fd);
-    throw UsageError("another doblab run is writing into " + dir + " (choose another --out)");
-  }
-  // Kept open on purpose: released when this process ends.
-}
 
 bool has(const std::vector<std::string>& v, const char* x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
@@ -84,7 +75,7 @@ const NodeOutcome* LaunchResult::node(const std::string& name) const {
 
 LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
   std::filesystem::create_directories(r.dir);
-  lock_run_dir(r.dir);
+  if (const auto busy = lock_run_dir(r.dir)) throw UsageError(*busy);  // its nodes write under it
   std::filesystem::remove(r.dir + "/summary.json");
   // The session: one run id for this run's nodes (new when the plant starts here, else the one
   // given or the one live session on the domain); progress and end records come over DDS.
@@ -98,7 +89,7 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
   transport::LauncherLink link(s, session);
   write_run_identity(r.dir, s, result.run_id, session.digest);
 
-  std::vector<std::string> common{"--config", r.config, "--match-timeout", std::to_string(r.match_timeout),
+  std::vector<std::string> common{"--config", r.config, "--match-timeout", write_number_text(r.match_timeout, 17),
                                   "--run-id", result.run_id, "--parent", std::to_string(::getpid())};
   for (const auto& o : r.overrides) {
     common.push_back("--set");

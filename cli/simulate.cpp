@@ -5,6 +5,7 @@
 #include "cli/options.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
+#include "core/run_dir_lock.hpp"
 #include "core/run_identity.hpp"
 #include "core/run_output.hpp"
 #include "core/runtime/event_log.hpp"
@@ -47,6 +48,7 @@ int cmd_simulate(const Args& args) {
   const Scenario s = load_scenario(a.config, a.overrides);
   const std::string dir = a.out.value_or(s.output_dir + "/" + s.name + "-simulate");
   std::filesystem::create_directories(dir);
+  if (const auto busy = lock_run_dir(dir)) throw UsageError(*busy);
   // Rows are written and measured as the run makes them (O(1) memory per sample); every file
   // goes to a temporary name and appears only when the whole run has been written (all or
   // nothing: a failure leaves no partial output).

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "core/run_dir_lock.hpp"
 #include "core/run_identity.hpp"
 #include "core/run_output.hpp"
 #include "core/runtime/monitor_driver.hpp"
@@ -65,6 +66,13 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
  private:
   int record() {
     std::filesystem::create_directories(dir_);
+    // Started by hand: one writer per directory (under doblab run, the launcher holds the lock).
+    if (!opt_.parent_pid) {
+      if (const auto busy = lock_run_dir(dir_)) {
+        std::cerr << "doblab-monitor: " << *busy << "\n";
+        return 2;
+      }
+    }
     if (opt_.resume) {
       const auto r = record_.resume();
       engine_.restore(r.rows, r.timing, r.events);
