@@ -19,6 +19,7 @@ namespace doblab::cli {
 struct KillAt {
   std::string node;  // plant | controller | monitor
   double time = 0.0;  // s of simulated (lockstep) or run (realtime) time
+  std::string spec;   // as written after --kill, for messages
 };
 
 struct LaunchRequest {

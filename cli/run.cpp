@@ -195,7 +195,7 @@ int cmd_run(const Args& args_in) {
     if (time < 0.0 || time > s.duration) {
       throw UsageError("--kill: TIME must be in [0, duration = " + std::to_string(s.duration) + "] s, got '" + spec + "'");
     }
-    req.kills.push_back({name, time});
+    req.kills.push_back({name, time, spec});
   }
   req.expect_monitor = !has_flag(a.rest, "--no-monitor");
   if (const auto nodes = flag_value(a.rest, "--nodes")) {
@@ -211,6 +211,7 @@ int cmd_run(const Args& args_in) {
       req.nodes.push_back(n);
     }
     if (req.nodes.empty()) throw UsageError("--nodes: expected at least one node");
+    if (nodes->back() == ',') throw UsageError("--nodes: a trailing comma in '" + *nodes + "'");
   }
   if (!req.expect_monitor) req.nodes.erase(std::remove(req.nodes.begin(), req.nodes.end(), "monitor"), req.nodes.end());
   for (const auto& k : req.kills) {  // (--kill plant@T: the others are timeline entries now)
@@ -223,17 +224,30 @@ int cmd_run(const Args& args_in) {
   // of the fault timeline (deterministic in lockstep); --kill plant@T stays a plain SIGKILL.
   nlohmann::json added = runtime::resolved_scenario(s)["faults"];
   const std::size_t written = added.size();
+  std::vector<std::string> shortcuts;  // "controller@0.006" as written, per added entry
   for (auto it = req.kills.begin(); it != req.kills.end();) {
     if (it->node == "plant") {
       ++it;
       continue;
     }
     added.push_back({{"kind", it->node + "_crash"}, {"at", it->time}});
+    shortcuts.push_back(it->spec);
     it = req.kills.erase(it);
   }
   if (added.size() != written) {
     a.overrides.push_back("faults=" + added.dump());  // JSON is YAML flow; passed as one argv item
-    s = load_scenario(a.config, a.overrides);
+    try {
+      s = load_scenario(a.config, a.overrides);
+    } catch (const ConfigError& e) {
+      // "--set faults: faults[N].at: why": the user wrote --kill, not that --set.
+      const std::string what = e.what();
+      std::size_t n = 0;
+      if (std::sscanf(what.c_str(), "--set faults: faults[%zu]", &n) == 1 && n >= written && n - written < shortcuts.size()) {
+        const std::size_t colon = what.find(": ", what.find(']'));
+        throw UsageError("--kill " + shortcuts[n - written] + ": " + (colon == std::string::npos ? what : what.substr(colon + 2)));
+      }
+      throw;
+    }
     req.overrides = a.overrides;
   }
   for (const Fault& f : s.faults.faults) {

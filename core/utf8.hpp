@@ -49,11 +49,19 @@ inline std::size_t first_invalid_utf8(std::string_view s) {
 
 inline bool is_valid_utf8(std::string_view s) { return first_invalid_utf8(s) == std::string_view::npos; }
 
-// Offset of the first C0 control character (or DEL) other than the ones in `allowed`, or npos.
+// A C1 control character U+0080–U+009F (CSI U+009B, NEL U+0085, …) in UTF-8: C2 80 – C2 9F.
+inline bool is_c1_control_at(std::string_view s, std::size_t i) {
+  return i + 1 < s.size() && static_cast<unsigned char>(s[i]) == 0xC2 && static_cast<unsigned char>(s[i + 1]) >= 0x80 &&
+         static_cast<unsigned char>(s[i + 1]) <= 0x9F;
+}
+
+// Offset of the first control character — C0, DEL, or C1 (in UTF-8) — other than the C0 ones in
+// `allowed`, or npos. A terminal acts on either kind (ESC [ or CSI), so neither is text.
 inline std::size_t first_control_char(std::string_view s, std::string_view allowed = "") {
   for (std::size_t i = 0; i < s.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
     if ((c < 0x20 || c == 0x7F) && allowed.find(static_cast<char>(c)) == std::string_view::npos) return i;
+    if (is_c1_control_at(s, i)) return i;
   }
   return std::string_view::npos;
 }
@@ -71,6 +79,11 @@ inline std::string printable(std::string_view s) {
       std::snprintf(buf, sizeof buf, "\\x%02X", c);
       out += buf;
       ++i;
+    } else if (is_c1_control_at(s, i)) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04X", static_cast<unsigned char>(s[i + 1]));
+      out += buf;
+      i += 2;
     } else {
       out.append(s.substr(i, n));
       i += n;

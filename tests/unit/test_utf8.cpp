@@ -29,6 +29,10 @@ TEST(Utf8, ControlCharacters) {
   EXPECT_EQ(first_control_char("a\tb\n", "\t\n"), std::string_view::npos);
   EXPECT_EQ(first_control_char(std::string_view("ab\0", 3)), 2u);
   EXPECT_EQ(first_control_char("a\x7F"), 1u);
+  // C1 in UTF-8: CSI (U+009B) and NEL (U+0085) are controls; U+00A0 and é are text.
+  EXPECT_EQ(first_control_char("ab\xC2\x9B" "31m"), 2u);
+  EXPECT_EQ(first_control_char("\xC2\x85"), 0u);
+  EXPECT_EQ(first_control_char("\xC2\xA0 caf\xC3\xA9 \xC3\x85"), std::string_view::npos);
 }
 
 TEST(Utf8, PrintableEscapesControlAndInvalidBytes) {
@@ -36,4 +40,5 @@ TEST(Utf8, PrintableEscapesControlAndInvalidBytes) {
   EXPECT_EQ(printable(std::string_view("a\0b\xFF\n", 5)), "a\\x00b\\xFF\\x0A");
   EXPECT_TRUE(is_valid_utf8(printable("\xED\xA0\x80\xC3")));
   EXPECT_EQ(printable("\xED\xA0\x80"), "\\xED\\xA0\\x80");
+  EXPECT_EQ(printable("a\xC2\x9B" "b"), "a\\u009Bb");
 }

@@ -1,0 +1,37 @@
+// `doblab run` refuses bad options before anything starts, naming what the user wrote: a --kill
+// shortcut that the fault timeline rejects is named as that --kill (not as the --set it becomes),
+// a trailing comma in --nodes, and C1 control characters in a string of the scenario.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "test_support.hpp"
+
+using namespace doblab::test;
+
+TEST(RunOptions, BadKillNodesAndControlTextExitTwoNamingWhatWasWritten) {
+  TempDir d;
+  const std::string run = doblab_bin() + " run " + paper("fig6_regulation.yaml") + " --out " + d.str() + "/out ";
+
+  // The second crash of a controller that is already down: the timeline refuses it.
+  auto r = run_command(run + "--kill controller@0.004 --kill controller@0.006");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--kill controller@0.006: expected a time when the controller is running"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("--set faults"), std::string::npos) << r.output;
+
+  r = run_command(run + "--nodes plant,controller,");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--nodes: a trailing comma in 'plant,controller,'"), std::string::npos) << r.output;
+
+  // CSI (U+009B) written as a YAML escape in `about`: a terminal control, not text.
+  const std::string cfg = d.str() + "/c1.yaml";
+  std::ofstream(cfg) << ("name: c1\nabout: \"\\u009b31mred\"\nduration: 0.01\nsample_time: 1.0e-4\n"
+                  "plant: {inertia: 0.003, torque_constant: 0.25}\n"
+                  "controller: {alpha: 1.0, nominal_torque_constant: 0.25, dob: {bandwidth: 1000.0}, pd: {kp: 1000.0, kd: 25.0}}\n");
+  r = run_command(doblab_bin() + " simulate " + cfg + " --out " + d.str() + "/sim");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("c1.yaml:2: about: expected a non-empty string"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(d.path / "out"));
+}
