@@ -13,22 +13,6 @@ namespace doblab::dashboard {
 
 using nlohmann::json;
 
-std::pair<std::string, int> parse_http_address(const std::string& text) {
-  std::string addr = "127.0.0.1", port = text;
-  const auto colon = text.rfind(':');
-  if (colon != std::string::npos) {
-    addr = text.substr(0, colon);
-    port = text.substr(colon + 1);
-    if (addr.empty()) throw std::invalid_argument("'" + text + "': empty address before ':'");
-  }
-  if (port.empty() || port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5) {
-    throw std::invalid_argument("'" + text + "': expected [ADDR:]PORT with PORT an integer in [0, 65535]");
-  }
-  const int p = std::stoi(port);
-  if (p > 65535) throw std::invalid_argument("'" + text + "': port " + port + " outside [0, 65535]");
-  return {addr, p};
-}
-
 DashboardServer::DashboardServer(ServerOptions o) : o_(std::move(o)), svr_(std::make_unique<httplib::Server>()) {}
 
 DashboardServer::~DashboardServer() { stop(); }

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/http_address.hpp"
 #include "dashboard/live_feed.hpp"
 
 namespace httplib {
@@ -31,8 +32,7 @@ struct ServerOptions {
   std::size_t threads = 12;     // HTTP worker threads (each live client holds one)
 };
 
-// "[ADDR:]PORT" → (address, port); throws std::invalid_argument naming the text.
-std::pair<std::string, int> parse_http_address(const std::string& text);
+using doblab::parse_http_address;  // core/http_address.hpp
 
 class DashboardServer {
  public:

@@ -4,7 +4,9 @@
 #include <iostream>
 
 #include "core/config.hpp"
+#include "core/http_address.hpp"
 #include "core/number_text.hpp"
+#include "core/regular_file.hpp"
 #include "core/runtime/session.hpp"
 
 namespace doblab::transport {
@@ -65,10 +67,16 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
       if (!o.run_id) usage_error(program, "--run-id: expected 1-16 hex digits, not all zero, got '" + v + "'");
     } else if (a == "--no-monitor") {
       o.expect_monitor = false;
-    } else if (a == "--http") {
+    } else if (a == "--http") {  // checked here, before the node waits for a session
       o.http = value();
+      try {
+        parse_http_address(*o.http);
+      } catch (const std::invalid_argument& e) {
+        usage_error(program, std::string("--http: ") + e.what());
+      }
     } else if (a == "--warm-start") {
       o.warm_start = value();
+      if (const auto why = regular_file_problem(*o.warm_start)) usage_error(program, "--warm-start " + *o.warm_start + ": " + *why);
     } else if (a == "--standby") {
       o.standby = true;
     } else if (a == "--resume") {
