@@ -74,7 +74,7 @@ std::optional<nlohmann::json> segment_analysis(const Scenario& s, const analysis
   for (const auto& seg : analysis::timeline_segments(s)) {
     const analysis::SegmentPrediction prediction = analysis::predict_segment(seg, poles);
     nlohmann::json j = analysis::segments_json({prediction})[0];
-    if (prediction.note == analysis::kBudgetSpent) {
+    if (!prediction.note.empty()) {  // outside the range (or the budget): its own reason stays
       out.push_back(j);
       continue;
     }
@@ -188,6 +188,8 @@ int cmd_analyze(const Args& args) {
   analysis::AnalysisResult r;
   try {
     r = analysis::analyze(s, options);
+  } catch (const analysis::AnalysisRangeError& e) {
+    throw ConfigError(key_location(a.config, a.overrides, e.key()) + ": " + e.what());  // exit 2, file:line
   } catch (const std::invalid_argument& e) {
     throw ConfigError(s.source_file + ": " + e.what());  // exit 2: a range the analysis cannot handle
   }

@@ -500,6 +500,42 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   return build_checked(root, src, std::filesystem::path(path).parent_path().string(), overrides);
 }
 
+std::string key_location(const std::string& path, const std::vector<std::string>& overrides,
+                         const std::string& key_path) {
+  for (auto o_it = overrides.rbegin(); o_it != overrides.rend(); ++o_it) {  // the last --set of it wins
+    const std::string& o = *o_it;
+    const std::string key = o.substr(0, o.find('='));
+    if (key_path == key || key_path.rfind(key + ".", 0) == 0 || key.rfind(key_path + ".", 0) == 0) {
+      return "--set " + printable(o);
+    }
+  }
+  const std::string shown = shown_path(path);
+  const FileText f = read_regular_file(path, kMaxConfigBytes);
+  if (f.error) return shown;
+  try {
+    YAML::Node node = YAML::Load(f.text);
+    std::size_t from = 0;
+    while (from <= key_path.size()) {
+      const std::size_t dot = std::min(key_path.find('.', from), key_path.size());
+      if (!node.IsMap()) return shown;
+      const std::string part = key_path.substr(from, dot - from);
+      YAML::Node key, value;
+      for (auto it = node.begin(); it != node.end(); ++it) {
+        if (it->first.IsScalar() && it->first.Scalar() == part) {
+          key.reset(it->first);
+          value.reset(it->second);
+        }
+      }
+      if (!key.IsDefined()) return shown;
+      if (dot == key_path.size()) return shown + ":" + std::to_string(key.Mark().line + 1);
+      node.reset(value);
+      from = dot + 1;
+    }
+  } catch (const YAML::Exception&) {
+  }
+  return shown;
+}
+
 Scenario load_scenario_from_string(const std::string& yaml_text, const std::string& display_name,
                                    const std::vector<std::string>& overrides) {
   const std::string shown = printable(display_name);

@@ -22,4 +22,10 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 Scenario load_scenario_from_string(const std::string& yaml_text, const std::string& display_name,
                                    const std::vector<std::string>& overrides = {});
 
+// Where a checked scenario's value of `key_path` ("controller.pd.kp") was written, for a message
+// about a limit found after loading: "--set controller.pd.kp=1e13" when an override wrote it,
+// else "file:line" of the key in the file, else "file" (the default applied).
+std::string key_location(const std::string& path, const std::vector<std::string>& overrides,
+                         const std::string& key_path);
+
 }  // namespace doblab

@@ -17,9 +17,14 @@ constexpr std::size_t kChunk = 64 * 1024;
 // The buffer holds a whole line of max_line bytes and its newline, and reads at least kChunk.
 LineReader::LineReader(std::string path, std::size_t max_line)
     : path_(std::move(path)), max_line_(max_line), buf_(std::max(max_line + 1, kChunk)) {
-  // O_NONBLOCK: opening a FIFO must not wait for a writer; only a regular file is read.
-  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  // Only a regular file is read: a FIFO or device is not even opened (stat first), and
+  // O_NONBLOCK with fstat covers a swap between the two.
   struct stat st {};
+  if (::stat(path_.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    not_regular_ = true;
+    return;
+  }
+  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd_ >= 0 && (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode))) {
     ::close(fd_);
     fd_ = -1;

@@ -7,8 +7,8 @@
 #   3. builds the libFuzzer targets of tests/fuzz and runs each from its committed seed corpus
 #      for FUZZ_SECONDS (default 20) seconds.
 # Any sanitizer report, test failure or fuzzer finding exits non-zero. Installs clang and
-# libFuzzer with apt when they are missing. From scratch on 2 cores about 9 minutes (measured
-# 2026-12-23, unity build: build 270 s, unit tests 216 s in two gtest shards, fuzzers 64 s).
+# libFuzzer with apt when they are missing. From scratch on 2 cores about 8 minutes (measured
+# 2026-12-23, unity build: build 270 s, unit tests 132 s two suites at a time, fuzzers 64 s).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -65,13 +65,18 @@ listing=$("$BUILD/unit_tests" --gtest_list_tests)
 mapfile -t suites < <(sed -n 's|^\([A-Za-z0-9_/]*\)\.$|\1|p' <<<"$listing")
 listed=$(grep -c '^  ' <<<"$listing")
 first=(AnalysisDesignConfig AnalysisSweep AnalysisDesign ExpectCheck AnalysisIntervals AnalysisCli DashboardPlot)
+declare -A listed_suite=() is_first=()
+for s in "${suites[@]}"; do listed_suite[$s]=1; done
 order=()
-for s in "${first[@]}"; do printf '%s\n' "${suites[@]}" | grep -qx "$s" && order+=("$s"); done
-for s in "${suites[@]}"; do printf '%s\n' "${first[@]}" | grep -qx "$s" || order+=("$s"); done
+for s in "${first[@]}"; do
+  is_first[$s]=1
+  [ -n "${listed_suite[$s]:-}" ] && order+=("$s")
+done
+for s in "${suites[@]}"; do [ -n "${is_first[$s]:-}" ] || order+=("$s"); done
 run_suite() {
-  local log="$logs/${1//\//_}.log"
-  timeout 900 "$BUILD/unit_tests" --gtest_filter="$1.*" --gtest_brief=1 >"$log" 2>&1
-  echo $? >"$log.rc"
+  local log="$logs/${1//\//_}.log" rc=0
+  timeout 900 "$BUILD/unit_tests" --gtest_filter="$1.*" --gtest_brief=1 >"$log" 2>&1 || rc=$?
+  echo "$rc" >"$log.rc"  # 124: the suite timed out
 }
 running=0
 for s in "${order[@]}"; do
@@ -86,7 +91,7 @@ for s in "${order[@]}"; do
   log_file="$logs/${s//\//_}.log"
   if [ "$(cat "$log_file.rc" 2>/dev/null)" != 0 ]; then
     unit_status=1
-    log "suite $s FAILED (log: $log_file):"
+    log "suite $s FAILED, exit $(cat "$log_file.rc" 2>/dev/null) (log: $log_file):"
     tail -60 "$log_file"
   fi
   n=$(sed -n 's/^\[  PASSED  \] \([0-9]*\) tests\{0,1\}\.$/\1/p' "$log_file" | tail -1)
@@ -98,7 +103,7 @@ if [ "$passed" -ne "$listed" ]; then
   log "unit tests: $passed passed or skipped of $listed listed"
   exit 1
 fi
-log "unit tests: all $passed of ${#order[@]} suites passed"
+log "unit tests: all $passed tests of ${#order[@]} suites passed"
 
 # ---- fuzzers ----
 mkdir -p "$BUILD/fuzz"

@@ -70,34 +70,34 @@ json intervals_json(const std::vector<StableInterval>& intervals) {
 }
 
 void check_analysis_range(const LoopParams& p) {
-  auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
+  auto fail = [](const std::string& key, const std::string& what) { throw AnalysisRangeError(key, what); };
   if (!(p.position_delay.whole >= 0 && p.position_delay.whole <= kMaxPositionDelaySamples &&
         p.position_delay.fraction >= 0.0 && p.position_delay.fraction < 1.0)) {
-    fail("plant.sensor.position_delay = " + fmt(p.position_delay.total()) + " samples: the analysis handles samples 0.." +
+    fail("plant.sensor.position_delay", "plant.sensor.position_delay = " + fmt(p.position_delay.total()) + " samples: the analysis handles samples 0.." +
          std::to_string(kMaxPositionDelaySamples) + ", fraction [0, 1)");
   }
   if (p.position_delay.total() > 8.0 && p.delay_samples > 400.0) {
     // beyond the structural core: the whole loop is a dense eigenproblem
-    fail("plant.sensor.position_delay = " + fmt(p.position_delay.total()) + " samples with a loop delay of " +
+    fail("plant.sensor.position_delay", "plant.sensor.position_delay = " + fmt(p.position_delay.total()) + " samples with a loop delay of " +
          fmt(p.delay_samples) + " samples: the analysis handles a position delay over 8 samples only with a loop "
          "delay of at most 400 samples");
   }
   if (!(p.delay_samples >= 0.0 && p.delay_samples <= kMaxAnalysisDelaySamples)) {
-    fail("loop delay network.state_delay + network.command_delay = " + fmt(p.delay_samples) +
+    fail("network", "loop delay network.state_delay + network.command_delay = " + fmt(p.delay_samples) +
          " samples: the analysis handles 0.." + fmt(kMaxAnalysisDelaySamples) + " samples");
   }
   // x = α·g·T_s beyond 1e6 is a loop unstable by orders of magnitude; beyond it the matrices
   // lose every digit (a 1e308 bandwidth overflows them).
   if (!(std::isfinite(p.x()) && p.x() > 0.0 && p.x() <= 1e6)) {
-    fail("x = α·g_DOb·T_s = " + fmt(p.x()) + " (α = " + fmt(p.alpha) + ", controller.dob.bandwidth = " +
+    fail("controller.dob.bandwidth", "x = α·g_DOb·T_s = " + fmt(p.x()) + " (α = " + fmt(p.alpha) + ", controller.dob.bandwidth = " +
          fmt(p.dob_bandwidth) + "): the analysis handles 0 < x <= 1e6");
   }
   for (const auto& [name, v] : {std::pair<const char*, double>{"controller.pd.kp", p.kp}, {"controller.pd.kd", p.kd},
                                 {"sample_time", p.sample_time}}) {
-    if (!(std::isfinite(v) && std::abs(v) <= 1e12)) fail(std::string(name) + " = " + fmt(v) + ": must be finite, |v| <= 1e12");
+    if (!(std::isfinite(v) && std::abs(v) <= 1e12)) fail(name, std::string(name) + " = " + fmt(v) + ": must be finite, |v| <= 1e12");
   }
   if (p.velocity_bandwidth && !(std::isfinite(*p.velocity_bandwidth) && *p.velocity_bandwidth * p.sample_time <= 1e6))
-    fail("plant.sensor.velocity_bandwidth = " + fmt(*p.velocity_bandwidth) + ": g_v·T_s must be <= 1e6");
+    fail("plant.sensor.velocity_bandwidth", "plant.sensor.velocity_bandwidth = " + fmt(*p.velocity_bandwidth) + ": g_v·T_s must be <= 1e6");
 }
 
 // Largest x (α varied at the configured g) with the inner loop stable and ‖S_i‖∞ (or ‖T_i‖∞)

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/analysis/continuous.hpp"
@@ -89,7 +90,17 @@ struct AnalysisResult {
   std::vector<std::string> flags;  // failing constraints, in words
 };
 
-// Throws std::invalid_argument naming the key when the loop is outside what the analysis
+// A loop outside what the analysis handles; key() is the scenario key to blame (its file:line).
+class AnalysisRangeError : public std::invalid_argument {
+ public:
+  AnalysisRangeError(std::string key, const std::string& what) : std::invalid_argument(what), key_(std::move(key)) {}
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string key_;
+};
+
+// Throws AnalysisRangeError naming the key when the loop is outside what the analysis
 // handles: total loop delay > kMaxAnalysisDelaySamples, x = α·g·T_s not in (0, 1e6], non-finite
 // or |gain| > 1e12.
 void check_analysis_range(const LoopParams& p);

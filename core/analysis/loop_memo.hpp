@@ -4,6 +4,7 @@
 // rounded up) costs (1 + n/100)³: its eigenvalue problems are cubic in the state count.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <optional>
@@ -41,8 +42,8 @@ class LoopMemo {
       ++refused_;
       return std::nullopt;
     }
+    done_.emplace_back(p, analyse(p));  // a throw (outside the analysis range) charges nothing
     left_ -= cost;
-    done_.emplace_back(p, analyse(p));
     return done_.back().second;
   }
   std::size_t distinct() const { return done_.size(); }

@@ -100,11 +100,6 @@ SegmentPrediction predict_segment(const TimelineSegment& seg, LoopMemo<double>& 
   return p;
 }
 
-SegmentPrediction predict_segment(const TimelineSegment& seg) {
-  LoopMemo<double> memo;
-  return predict_segment(seg, memo);
-}
-
 std::vector<SegmentPrediction> predict_segments(const Scenario& s) {
   std::vector<SegmentPrediction> out;
   LoopMemo<double> memo;

@@ -52,7 +52,6 @@ inline constexpr const char* kBudgetSpent =
     "not analysed: the timeline has more distinct loops (delay-weighted) than one analysis run "
     "takes (core/analysis/loop_memo.hpp); use fewer distinct fault windows or shorter delays";
 SegmentPrediction predict_segment(const TimelineSegment& seg, LoopMemo<double>& memo);
-SegmentPrediction predict_segment(const TimelineSegment& seg);
 std::vector<SegmentPrediction> predict_segments(const Scenario& s);
 
 nlohmann::json segments_json(const std::vector<SegmentPrediction>& segs);

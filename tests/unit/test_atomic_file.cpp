@@ -128,7 +128,8 @@ TEST(AtomicFile, SimulateOnAFullDiskExitsOneAndNeverSaysWrote) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_EQ(r.output, "doblab simulate: error: " + t.dir.str() +
                           "/run/trajectory.csv: write failed: No space left on device\n");
-  EXPECT_TRUE(names_in(t.dir.path / "run").empty());
+  // No output, temporary or partial; only the directory's writer lock (docs/record.md).
+  EXPECT_EQ(names_in(t.dir.path / "run"), std::vector<std::string>{".doblab-run.lock"});
 }
 
 TEST(RunOutput, StreamingWriterEqualsTheWholeFileWriter) {

@@ -2,6 +2,7 @@
 // (core/analysis/loop_memo.hpp), and what predict_segments makes of it.
 #include <gtest/gtest.h>
 
+#include <stdexcept>
 #include <string>
 
 #include "core/analysis/loop_memo.hpp"
@@ -20,11 +21,11 @@ LoopParams loop_with_delay(double samples, double alpha = 1.0) {
   return p;
 }
 
-// Fig. 6 pure inertia (x = 0.1) with `faults` (a YAML flow sequence).
-Scenario fig6_with(const std::string& faults) {
+// Fig. 6 pure inertia (x = 0.1) with `faults` (a YAML flow sequence) and `sensor` (plant.sensor).
+Scenario fig6_with(const std::string& faults, const std::string& sensor = "{}") {
   return load_scenario_from_string(
       "name: t\nduration: 1.0\nsample_time: 1.0e-4\n"
-      "plant: {inertia: 0.003, torque_constant: 0.25}\n"
+      "plant: {inertia: 0.003, torque_constant: 0.25, sensor: " + sensor + "}\n"
       "controller: {alpha: 1.0, nominal_torque_constant: 0.25, dob: {bandwidth: 1000.0}, pd: {kp: 1000.0, kd: 25.0}}\n"
       "faults: " + faults + "\n",
       "m.yaml");
@@ -69,10 +70,10 @@ TEST(LoopMemo, RepeatedWindowsShareOneAnalysisAndDistinctLongDelaysRunOutOfBudge
             ", to: " + std::to_string(0.02 * i + 0.01) + ", samples: 20}";
   }
   const auto a = predict_segments(fig6_with(same + "]"));
-  ASSERT_EQ(a.size(), 81u);
+  ASSERT_EQ(a.size(), 80u);  // 40 windows, each followed by a delay-free stretch
   for (const auto& p : a) {
-    EXPECT_NE(p.verdict, "outside the analysis range") << p.from << " " << p.note;
-    EXPECT_EQ(*p.max_pole_modulus, p.command_delay > 0 ? *a[1].max_pole_modulus : *a[0].max_pole_modulus);
+    ASSERT_TRUE(p.max_pole_modulus.has_value()) << p.from << " " << p.note;
+    EXPECT_EQ(*p.max_pole_modulus, p.command_delay > 0 ? *a[0].max_pole_modulus : *a[1].max_pole_modulus);
   }
   EXPECT_NE(*a[0].max_pole_modulus, *a[1].max_pole_modulus);  // the delay changes the loop
 
@@ -88,4 +89,22 @@ TEST(LoopMemo, RepeatedWindowsShareOneAnalysisAndDistinctLongDelaysRunOutOfBudge
     EXPECT_EQ(b[i].note, kBudgetSpent);
     EXPECT_FALSE(b[i].max_pole_modulus.has_value());
   }
+}
+
+TEST(LoopMemo, ALoopOutsideTheRangeChargesNothingAndKeepsItsReason) {
+  LoopMemo<double> memo(10.0);
+  const auto refuse = [](const LoopParams&) -> double { throw std::invalid_argument("outside"); };
+  EXPECT_THROW(memo.get(loop_with_delay(1000.0), refuse), std::invalid_argument);  // 1331 units: not charged
+  for (int i = 1; i <= 10; ++i) EXPECT_TRUE(memo.get(loop_with_delay(0.0, i), [](const LoopParams& q) { return q.alpha; }));
+  EXPECT_EQ(memo.refused(), 0u);
+
+  // With 9 samples of position delay the analysis takes a loop delay of at most 400 samples: a
+  // 1000-sample window between delay-free stretches says why it is outside, the others are analysed.
+  const auto segs = predict_segments(
+      fig6_with("[{kind: delay, path: command, from: 0.3, to: 0.4, samples: 1000}, {kind: inertia_change, at: 0.6, inertia: 0.0036}]",
+                "{position_delay: {samples: 9}}"));
+  ASSERT_EQ(segs.size(), 4u);
+  EXPECT_EQ(segs[1].verdict, "outside the analysis range");
+  EXPECT_NE(segs[1].note.find("only with a loop delay of at most 400 samples"), std::string::npos) << segs[1].note;
+  for (int i : {0, 2, 3}) EXPECT_TRUE(segs[i].max_pole_modulus.has_value()) << i << " " << segs[i].note;
 }

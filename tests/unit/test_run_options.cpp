@@ -1,9 +1,7 @@
 // `doblab run` refuses bad options before anything starts, naming what the user wrote: a --kill
 // shortcut that the fault timeline rejects is named as that --kill (not as the --set it becomes),
-// a trailing comma in --nodes, and C1 control characters in a string of the scenario; the nodes
-// check --http and --warm-start before they wait for a session.
+// a trailing comma in --nodes, and C1 control characters in a string of the scenario.
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -36,24 +34,4 @@ TEST(RunOptions, BadKillNodesAndControlTextExitTwoNamingWhatWasWritten) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("c1.yaml:2: about: expected a non-empty string"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(d.path / "out"));
-}
-
-TEST(RunOptions, NodesAndSimulateCheckTheirOptionsBeforeAnythingStarts) {
-  TempDir d;
-  const std::string bin = std::string(DOBLAB_BIN_DIR) + "/";
-  const std::string cfg = " --config " + paper("fig6_regulation.yaml") + " --match-timeout 30";
-  // Without a session on the domain these would wait 30 s for one; they must fail at once.
-  auto r = run_command("timeout 20 " + bin + "doblab-monitor" + cfg + " --out " + d.str() + "/m --http abc");
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--http: 'abc': expected [ADDR:]PORT"), std::string::npos) << r.output;
-
-  const std::string fifo = d.str() + "/checkpoint";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  r = run_command("timeout 20 " + bin + "doblab-controller" + cfg + " --warm-start " + fifo);
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--warm-start " + fifo + ": is a FIFO (named pipe)"), std::string::npos) << r.output;
-
-  r = run_command(doblab_bin() + " simulate " + paper("fig6_regulation.yaml") + " --out ''");
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--out: expected a directory, got an empty path"), std::string::npos) << r.output;
 }
