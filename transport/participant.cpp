@@ -4,6 +4,8 @@
 #include <fastdds/dds/topic/qos/TopicQos.hpp>
 #include <fastdds/rtps/common/InstanceHandle.h>
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -150,7 +152,7 @@ bool TrustedWriters::any_alive() {
 
 // ---- Participant ----
 Participant::Participant(int domain, const std::string& profile, const std::string& name, const std::string& tag,
-                         const std::string& partition, std::optional<Credentials> security)
+                         const std::string& partition, std::optional<Credentials> security, bool shared_memory)
     : security_(std::move(security)), partition_(partition) {
   profile_path_ = profile == "loopback" ? default_profile_path() : profile;
   load_profiles(profile_path_);
@@ -162,6 +164,16 @@ Participant::Participant(int domain, const std::string& profile, const std::stri
                        "profile_name=\"doblab_participant\">); doblab never falls back to Fast DDS defaults");
   }
   qos.name(name);
+  if (!shared_memory) {
+    auto& t = qos.transport();
+    if (t.use_builtin_transports) {  // builtin = UDPv4 + SHM: keep the UDPv4 part
+      t.use_builtin_transports = false;
+      t.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    }
+    std::erase_if(t.user_transports, [](const auto& d) {
+      return std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(d) != nullptr;
+    });
+  }
   if (!tag.empty()) qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(tag.begin(), tag.end()));
   if (security_) add_security_properties(qos, *security_);
   participant_ = factory->create_participant(static_cast<DomainId_t>(domain), qos, this, StatusMask::none());

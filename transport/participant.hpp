@@ -112,9 +112,12 @@ class Participant : private eprosima::fastdds::dds::DomainParticipantListener {
  public:
   // profile: "loopback" or the path of a Fast DDS XML file; tag: peer tag in the user data;
   // partition: "" = the default partition for the loop/record publisher and subscriber;
-  // security: DDS Security with these (checked) credentials, none = an unsecured participant.
+  // security: DDS Security with these (checked) credentials, none = an unsecured participant;
+  // shared_memory false: the profile's transports without SHM (the launcher: a SIGKILLed
+  // process cannot remove its segment, and its few session messages do not need one).
   Participant(int domain, const std::string& profile, const std::string& name, const std::string& tag = "",
-              const std::string& partition = "", std::optional<Credentials> security = std::nullopt);
+              const std::string& partition = "", std::optional<Credentials> security = std::nullopt,
+              bool shared_memory = true);
   ~Participant() override;
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

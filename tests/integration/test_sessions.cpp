@@ -451,8 +451,8 @@ TEST(Sessions, NodesStopWhenTheLauncherIsKilled) {
   ASSERT_FALSE(wait_for_pid("doblab-plant .*network.domain=" + std::to_string(domain) + "( |$)").empty());
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   // The Fast DDS shared-memory segments each process holds now (cli/shm_cleanup). The nodes
-  // remove theirs when they stop; a SIGKILLed launcher cannot remove its own participant's, so
-  // the test removes exactly that one afterwards (never `fastdds shm clean`).
+  // remove theirs when they stop; the launcher holds none (its participant has no SHM
+  // transport), so its SIGKILL leaves nothing behind.
   const pid_t launcher_pid = std::stoi(pid);
   std::vector<pid_t> nodes;
   for (const char* node : {"plant", "controller", "monitor"}) {
@@ -482,15 +482,8 @@ TEST(Sessions, NodesStopWhenTheLauncherIsKilled) {
       for (const auto& f : segment_files(lock)) EXPECT_FALSE(std::filesystem::exists("/dev/shm/" + f)) << n << ": " << f;
     }
   }
-  const std::vector<std::string> own = shm.owned(launcher_pid);
-  EXPECT_FALSE(own.empty()) << "the launcher held no segment";
-  const std::vector<std::string> removed = shm.clean(launcher_pid);
-  for (const std::string& lock : own) {
-    for (const auto& f : segment_files(lock)) {
-      EXPECT_NE(std::find(removed.begin(), removed.end(), f), removed.end()) << f << " not removed";
-      EXPECT_FALSE(std::filesystem::exists("/dev/shm/" + f)) << f;
-    }
-  }
+  EXPECT_TRUE(shm.owned(launcher_pid).empty()) << "the launcher held a segment: " << shm.owned(launcher_pid).front();
+  shm.clean(launcher_pid);  // should it ever hold one: exactly that one, never `fastdds shm clean`
 }
 
 TEST(Sessions, OneRunPerOutputDirectoryAndStrictKillSpecs) {
