@@ -125,15 +125,18 @@ void print_report(const Scenario& s, const std::string& dir) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "  latency state->command (us): p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f\n"
-                "  deadline misses %lld (%.3f %%)   rejected samples %lld   watchdog trips %lld\n"
-                "  telemetry samples received %lld of %lld published\n",
+                "  deadline misses %lld (%.3f %%)   rejected samples %lld   watchdog trips %lld\n",
                 lat.value("p50", 0.0), lat.value("p90", 0.0), lat.value("p99", 0.0), lat.value("p99_9", 0.0),
                 lat.value("max", 0.0), static_cast<long long>(t.value("deadline_misses", 0LL)),
                 t.value("deadline_miss_pct", 0.0), static_cast<long long>(t.value("rejected_samples", 0LL)),
-                static_cast<long long>(t.value("watchdog_trips", 0LL)),
-                static_cast<long long>(t.value("samples_received", 0LL)),
-                static_cast<long long>(t.value("samples_published", 0LL)));
+                static_cast<long long>(t.value("watchdog_trips", 0LL)));
   std::cout << buf;
+  // -1: the plant's end record never came (a killed plant), so its count is unknown.
+  const long long received = t.value("samples_received", 0LL), published = t.value("samples_published", -1LL);
+  std::cout << "  telemetry samples received " << received
+            << (published < 0 ? std::string(" (published: unknown, the plant's end record is missing)")
+                              : " of " + std::to_string(published) + " published")
+            << "\n";
 }
 
 }  // namespace

@@ -228,7 +228,11 @@ void read_reference(MapReader r, ReferenceParams& ref) {
 void read_controller(MapReader m, double ts, const PlantParams& plant, ControllerParams& c) {
   const bool has_j = m.has_non_null("nominal_inertia");
   const bool has_alpha = m.has_non_null("alpha");
-  if (has_j && has_alpha) m.fail("alpha", "exactly one of nominal_inertia and alpha (both given)");
+  if (has_j && has_alpha) {  // blamed on a --set that made the conflict, naming where the other is
+    const bool by_set = m.overridden("nominal_inertia") && !m.overridden("alpha");
+    m.fail(by_set ? "nominal_inertia" : "alpha", "exactly one of nominal_inertia and alpha (both given)",
+           by_set ? "alpha is given at " + m.where("alpha") : "");
+  }
   if (!has_j && !has_alpha) m.missing("nominal_inertia", "nominal_inertia > 0 or alpha > 0");
   c.nominal_torque_constant = m.number("nominal_torque_constant", std::nullopt, kPhysMin, kPhysMax);
   // α = J_mn·K_τ/(J_m·K_τn) in [1e-6, 1e6] either way it is given.
@@ -450,6 +454,12 @@ YAML::Node parse_checked(const std::string& text, const std::string& shown) {
   if (const std::size_t bad = first_control_char(text, "\t\n\r"); bad != std::string::npos) {
     throw ConfigError(shown + ":" + line_at(bad) + ": control character " +
                       printable(std::string_view(text).substr(bad, 1)) + " (byte " + std::to_string(bad) + ")");
+  }
+  for (std::size_t i = text.find('\r'); i != std::string::npos; i = text.find('\r', i + 1)) {
+    if (i + 1 == text.size() || text[i + 1] != '\n') {
+      throw ConfigError(shown + ":" + line_at(i) + ": a carriage return without a line feed (old Mac line endings): " +
+                        "write LF or CRLF line endings");
+    }
   }
   try {
     check_yaml_structure(text);

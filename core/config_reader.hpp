@@ -107,6 +107,9 @@ class MapReader {
     return raw(key).IsDefined();
   }
   bool has_non_null(const std::string& key) { return has(key) && !raw(key).IsNull(); }
+  // A --set wrote this key (or the mapping it is in): a conflict is blamed on that --set.
+  bool overridden(const std::string& key) const { return src_.where(key_path(key), YAML::Node()).rfind("--set ", 0) == 0; }
+  std::string where(const std::string& key) { return src_.where(key_path(key), raw(key)); }
   YAML::Node raw(const std::string& key) const {
     if (!node_.IsDefined() || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
     const YAML::Node& map = node_;
@@ -173,6 +176,8 @@ class MapReader {
     }
     YAML::Node v = raw(key);
     if (!v.IsScalar() || v.Scalar().empty()) fail(key, "a non-empty string");
+    // plain ("?") or quoted ("!"); an explicit tag (!!binary, !!str, !custom) is not read as meant
+    if (v.Tag() != "?" && v.Tag() != "!") fail(key, "a non-empty string", "a YAML tag is not accepted");
     const std::string& t = v.Scalar();
     if (!is_valid_utf8(t)) fail(key, "a non-empty string", "not valid UTF-8");
     if (first_control_char(t) != std::string::npos) fail(key, "a non-empty string", "contains a control character");

@@ -338,7 +338,7 @@ c.rename("plant.sensor.velocity_bandwidth", "velocity_bandwith")
 add(c, f"{c.line('plant.sensor.velocity_bandwidth')}: plant.sensor.velocity_bandwith: unknown key, did you mean 'velocity_bandwidth'?")
 c = Case("unknown_far", "a key like nothing known")
 c.extra_text = "zzz: 1\n"
-add(c, f"{HEADER_LINES + len(BASE) + 1}: zzz: unknown key (expected one of: controller, divergence_bound, duration, mode, name, network, output, plant, realtime, sample_time)")
+add(c, f"{HEADER_LINES + len(BASE) + 1}: zzz: unknown key (expected one of: about, controller, divergence_bound, duration, expect, faults, mode, name, network, output, plant, realtime, sample_time)")
 c = Case("unknown_nested", "an unknown key in network.loss")
 c.lines.insert(c.idx("network.loss.model") + 1, (2, "rate", "0.1"))
 add(c, f"{c.line('network.loss.model') + 1}: network.loss.rate: unknown key")
@@ -404,6 +404,16 @@ add(c, f"{c.line('network.profile')}: network.profile: expected 'loopback' or th
 c = Case("jitter_scale", "jitter beyond 1000 samples")
 c.lines.insert(c.idx("network.state_delay.fraction") + 1, (2, "jitter", "{distribution: uniform, scale: 5000}"))
 add(c, f"{c.line('network.state_delay.fraction') + 1}: network.state_delay.jitter.scale: expected a number in [0, 1000], got '5000'")
+
+c = Case("name_tagged", "a tagged string: !!binary is not read as meant")
+c.set("name", "!!binary ZmlnNg==")
+add(c, f"{c.line('name')}: name: expected a non-empty string, got 'ZmlnNg==' tagged tag:yaml.org,2002:binary (a YAML tag is not accepted)")
+c = Case("name_c1_control", "a C1 control character (CSI, U+009B) written as a YAML escape")
+c.set("name", '"fig6\\u009b31m"')
+add(c, f"{c.line('name')}: name: expected a non-empty string, got the quoted string 'fig6\\u009B31m' (contains a control character)")
+c = Case("cr_only_lines", "old Mac line endings (CR without LF)")
+c.raw = "# malformed: old Mac line endings\rname: fig6\rduration: 1.0\r".encode()
+add(c, "1: a carriage return without a line feed (old Mac line endings): write LF or CRLF line endings")
 
 
 def main():

@@ -145,10 +145,10 @@ TEST(Config, BadOverrides) {
   EXPECT_EQ(config_error(cfg, {"controller.dob.bandwidth=-5"}),
             "--set controller.dob.bandwidth: controller.dob.bandwidth: expected a number in (0, 1e+10] (bandwidth*sample_time <= 1e6), got '-5'");
   EXPECT_EQ(config_error(cfg, {"plant.bogus=1"}).rfind("--set plant.bogus: plant.bogus: unknown key", 0), 0u);
-  // alpha comes from the file, nominal_inertia from --set: the message points at alpha in the file.
+  // alpha comes from the file, nominal_inertia from --set: the message names the --set and alpha's line.
   EXPECT_EQ(config_error(cfg, {"controller.nominal_inertia=0.003"}),
-            cfg + ":" + std::to_string(line_of(cfg, "alpha:")) +
-                ": controller.alpha: expected exactly one of nominal_inertia and alpha (both given), got '1.0'");
+            "--set controller.nominal_inertia: controller.nominal_inertia: expected exactly one of nominal_inertia and "
+            "alpha (both given), got '0.003' (alpha is given at " + cfg + ":" + std::to_string(line_of(cfg, "alpha:")) + ")");
 }
 
 TEST(Config, MoreOutOfRangeValues) {

@@ -1,0 +1,1 @@
+# malformed: old Mac line endingsname: fig6duration: 1.0
