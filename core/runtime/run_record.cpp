@@ -1,6 +1,7 @@
 #include "core/runtime/run_record.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -295,7 +296,17 @@ void RunRecord::flush() {
   // timing first: a kill between the two writes leaves timing.csv longer, and resume() cuts it
   const auto out = [](int fd, std::string& buf, const std::string& path) {
     if (fd < 0 || buf.empty()) return;
-    write_all(fd, buf.data(), buf.size(), path);
+    struct stat st {};
+    const bool sized = ::fstat(fd, &st) == 0;
+    try {
+      write_all(fd, buf.data(), buf.size(), path);
+    } catch (const OutputError&) {
+      // A full disk mid-buffer: the file goes back to its last whole line (resume and the
+      // dashboard read whole rows), and the error still ends the run with exit 1.
+      if (sized && ::ftruncate(fd, st.st_size) != 0) {
+      }
+      throw;
+    }
     buf.clear();
   };
   out(timing_fd_, timing_buf_, dir_ + "/timing.csv");

@@ -3,6 +3,8 @@
 // completeness, and a resumed record that equals an unbroken one byte for byte.
 #include <gtest/gtest.h>
 
+#include <sys/mount.h>
+
 #include <cmath>
 #include <fstream>
 
@@ -460,4 +462,38 @@ TEST(RecordHistory, DepthCoversTheLongestMonitorDowntimePlusTwoSeconds) {
   EXPECT_EQ(record_history_depth(s), 500 + 200 + 16);
   s.faults.faults[1].k_from = s.faults.faults[1].k_to = 3000 + 100'000'000;
   EXPECT_EQ(record_history_depth(s), kMaxRecordHistory);
+}
+
+// A full disk while the monitor writes: the write fails with the path and errno text, and every
+// record file still ends at a whole line (never a row cut mid-way under its final name).
+TEST(RunRecord, AFullDiskLeavesOnlyWholeLines) {
+  test::TempDir dir;
+  if (::mount("tmpfs", dir.str().c_str(), "tmpfs", 0, "size=64k") != 0) GTEST_SKIP() << "mounting a tmpfs is not permitted here";
+  const Scenario s = scenario();
+  std::string error;
+  {
+    RunRecord rec(dir.str(), 17);
+    rec.create();
+    MonitorEngine e(s, "1", "d", rec);
+    try {
+      for (std::int64_t k = 0; k < 1000; k += 10) {
+        e.telemetry(0, plants(k, k + 10), true);
+        e.controller_status(0, controllers(k, k + 10), true);
+        e.poll();
+        rec.flush();
+      }
+    } catch (const OutputError& x) {
+      error = x.what();
+    }
+  }
+  EXPECT_NE(error.find("write failed: No space left on device"), std::string::npos) << error;
+  for (const char* f : {"/trajectory.csv", "/timing.csv"}) {
+    const std::string text = test::read_text(dir.str() + f);
+    ASSERT_FALSE(text.empty()) << f;
+    EXPECT_EQ(text.back(), '\n') << f << " ends mid-line";
+  }
+  const auto rows = read_trajectory_csv(dir.str() + "/trajectory.csv");  // parses: whole rows only
+  EXPECT_GT(rows.size(), 0u);
+  EXPECT_LT(rows.size(), 1000u);
+  ::umount2(dir.str().c_str(), MNT_DETACH);
 }
