@@ -495,7 +495,8 @@ TEST(Sessions, OneRunPerOutputDirectoryAndStrictKillSpecs) {
   const auto second = doblab_run(fig6(), dir.str(), domain, "--set duration=0.1");
   launcher.join();
   EXPECT_EQ(second.exit_code, 2) << second.output;
-  EXPECT_NE(second.output.find("another doblab run is writing into " + dir.str()), std::string::npos) << second.output;
+  EXPECT_NE(second.output.find("another doblab run or simulate is writing into " + dir.str()), std::string::npos)
+      << second.output;
   EXPECT_EQ(first.exit_code, 0) << first.output;
   for (const char* bad : {"'plant@ 0.01'", "monitor@0.1 --no-monitor", "robot@0.1", "plant@-1", "plant@abc"}) {
     const auto r = run_command(doblab_bin() + " run " + fig6() + " --out " + dir.str() + "/x --kill " + bad);
