@@ -170,7 +170,9 @@ TEST(Cyclone, ForgerIdlerAndLateListenerLockstepEqualsSimulate) {
   TempDir run_dir, sim_dir, out;
   const TestDomain domain;
   const std::string d = std::to_string(domain.id());
-  const std::string extra = "--set duration=3";
+  // 100 000 samples, about 6 s at 16 000 lockstep samples/s: Cyclone-Fast DDS endpoint discovery
+  // took up to 2 s here, and a 3 s scenario (1.9 s of run) was over before the outsiders joined.
+  const std::string extra = "--set duration=10";
   ASSERT_EQ(doblab_simulate(fig6(), sim_dir.str(), extra).exit_code, 0);
 
   Outsider idle(out.str(), "idle", {"idle", "--domain", d, "--seconds", "200"});
@@ -179,7 +181,7 @@ TEST(Cyclone, ForgerIdlerAndLateListenerLockstepEqualsSimulate) {
   std::thread launcher([&] { run = doblab_run(fig6(), run_dir.str(), domain, extra); });
   Outsider forger(out.str(), "forge", {"forge", "--domain", d, "--seconds", "120", "--flood", "50000"});
   // Late: subscribes only once the plant's progress has passed a sixth of the run.
-  Outsider listener(out.str(), "listen", {"listen", "--domain", d, "--seconds", "150", "--after-k", "5000"});
+  Outsider listener(out.str(), "listen", {"listen", "--domain", d, "--seconds", "150", "--after-k", "16000"});
   launcher.join();
   EXPECT_EQ(forger.wait(std::chrono::seconds(130)), 0) << forger.output();
   EXPECT_EQ(listener.wait(std::chrono::seconds(160)), 0) << listener.output();
@@ -191,8 +193,8 @@ TEST(Cyclone, ForgerIdlerAndLateListenerLockstepEqualsSimulate) {
   const json s = read_json(run_dir.str() + "/summary.json");
   EXPECT_TRUE(s["complete"].get<bool>());
   EXPECT_TRUE(s["deterministic"].get<bool>());
-  EXPECT_EQ(s["samples"], 30000);
-  EXPECT_EQ(s["controller"]["steps"], 30000);      // the forged `end` did not stop it
+  EXPECT_EQ(s["samples"], 100000);
+  EXPECT_EQ(s["controller"]["steps"], 100000);      // the forged `end` did not stop it
   EXPECT_GT(s["foreign_samples"].get<int>(), 0);  // the monitor got the forged events and refused them
   expect_forger_joined(forger, s);
 
@@ -204,13 +206,13 @@ TEST(Cyclone, ForgerIdlerAndLateListenerLockstepEqualsSimulate) {
   EXPECT_EQ(ses["mode"], "lockstep");
   EXPECT_EQ(ses["name"], "fig6-regulation");
   EXPECT_EQ(ses["state"], "finished");
-  EXPECT_EQ(ses["samples_in_run"], 30000);
+  EXPECT_EQ(ses["samples_in_run"], 100000);
   EXPECT_EQ(ses["sample_time"], 1e-4);
   EXPECT_TRUE(ses["digest_ok"].get<bool>()) << "digest is not FNV-1a 64 of the scenario text";
   EXPECT_TRUE(ses["partition_ok"].get<bool>()) << ses.dump();
   EXPECT_TRUE(ses["scenario_json"].get<bool>());
   const std::int64_t joined = ses["joined_at_k"].get<std::int64_t>();
-  EXPECT_GE(joined, 5000) << "the listener did not join late";
+  EXPECT_GE(joined, 16000) << "the listener did not join late";
   // The progress (doblab/progress, in the run's partition) timed the late join and ran to the end.
   const json prog = listener.line("topic", "doblab/progress");
   ASSERT_TRUE(prog.is_object()) << listener.output();
@@ -221,10 +223,10 @@ TEST(Cyclone, ForgerIdlerAndLateListenerLockstepEqualsSimulate) {
   for (const char* topic : {"doblab/telemetry", "doblab/controller_status"}) {
     const json r = listener.line("topic", topic);
     ASSERT_TRUE(r.is_object()) << topic << "\n" << listener.output();
-    EXPECT_EQ(r["last_k"], 29999) << r.dump();
+    EXPECT_EQ(r["last_k"], 99999) << r.dump();
     EXPECT_LE(r["first_k"].get<std::int64_t>(), std::max<std::int64_t>(0, joined - 20000)) << r.dump();
     const std::int64_t n = r.value("plant_samples", r.value("controller_samples", std::int64_t{0}));
-    EXPECT_EQ(n, 30000 - r["first_k"].get<std::int64_t>()) << r.dump();
+    EXPECT_EQ(n, 100000 - r["first_k"].get<std::int64_t>()) << r.dump();
   }
   for (const char* topic : {"doblab/state", "doblab/command"}) {
     const json r = listener.line("topic", topic);
