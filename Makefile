@@ -27,7 +27,7 @@ test: build
 	BUILD=$(BUILD) bash scripts/docker-test.sh
 
 # The image built from source (docker/Dockerfile, what `docker-compose build` does): the same
-# three-container test, plus about 5 min of compiling inside the image. .ci/run runs it too.
+# three-container test, plus about 4 min of compiling inside the image. .ci/run runs it too.
 test-docker-source: build
 	BUILD=$(BUILD) bash scripts/docker-test.sh --from-source
 

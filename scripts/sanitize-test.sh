@@ -7,8 +7,8 @@
 #   3. builds the libFuzzer targets of tests/fuzz and runs each from its committed seed corpus
 #      for FUZZ_SECONDS (default 20) seconds.
 # Any sanitizer report, test failure or fuzzer finding exits non-zero. Installs clang and
-# libFuzzer with apt when they are missing. From scratch on 2 cores about 8 minutes (measured
-# 2026-12-23, unity build: build 270 s, unit tests 132 s two suites at a time, fuzzers 64 s).
+# libFuzzer with apt when they are missing. From scratch on 2 cores about 7 minutes (measured
+# 2026-12-23, unity build: build 239 s, unit tests 127 s two suites at a time, fuzzers 64 s).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
