@@ -176,8 +176,10 @@ class MapReader {
     }
     YAML::Node v = raw(key);
     if (!v.IsScalar() || v.Scalar().empty()) fail(key, "a non-empty string");
-    // plain ("?") or quoted ("!"); an explicit tag (!!binary, !!str, !custom) is not read as meant
-    if (v.Tag() != "?" && v.Tag() != "!") fail(key, "a non-empty string", "a YAML tag is not accepted");
+    // plain ("?"), quoted ("!") or !!str; any other tag (!!binary, !custom) is not read as meant
+    if (v.Tag() != "?" && v.Tag() != "!" && v.Tag() != "tag:yaml.org,2002:str") {
+      fail(key, "a non-empty string", "a YAML tag is not accepted");
+    }
     const std::string& t = v.Scalar();
     if (!is_valid_utf8(t)) fail(key, "a non-empty string", "not valid UTF-8");
     if (first_control_char(t) != std::string::npos) fail(key, "a non-empty string", "contains a control character");

@@ -173,6 +173,9 @@ Participant::Participant(int domain, const std::string& profile, const std::stri
     std::erase_if(t.user_transports, [](const auto& d) {
       return std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(d) != nullptr;
     });
+    if (t.user_transports.empty()) {  // a profile of SHM alone: UDPv4 then
+      t.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    }
   }
   if (!tag.empty()) qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(tag.begin(), tag.end()));
   if (security_) add_security_properties(qos, *security_);

@@ -1,7 +1,9 @@
 // The doblab binary: analyze/design options, exit codes and messages.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -17,6 +19,28 @@ doblab::test::CommandResult run(const std::string& args) {
 using doblab::test::kFig5;
 
 }  // namespace
+
+// A limit of the analysis alone (README: what analyze handles) names where the value was written.
+TEST(AnalysisCli, AnalysisLimitsNameTheFileLineOrTheSet) {
+  // Fig. 6 (T_s = 0.1 ms): the loader takes K_P up to 1e14, the analysis up to 1e12.
+  const std::string fig6 = doblab::test::paper("fig6_regulation.yaml");
+  auto r = run("analyze " + fig6 + " --set controller.pd.kp=1e13");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--set controller.pd.kp=1e13: controller.pd.kp = 1e+13: must be finite, |v| <= 1e12"),
+            std::string::npos) << r.output;
+  doblab::test::TempDir d;
+  std::string text = doblab::test::read_text(fig6);
+  const std::size_t at = text.find("kp: ");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t end = text.find_first_of(",}\n", at);
+  text.replace(at, end - at, "kp: 1.0e13");
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+  std::ofstream(d.str() + "/big_kp.yaml") << text;
+  r = run("analyze " + d.str() + "/big_kp.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("big_kp.yaml:" + std::to_string(line) + ": controller.pd.kp = 1e+13"), std::string::npos)
+      << r.output;
+}
 
 TEST(AnalysisCli, BadOptionsExitTwoWithAMessage) {
   auto r = run("analyze " + kFig5 + " --gamma-s 1.5");
