@@ -7,11 +7,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
-#include "core/regular_file.hpp"
 #include "core/config.hpp"
+#include "core/regular_file.hpp"
 
 namespace doblab::dashboard {
 
@@ -57,8 +58,23 @@ struct Table {
   }
 };
 
-Table read_csv(const std::string& path, const std::vector<std::string>& required) {
+// A FIFO or device where a run file belongs is named, never opened (it would block the server).
+void require_regular_file(const std::string& path) {
   if (const auto why = regular_file_problem(path)) throw RunDirError(path + ": " + *why);
+}
+
+// summary.json, run.json: one JSON object, or nullopt when the file is absent.
+std::optional<json> read_json_object(const std::string& path) {
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  require_regular_file(path);
+  std::ifstream in(path);
+  json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw RunDirError(path + ": not a JSON object");
+  return j;
+}
+
+Table read_csv(const std::string& path, const std::vector<std::string>& required) {
+  require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw RunDirError(path + ": cannot read");
   Table t;
@@ -88,7 +104,7 @@ std::vector<json> read_jsonl(const std::string& path) {
   std::vector<json> out;
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return out;
-  if (const auto why = regular_file_problem(path)) throw RunDirError(path + ": " + *why);
+  require_regular_file(path);
   std::ifstream in(path);
   if (!in) return out;
   std::string line;
@@ -114,13 +130,7 @@ RunDirectory read_run_directory(const std::string& dir) {
   const std::string traj = dir + "/trajectory.csv";
   if (!fs::exists(traj)) throw RunDirError(dir + ": no trajectory.csv (not a doblab run directory)");
 
-  if (fs::exists(dir + "/summary.json")) {
-    if (const auto why = regular_file_problem(dir + "/summary.json")) throw RunDirError(dir + "/summary.json: " + *why);
-    std::ifstream in(dir + "/summary.json");
-    json j = json::parse(in, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) throw RunDirError(dir + "/summary.json: not a JSON object");
-    r.summary = std::move(j);
-  }
+  if (auto j = read_json_object(dir + "/summary.json")) r.summary = std::move(*j);
   if (fs::exists(dir + "/scenario.resolved.yaml")) {
     try {
       r.scenario = load_scenario(dir + "/scenario.resolved.yaml");
@@ -128,13 +138,7 @@ RunDirectory read_run_directory(const std::string& dir) {
       r.scenario_error = e.what();
     }
   }
-  if (fs::exists(dir + "/run.json")) {
-    if (const auto why = regular_file_problem(dir + "/run.json")) throw RunDirError(dir + "/run.json: " + *why);
-    std::ifstream in(dir + "/run.json");
-    json j = json::parse(in, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) throw RunDirError(dir + "/run.json: not a JSON object");
-    r.run = std::move(j);
-  }
+  if (auto j = read_json_object(dir + "/run.json")) r.run = std::move(*j);
 
   const Table t = read_csv(traj, {"k", "t", "q"});
   const int ck = t.col("k"), ct = t.col("t"), cq = t.col("q"), cr = t.col("q_ref"), ci = t.col("current"),

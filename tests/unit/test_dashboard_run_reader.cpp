@@ -1,4 +1,7 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
 
 #include <fstream>
 
@@ -134,6 +137,21 @@ TEST(DashboardRunReader, MalformedFilesNameFileAndLine) {
   write(d.str() + "/trajectory.csv", "k,t\n0,0\n");
   EXPECT_THROW(read_run_directory(d.str()), RunDirError);  // no q column
   EXPECT_THROW(read_run_directory(d.str() + "/nope"), RunDirError);
+}
+
+TEST(DashboardRunReader, AFifoInTheRunDirectoryIsNamedNotOpened) {
+  for (const char* name : {"summary.json", "run.json", "events.jsonl", "timing.csv"}) {
+    test::TempDir d;
+    make_run(d.str());
+    std::filesystem::remove(d.path / name);
+    ASSERT_EQ(::mkfifo((d.path / name).c_str(), 0600), 0) << name;
+    try {
+      read_run_directory(d.str());  // would block for a writer if it opened the FIFO
+      ADD_FAILURE() << name << ": expected RunDirError";
+    } catch (const RunDirError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(name) + ": is a FIFO (named pipe)"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(DashboardRunReader, MinMaxDecimationKeepsExtremesAndTheLastSample) {
