@@ -21,6 +21,7 @@
 #include "cli/process.hpp"
 #include "core/config.hpp"
 #include "core/run_output.hpp"
+#include "core/runtime/plant_engine.hpp"
 #include "core/runtime/session.hpp"
 #include "core/version.hpp"
 
@@ -64,19 +65,19 @@ void write_summary_without_monitor(const Scenario& s, const std::string& dir, co
   if (monitor_requested) missing.push_back("trajectory.csv, timing.csv (the monitor died)");
   if (!plant.is_object()) missing.push_back("plant end record");
   if (!controller.is_object()) missing.push_back("controller end record");
-  write_json(dir + "/summary.json", nlohmann::json{{"command", "run"},
-                                                   {"monitor", false},
-                                                   {"mode", to_string(s.mode)},
-                                                   {"run_id", run_id},
-                                                   {"version", version()},
-                                                   {"complete", !monitor_requested && plant.is_object() &&
-                                                                    controller.is_object()},
-                                                   {"missing", missing},
-                                                   {"deterministic", s.mode == TimingMode::lockstep && plant.is_object() &&
-                                                                         plant.value("deterministic", false)},
-                                                   {"scenario", scenario_json(s)},
-                                                   {"plant", plant},
-                                                   {"controller", controller}});
+  nlohmann::json summary{{"command", "run"},
+                         {"monitor", false},
+                         {"mode", to_string(s.mode)},
+                         {"run_id", run_id},
+                         {"version", version()},
+                         {"complete", !monitor_requested && plant.is_object() &&
+                                          controller.is_object()},
+                         {"missing", missing},
+                         {"scenario", scenario_json(s)},
+                         {"plant", plant},
+                         {"controller", controller}};
+  summary.update(runtime::determinism(s.mode, plant));
+  write_json(dir + "/summary.json", summary);
   if (plant.is_object()) {
     std::cout << "  (no monitor) samples " << plant.value("samples", 0LL) << "   steps/s "
               << plant.value("steps_per_second", 0.0) << "   deadline misses " << plant.value("deadline_misses", 0LL)
@@ -120,6 +121,10 @@ void print_report(const Scenario& s, const std::string& dir) {
     }
   }
   std::cout << human_summary(s, sum);
+  if (s.mode == TimingMode::lockstep && j.value("deterministic", true) == false) {
+    const auto& why = j["nondeterministic_reason"];
+    std::cout << "  NOT deterministic: " << (why.is_string() ? why.get<std::string>() : "(no reason recorded)") << "\n";
+  }
   const auto& t = j["timing"];
   const auto& lat = t["command_latency_us"];
   char buf[512];

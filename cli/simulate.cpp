@@ -74,6 +74,7 @@ int cmd_simulate(const Args& args) {
   j["states_lost"] = r.states_lost;
   j["commands_lost"] = r.commands_lost;
   j["deterministic"] = true;
+  j["nondeterministic_reason"] = nullptr;
   j["complete"] = true;
   write_json(dir + "/summary.json", j);
   write_run_identity(dir, s, "", runtime::digest_of(runtime::canonical_text(s)), "simulate");

@@ -85,22 +85,19 @@ SampleFate PlantLoop::fate() {
   const LinkDecision c = command_line_.fate(k_);
   const bool answered = controller_answers(k_);
   SampleFate f{!s.lost, answered, !s.lost && answered && !c.lost, s.delay_samples + c.delay_samples};
-  if (f.command_delivered) {
-    expected_[k_] = f.loop_delay_samples;
-  } else if (f.state_delivered && f.answered) {
-    lost_by_model_.insert(k_);
-  }
+  // A delivered state is answered within its sample even when the model loses the answer: the
+  // controller then has stepped state k before state k+1 goes out, as in `simulate`.
+  if (f.state_delivered && f.answered) expected_[k_] = {f.loop_delay_samples, !f.command_delivered};
   return f;
 }
 
 CommandOutcome PlantLoop::command(std::int64_t k, double current) {
   auto it = expected_.find(k);
-  if (it == expected_.end()) {
-    if (lost_by_model_.erase(k)) return CommandOutcome::lost_by_model;
-    return CommandOutcome::unexpected;
-  }
-  timeline_.add_delayed(k, it->second, current);
+  if (it == expected_.end()) return CommandOutcome::unexpected;
+  const Expected e = it->second;
   expected_.erase(it);
+  if (e.lost) return CommandOutcome::lost_by_model;
+  timeline_.add_delayed(k, e.delay_samples, current);
   return CommandOutcome::applied;
 }
 
@@ -113,13 +110,11 @@ void PlantLoop::command_now(std::int64_t k, double current, double fraction) {
 }
 
 std::optional<std::int64_t> PlantLoop::awaited_command() const {
-  // Command k is due in the interval [t_k', t_k'+1) with k' = k + ⌊δ_k⌋. Delays differ per
-  // sample (jitter, a delay window ending): a later k may be due before an earlier one, so every
-  // expected command is looked at, not only the lowest k (at most the loop delay's count).
-  for (const auto& [k, delay] : expected_) {
-    if (k + static_cast<std::int64_t>(std::floor(delay)) <= k_) return k;
-  }
-  return std::nullopt;
+  // Lockstep receives the answer to state k within sample k, whatever its delay: the delay
+  // decides when it takes effect (CommandTimeline), never when it is taken in. So what the plant
+  // does at k depends on k alone, not on how early a delayed command happened to arrive.
+  if (expected_.empty() || expected_.begin()->first > k_) return std::nullopt;
+  return expected_.begin()->first;
 }
 
 void PlantLoop::advance() {

@@ -2,7 +2,7 @@
 // that both execute the same floating-point operations in the same order (bit-for-bit runs):
 //   sample():   q[k], v[k] from the sensor at t_k, truth record of sample k, divergence check
 //   fate():     seeded link decisions for state k and for the command answering it (lockstep)
-//   command():  command k received; it takes effect at t_k + δ (δ from fate())
+//   command():  command k received (lockstep: within sample k); it takes effect at t_k + δ
 //   advance():  integrate [t_k, t_{k+1}) with the ZoH pieces due in it, then k ← k + 1
 // The plant-side faults of the timeline (DESIGN.md §8) act here: link windows (delay_line.hpp),
 // the position delay (position_delay.hpp), sensor faults (sensor_faults.hpp), load pulses (two load steps at t_from and t_to), plant
@@ -11,7 +11,6 @@
 
 #include <cstdint>
 #include <map>
-#include <set>
 #include <optional>
 #include <vector>
 
@@ -63,7 +62,8 @@ class PlantLoop {
   void abandon_awaited();
   // Realtime: command k takes effect now, at `fraction` of the current interval.
   void command_now(std::int64_t k, double current, double fraction);
-  // Lowest command k that must be applied before the current interval can be integrated.
+  // The command the current sample still awaits: the answer to state k (lockstep takes it in
+  // within sample k; its delay only shifts when it takes effect).
   std::optional<std::int64_t> awaited_command() const;
   void advance();
   // Watchdog: drop every pending command and hold zero current.
@@ -99,8 +99,11 @@ class PlantLoop {
   PlantRecord record_;
   std::int64_t k_ = 0;
   bool diverged_ = false;
-  std::map<std::int64_t, double> expected_;  // command k -> loop delay, not yet received
-  std::set<std::int64_t> lost_by_model_;      // commands the link model drops
+  struct Expected {
+    double delay_samples = 0.0;  // loop delay
+    bool lost = false;           // the link model drops this answer
+  };
+  std::map<std::int64_t, Expected> expected_;  // answers not yet received, by k
   std::vector<ZohPiece> pieces_;
 };
 

@@ -307,7 +307,7 @@ json MonitorEngine::summary() const {
   j["scenario_digest"] = digest_;
   j["version"] = version();
   j["foreign_samples"] = foreign_;
-  j["deterministic"] = s_.mode == TimingMode::lockstep && plant_end_.is_object() && plant_end_.value("deterministic", false);
+  j.update(determinism(s_.mode, plant_end_));
   const json m = missing();
   j["complete"] = m.empty();
   j["missing"] = m;

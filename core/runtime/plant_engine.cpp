@@ -74,7 +74,7 @@ Offer PlantEngine::offer(const CommandMsg& c, bool trusted, std::int64_t now_ns)
     reject(content, c.k);
     return Offer::rejected;
   }
-  if (const double* applied = applied_window_.find(c.k); applied && *applied == c.current) {
+  if (const double* applied = answered_window_.find(c.k); applied && *applied == c.current) {
     ++stats_.duplicates;
     return Offer::duplicate;
   }
@@ -86,12 +86,13 @@ Offer PlantEngine::offer(const CommandMsg& c, bool trusted, std::int64_t now_ns)
     case CommandOutcome::applied:
       ++stats_.commands_applied;
       last_applied_k_ = c.k;
-      applied_window_.put(c.k, c.current);
+      answered_window_.put(c.k, c.current);
       applied_ = true;
       if (c.k == loop_.k()) rec_.command_latency_ns = now_ns - c.state_stamp_ns;
       return Offer::applied;
     case CommandOutcome::lost_by_model:
       ++stats_.commands_lost_by_model;
+      answered_window_.put(c.k, c.current);  // its resent answer is a duplicate, not a stranger
       return Offer::lost_by_model;
     case CommandOutcome::unexpected:
       reject(Rejection::stale, c.k);
@@ -106,6 +107,10 @@ void PlantEngine::peer_lost() {
   ++stats_.given_up;
   ++stats_.deadline_misses;
   rec_.flags |= kFlagDeadlineMiss | kFlagPeerLost;
+  if (deterministic_) {
+    nondeterministic_reason_ = "the controller was lost (DDS) at k " + std::to_string(loop_.k()) +
+                               ": awaited commands were given up on wall-clock time";
+  }
   deterministic_ = false;
 }
 
@@ -188,6 +193,18 @@ const TelemetryRecord& PlantEngine::apply_realtime(std::vector<Arrival>& pending
   return rec_;
 }
 
+json determinism(TimingMode mode, const json& plant_end) {
+  json reason = nullptr;
+  if (mode != TimingMode::lockstep) {
+    reason = "realtime: the network's timing enters the physics";
+  } else if (!plant_end.is_object()) {
+    reason = "no plant end record";
+  } else if (!plant_end.value("deterministic", false)) {
+    reason = plant_end.value("nondeterministic_reason", std::string("the plant's end record says so"));
+  }
+  return json{{"deterministic", reason.is_null()}, {"nondeterministic_reason", reason}};
+}
+
 json PlantEngine::end_record() const {
   json reasons = json::object();
   for (std::size_t i = 1; i < stats_.rejected.by_reason.size(); ++i) {
@@ -196,6 +213,7 @@ json PlantEngine::end_record() const {
   return json{{"diverged", loop_.diverged()},
               {"t_diverge", loop_.diverged() ? json(loop_.t()) : json(nullptr)},
               {"deterministic", deterministic_},
+              {"nondeterministic_reason", deterministic_ ? json(nullptr) : json(nondeterministic_reason_)},
               {"states_published", stats_.states_published},
               {"commands_applied", stats_.commands_applied},
               {"commands_lost_by_model", stats_.commands_lost_by_model},

@@ -5,7 +5,9 @@
 //   deadline bookkeeping and the per-sample telemetry record.
 // Lockstep, per sample k:  begin_sample() → publish state if asked → offer() every command while
 //   awaited() names one (the node waits; only peer_lost() — DDS says the controller is gone —
-//   gives up on it) → end_interval() → advance().
+//   gives up on it) → end_interval() → advance(). The answer to state k is awaited in sample k
+//   even when the model delays it (it takes effect later) or loses it (it is dropped): what the
+//   plant and the controller do at k then depends on k alone, as in `simulate`.
 // Realtime, per period:    begin_sample() → publish → apply_realtime(arrivals of the interval)
 //   → advance(). A command answering state k is due in interval k + ⌊δ⌋ (δ = injected loop
 //   delay in samples); its deadline is the end of that interval (t_k + δ + one period), and its
@@ -15,6 +17,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/plant_loop.hpp"
@@ -49,6 +52,10 @@ struct PlantStats {
   std::int64_t longest_gap = 0, longest_gap_from = -1;
   RejectionCounts rejected;
 };
+
+// summary.json's `deterministic` and `nondeterministic_reason` (null when deterministic): a
+// lockstep run whose plant end record took no wall-clock decision.
+nlohmann::json determinism(TimingMode mode, const nlohmann::json& plant_end);
 
 class PlantEngine {
  public:
@@ -98,8 +105,8 @@ class PlantEngine {
 
   const PlantStats& stats() const { return stats_; }
   const Watchdog& watchdog() const { return watchdog_; }
-  // True once any interval ran without the command the model said was due (peer lost): the
-  // result then depends on wall-clock timing, not only on the scenario.
+  // False once any interval ran without the command the model said was due (peer lost): the
+  // result then depends on wall-clock timing, not only on the scenario (end_record() says why).
   bool deterministic() const { return deterministic_; }
   nlohmann::json end_record() const;
   const PlantLoop& loop() const { return loop_; }
@@ -115,12 +122,13 @@ class PlantEngine {
   Watchdog watchdog_;
   PlantStats stats_;
   TelemetryRecord rec_;
-  RecentWindow<double> applied_window_;  // k → current applied, to recognise answers to resends
+  RecentWindow<double> answered_window_;  // k → current received, to recognise answers to resends
   std::int64_t last_applied_k_ = -1;
   std::int64_t horizon_;
   std::int64_t loop_delay_whole_ = 0;  // realtime: ⌊injected loop delay⌋ in samples
   bool applied_ = false;                // a valid command arrived for this interval
   bool deterministic_ = true;
+  std::string nondeterministic_reason_;  // the first wall-clock decision
   bool simulated_time_;
   std::int64_t gap_ = 0;  // intervals without a valid command, so far
   struct FaultMark {

@@ -152,3 +152,42 @@ TEST(PlantLockstepDriver, CommandsFromOutsideTheSessionAreNotApplied) {
   EXPECT_EQ(r.engine.stats().commands_applied, 10);
   EXPECT_DOUBLE_EQ(r.telemetry.sent[5].plant.current_applied, 0.5);
 }
+
+// The answer to state k is taken in within sample k whatever the model's delay: a 25-sample
+// command delay window (longer than the 20-sample watchdog) with answers 10 µs after each state.
+// Taking in only the command due in the interval left the early answers to arrival order, and
+// the watchdog tripped where `simulate` (which takes each answer in at its k) does not.
+TEST(PlantLockstepDriver, ADelayedAnswerIsTakenInWithinItsOwnSample) {
+  Rig r({"duration=0.01", "faults=[{kind: delay, path: command, from: 0.002, to: 0.006, samples: 25}]"});
+  ASSERT_EQ(r.run(), 0);
+  EXPECT_EQ(r.engine.watchdog().trips(), 0);
+  EXPECT_EQ(r.engine.stats().commands_applied, 100);
+  EXPECT_EQ(r.inbox.waits.size(), 100u);  // one wait per sample, the window's samples too
+  ASSERT_EQ(r.telemetry.sent.size(), 100u);
+  // I = 0.1·(k+1): command 19 (no delay) holds until command 20 takes effect in interval 45;
+  // at the window's end (k 60) command 35 (due 60) and command 60 (no delay) meet: 60 wins.
+  EXPECT_DOUBLE_EQ(r.telemetry.sent[45].plant.current_applied, 0.1 * 20);
+  EXPECT_DOUBLE_EQ(r.telemetry.sent[46].plant.current_applied, 0.1 * 21);
+  EXPECT_DOUBLE_EQ(r.telemetry.sent[61].plant.current_applied, 0.1 * 61);
+  EXPECT_TRUE(r.engine.deterministic());
+}
+
+// A command-path partition: the model loses every answer, yet each one is awaited in its sample,
+// so the controller has stepped state k before state k+1 goes out (as in `simulate`); without
+// the wait the plant published states back to back and a best-effort controller missed some.
+TEST(PlantLockstepDriver, AnAnswerTheModelLosesIsStillAwaitedInItsSample) {
+  Rig r({"duration=0.01", "faults=[{kind: loss, path: command, from: 0.002, to: 0.006, rate: 1}]"});
+  std::vector<std::size_t> unanswered;  // per published state: answers still on their way
+  const auto answer = r.states.then;
+  r.states.then = [&](const StateMsg& st) {
+    unanswered.push_back(r.inbox.queue.size());
+    answer(st);
+  };
+  ASSERT_EQ(r.run(), 0);
+  ASSERT_EQ(unanswered.size(), 100u);
+  for (std::size_t k = 0; k < 100; ++k) EXPECT_EQ(unanswered[k], 0u) << k;
+  EXPECT_EQ(r.engine.stats().commands_lost_by_model, 40);
+  EXPECT_EQ(r.engine.stats().commands_applied, 60);
+  EXPECT_EQ(r.engine.watchdog().trips(), 1);  // 40 samples without a command > 20
+  EXPECT_EQ(r.engine.stats().rejected.total(), 0);
+}

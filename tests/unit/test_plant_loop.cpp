@@ -11,15 +11,16 @@ TEST(PlantLoop, FractionalDelayPiecesAndAwaitedCommand) {
   PlantLoop loop(s);
   loop.sample();
   EXPECT_EQ(loop.fate().loop_delay_samples, 1.5);
-  EXPECT_FALSE(loop.awaited_command().has_value());  // due in interval 1
+  EXPECT_EQ(loop.awaited_command(), 0);  // taken in within sample 0, though due in interval 1
   EXPECT_EQ(loop.command(0, 4.0), CommandOutcome::applied);
+  EXPECT_FALSE(loop.awaited_command().has_value());
   EXPECT_NE(loop.command(0, 4.0), CommandOutcome::applied);  // already received
   EXPECT_NE(loop.command(9, 1.0), CommandOutcome::applied);  // never sent
   loop.advance();
   ASSERT_EQ(loop.last_pieces().size(), 1u);
   loop.sample();
   loop.fate();
-  EXPECT_FALSE(loop.awaited_command().has_value());  // command 1 is due in interval 2
+  EXPECT_EQ(loop.awaited_command(), 1);  // command 1 is due in interval 2
   loop.command(1, 5.0);
   loop.advance();  // interval 1: 0 until T/2, then command 0
   ASSERT_EQ(loop.last_pieces().size(), 2u);
