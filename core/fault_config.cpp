@@ -1,5 +1,6 @@
 #include "core/fault_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace doblab {
@@ -133,6 +134,18 @@ void check_overlaps(const std::vector<Fault>& faults, const std::vector<MapReade
   }
 }
 
+// The faults before `f` in time (file order at equal k), sorted so: the state of a node is
+// walked in time, whatever order the file lists its faults in.
+FaultTimeline faults_before(const std::vector<Fault>& faults, const Fault& f) {
+  auto before = [](const Fault& a, const Fault& b) { return a.k_from != b.k_from ? a.k_from < b.k_from : a.index < b.index; };
+  FaultTimeline earlier;
+  for (const Fault& g : faults) {
+    if (g.index != f.index && before(g, f)) earlier.faults.push_back(g);
+  }
+  std::sort(earlier.faults.begin(), earlier.faults.end(), before);
+  return earlier;
+}
+
 // Crash only when up, restart only when down, a freeze only while up; with a hot standby the
 // primary may crash (the standby takes over) but not freeze or restart (it would take ownership
 // back with memory that differs from the standby's).
@@ -141,12 +154,7 @@ void check_process_order(const Scenario& s, const std::vector<MapReader>& reader
   for (const Fault& f : faults) {
     const MapReader& m = readers[f.index];
     const char* key = is_window(f.kind) ? "from" : "at";
-    FaultTimeline earlier;  // the faults before this one in time (and file order at equal k)
-    for (const Fault& g : faults) {
-      if (g.index != f.index && (g.k_from < f.k_from || (g.k_from == f.k_from && g.index < f.index))) {
-        earlier.faults.push_back(g);
-      }
-    }
+    const FaultTimeline earlier = faults_before(faults, f);
     switch (f.kind) {
       case FaultKind::controller_crash:
       case FaultKind::monitor_crash: {

@@ -360,6 +360,24 @@ INSTANTIATE_TEST_SUITE_P(
                  "f.yaml:8: faults[1].at: expected a time when the monitor is running (it is already down or frozen "
                  "then), got '0.5'"}));
 
+// The order check walks time, not the file: a valid timeline listed out of order loads, and a
+// second restart listed before the crash it would follow is refused (it failed mid-run before).
+TEST(FaultConfig, ProcessFaultOrderIsCheckedInTimeNotInFileOrder) {
+  const Scenario s = load("  - {kind: controller_crash, at: 0.3}\n  - {kind: controller_restart, at: 0.35}\n"
+                          "  - {kind: controller_crash, at: 0.1}\n  - {kind: controller_restart, at: 0.15}\n");
+  EXPECT_FALSE(s.faults.controller_up(120));
+  EXPECT_TRUE(s.faults.controller_up(200));
+  EXPECT_FALSE(s.faults.controller_up(320));
+  EXPECT_TRUE(s.faults.controller_up(400));
+  EXPECT_EQ(fault_error_of("  - {kind: controller_restart, at: 0.2}\n  - {kind: controller_restart, at: 0.15}\n"
+                           "  - {kind: controller_crash, at: 0.1}\n"),
+            "f.yaml:7: faults[0].at: expected a time after a controller_crash (the controller is running then), "
+            "got '0.2'");
+  EXPECT_EQ(fault_error_of("  - {kind: monitor_restart, at: 0.2}\n  - {kind: monitor_restart, at: 0.15}\n"
+                           "  - {kind: monitor_crash, at: 0.1}\n"),
+            "f.yaml:7: faults[0].at: expected a time after a monitor_crash (the monitor is running then), got '0.2'");
+}
+
 TEST(FaultConfig, StandbyForbidsRestartAndFreeze) {
   EXPECT_EQ(fault_error_of("  - {kind: controller_crash, at: 0.3}\n  - {kind: controller_restart, at: 0.5}\n",
                      {"controller.standby=true"}),
