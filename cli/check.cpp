@@ -7,12 +7,14 @@
 #include <set>
 #include <sstream>
 
+#include "cli/check_chaos.hpp"
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "cli/process.hpp"
 #include "core/config.hpp"
 #include "core/expectation_check.hpp"
 #include "core/run_output.hpp"
+#include "core/number_text.hpp"
 #include "core/utf8.hpp"
 
 namespace doblab::cli {
@@ -20,6 +22,7 @@ namespace doblab::cli {
 static const char* kCheckHelp =
     "usage: doblab check SCENARIO|DIR... [--mode simulate|run] [--out DIR] [--timeout S]\n"
     "                    [--set key.path=value]...\n"
+    "       doblab check --chaos N [--seed S] [SCENARIO] [--out DIR] [--timeout S] [--set ...]\n"
     "\n"
     "Runs each scenario (a DIR stands for its *.yaml files) and checks its `expect:` block\n"
     "(docs/faults.md): bounds on summary.json figures, windows of trajectory.csv, event counts of\n"
@@ -32,6 +35,15 @@ static const char* kCheckHelp =
     "                   pass --set network.domain=N to choose the domain\n"
     "  --timeout S      per run in --mode run, seconds (default 300)\n"
     "  --set K=V        applied to every scenario\n"
+    "\n"
+    "  --chaos N        instead: N random valid fault timelines (every fault kind, overlapping\n"
+    "                   windows, process faults, hot standby; docs/faults.md) on SCENARIO (default:\n"
+    "                   a built-in 400-sample base), each as `doblab simulate` and as a lockstep\n"
+    "                   `doblab run`; passes when every run equals its simulation byte for byte\n"
+    "                   (trajectory.csv, fault and watchdog events) and says deterministic: true.\n"
+    "                   DIR defaults to runs/chaos; DIR/chaos.json lists each timeline\n"
+    "  --seed S         the generator's seed for --chaos (default 1): timeline i of seed S is the\n"
+    "                   same on every machine\n"
     "\n"
     "Every scenario is loaded and validated before any runs. Exit 0 when every expectation holds,\n"
     "1 when one fails (or a run fails), 2 on bad input (a file that does not load, a scenario\n"
@@ -49,7 +61,20 @@ struct CheckArgs {
   std::vector<std::string> overrides;
   double timeout = 300.0;
   bool help = false;
+  std::uint64_t chaos = 0;  // > 0: the random-timeline property (check_chaos.hpp)
+  std::uint64_t seed = 1;
+  bool out_given = false;
 };
+
+// A whole number in [lo, hi] for `flag`.
+std::uint64_t parse_count(const std::string& flag, const std::string& text, double lo, double hi) {
+  const double v = parse_double(flag, text);
+  if (!(v >= lo && v <= hi) || v != static_cast<double>(static_cast<std::uint64_t>(v))) {
+    throw UsageError(flag + " must be a whole number in [" + write_number_text(lo, 17) + ", " + write_number_text(hi, 17) + "], got '" +
+                     printable(text) + "'");
+  }
+  return static_cast<std::uint64_t>(v);
+}
 
 CheckArgs parse_check_args(const Args& args) {
   CheckArgs a;
@@ -68,7 +93,12 @@ CheckArgs parse_check_args(const Args& args) {
       }
     } else if (s == "--out") {
       a.out = value();
+      a.out_given = true;
       if (a.out.empty()) throw UsageError("--out needs a directory");
+    } else if (s == "--chaos") {
+      a.chaos = parse_count("--chaos", value(), 1, 100000);
+    } else if (s == "--seed") {
+      a.seed = parse_count("--seed", value(), 0, 9007199254740992.0);
     } else if (s == "--set") {
       a.overrides.push_back(value());
     } else if (s.rfind("--set=", 0) == 0) {
@@ -82,6 +112,12 @@ CheckArgs parse_check_args(const Args& args) {
     } else {
       a.inputs.push_back(s);
     }
+  }
+  if (a.chaos > 0) {
+    if (a.inputs.size() > 1) throw UsageError("--chaos takes at most one SCENARIO (the base), got " + std::to_string(a.inputs.size()));
+    if (a.mode != "simulate") throw UsageError("--chaos runs both simulate and run; --mode does not apply");
+    if (!a.out_given) a.out = "runs/chaos";
+    return a;
   }
   if (!a.help && a.inputs.empty()) throw UsageError("missing SCENARIO or DIR");
   return a;
@@ -201,6 +237,16 @@ int cmd_check(const Args& args) {
   if (a.help) {
     std::cout << kCheckHelp;
     return 0;
+  }
+  if (a.chaos > 0) {
+    ChaosArgs c;
+    if (!a.inputs.empty()) c.base = a.inputs.front();
+    c.count = a.chaos;
+    c.seed = a.seed;
+    c.out = a.out;
+    c.overrides = a.overrides;
+    c.timeout = a.timeout;
+    return check_chaos(c);
   }
   // Every scenario loads and has expectations before anything runs (bad input: exit 2).
   std::vector<Checked> all;

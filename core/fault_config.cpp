@@ -161,6 +161,16 @@ void check_process_order(const Scenario& s, const std::vector<MapReader>& reader
         const bool up = f.kind == FaultKind::controller_crash ? earlier.controller_up(f.k_from) : earlier.monitor_up(f.k_from);
         if (!up) m.fail(key, std::string("a time when the ") + (f.kind == FaultKind::controller_crash ? "controller" : "monitor") +
                                  " is running (it is already down or frozen then)");
+        if (f.kind == FaultKind::controller_crash && !earlier.monitor_up(f.k_from)) {
+          for (const Fault& g : faults) {
+            if (g.kind == FaultKind::monitor_restart && g.k_from >= f.k_from) {
+              m.fail(key, "a time when the monitor is running (it is down until " + item_path(g.index) + " at " +
+                              config::fmt(g.from) + " s)",
+                     "the restarted monitor fetches what it missed from the writers' history, and a crashed "
+                     "controller's history dies with it");
+            }
+          }
+        }
         break;
       }
       case FaultKind::controller_restart:

@@ -138,6 +138,14 @@ bool FaultTimeline::monitor_up(std::int64_t k) const {
   return node_up(faults, k, FaultKind::monitor_crash, FaultKind::monitor_restart, std::nullopt);
 }
 
+bool FaultTimeline::controller_up_at_monitor_restart(std::int64_t k) const {
+  std::int64_t at = -1;
+  for (const Fault& f : faults) {
+    if (f.kind == FaultKind::monitor_restart && f.k_from >= k && (at < 0 || f.k_from < at)) at = f.k_from;
+  }
+  return controller_up(at < 0 ? k : at);
+}
+
 // controller_up(k) changes only where a controller fault starts or ends (node_up depends on the
 // crashes/restarts at or before k and the freezes covering k): between two such boundaries it is
 // constant, so the down intervals are the boundary segments where it is false, merged.

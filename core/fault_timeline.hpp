@@ -89,6 +89,10 @@ struct FaultTimeline {
   bool controller_up(std::int64_t k) const;
   // Is the monitor recording at sample k?
   bool monitor_up(std::int64_t k) const;
+  // A monitor restarted with its record holding samples before k: is a controller running
+  // when it comes back (the first monitor_restart at or after k; at k itself when none)? A
+  // restarted monitor waits for the controller only then (a crash for good leaves none).
+  bool controller_up_at_monitor_restart(std::int64_t k) const;
   // The samples [first, second) in which the controller answers no state (crashed or frozen),
   // sorted and disjoint; `samples` closes a crash that is never followed by a restart.
   std::vector<std::pair<std::int64_t, std::int64_t>> controller_down(std::int64_t samples) const;

@@ -5,6 +5,7 @@
 // `--resume` (a restarted monitor): the record on disk is reopened and continued; what was
 // missed while down comes from the record writers' transient-local history.
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "core/run_dir_lock.hpp"
@@ -73,9 +74,20 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
         return 2;
       }
     }
+    bool controller_expected = true;
     if (opt_.resume) {
+      if (const std::string why = foreign_record(); !why.empty()) {
+        std::cerr << "doblab-monitor: --resume refused: " << why << "\n";
+        return 2;
+      }
       const auto r = record_.resume();
+      if (const std::string why = bad_rows(r); !why.empty()) {
+        std::cerr << "doblab-monitor: --resume refused: " << why << "\n";
+        return 2;
+      }
       engine_.restore(r.rows, r.timing, r.events);
+      controller_expected = s_.controller.standby ||
+                            s_.faults.controller_up_at_monitor_restart(r.rows.empty() ? 0 : r.rows.back().k + 1);
       std::cerr << "doblab-monitor: resuming " << dir_ << " after " << r.rows.size() << " rows"
                 << (r.torn_lines ? " (a torn last line dropped)" : "") << "\n";
     } else {
@@ -84,8 +96,12 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
     const auto t = std::chrono::milliseconds(static_cast<long>(opt_.match_timeout * 1000));
     join_session(dds_, id_, t, "doblab-monitor");
     write_run_identity(dir_, s_, runtime::run_id_text(id_.run_id), id_.digest);
-    if (!telemetry_r_.wait_for_match(1, t) || !status_r_.wait_for_match(1, t) || !event_r_.wait_for_match(2, t)) {
-      std::cerr << "doblab-monitor: the plant and controller did not appear within " << opt_.match_timeout
+    // A controller crashed for good before this monitor came back is waited for by no one.
+    const int writers = controller_expected ? 2 : 1;
+    if (!telemetry_r_.wait_for_match(1, t) || (controller_expected && !status_r_.wait_for_match(1, t)) ||
+        !event_r_.wait_for_match(writers, t)) {
+      std::cerr << "doblab-monitor: the plant" << (controller_expected ? " and controller" : "")
+                << " did not appear within " << opt_.match_timeout
                 << " s (domain " << s_.network.domain << ")\n";
       return 3;
     }
@@ -96,6 +112,42 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
     write_json(dir_ + "/summary.json", engine_.summary());
     std::cerr << "doblab-monitor: wrote " << dir_ << " (" << engine_.rows_written() << " samples)\n";
     return rc;
+  }
+
+  // A record to resume is this session's: its run.json names this run id and scenario digest.
+  std::string foreign_record() const {
+    const std::string path = dir_ + "/run.json";
+    if (!std::filesystem::exists(dir_ + "/trajectory.csv")) return "";  // nothing to resume: a fresh record
+    std::ifstream in(path);
+    const json j = in ? json::parse(in, nullptr, false) : json();
+    if (!j.is_object()) return path + " is missing or unreadable: the record cannot be traced to this session";
+    const std::string want = runtime::run_id_text(id_.run_id);
+    if (!j["run_id"].is_string() || j["run_id"].get<std::string>() != want) {
+      return path + " names run " + j["run_id"].dump() + ", this session is " + want + " (another run's record)";
+    }
+    if (!j["scenario_digest"].is_string() || j["scenario_digest"].get<std::string>() != id_.digest) {
+      return path + " has scenario digest " + j["scenario_digest"].dump() + ", this session's is " + id_.digest;
+    }
+    return "";
+  }
+
+  // The kept rows are k = 0, 1, 2, … in order and within the run.
+  template <class Restored>
+  std::string bad_rows(const Restored& r) const {
+    std::string why;
+    std::int64_t next = 0;
+    r.rows.for_each([&](const TrajectoryRow& row) {
+      if (why.empty() && row.k != next) {
+        why = dir_ + "/trajectory.csv: row " + std::to_string(next + 1) + " has k " + std::to_string(row.k) + ", expected " +
+              std::to_string(next) + " (the rows of one run are k = 0, 1, 2, ...)";
+      }
+      ++next;
+    });
+    if (why.empty() && next > s_.samples()) {
+      why = dir_ + "/trajectory.csv holds " + std::to_string(next) + " rows, the run has " + std::to_string(s_.samples()) +
+            " samples";
+    }
+    return why;
   }
 
   // ---- the driver's ports over DDS: the records as they arrive, in the wire's order ----

@@ -400,3 +400,17 @@ TEST(FaultConfig, NotAListAndSetOverride) {
             "--set faults: faults[0].at: expected a time before the end of the "
             "run, got '2.0' (the run has 1000 samples (duration 1 s))");
 }
+
+// A controller crash while the monitor is down, with the monitor restarted afterwards: the
+// restarted monitor would fetch the controller's records of the samples it missed from a writer
+// that died with the crash. Refused, naming the restart; without a restart it loads.
+TEST(FaultConfig, AControllerCrashWhileTheMonitorIsDownIsRefused) {
+  EXPECT_EQ(fault_error_of("  - {kind: monitor_restart, at: 0.3}\n  - {kind: controller_crash, at: 0.2}\n"
+                           "  - {kind: monitor_crash, at: 0.1}\n"),
+            "f.yaml:8: faults[1].at: expected a time when the monitor is running (it is down until faults[0] at 0.3 "
+            "s), got '0.2' (the restarted monitor fetches what it missed from the writers' history, and a crashed "
+            "controller's history dies with it)");
+  EXPECT_NO_THROW(load("  - {kind: controller_crash, at: 0.2}\n  - {kind: monitor_crash, at: 0.1}\n"));
+  EXPECT_NO_THROW(load("  - {kind: controller_crash, at: 0.05}\n  - {kind: monitor_crash, at: 0.1}\n"
+                       "  - {kind: monitor_restart, at: 0.3}\n"));
+}
