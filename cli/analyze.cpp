@@ -10,6 +10,7 @@
 #include "cli/commands.hpp"
 #include "cli/latency_report.hpp"
 #include "cli/options.hpp"
+#include "core/number_text.hpp"
 #include "cli/python_script.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/export_data.hpp"
@@ -168,9 +169,13 @@ int cmd_analyze(const Args& args) {
     if (flag_value(a.rest, "--latency-from")) throw UsageError("--measured and --latency-from are separate analyses");
     const auto settle = flag_value(a.rest, "--settle");
     const std::optional<double> settle_s = settle ? std::optional(parse_double("--settle", *settle)) : std::nullopt;
-    if (settle_s && !(*settle_s >= 0.0)) throw UsageError("--settle must be >= 0 s, got " + *settle);
+    if (settle_s && !(*settle_s >= 0.0 && *settle_s <= config.duration)) {
+      throw UsageError("--settle must be in [0, " + write_number_text(config.duration) + "] s (the run's duration), got " +
+                       *settle);
+    }
     return analyze_measured(config, *run_dir, has_flag(a.rest, "--json"), export_dir, settle_s);
   }
+  if (flag_value(a.rest, "--settle")) throw UsageError("--settle applies to --measured RUN_DIR only");
   Scenario s = config;
   std::optional<nlohmann::json> latency;
   if (const auto dir = flag_value(a.rest, "--latency-from")) {

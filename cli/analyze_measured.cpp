@@ -180,6 +180,12 @@ int analyze_measured(const Scenario& config, const std::string& run_dir, bool js
   } catch (const std::runtime_error& e) {
     throw ConfigError(e.what());
   }
+  for (std::size_t i = 0; i < rows.size(); ++i) {  // the inversion needs every sample, in order
+    if (rows[i].k != static_cast<std::int64_t>(i)) {
+      throw ConfigError(trajectory + ": row " + std::to_string(i + 1) + " has k " + std::to_string(rows[i].k) + ", expected " +
+                        std::to_string(i) + " (a gap or a row out of order; --measured needs every sample k = 0, 1, 2, ...)");
+    }
+  }
   for (const auto& r : rows) {
     sig.tau_dis.push_back(r.tau_dis);
     sig.qdot.push_back(r.qdot);

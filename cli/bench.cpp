@@ -44,6 +44,7 @@
 #include "cli/bench_table.hpp"
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "core/utf8.hpp"
 #include "core/install_layout.hpp"
 
 namespace doblab::cli {
@@ -200,17 +201,18 @@ json run_bench(bench::Context& ctx, int& rc) {
   return result;
 }
 
-// "a,b,c" -> {a, b, c}; empty items are dropped.
-std::vector<std::string> split_list(const std::string& text) {
+// "a,b,c" -> {a, b, c}; an empty item (a,,b or a trailing comma) is a usage error of `flag`.
+std::vector<std::string> split_list(const std::string& flag, const std::string& text) {
   std::vector<std::string> out;
   std::string item;
   for (char c : text + ",") {
     if (c != ',') {
       item += c;
-    } else if (!item.empty()) {
-      out.push_back(item);
-      item.clear();
+      continue;
     }
+    if (item.empty()) throw UsageError(flag + ": an empty item in '" + printable(text) + "' (expected NAME,NAME,...)");
+    out.push_back(item);
+    item.clear();
   }
   return out;
 }
@@ -251,7 +253,7 @@ int cmd_bench(const Args& args) {
       config = value();
     } else if (a == "--only") {
       const std::string v = value();
-      for (const auto& g : split_list(v)) {
+      for (const auto& g : split_list(a, v)) {
         if (std::find(bench::kGroups.begin(), bench::kGroups.end(), g) == bench::kGroups.end()) {
           throw UsageError("--only: unknown group '" + g + "' (expected lockstep, security, sessions, realtime, inprocess)");
         }
@@ -261,7 +263,7 @@ int cmd_bench(const Args& args) {
     } else if (a == "--rates") {
       const std::string v = value();
       std::vector<int> rates;
-      for (const auto& r : split_list(v)) {
+      for (const auto& r : split_list(a, v)) {
         const double hz = parse_double(a, r);
         if (hz != std::floor(hz) || hz < 100 || hz > 20000) throw UsageError("--rates: expected integers in [100, 20000] Hz, got '" + r + "'");
         rates.push_back(static_cast<int>(hz));

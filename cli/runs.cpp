@@ -7,6 +7,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "core/utf8.hpp"
 #include "core/number_text.hpp"
 #include "transport/session_link.hpp"
 
@@ -34,8 +35,10 @@ int cmd_runs(const Args& args) {
     if (i + 1 >= args.size()) throw UsageError(a + ": expected a value or unknown argument");
     const std::string v = args[++i];
     if (a == "--domain") {
-      const auto d = parse_finite_number(v);
-      if (!d || *d < 0 || *d > 232 || *d != static_cast<int>(*d)) throw UsageError("--domain: expected 0..232, got '" + v + "'");
+      // digits only, as network.domain in a scenario (1.8e2 or 180.0 is no domain id)
+      const bool digits = !v.empty() && v.size() <= 3 && v.find_first_not_of("0123456789") == std::string::npos;
+      const auto d = digits ? parse_finite_number(v) : std::nullopt;
+      if (!d || *d > 232) throw UsageError("--domain: expected a whole number 0..232, got '" + printable(v) + "'");
       s.network.domain = static_cast<int>(*d);
     } else if (a == "--profile") {
       s.network.profile = v;

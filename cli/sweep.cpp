@@ -353,6 +353,11 @@ int cmd_sweep(const Args& args) {
     if (!plot.ok()) std::cerr << "doblab sweep: warning: map not rendered (is python3-matplotlib installed?)\n";
   }
   std::cout << "  wrote " << dir << "/{sweep.csv,sweep.json,sweep_map.png}\n";
+  if (!points.empty() && errors == points.size()) {  // nothing was predicted: the grid itself is bad input
+    std::cerr << "doblab sweep: every one of the " << points.size() << " points is invalid (the reasons are in " << dir
+              << "/sweep.csv)\n";
+    return 2;
+  }
   return 0;
 }
 

@@ -14,6 +14,9 @@
 #include <thread>
 
 #include "cli/shm_cleanup.hpp"
+#include "core/config.hpp"
+#include "core/run_identity.hpp"
+#include "core/runtime/session.hpp"
 #include "tests/integration/run_support.hpp"
 
 extern char** environ;
@@ -177,4 +180,42 @@ TEST(MonitorResume, MonitorCrashAndRestartInTheTimelineKeepTheRecordBitForBit) {
   EXPECT_LE(resumed, 3000);
   EXPECT_EQ(lines_in(run_dir.str() + "/timing.csv"), 10001u);
   expect_nothing_left(domain);
+}
+
+// --resume continues only this session's record: a directory whose run.json names another run
+// (here a simulate of another scenario) or whose rows are not k = 0, 1, 2, … within the run is
+// refused with exit 2 before the monitor joins anything (it spliced such records before).
+TEST(MonitorResume, AForeignOrBrokenRecordIsRefused) {
+  TempDir foreign, broken;
+  const TestDomain domain;
+  ASSERT_EQ(doblab_simulate(fig6(), foreign.str(), "--set duration=0.05 --set controller.alpha=30").exit_code, 0);
+  const std::string run_id = "00000000000005e2";
+  const std::vector<std::string> args{"--config", fig6(), "--run-id", run_id, "--match-timeout", "5", "--resume",
+                                      "--set", "network.domain=" + std::to_string(domain.id())};
+  auto monitor_into = [&](const std::string& dir) {
+    std::vector<std::string> a = args;
+    a.insert(a.end(), {"--out", dir});
+    Node m(bin("doblab-monitor"), a, dir + "/monitor.log");
+    const int code = m.wait(std::chrono::seconds(30));
+    return std::make_pair(code, read_text(dir + "/monitor.log"));
+  };
+  const auto [code, log] = monitor_into(foreign.str());
+  EXPECT_EQ(code, 2) << log;
+  EXPECT_NE(log.find("--resume refused: " + foreign.str() + "/run.json names run null, this session is " + run_id),
+            std::string::npos) << log;
+
+  // This session's identity, but a row far beyond the run.
+  const Scenario s = load_scenario(fig6(), {"network.domain=" + std::to_string(domain.id())});
+  write_run_identity(broken.str(), s, run_id, runtime::digest_of(runtime::canonical_text(s)));
+  const std::string text = read_text(foreign.str() + "/trajectory.csv");
+  const std::string header = text.substr(0, text.find('\n') + 1);
+  const std::string row0 = text.substr(header.size(), text.find('\n', header.size()) + 1 - header.size());
+  const std::string rest = row0.substr(row0.find(','));  // the row without its k
+  std::ofstream(broken.str() + "/trajectory.csv") << header << row0 << "1000000000" << rest << "1" << rest;
+  std::ofstream(broken.str() + "/timing.csv")
+      << "k,t,command_latency_us,plant_period_error_us,controller_period_error_us,compute_us,deadline_miss,watchdog,"
+         "late,controller_sample\n0,0,1,0,0,1,0,0,0,1\n1,0.0001,1,0,0,1,0,0,0,1\n1000000000,100000,1,0,0,1,0,0,0,1\n";
+  const auto [code2, log2] = monitor_into(broken.str());
+  EXPECT_EQ(code2, 2) << log2;
+  EXPECT_NE(log2.find("trajectory.csv: row 2 has k 1000000000, expected 1"), std::string::npos) << log2;
 }

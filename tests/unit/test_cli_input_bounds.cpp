@@ -1,0 +1,60 @@
+// Bad input at the CLI boundary is named and exits 2 (it was accepted, ignored or exit 0):
+// a sweep whose every point is invalid, empty --only items, a domain written as 1.8e2, --settle
+// without --measured or beyond the run, and a --measured record with a gap in k.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "test_support.hpp"
+
+using namespace doblab;
+using namespace doblab::test;
+
+namespace {
+CommandResult cli_run(const std::string& args) { return run_command(doblab_bin() + " " + args + " 2>&1"); }
+}  // namespace
+
+TEST(CliInputBounds, ASweepWithEveryPointInvalidExitsTwo) {
+  TempDir out;
+  const auto r = cli_run("sweep " + paper("fig6_regulation.yaml") + " --grid controller.alpha=-1:-0.5:2 --observe none --out " +
+                        out.str());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("every one of the 2 points is invalid"), std::string::npos) << r.output;
+}
+
+TEST(CliInputBounds, ListsAndNumbersAreWhole) {
+  auto r = cli_run("bench --only lockstep,,realtime");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--only: an empty item in 'lockstep,,realtime'"), std::string::npos) << r.output;
+  r = cli_run("bench --only lockstep,");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = cli_run("runs --domain 1.8e2");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--domain: expected a whole number 0..232, got '1.8e2'"), std::string::npos) << r.output;
+}
+
+TEST(CliInputBounds, SettleIsForMeasuredAndWithinTheRun) {
+  TempDir run;
+  ASSERT_EQ(cli_run("simulate " + paper("fig6_regulation.yaml") + " --set duration=0.05 --out " + run.str()).exit_code, 0);
+  auto r = cli_run("analyze " + paper("fig6_regulation.yaml") + " --settle 0.01");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--settle applies to --measured RUN_DIR only"), std::string::npos) << r.output;
+  r = cli_run("analyze " + run.str() + "/scenario.resolved.yaml --measured " + run.str() + " --settle 1e300");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--settle must be in [0, 0.05] s"), std::string::npos) << r.output;
+}
+
+TEST(CliInputBounds, MeasuredRefusesARecordWithAGapInK) {
+  TempDir run;
+  ASSERT_EQ(cli_run("simulate " + paper("fig6_regulation.yaml") + " --set duration=0.05 --out " + run.str()).exit_code, 0);
+  std::string text = read_text(run.str() + "/trajectory.csv");
+  std::size_t at = 0;
+  for (int line = 0; line < 101; ++line) at = text.find('\n', at) + 1;  // after the header and rows k 0..99
+  std::size_t end = at;
+  for (int line = 0; line < 50; ++line) end = text.find('\n', end) + 1;  // rows k 100..149 removed
+  text.erase(at, end - at);
+  std::ofstream(run.str() + "/trajectory.csv") << text;
+  const auto r = cli_run("analyze " + run.str() + "/scenario.resolved.yaml --measured " + run.str());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("trajectory.csv: row 101 has k 150, expected 100 (a gap"), std::string::npos) << r.output;
+}
