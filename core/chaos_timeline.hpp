@@ -7,8 +7,8 @@
 //             of different kinds overlap freely, two of one kind (and meeting paths) never;
 //   instants  0–2 of inertia_change, torque_constant_change, current_limit_change;
 //   processes none, a controller freeze, a crash and a cold or warm restart, a freeze then a crash
-//             and restart, or a crash for good; a monitor crash and restart (never around a
-//             controller crash, which the loader refuses); with a hot standby
+//             and restart, or a crash for good; a monitor crash and restart before any
+//             controller crash (see monitor() in the .cpp); with a hot standby
 //             (one timeline in five) only a crash of the primary;
 // all between 5 % and 95 % of the run, written in shuffled order (the file order is not time).
 #pragma once

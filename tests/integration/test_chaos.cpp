@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "core/chaos_timeline.hpp"
+#include "core/run_output.hpp"
 #include "tests/integration/run_support.hpp"
 
 using namespace doblab;
@@ -53,7 +54,9 @@ TEST(Chaos, BadArgumentsExitTwo) {
 }
 
 // A monitor restarted after the controller crashed for good waits for the plant alone (it
-// waited for the dead controller, exit 3, and the run failed); the run equals simulate.
+// waited for the dead controller, exit 3, and the run failed). Its record has every sample;
+// whether the dead controller's columns are all there depends on what the first monitor had
+// written (outside the property, docs/faults.md), so the plant's truth is compared here.
 TEST(Chaos, ARestartedMonitorDoesNotWaitForAControllerCrashedForGood) {
   TempDir out, run_dir, sim_dir;
   const TestDomain domain;
@@ -64,6 +67,13 @@ TEST(Chaos, ARestartedMonitorDoesNotWaitForAControllerCrashedForGood) {
   ASSERT_EQ(doblab_simulate(base, sim_dir.str(), faults).exit_code, 0);
   const auto run = doblab_run(base, run_dir.str(), domain, faults, 120);
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  const auto sim = read_trajectory_csv(sim_dir.str() + "/trajectory.csv");
+  const auto got = read_trajectory_csv(run_dir.str() + "/trajectory.csv");
+  ASSERT_EQ(got.size(), sim.size());
+  for (std::size_t i = 0; i < sim.size(); ++i) {
+    ASSERT_EQ(got[i].k, sim[i].k);
+    EXPECT_EQ(got[i].q, sim[i].q) << i;  // the plant's truth, bit for bit
+    EXPECT_EQ(got[i].current_applied, sim[i].current_applied) << i;
+  }
   expect_nothing_left(domain);
 }

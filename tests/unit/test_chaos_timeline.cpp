@@ -56,11 +56,11 @@ TEST(ChaosTimeline, EveryTimelineLoadsAndRepeats) {
 TEST(ChaosTimeline, ASeedNamesOneTimeline) {
   const ChaosTimeline t = chaos_timeline(base(), 7, 3);
   EXPECT_EQ(t.faults,
-            "[{kind: monitor_crash, at: 0.255}, {kind: monitor_restart, at: 0.325}, {kind: sensor_bias, from: 0.224, "
-            "to: 0.286, position: 0.01}, {kind: controller_restart, at: 0.107, memory: cold}, {kind: loss, from: "
-            "0.352, to: 0.38, path: both, rate: 0.5}, {kind: sensor_bias, from: 0.148, to: 0.212, position: 0.01}, "
-            "{kind: controller_crash, at: 0.089}, {kind: delay, from: 0.367, to: 0.38, path: command, samples: 9, "
-            "fraction: 0.75, jitter: {distribution: exponential, scale: 0.5}}]");
+            "[{kind: controller_restart, at: 0.107, memory: cold}, {kind: delay, from: 0.367, to: 0.38, path: "
+            "command, samples: 9, fraction: 0.75, jitter: {distribution: exponential, scale: 0.5}}, {kind: "
+            "controller_crash, at: 0.089}, {kind: sensor_bias, from: 0.148, to: 0.212, position: 0.01}, {kind: "
+            "sensor_bias, from: 0.224, to: 0.286, position: 0.01}, {kind: loss, from: 0.352, to: 0.38, path: both, "
+            "rate: 0.5}, {kind: monitor_restart, at: 0.077}, {kind: monitor_crash, at: 0.043}]");
   EXPECT_FALSE(t.standby);
   EXPECT_EQ(t.overrides().back(), "controller.standby=false");
 }
