@@ -112,12 +112,15 @@ class Builder {
 };
 
 std::string Builder::window_body(const std::string& kind, const std::string& path) {
+  // One draw per statement: the order of operands of + is unspecified, the timeline must not be.
   if (kind == "delay") {
-    std::string b = ", path: " + path + ", samples: " + std::to_string(d_.between(0, 30)) +
-                    ", fraction: " + d_.pick(std::vector<std::string>{"0", "0.25", "0.5", "0.75"});
+    const std::string samples = std::to_string(d_.between(0, 30));
+    const std::string fraction = d_.pick(std::vector<std::string>{"0", "0.25", "0.5", "0.75"});
+    std::string b = ", path: " + path + ", samples: " + samples + ", fraction: " + fraction;
     if (d_.chance(0.3)) {
-      b += ", jitter: {distribution: " + d_.pick(std::vector<std::string>{"uniform", "normal", "exponential"}) +
-           ", scale: " + d_.pick(std::vector<std::string>{"0.5", "1", "3"}) + "}";
+      const std::string distribution = d_.pick(std::vector<std::string>{"uniform", "normal", "exponential"});
+      const std::string scale = d_.pick(std::vector<std::string>{"0.5", "1", "3"});
+      b += ", jitter: {distribution: " + distribution + ", scale: " + scale + "}";
     }
     return b;
   }
@@ -172,7 +175,8 @@ void Builder::controller(bool standby) {
   if (pattern >= 2) crashes_.push_back(k);
   if (pattern == 2 || pattern == 3) {
     instant("controller_crash", k, "");
-    instant("controller_restart", std::min(hi_, k + d_.between(1, 60)), memory());
+    const std::int64_t back = std::min(hi_, k + d_.between(1, 60));
+    instant("controller_restart", back, memory());
   }
   if (pattern == 4) instant("controller_crash", k, "");
 }

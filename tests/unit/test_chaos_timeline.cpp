@@ -52,12 +52,12 @@ TEST(ChaosTimeline, EveryTimelineLoadsAndRepeats) {
 }
 
 // A pinned timeline: the generator's arithmetic is part of the contract (a seed names the same
-// timeline on every machine and in every version that keeps this test).
+// timeline on every machine, with GCC and with clang, in every version that keeps this test).
 TEST(ChaosTimeline, ASeedNamesOneTimeline) {
   const ChaosTimeline t = chaos_timeline(base(), 7, 3);
   EXPECT_EQ(t.faults,
-            "[{kind: controller_restart, at: 0.107, memory: cold}, {kind: delay, from: 0.367, to: 0.38, path: "
-            "command, samples: 9, fraction: 0.75, jitter: {distribution: exponential, scale: 0.5}}, {kind: "
+            "[{kind: controller_restart, at: 0.14, memory: warm}, {kind: delay, from: 0.367, to: 0.38, path: "
+            "command, samples: 29, fraction: 0.25, jitter: {distribution: uniform, scale: 3}}, {kind: "
             "controller_crash, at: 0.089}, {kind: sensor_bias, from: 0.148, to: 0.212, position: 0.01}, {kind: "
             "sensor_bias, from: 0.224, to: 0.286, position: 0.01}, {kind: loss, from: 0.352, to: 0.38, path: both, "
             "rate: 0.5}, {kind: monitor_restart, at: 0.077}, {kind: monitor_crash, at: 0.043}]");
