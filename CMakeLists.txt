@@ -148,7 +148,7 @@ if(DOBLAB_INTEGRATION_SRC)
                        PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
-# ---- an outside client of another DDS vendor (tests/cyclone, issue 8): Cyclone DDS C types
+# ---- an outside client of another DDS vendor (tests/cyclone): Cyclone DDS C types
 # generated from the same IDL by idlc; built when Cyclone is installed (scripts/install-deps.sh) ----
 find_package(CycloneDDS 0.10 QUIET)
 find_program(IDLC idlc)
@@ -227,7 +227,7 @@ if(DOBLAB_FUZZ)
   endforeach()
 endif()
 
-# ---- data location and install (DESIGN.md §10) ----
+# ---- data location and install (docs/design.md §10) ----
 # Executables find their data relative to themselves (core/install_layout.hpp): an installed
 # <prefix>/bin/doblab reads <prefix>/share/doblab; a build-tree executable reads the source tree
 # that this marker names. Nothing else points into the source or build tree.

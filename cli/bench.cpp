@@ -1,4 +1,4 @@
-// doblab bench (issue 5): doblab's loop measured side by side with a bare Fast DDS baseline
+// doblab bench: doblab's loop measured side by side with a bare Fast DDS baseline
 // (doblab-pingpong: same types, loopback profile and loop QoS) in the same invocation.
 //
 // Figures (each the median of >= 3 repetitions; within a repetition each doblab measurement runs

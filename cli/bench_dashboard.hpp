@@ -1,4 +1,4 @@
-// The dashboard's cost in `doblab bench` (issue 10 item 5, DESIGN.md §9): a lockstep run whose
+// The dashboard's cost in `doblab bench` (docs/design.md §9): a lockstep run whose
 // monitor serves the live page (`doblab run --dashboard 0`) with one page client attached, against
 // the same run with the monitor alone. The client is a plain HTTP/1.1 reader of the page's
 // Server-Sent Events stream (/api/live) that reads everything as fast as it comes, as a browser

@@ -1,4 +1,4 @@
-// Sweep throughput in `doblab bench` (issue 13, DESIGN.md §11): points/s of the point phase of
+// Sweep throughput in `doblab bench` (docs/design.md §11): points/s of the point phase of
 // `doblab sweep CONFIG --grid controller.alpha=LO:HI:N --observe simulate` (analysis::evaluate_point:
 // the analysis plus the simulate observation of each point, which is what sweep.json's
 // points_per_second times) on 1 thread and on every core, in process so that no process start-up

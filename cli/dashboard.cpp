@@ -1,4 +1,4 @@
-// `doblab dashboard RUN_DIR...`: serves recorded run directories on the dashboard page (DESIGN.md
+// `doblab dashboard RUN_DIR...`: serves recorded run directories on the dashboard page (docs/design.md
 // §9), several overlaid; read-only, bound to 127.0.0.1 unless --http names another address.
 #include <signal.h>
 

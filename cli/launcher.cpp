@@ -145,7 +145,7 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
     for (const auto& f : removed) std::cout << " " << f;
     std::cout << "\n";
   };
-  // The process faults of the timeline (DESIGN.md §8): executed here for the nodes started
+  // The process faults of the timeline (docs/design.md §8): executed here for the nodes started
   // here, in lockstep when the plant holds for them, in realtime when its progress reaches them.
   const std::vector<ProcessStep> steps = s.faults.process_steps();
   std::size_t next_step = 0;

@@ -1,4 +1,4 @@
-// The launcher as a library (DESIGN.md §1): starts a run's nodes on this host, injects --kill
+// The launcher as a library (docs/design.md §1): starts a run's nodes on this host, injects --kill
 // faults at simulated times (progress from the session over DDS), stops everything on a signal,
 // a time bound or a node's unexpected death, and returns what happened as data — never by
 // scraping a node's log. `doblab run` prints it; tests and sweeps can call it directly.

@@ -1,5 +1,4 @@
-// Removing exactly the Fast DDS shared-memory files of this launcher's own nodes (issue 14
-// item 7), instead of `fastdds shm clean`, which removes every unused segment on the machine.
+// Removing exactly the Fast DDS shared-memory files of this launcher's own nodes, instead of `fastdds shm clean`, which removes every unused segment on the machine.
 // Fast DDS 2.9's SHM transport keeps, in /dev/shm:
 //   a segment   fastrtps_<16 [0-9a-z]>  with its lock  fastrtps_<id>_el, flock(2)-held by the
 //               process that created the segment for as long as it lives (readers open the

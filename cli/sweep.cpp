@@ -31,7 +31,7 @@ static const char* kSweepHelp =
     "usage: doblab sweep CONFIG --grid KEY=SPEC [--grid KEY=SPEC] [--observe simulate|run|none]\n"
     "                    [--jobs N] [--refine KEY] --out DIR [--set key.path=value]...\n"
     "\n"
-    "Predict, then observe, over a 1-D or 2-D grid of config keys (DESIGN.md §11,\n"
+    "Predict, then observe, over a 1-D or 2-D grid of config keys (docs/design.md §11,\n"
     "docs/analysis.md). For every point: the analysis (max|pole|, ln max|pole|, dominant zeta,\n"
     "omega_n, time constant, margins, verdict) and a simulate() run long enough to show the\n"
     "predicted growth or decay (14/|ln max|p|| samples, 2000..200000), its observed envelope\n"

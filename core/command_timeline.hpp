@@ -1,5 +1,5 @@
 // Zero-order hold of the commanded current with commands taking effect inside a sample
-// interval (DESIGN.md §2, §3). A command answering state k with a loop delay of δ = (d + f)·T_s
+// interval (docs/design.md §2, §3). A command answering state k with a loop delay of δ = (d + f)·T_s
 // (d whole samples, 0 ≤ f < 1) takes effect at t_{k+d} + f·T_s; on [t_j, t_{j+1}) the plant then
 // applies the held current until the first due offset, and so on: the exact ZoH with input delay.
 // A command older (lower k) than the last one applied is stale and is dropped.

@@ -1,4 +1,4 @@
-// Scenario loading and validation (DESIGN.md §5).
+// Scenario loading and validation (docs/design.md §5).
 // Every error names the file (or the --set override), the line, the key path and what was
 // expected, e.g. "fig6.yaml:14: controller.dob.bandwidth: expected a number > 0, got -5".
 #pragma once

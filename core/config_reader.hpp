@@ -1,4 +1,4 @@
-// MapReader: the strict reader of one YAML mapping of a scenario (DESIGN.md §5). Every read
+// MapReader: the strict reader of one YAML mapping of a scenario (docs/design.md §5). Every read
 // key is remembered; finish() rejects the rest (with a "did you mean" guess). Every error names
 // the file (or the --set that wrote the key), the line, the key path and the expected range.
 // Shared by the scenario sections that live in their own files (faults, expectations, security).

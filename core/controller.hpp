@@ -1,4 +1,4 @@
-// The DOb-based robust position controller, one call per state sample (DESIGN.md §2):
+// The DOb-based robust position controller, one call per state sample (docs/design.md §2):
 //   q_ref[k] = reference(t_k)
 //   v̄[k]    = v[k], or the digital g_v filter of the samples (velocity_filter.hpp)
 //   q̈_des[k] = PD(q_ref[k] − q[k])                              (pd.hpp)

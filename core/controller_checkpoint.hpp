@@ -1,4 +1,4 @@
-// The controller's memory as a checkpoint (DESIGN.md §8, warm restart): the state of the PD, the
+// The controller's memory as a checkpoint (docs/design.md §8, warm restart): the state of the PD, the
 // DOb and the velocity filter after answering state k, as plain doubles — carried bit for bit
 // (CDR doubles on doblab/checkpoint, the 64-bit patterns in hex in the launcher's file), so
 // a warm-restarted controller continues exactly as the one that crashed.

@@ -1,4 +1,4 @@
-// One link's delay in samples (DESIGN.md §3): samples + fraction + jitter[k].
+// One link's delay in samples (docs/design.md §3): samples + fraction + jitter[k].
 #pragma once
 
 #include <optional>

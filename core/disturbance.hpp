@@ -1,4 +1,4 @@
-// Disturbance torque acting on the servo (DESIGN.md §2):
+// Disturbance torque acting on the servo (docs/design.md §2):
 //   τ_dis(t, q̇) = load(t) + F_c·tanh(q̇/v_s) + b·q̇
 //   load(t)     = Σ_i τ_i·[t ≥ t_i] + A·sin(2π f t) + τ_ms(t)
 // Load steps are discontinuities: the plant integrates up to each t_i and restarts there.

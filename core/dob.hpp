@@ -1,4 +1,4 @@
-// Disturbance observer (DESIGN.md §2). Raw estimate w[k] = K_τn·I − J_mn·(v[k] − v[k−1])/T_s,
+// Disturbance observer (docs/design.md §2). Raw estimate w[k] = K_τn·I − J_mn·(v[k] − v[k−1])/T_s,
 // low-pass Q(z) = g·T_s·z/((1 + g·T_s)·z − 1)  ⇔  τ̂[k] = (τ̂[k−1] + g·T_s·w[k])/(1 + g·T_s).
 //
 // variant paper: w[k] uses the I[k] being computed, I[k] = (J_mn·q̈_des[k] + τ̂[k])/K_τn. Solving

@@ -1,5 +1,5 @@
 // Observed envelope growth of a signal (the loop error e = q_ref − q), per sample, to compare with
-// the predicted ln max|pole| (DESIGN.md §6: "did not diverge" is not "stable").
+// the predicted ln max|pole| (docs/design.md §6: "did not diverge" is not "stable").
 //   windows     W samples each; the envelope of window i is E_i = max |e| over it;
 //   fit         least squares of ln E_i against the window centre, over the usable windows:
 //               before the first sample that is not linear (current limit reached, divergence

@@ -166,7 +166,7 @@ void read_expectations(MapReader& top, Scenario& s) {
       x.windows.push_back(read_window(MapReader(list[i], e.key_path("windows[" + std::to_string(i) + "]"), top.source()), s));
     }
   }
-  if (e.has_non_null("max_abs_error_after")) {  // DESIGN.md §8 shorthand
+  if (e.has_non_null("max_abs_error_after")) {  // docs/design.md §8 shorthand
     MapReader m = e.child("max_abs_error_after");
     WindowExpectation w;
     w.from = m.number("t", std::nullopt, 0.0, s.duration);

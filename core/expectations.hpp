@@ -1,4 +1,4 @@
-// `expect:` of a scenario (DESIGN.md §8): what a run of the scenario must show, checked by
+// `expect:` of a scenario (docs/design.md §8): what a run of the scenario must show, checked by
 // `doblab check` against the run directory (summary.json, trajectory.csv, events.jsonl) and the
 // per-segment prediction (analysis/segments.hpp). Every bound is inclusive: min ≤ observed ≤ max.
 //

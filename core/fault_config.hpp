@@ -1,4 +1,4 @@
-// Reading and validating `faults:` (DESIGN.md §8): every entry like every other key (file:line:
+// Reading and validating `faults:` (docs/design.md §8): every entry like every other key (file:line:
 // key path: expected …), windows at least one sample long and starting inside the run, no two
 // overlapping windows of the same kind (and path), and process faults in an order a process can
 // follow (crash only when up, restart only when down, a freeze only while up).

@@ -1,4 +1,4 @@
-// The fault timeline of a scenario (`faults:`, DESIGN.md §8): timed faults that take effect at
+// The fault timeline of a scenario (`faults:`, docs/design.md §8): timed faults that take effect at
 // sample boundaries, k = round(t/T_s). Windows act on samples k_from ≤ k < k_to; instants at k_at.
 // Plant-side faults (link, sensor, load, plant parameters) are applied by the plant engine in
 // every mode; process faults (controller/monitor freeze, crash, restart) are executed by the

@@ -51,7 +51,7 @@ std::string host_profile_xml(const HostProfile& p) {
 
   std::ostringstream x;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
-    << "<!-- doblab host profile (DESIGN.md §10), written by `doblab profile`: this host " << p.self
+    << "<!-- doblab host profile (docs/design.md §10), written by `doblab profile`: this host " << p.self
     << ", peers " << peers_text.str() << ".\n"
     << "     UDPv4 bound to " << p.self << " (interface whitelist)"
     << (p.udp_only ? " only" : " + shared memory between the nodes of this host")

@@ -1,5 +1,5 @@
 // A Fast DDS XML host profile for running doblab's nodes across real hosts or containers
-// (DESIGN.md §10): participant profile `doblab_participant`, UDPv4 bound to this host's address
+// (docs/design.md §10): participant profile `doblab_participant`, UDPv4 bound to this host's address
 // (interface whitelist and unicast locators), discovery by unicast to the initial peers, no
 // multicast, the discovery timing of config/dds/loopback.xml; optionally shared memory
 // for the nodes on the same host. Text only: core has no DDS include.

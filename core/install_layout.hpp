@@ -1,6 +1,6 @@
 // Where doblab finds its data (config/, idl/, scripts/) and its sibling executables: always
 // relative to the running executable, never through a path compiled in at build time, so that an
-// installed prefix works wherever it is (DESIGN.md §10).
+// installed prefix works wherever it is (docs/design.md §10).
 //   installed:  <prefix>/bin/doblab  → data in <prefix>/share/doblab
 //   build tree: <build>/doblab       → data in the source tree named by the file
 //                                      <build>/doblab-data-dir (written by CMake at configure time)

@@ -1,11 +1,11 @@
-// Seeded model of one network link (state or command path), DESIGN.md §3:
+// Seeded model of one network link (state or command path), docs/design.md §3:
 //   delay[k] = samples + fraction + jitter[k]   (in samples; ≥ 0)
 //     jitter: uniform U[0, s) | normal N(0, s²) clamped to ±3s | exponential with mean s
 //   lost[k]: Bernoulli(p), or Gilbert–Elliott with a lossless good state and a lossy bad state,
 //     P(bad→good) = 1/burst_length, P(good→bad) = p·P(bad→good)/(1 − p)  (stationary loss p).
 // Decisions are drawn for k = 0, 1, 2, ... in order, so every process that evaluates the same
 // link with the same seed sees the same fate (this is what makes lockstep runs repeat).
-// Fault windows (DESIGN.md §8) on this path act on the decision of sample k: a `delay` window
+// Fault windows (docs/design.md §8) on this path act on the decision of sample k: a `delay` window
 // replaces the delay (its own samples + fraction + jitter), a `loss` window adds a loss with
 // probability `rate` (drawn from a stream of its own, so the base stream never shifts).
 #pragma once

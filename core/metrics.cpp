@@ -33,7 +33,7 @@ Percentiles percentiles(std::vector<double> v) {
 
 namespace {
 
-// The prediction of the linear analysis (DESIGN.md §6); `angle` = arg of the dominant pole (0
+// The prediction of the linear analysis (docs/design.md §6); `angle` = arg of the dominant pole (0
 // outside the analysis' range: observation only).
 Summary predict(const Scenario& s, double& angle) {
   Summary out;

@@ -1,4 +1,4 @@
-// Run metrics of summary.json (DESIGN.md §6), from the per-sample trajectory.
+// Run metrics of summary.json (docs/design.md §6), from the per-sample trajectory.
 //   rms_error          = sqrt(mean_k (q_ref[k] − q[k])²)
 //   overshoot_pct      = 100·max(0, max_{t ≥ t0} s·(q − A)) / |A − q(0)|, s = sign(A − q(0))
 //   settling_time_2pct = first t_m − t0 after which |q − A| ≤ 0.02·|A − q(0)| for all later

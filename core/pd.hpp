@@ -1,4 +1,4 @@
-// Outer-loop PD, backward Euler (DESIGN.md §2), e = q_ref − q:
+// Outer-loop PD, backward Euler (docs/design.md §2), e = q_ref − q:
 //   derivative_on = error:        q̈_des[k] = K_P·e[k] + K_D·(e[k] − e[k−1])/T_s,   e[−1] = 0
 //   derivative_on = measurement:  q̈_des[k] = K_P·e[k] − K_D·(q[k] − q[k−1])/T_s,   q[−1] = q[0]
 // The error form is C(z) = K_P + K_D·(z − 1)/(T_s·z) of Eq. 15; the measurement form avoids the

@@ -4,7 +4,7 @@
 //   fate():     seeded link decisions for state k and for the command answering it (lockstep)
 //   command():  command k received (lockstep: within sample k); it takes effect at t_k + δ
 //   advance():  integrate [t_k, t_{k+1}) with the ZoH pieces due in it, then k ← k + 1
-// The plant-side faults of the timeline (DESIGN.md §8) act here: link windows (delay_line.hpp),
+// The plant-side faults of the timeline (docs/design.md §8) act here: link windows (delay_line.hpp),
 // the position delay (position_delay.hpp), sensor faults (sensor_faults.hpp), load pulses (two load steps at t_from and t_to), plant
 // parameter changes from their sample on, and the controller's down intervals (no answer).
 #pragma once

@@ -1,4 +1,4 @@
-// The paper's delay model z^−d·L_o (issue 13 item 4): only the position the PD sees is old, the
+// The paper's delay model z^−d·L_o: only the position the PD sees is old, the
 // DOb's velocity is current. `plant.sensor.position_delay: {samples: d, fraction: f}`:
 //   q_meas[k] = q(t_k − (d + f)·T_s)       (the true plant position, then the encoder quantum)
 //   v_meas[k] unchanged (q̇(t_k) or v_f(t_k))

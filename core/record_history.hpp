@@ -1,5 +1,5 @@
 // How many telemetry/controller_status batches the record writers keep for a late or restarted
-// reader (DESIGN.md §3, §6): the record topics are reliable and transient-local with a bounded
+// reader (docs/design.md §3, §6): the record topics are reliable and transient-local with a bounded
 // keep-last history, so a monitor restarted after a `monitor_crash` still gets every sample it
 // missed while down:
 //   depth = ⌈D / telemetry_batch⌉ + margin,   margin = ⌈2 s / (T_s · telemetry_batch)⌉ + 16

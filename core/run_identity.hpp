@@ -1,4 +1,4 @@
-// What every run directory holds besides the results (DESIGN.md §6): scenario.resolved.yaml
+// What every run directory holds besides the results (docs/design.md §6): scenario.resolved.yaml
 // (every key after --set, defaults included) and run.json (run id, scenario digest, doblab
 // version, command), so that a result can always be traced to exactly what produced it.
 #pragma once

@@ -1,4 +1,4 @@
-// Run directory files (DESIGN.md §6): trajectory.csv and summary.json.
+// Run directory files (docs/design.md §6): trajectory.csv and summary.json.
 #pragma once
 
 #include <functional>
@@ -40,7 +40,7 @@ class TrajectoryCsvWriter {
   std::int64_t rows_ = 0;
 };
 
-// The column sidecars (DESIGN.md §6): `trajectory.columns.json` and `timing.columns.json`,
+// The column sidecars (docs/design.md §6): `trajectory.columns.json` and `timing.columns.json`,
 // {"file", "precision", "columns": [{"name", "unit", "description"}…]} in the CSV's order.
 nlohmann::json trajectory_columns_json(int precision);
 nlohmann::json timing_columns_json();

@@ -1,4 +1,4 @@
-// Validation of incoming loop samples (DESIGN.md §3): an invalid sample is rejected, counted and
+// Validation of incoming loop samples (docs/design.md §3): an invalid sample is rejected, counted and
 // reported, never applied. Validation comes before any resend/duplicate shortcut.
 //   foreign:     from a writer outside the session (decided by the transport, counted here)
 //   non_finite:  NaN/Inf payload;  wrong_axis: not this loop's axis

@@ -1,4 +1,4 @@
-// Scenario: the validated, resolved content of one scenario YAML file (DESIGN.md §5).
+// Scenario: the validated, resolved content of one scenario YAML file (docs/design.md §5).
 // Plain structs, SI units. Every process of a run reads the same Scenario.
 #pragma once
 
@@ -18,7 +18,7 @@ namespace doblab {
 enum class TimingMode { lockstep, realtime };
 enum class DobVariant { paper, time_aligned, off };
 enum class DerivativeOn { error, measurement };
-// Where the first-order velocity filter g_v/(s+g_v) is discretised (DESIGN.md §2):
+// Where the first-order velocity filter g_v/(s+g_v) is discretised (docs/design.md §2):
 // `digital`: backward Euler on the velocity samples, in the controller;
 // `analog`: the continuous filter acting on the true velocity, sampled exactly, in the plant.
 enum class VelocityFilter { digital, analog };
@@ -110,7 +110,7 @@ struct ControllerParams {
   double kd = 25.0;
   DerivativeOn derivative_on = DerivativeOn::error;
   ReferenceParams reference;
-  // A hot-standby second controller (DDS exclusive ownership on doblab/command, DESIGN.md §8).
+  // A hot-standby second controller (DDS exclusive ownership on doblab/command, docs/design.md §8).
   bool standby = false;
 };
 
@@ -152,8 +152,8 @@ struct Scenario {
   std::string output_dir = "runs";
   int output_precision = 17;  // significant digits in the CSV files (17 = round-trip exact)
   std::string about;          // one line: what the scenario shows (scenario library)
-  FaultTimeline faults;       // `faults:` (DESIGN.md §8)
-  Expectations expect;        // `expect:` (DESIGN.md §8, core/expectations.hpp)
+  FaultTimeline faults;       // `faults:` (docs/design.md §8)
+  Expectations expect;        // `expect:` (docs/design.md §8, core/expectations.hpp)
   std::string source_file;  // where it was loaded from (for messages)
 
   std::int64_t samples() const;  // number of samples in `duration`

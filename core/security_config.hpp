@@ -1,4 +1,4 @@
-// network.security in the scenario (DESIGN.md §10, docs/security.md): whether the nodes use DDS
+// network.security in the scenario (docs/design.md §10, docs/security.md): whether the nodes use DDS
 // Security and where their PKI is (scripts/make-pki.sh makes one). The files of a node are found
 // by its role in pki_dir: ca.cert.pem, governance.p7s, <role>.cert.pem, <role>.key.pem,
 // <role>.permissions.p7s. Plain data and its YAML reader; the DDS side is transport/security.hpp.

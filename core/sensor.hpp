@@ -1,4 +1,4 @@
-// Sensor sampling at t_k = k·T_s (DESIGN.md §2):
+// Sensor sampling at t_k = k·T_s (docs/design.md §2):
 //   q[k] = Δ·round(q(t_k)/Δ), Δ = 2π/encoder_counts   (exact when no encoder is configured)
 //   v[k] = q̇(t_k)  or, with an analog g_v, v_f(t_k) sampled exactly from the plant state;
 //          plus seeded Gaussian noise N(0, σ_v²).

@@ -1,4 +1,4 @@
-// Sensor faults of the timeline (DESIGN.md §8) applied to the measurement of sample k, in order:
+// Sensor faults of the timeline (docs/design.md §8) applied to the measurement of sample k, in order:
 //   bias:   q += b_q, v += b_v
 //   noise:  q += N(0, σ_q²), v += N(0, σ_v²)   (seeded stream of its own: sensor.seed, fault index)
 //   freeze: q, v ← the measurement of the last sample before the window (bias/noise included)

@@ -1,4 +1,4 @@
-// LiveFeed: the thread-safe, decimating live stream behind the dashboard (DESIGN.md §9).
+// LiveFeed: the thread-safe, decimating live stream behind the dashboard (docs/design.md §9).
 //
 // Producer side (the monitor's receive loop): push() copies one joined sample — the row that
 // MonitorEngine's SampleJoin (core/runtime/monitor_engine.hpp) released for the record, so the

@@ -13,7 +13,7 @@ using nlohmann::json;
 
 Scenario linear_part(const Scenario& s) {
   Scenario l = s;
-  l.mode = TimingMode::lockstep;  // the discrete-time model itself (DESIGN.md §2), whatever the run's timing
+  l.mode = TimingMode::lockstep;  // the discrete-time model itself (docs/design.md §2), whatever the run's timing
   l.plant.disturbance.friction = Friction{0.0, s.plant.disturbance.friction.coulomb_velocity, 0.0};
   l.plant.current_limit.reset();
   l.plant.sensor.encoder_counts.reset();

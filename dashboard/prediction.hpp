@@ -1,4 +1,4 @@
-// Prediction beside the observation (DESIGN.md §9, issue 10 item 2), from core/analysis:
+// Prediction beside the observation (docs/design.md §9), from core/analysis:
 //   verdict        closed outer-loop poles: max |p|, stable ⇔ max |p| < 1; the dominant pole p as
 //                  s = ln(p)/T_s: ω_n = |s|, ζ = −Re(s)/|s|; ln max|p| is the predicted envelope
 //                  growth rate per sample (< 0 decays); the inner DOb pole and Eq. 13/14;

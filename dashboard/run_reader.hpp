@@ -1,4 +1,4 @@
-// RunDirectory: what `doblab dashboard` and `doblab plot` replay from a run directory (DESIGN.md §6):
+// RunDirectory: what `doblab dashboard` and `doblab plot` replay from a run directory (docs/design.md §6):
 //   trajectory.csv   required; columns found by header name (k, t, q required; q_ref, current,
 //                    current_applied, tau_dis, tau_dis_hat optional);
 //   timing.csv       optional (runs only): command_latency_us, deadline_miss, watchdog, late per k,

@@ -1,4 +1,4 @@
-# doblab in containers (DESIGN.md §10): a build stage that compiles and `cmake --install`s doblab,
+# doblab in containers (docs/design.md §10): a build stage that compiles and `cmake --install`s doblab,
 # and a slim runtime stage with the runtime libraries only. Plain Dockerfile syntax (no BuildKit
 # extensions), so the legacy builder of Debian's docker.io builds it. Build context: the repository
 # root, e.g. `docker build -f docker/Dockerfile -t doblab .` (see docker/README.md).

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Lockstep rate across containers against the bare Fast DDS ping-pong across the same two
-# containers, in the same run (issue 11, "Performance"; target ratio >= 0.9).
+# containers, in the same run ("Performance"; target ratio >= 0.9).
 #
 #   1. docker/compose.yaml runs plant, controller and monitor (paper Fig. 6 regulation case,
 #      lockstep, DURATION s simulated) on 198.51.100.0/28; the rate is the plant's

@@ -1,4 +1,4 @@
-# doblab's three nodes in three containers (DESIGN.md §10), one service per node on a bridge
+# doblab's three nodes in three containers (docs/design.md §10), one service per node on a bridge
 # network with fixed addresses in 198.51.100.0/28 (TEST-NET-2, documentation addresses). Each
 # container writes its UDP-only host profile with `doblab profile` at start (docker/doblab-node.sh).
 # Format 2.4, so that Debian's docker-compose 1.29 and compose v2 both read it.

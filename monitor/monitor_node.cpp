@@ -1,4 +1,4 @@
-// doblab-monitor: subscriber-only monitor (DESIGN.md §3, §6, §9). It only ever receives, so it
+// doblab-monitor: subscriber-only monitor (docs/design.md §3, §6, §9). It only ever receives, so it
 // cannot slow the loop. A thin adapter: DDS readers → MonitorEngine (join, metrics, trust,
 // completeness: core/runtime/monitor_engine.hpp) → RunRecord (trajectory.csv, timing.csv,
 // events.jsonl, written as the run goes) and the live dashboard; summary.json at the end.

@@ -1,4 +1,4 @@
-// The live page's session picker (issue 10, DESIGN.md §9): the sessions announced on the
+// The live page's session picker (docs/design.md §9): the sessions announced on the
 // domain (doblab/session, default partition) whose plant is alive, ours included, each with the
 // URL of its monitor's page when one serves it — a monitor with --http names its participant
 // "doblab-monitor http://ADDR:PORT/", which every participant learns at discovery.

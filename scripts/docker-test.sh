@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The docker test (issue 11, DESIGN.md §10): builds the doblab image, runs plant, controller and
+# The docker test (docs/design.md §10): builds the doblab image, runs plant, controller and
 # monitor in three containers (docker/compose.yaml) on a shortened paper Fig. 6 regulation case and
 # requires the monitor's trajectory.csv to equal `doblab simulate` byte for byte.
 #

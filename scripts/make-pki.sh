@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# make-pki.sh: the PKI of a secure doblab deployment (DDS Security, DESIGN.md §10, docs/security.md).
+# make-pki.sh: the PKI of a secure doblab deployment (DDS Security, docs/design.md §10, docs/security.md).
 #
 #   scripts/make-pki.sh DIR [--nodes NAME[:ROLE],...] [--days N]
 #                           [--start YYYYMMDDHHMMSSZ] [--end YYYYMMDDHHMMSSZ] [--ca-name TEXT]
@@ -224,7 +224,7 @@ topics_xml() {
   echo "          </topics>"
 }
 
-# A role's grant (DESIGN.md §10). Two allow rules: the session topic lives in the default
+# A role's grant (docs/design.md §10). Two allow rules: the session topic lives in the default
 # partition, every loop, record and progress topic in the session's partition doblab.<run id>.
 write_permissions() {  # name role subject
   local pub_session="" sub_session="" pub="" sub=""

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Static figure of recorded runs for `doblab plot` (the dashboard's panels, DESIGN.md §9).
+"""Static figure of recorded runs for `doblab plot` (the dashboard's panels, docs/design.md §9).
 
 usage: /usr/bin/python3 scripts/plot_run.py --out FILE.png|FILE.pdf [--manifest FILE.json] RUN.json...
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The sanitizer and fuzzing leg of `make test` (issue 14):
+# The sanitizer and fuzzing leg of `make test`:
 #   1. builds doblab_core, the doblab CLI and the unit tests with clang, ASan + UBSan
 #      (-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all) in build-asan/
 #      (no DDS node is built: the unit tests do not start participants);

@@ -1,4 +1,4 @@
-// Clocks and periodic scheduling for realtime mode (DESIGN.md §3): CLOCK_MONOTONIC absolute
+// Clocks and periodic scheduling for realtime mode (docs/design.md §3): CLOCK_MONOTONIC absolute
 // deadlines with clock_nanosleep(TIMER_ABSTIME); SCHED_FIFO + mlockall when permitted, otherwise
 // SCHED_OTHER with a 1 ns timer slack (and a warning).
 #pragma once

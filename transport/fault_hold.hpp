@@ -1,4 +1,4 @@
-// The plant's side of process faults (DESIGN.md §8). The launcher executes them (kill, stop,
+// The plant's side of process faults (docs/design.md §8). The launcher executes them (kill, stop,
 // continue, restart); in lockstep the plant holds simulated time at each step's sample: it
 // publishes `fault_hold` {step, fault, action, node, k} on doblab/event and waits for the
 // `fault_done` {step} of the session's launcher (a participant tagged role=launcher that joined

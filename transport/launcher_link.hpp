@@ -1,8 +1,8 @@
-// The launcher's view of a run over DDS (DESIGN.md §1: no side channel a remote host would not
+// The launcher's view of a run over DDS (docs/design.md §1: no side channel a remote host would not
 // have): the session's progress k from doblab/progress (session partition; other sessions are
 // noticed on doblab/session) and the nodes' end records from
 // doblab/event (transient-local, so records published before it looked are still there).
-// Process faults (DESIGN.md §8): the plant's `fault_hold` {step} events say which step it holds
+// Process faults (docs/design.md §8): the plant's `fault_hold` {step} events say which step it holds
 // for (lockstep); the launcher answers with `fault_done` {step} on doblab/event once executed.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Fast DDS participant factory (DESIGN.md §3, §4). By default loads config/dds/loopback.xml and
+// Fast DDS participant factory (docs/design.md §3, §4). By default loads config/dds/loopback.xml and
 // creates the participant from its `doblab_participant` profile (UDPv4 + SHM on 127.0.0.1,
 // unicast discovery, short initial announcements, a 1.5 s lease). A user XML profile must have
 // that participant profile too: a missing file or profile is a ProfileError (exit 2), never a
@@ -10,7 +10,7 @@
 // participant's tag is kept in a PeerDirectory, from which the nodes learn whom to trust and
 // when a peer is gone (lease expired or participant removed: DDS says so).
 //
-// Security (DESIGN.md §10, transport/security.hpp): given Credentials, the participant loads the
+// Security (docs/design.md §10, transport/security.hpp): given Credentials, the participant loads the
 // DDS Security plugins with them; a writer or reader that its permissions refuse (Fast DDS
 // returns no entity) is a SecurityError naming the permissions file, the role and the topic.
 #pragma once
@@ -59,7 +59,7 @@ class NoPeerError : public TransportError {
   using TransportError::TransportError;
 };
 
-// Topic names are part of the interface (DESIGN.md §3).
+// Topic names are part of the interface (docs/design.md §3).
 inline constexpr const char* kStateTopic = "doblab/state";
 inline constexpr const char* kCommandTopic = "doblab/command";
 inline constexpr const char* kTelemetryTopic = "doblab/telemetry";

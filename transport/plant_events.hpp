@@ -1,4 +1,4 @@
-// The controller's side of the plant's events (DESIGN.md §3, §8), trusted only from the
+// The controller's side of the plant's events (docs/design.md §3, §8), trusted only from the
 // session's plant (anything else is counted as foreign): the end of the run, and in lockstep a
 // `fault_hold` for a step that will stop or kill this controller — then `before_fault` sends
 // what is still unpublished (status records, the checkpoint) and `fault_ready` {step, action}

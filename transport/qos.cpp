@@ -189,7 +189,7 @@ DataReaderQos checkpoint_reader_qos() {
   return q;
 }
 
-// Hot standby (DESIGN.md §8): exclusive ownership of doblab/command; the reader takes the
+// Hot standby (docs/design.md §8): exclusive ownership of doblab/command; the reader takes the
 // strongest alive writer's commands only. Liveliness AUTOMATIC with a 100 ms lease, asserted
 // every 25 ms: a killed primary loses ownership about 0.1 s after its last assertion.
 constexpr double kCommandLease = 0.1, kCommandAssert = 0.025;

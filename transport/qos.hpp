@@ -1,4 +1,4 @@
-// QoS per timing mode (DESIGN.md §3, §4):
+// QoS per timing mode (docs/design.md §3, §4):
 // - lockstep loop topics: keep-last 64 (at most a few in flight), reliable or (network.lockstep_qos,
 //   the default) best-effort: the plant then resends state k when command k is late, and the
 //   controller answers a resend idempotently from its recent commands;

@@ -1,4 +1,4 @@
-// DDS Security for one participant (DESIGN.md §10, docs/security.md): the builtin plugins of
+// DDS Security for one participant (docs/design.md §10, docs/security.md): the builtin plugins of
 // Fast DDS 2.9 — PKI-DH authentication, Access-Permissions (signed governance and per-role
 // permissions), AES-GCM-GMAC crypto — loaded from the files of network.security.pki_dir that
 // belong to the participant's role (scripts/make-pki.sh names them so).

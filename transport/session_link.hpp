@@ -1,9 +1,9 @@
-// Sessions on the wire (DESIGN.md §3): the plant announces its session on doblab/session (default
+// Sessions on the wire (docs/design.md §3): the plant announces its session on doblab/session (default
 // partition); a controller or monitor finds it, checks that it runs the same resolved scenario
 // (exit 2 naming the first differing key otherwise) and then joins the run's partition. The
 // plant's progress k travels on doblab/progress in the session's partition (a few bytes,
 // best-effort), so the Session sample with the scenario text is published only at the start and
-// when its state changes (issue 8: republishing it every 2 ms cost the realtime loop).
+// when its state changes (republishing it every 2 ms cost the realtime loop).
 #pragma once
 
 #include <atomic>

@@ -1,4 +1,4 @@
-// doblab-pingpong: the bare Fast DDS baseline of `doblab bench` (issue 5).
+// doblab-pingpong: the bare Fast DDS baseline of `doblab bench`.
 //
 // Two processes, the same generated types (doblab::msg::State out, doblab::msg::Command back),
 // the same participant profile (transport::Participant, "loopback") and the same QoS as the loop
@@ -21,7 +21,7 @@
 //                      pong is not back before the next deadline, or a wake-up more than T late.
 //                      RTT is measured from the deadline (as doblab's command latency, whose state
 //                      stamp is the deadline) and from the write.
-//   --session          the same loop with doblab's session machinery (DESIGN.md §3), as the plant
+//   --session          the same loop with doblab's session machinery (docs/design.md §3), as the plant
 //                      and controller have it: both participants carry peer tags (USER_DATA) and
 //                      use the session's partition doblab.<run id>; the ping announces the session
 //                      (transport::SessionAnnouncer, with its progress thread: every 20 ms in

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- doblab default DDS profile (DESIGN.md §4): loopback only.
+<!-- doblab default DDS profile (docs/design.md §4): loopback only.
      UDPv4 bound to 127.0.0.1 (interface whitelist) + shared memory, unicast discovery with the
      initial peer 127.0.0.1, no multicast, short initial announcements so that discovery does not
      stall ~3 s at the default announcement period.

@@ -1,4 +1,4 @@
-// `doblab analyze`: the whole discrete-time analysis of one scenario (DESIGN.md §2, §6).
+// `doblab analyze`: the whole discrete-time analysis of one scenario (docs/design.md §2, §6).
 //   inner loop   poles of the closed DOb loop (drift mode deflated), ‖S_i‖∞, ‖T_i‖∞ numerically
 //                and by the closed forms (closed_forms.hpp), Eq. 13/14 verdicts, largest x, g, α,
 //                Bode integral (Eq. 8);

@@ -1,4 +1,4 @@
-// The paper's closed forms, as corrected in DESIGN.md §2 (paper DOb variant, ideal velocity,
+// The paper's closed forms, as corrected in docs/design.md §2 (paper DOb variant, ideal velocity,
 // no delay), x = α·g·T_s. They cross-check the numerical path of loop_model/frequency_response.
 //   Eq. 7   L_i(z) = x/(z − 1),  S_i(z) = (z − 1)/(z − (1 − x)),  T_i(z) = x/(z − (1 − x));
 //           pole 1 − x: stable ⇔ 0 < x < 2, oscillatory ⇔ x > 1

@@ -1,4 +1,4 @@
-// The loop with its pure delay kept structural (issue 14 item 6). A loop delay of d whole samples
+// The loop with its pure delay kept structural. A loop delay of d whole samples
 // (+ a fraction f) is a chain of d + ⌈f⌉ shift states; instead of carrying them as a dense
 // augmented matrix, the loop is split into its small core (plant + controller, m ≤ 7 states) and
 // the delay, which enters as an analytic factor z^−d:

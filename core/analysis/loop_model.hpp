@@ -1,5 +1,5 @@
 // Discrete-time state-space composition of the DOb position loop from the blocks that run in
-// core/ (DESIGN.md §2), in normalised units J_m = K_τ = K_τn = 1, J_mn = α (the loop depends on
+// core/ (docs/design.md §2), in normalised units J_m = K_τ = K_τn = 1, J_mn = α (the loop depends on
 // α, g, T_s, K_P, K_D, g_v and the delay only; τ̂ is carried as τ̂/α to keep the matrix balanced).
 //
 //   plant      ẋ_p = A_p·x_p + B_p·a,  x_p = [q, q̇] (+ v_f for an `analog` g_v: v̇_f = g_v(q̇ − v_f)),

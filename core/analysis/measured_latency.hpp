@@ -1,11 +1,11 @@
 // The loop latency of a recorded run, for `doblab analyze CONFIG --latency-from RUN_DIR` and the
-// report of a realtime `doblab run` (issue 13 item 3). Per sample k, in samples of T_s:
+// report of a realtime `doblab run`. Per sample k, in samples of T_s:
 //   realtime  timing.csv command_latency_us: state stamp (the plant's deadline t_k) → command
 //             effective at the plant, injected delay included; L[k] = latency_us·1e−6 / T_s;
 //             rows with −0.001 (no command for that state) are left out;
 //   lockstep  (a `run` or a `simulate` directory) the loop runs in simulated time: the latency
 //             each state had is the delay the run's seeded link model gave it (state path +
-//             command path, DESIGN.md §3), replayed from scenario.resolved.yaml — the same
+//             command path, docs/design.md §3), replayed from scenario.resolved.yaml — the same
 //             decisions PlantLoop::fate() drew, lost states and commands left out. The wall-clock
 //             round trip in a lockstep timing.csv is the middleware's; it does not enter the loop.
 // The prediction takes the mean as the loop delay (the LTI model of a time-varying delay, as a

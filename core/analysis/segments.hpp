@@ -1,4 +1,4 @@
-// The fault timeline cut into segments of one linear loop each (issue 9 item 5): the linear
+// The fault timeline cut into segments of one linear loop each: the linear
 // faults — delay windows (the path's network.*_delay replaced, both paths for `both`),
 // inertia_change and torque_constant_change (J_m, K_τ from k_at on, so α = J_mn·K_τ/(J_m·K_τn)
 // changes) — change the loop the analysis sees; every other fault (loss, sensor, load, process)

@@ -1,4 +1,4 @@
-// Sweeps (DESIGN.md §11): predict, then observe, over a grid of config keys.
+// Sweeps (docs/design.md §11): predict, then observe, over a grid of config keys.
 //   grid SPEC    lo:hi:n (linear), lo:hi:n:log (geometric, lo, hi > 0) or a,b,c (a list);
 //                1 ≤ n ≤ 10000; the values are applied as `--set KEY=value` overrides through
 //                load_scenario (core/config), so every key the config knows can be swept;

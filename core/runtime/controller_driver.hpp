@@ -1,4 +1,4 @@
-// ControllerDriver: the controller node's state path and main loop (DESIGN.md §3) over its
+// ControllerDriver: the controller node's state path and main loop (docs/design.md §3) over its
 // ports, without DDS. Two paths for a state sample:
 //   direct  (lockstep; realtime without a state-path impairment): on_state() in the DDS receive
 //           thread steps the engine and answers at once;

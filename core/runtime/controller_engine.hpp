@@ -1,4 +1,4 @@
-// ControllerEngine: the controller node's logic without DDS (DESIGN.md §3). Per state sample:
+// ControllerEngine: the controller node's logic without DDS (docs/design.md §3). Per state sample:
 //   1. content validation (axis, finite, magnitude, 0 ≤ k < samples) — before anything else;
 //   2. a resend of an answered state (same k, same q and v) gets the same command again
 //      (idempotent, best-effort lockstep); the same k with other values is rejected as stale;
@@ -44,7 +44,7 @@ class ControllerEngine {
   ControllerReply on_state(const StateMsg& st, bool trusted, std::int64_t arrival_ns, Now now);
 
   std::int64_t last_k() const { return last_k_; }
-  // Warm restart (DESIGN.md §8): the memory after the last answered state, and back.
+  // Warm restart (docs/design.md §8): the memory after the last answered state, and back.
   ControllerCheckpoint checkpoint() const { return {last_k_, cs_}; }
   void restore(const ControllerCheckpoint& c) {
     cs_ = c.state;

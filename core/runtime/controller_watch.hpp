@@ -1,4 +1,4 @@
-// What the plant notices about the session's controllers (DESIGN.md §3, §8), as events:
+// What the plant notices about the session's controllers (docs/design.md §3, §8), as events:
 //   presence: DDS's verdict (lease expired or participant removed; rediscovered). Each change
 //             is one peer_lost / peer_back event {peer, t, why} and one log line.
 //   takeover: the participant whose commands are applied changed once start-up had settled

@@ -1,4 +1,4 @@
-// events.jsonl (DESIGN.md §6): one JSON object per line, {k, stamp_ns, source, kind, detail},
+// events.jsonl (docs/design.md §6): one JSON object per line, {k, stamp_ns, source, kind, detail},
 // the same lines the monitor writes from doblab/event. `doblab simulate` writes it through one
 // EventLog per engine (source "plant" / "controller"), with stamp_ns 0 (simulated time only).
 #pragma once

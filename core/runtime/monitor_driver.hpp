@@ -1,4 +1,4 @@
-// MonitorDriver: the monitor's receive-and-record loop (DESIGN.md §3, §6) over its ports,
+// MonitorDriver: the monitor's receive-and-record loop (docs/design.md §3, §6) over its ports,
 // without DDS. Each pass waits ≤ 20 ms for telemetry, then hands every record batch and event
 // that arrived to the MonitorEngine with its writer's trust verdict (telemetry: the session's
 // plants; status: its controllers; events: the writer's role plant / controller / launcher, ""

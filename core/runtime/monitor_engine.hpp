@@ -1,4 +1,4 @@
-// MonitorEngine: the monitor's recording logic without DDS (DESIGN.md §3, §6). The node feeds it
+// MonitorEngine: the monitor's recording logic without DDS (docs/design.md §3, §6). The node feeds it
 // what arrives on doblab/telemetry, doblab/controller_status and doblab/event (with the trust
 // verdict of the DDS side); the engine
 //   validates   each sample: axis, 0 ≤ k < samples (the horizon); rejected ones are counted by
@@ -119,7 +119,7 @@ class MonitorEngine {
   // Joins what is ready and hands the rows to the sink; `final` settles everything.
   void poll(bool final = false);
 
-  // ---- resume (a restarted monitor: DESIGN.md §6) ----
+  // ---- resume (a restarted monitor: docs/design.md §6) ----
   // The rows and timing already on disk, in k order (timing by k, may be shorter), and the
   // events.jsonl lines; the metrics are re-fed from them, the join resumes after the last row.
   struct TimingRow {
@@ -157,7 +157,7 @@ class MonitorEngine {
 
   // What the record lacks (empty = complete): end records, samples never received.
   nlohmann::json missing() const;
-  // summary.json (DESIGN.md §6): metrics, timing, end records, completeness, identity.
+  // summary.json (docs/design.md §6): metrics, timing, end records, completeness, identity.
   nlohmann::json summary() const;
 
  private:

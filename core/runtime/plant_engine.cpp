@@ -137,7 +137,7 @@ void PlantEngine::close_interval(bool valid) {
 const TelemetryRecord& PlantEngine::end_interval() {
   // Lockstep answers every state within its own sample, so every interval counts for the
   // watchdog: a lost state or command, a crashed or frozen controller, a lost peer all leave it
-  // without a valid command (DESIGN.md §3: "no valid command for N samples").
+  // without a valid command (docs/design.md §3: "no valid command for N samples").
   close_interval(applied_);
   return rec_;
 }

@@ -1,4 +1,4 @@
-// PlantEngine: the plant node's logic without DDS (DESIGN.md §3). It wraps PlantLoop (the same
+// PlantEngine: the plant node's logic without DDS (docs/design.md §3). It wraps PlantLoop (the same
 // floating-point path as `doblab simulate`) and adds what a node on a network needs:
 //   validation of every command before any duplicate shortcut (sample_check.hpp), duplicate
 //   filtering of answers to resends, the watchdog with recovery (watchdog.hpp), the late policy,

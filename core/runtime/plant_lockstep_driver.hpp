@@ -1,4 +1,4 @@
-// PlantLockstepDriver: the plant's lockstep loop (DESIGN.md §3) over its ports, without DDS.
+// PlantLockstepDriver: the plant's lockstep loop (docs/design.md §3) over its ports, without DDS.
 // Per sample k:
 //   1. progress k; the fault gate holds simulated time while process faults are due at k
 //      (false: the launcher is gone → `error` event, exit 4);

@@ -17,7 +17,7 @@ class ProgressSink {
   virtual void set_k(std::int64_t k) = 0;
 };
 
-// Process faults in lockstep (DESIGN.md §8): simulated time holds at sample k while a step of
+// Process faults in lockstep (docs/design.md §8): simulated time holds at sample k while a step of
 // the fault timeline is due there and the launcher executes it; false: the launcher is gone
 // (or a stop came), the run cannot go on deterministically.
 class FaultGate {

@@ -1,4 +1,4 @@
-// PlantRealtimeDriver: the plant's realtime loop (DESIGN.md §3) over its ports, without DDS.
+// PlantRealtimeDriver: the plant's realtime loop (docs/design.md §3) over its ports, without DDS.
 // Period j has the absolute deadline d_j = t0 + j·T_s (t0 = start + 20 ms); per period:
 //   sleep until d_j, wake w_j; w_j − d_j > T_s counts an overrun;
 //   j > 0: the commands that arrived (stamped a by the receive thread) enter the command-path

@@ -1,4 +1,4 @@
-// The engines' small port interfaces and the plain samples that cross them (DESIGN.md §1): the
+// The engines' small port interfaces and the plain samples that cross them (docs/design.md §1): the
 // engines know nothing of DDS; a node adapts these to typed topics, `simulate` to function calls.
 #pragma once
 
@@ -60,7 +60,7 @@ class Clock {
   virtual bool stop_requested() = 0;
 };
 
-// The session's members of one role (DESIGN.md §3): whose samples count, and whether any lives.
+// The session's members of one role (docs/design.md §3): whose samples count, and whether any lives.
 class PeerTrust {
  public:
   virtual ~PeerTrust() = default;

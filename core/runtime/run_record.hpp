@@ -1,4 +1,4 @@
-// RunRecord: the monitor's files in the run directory, written as the run goes (DESIGN.md §6):
+// RunRecord: the monitor's files in the run directory, written as the run goes (docs/design.md §6):
 // trajectory.csv (the columns and format of `simulate`), timing.csv, events.jsonl and the column
 // sidecars. Rows are appended with write(2) at every flush(), so a killed monitor leaves every
 // row flushed before it died; a restarted monitor (`--resume`) reopens the files:

@@ -65,7 +65,7 @@ std::optional<Difference> diff(const json& a, const json& b, const std::string& 
 }
 }  // namespace
 
-// `faults:` as written (the keys of DESIGN.md §8), so that the resolved text loads again.
+// `faults:` as written (the keys of docs/design.md §8), so that the resolved text loads again.
 json faults_json(const FaultTimeline& t) {
   json out = json::array();
   for (const Fault& f : t.faults) {

@@ -1,4 +1,4 @@
-// Session rules (DESIGN.md §3): one run = one session, owned by the plant.
+// Session rules (docs/design.md §3): one run = one session, owned by the plant.
 //   run id      random 64-bit (or given), printed as 16 hex digits
 //   partition   "doblab.<run id>" for every loop and record topic of the run
 //   canonical   the resolved scenario as sorted JSON with every key (defaults included); the

@@ -1,4 +1,4 @@
-// Which participant's commands the plant applies (hot standby, DESIGN.md §8): the exclusive
+// Which participant's commands the plant applies (hot standby, docs/design.md §8): the exclusive
 // ownership of doblab/command hands the loop from one controller to another; a change of the
 // applying writer after the start-up has settled is a takeover. `Id` is the writer's identity
 // (the DDS participant's GUID prefix in the node).

@@ -1,4 +1,4 @@
-// Plant watchdog (DESIGN.md §3): after `limit` consecutive intervals without a valid command the
+// Plant watchdog (docs/design.md §3): after `limit` consecutive intervals without a valid command the
 // plant goes to the safe state (zero current); the first valid command afterwards recovers it.
 // The same rule in lockstep and realtime; intervals in which no command was due are not counted.
 #pragma once

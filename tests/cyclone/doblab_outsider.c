@@ -1,6 +1,6 @@
 /* doblab_outsider: an outside client of another DDS vendor (Eclipse Cyclone DDS 0.10, C, types
- * generated from idl/doblab.idl by idlc at build time) against a doblab run (docs/topics.md,
- * issue 8). It uses only what docs/topics.md documents: topic names, type names, partitions,
+ * generated from idl/doblab.idl by idlc at build time) against a doblab run (docs/topics.md).
+ * It uses only what docs/topics.md documents: topic names, type names, partitions,
  * QoS, XCDR1. Modes:
  *
  *   listen  subscribe late (after the plant's progress on doblab/progress, in the run's
@@ -495,7 +495,7 @@ static int forge_mode(dds_entity_t domain_pp, int domain, long flood, const char
     dds_sleepfor(DDS_MSECS(5));
   const int32_t m_state = matched(f.state), m_command = matched(f.command), m_event = matched(f.event);
 
-  /* The repertoire (issue 8): far-past/far-future/-1 states, forged `end` and fault events. */
+  /* The repertoire: far-past/far-future/-1 states, forged `end` and fault events. */
   follow_real_states(&f);
   forge_state(&f, -1, 0.0);
   forge_state(&f, INT64_MIN, 0.0);

@@ -1,4 +1,4 @@
-// Smoke test of `doblab bench` (issue 5): a tiny run (--tiny: one repetition, a few hundred
+// Smoke test of `doblab bench`: a tiny run (--tiny: one repetition, a few hundred
 // samples per figure) that checks the JSON schema and that nothing is left behind. No timing
 // assertions: the figures of a tiny run on a CI machine mean nothing.
 #include <gtest/gtest.h>

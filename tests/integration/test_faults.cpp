@@ -1,4 +1,4 @@
-// The fault timeline over the real middleware (DESIGN.md §8): a lockstep `doblab run` with faults
+// The fault timeline over the real middleware (docs/design.md §8): a lockstep `doblab run` with faults
 // — plant-side and process faults executed by the launcher — equals `doblab simulate` with the
 // same timeline bit for bit, and the fault events are the same on both sides.
 #include <gtest/gtest.h>

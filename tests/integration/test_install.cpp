@@ -1,4 +1,4 @@
-// `cmake --install` into a temporary prefix (DESIGN.md §10): the installed binaries find their data
+// `cmake --install` into a temporary prefix (docs/design.md §10): the installed binaries find their data
 // under <prefix>/share/doblab and each other in <prefix>/bin, never through the source or build
 // tree. The strongest check runs the installed `doblab run` with both trees out of reach (an empty
 // tmpfs mounted over them in a private mount namespace) from a cwd outside them, and requires the

@@ -1,4 +1,4 @@
-// A restarted monitor resumes the record (DESIGN.md §6, issue 9 monitor_crash/monitor_restart):
+// A restarted monitor resumes the record (docs/design.md §6, monitor_crash/monitor_restart):
 // the three nodes run as separate processes (spawned with an argv, as the launcher does); the
 // monitor is killed with SIGKILL mid-run and a new one with the same argv plus --resume reopens
 // the run directory; what it missed while down comes from the record writers' transient-local

@@ -1,4 +1,4 @@
-// Two "hosts" as network namespaces that this test creates and removes (DESIGN.md §4): the plant
+// Two "hosts" as network namespaces that this test creates and removes (docs/design.md §4): the plant
 // runs on one, the controller and the monitor on the other, joined by a veth pair with
 // documentation addresses (198.51.100.0/24). Each node runs on its own with a UDP-only profile
 // bound to its host's address, so every loop sample crosses the veth link and no DDS traffic

@@ -1,4 +1,4 @@
-// Predict, then observe, with the distributed loop (issue 13 items 2, 3): a recorded lockstep run
+// Predict, then observe, with the distributed loop: a recorded lockstep run
 // with a known fractional delay is predicted exactly by `analyze --latency-from`, and
 // `sweep --observe run` (several lockstep `doblab run` at once) observes what simulate observes.
 #include <gtest/gtest.h>

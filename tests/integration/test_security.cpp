@@ -1,4 +1,4 @@
-// DDS Security mode (DESIGN.md §10, docs/security.md) with real processes: a PKI made by
+// DDS Security mode (docs/design.md §10, docs/security.md) with real processes: a PKI made by
 // scripts/make-pki.sh in a temporary directory; a secure lockstep `doblab run` equals `simulate`
 // bit for bit while two strangers on the same domain — one without credentials, one with a
 // certificate of another CA — read and forge in the run's partition and get nothing through;

@@ -1,4 +1,4 @@
-// Sessions and trust (DESIGN.md §3) with real processes over Fast DDS: a rogue participant that
+// Sessions and trust (docs/design.md §3) with real processes over Fast DDS: a rogue participant that
 // joins the run's partition and forges every kind of sample, two runs on one domain, idle
 // outside participants, a stopped controller in lockstep, a killed monitor, mismatched nodes.
 #include <gtest/gtest.h>
@@ -171,7 +171,7 @@ TEST(Sessions, TwoRunsOnOneDomainEachEqualTheirOwnSimulate) {
   expect_nothing_left(domain);
 }
 
-// Issue 8: the progress travels on doblab/progress (session partition, best-effort); the Session
+// The progress travels on doblab/progress (session partition, best-effort); the Session
 // with the scenario text is published at the start and when it finishes, not with every k.
 TEST(Sessions, ProgressHasItsOwnTopicAndTheSessionIsPublishedTwice) {
   TempDir dir;

@@ -1,4 +1,4 @@
-// The launcher cleans exactly its own nodes' Fast DDS shared memory (issue 14 item 7): after a
+// The launcher cleans exactly its own nodes' Fast DDS shared memory: after a
 // run in which the controller is SIGKILLed (--kill), the segment the controller held is gone,
 // and an unheld segment of some other program (which `fastdds shm clean` would remove) stays.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Outputs that never lie (issue 14): a file appears complete or not at all, every write is
+// Outputs that never lie: a file appears complete or not at all, every write is
 // checked, and a full disk is an error naming the path and the system's error text.
 #include <gtest/gtest.h>
 #include <fcntl.h>

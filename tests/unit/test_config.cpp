@@ -1,4 +1,4 @@
-// Scenario loading and validation (DESIGN.md §5): every class of bad config gives one message that
+// Scenario loading and validation (docs/design.md §5): every class of bad config gives one message that
 // names the file, the line, the key path and what is expected; the CLI exits with code 2.
 #include <gtest/gtest.h>
 
@@ -200,7 +200,7 @@ TEST(Config, CliExitsWithCode2AndTheMessage) {
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
 }
 
-// ---- strictness (issue 14): what yaml-cpp would accept silently ----
+// ---- strictness: what yaml-cpp would accept silently ----
 
 namespace {
 
@@ -377,7 +377,7 @@ TEST(ConfigStrict, ConfigPathMustBeARegularFile) {
   EXPECT_EQ(r.output, "doblab simulate: config error: " + fifo + ": is a FIFO (named pipe), expected a regular file\n");
 }
 
-// ---- ranges (issue 14): no accepted value can hang the integrator or blow up the loop ----
+// ---- ranges: no accepted value can hang the integrator or blow up the loop ----
 
 TEST(ConfigRanges, FrictionStiffnessIsBoundedRelativeToTheSampleTime) {
   const std::string cfg = test::paper("fig6_regulation.yaml");

@@ -1,4 +1,4 @@
-// Checkpoints carry the controller's memory bit for bit (DESIGN.md §8, warm restart).
+// Checkpoints carry the controller's memory bit for bit (docs/design.md §8, warm restart).
 #include <gtest/gtest.h>
 
 #include <cmath>

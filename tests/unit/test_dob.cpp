@@ -1,4 +1,4 @@
-// Inner loop of the DOb (DESIGN.md §2, paper Eq. 7) pinned with a frictionless pure-inertia plant.
+// Inner loop of the DOb (docs/design.md §2, paper Eq. 7) pinned with a frictionless pure-inertia plant.
 // The signals compared are exact: with ZoH the plant's average acceleration over [t_k, t_k+1)
 //   a[k] = (q̇[k+1] − q̇[k])/T_s = (K_τ·I[k] − τ_d[k])/J_m
 // so the transfer functions of Eq. 7 hold sample by sample for a[k].

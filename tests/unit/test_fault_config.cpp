@@ -1,4 +1,4 @@
-// `faults:` validation (DESIGN.md §8, core/fault_config.cpp): every fault kind read into the
+// `faults:` validation (docs/design.md §8, core/fault_config.cpp): every fault kind read into the
 // right Fault fields (k = round(t/T_s)), and every bad entry rejected with its exact message.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// The fault timeline as the core models it (DESIGN.md §8): link windows, sensor faults, load
+// The fault timeline as the core models it (docs/design.md §8): link windows, sensor faults, load
 // pulses, plant parameter changes, controller crash/freeze/restart and the hot standby, with
 // the events each produces. Numbers, not "it runs".
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Measured sensitivities (core/analysis/measured_sensitivity.hpp) from simulate runs with a
-// multisine load, against the analysis and the closed forms of DESIGN.md §2.
+// multisine load, against the analysis and the closed forms of docs/design.md §2.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// The servo plant's work per sample is bounded for any parameters (issue 14): the stiffest
+// The servo plant's work per sample is bounded for any parameters: the stiffest
 // friction the config accepts (F_c·T_s/(J_m·v_s) = 10) still integrates to the right answer, and
 // parameters the config would refuse (v_s = 1e-308, F_c = 2^63) end in bounded time without
 // undefined behaviour (UBSan: the sub-step count was a float→int overflow).

@@ -1,4 +1,4 @@
-// Servo plant integration against exact solutions (DESIGN.md §2).
+// Servo plant integration against exact solutions (docs/design.md §2).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// The in-process simulator against independent models of DESIGN.md §2:
+// The in-process simulator against independent models of docs/design.md §2:
 // - closed loop: T_o(z) = L_o/(1+L_o), L_o = C(z)·C_i(z)·G_P(z), as a difference equation;
 // - an independent high-accuracy implementation (long double, fine RK4, equations re-derived);
 // - delays (a whole sample = z⁻¹, a fraction splits the ZoH interval exactly);
@@ -50,7 +50,7 @@ std::vector<ld> filter(Poly n, const Poly& d, const std::vector<ld>& u) {
   return y;
 }
 
-// T_o(z) for the scenario's gains, α, g, T_s (DESIGN.md §2, Eq. 15).
+// T_o(z) for the scenario's gains, α, g, T_s (docs/design.md §2, Eq. 15).
 std::pair<Poly, Poly> closed_loop(const Scenario& s) {
   const ld T = s.sample_time, kp = s.controller.kp, kd = s.controller.kd, g = s.controller.dob_bandwidth;
   const ld al = static_cast<ld>(s.controller.nominal_inertia) * s.plant.torque_constant /
@@ -101,14 +101,14 @@ TEST(SimulatorClosedLoop, NonUnitAlphaAndTorqueConstantEqualsToOfZ) {
                              1e-9);
 }
 
-// ---------------- independent high-accuracy implementation of DESIGN.md §2 ----------------
+// ---------------- independent high-accuracy implementation of docs/design.md §2 ----------------
 namespace {
 
 struct Truth {
   std::vector<ld> q;  // q(t_k) until divergence (inclusive of the first sample beyond the bound)
 };
 
-// Re-derived from DESIGN.md §2, independent of core: long double, RK4 with `m` sub-steps per
+// Re-derived from docs/design.md §2, independent of core: long double, RK4 with `m` sub-steps per
 // sample (per ZoH piece proportionally), load steps on sample boundaries, ideal velocity.
 // Command path delay (d + f)·T_s: on interval k the plant applies I[k−d−1] on [0, f·T_s) and
 // I[k−d] on [f·T_s, T_s).
@@ -227,7 +227,7 @@ TEST(SimulatorIndependent, PaperScenariosWithFrictionWithin1e6) {
   for (const char* name : {"fig6_regulation.yaml", "fig6_tracking.yaml", "fig6_regulation_alpha005.yaml",
                            "fig6_regulation_g15000.yaml"}) {
     expect_reproduces(test::paper_scenario(name), 4, 1e-6, 0.0, false);
-    // DESIGN.md §2 asks the plant for ≤ 1e-9 rad over 1 s with friction: pin that as well.
+    // docs/design.md §2 asks the plant for ≤ 1e-9 rad over 1 s with friction: pin that as well.
     expect_reproduces(test::paper_scenario(name), 4, 1e-9, 0.0, false);
   }
 }
@@ -299,7 +299,7 @@ TEST(SimulatorDelay, OneSampleCommandDelayIsExplicitUnitDelay) {
   }
 }
 
-// State-path and command-path delays of the same length give the same loop (DESIGN.md §2).
+// State-path and command-path delays of the same length give the same loop (docs/design.md §2).
 TEST(SimulatorDelay, StateDelayEqualsCommandDelay) {
   const SimulationResult a = simulate(test::paper_scenario("fig6_regulation.yaml", {"network.state_delay.samples=2"}));
   const SimulationResult b =

@@ -1,4 +1,4 @@
-// The bounded-memory recorders of a run (issue 14 item 3): EnvelopeTracker against the
+// The bounded-memory recorders of a run: EnvelopeTracker against the
 // whole-trajectory envelope_growth, StreamingPercentiles against percentiles(), RunMetrics fed row
 // by row against hand-computed figures, and `doblab simulate`'s peak memory flat in the number of
 // samples (a spawned child's VmHWM).
