@@ -217,12 +217,6 @@ std::vector<std::string> split_list(const std::string& flag, const std::string& 
   return out;
 }
 
-int parse_int(const std::string& flag, const std::string& text) {
-  const double v = parse_double(flag, text);
-  if (v != std::floor(v) || v < 1 || v > 1000) throw UsageError(flag + ": expected an integer in [1, 1000], got '" + text + "'");
-  return static_cast<int>(v);
-}
-
 }  // namespace
 
 int cmd_bench(const Args& args) {
@@ -248,7 +242,7 @@ int cmd_bench(const Args& args) {
       out = value();
       if (out->empty()) throw UsageError("--out needs a file name");
     } else if (a == "--repetitions") {
-      reps = parse_int(a, value());
+      reps = static_cast<int>(parse_integer(a, value(), 1, 1000));
     } else if (a == "--config") {
       config = value();
     } else if (a == "--only") {

@@ -8,13 +8,13 @@
 #include <sstream>
 
 #include "cli/check_chaos.hpp"
+#include "cli/check_runs.hpp"
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "cli/process.hpp"
 #include "core/config.hpp"
 #include "core/expectation_check.hpp"
 #include "core/run_output.hpp"
-#include "core/number_text.hpp"
 #include "core/utf8.hpp"
 
 namespace doblab::cli {
@@ -66,16 +66,6 @@ struct CheckArgs {
   bool out_given = false;
 };
 
-// A whole number in [lo, hi] for `flag`.
-std::uint64_t parse_count(const std::string& flag, const std::string& text, double lo, double hi) {
-  const double v = parse_double(flag, text);
-  if (!(v >= lo && v <= hi) || v != static_cast<double>(static_cast<std::uint64_t>(v))) {
-    throw UsageError(flag + " must be a whole number in [" + write_number_text(lo, 17) + ", " + write_number_text(hi, 17) + "], got '" +
-                     printable(text) + "'");
-  }
-  return static_cast<std::uint64_t>(v);
-}
-
 CheckArgs parse_check_args(const Args& args) {
   CheckArgs a;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -96,9 +86,9 @@ CheckArgs parse_check_args(const Args& args) {
       a.out_given = true;
       if (a.out.empty()) throw UsageError("--out needs a directory");
     } else if (s == "--chaos") {
-      a.chaos = parse_count("--chaos", value(), 1, 100000);
+      a.chaos = static_cast<std::uint64_t>(parse_integer("--chaos", value(), 1, 100000));
     } else if (s == "--seed") {
-      a.seed = parse_count("--seed", value(), 0, 9007199254740992.0);
+      a.seed = static_cast<std::uint64_t>(parse_integer("--seed", value(), 0, std::int64_t{1} << 53));
     } else if (s == "--set") {
       a.overrides.push_back(value());
     } else if (s.rfind("--set=", 0) == 0) {
@@ -160,37 +150,14 @@ struct Checked {
 
 // `doblab simulate` in this process (the same code), its report kept in `log`.
 ExpectationResult simulate_into(const Checked& c, const CheckArgs& a) {
-  Args sim{c.file, "--out", c.run_dir};
-  for (const auto& o : a.overrides) {
-    sim.push_back("--set");
-    sim.push_back(o);
-  }
-  std::ostringstream captured;
-  std::streambuf* saved = std::cout.rdbuf(captured.rdbuf());
-  ExpectationResult r{"simulate", "exit 0", "", false};
-  try {
-    const int code = cmd_simulate(sim);
-    r.observed = "exit " + std::to_string(code);
-    r.pass = code == 0;
-  } catch (const std::exception& e) {
-    r.observed = std::string("error: ") + printable(e.what());
-  }
-  std::cout.rdbuf(saved);
-  std::ofstream(c.log) << captured.str() << (r.pass ? "" : r.observed + "\n");
-  return r;
+  const InProcessExit e = simulate_in_process(with_sets({c.file, "--out", c.run_dir}, a.overrides), c.log);
+  return ExpectationResult{"simulate", "exit 0", e.describe(), e.code == 0};
 }
 
 // `doblab run` as a child process (an argv, never a shell line), bounded by `timeout`.
 ExpectationResult run_into(const Checked& c, const CheckArgs& a) {
-  Args run{"run", c.file, "--out", c.run_dir};
-  for (const auto& o : a.overrides) {
-    run.push_back("--set");
-    run.push_back(o);
-  }
   ExpectationResult r{"run", "exit 0", "", false};
-  const pid_t pid = spawn_process(sibling_executable("doblab"), run, c.log, c.log);
-  // past the timeout SIGTERM lets `doblab run` stop its nodes; SIGKILL 15 s later if it does not end
-  const ChildExit f = wait_child(pid, a.timeout, 15.0);
+  const ChildExit f = doblab_child(with_sets({"run", c.file, "--out", c.run_dir}, a.overrides), c.log, a.timeout);
   if (f.timed_out) {
     r.observed = "timed out after " + std::to_string(static_cast<long long>(a.timeout)) + " s";
   } else if (f.exit_code >= 0) {

@@ -4,11 +4,9 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
-#include "cli/commands.hpp"
+#include "cli/check_runs.hpp"
 #include "cli/options.hpp"
-#include "cli/process.hpp"
 #include "core/chaos_timeline.hpp"
 #include "core/config.hpp"
 #include "core/line_reader.hpp"
@@ -30,35 +28,13 @@ struct Case {
   std::vector<std::string> overrides;  // the user's, then the timeline's
 };
 
-Args with_sets(Args args, const std::vector<std::string>& overrides) {
-  for (const std::string& o : overrides) {
-    args.push_back("--set");
-    args.push_back(o);
-  }
-  return args;
-}
-
-// `doblab simulate` in this process; its report goes to DIR/simulate.log. The exit code, or -1
-// with the error in the log.
+// `doblab simulate` in this process into DIR/simulate, its report in DIR/simulate.log.
 int simulate_case(const std::string& base, const Case& c) {
-  std::ostringstream captured;
-  std::streambuf* saved = std::cout.rdbuf(captured.rdbuf());
-  int code = -1;
-  try {
-    code = cmd_simulate(with_sets({base, "--out", c.dir + "/simulate"}, c.overrides));
-  } catch (const std::exception& e) {
-    captured << "error: " << e.what() << "\n";
-  }
-  std::cout.rdbuf(saved);
-  std::ofstream(c.dir + "/simulate.log") << captured.str();
-  return code;
+  return simulate_in_process(with_sets({base, "--out", c.dir + "/simulate"}, c.overrides), c.dir + "/simulate.log").code;
 }
 
 ChildExit run_case(const std::string& base, const Case& c, double timeout) {
-  const std::string log = c.dir + "/run.log";
-  const pid_t pid =
-      spawn_process(sibling_executable("doblab"), with_sets({"run", base, "--out", c.dir + "/run"}, c.overrides), log, log);
-  return wait_child(pid, timeout, 15.0);  // SIGTERM lets `doblab run` stop its nodes
+  return doblab_child(with_sets({"run", base, "--out", c.dir + "/run"}, c.overrides), c.dir + "/run.log", timeout);
 }
 
 // The first line where two files differ ("" when they are equal), named by its k (first field).

@@ -60,4 +60,13 @@ double parse_double(const std::string& flag, const std::string& text) {
   return *v;
 }
 
+std::int64_t parse_integer(const std::string& flag, const std::string& text, std::int64_t lo, std::int64_t hi) {
+  const double v = parse_double(flag, text);
+  if (v != std::floor(v) || v < static_cast<double>(lo) || v > static_cast<double>(hi)) {
+    throw UsageError(flag + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
+                     text + "'");
+  }
+  return static_cast<std::int64_t>(v);
+}
+
 }  // namespace doblab::cli

@@ -1,6 +1,7 @@
 // Small command-line helpers shared by the doblab subcommands.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -29,5 +30,7 @@ ScenarioArgs parse_scenario_args(const std::vector<std::string>& args, const std
 std::optional<std::string> flag_value(const std::vector<std::string>& rest, const std::string& flag);
 bool has_flag(const std::vector<std::string>& rest, const std::string& flag);
 double parse_double(const std::string& flag, const std::string& text);
+// A whole number in [lo, hi] (`--flag: expected an integer in [lo, hi], got 'text'` otherwise).
+std::int64_t parse_integer(const std::string& flag, const std::string& text, std::int64_t lo, std::int64_t hi);
 
 }  // namespace doblab::cli

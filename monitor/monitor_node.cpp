@@ -133,8 +133,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
   }
 
   // The kept rows are k = 0, 1, 2, … in order and within the run.
-  template <class Restored>
-  std::string bad_rows(const Restored& r) const {
+  std::string bad_rows(const runtime::RunRecord::Restored& r) const {
     std::string why;
     std::int64_t next = 0;
     r.rows.for_each([&](const TrajectoryRow& row) {
