@@ -9,6 +9,7 @@
 #include "cli/options.hpp"
 #include "core/chaos_timeline.hpp"
 #include "core/config.hpp"
+#include "core/json_file.hpp"
 #include "core/line_reader.hpp"
 #include "core/run_output.hpp"
 #include "core/utf8.hpp"
@@ -73,9 +74,8 @@ std::vector<std::string> plant_fault_events(const std::string& path) {
 }
 
 bool run_deterministic(const std::string& dir) {
-  std::ifstream in(dir + "/summary.json");
-  const json j = json::parse(in, nullptr, false);
-  return j.is_object() && j.value("deterministic", false);
+  const JsonFile f = read_json_object_file(dir + "/summary.json");
+  return !f.error && f.value["deterministic"].is_boolean() && f.value["deterministic"].get<bool>();
 }
 
 // What differs between the two sides of one case (empty: equal).

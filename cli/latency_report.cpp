@@ -1,5 +1,7 @@
 #include "cli/latency_report.hpp"
 
+#include "core/json_file.hpp"
+
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -52,13 +54,12 @@ void report_measured_latency_prediction(const Scenario& s, const std::string& di
   }
   nlohmann::json j = analysis::latency_prediction_json(m, s);
   const std::string path = dir + "/summary.json";
-  std::ifstream in(path);
-  nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
-  in.close();
-  if (summary.is_discarded() || !summary.is_object()) return;
-  const nlohmann::json observed = summary.value("observed", nlohmann::json::object());
+  JsonFile f = read_json_object_file(path);
+  if (f.error) return;
+  nlohmann::json& summary = f.value;
+  const nlohmann::json observed = summary["observed"].is_object() ? summary["observed"] : nlohmann::json::object();
   j["observed"] = {{"growth_rate_per_sample", observed.value("growth_rate_per_sample", nlohmann::json(nullptr))},
-                   {"classification", observed.value("classification", std::string("unknown"))},
+                   {"classification", json_field(observed, "classification", std::string("unknown"), path)},
                    {"overshoot_pct", summary.value("overshoot_pct", nlohmann::json(nullptr))}};
   const std::string predicted = j["prediction"].value("classification", std::string("n/a"));
   j["agree"] = predicted == j["observed"]["classification"].get<std::string>();

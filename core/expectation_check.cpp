@@ -1,5 +1,7 @@
 #include "core/expectation_check.hpp"
 
+#include "core/json_file.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,13 +27,6 @@ std::string bounds_text(const Bounds& b) {
   if (b.min && b.max) return *b.min == *b.max ? "= " + num(*b.min) : "in [" + num(*b.min) + ", " + num(*b.max) + "]";
   if (b.min) return ">= " + num(*b.min);
   return "<= " + num(*b.max);
-}
-
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 double signal_of(const TrajectoryRow& r, const std::string& name) {
@@ -94,12 +89,10 @@ Observation observe_run(const Scenario& s, const std::string& dir) {
   const std::string sp = dir + "/summary.json", tp = dir + "/trajectory.csv", ep = dir + "/events.jsonl";
   if (!fs::is_regular_file(sp)) {
     o.summary_error = "no summary.json";
+  } else if (JsonFile f = read_json_object_file(sp); f.error) {  // bounded in size and depth
+    o.summary_error = "summary.json: " + *f.error;
   } else {
-    o.summary = json::parse(read_all(sp), nullptr, false);
-    if (o.summary.is_discarded() || !o.summary.is_object()) {
-      o.summary = nullptr;
-      o.summary_error = "summary.json is not a JSON object";
-    }
+    o.summary = std::move(f.value);
   }
   if (!fs::is_regular_file(tp)) {
     o.trajectory_error = "no trajectory.csv";

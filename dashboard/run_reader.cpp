@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "core/config.hpp"
+#include "core/json_file.hpp"
 #include "core/regular_file.hpp"
 
 namespace doblab::dashboard {
@@ -66,11 +67,9 @@ void require_regular_file(const std::string& path) {
 // summary.json, run.json: one JSON object, or nullopt when the file is absent.
 std::optional<json> read_json_object(const std::string& path) {
   if (!std::filesystem::exists(path)) return std::nullopt;
-  require_regular_file(path);
-  std::ifstream in(path);
-  json j = json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw RunDirError(path + ": not a JSON object");
-  return j;
+  JsonFile f = read_json_object_file(path);  // bounded in size and depth
+  if (f.error) throw RunDirError(path + ": " + *f.error);
+  return std::move(f.value);
 }
 
 Table read_csv(const std::string& path, const std::vector<std::string>& required) {

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "core/regular_file.hpp"
+#include "core/json_file.hpp"
 #include "core/run_dir_lock.hpp"
 #include "core/run_identity.hpp"
 #include "core/run_output.hpp"
@@ -118,10 +118,9 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
   std::string foreign_record() const {
     const std::string path = dir_ + "/run.json";
     if (!std::filesystem::exists(dir_ + "/trajectory.csv")) return "";  // nothing to resume: a fresh record
-    const FileText f = read_regular_file(path, 1 << 20);  // never blocks on a FIFO; bounded
+    const JsonFile f = read_json_object_file(path);  // never blocks on a FIFO; bounded
     if (f.error) return path + ": " + *f.error + ": the record cannot be traced to this session";
-    const json j = json::parse(f.text, nullptr, false);
-    if (!j.is_object()) return path + " is not a JSON object: the record cannot be traced to this session";
+    const json& j = f.value;
     const std::string want = runtime::run_id_text(id_.run_id);
     if (!j["run_id"].is_string() || j["run_id"].get<std::string>() != want) {
       return path + " names run " + j["run_id"].dump() + ", this session is " + want + " (another run's record)";

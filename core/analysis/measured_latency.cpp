@@ -1,6 +1,8 @@
 #include "core/regular_file.hpp"
 #include "core/analysis/measured_latency.hpp"
 
+#include "core/json_file.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -86,16 +88,13 @@ MeasuredLatency measured_latency(const std::string& run_dir) {
   std::error_code ec;
   if (!fs::is_directory(run_dir, ec)) fail(run_dir + ": not a directory (expected the directory of a doblab run)");
   const std::string summary_path = run_dir + "/summary.json";
-  if (const auto why = regular_file_problem(summary_path))
-    fail(summary_path + ": " + *why + " (not the directory of a doblab run or simulate)");
-  std::ifstream in(summary_path);
-  if (!in) fail(summary_path + ": cannot be read");
-  const nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
-  if (summary.is_discarded() || !summary.is_object()) fail(summary_path + ": not valid JSON");
-  const std::string command = summary.value("command", std::string());
+  const JsonFile f = read_json_object_file(summary_path);  // bounded in size and depth
+  if (f.error) fail(summary_path + ": " + *f.error + " (not the summary of a doblab run or simulate)");
+  const nlohmann::json& summary = f.value;
+  const std::string command = json_field(summary, "command", std::string(), summary_path);
   if (command != "run" && command != "simulate") fail(summary_path + ": not the summary of a doblab run or simulate");
-  m.mode = command == "simulate" ? "lockstep" : summary.value("mode", std::string());
-  const std::int64_t samples = summary.value("samples", std::int64_t{0});
+  m.mode = command == "simulate" ? "lockstep" : json_field(summary, "mode", std::string(), summary_path);
+  const std::int64_t samples = json_field(summary, "samples", std::int64_t{0}, summary_path);
   if (m.mode == "realtime") {
     const auto& sc = summary.contains("scenario") ? summary["scenario"] : nlohmann::json();
     if (!sc.is_object() || !sc.contains("sample_time") || !sc["sample_time"].is_number() ||
@@ -113,6 +112,10 @@ MeasuredLatency measured_latency(const std::string& run_dir) {
     s = load_scenario(resolved);
   } catch (const ConfigError& e) {
     fail(std::string(e.what()));
+  }
+  if (samples < 0 || samples > s.samples()) {  // before anything is allocated for them
+    fail(summary_path + ": samples: expected 0.." + std::to_string(s.samples()) + " (the run's scenario), got " +
+         std::to_string(samples));
   }
   m.run_sample_time = s.sample_time;
   m.source = std::string(command == "simulate" ? "simulate" : "lockstep run") +

@@ -58,3 +58,33 @@ TEST(CliInputBounds, MeasuredRefusesARecordWithAGapInK) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("trajectory.csv: row 101 has k 150, expected 100 (a gap"), std::string::npos) << r.output;
 }
+
+// A summary.json nested 300 000 levels deep crashed the dashboard and plot (stack overflow in
+// the parser); a wrong-typed or out-of-range `samples` gave a raw json type_error or an
+// allocation failure in analyze --latency-from. Each now exits 2 naming the file.
+TEST(CliInputBounds, SummaryJsonIsBoundedAndTyped) {
+  TempDir run;
+  ASSERT_EQ(cli_run("simulate " + paper("fig6_regulation.yaml") + " --set duration=0.05 --out " + run.str()).exit_code, 0);
+  const std::string summary = run.str() + "/summary.json", good = read_text(summary);
+  std::ofstream(summary) << "{\"a\":" << std::string(300000, '[') << std::string(300000, ']') << "}";
+  for (const std::string cmd : {"dashboard " + run.str() + " --http 127.0.0.1:0 --timeout 1",
+                                "plot " + run.str() + " --out " + run.str() + "/p.png"}) {
+    const auto r = cli_run(cmd);
+    EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find(summary + ": nested deeper than 64 levels"), std::string::npos) << r.output;
+  }
+  const std::string analyze = "analyze " + run.str() + "/scenario.resolved.yaml --latency-from " + run.str();
+  std::string text = good;
+  text.replace(text.find("\"samples\":"), 10, "\"samples\":\"x\",\"was\":");
+  std::ofstream(summary) << text;
+  auto r = cli_run(analyze);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(summary + ": samples: expected a whole number, got \"x\""), std::string::npos) << r.output;
+  text = good;
+  text.replace(text.find("\"samples\":"), 10, "\"samples\":1e12,\"was\":");
+  std::ofstream(summary) << text;
+  r = cli_run(analyze);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(summary + ": samples: expected 0..500 (the run's scenario), got 1000000000000"),
+            std::string::npos) << r.output;
+}
