@@ -72,6 +72,14 @@ std::optional<json> read_json_object(const std::string& path) {
   return std::move(f.value);
 }
 
+// The sample index of data row `row` (0-based) of `path`: a whole number in [0, 2^53).
+std::int64_t sample_index(double v, const std::string& path, std::size_t row) {
+  if (!(v >= 0.0 && v < 9007199254740992.0) || v != std::floor(v)) {
+    throw RunDirError(path + ": line " + std::to_string(row + 2) + ": k is not a sample index (a whole number >= 0)");
+  }
+  return static_cast<std::int64_t>(v);
+}
+
 Table read_csv(const std::string& path, const std::vector<std::string>& required) {
   require_regular_file(path);
   std::ifstream in(path);
@@ -147,7 +155,7 @@ RunDirectory read_run_directory(const std::string& dir) {
   r.points.reserve(t.rows.size());
   for (const auto& row : t.rows) {
     SeriesPoint p;
-    p.k = static_cast<std::int64_t>(std::llround(row[static_cast<std::size_t>(ck)]));
+    p.k = sample_index(row[static_cast<std::size_t>(ck)], traj, r.points.size());
     p.t = row[static_cast<std::size_t>(ct)];
     p.q = row[static_cast<std::size_t>(cq)];
     p.q_ref = at(row, cr);
@@ -165,7 +173,7 @@ RunDirectory read_run_directory(const std::string& dir) {
     const int lk = tm.col("k"), ll = tm.col("command_latency_us"), lm = tm.col("deadline_miss"),
               lw = tm.col("watchdog"), la = tm.col("late");
     std::unordered_map<std::int64_t, std::size_t> row_of;
-    for (std::size_t i = 0; i < tm.rows.size(); ++i) row_of[std::llround(tm.rows[i][static_cast<std::size_t>(lk)])] = i;
+    for (std::size_t i = 0; i < tm.rows.size(); ++i) row_of[sample_index(tm.rows[i][static_cast<std::size_t>(lk)], path, i)] = i;
     std::int64_t misses = 0, late = 0;
     for (auto& p : r.points) {
       auto it = row_of.find(p.k);

@@ -1,5 +1,6 @@
 #include "core/analysis/analyzer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -191,14 +192,16 @@ OuterLoopResult analyze_outer(const LoopParams& p) {
 IntervalScan alpha_scan(const LoopParams& p) {
   IntervalScan s;
   s.min = 1e-6;
-  s.max = std::max(1e4, 100.0 * 2.0 / (p.dob_bandwidth * p.sample_time));
+  // 100× the α of x = 2, finite whatever g·T_s (a bandwidth of 1e-308 rad/s made it inf);
+  // 1e15 is far past any α the loader takes (1e6).
+  s.max = std::clamp(100.0 * 2.0 / (p.dob_bandwidth * p.sample_time), 1e4, 1e15);
   return s;
 }
 
 IntervalScan g_scan(const LoopParams& p) {
   IntervalScan s;
   s.min = 1e-2;
-  s.max = std::max(1e8, 100.0 * 2.0 / (p.alpha * p.sample_time));
+  s.max = std::clamp(100.0 * 2.0 / (p.alpha * p.sample_time), 1e8, 1e20);
   return s;
 }
 

@@ -1,6 +1,7 @@
 #include "core/analysis/stability_intervals.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace doblab::analysis {
 
@@ -25,6 +26,9 @@ double bisect_boundary(const std::function<bool(double)>& stable, double a, doub
 std::vector<StableInterval> stable_intervals(const std::function<bool(double)>& stable, const IntervalScan& scan) {
   std::vector<StableInterval> out;
   const double decades = std::log10(scan.max / scan.min);
+  if (!(scan.min > 0.0) || !(decades > 0.0) || !(decades <= 100.0)) {
+    throw std::invalid_argument("stable_intervals: a scan of (0, 100] decades from a positive minimum");
+  }
   const int n = std::max(2, static_cast<int>(std::ceil(decades * scan.points_per_decade)) + 1);
   double prev_p = scan.min;
   bool prev_s = stable(prev_p);

@@ -67,7 +67,7 @@ TEST(CliInputBounds, SummaryJsonIsBoundedAndTyped) {
   ASSERT_EQ(cli_run("simulate " + paper("fig6_regulation.yaml") + " --set duration=0.05 --out " + run.str()).exit_code, 0);
   const std::string summary = run.str() + "/summary.json", good = read_text(summary);
   std::ofstream(summary) << "{\"a\":" << std::string(300000, '[') << std::string(300000, ']') << "}";
-  for (const std::string cmd : {"dashboard " + run.str() + " --http 127.0.0.1:0 --timeout 1",
+  for (const std::string& cmd : {"dashboard " + run.str() + " --http 127.0.0.1:0 --timeout 1",
                                 "plot " + run.str() + " --out " + run.str() + "/p.png"}) {
     const auto r = cli_run(cmd);
     EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.output;
@@ -87,4 +87,23 @@ TEST(CliInputBounds, SummaryJsonIsBoundedAndTyped) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find(summary + ": samples: expected 0..500 (the run's scenario), got 1000000000000"),
             std::string::npos) << r.output;
+}
+
+// Accepted input with no undefined behaviour: a DOb bandwidth of 1e-308 rad/s made the α scan
+// reach inf (an inf→int conversion, caught by UBSan in the sanitizer leg); a record row with
+// k = -9.2e18 overflowed the dashboard's gap count. The scan is finite; the row is named.
+TEST(CliInputBounds, ExtremeAcceptedValuesStayDefined) {
+  const auto r = cli_run("analyze " + paper("fig6_regulation.yaml") + " --set controller.dob.bandwidth=1e-308");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("runtime error"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stable α:"), std::string::npos) << r.output;
+  TempDir run;
+  ASSERT_EQ(cli_run("simulate " + paper("fig6_regulation.yaml") + " --set duration=0.05 --out " + run.str()).exit_code, 0);
+  std::string text = read_text(run.str() + "/trajectory.csv");
+  const auto row = text.find('\n', text.find('\n') + 1) + 1;  // the second data row
+  text.replace(row, text.find(',', row) - row, "-9.2e18");
+  std::ofstream(run.str() + "/trajectory.csv") << text;
+  const auto d = cli_run("dashboard " + run.str() + " --http 127.0.0.1:0 --timeout 1");
+  EXPECT_EQ(d.exit_code, 2) << d.output;
+  EXPECT_NE(d.output.find(run.str() + "/trajectory.csv: line 3: k is not a sample index"), std::string::npos) << d.output;
 }
