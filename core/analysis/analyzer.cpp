@@ -77,15 +77,21 @@ void check_analysis_range(const LoopParams& p) {
     fail("plant.sensor.position_delay", "plant.sensor.position_delay = " + fmt(p.position_delay.total()) + " samples: the analysis handles samples 0.." +
          std::to_string(kMaxPositionDelaySamples) + ", fraction [0, 1)");
   }
-  if (p.position_delay.total() > 8.0 && p.delay_samples > 400.0) {
-    // beyond the structural core: the whole loop is a dense eigenproblem
-    fail("plant.sensor.position_delay", "plant.sensor.position_delay = " + fmt(p.position_delay.total()) + " samples with a loop delay of " +
-         fmt(p.delay_samples) + " samples: the analysis handles a position delay over 8 samples only with a loop "
-         "delay of at most 400 samples");
-  }
   if (!(p.delay_samples >= 0.0 && p.delay_samples <= kMaxAnalysisDelaySamples)) {
     fail("network", "loop delay network.state_delay + network.command_delay = " + fmt(p.delay_samples) +
          " samples: the analysis handles 0.." + fmt(kMaxAnalysisDelaySamples) + " samples");
+  }
+  // A loop the structural form cannot take (a position delay beyond its core) is one dense
+  // eigenproblem per stability test, cubic in its states: 108 states took 11 s here, a position
+  // delay of 50.5 with a loop delay of 400 more than 100 s. At most kMaxDenseStates.
+  if (const PlantModel plant = plant_model(p, true); !structured(plant)) {
+    const int states = dense_states(plant);
+    if (states > kMaxDenseStates) {
+      fail("plant.sensor.position_delay", "plant.sensor.position_delay = " + fmt(p.position_delay.total()) + " samples with a loop delay of " +
+           fmt(p.delay_samples) + " samples: one dense eigenproblem of " + std::to_string(states) +
+           " states per stability test (a position delay over the structural core keeps the loop dense); the analysis "
+           "takes at most " + std::to_string(kMaxDenseStates) + " states, about 10 s");
+    }
   }
   // x = α·g·T_s beyond 1e6 is a loop unstable by orders of magnitude; beyond it the matrices
   // lose every digit (a 1e308 bandwidth overflows them).

@@ -1,7 +1,10 @@
 // The analyses of a fault timeline's segments (segments.hpp), bounded in time: segments that share
 // a loop share one analysis, and the distinct loops may cost at most `budget` units, one unit
 // being a delay-free loop. A loop with n delay states (loop delay + position delay, whole samples
-// rounded up) costs (1 + n/100)³: its eigenvalue problems are cubic in the state count.
+// rounded up) costs (1 + n/100)³: its eigenvalue problems are cubic in the state count. A loop
+// analysed densely (a position delay beyond the structural core, loop_model.hpp) of more than 24
+// states costs (states/5)³ instead: a unit is about 1 ms here, and 27 dense states took 0.13 s,
+// 108 took 11 s.
 #pragma once
 
 #include <algorithm>
@@ -18,6 +21,12 @@ namespace doblab::analysis {
 inline double loop_analysis_cost(const LoopParams& p) {
   const double n = std::ceil(std::max(0.0, p.delay_samples)) + p.position_delay.whole + (p.position_delay.fraction > 0 ? 1 : 0);
   const double r = 1.0 + n / 100.0;
+  if (p.position_delay.total() > 0.0) {
+    if (const PlantModel plant = plant_model(p, true); !structured(plant)) {
+      const double states = dense_states(plant);
+      if (states > 24) return std::max(r * r * r, std::pow(states / 5.0, 3));
+    }
+  }
   return r * r * r;
 }
 

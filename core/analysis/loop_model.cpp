@@ -454,6 +454,10 @@ bool structured(const PlantModel& plant) {
          plant.size + 5 + plant.position_states() <= kMaxStructuralCore;
 }
 
+int dense_states(const PlantModel& plant) {
+  return plant.size + 5 + plant.position_states() + plant.zoh.delay.whole + (plant.zoh.delay.fraction > 0.0 ? 1 : 0);
+}
+
 std::vector<Pole> outer_poles(const LoopParams& p, const PlantModel& plant) {
   if (structured(plant)) return delayed_poles(compose_delayed(p, LoopBreak::none, plant));
   return significant_poles(compose_loop(p, LoopBreak::none, plant).A);

@@ -114,9 +114,15 @@ bool is_stable(const std::vector<Pole>& poles);
 // O(N³) per eigenproblem); longer delays use the structural form of delayed_loop.hpp (O(N) per
 // stability test, O(N²) poles): same results to rounding (tested against each other).
 constexpr int kDenseDelayStates = 8;
+// The most states of a loop analysed densely (not structured(): a position delay beyond the
+// structural core); 108 took 11 s on a 2-vCPU machine.
+constexpr int kMaxDenseStates = 110;
 // The longest total loop delay the analysis accepts (d = 2000 takes a few seconds).
 constexpr double kMaxAnalysisDelaySamples = 2000.0;
 bool structured(const PlantModel& plant);
+// The states of the loop's dense composition: the plant's, the controller's five, the position
+// delay's and the loop delay's shift states.
+int dense_states(const PlantModel& plant);
 // max |p| < 1 − kStabilityTolerance of the closed outer loop, without computing the poles for
 // long delays (argument principle).
 bool outer_stable(const LoopParams& p, const PlantModel& plant);

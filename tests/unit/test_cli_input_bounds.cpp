@@ -107,3 +107,12 @@ TEST(CliInputBounds, ExtremeAcceptedValuesStayDefined) {
   EXPECT_EQ(d.exit_code, 2) << d.output;
   EXPECT_NE(d.output.find(run.str() + "/trajectory.csv: line 3: k is not a sample index"), std::string::npos) << d.output;
 }
+
+// A position delay beyond the structural core with a long loop delay is one dense
+// eigenproblem: 50.5 + 400 samples ran more than 100 s; now refused at once with the reason.
+TEST(CliInputBounds, ADenseAnalysisBeyondItsBoundIsRefusedAtOnce) {
+  const auto r = cli_run("analyze " + paper("fig6_regulation.yaml") +
+                         " --set 'plant.sensor.position_delay={samples: 50, fraction: 0.5}' --set network.state_delay.samples=400");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("one dense eigenproblem of 458 states per stability test"), std::string::npos) << r.output;
+}

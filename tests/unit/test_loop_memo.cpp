@@ -2,6 +2,7 @@
 // (core/analysis/loop_memo.hpp), and what predict_segments makes of it.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -39,8 +40,10 @@ TEST(LoopMemo, CostIsCubicInTheDelayStates) {
   EXPECT_DOUBLE_EQ(loop_analysis_cost(loop_with_delay(1000.0)), 1331.0);  // (1 + 10)³
   EXPECT_DOUBLE_EQ(loop_analysis_cost(loop_with_delay(99.5)), 8.0);      // a fraction is one more state
   LoopParams p = loop_with_delay(50.0);
-  p.position_delay = {49, 0.5};  // 49 whole + 1 for the fraction: 100 states
-  EXPECT_DOUBLE_EQ(loop_analysis_cost(p), 8.0);
+  p.position_delay = {8, 0.0};  // inside the structural core: 58 delay states
+  EXPECT_DOUBLE_EQ(loop_analysis_cost(p), std::pow(1.58, 3));
+  p.position_delay = {49, 0.5};  // beyond it: one dense problem of 2 + 5 + 50 + 50 = 107 states
+  EXPECT_DOUBLE_EQ(loop_analysis_cost(p), std::pow(107 / 5.0, 3));
 }
 
 TEST(LoopMemo, AnalysesEachDistinctLoopOnceWithinTheBudget) {
@@ -98,13 +101,13 @@ TEST(LoopMemo, ALoopOutsideTheRangeChargesNothingAndKeepsItsReason) {
   for (int i = 1; i <= 10; ++i) EXPECT_TRUE(memo.get(loop_with_delay(0.0, i), [](const LoopParams& q) { return q.alpha; }));
   EXPECT_EQ(memo.refused(), 0u);
 
-  // With 9 samples of position delay the analysis takes a loop delay of at most 400 samples: a
-  // 1000-sample window between delay-free stretches says why it is outside, the others are analysed.
+  // With 20 samples of position delay (beyond the structural core) a 1000-sample window is one
+  // dense problem of 1027 states: it says why it is outside, the delay-free stretches are analysed.
   const auto segs = predict_segments(
       fig6_with("[{kind: delay, path: command, from: 0.3, to: 0.4, samples: 1000}, {kind: inertia_change, at: 0.6, inertia: 0.0036}]",
-                "{position_delay: {samples: 9}}"));
+                "{position_delay: {samples: 20}}"));
   ASSERT_EQ(segs.size(), 4u);
   EXPECT_EQ(segs[1].verdict, "outside the analysis range");
-  EXPECT_NE(segs[1].note.find("only with a loop delay of at most 400 samples"), std::string::npos) << segs[1].note;
+  EXPECT_NE(segs[1].note.find("one dense eigenproblem of 1027 states per stability test"), std::string::npos) << segs[1].note;
   for (int i : {0, 2, 3}) EXPECT_TRUE(segs[i].max_pole_modulus.has_value()) << i << " " << segs[i].note;
 }
