@@ -79,6 +79,9 @@ int main(int argc, char** argv) {
   } catch (const doblab::transport::ProfileError& e) {  // a bad DDS profile or DDS Security file
     std::cerr << cmd << ": error: " << doblab::printable(e.what()) << "\n";
     return 2;
+  } catch (const doblab::transport::NoPeerError& e) {  // no session or peer appeared in time
+    std::cerr << cmd << ": error: " << doblab::printable(e.what()) << "\n";
+    return 3;
   } catch (const doblab::OutputError& e) {
     std::cerr << cmd << ": error: " << e.what() << "\n";
     return 1;

@@ -327,10 +327,14 @@ int cmd_run(const Args& args_in) {
       }
     }
     // A node that refused its input (exit 2: a DDS profile or security file, a session mismatch) is bad input.
-    const bool refused = std::any_of(run.nodes.begin(), run.nodes.end(), [](const NodeOutcome& n) {
-      return !n.killed_by_fault && WIFEXITED(n.status) && WEXITSTATUS(n.status) == 2;
-    });
-    return run.interrupted ? 130 : refused ? 2 : 1;
+    const auto exited = [&](int code) {
+      return std::any_of(run.nodes.begin(), run.nodes.end(), [code](const NodeOutcome& n) {
+        return !n.killed_by_fault && WIFEXITED(n.status) && WEXITSTATUS(n.status) == code;
+      });
+    };
+    // 2: a node refused its input (a DDS profile or security file, a session mismatch);
+    // 3: a node's peers never appeared (the documented exit code; it was 1).
+    return run.interrupted ? 130 : exited(2) ? 2 : exited(3) ? 3 : 1;
   }
   return 0;
 }

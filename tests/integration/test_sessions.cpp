@@ -528,3 +528,17 @@ TEST(Sessions, NodesSplitOverTwoLaunchersJoinOneSession) {
   EXPECT_TRUE(p["complete"].get<bool>());
   expect_nothing_left(domain);
 }
+
+// Peers that never appear are exit 3, as documented (both were 1): a match timeout too short
+// for any controller, and `--nodes monitor` with no session on the domain.
+TEST(Sessions, PeersThatNeverAppearAreExitThree) {
+  TempDir a, b;
+  const TestDomain domain;
+  const auto r1 = doblab_run(fig6(), a.str(), domain, "--match-timeout 1e-9", 60);
+  EXPECT_EQ(r1.exit_code, 3) << r1.output;
+  EXPECT_NE(r1.output.find("joined the session within 1e-09 s"), std::string::npos) << r1.output;
+  const auto r2 = doblab_run(fig6(), b.str(), domain, "--nodes monitor --match-timeout 2", 60);
+  EXPECT_EQ(r2.exit_code, 3) << r2.output;
+  EXPECT_NE(r2.output.find("no doblab session on domain " + std::to_string(domain.id())), std::string::npos) << r2.output;
+  expect_nothing_left(domain);
+}
