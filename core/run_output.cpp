@@ -1,6 +1,8 @@
 #include "core/regular_file.hpp"
 #include "core/run_output.hpp"
 
+#include "core/utf8.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -117,6 +119,16 @@ void write_run_trajectory(const std::string& dir, const std::vector<TrajectoryRo
   write_json(dir + "/trajectory.columns.json", trajectory_columns_json(s.output_precision));
 }
 
+bool parse_trajectory_line(const std::string& line, TrajectoryRow& r) {
+  long long k = 0;
+  int used = -1;  // the whole line must be the 12 fields: a NUL (c_str() ends there) or trailing text is no row
+  const int n = std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf%n", &k, &r.t, &r.q_ref,
+                            &r.q, &r.qdot, &r.current, &r.tau_dis, &r.tau_dis_hat, &r.current_applied, &r.qdd_des,
+                            &r.q_meas, &r.v_meas, &used);
+  r.k = k;
+  return n == 12 && static_cast<std::size_t>(used) == line.size();
+}
+
 void for_each_trajectory_row(const std::string& path, const std::function<void(const TrajectoryRow&)>& row) {
   if (const auto why = regular_file_problem(path)) throw std::runtime_error("cannot read " + path + ": " + *why);
   std::ifstream in(path);
@@ -126,13 +138,7 @@ void for_each_trajectory_row(const std::string& path, const std::function<void(c
   if (line != kHeader) throw std::runtime_error(path + ": unexpected header");
   while (std::getline(in, line)) {
     TrajectoryRow r;
-    long long k = 0;
-    if (std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &k, &r.t, &r.q_ref, &r.q,
-                    &r.qdot, &r.current, &r.tau_dis, &r.tau_dis_hat, &r.current_applied, &r.qdd_des, &r.q_meas,
-                    &r.v_meas) != 12) {
-      throw std::runtime_error(path + ": malformed row: " + line);
-    }
-    r.k = k;
+    if (!parse_trajectory_line(line, r)) throw std::runtime_error(path + ": malformed row: " + printable(line));
     row(r);
   }
 }

@@ -48,6 +48,9 @@ nlohmann::json timing_columns_json();
 void write_run_trajectory(const std::string& dir, const std::vector<TrajectoryRow>& rows, const Scenario& s);
 
 std::vector<TrajectoryRow> read_trajectory_csv(const std::string& path);
+// One trajectory.csv data row: exactly its 12 fields and nothing else (a NUL or trailing text
+// makes it no row).
+bool parse_trajectory_line(const std::string& line, TrajectoryRow& r);
 // The same file row by row (O(1) memory): `row` is called for each in file order. Throws
 // std::runtime_error naming the path on a bad header or row.
 void for_each_trajectory_row(const std::string& path, const std::function<void(const TrajectoryRow&)>& row);

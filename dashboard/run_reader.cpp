@@ -14,6 +14,7 @@
 #include "core/config.hpp"
 #include "core/json_file.hpp"
 #include "core/regular_file.hpp"
+#include "core/utf8.hpp"
 
 namespace doblab::dashboard {
 
@@ -42,9 +43,9 @@ double parse_field(const std::string& text, const std::string& file, std::size_t
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0' || errno == ERANGE) {
+  if (end == text.c_str() || end != text.c_str() + text.size() || errno == ERANGE) {  // a NUL ends no field
     throw RunDirError(file + ":" + std::to_string(line) + ": column '" + column + "': expected a number, got '" +
-                      text + "'");
+                      printable(text) + "'");
   }
   return v;
 }

@@ -44,15 +44,7 @@ void truncate_to(const std::string& path, std::uint64_t size) {
   if (::truncate(path.c_str(), static_cast<off_t>(size)) != 0) fail(path, "cannot truncate", errno);
 }
 
-bool parse_line(const std::string& line, TrajectoryRow& r) {
-  long long k = 0;
-  int used = 0;
-  const int n = std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf%n", &k, &r.t, &r.q_ref,
-                            &r.q, &r.qdot, &r.current, &r.tau_dis, &r.tau_dis_hat, &r.current_applied, &r.qdd_des,
-                            &r.q_meas, &r.v_meas, &used);
-  r.k = k;
-  return n == 12 && static_cast<std::size_t>(used) == line.size();
-}
+bool parse_line(const std::string& line, TrajectoryRow& r) { return parse_trajectory_line(line, r); }
 
 bool parse_line(const std::string& line, MonitorEngine::TimingRow& t) {
   long long k = 0;

@@ -116,3 +116,21 @@ TEST(CliInputBounds, ADenseAnalysisBeyondItsBoundIsRefusedAtOnce) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("one dense eigenproblem of 458 states per stability test"), std::string::npos) << r.output;
 }
+
+// A NUL inside a CSV field ended the number there and the rest was silently dropped: the
+// dashboard's reader and analyze --measured now name the row.
+TEST(CliInputBounds, ANulInACsvFieldIsNoNumber) {
+  TempDir run;
+  ASSERT_EQ(cli_run("simulate " + paper("fig6_regulation.yaml") + " --set duration=0.05 --out " + run.str()).exit_code, 0);
+  std::string text = read_text(run.str() + "/trajectory.csv");
+  const auto row = text.find('\n', text.find('\n') + 1) + 1;  // the second data row
+  const auto last_field = text.rfind(',', text.find('\n', row)) + 1;
+  text.insert(last_field + 1, std::string("\0", 1) + "9");
+  std::ofstream(run.str() + "/trajectory.csv", std::ios::binary) << text;
+  const auto d = cli_run("dashboard " + run.str() + " --http 127.0.0.1:0 --timeout 1");
+  EXPECT_EQ(d.exit_code, 2) << d.output;
+  EXPECT_NE(d.output.find("trajectory.csv:3: column 'v_meas': expected a number"), std::string::npos) << d.output;
+  const auto m = cli_run("analyze " + run.str() + "/scenario.resolved.yaml --measured " + run.str());
+  EXPECT_EQ(m.exit_code, 2) << m.output;
+  EXPECT_NE(m.output.find("trajectory.csv: malformed row: 1,"), std::string::npos) << m.output;
+}
