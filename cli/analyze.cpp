@@ -225,9 +225,7 @@ int cmd_analyze(const Args& args) {
       // An argv, never a shell line; the absolute path keeps a leading '-' from reading as an option.
       const auto plot = run_python_script(python, script, {std::filesystem::absolute(*export_dir).string()});
       if (!plot.ok()) {
-        std::cerr << "doblab analyze: warning: plotting failed ("
-                  << (!plot.started ? plot.error : plot.timed_out ? "timed out" : "exit " + std::to_string(plot.exit_code))
-                  << "; is python3-matplotlib installed?); CSV data written\n";
+        std::cerr << "doblab analyze: warning: plotting failed (" << script_failure(python, plot) << "); CSV data written\n";
       }
     }
   }

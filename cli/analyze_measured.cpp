@@ -152,9 +152,7 @@ void plot(const std::string& dir) {
   // An argv, never a shell line; the absolute path keeps a leading '-' from reading as an option.
   const auto r = run_python_script(python, script, {std::filesystem::absolute(dir).string()});
   if (!r.ok()) {
-    std::cerr << "doblab analyze: warning: plotting failed ("
-              << (!r.started ? r.error : r.timed_out ? "timed out" : "exit " + std::to_string(r.exit_code))
-              << "; is python3-matplotlib installed?); CSV data written\n";
+    std::cerr << "doblab analyze: warning: plotting failed (" << script_failure(python, r) << "); CSV data written\n";
   }
 }
 

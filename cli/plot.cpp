@@ -1,11 +1,7 @@
 // `doblab plot RUN_DIR... --out FILE.png|pdf`: the dashboard's panels drawn by matplotlib
 // (scripts/plot_run.py), several runs overlaid. The run directories are read here (the same reader
 // and prediction as the dashboard) and handed to the script as JSON; python is spawned with an argv
-// (posix_spawn), never through a shell.
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
+// (cli/python_script.hpp: posix_spawn, bounded in time), never through a shell.
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,8 +10,10 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "cli/python_script.hpp"
 #include "core/config.hpp"
 #include "core/install_layout.hpp"
+#include "core/utf8.hpp"
 #include "dashboard/replay.hpp"
 #include "dashboard/run_reader.hpp"
 
@@ -39,20 +37,6 @@ static const char* kPlotHelp =
     "  --max-points N    samples per run drawn (min/max decimation; default 20000)\n";
 
 static std::string plot_script() { return doblab::data_file("scripts/plot_run.py"); }
-
-static int spawn_and_wait(const std::vector<std::string>& argv) {
-  std::vector<char*> av;
-  for (const auto& a : argv) av.push_back(const_cast<char*>(a.c_str()));
-  av.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, av[0], nullptr, nullptr, av.data(), environ);
-  if (rc != 0) return -1;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -1;
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-}
 
 int cmd_plot(const Args& args) {
   std::vector<std::string> dirs, overrides;
@@ -88,6 +72,10 @@ int cmd_plot(const Args& args) {
   if (!out) throw UsageError("missing --out FILE.png|FILE.pdf");
   const std::string ext = std::filesystem::path(*out).extension().string();
   if (ext != ".png" && ext != ".pdf") throw UsageError("--out " + *out + ": expected a .png or .pdf file name");
+  const std::filesystem::path out_dir = std::filesystem::absolute(*out).parent_path();
+  if (std::error_code ec; !std::filesystem::is_directory(out_dir, ec)) {
+    throw UsageError("--out " + printable(*out) + ": " + out_dir.string() + " is not a directory");
+  }
   std::optional<Scenario> scenario;
   if (config) scenario = load_scenario(*config, overrides);
 
@@ -99,12 +87,11 @@ int cmd_plot(const Args& args) {
   char tmpl[] = "/tmp/doblab-plot-XXXXXX";
   if (!mkdtemp(tmpl)) throw std::runtime_error("cannot create a temporary directory");
   const std::filesystem::path tmp(tmpl);
-  std::vector<std::string> argv{python, plot_script(), "--out", *out};
+  std::vector<std::string> argv{"--out", *out};  // after python3 and the script
   if (manifest) {
     argv.push_back("--manifest");
     argv.push_back(*manifest);
   }
-  int rc = 0;
   try {
     for (std::size_t i = 0; i < dirs.size(); ++i) {
       const auto run = dashboard::read_run_directory(dirs[i]);
@@ -122,10 +109,10 @@ int cmd_plot(const Args& args) {
     std::filesystem::remove_all(tmp);
     return 2;
   }
-  rc = spawn_and_wait(argv);
+  const ScriptResult r = run_python_script(python, plot_script(), argv);  // bounded: 300 s
   std::filesystem::remove_all(tmp);
-  if (rc != 0) {
-    std::cerr << "doblab plot: " << argv[1] << " failed (exit " << rc << "; is python3-matplotlib installed?)\n";
+  if (!r.ok()) {
+    std::cerr << "doblab plot: " << plot_script() << " failed (" << script_failure(python, r) << ")\n";
     return 1;
   }
   std::cout << "doblab plot: wrote " << *out << (manifest ? " and " + *manifest : std::string()) << "\n";

@@ -37,4 +37,14 @@ ScriptResult run_python_script(const std::string& python, const std::string& scr
   return r;
 }
 
+std::string script_failure(const std::string& python, const ScriptResult& r) {
+  if (!r.started) return r.error;
+  if (r.timed_out) return "timed out";
+  const bool matplotlib = run_python_script(python, "-c", {"import matplotlib"}, 60.0).ok();
+  return "exit " + std::to_string(r.exit_code) +
+         (matplotlib ? "; matplotlib imports, so the script's messages above say why (an unwritable or full output "
+                       "directory, an unreadable input)"
+                     : "; python3-matplotlib is not installed");
+}
+
 }  // namespace doblab::cli

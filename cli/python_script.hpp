@@ -20,4 +20,9 @@ struct ScriptResult {
 ScriptResult run_python_script(const std::string& python, const std::string& script,
                                const std::vector<std::string>& args, double timeout_seconds = 300.0);
 
+// Why a plot script failed, for its warning: "timed out", "exit N; matplotlib imports, see the
+// script's messages above" (an unwritable or full output directory, a bad input) or "exit N;
+// python3-matplotlib is not installed", found by importing it.
+std::string script_failure(const std::string& python, const ScriptResult& r);
+
 }  // namespace doblab::cli

@@ -350,7 +350,7 @@ int cmd_sweep(const Args& args) {
     std::cerr << "doblab sweep: warning: " << python << " or " << script << " missing; map not rendered\n";
   } else {
     const auto plot = run_python_script(python, script, {std::filesystem::absolute(dir).string()});
-    if (!plot.ok()) std::cerr << "doblab sweep: warning: map not rendered (is python3-matplotlib installed?)\n";
+    if (!plot.ok()) std::cerr << "doblab sweep: warning: map not rendered (" << script_failure(python, plot) << ")\n";
   }
   std::cout << "  wrote " << dir << "/{sweep.csv,sweep.json,sweep_map.png}\n";
   if (!points.empty() && errors == points.size()) {  // nothing was predicted: the grid itself is bad input

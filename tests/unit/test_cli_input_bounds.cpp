@@ -134,3 +134,15 @@ TEST(CliInputBounds, ANulInACsvFieldIsNoNumber) {
   EXPECT_EQ(m.exit_code, 2) << m.output;
   EXPECT_NE(m.output.find("trajectory.csv: malformed row: 1,"), std::string::npos) << m.output;
 }
+
+// plot said "is python3-matplotlib installed?" whatever failed: an output directory that does
+// not exist is now a usage error, and a failing script is reported by what it is (matplotlib
+// imports here, so the script's own messages say why).
+TEST(CliInputBounds, PlotNamesWhatFailed) {
+  TempDir run;
+  ASSERT_EQ(cli_run("simulate " + paper("fig6_regulation.yaml") + " --set duration=0.05 --out " + run.str()).exit_code, 0);
+  const auto r = cli_run("plot " + run.str() + " --out " + run.str() + "/no/such/dir/p.png");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(run.str() + "/no/such/dir is not a directory"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("is python3-matplotlib installed"), std::string::npos) << r.output;
+}
