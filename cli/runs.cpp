@@ -55,7 +55,7 @@ int cmd_runs(const Args& args) {
   // Its subscriber in every session's partition: the progress k is on doblab/progress there.
   transport::Participant p(s.network.domain, s.network.profile, "doblab-runs",
                            runtime::encode_tag({"tool", 0xffffffffffffffffULL, ""}), transport::kEverySession,
-                           transport::credentials(s.network.security, "launcher"));
+                           transport::credentials(s.network.security, "launcher", s.network.domain));
   const auto sessions =
       transport::read_sessions(p, std::chrono::milliseconds(static_cast<long>(wait * 1000)), /*with_progress=*/true);
   const auto peers = p.peers().snapshot();

@@ -32,7 +32,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         id_(SessionIdentity::of(s, session_run_id(o, s, "doblab-controller"))),
         scheduling_(realtime_scheduling_json(s, "doblab-controller")),
         dds_(s.network.domain, s.network.profile, o.standby ? "doblab-controller-standby" : "doblab-controller",
-             runtime::encode_tag(id_.tag("controller")), id_.partition(), credentials(s.network.security, "controller")),
+             runtime::encode_tag(id_.tag("controller")), id_.partition(), credentials(s.network.security, "controller", s.network.domain)),
         command_w_(dds_, kCommandTopic, command_writer_qos(s, o.standby)),
         status_w_(dds_, kControllerStatusTopic, record_writer_qos(s)),
         event_w_(dds_, kEventTopic, event_writer_qos(s)),

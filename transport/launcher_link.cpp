@@ -10,7 +10,7 @@ LauncherLink::LauncherLink(const Scenario& s, const SessionIdentity& id)
     : id_(id),
       domain_(s.network.domain),
       dds_(s.network.domain, s.network.profile, "doblab-launcher", runtime::encode_tag(id.tag("launcher")),
-           id.partition(), credentials(s.network.security, "launcher"), /*shared_memory=*/false),
+           id.partition(), credentials(s.network.security, "launcher", s.network.domain), /*shared_memory=*/false),
       session_r_(dds_, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition),
       progress_r_(dds_, kProgressTopic, progress_reader_qos()),
       event_r_(dds_, kEventTopic, event_reader_qos(s)),

@@ -9,8 +9,11 @@
 #include <openssl/x509v3.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <utility>
 
 #include "transport/participant.hpp"
 
@@ -126,14 +129,55 @@ Credentials credential_files(const std::string& pki_dir, const std::string& role
   return c;
 }
 
-std::optional<Credentials> credentials(const SecurityParams& p, const std::string& role) {
+std::optional<Credentials> credentials(const SecurityParams& p, const std::string& role, std::optional<int> domain) {
   if (!p.enabled) return std::nullopt;
   Credentials c = credential_files(p.pki_dir, role);
-  check_credentials(c);
+  check_credentials(c, domain);
   return c;
 }
 
-void check_credentials(Credentials& c) {
+namespace {
+
+// The text between <tag> and </tag> from `from`, and where it ends; nullopt when none.
+std::optional<std::pair<std::string, std::size_t>> element(const std::string& xml, const std::string& tag,
+                                                           std::size_t from, std::size_t until) {
+  const std::string open = "<" + tag + ">", close = "</" + tag + ">";
+  const std::size_t a = xml.find(open, from);
+  if (a == std::string::npos || a >= until) return std::nullopt;
+  const std::size_t b = xml.find(close, a + open.size());
+  if (b == std::string::npos || b > until) return std::nullopt;
+  return std::make_pair(xml.substr(a + open.size(), b - a - open.size()), b + close.size());
+}
+
+// Does a <domains> block (DDS Security permissions: <id>N</id>, <id_range><min>a</min>
+// [<max>b</max>]</id_range>) name `domain`?
+bool domains_cover(const std::string& block, long domain) {
+  const auto number = [](const std::string& t) { return std::atol(trim(t).c_str()); };
+  for (auto e = element(block, "id", 0, block.size()); e; e = element(block, "id", e->second, block.size())) {
+    if (number(e->first) == domain) return true;
+  }
+  for (auto r = element(block, "id_range", 0, block.size()); r; r = element(block, "id_range", r->second, block.size())) {
+    const auto lo = element(r->first, "min", 0, r->first.size());
+    const auto hi = element(r->first, "max", 0, r->first.size());  // none: no upper end
+    if (domain >= (lo ? number(lo->first) : 0) && (!hi || domain <= number(hi->first))) return true;
+  }
+  return false;
+}
+
+// Does the grant holding the subject at `subject_at` allow anything on `domain`?
+bool grant_allows_domain(const std::string& perms, std::size_t subject_at, long domain) {
+  const std::size_t begin = perms.rfind("<grant", subject_at);
+  const std::size_t end = perms.find("</grant>", subject_at);
+  if (begin == std::string::npos || end == std::string::npos) return false;
+  for (auto rule = element(perms, "allow_rule", begin, end); rule; rule = element(perms, "allow_rule", rule->second, end)) {
+    if (const auto d = element(rule->first, "domains", 0, rule->first.size()); d && domains_cover(d->first, domain)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+void check_credentials(Credentials& c, std::optional<int> domain) {
   ERR_clear_error();
   const Cert ca = read_cert(c.ca, "CA certificate");
   check_dates(ca.get(), c.ca, "CA certificate");
@@ -171,16 +215,23 @@ void check_credentials(Credentials& c) {
   const std::string perms = verified_content(c.permissions, "permissions", store.get(), c.ca);
   // Fast DDS finds the grant by the subject's RFC 2253 text: look for it the same way.
   bool granted = false;
+  std::size_t grant_at = 0;
   for (std::size_t at = perms.find("<subject_name>"); at != std::string::npos && !granted;
        at = perms.find("<subject_name>", at + 1)) {
     const std::size_t from = at + std::string("<subject_name>").size();
     const std::size_t to = perms.find("</subject_name>", from);
     if (to == std::string::npos) break;
     granted = trim(perms.substr(from, to - from)) == c.subject;
+    grant_at = at;
   }
   if (!granted) {
     throw SecurityError("permissions " + c.permissions + ": no grant for '" + c.subject + "', the subject of " +
                         c.certificate + " (subject names must equal `openssl x509 -noout -subject -nameopt RFC2253`)");
+  }
+  // Fast DDS would only refuse to match, silently: a grant without the run's domain is named here.
+  if (domain && !grant_allows_domain(perms, grant_at, *domain)) {
+    throw SecurityError("permissions " + c.permissions + ": the grant for '" + c.subject + "' allows nothing on domain " +
+                        std::to_string(*domain) + " (no allow_rule whose <domains> name it)");
   }
 }
 

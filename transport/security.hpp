@@ -31,10 +31,11 @@ struct Credentials {
 };
 
 // The files of `role` in p.pki_dir, checked (throws SecurityError naming the file); nullopt when
-// security is off.
-std::optional<Credentials> credentials(const SecurityParams& p, const std::string& role);
+// security is off. With `domain`, the subject's grant must also allow something on it.
+std::optional<Credentials> credentials(const SecurityParams& p, const std::string& role,
+                                       std::optional<int> domain = std::nullopt);
 Credentials credential_files(const std::string& pki_dir, const std::string& role);  // unchecked
-void check_credentials(Credentials& c);
+void check_credentials(Credentials& c, std::optional<int> domain = std::nullopt);
 
 // The Fast DDS properties (dds.sec.*) of the three builtin plugins, file:// URIs.
 void add_security_properties(eprosima::fastdds::dds::DomainParticipantQos& qos, const Credentials& c);

@@ -164,7 +164,7 @@ std::string lobby_role(const std::string& program) {
 
 std::uint64_t find_run_id(const Scenario& s, std::chrono::milliseconds timeout, const char* program) {
   Participant lobby(s.network.domain, s.network.profile, std::string(program) + "-lobby", "", "",
-                    credentials(s.network.security, lobby_role(program)));
+                    credentials(s.network.security, lobby_role(program), s.network.domain));
   const auto end = std::chrono::steady_clock::now() + timeout;
   std::vector<msg::Session> live;
   while (live.empty() && std::chrono::steady_clock::now() < end) {

@@ -295,6 +295,19 @@ TEST(Security, BadPkiInputsExitTwoNamingTheFile) {
     for (const auto& a : security_set(d)) argv.push_back(a);
     expect_exit2(spawn_argv(argv, tmp.path / "deny-run.log"), "deny plant publishing doblab/telemetry");
   }
+  {  // a grant whose domains exclude the run's: Fast DDS only declines to match (the run ended
+     // after 8.5 s with its log lines); now the node names the file and exits 2 at once
+    const fs::path d = variant("domains");
+    const fs::path xml = d / "plant.permissions.xml";
+    std::string text = read_text(xml.string());
+    const std::string all = "<id_range><min>0</min><max>232</max></id_range>";
+    ASSERT_NE(text.find(all), std::string::npos);
+    for (auto at = text.find(all); at != std::string::npos; at = text.find(all, at)) text.replace(at, all.size(), "<id>7</id>");
+    std::ofstream(xml) << text;
+    ASSERT_EQ(make_pki(d, {"--nodes", "plant"}).code, 0);
+    expect_exit2(plant(d), "permissions " + (d / "plant.permissions.p7s").string() + ": the grant for 'CN=plant,O=doblab' "
+                           "allows nothing on domain " + std::to_string(domain.id()));
+  }
   {  // the scenario's own checks: no such pki_dir; enabled without one
     std::vector<std::string> argv{doblab_bin(), "run", fig6(), "--set", "network.security.enabled=true", "--set",
                                   "network.security.pki_dir=" + (tmp.path / "nowhere").string()};
