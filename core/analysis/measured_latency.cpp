@@ -15,7 +15,11 @@
 #include "core/analysis/analyzer.hpp"
 #include "core/config.hpp"
 #include "core/link_model.hpp"
+#include "core/line_reader.hpp"
 #include "core/metrics.hpp"
+#include "core/number_text.hpp"
+#include "core/streaming_percentiles.hpp"
+#include "core/utf8.hpp"
 
 namespace doblab::analysis {
 
@@ -23,60 +27,71 @@ namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
 
-MeasuredLatency stats(MeasuredLatency m, std::vector<double> samples) {
-  if (samples.empty()) fail(m.run_dir + ": no sample has a state->command latency (" + m.source + ")");
-  m.count = static_cast<std::int64_t>(samples.size());
-  // The mean in long double: a constant delay comes back as itself.
-  long double sum = 0.0L;
-  for (double v : samples) sum += v;
-  m.mean = static_cast<double>(sum / static_cast<long double>(samples.size()));
-  m.min = *std::min_element(samples.begin(), samples.end());
-  const Percentiles p = percentiles(std::move(samples));
-  m.p50 = p.p50;
-  m.p90 = p.p90;
-  m.p99 = p.p99;
-  m.max = p.max;
-  return m;
-}
+// The latencies as they come, in bounded memory: count, min, the mean in long double (a constant
+// delay comes back as itself) and the percentiles (exact up to StreamingPercentiles::kExact
+// values, within 2^-11 relative beyond).
+class LatencyStats {
+ public:
+  void add(double v) {
+    min_ = count_ == 0 ? v : std::min(min_, v);
+    sum_ += v;
+    ++count_;
+    p_.add(v);
+  }
+  MeasuredLatency finish(MeasuredLatency m) const {
+    if (count_ == 0) fail(m.run_dir + ": no sample has a state->command latency (" + m.source + ")");
+    m.count = count_;
+    m.mean = static_cast<double>(sum_ / static_cast<long double>(count_));
+    m.min = min_;
+    const Percentiles p = p_.result();
+    m.p50 = p.p50;
+    m.p90 = p.p90;
+    m.p99 = p.p99;
+    m.max = p.max;
+    return m;
+  }
 
-// realtime: timing.csv command_latency_us (third column), −0.001 = no command.
-std::vector<double> realtime_latency(const std::string& path, double ts) {
-  if (const auto why = regular_file_problem(path))
-    fail(path + ": " + *why + " (a realtime run records its latency there; was the monitor running?)");
-  std::ifstream in(path);
-  if (!in) fail(path + ": cannot be read");
-  std::string line;
-  std::getline(in, line);
-  if (line.rfind("k,t,command_latency_us,", 0) != 0) fail(path + ": not a doblab timing.csv (header '" + line + "')");
-  std::vector<double> out;
-  std::size_t row = 1;
-  while (std::getline(in, line)) {
-    ++row;
+ private:
+  std::int64_t count_ = 0;
+  long double sum_ = 0.0L;
+  double min_ = 0.0;
+  StreamingPercentiles p_;
+};
+
+// realtime: timing.csv command_latency_us (third column), −0.001 = no command; a line at a time.
+void realtime_latency(const std::string& path, double ts, LatencyStats& out) {
+  LineReader in(path, 4096);
+  if (in.not_regular() || !in.is_open()) {
+    fail(path + ": " + regular_file_problem(path).value_or("cannot be read") +
+         " (a realtime run records its latency there; was the monitor running?)");
+  }
+  std::string_view line;
+  if (in.next(line) != LineReader::Status::line || line.rfind("k,t,command_latency_us,", 0) != 0) {
+    fail(path + ": not a doblab timing.csv (header '" + printable(line.substr(0, 80)) + "')");
+  }
+  for (LineReader::Status st; (st = in.next(line)) != LineReader::Status::end;) {
+    const std::string row = std::to_string(in.number());
+    if (st == LineReader::Status::too_long) fail(path + ":" + row + ": a line of more than 4096 bytes");
     if (line.empty()) continue;
     const auto a = line.find(',');
     const auto b = a == std::string::npos ? a : line.find(',', a + 1);
     const auto c = b == std::string::npos ? b : line.find(',', b + 1);
-    if (c == std::string::npos) fail(path + ":" + std::to_string(row) + ": malformed row '" + line + "'");
-    double us = 0.0;
-    std::istringstream field(line.substr(b + 1, c - b - 1));
-    if (!(field >> us) || !std::isfinite(us)) fail(path + ":" + std::to_string(row) + ": command_latency_us is not a number");
-    if (us >= 0.0) out.push_back(us * 1e-6 / ts);
+    if (c == std::string::npos) fail(path + ":" + row + ": malformed row '" + printable(line.substr(0, 80)) + "'");
+    const auto us = parse_finite_number(std::string(line.substr(b + 1, c - b - 1)));
+    if (!us) fail(path + ":" + row + ": command_latency_us is not a number");
+    if (*us >= 0.0) out.add(*us * 1e-6 / ts);
   }
-  return out;
 }
 
 // lockstep: the delays of the run's link models, state k by state k (PlantLoop::fate order).
-std::vector<double> lockstep_latency(const Scenario& s, std::int64_t samples) {
+void lockstep_latency(const Scenario& s, std::int64_t samples, LatencyStats& out) {
   LinkModel state = LinkModel::of(s, FaultPath::state);
   LinkModel command = LinkModel::of(s, FaultPath::command);
-  std::vector<double> out;
-  out.reserve(static_cast<std::size_t>(std::max<std::int64_t>(samples, 0)));
   for (std::int64_t k = 0; k < samples; ++k) {
     const LinkDecision a = state.next(k);
     const LinkDecision b = command.next(k);
-    if (!a.lost && !b.lost) out.push_back(a.delay_samples + b.delay_samples);
+    if (!a.lost && !b.lost) out.add(a.delay_samples + b.delay_samples);
   }
-  return out;
 }
 
 }  // namespace
@@ -102,7 +117,9 @@ MeasuredLatency measured_latency(const std::string& run_dir) {
       fail(summary_path + ": no scenario.sample_time");
     m.run_sample_time = sc["sample_time"].get<double>();
     m.source = "timing.csv command_latency_us (realtime: state stamp -> command effective at the plant, wall clock)";
-    return stats(m, realtime_latency(run_dir + "/timing.csv", m.run_sample_time));
+    LatencyStats st;
+    realtime_latency(run_dir + "/timing.csv", m.run_sample_time, st);
+    return st.finish(m);
   }
   if (m.mode != "lockstep") fail(summary_path + ": unknown mode '" + m.mode + "'");
   const std::string resolved = run_dir + "/scenario.resolved.yaml";
@@ -121,7 +138,9 @@ MeasuredLatency measured_latency(const std::string& run_dir) {
   m.source = std::string(command == "simulate" ? "simulate" : "lockstep run") +
              ": simulated-time delays of its seeded link model (state + command path), replayed from "
              "scenario.resolved.yaml over its " + std::to_string(samples) + " samples";
-  return stats(m, lockstep_latency(s, samples));
+  LatencyStats st;
+  lockstep_latency(s, samples, st);
+  return st.finish(m);
 }
 
 double in_samples_of(const MeasuredLatency& m, double latency_samples, double sample_time) {

@@ -13,6 +13,7 @@
 
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/measured_latency.hpp"
+#include "tests/unit/test_memory.hpp"
 #include "tests/unit/test_support.hpp"
 
 using namespace doblab;
@@ -143,4 +144,32 @@ TEST(MeasuredLatency, JitteredSimulateRecordEntersWithItsSampleMean) {
   EXPECT_NEAR(m.p99, 0.792, 0.01);
   EXPECT_GE(m.min, 0.0);
   EXPECT_LT(m.max, 0.8);
+}
+
+// A realtime record is read a line at a time into streaming percentiles: 2 million rows (a
+// 16 MB vector before) leave the peak memory where it was, and the figures stay right (within
+// the histogram's 2^-11 for the percentiles beyond 65 536 values; the mean exact).
+TEST(MeasuredLatency, ALongRealtimeRecordIsReadInBoundedMemory) {
+  TempDir d;
+  write(d.str() + "/summary.json", R"({"command": "run", "mode": "realtime", "scenario": {"sample_time": 1e-3}})");
+  {
+    std::ofstream out(d.str() + "/timing.csv");
+    out << "k,t,command_latency_us,plant_period_error_us,controller_period_error_us,compute_us,deadline_miss,watchdog,"
+           "late,controller_sample\n";
+    for (int k = 0; k < 2'000'000; ++k) out << k << ",0," << (k % 2 ? 300 : 100) << ",0,0,1,0,0,0,1\n";
+  }
+#if !DOBLAB_ASAN
+  ASSERT_TRUE(reset_peak_memory());
+  const long before = peak_memory_kib();
+#endif
+  const analysis::MeasuredLatency m = analysis::measured_latency(d.str());
+#if !DOBLAB_ASAN
+  std::printf("latency of 2e6 rows: peak RSS +%ld KiB\n", peak_memory_kib() - before);
+  EXPECT_LT(peak_memory_kib() - before, 4096);
+#endif
+  EXPECT_EQ(m.count, 2'000'000);
+  EXPECT_NEAR(m.mean, 0.2, 1e-12);  // (0.1 + 0.3)/2 samples of 1 ms
+  EXPECT_NEAR(m.p90, 0.3, 0.3 * 0x1.0p-11);
+  EXPECT_NEAR(m.min, 0.1, 1e-15);
+  EXPECT_NEAR(m.max, 0.3, 1e-15);
 }
