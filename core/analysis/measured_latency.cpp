@@ -41,6 +41,9 @@ class LatencyStats {
   MeasuredLatency finish(MeasuredLatency m) const {
     if (count_ == 0) fail(m.run_dir + ": no sample has a state->command latency (" + m.source + ")");
     m.count = count_;
+    if (count_ > static_cast<std::int64_t>(StreamingPercentiles::kExact)) {
+      m.source += "; percentiles from a histogram, within 0.05 % (more than 65 536 values)";
+    }
     m.mean = static_cast<double>(sum_ / static_cast<long double>(count_));
     m.min = min_;
     const Percentiles p = p_.result();

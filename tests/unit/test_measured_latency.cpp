@@ -170,6 +170,7 @@ TEST(MeasuredLatency, ALongRealtimeRecordIsReadInBoundedMemory) {
   EXPECT_EQ(m.count, 2'000'000);
   EXPECT_NEAR(m.mean, 0.2, 1e-12);  // (0.1 + 0.3)/2 samples of 1 ms
   EXPECT_NEAR(m.p90, 0.3, 0.3 * 0x1.0p-11);
+  EXPECT_NE(m.source.find("percentiles from a histogram, within 0.05 %"), std::string::npos) << m.source;
   EXPECT_NEAR(m.min, 0.1, 1e-15);
   EXPECT_NEAR(m.max, 0.3, 1e-15);
 }
