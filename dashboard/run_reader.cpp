@@ -13,6 +13,7 @@
 
 #include "core/config.hpp"
 #include "core/json_file.hpp"
+#include "core/line_reader.hpp"
 #include "core/regular_file.hpp"
 #include "core/utf8.hpp"
 
@@ -81,21 +82,36 @@ std::int64_t sample_index(double v, const std::string& path, std::size_t row) {
   return static_cast<std::int64_t>(v);
 }
 
-Table read_csv(const std::string& path, const std::vector<std::string>& required) {
+// Each line of `path` with its 1-based number, read through one bounded buffer: a line longer
+// than kMaxLine bytes (a sparse file's holes read as one endless line) is named, never held.
+constexpr std::size_t kMaxLine = 1 << 16;
+template <class F>
+void for_each_line(const std::string& path, F&& f) {
   require_regular_file(path);
-  std::ifstream in(path);
-  if (!in) throw RunDirError(path + ": cannot read");
-  Table t;
-  std::string line;
-  if (!std::getline(in, line)) throw RunDirError(path + ":1: empty file (expected a header row)");
-  t.header = split_csv(line);
-  for (const auto& r : required) {
-    if (t.col(r) < 0) throw RunDirError(path + ":1: header has no column '" + r + "'");
+  LineReader in(path, kMaxLine);
+  if (!in.is_open()) throw RunDirError(path + ": cannot read");
+  std::string_view view;
+  for (LineReader::Status st; (st = in.next(view)) != LineReader::Status::end;) {
+    if (st == LineReader::Status::too_long) {
+      throw RunDirError(path + ":" + std::to_string(in.number()) + ": a line of more than " + std::to_string(kMaxLine) + " bytes");
+    }
+    f(in.number(), std::string(view));
   }
-  std::size_t n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line == "\r") continue;
+}
+
+Table read_csv(const std::string& path, const std::vector<std::string>& required) {
+  Table t;
+  bool header = false;
+  for_each_line(path, [&](std::size_t n, const std::string& line) {
+    if (!header) {
+      header = true;
+      t.header = split_csv(line);
+      for (const auto& r : required) {
+        if (t.col(r) < 0) throw RunDirError(path + ":1: header has no column '" + r + "'");
+      }
+      return;
+    }
+    if (line.empty() || line == "\r") return;
     const auto f = split_csv(line);
     if (f.size() != t.header.size()) {
       throw RunDirError(path + ":" + std::to_string(n) + ": expected " + std::to_string(t.header.size()) +
@@ -104,7 +120,8 @@ Table read_csv(const std::string& path, const std::vector<std::string>& required
     std::vector<double> row(f.size());
     for (std::size_t i = 0; i < f.size(); ++i) row[i] = parse_field(f[i], path, n, t.header[i]);
     t.rows.push_back(std::move(row));
-  }
+  });
+  if (!header) throw RunDirError(path + ":1: empty file (expected a header row)");
   return t;
 }
 
@@ -112,20 +129,15 @@ std::vector<json> read_jsonl(const std::string& path) {
   std::vector<json> out;
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return out;
-  require_regular_file(path);
-  std::ifstream in(path);
-  if (!in) return out;
-  std::string line;
-  std::size_t n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty()) continue;
+  for_each_line(path, [&](std::size_t n, const std::string& line) {
+    if (line.empty()) return;
+    if (const auto deep = json_depth_problem(line)) throw RunDirError(path + ":" + std::to_string(n) + ": " + *deep);
     json j = json::parse(line, nullptr, false);
     if (j.is_discarded() || !j.is_object()) {
       throw RunDirError(path + ":" + std::to_string(n) + ": not a JSON object");
     }
     out.push_back(std::move(j));
-  }
+  });
   return out;
 }
 

@@ -3,6 +3,8 @@
 // without --measured or beyond the run, and a --measured record with a gap in k.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <fstream>
 
 #include "test_support.hpp"
@@ -145,4 +147,16 @@ TEST(CliInputBounds, PlotNamesWhatFailed) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find(run.str() + "/no/such/dir is not a directory"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("is python3-matplotlib installed"), std::string::npos) << r.output;
+}
+
+// A sparse trajectory.csv (holes read as NUL bytes, one endless line) took the dashboard 43 s and
+// 6.3 GB at 2 GB before it refused; lines are now read through a 64 KiB buffer.
+TEST(CliInputBounds, ASparseRecordIsRefusedAtItsFirstLongLine) {
+  TempDir run;
+  ASSERT_EQ(cli_run("simulate " + paper("fig6_regulation.yaml") + " --set duration=0.05 --out " + run.str()).exit_code, 0);
+  const std::string traj = run.str() + "/trajectory.csv";
+  ASSERT_EQ(::truncate(traj.c_str(), 256 << 20), 0);  // 256 MiB, nearly all of it a hole
+  const auto d = cli_run("dashboard " + run.str() + " --http 127.0.0.1:0 --timeout 1");
+  EXPECT_EQ(d.exit_code, 2) << d.output;
+  EXPECT_NE(d.output.find(traj + ":502: a line of more than 65536 bytes"), std::string::npos) << d.output;
 }
