@@ -15,7 +15,7 @@ cd "$(dirname "$0")/.."
 BUILD=${BUILD_ASAN:-build-asan}
 FUZZ_SECONDS=${FUZZ_SECONDS:-20}
 JOBS=${JOBS:-2}
-FUZZERS=(fuzz_config fuzz_set fuzz_sample_check)
+FUZZERS=(fuzz_config fuzz_set fuzz_sample_check fuzz_run_dir)
 
 T0=$(date +%s)
 log() { echo "sanitize-test [$(( $(date +%s) - T0 )) s]: $*"; }
@@ -113,7 +113,7 @@ for f in "${FUZZERS[@]}"; do
   work="$BUILD/fuzz/$target"
   rm -rf "$work" && mkdir -p "$work/corpus" "$work/artifacts"
   dict=()
-  if [ "$f" != fuzz_sample_check ]; then dict=(-dict=tests/fuzz/yaml.dict); fi
+  if [ "$f" = fuzz_config ] || [ "$f" = fuzz_set ]; then dict=(-dict=tests/fuzz/yaml.dict); fi
   log "fuzzing $f for ${FUZZ_SECONDS}s"
   if timeout $((FUZZ_SECONDS + 120)) "$BUILD/$f" -max_total_time="$FUZZ_SECONDS" -timeout=10 -rss_limit_mb=2048 \
        -max_len=8192 -print_final_stats=1 -artifact_prefix="$work/artifacts/" "${dict[@]}" \

@@ -1,0 +1,11 @@
+# The built-in base of `doblab check --chaos` (core/chaos_timeline.hpp): Fig. 6-like
+# regulation at T_s = 1 ms for 0.4 s with a load step; each timeline adds `faults:`.
+name: chaos
+mode: lockstep
+duration: 0.4
+sample_time: 1.0e-3
+plant: {inertia: 0.003, torque_constant: 0.25, watchdog_samples: 20,
+        disturbance: {load_steps: [{time: 0.05, torque: 0.2}]}}
+controller: {nominal_inertia: 0.003, nominal_torque_constant: 0.25, dob: {bandwidth: 100},
+             pd: {kp: 100, kd: 20}}
+faults: [{kind: controller_crash, at: 0.074}, {kind: sensor_bias, from: 0.155, to: 0.209, position: 0.01}, {kind: inertia_change, at: 0.273, inertia: 0.0045000000000000005}, {kind: controller_freeze, from: 0.056, to: 0.064}, {kind: current_limit_change, at: 0.34, current_limit: 20}, {kind: controller_restart, at: 0.1, memory: warm}]
