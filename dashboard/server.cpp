@@ -7,11 +7,16 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "core/http_address.hpp"
 #include "dashboard/assets.hpp"
 
 namespace doblab::dashboard {
 
 using nlohmann::json;
+
+namespace {
+constexpr std::size_t kMaxBodyBytes = 64 * 1024, kMaxHeaders = 100;
+}  // namespace
 
 DashboardServer::DashboardServer(ServerOptions o) : o_(std::move(o)), svr_(std::make_unique<httplib::Server>()) {}
 
@@ -32,12 +37,21 @@ int DashboardServer::start() {
     if (sndbuf > 0) setsockopt(sock, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof(sndbuf));  // inherited by accepted sockets
   });
   s.set_write_timeout(o_.write_timeout_s, 0);
+  s.set_read_timeout(2, 0);       // an idle or slow client holds a worker 2 s at most per read
+  s.set_keep_alive_timeout(2);
   s.set_keep_alive_max_count(100);
+  s.set_payload_max_length(kMaxBodyBytes);  // a read-only server: a large body is refused (413) unread
 
   // DNS rebinding guard: on a loopback address only a loopback Host is served (a page from another
   // origin that rebinds its name to 127.0.0.1 gets 403 and never reads the run).
-  const bool loopback = o_.address == "127.0.0.1" || o_.address == "::1" || o_.address == "localhost";
+  // Loopback in any spelling (127.1, 0x7f000001, 2130706433, [::1]) turns the guard on.
+  const bool loopback = is_loopback_address(o_.address);
   s.set_pre_routing_handler([loopback](const httplib::Request& req, httplib::Response& res) {
+    if (req.headers.size() > kMaxHeaders) {
+      res.status = 431;
+      res.set_content("too many request headers", "text/plain");
+      return httplib::Server::HandlerResponse::Handled;
+    }
     if (!loopback) return httplib::Server::HandlerResponse::Unhandled;
     std::string host = req.get_header_value("Host");  // name[:port] or [v6]:port
     if (!host.empty() && host.front() == '[') {
@@ -45,9 +59,7 @@ int DashboardServer::start() {
     } else {
       host = host.substr(0, host.find(':'));
     }
-    if (host == "127.0.0.1" || host == "localhost" || host == "[::1]" || host.empty()) {
-      return httplib::Server::HandlerResponse::Unhandled;
-    }
+    if (host.empty() || is_loopback_address(host)) return httplib::Server::HandlerResponse::Unhandled;
     res.status = 403;
     res.set_content("the dashboard answers only to a loopback Host", "text/plain");
     return httplib::Server::HandlerResponse::Handled;

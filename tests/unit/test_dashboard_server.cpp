@@ -288,3 +288,43 @@ TEST(DashboardServer, LiveDashboardServesMetaWithPredictionThenTheEnd) {
   }
   EXPECT_EQ(last, 99);
 }
+
+// The listener's address in every spelling: [::1]:0 binds (the brackets were kept and the bind
+// failed), and loopback spelled 127.1, 0x7f000001 or 2130706433 keeps the DNS-rebinding guard on
+// (it was off unless the address read 127.0.0.1, ::1 or localhost).
+TEST(DashboardServer, LoopbackInAnySpellingIsGuardedAndV6Binds) {
+  EXPECT_EQ(parse_http_address("[::1]:0"), (std::pair<std::string, int>{"::1", 0}));
+  for (const char* a : {"127.0.0.1", "127.1", "0x7f000001", "2130706433", "127.9.9.9", "::1", "[::1]", "localhost"}) {
+    EXPECT_TRUE(is_loopback_address(a)) << a;
+  }
+  for (const char* a : {"0.0.0.0", "198.51.100.7", "::", "evil.example", "128.0.0.1", ""}) EXPECT_FALSE(is_loopback_address(a)) << a;
+  for (const std::string addr : {"127.1", "::1"}) {
+    ServerOptions o;
+    o.address = addr;
+    DashboardServer server(o);
+    server.add_run({{"meta", {{"name", "a"}}}});
+    const int port = server.start();
+    ASSERT_GT(port, 0) << addr;
+    httplib::Client cli(addr == "::1" ? "::1" : "127.0.0.1", port);
+    EXPECT_EQ(cli.Get("/api/run/0", {{"Host", "evil.example:" + std::to_string(port)}})->status, 403) << addr;
+    EXPECT_EQ(cli.Get("/api/run/0", {{"Host", "127.1:" + std::to_string(port)}})->status, 200) << addr;
+  }
+}
+
+// A read-only server reads no large body and no endless header list: a 1 MB POST body is refused
+// (413) before it is read, 200 headers get 431.
+TEST(DashboardServer, LargeBodiesAndManyHeadersAreRefused) {
+  DashboardServer server;
+  const int port = server.start();
+  ASSERT_GT(port, 0);
+  httplib::Client cli("127.0.0.1", port);
+  const auto post = cli.Post("/api/run/0", std::string(1 << 20, 'x'), "text/plain");
+  ASSERT_TRUE(post);
+  EXPECT_EQ(post->status, 413);
+  httplib::Headers many;
+  for (int i = 0; i < 200; ++i) many.emplace("X-Filler-" + std::to_string(i), "1");
+  const auto get = cli.Get("/api/info", many);
+  ASSERT_TRUE(get);
+  EXPECT_EQ(get->status, 431);
+  EXPECT_EQ(cli.Get("/api/info")->status, 200);
+}
