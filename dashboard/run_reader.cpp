@@ -77,7 +77,7 @@ std::optional<json> read_json_object(const std::string& path) {
 // The sample index of data row `row` (0-based) of `path`: a whole number in [0, 2^53).
 std::int64_t sample_index(double v, const std::string& path, std::size_t row) {
   if (!(v >= 0.0 && v < 9007199254740992.0) || v != std::floor(v)) {
-    throw RunDirError(path + ": line " + std::to_string(row + 2) + ": k is not a sample index (a whole number >= 0)");
+    throw RunDirError(path + ": data row " + std::to_string(row + 1) + ": k is not a sample index (a whole number >= 0)");
   }
   return static_cast<std::int64_t>(v);
 }

@@ -107,7 +107,7 @@ TEST(CliInputBounds, ExtremeAcceptedValuesStayDefined) {
   std::ofstream(run.str() + "/trajectory.csv") << text;
   const auto d = cli_run("dashboard " + run.str() + " --http 127.0.0.1:0 --timeout 1");
   EXPECT_EQ(d.exit_code, 2) << d.output;
-  EXPECT_NE(d.output.find(run.str() + "/trajectory.csv: line 3: k is not a sample index"), std::string::npos) << d.output;
+  EXPECT_NE(d.output.find(run.str() + "/trajectory.csv: data row 2: k is not a sample index"), std::string::npos) << d.output;
 }
 
 // A position delay beyond the structural core with a long loop delay is one dense
