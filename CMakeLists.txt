@@ -18,7 +18,7 @@ function(doblab_unity_groups target groups)
   endif()
   get_target_property(sources ${target} SOURCES)
   foreach(src IN LISTS sources)
-    # a source of two targets (cli/process.cpp, cli/shm_cleanup.cpp) keeps its first group
+    # a source of two targets (launch/process.cpp, launch/shm_cleanup.cpp) keeps its first group
     get_source_file_property(skip ${src} TARGET_DIRECTORY ${target} SKIP_UNITY_BUILD_INCLUSION)
     get_source_file_property(grouped ${src} TARGET_DIRECTORY ${target} UNITY_GROUP)
     if(skip OR grouped)
@@ -66,75 +66,108 @@ target_include_directories(doblab_types SYSTEM PUBLIC ${IDL_OUT})
 target_link_libraries(doblab_types PUBLIC fastrtps fastcdr)
 set_target_properties(doblab_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# ---- core: no DDS ----
-file(GLOB DOBLAB_CORE_SRC CONFIGURE_DEPENDS core/*.cpp core/analysis/*.cpp core/runtime/*.cpp)
-add_library(doblab_core STATIC ${DOBLAB_CORE_SRC})
-target_include_directories(doblab_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(doblab_core PUBLIC Eigen3::Eigen yaml-cpp)
-target_compile_options(doblab_core PRIVATE ${DOBLAB_WARNINGS})
+# ---- the layers (docs/architecture.md, cmake/layers.cmake): each folder a library that links only
+# the layers it may include. The include graph is checked here at configure time and again by
+# every build that changes a source (target doblab_layers); an upward include fails both,
+# naming the two files. ----
+set(DOBLAB_ROOT ${CMAKE_SOURCE_DIR})
+include(cmake/check_layers.cmake)  # the configure-time check
+file(GLOB_RECURSE DOBLAB_LAYERED_SOURCES CONFIGURE_DEPENDS
+     core/*.hpp core/*.cpp transport/*.hpp transport/*.cpp session/*.hpp session/*.cpp
+     dashboard/*.hpp dashboard/*.cpp launch/*.hpp launch/*.cpp nodes/*.hpp nodes/*.cpp
+     cli/*.hpp cli/*.cpp bench/*.hpp bench/*.cpp)
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/layers.stamp
+  COMMAND ${CMAKE_COMMAND} -DDOBLAB_ROOT=${CMAKE_SOURCE_DIR} -DDOBLAB_STAMP=${CMAKE_BINARY_DIR}/layers.stamp
+          -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake
+  DEPENDS ${DOBLAB_LAYERED_SOURCES} ${CMAKE_SOURCE_DIR}/cmake/layers.cmake ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake
+  COMMENT "checking the include graph against the layers"
+  VERBATIM)
+add_custom_target(doblab_layers DEPENDS ${CMAKE_BINARY_DIR}/layers.stamp)
+
+# doblab_layer_library(LAYER FOLDER [extra link items]): the layer's library, linking the
+# libraries of the layers the table lets it include.
+function(doblab_layer_library layer folder)
+  foreach(entry IN LISTS DOBLAB_LAYERS)
+    doblab_layer_entry("${entry}" name dir allowed)
+    if(name STREQUAL layer)
+      set(links "")
+      foreach(below IN LISTS allowed)
+        list(APPEND links doblab_${below})
+      endforeach()
+    endif()
+  endforeach()
+  file(GLOB src CONFIGURE_DEPENDS ${folder}/*.cpp)
+  add_library(doblab_${layer} STATIC ${src})
+  target_include_directories(doblab_${layer} PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(doblab_${layer} PUBLIC ${links} ${ARGN})
+  target_compile_options(doblab_${layer} PRIVATE ${DOBLAB_WARNINGS})
+  add_dependencies(doblab_${layer} doblab_layers)
+endfunction()
+
+# ---- core: no DDS, no HTTP ----
+doblab_layer_library(base core/base)
+doblab_layer_library(model core/model Eigen3::Eigen)
+doblab_layer_library(scenario core/scenario yaml-cpp)
+foreach(layer loop analysis rundir runtime study)
+  doblab_layer_library(${layer} core/${layer})
+endforeach()
+add_library(doblab_core INTERFACE)  # the whole core, for the executables and tests
+target_link_libraries(doblab_core INTERFACE doblab_study)
 # Its file-wide GCC -Wrestrict pragma (a false positive, see the file) stays in its own unit.
-set_source_files_properties(core/security_config.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-# `doblab --version`: git describe at configure time (only core/version.cpp sees it).
+set_source_files_properties(core/scenario/security_config.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# `doblab --version`: git describe at configure time (only core/base/version.cpp sees it).
 execute_process(COMMAND git describe --always --dirty --tags WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE DOBLAB_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT DOBLAB_GIT_DESCRIBE)
   set(DOBLAB_GIT_DESCRIBE ${PROJECT_VERSION})
 endif()
-set_source_files_properties(core/version.cpp PROPERTIES
+set_source_files_properties(core/base/version.cpp PROPERTIES
   COMPILE_DEFINITIONS DOBLAB_VERSION="${PROJECT_VERSION}-${DOBLAB_GIT_DESCRIBE}")
 
-# ---- transport: Fast DDS ----
-file(GLOB DOBLAB_TRANSPORT_SRC CONFIGURE_DEPENDS transport/*.cpp)
-if(DOBLAB_TRANSPORT_SRC)
-  add_library(doblab_transport STATIC ${DOBLAB_TRANSPORT_SRC})
-  target_link_libraries(doblab_transport PUBLIC doblab_core doblab_types Threads::Threads OpenSSL::Crypto)
-  target_compile_options(doblab_transport PRIVATE ${DOBLAB_WARNINGS})
-  target_compile_definitions(doblab_transport PUBLIC
-    DOBLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-endif()
+# ---- transport (Fast DDS only), session (the session protocol roles), launch (the launcher) ----
+doblab_layer_library(transport transport doblab_types Threads::Threads OpenSSL::Crypto)
+target_compile_definitions(doblab_transport PUBLIC DOBLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+doblab_layer_library(session session)
+doblab_layer_library(launch launch)
 
-# ---- node executables ----
+# ---- node executables: nodes/<node>/ over what nodes/ shares ----
+doblab_layer_library(nodes nodes)
 foreach(node plant controller monitor)
-  file(GLOB NODE_SRC CONFIGURE_DEPENDS ${node}/*.cpp)
-  if(NODE_SRC)
-    add_executable(doblab-${node} ${NODE_SRC})
-    target_link_libraries(doblab-${node} PRIVATE doblab_transport)
-    target_compile_options(doblab-${node} PRIVATE ${DOBLAB_WARNINGS})
-  endif()
+  file(GLOB NODE_SRC CONFIGURE_DEPENDS nodes/${node}/*.cpp)
+  add_executable(doblab-${node} ${NODE_SRC})
+  target_link_libraries(doblab-${node} PRIVATE doblab_nodes)
+  target_compile_options(doblab-${node} PRIVATE ${DOBLAB_WARNINGS})
 endforeach()
 
-# ---- CLI ----
-file(GLOB DOBLAB_CLI_SRC CONFIGURE_DEPENDS cli/*.cpp)
+# ---- CLI (cli/, its benchmark in cli/bench/) ----
+file(GLOB DOBLAB_CLI_SRC CONFIGURE_DEPENDS cli/*.cpp cli/bench/*.cpp)
 add_executable(doblab ${DOBLAB_CLI_SRC})
-target_link_libraries(doblab PRIVATE doblab_core)
-if(TARGET doblab_transport)
-  target_link_libraries(doblab PRIVATE doblab_transport)
-endif()
+target_link_libraries(doblab PRIVATE doblab_launch)
 target_compile_options(doblab PRIVATE ${DOBLAB_WARNINGS})
 target_compile_definitions(doblab PRIVATE DOBLAB_BIN_DIR="${CMAKE_BINARY_DIR}"
                                           DOBLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-
 # ---- tests ----
 enable_testing()
 include(GoogleTest)
-file(GLOB DOBLAB_UNIT_SRC CONFIGURE_DEPENDS tests/unit/*.cpp)
-add_executable(unit_tests ${DOBLAB_UNIT_SRC} cli/process.cpp)  # cli/process: test_cli_process
-target_link_libraries(unit_tests PRIVATE doblab_core GTest::gtest_main)
-target_sources(unit_tests PRIVATE cli/shm_cleanup.cpp)  # the launcher's shm cleanup, tested alone
+file(GLOB_RECURSE DOBLAB_UNIT_SRC CONFIGURE_DEPENDS tests/unit/*.cpp)  # tests/unit/<layer>/
+add_executable(unit_tests ${DOBLAB_UNIT_SRC})
+target_link_libraries(unit_tests PRIVATE doblab_launch GTest::gtest_main)
 target_compile_options(unit_tests PRIVATE ${DOBLAB_WARNINGS})
 target_compile_definitions(unit_tests PRIVATE DOBLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                               DOBLAB_BIN_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(unit_tests doblab)  # CLI tests run the real binary
+# The layer check refuses a planted upward include (configure and check), names both files.
+add_test(NAME layers_refuse_upward_include
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${CMAKE_SOURCE_DIR} -DWORK=${CMAKE_BINARY_DIR}/layers-test
+                 -P ${CMAKE_SOURCE_DIR}/tests/layers/refuse_upward_include.cmake)
+set_tests_properties(layers_refuse_upward_include PROPERTIES TIMEOUT 120)
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 file(GLOB DOBLAB_INTEGRATION_SRC CONFIGURE_DEPENDS tests/integration/*.cpp)
 if(DOBLAB_INTEGRATION_SRC)
   add_executable(integration_tests ${DOBLAB_INTEGRATION_SRC})
-  target_link_libraries(integration_tests PRIVATE doblab_core GTest::gtest_main)
-  target_sources(integration_tests PRIVATE cli/shm_cleanup.cpp)  # test_sessions: a killed launcher's segment
-  if(TARGET doblab_transport)
-    target_link_libraries(integration_tests PRIVATE doblab_transport)
-  endif()
+  target_link_libraries(integration_tests PRIVATE doblab_launch GTest::gtest_main)
   target_compile_options(integration_tests PRIVATE ${DOBLAB_WARNINGS})
   target_compile_definitions(integration_tests PRIVATE DOBLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                        DOBLAB_BIN_DIR="${CMAKE_BINARY_DIR}")
@@ -179,7 +212,7 @@ endif()
 file(GLOB DOBLAB_PINGPONG_SRC CONFIGURE_DEPENDS bench/pingpong/*.cpp)
 if(DOBLAB_PINGPONG_SRC)
   add_executable(doblab-pingpong ${DOBLAB_PINGPONG_SRC})
-  target_link_libraries(doblab-pingpong PRIVATE doblab_transport)
+  target_link_libraries(doblab-pingpong PRIVATE doblab_session)
   target_compile_options(doblab-pingpong PRIVATE ${DOBLAB_WARNINGS})
   if(TARGET integration_tests)
     add_dependencies(integration_tests doblab-pingpong)
@@ -203,20 +236,24 @@ option(DOBLAB_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
 if(DOBLAB_SANITIZE OR DOBLAB_FUZZ)
   set(DOBLAB_SAN_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
                        -fno-omit-frame-pointer)
-  foreach(t doblab_core doblab_types doblab_transport doblab doblab-plant doblab-controller doblab-monitor
-            unit_tests integration_tests doblab-pingpong doblab_microbench)
+  foreach(t doblab_types doblab_base doblab_model doblab_scenario doblab_loop doblab_analysis doblab_rundir
+            doblab_runtime doblab_study doblab_transport doblab_session doblab_launch doblab_nodes doblab
+            doblab-plant doblab-controller doblab-monitor unit_tests integration_tests doblab-pingpong
+            doblab_microbench)
     if(TARGET ${t})
       target_compile_options(${t} PRIVATE ${DOBLAB_SAN_FLAGS})
     endif()
   endforeach()
   # every executable that links the core links the runtimes
-  target_link_options(doblab_core INTERFACE ${DOBLAB_SAN_FLAGS})
+  target_link_options(doblab_base INTERFACE ${DOBLAB_SAN_FLAGS})
 endif()
 if(DOBLAB_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "DOBLAB_FUZZ=ON needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  target_compile_options(doblab_core PRIVATE -fsanitize=fuzzer-no-link)
+  foreach(layer IN LISTS DOBLAB_CORE_LAYERS)
+    target_compile_options(doblab_${layer} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
   file(GLOB DOBLAB_FUZZ_SRC CONFIGURE_DEPENDS tests/fuzz/fuzz_*.cpp)
   foreach(src ${DOBLAB_FUZZ_SRC})
     get_filename_component(name ${src} NAME_WE)
@@ -231,7 +268,7 @@ if(DOBLAB_FUZZ)
 endif()
 
 # ---- data location and install (docs/design.md §10) ----
-# Executables find their data relative to themselves (core/install_layout.hpp): an installed
+# Executables find their data relative to themselves (core/base/install_layout.hpp): an installed
 # <prefix>/bin/doblab reads <prefix>/share/doblab; a build-tree executable reads the source tree
 # that this marker names. Nothing else points into the source or build tree.
 file(WRITE ${CMAKE_BINARY_DIR}/doblab-data-dir "${CMAKE_SOURCE_DIR}\n")
@@ -301,6 +338,7 @@ file(GLOB DOBLAB_DASHBOARD_SRC CONFIGURE_DEPENDS dashboard/*.cpp)
 add_library(doblab_dashboard STATIC ${DOBLAB_DASHBOARD_SRC} ${CMAKE_BINARY_DIR}/generated/web_assets.cpp)
 target_link_libraries(doblab_dashboard PUBLIC doblab_core Threads::Threads PRIVATE PkgConfig::HTTPLIB)
 target_compile_options(doblab_dashboard PRIVATE ${DOBLAB_WARNINGS})
+add_dependencies(doblab_dashboard doblab_layers)
 if(DOBLAB_SANITIZE OR DOBLAB_FUZZ)  # defined after the sanitizer block above: instrumented here
   target_compile_options(doblab_dashboard PRIVATE ${DOBLAB_SAN_FLAGS})
 endif()
@@ -337,13 +375,13 @@ if(TARGET doblab-monitor)
 endif()
 
 # ---- unity groups (see DOBLAB_UNITY_BUILD at the top): about 8 sources a group ----
-doblab_unity_groups(doblab_core 8)
+foreach(layer base model loop rundir study transport session launch nodes)
+  doblab_unity_groups(doblab_${layer} 1)
+endforeach()
+doblab_unity_groups(doblab_scenario 3)
+doblab_unity_groups(doblab_analysis 2)
+doblab_unity_groups(doblab_runtime 2)
 doblab_unity_groups(doblab_dashboard 2)
 doblab_unity_groups(doblab 5)
 doblab_unity_groups(unit_tests 11)
-if(TARGET doblab_transport)
-  doblab_unity_groups(doblab_transport 2)
-endif()
-if(TARGET integration_tests)
-  doblab_unity_groups(integration_tests 3)
-endif()
+doblab_unity_groups(integration_tests 3)

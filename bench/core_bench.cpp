@@ -5,10 +5,10 @@
 #include <string>
 
 #include "core/analysis/analyzer.hpp"
-#include "core/config.hpp"
-#include "core/controller.hpp"
-#include "core/servo_plant.hpp"
-#include "core/simulator.hpp"
+#include "core/scenario/config.hpp"
+#include "core/loop/controller.hpp"
+#include "core/model/servo_plant.hpp"
+#include "core/runtime/simulator.hpp"
 
 using namespace doblab;
 

@@ -10,14 +10,14 @@
 #include "cli/commands.hpp"
 #include "cli/latency_report.hpp"
 #include "cli/options.hpp"
-#include "core/number_text.hpp"
+#include "core/base/number_text.hpp"
 #include "cli/python_script.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/export_data.hpp"
-#include "core/analysis/measured_latency.hpp"
+#include "core/study/measured_latency.hpp"
 #include "core/analysis/segments.hpp"
-#include "core/config.hpp"
-#include "core/install_layout.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/install_layout.hpp"
 
 namespace doblab::cli {
 

@@ -8,12 +8,12 @@
 #include <stdexcept>
 
 #include "cli/python_script.hpp"
-#include "core/analysis/measured_sensitivity.hpp"
-#include "core/atomic_file.hpp"
-#include "core/config.hpp"
-#include "core/install_layout.hpp"
-#include "core/run_output.hpp"
-#include "core/runtime/session.hpp"
+#include "core/study/measured_sensitivity.hpp"
+#include "core/base/atomic_file.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/install_layout.hpp"
+#include "core/rundir/run_output.hpp"
+#include "core/scenario/session.hpp"
 
 namespace doblab::cli {
 

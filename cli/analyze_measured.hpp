@@ -1,12 +1,12 @@
 // `doblab analyze CONFIG --measured RUN_DIR`: measured |S_i|, |T_i|, |S_o| and the plant-input
 // |S| of a run with a multisine load, next to the prediction of CONFIG
-// (core/analysis/measured_sensitivity.hpp, docs/analysis.md).
+// (core/study/measured_sensitivity.hpp, docs/analysis.md).
 #pragma once
 
 #include <optional>
 #include <string>
 
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::cli {
 

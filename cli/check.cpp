@@ -1,5 +1,5 @@
 // doblab check SCENARIO|DIR... [--mode simulate|run] [--out DIR] [--set key=value]... [--timeout S]
-// Runs each scenario and evaluates its `expect:` (core/expectations.hpp) against the run directory.
+// Runs each scenario and evaluates its `expect:` (core/scenario/expectations.hpp) against the run directory.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -11,11 +11,11 @@
 #include "cli/check_runs.hpp"
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "cli/process.hpp"
-#include "core/config.hpp"
-#include "core/expectation_check.hpp"
-#include "core/run_output.hpp"
-#include "core/utf8.hpp"
+#include "launch/process.hpp"
+#include "core/scenario/config.hpp"
+#include "core/study/expectation_check.hpp"
+#include "core/rundir/run_output.hpp"
+#include "core/base/utf8.hpp"
 
 namespace doblab::cli {
 

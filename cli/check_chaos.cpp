@@ -7,12 +7,12 @@
 
 #include "cli/check_runs.hpp"
 #include "cli/options.hpp"
-#include "core/chaos_timeline.hpp"
-#include "core/config.hpp"
-#include "core/json_file.hpp"
-#include "core/line_reader.hpp"
-#include "core/run_output.hpp"
-#include "core/utf8.hpp"
+#include "core/scenario/chaos_timeline.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/json_file.hpp"
+#include "core/base/line_reader.hpp"
+#include "core/rundir/run_output.hpp"
+#include "core/base/utf8.hpp"
 
 namespace doblab::cli {
 namespace {

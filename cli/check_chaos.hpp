@@ -1,5 +1,5 @@
 // doblab check --chaos N [--seed S] [SCENARIO]: the lockstep property over random valid fault
-// timelines (core/chaos_timeline.hpp). Per timeline: `doblab simulate` in this process and
+// timelines (core/scenario/chaos_timeline.hpp). Per timeline: `doblab simulate` in this process and
 // `doblab run` as a child (an argv), then the two directories compared: trajectory.csv byte for
 // byte, the plant's fault and watchdog events (k, kind, fault), the exit codes, and the run's
 // `deterministic: true`. Writes DIR/chaos.json and, per timeline, DIR/chaos-S-I/{simulate,run}.

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "cli/commands.hpp"
-#include "cli/process.hpp"
+#include "launch/process.hpp"
 
 namespace doblab::cli {
 

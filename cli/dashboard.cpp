@@ -9,7 +9,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/config.hpp"
+#include "core/scenario/config.hpp"
 #include "dashboard/assets.hpp"
 #include "dashboard/replay.hpp"
 #include "dashboard/run_reader.hpp"

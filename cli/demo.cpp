@@ -8,10 +8,10 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "cli/process.hpp"
+#include "launch/process.hpp"
 #include "core/analysis/analyzer.hpp"
-#include "core/config.hpp"
-#include "core/install_layout.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/install_layout.hpp"
 
 namespace doblab::cli {
 

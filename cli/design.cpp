@@ -5,7 +5,7 @@
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "core/analysis/design.hpp"
-#include "core/config.hpp"
+#include "core/scenario/config.hpp"
 
 namespace doblab::cli {
 

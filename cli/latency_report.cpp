@@ -1,13 +1,13 @@
 #include "cli/latency_report.hpp"
 
-#include "core/json_file.hpp"
+#include "core/base/json_file.hpp"
 
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
-#include "core/analysis/measured_latency.hpp"
-#include "core/run_output.hpp"
+#include "core/study/measured_latency.hpp"
+#include "core/rundir/run_output.hpp"
 
 namespace doblab::cli {
 

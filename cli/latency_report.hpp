@@ -1,4 +1,4 @@
-// The measured loop latency of a run in the prediction (core/analysis/measured_latency.hpp), as
+// The measured loop latency of a run in the prediction (core/study/measured_latency.hpp), as
 // text: `doblab analyze --latency-from RUN_DIR` and the report of a realtime `doblab run`.
 #pragma once
 
@@ -6,7 +6,7 @@
 #include <ostream>
 #include <string>
 
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::cli {
 

@@ -6,10 +6,10 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/atomic_file.hpp"
-#include "core/config.hpp"
-#include "core/utf8.hpp"
-#include "core/version.hpp"
+#include "core/base/atomic_file.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/utf8.hpp"
+#include "core/base/version.hpp"
 #include "transport/participant.hpp"
 
 namespace {

@@ -1,6 +1,6 @@
 #include "cli/options.hpp"
 
-#include "core/number_text.hpp"
+#include "core/base/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -7,12 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "core/base/usage_error.hpp"
+
 namespace doblab::cli {
 
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using doblab::UsageError;
 
 // CONFIG [--out DIR] [--set key=value]... as used by simulate, run and analyze; other flags are
 // left in `rest` for the command to interpret.

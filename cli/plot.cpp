@@ -11,9 +11,9 @@
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "cli/python_script.hpp"
-#include "core/config.hpp"
-#include "core/install_layout.hpp"
-#include "core/utf8.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/install_layout.hpp"
+#include "core/base/utf8.hpp"
 #include "dashboard/replay.hpp"
 #include "dashboard/run_reader.hpp"
 

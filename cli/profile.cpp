@@ -1,11 +1,11 @@
-// doblab profile: writes the Fast DDS XML host profile (core/host_profile.hpp) that a node uses
+// doblab profile: writes the Fast DDS XML host profile (core/base/host_profile.hpp) that a node uses
 // through `--set network.profile=FILE` when it runs on a real host or in a container.
 #include <fstream>
 #include <iostream>
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/host_profile.hpp"
+#include "core/base/host_profile.hpp"
 
 namespace doblab::cli {
 

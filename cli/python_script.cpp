@@ -5,7 +5,7 @@
 
 #include <cstring>
 
-#include "cli/process.hpp"
+#include "launch/process.hpp"
 
 extern char** environ;
 

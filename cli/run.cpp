@@ -1,4 +1,4 @@
-// doblab run: the command line around the launcher library (cli/launcher.hpp): parses the
+// doblab run: the command line around the launcher library (launch/launcher.hpp): parses the
 // options, launches, prints the run report from the monitor's summary.json (or the nodes' end
 // records when no monitor recorded here) and maps the outcome to the exit code.
 #include <arpa/inet.h>
@@ -16,14 +16,14 @@
 
 #include "cli/commands.hpp"
 #include "cli/latency_report.hpp"
-#include "cli/launcher.hpp"
+#include "launch/launcher.hpp"
 #include "cli/options.hpp"
-#include "cli/process.hpp"
-#include "core/config.hpp"
-#include "core/run_output.hpp"
+#include "launch/process.hpp"
+#include "core/scenario/config.hpp"
+#include "core/rundir/run_output.hpp"
 #include "core/runtime/plant_engine.hpp"
-#include "core/runtime/session.hpp"
-#include "core/version.hpp"
+#include "core/scenario/session.hpp"
+#include "core/base/version.hpp"
 
 namespace doblab::cli {
 

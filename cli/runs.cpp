@@ -7,9 +7,9 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/utf8.hpp"
-#include "core/number_text.hpp"
-#include "transport/session_link.hpp"
+#include "core/base/utf8.hpp"
+#include "core/base/number_text.hpp"
+#include "session/session_link.hpp"
 
 namespace doblab::cli {
 

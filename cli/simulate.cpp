@@ -3,14 +3,14 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/atomic_file.hpp"
-#include "core/config.hpp"
-#include "core/run_dir_lock.hpp"
-#include "core/run_identity.hpp"
-#include "core/run_output.hpp"
+#include "core/base/atomic_file.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/run_dir_lock.hpp"
+#include "core/rundir/run_identity.hpp"
+#include "core/rundir/run_output.hpp"
 #include "core/runtime/event_log.hpp"
-#include "core/runtime/session.hpp"
-#include "core/simulator.hpp"
+#include "core/scenario/session.hpp"
+#include "core/runtime/simulator.hpp"
 
 namespace doblab::cli {
 

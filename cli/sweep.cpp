@@ -17,13 +17,13 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "cli/process.hpp"
+#include "launch/process.hpp"
 #include "cli/python_script.hpp"
 #include "core/analysis/file_output.hpp"
-#include "core/analysis/sweep.hpp"
-#include "core/config.hpp"
-#include "core/install_layout.hpp"
-#include "core/scenario.hpp"
+#include "core/study/sweep.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/install_layout.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::cli {
 

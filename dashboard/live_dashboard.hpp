@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 #include "dashboard/live_feed.hpp"
 #include "dashboard/server.hpp"
 

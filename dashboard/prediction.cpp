@@ -4,7 +4,7 @@
 #include <complex>
 
 #include "core/analysis/analyzer.hpp"
-#include "core/simulator.hpp"
+#include "core/runtime/simulator.hpp"
 #include "dashboard/series.hpp"
 
 namespace doblab::dashboard {

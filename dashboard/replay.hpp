@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 #include "dashboard/run_reader.hpp"
 
 namespace doblab::dashboard {

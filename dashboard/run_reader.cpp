@@ -11,11 +11,11 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "core/config.hpp"
-#include "core/json_file.hpp"
-#include "core/line_reader.hpp"
-#include "core/regular_file.hpp"
-#include "core/utf8.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/json_file.hpp"
+#include "core/base/line_reader.hpp"
+#include "core/base/regular_file.hpp"
+#include "core/base/utf8.hpp"
 
 namespace doblab::dashboard {
 

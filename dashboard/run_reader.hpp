@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 #include "dashboard/series.hpp"
 
 namespace doblab::dashboard {

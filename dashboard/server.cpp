@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "core/http_address.hpp"
+#include "core/base/http_address.hpp"
 #include "dashboard/assets.hpp"
 
 namespace doblab::dashboard {

@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "core/http_address.hpp"
+#include "core/base/http_address.hpp"
 #include "dashboard/live_feed.hpp"
 
 namespace httplib {
@@ -32,7 +32,7 @@ struct ServerOptions {
   std::size_t threads = 12;     // HTTP worker threads (each live client holds one)
 };
 
-using doblab::parse_http_address;  // core/http_address.hpp
+using doblab::parse_http_address;  // core/base/http_address.hpp
 
 class DashboardServer {
  public:

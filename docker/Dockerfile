@@ -19,11 +19,12 @@ WORKDIR /src
 # compiled layer cached.
 COPY CMakeLists.txt CMakePresets.json ./
 COPY idl idl
+COPY cmake cmake
 COPY core core
 COPY transport transport
-COPY plant plant
-COPY controller controller
-COPY monitor monitor
+COPY session session
+COPY launch launch
+COPY nodes nodes
 COPY cli cli
 COPY bench bench
 COPY tests tests

@@ -1,4 +1,4 @@
-#include "cli/launcher.hpp"
+#include "launch/launcher.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -15,16 +15,16 @@
 #include <map>
 #include <thread>
 
-#include "cli/options.hpp"
-#include "cli/process.hpp"
-#include "cli/shm_cleanup.hpp"
-#include "core/atomic_file.hpp"
-#include "core/controller_checkpoint.hpp"
-#include "core/number_text.hpp"
-#include "core/run_dir_lock.hpp"
-#include "core/run_identity.hpp"
-#include "core/runtime/session.hpp"
-#include "transport/launcher_link.hpp"
+#include "core/base/usage_error.hpp"
+#include "launch/process.hpp"
+#include "launch/shm_cleanup.hpp"
+#include "core/base/atomic_file.hpp"
+#include "core/loop/controller_checkpoint.hpp"
+#include "core/base/number_text.hpp"
+#include "core/base/run_dir_lock.hpp"
+#include "core/rundir/run_identity.hpp"
+#include "core/scenario/session.hpp"
+#include "session/launcher_link.hpp"
 
 namespace doblab::cli {
 

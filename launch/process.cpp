@@ -1,4 +1,4 @@
-#include "cli/process.hpp"
+#include "launch/process.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -14,7 +14,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "core/install_layout.hpp"
+#include "core/base/install_layout.hpp"
 
 namespace doblab::cli {
 

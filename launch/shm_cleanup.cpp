@@ -1,4 +1,4 @@
-#include "cli/shm_cleanup.hpp"
+#include "launch/shm_cleanup.hpp"
 
 #include <dirent.h>
 #include <fcntl.h>

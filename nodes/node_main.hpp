@@ -14,9 +14,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "transport/clock.hpp"
-#include "transport/node_options.hpp"
-#include "transport/session_link.hpp"
+#include "core/runtime/clock.hpp"
+#include "nodes/node_options.hpp"
+#include "session/session_link.hpp"
 
 namespace doblab::transport {
 

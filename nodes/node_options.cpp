@@ -1,13 +1,13 @@
-#include "transport/node_options.hpp"
+#include "nodes/node_options.hpp"
 
 #include <cstdlib>
 #include <iostream>
 
-#include "core/config.hpp"
-#include "core/http_address.hpp"
-#include "core/number_text.hpp"
-#include "core/regular_file.hpp"
-#include "core/runtime/session.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/http_address.hpp"
+#include "core/base/number_text.hpp"
+#include "core/base/regular_file.hpp"
+#include "core/scenario/session.hpp"
 
 namespace doblab::transport {
 

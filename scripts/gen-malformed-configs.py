@@ -3,7 +3,7 @@
 (file, exit class, the message fragment the loader must produce: "FILE:LINE: key.path: ...").
 
 Run from the repository root: python3 scripts/gen-malformed-configs.py
-The files are committed; tests/unit/test_malformed_configs.cpp loads every one.
+The files are committed; tests/unit/scenario/test_malformed_configs.cpp loads every one.
 """
 import os
 import shutil

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The sanitizer and fuzzing leg of `make test`:
-#   1. builds doblab_core, the doblab CLI and the unit tests with clang, ASan + UBSan
+#   1. builds the core layers, the doblab CLI and the unit tests with clang, ASan + UBSan
 #      (-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all) in build-asan/
 #      (no DDS node is built: the unit tests do not start participants);
 #   2. runs the unit tests (they also run the instrumented CLI);

@@ -1,4 +1,4 @@
-#include "transport/fault_hold.hpp"
+#include "session/fault_hold.hpp"
 
 #include <nlohmann/json.hpp>
 #include <thread>

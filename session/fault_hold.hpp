@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "core/fault_timeline.hpp"
+#include "core/scenario/fault_timeline.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
-#include "transport/session_link.hpp"
+#include "session/session_link.hpp"
 
 namespace doblab::transport {
 

@@ -1,4 +1,4 @@
-#include "transport/launcher_link.hpp"
+#include "session/launcher_link.hpp"
 
 #include "core/runtime/ports.hpp"
 

@@ -12,11 +12,11 @@
 #include <memory>
 #include <set>
 
-#include "core/controller_checkpoint.hpp"
+#include "core/loop/controller_checkpoint.hpp"
 
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
-#include "transport/session_link.hpp"
+#include "session/session_link.hpp"
 
 namespace doblab::transport {
 

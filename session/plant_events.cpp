@@ -1,4 +1,4 @@
-#include "transport/plant_events.hpp"
+#include "session/plant_events.hpp"
 
 #include <nlohmann/json.hpp>
 

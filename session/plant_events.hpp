@@ -10,7 +10,7 @@
 #include <functional>
 
 #include "transport/records.hpp"
-#include "transport/session_link.hpp"
+#include "session/session_link.hpp"
 
 namespace doblab::transport {
 

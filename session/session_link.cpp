@@ -1,4 +1,4 @@
-#include "transport/session_link.hpp"
+#include "session/session_link.hpp"
 
 #include <pthread.h>
 #include <sched.h>

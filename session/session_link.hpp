@@ -16,8 +16,8 @@
 #include <thread>
 #include <vector>
 
-#include "core/runtime/session.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/session.hpp"
+#include "core/scenario/scenario.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 

@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "core/runtime/ports.hpp"
-#include "core/spsc_ring.hpp"
-#include "transport/clock.hpp"
+#include "core/base/spsc_ring.hpp"
+#include "core/runtime/clock.hpp"
 #include "transport/participant.hpp"
 #include "transport/records.hpp"
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <thread>
 
-#include "transport/clock.hpp"
+#include "core/runtime/clock.hpp"
 #include "transport/participant.hpp"
 
 namespace doblab::transport {

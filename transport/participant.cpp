@@ -12,7 +12,7 @@
 #include <iostream>
 #include <mutex>
 
-#include "core/install_layout.hpp"
+#include "core/base/install_layout.hpp"
 
 namespace doblab::transport {
 

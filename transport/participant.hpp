@@ -4,7 +4,7 @@
 // that participant profile too: a missing file or profile is a ProfileError (exit 2), never a
 // fall-back to Fast DDS defaults (which multicast on every interface).
 //
-// Sessions: the participant carries its peer tag (core/runtime/session.hpp) in its user data,
+// Sessions: the participant carries its peer tag (core/scenario/session.hpp) in its user data,
 // and its loop/record publisher and subscriber live in the session's partition "doblab.<run id>";
 // the session topic uses a second publisher/subscriber in the default partition. Every remote
 // participant's tag is kept in a PeerDirectory, from which the nodes learn whom to trust and
@@ -32,7 +32,7 @@
 #include <vector>
 
 #include "core/runtime/ports.hpp"
-#include "core/runtime/session.hpp"
+#include "core/scenario/session.hpp"
 #include "transport/security.hpp"
 
 namespace doblab::transport {

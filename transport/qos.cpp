@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/record_history.hpp"
+#include "core/scenario/record_history.hpp"
 
 namespace doblab::transport {
 
@@ -39,7 +39,7 @@ void loop_common(Q& q, const Scenario& s) {
 }
 
 // Record topics: reliable, transient-local, keep-last `record_history_depth` batches (see
-// core/record_history.hpp): what a restarted monitor missed while down is still in the writers.
+// core/scenario/record_history.hpp): what a restarted monitor missed while down is still in the writers.
 template <class Q>
 void record_common(Q& q) {
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;

@@ -4,7 +4,7 @@
 //   controller answers a resend idempotently from its recent commands;
 // - realtime loop topics: best-effort, keep-last 1, deadline = watchdog_samples·T_s (see qos.cpp);
 // - telemetry, controller_status: reliable, transient-local, keep-last record_history_depth(s)
-//   batches (core/record_history.hpp): a restarted monitor gets what it missed while down; the
+//   batches (core/scenario/record_history.hpp): a restarted monitor gets what it missed while down; the
 //   monitor only ever receives, so it cannot slow the loop;
 // - event: reliable, transient-local, keep-last kEventHistory.
 // All writers use XCDR1 so that other vendors can read the @final types.
@@ -13,7 +13,7 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::transport {
 

@@ -11,7 +11,7 @@
 #include "doblabPubSubTypes.h"
 #include "core/runtime/controller_engine.hpp"
 #include "core/runtime/plant_engine.hpp"
-#include "transport/clock.hpp"
+#include "core/runtime/clock.hpp"
 #include "transport/endpoint.hpp"
 
 namespace doblab::transport {

@@ -15,7 +15,7 @@
 #include <optional>
 #include <string>
 
-#include "core/security_config.hpp"
+#include "core/scenario/security_config.hpp"
 
 namespace doblab::transport {
 

@@ -44,13 +44,13 @@
 #include <string>
 #include <vector>
 
-#include "core/number_text.hpp"
+#include "core/base/number_text.hpp"
 #include "transport/arrival_inbox.hpp"
-#include "core/metrics.hpp"
-#include "transport/clock.hpp"
+#include "core/rundir/metrics.hpp"
+#include "core/runtime/clock.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
-#include "transport/session_link.hpp"
+#include "session/session_link.hpp"
 
 using namespace doblab;
 using namespace doblab::transport;

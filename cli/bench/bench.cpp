@@ -9,7 +9,7 @@
 //                       dir) against the unsecured run and a secure bare ping-pong (--pki);
 //   realtime            `doblab run` at 1, 2, 5, 10 kHz: latency percentiles, deadline-miss %,
 //                       period jitter; the baseline's periodic ping-pong at the same period;
-//   simulate / analyze  in process (core/simulator.hpp, core/analysis/analyzer.hpp), plus the
+//   simulate / analyze  in process (core/runtime/simulator.hpp, core/analysis/analyzer.hpp), plus the
 //                       wall time of `doblab analyze CONFIG --json` as a subprocess;
 //   machine             CPU model, cores, kernel, load, scheduler policy obtained, timer slack.
 // Every node runs through the real `doblab run` launcher; every DDS participant is on the loopback
@@ -33,19 +33,19 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "cli/bench_baseline.hpp"
-#include "cli/bench_context.hpp"
-#include "cli/bench_inprocess.hpp"
-#include "cli/bench_lockstep.hpp"
-#include "cli/bench_machine.hpp"
-#include "cli/bench_realtime.hpp"
-#include "cli/bench_report.hpp"
-#include "cli/bench_sweep.hpp"
-#include "cli/bench_table.hpp"
+#include "cli/bench/bench_baseline.hpp"
+#include "cli/bench/bench_context.hpp"
+#include "cli/bench/bench_inprocess.hpp"
+#include "cli/bench/bench_lockstep.hpp"
+#include "cli/bench/bench_machine.hpp"
+#include "cli/bench/bench_realtime.hpp"
+#include "cli/bench/bench_report.hpp"
+#include "cli/bench/bench_sweep.hpp"
+#include "cli/bench/bench_table.hpp"
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/utf8.hpp"
-#include "core/install_layout.hpp"
+#include "core/base/utf8.hpp"
+#include "core/base/install_layout.hpp"
 
 namespace doblab::cli {
 

@@ -1,4 +1,4 @@
-#include "cli/bench_baseline.hpp"
+#include "cli/bench/bench_baseline.hpp"
 
 #include <signal.h>
 
@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "cli/bench_stats.hpp"
+#include "cli/bench/bench_stats.hpp"
 
 namespace doblab::bench {
 

@@ -1,4 +1,4 @@
-#include "cli/bench_context.hpp"
+#include "cli/bench/bench_context.hpp"
 
 #include <unistd.h>
 
@@ -7,8 +7,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "core/config.hpp"
-#include "core/install_layout.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/install_layout.hpp"
 
 namespace doblab::bench {
 

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "cli/process.hpp"
-#include "core/scenario.hpp"
+#include "launch/process.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::bench {
 

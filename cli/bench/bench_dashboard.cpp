@@ -1,4 +1,4 @@
-#include "cli/bench_dashboard.hpp"
+#include "cli/bench/bench_dashboard.hpp"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>

@@ -1,14 +1,14 @@
-#include "cli/bench_inprocess.hpp"
+#include "cli/bench/bench_inprocess.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <string>
 #include <vector>
 
-#include "cli/bench_stats.hpp"
+#include "cli/bench/bench_stats.hpp"
 #include "core/analysis/analyzer.hpp"
-#include "core/config.hpp"
-#include "core/simulator.hpp"
+#include "core/scenario/config.hpp"
+#include "core/runtime/simulator.hpp"
 
 namespace doblab::bench {
 

@@ -1,5 +1,5 @@
 // The in-process figures of `doblab bench`: no DDS, no node.
-//   simulate  core/simulator.hpp on the scenario for 1 s simulated, with and without friction
+//   simulate  core/runtime/simulator.hpp on the scenario for 1 s simulated, with and without friction
 //             (coulomb = viscous = 0): samples per wall second, median of the plan's repetitions;
 //   analyze   core/analysis/analyzer.hpp on the scenario (ms, median of >= 3), and the wall time
 //             of `doblab analyze CONFIG --json` as a subprocess (process start, YAML, JSON; 3 runs).
@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/bench_context.hpp"
+#include "cli/bench/bench_context.hpp"
 
 namespace doblab::bench {
 

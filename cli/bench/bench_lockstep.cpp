@@ -1,10 +1,10 @@
-#include "cli/bench_lockstep.hpp"
+#include "cli/bench/bench_lockstep.hpp"
 
 #include <atomic>
 
-#include "cli/bench_dashboard.hpp"
-#include "cli/bench_run.hpp"
-#include "cli/bench_stats.hpp"
+#include "cli/bench/bench_dashboard.hpp"
+#include "cli/bench/bench_run.hpp"
+#include "cli/bench/bench_stats.hpp"
 
 namespace doblab::bench {
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/bench_context.hpp"
+#include "cli/bench/bench_context.hpp"
 
 namespace doblab::bench {
 

@@ -1,4 +1,4 @@
-#include "cli/bench_machine.hpp"
+#include "cli/bench/bench_machine.hpp"
 
 #include <sys/utsname.h>
 #include <unistd.h>

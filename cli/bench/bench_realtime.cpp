@@ -1,11 +1,11 @@
-#include "cli/bench_realtime.hpp"
+#include "cli/bench/bench_realtime.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <string>
 
-#include "cli/bench_run.hpp"
-#include "cli/bench_stats.hpp"
+#include "cli/bench/bench_run.hpp"
+#include "cli/bench/bench_stats.hpp"
 
 namespace doblab::bench {
 

@@ -1,13 +1,13 @@
-#include "cli/bench_report.hpp"
+#include "cli/bench/bench_report.hpp"
 
 #include <cmath>
 #include <optional>
 #include <string>
 
-#include "cli/bench_baseline.hpp"
-#include "cli/bench_lockstep.hpp"
-#include "cli/bench_realtime.hpp"
-#include "cli/bench_stats.hpp"
+#include "cli/bench/bench_baseline.hpp"
+#include "cli/bench/bench_lockstep.hpp"
+#include "cli/bench/bench_realtime.hpp"
+#include "cli/bench/bench_stats.hpp"
 
 namespace doblab::bench {
 

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "cli/bench_context.hpp"
+#include "cli/bench/bench_context.hpp"
 
 namespace doblab::bench {
 

@@ -1,4 +1,4 @@
-#include "cli/bench_stats.hpp"
+#include "cli/bench/bench_stats.hpp"
 
 #include <algorithm>
 #include <cmath>

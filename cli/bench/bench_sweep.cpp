@@ -1,4 +1,4 @@
-#include "cli/bench_sweep.hpp"
+#include "cli/bench/bench_sweep.hpp"
 
 #include <sys/resource.h>
 
@@ -9,8 +9,8 @@
 #include <fstream>
 #include <thread>
 
-#include "core/analysis/sweep.hpp"
-#include "core/config.hpp"
+#include "core/study/sweep.hpp"
+#include "core/scenario/config.hpp"
 
 namespace doblab::bench {
 

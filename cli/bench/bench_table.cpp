@@ -1,10 +1,10 @@
-#include "cli/bench_table.hpp"
+#include "cli/bench/bench_table.hpp"
 
 #include <cstdio>
 #include <sstream>
 #include <string>
 
-#include "cli/bench_stats.hpp"
+#include "cli/bench/bench_stats.hpp"
 
 namespace doblab::bench {
 
@@ -172,7 +172,7 @@ std::string markdown_table(const json& j) {
       << " |\n"
       << "| analyze (in process), ms | " << fmt(j["analyze"]["in_process_ms"], "%.2f") << " |\n"
       << "| `doblab analyze --json` (subprocess), ms | " << fmt(j["analyze"]["subprocess_ms"], "%.1f") << " |\n";
-    for (const auto& r : j.value("sweep", json::object()).value("table", json::array())) {  // cli/bench_sweep.hpp
+    for (const auto& r : j.value("sweep", json::object()).value("table", json::array())) {  // cli/bench/bench_sweep.hpp
       const std::string target = r[2].get<std::string>();
       o << "| " << r[0].get<std::string>() << " | " << r[1].get<std::string>()
         << (target.empty() ? "" : " (target " + target + ": " + r[3].get<std::string>() + ")") << " |\n";

@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "core/analysis/closed_forms.hpp"
-#include "core/number_text.hpp"
+#include "core/base/number_text.hpp"
 
 namespace doblab::analysis {
 

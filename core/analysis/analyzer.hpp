@@ -19,7 +19,7 @@
 #include "core/analysis/frequency_response.hpp"
 #include "core/analysis/loop_model.hpp"
 #include "core/analysis/stability_intervals.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::analysis {
 

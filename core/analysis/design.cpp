@@ -8,7 +8,7 @@
 
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/closed_forms.hpp"
-#include "core/number_text.hpp"
+#include "core/base/number_text.hpp"
 
 namespace doblab::analysis {
 

@@ -1,12 +1,12 @@
 // Checked output files for the analysis tools: the whole content goes through AtomicFile
-// (core/atomic_file.hpp: temporary file, every write checked, fsync, close, rename), so a full
+// (core/base/atomic_file.hpp: temporary file, every write checked, fsync, close, rename), so a full
 // disk or an unwritable directory is an OutputError "cannot write PATH: <step>: <strerror>" —
 // never a truncated file reported as written.
 #pragma once
 
 #include <string>
 
-#include "core/atomic_file.hpp"
+#include "core/base/atomic_file.hpp"
 
 namespace doblab::analysis {
 

@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "core/analysis/delayed_loop.hpp"
-#include "core/controller.hpp"
+#include "core/loop/controller.hpp"
 
 namespace doblab::analysis {
 

@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "core/analysis/zoh_delay.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::analysis {
 

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/analysis/loop_memo.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::analysis {
 

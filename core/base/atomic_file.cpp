@@ -1,4 +1,4 @@
-#include "core/atomic_file.hpp"
+#include "core/base/atomic_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -10,7 +10,7 @@
 #include <cstring>
 #include <vector>
 
-#include "core/utf8.hpp"
+#include "core/base/utf8.hpp"
 
 namespace doblab {
 namespace {

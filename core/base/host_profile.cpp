@@ -1,4 +1,4 @@
-#include "core/host_profile.hpp"
+#include "core/base/host_profile.hpp"
 
 #include <algorithm>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "core/install_layout.hpp"
+#include "core/base/install_layout.hpp"
 
 #include <fstream>
 #include <string>

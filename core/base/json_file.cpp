@@ -1,11 +1,11 @@
-#include "core/json_file.hpp"
+#include "core/base/json_file.hpp"
 
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
 
-#include "core/regular_file.hpp"
+#include "core/base/regular_file.hpp"
 
 namespace doblab {
 

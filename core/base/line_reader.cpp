@@ -1,4 +1,4 @@
-#include "core/line_reader.hpp"
+#include "core/base/line_reader.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>

@@ -1,4 +1,4 @@
-#include "core/run_dir_lock.hpp"
+#include "core/base/run_dir_lock.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>

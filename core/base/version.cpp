@@ -1,4 +1,4 @@
-#include "core/version.hpp"
+#include "core/base/version.hpp"
 
 #ifndef DOBLAB_VERSION
 #define DOBLAB_VERSION "unknown"

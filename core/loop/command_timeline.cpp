@@ -1,4 +1,4 @@
-#include "core/command_timeline.hpp"
+#include "core/loop/command_timeline.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,8 @@
-#include "core/controller.hpp"
+#include "core/loop/controller.hpp"
 
 #include <algorithm>
 
-#include "core/reference.hpp"
+#include "core/model/reference.hpp"
 
 namespace doblab {
 

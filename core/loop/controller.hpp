@@ -10,10 +10,10 @@
 #include <cstdint>
 #include <optional>
 
-#include "core/dob.hpp"
-#include "core/pd.hpp"
-#include "core/scenario.hpp"
-#include "core/velocity_filter.hpp"
+#include "core/model/dob.hpp"
+#include "core/model/pd.hpp"
+#include "core/scenario/scenario.hpp"
+#include "core/model/velocity_filter.hpp"
 
 namespace doblab {
 

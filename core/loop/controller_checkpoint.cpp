@@ -1,4 +1,4 @@
-#include "core/controller_checkpoint.hpp"
+#include "core/loop/controller_checkpoint.hpp"
 
 #include <bit>
 #include <cmath>

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/controller.hpp"
+#include "core/loop/controller.hpp"
 
 namespace doblab {
 

@@ -1,4 +1,4 @@
-// One path's injected impairment (docs/design.md §7): the path's link model (core/link_model.hpp,
+// One path's injected impairment (docs/design.md §7): the path's link model (core/loop/link_model.hpp,
 // drawn from the path's named seeded stream, with its fault windows) decides each sample's fate
 // — lost, or δ samples late — and the delay acts in one of two time bases:
 //   simulated time: fate(k); the caller delays sample k by δ·T_s of simulated time (PlantLoop:
@@ -15,7 +15,7 @@
 #include <variant>
 #include <vector>
 
-#include "core/link_model.hpp"
+#include "core/loop/link_model.hpp"
 
 namespace doblab {
 

@@ -15,8 +15,8 @@
 
 #include <vector>
 
-#include "core/fault_timeline.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/fault_timeline.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab {
 

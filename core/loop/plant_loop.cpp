@@ -1,4 +1,4 @@
-#include "core/plant_loop.hpp"
+#include "core/loop/plant_loop.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -14,13 +14,13 @@
 #include <optional>
 #include <vector>
 
-#include "core/command_timeline.hpp"
-#include "core/delay_line.hpp"
-#include "core/position_delay.hpp"
-#include "core/scenario.hpp"
-#include "core/sensor.hpp"
-#include "core/sensor_faults.hpp"
-#include "core/servo_plant.hpp"
+#include "core/loop/command_timeline.hpp"
+#include "core/loop/delay_line.hpp"
+#include "core/model/position_delay.hpp"
+#include "core/scenario/scenario.hpp"
+#include "core/model/sensor.hpp"
+#include "core/loop/sensor_faults.hpp"
+#include "core/model/servo_plant.hpp"
 
 namespace doblab {
 

@@ -1,4 +1,4 @@
-#include "core/sensor_faults.hpp"
+#include "core/loop/sensor_faults.hpp"
 
 #include <cmath>
 #include <numbers>

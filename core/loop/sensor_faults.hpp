@@ -9,8 +9,8 @@
 #include <random>
 #include <vector>
 
-#include "core/fault_timeline.hpp"
-#include "core/sensor.hpp"
+#include "core/scenario/fault_timeline.hpp"
+#include "core/model/sensor.hpp"
 
 namespace doblab {
 

@@ -1,4 +1,4 @@
-#include "core/disturbance.hpp"
+#include "core/model/disturbance.hpp"
 
 #include <cmath>
 #include <numbers>

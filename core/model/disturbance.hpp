@@ -10,9 +10,50 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/scenario.hpp"
-
 namespace doblab {
+
+struct LoadStep {
+  double time = 0.0;    // s
+  double torque = 0.0;  // N·m, added to the load from `time` on
+};
+
+struct SineLoad {
+  double amplitude = 0.0;  // N·m
+  double frequency = 0.0;  // Hz
+};
+
+// A multisine load for measuring sensitivities (analyze --measured, docs/analysis.md): tone m at
+// m·f_0, each of amplitude A, held per sample (ZoH, like a load driven through an amplifier by
+// the loop's clock), so the discrete loop sees exactly the sampled multisine:
+//   τ_ms(t) = A·Σ_m cos(2π·m·(j mod N)/N + φ_m) on [t_j, t_j+1), t_j ≥ start; 0 before start,
+//   N = 1/(f_0·T_s) samples per period, φ_m Schroeder phases (−π·i(i−1)/K for the i-th of K
+//   tones) or 0; a tone at Nyquist (m = N/2) always has φ = 0.
+struct MultisineLoad {
+  double amplitude = 0.0;       // A, N·m per tone; 0 = off
+  double base_frequency = 0.0;  // f_0, Hz (the period 1/f_0 is a whole number of samples)
+  std::vector<int> harmonics;   // m, ascending, 1 ≤ m ≤ N/2
+  double start = 0.0;           // s
+  bool schroeder = true;        // phases: schroeder | zero
+  // resolved by the config reader
+  std::int64_t period_samples = 0;  // N
+  double sample_time = 0.0;         // T_s
+  std::vector<double> phases;       // φ_m, one per harmonic
+  bool active() const { return amplitude != 0.0 && !harmonics.empty(); }
+};
+
+struct Friction {
+  double coulomb = 0.0;           // F_c, N·m
+  double coulomb_velocity = 0.01; // v_s in tanh(q̇/v_s), rad/s
+  double viscous = 0.0;           // b, N·m·s/rad
+};
+
+struct DisturbanceParams {
+  std::vector<LoadStep> load_steps;
+  SineLoad sine;
+  MultisineLoad multisine;
+  Friction friction;
+};
+
 
 // Σ of the load steps switched on at or before t.
 double step_load(const DisturbanceParams& d, double t);

@@ -11,9 +11,10 @@
 // Initial memory: v[−1] = 0, τ̂[−1] = 0, I[−1] = 0.
 #pragma once
 
-#include "core/scenario.hpp"
-
 namespace doblab {
+
+enum class DobVariant { paper, time_aligned, off };
+
 
 struct DobParams {
   DobVariant variant = DobVariant::paper;

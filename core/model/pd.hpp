@@ -5,9 +5,10 @@
 // derivative kick on reference steps (q[−1] = q[0] so the first sample gives no kick either).
 #pragma once
 
-#include "core/scenario.hpp"
-
 namespace doblab {
+
+enum class DerivativeOn { error, measurement };
+
 
 struct PdGains {
   double kp = 0.0;

@@ -1,4 +1,4 @@
-#include "core/reference.hpp"
+#include "core/model/reference.hpp"
 
 #include <algorithm>
 #include <cmath>

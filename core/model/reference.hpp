@@ -7,9 +7,20 @@
 //                sine at f1 after T, 0 before t0
 #pragma once
 
-#include "core/scenario.hpp"
-
 namespace doblab {
+
+enum class ReferenceType { step, smooth_step, sine, chirp };
+
+struct ReferenceParams {
+  ReferenceType type = ReferenceType::step;
+  double amplitude = 1.0;  // rad
+  double time = 0.0;       // s, start of step / smooth_step / chirp
+  double frequency = 1.0;  // Hz (sine)
+  double duration = 0.1;   // s (smooth_step rise time, chirp sweep time)
+  double f0 = 0.1;         // Hz (chirp start)
+  double f1 = 10.0;        // Hz (chirp end)
+};
+
 
 double reference_at(const ReferenceParams& ref, double t);
 

@@ -1,4 +1,6 @@
-#include "core/sensor.hpp"
+#include "core/model/sensor.hpp"
+
+#include "core/model/servo_plant.hpp"
 
 #include <cmath>
 #include <numbers>

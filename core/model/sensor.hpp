@@ -5,12 +5,26 @@
 // A `digital` g_v is not applied here: the controller filters the samples (velocity_filter.hpp).
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <random>
 
-#include "core/scenario.hpp"
-#include "core/servo_plant.hpp"
+#include "core/model/position_delay.hpp"
+#include "core/model/velocity_filter.hpp"
 
 namespace doblab {
+
+struct PlantState;  // core/model/servo_plant.hpp
+
+struct SensorParams {
+  std::optional<double> velocity_bandwidth;  // g_v, rad/s; nullopt = ideal velocity
+  VelocityFilter velocity_filter = VelocityFilter::digital;
+  double velocity_noise_std = 0.0;           // rad/s
+  std::optional<std::int64_t> encoder_counts;  // counts per revolution
+  std::uint64_t seed = 1;
+  PositionDelayParams position_delay;          // q to the controller is q(t_k − (d+f)·T_s)
+};
+
 
 struct Measurement {
   double q = 0.0;

@@ -1,11 +1,11 @@
-#include "core/servo_plant.hpp"
+#include "core/model/servo_plant.hpp"
 
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/disturbance.hpp"
+#include "core/model/disturbance.hpp"
 
 namespace doblab {
 

@@ -5,6 +5,11 @@
 
 namespace doblab {
 
+// Where the first-order velocity filter g_v/(s+g_v) is discretised (docs/design.md §2):
+// `digital`: backward Euler on the velocity samples, in the controller;
+// `analog`: the continuous filter acting on the true velocity, sampled exactly, in the plant.
+enum class VelocityFilter { digital, analog };
+
 struct VelocityFilterState {
   double v_filtered = 0.0;
 };

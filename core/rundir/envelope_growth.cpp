@@ -1,4 +1,4 @@
-#include "core/envelope_growth.hpp"
+#include "core/rundir/envelope_growth.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "core/metrics.hpp"
+#include "core/rundir/metrics.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/dominant_mode.hpp"
-#include "core/sample_check.hpp"
+#include "core/loop/sample_check.hpp"
 
 namespace doblab {
 

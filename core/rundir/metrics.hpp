@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "core/analysis/segments.hpp"
-#include "core/envelope_growth.hpp"
-#include "core/scenario.hpp"
+#include "core/rundir/envelope_growth.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab {
 

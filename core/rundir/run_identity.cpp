@@ -1,4 +1,4 @@
-#include "core/run_identity.hpp"
+#include "core/rundir/run_identity.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "core/runtime/session.hpp"
-#include "core/version.hpp"
+#include "core/scenario/session.hpp"
+#include "core/base/version.hpp"
 
 namespace doblab {
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab {
 

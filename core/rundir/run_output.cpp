@@ -1,7 +1,7 @@
-#include "core/regular_file.hpp"
-#include "core/run_output.hpp"
+#include "core/base/regular_file.hpp"
+#include "core/rundir/run_output.hpp"
 
-#include "core/utf8.hpp"
+#include "core/base/utf8.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -235,7 +235,7 @@ std::string human_summary(const Scenario& s, const Summary& sum) {
                 o(sum.settling_time_2pct, 1.0, " s").c_str(),
                 sum.diverged ? ("DIVERGED at t=" + o(sum.t_diverge, 1.0, " s")).c_str() : "did not diverge");
   std::string text = buf;
-  // Observed envelope growth next to the prediction (core/envelope_growth.hpp, analysis).
+  // Observed envelope growth next to the prediction (core/rundir/envelope_growth.hpp, analysis).
   std::snprintf(buf, sizeof buf, "  observed: error envelope %s, growth %s/sample", sum.observed.classification.c_str(),
                 o(sum.observed.rate, 1.0, "").c_str());
   text += buf;

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.hpp"
-#include "core/metrics.hpp"
-#include "core/simulator.hpp"
+#include "core/base/atomic_file.hpp"
+#include "core/rundir/metrics.hpp"
+#include "core/loop/sample_record.hpp"
 
 namespace doblab {
 
@@ -17,7 +17,7 @@ std::vector<TrajectoryRow> trajectory_rows(const SimulationResult& r);
 // Columns: k,t,q_ref,q,qdot,current,tau_dis,tau_dis_hat,current_applied,qdd_des,q_meas,v_meas
 // written with `precision` significant digits (output.precision; 17, the default, round-trips
 // every double, so runs can be compared bit for bit; fewer make the file smaller).
-// Every write is checked and the file appears only complete (core/atomic_file.hpp): a failure
+// Every write is checked and the file appears only complete (core/base/atomic_file.hpp): a failure
 // throws OutputError naming the path and strerror, and leaves no partial file behind.
 void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryRow>& rows, int precision = 17);
 

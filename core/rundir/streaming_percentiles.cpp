@@ -1,4 +1,4 @@
-#include "core/streaming_percentiles.hpp"
+#include "core/rundir/streaming_percentiles.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -13,7 +13,7 @@
 #include <map>
 #include <vector>
 
-#include "core/metrics.hpp"
+#include "core/rundir/metrics.hpp"
 
 namespace doblab {
 

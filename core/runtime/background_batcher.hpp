@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "core/spsc_ring.hpp"
+#include "core/base/spsc_ring.hpp"
 
 namespace doblab::runtime {
 

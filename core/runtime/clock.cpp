@@ -1,4 +1,4 @@
-#include "transport/clock.hpp"
+#include "core/runtime/clock.hpp"
 
 #include <sched.h>
 #include <sys/mman.h>

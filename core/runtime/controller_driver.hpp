@@ -16,11 +16,11 @@
 #include <ostream>
 #include <vector>
 
-#include "core/controller_checkpoint.hpp"
-#include "core/delay_line.hpp"
+#include "core/loop/controller_checkpoint.hpp"
+#include "core/loop/delay_line.hpp"
 #include "core/runtime/controller_engine.hpp"
 #include "core/runtime/ports.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::runtime {
 

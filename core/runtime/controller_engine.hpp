@@ -10,12 +10,12 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 
-#include "core/controller.hpp"
-#include "core/controller_checkpoint.hpp"
-#include "core/recent_window.hpp"
+#include "core/loop/controller.hpp"
+#include "core/loop/controller_checkpoint.hpp"
+#include "core/base/recent_window.hpp"
 #include "core/runtime/ports.hpp"
-#include "core/sample_check.hpp"
-#include "core/scenario.hpp"
+#include "core/loop/sample_check.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::runtime {
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/run_output.hpp"
-#include "core/version.hpp"
+#include "core/rundir/run_output.hpp"
+#include "core/base/version.hpp"
 
 namespace doblab::runtime {
 

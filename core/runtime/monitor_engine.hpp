@@ -20,11 +20,11 @@
 #include <string>
 #include <vector>
 
-#include "core/metrics.hpp"
-#include "core/streaming_percentiles.hpp"
+#include "core/rundir/metrics.hpp"
+#include "core/rundir/streaming_percentiles.hpp"
 #include "core/runtime/controller_engine.hpp"
 #include "core/runtime/plant_engine.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::runtime {
 

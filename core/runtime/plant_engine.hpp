@@ -20,12 +20,12 @@
 #include <string>
 #include <vector>
 
-#include "core/plant_loop.hpp"
-#include "core/recent_window.hpp"
+#include "core/loop/plant_loop.hpp"
+#include "core/base/recent_window.hpp"
 #include "core/runtime/ports.hpp"
 #include "core/runtime/watchdog.hpp"
-#include "core/sample_check.hpp"
-#include "core/scenario.hpp"
+#include "core/loop/sample_check.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::runtime {
 

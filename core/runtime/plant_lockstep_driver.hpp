@@ -14,11 +14,11 @@
 
 #include <cstdint>
 
-#include "core/recent_window.hpp"
+#include "core/base/recent_window.hpp"
 #include "core/runtime/controller_watch.hpp"
 #include "core/runtime/plant_engine.hpp"
 #include "core/runtime/plant_ports.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::runtime {
 

@@ -14,11 +14,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/delay_line.hpp"
+#include "core/loop/delay_line.hpp"
 #include "core/runtime/controller_watch.hpp"
 #include "core/runtime/plant_engine.hpp"
 #include "core/runtime/plant_ports.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::runtime {
 

@@ -10,9 +10,9 @@
 #include <limits>
 #include <type_traits>
 
-#include "core/atomic_file.hpp"
-#include "core/line_reader.hpp"
-#include "core/run_output.hpp"
+#include "core/base/atomic_file.hpp"
+#include "core/base/line_reader.hpp"
+#include "core/rundir/run_output.hpp"
 #include "core/runtime/event_log.hpp"
 
 namespace doblab::runtime {

@@ -6,7 +6,7 @@
 //             parseable), cuts trajectory.csv and timing.csv back to the last k both hold, and
 //             appends after it. It holds one line at a time, never the files: what it returns
 //             reads the kept rows again from disk when visited (O(1) memory per row).
-// A write failure throws OutputError naming the file and strerror (core/atomic_file.hpp).
+// A write failure throws OutputError naming the file and strerror (core/base/atomic_file.hpp).
 #pragma once
 
 #include <cstdint>

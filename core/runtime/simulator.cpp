@@ -1,4 +1,4 @@
-#include "core/simulator.hpp"
+#include "core/runtime/simulator.hpp"
 
 #include "core/runtime/controller_engine.hpp"
 #include "core/runtime/plant_engine.hpp"

@@ -7,27 +7,11 @@
 #include <optional>
 #include <vector>
 
-#include "core/controller.hpp"
-#include "core/plant_loop.hpp"
+#include "core/loop/sample_record.hpp"
 #include "core/runtime/ports.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab {
-
-struct SampleRecord {
-  PlantRecord plant;
-  ControllerOutput controller;  // of the last state the controller received (held when lost)
-  bool state_delivered = true;
-  bool command_delivered = true;
-};
-
-struct SimulationResult {
-  std::vector<SampleRecord> samples;
-  bool diverged = false;
-  std::optional<double> t_diverge;
-  std::int64_t states_lost = 0;
-  std::int64_t commands_lost = 0;
-};
 
 // `record` = false skips the per-sample records (benchmarks); the summary fields stay valid.
 // Events (faults, watchdog, rejections) go to the plant's and the controller's sinks when given. The fault timeline is modelled as the

@@ -1,4 +1,4 @@
-#include "core/chaos_timeline.hpp"
+#include "core/scenario/chaos_timeline.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 namespace doblab {
 
 const char* const kChaosBaseScenario =
-    "# The built-in base of `doblab check --chaos` (core/chaos_timeline.hpp): Fig. 6-like\n"
+    "# The built-in base of `doblab check --chaos` (core/scenario/chaos_timeline.hpp): Fig. 6-like\n"
     "# regulation at T_s = 1 ms for 0.4 s with a load step; each timeline adds `faults:`.\n"
     "name: chaos\n"
     "mode: lockstep\n"

@@ -1,16 +1,16 @@
-#include "core/config.hpp"
-#include "core/config_reader.hpp"
-#include "core/fault_config.hpp"
-#include "core/expectation_config.hpp"
+#include "core/scenario/config.hpp"
+#include "core/scenario/config_reader.hpp"
+#include "core/scenario/fault_config.hpp"
+#include "core/scenario/expectation_config.hpp"
 
 #include <yaml-cpp/yaml.h>
 
-#include "core/disturbance.hpp"
-#include "core/edit_distance.hpp"
-#include "core/number_text.hpp"
-#include "core/regular_file.hpp"
-#include "core/utf8.hpp"
-#include "core/yaml_structure.hpp"
+#include "core/model/disturbance.hpp"
+#include "core/base/edit_distance.hpp"
+#include "core/base/number_text.hpp"
+#include "core/base/regular_file.hpp"
+#include "core/base/utf8.hpp"
+#include "core/scenario/yaml_structure.hpp"
 
 #include <cmath>
 #include <filesystem>

@@ -17,10 +17,10 @@
 #include <utility>
 #include <vector>
 
-#include "core/config.hpp"
-#include "core/edit_distance.hpp"
-#include "core/number_text.hpp"
-#include "core/utf8.hpp"
+#include "core/scenario/config.hpp"
+#include "core/base/edit_distance.hpp"
+#include "core/base/number_text.hpp"
+#include "core/base/utf8.hpp"
 
 namespace doblab::config {
 
@@ -232,7 +232,7 @@ class MapReader {
     if (hi >= inf) return std::string("a number ") + (lo_open ? "> " : ">= ") + fmt(lo);
     return "a number in " + std::string(lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (hi_open ? ")" : "]");
   }
-  // A number must be a plain scalar in the decimal grammar of core/number_text.hpp: no quotes
+  // A number must be a plain scalar in the decimal grammar of core/base/number_text.hpp: no quotes
   // ('1.0'), no tags (!!str 1.0), no hex/octal (0x14, 0o17, 017), no .inf/.nan.
   double scalar_number(const std::string& key, const std::string& expected) {
     YAML::Node v = raw(key);

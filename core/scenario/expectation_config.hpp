@@ -1,9 +1,9 @@
-// Reading and validating `expect:` (core/expectations.hpp) like every other key: file:line:key
+// Reading and validating `expect:` (core/scenario/expectations.hpp) like every other key: file:line:key
 // path: expected …, unknown keys rejected with a "did you mean".
 #pragma once
 
-#include "core/config_reader.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/config_reader.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab {
 

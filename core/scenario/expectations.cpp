@@ -1,8 +1,8 @@
-#include "core/expectations.hpp"
+#include "core/scenario/expectations.hpp"
 
 #include <cmath>
 
-#include "core/expectation_config.hpp"
+#include "core/scenario/expectation_config.hpp"
 
 namespace doblab {
 

@@ -1,4 +1,4 @@
-#include "core/fault_config.hpp"
+#include "core/scenario/fault_config.hpp"
 
 #include <algorithm>
 #include <cmath>

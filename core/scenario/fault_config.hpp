@@ -4,8 +4,8 @@
 // follow (crash only when up, restart only when down, a freeze only while up).
 #pragma once
 
-#include "core/config_reader.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/config_reader.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab {
 

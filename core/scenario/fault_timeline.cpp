@@ -1,4 +1,4 @@
-#include "core/fault_timeline.hpp"
+#include "core/scenario/fault_timeline.hpp"
 
 #include <algorithm>
 

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/delay_params.hpp"
+#include "core/model/delay_params.hpp"
 
 namespace doblab {
 

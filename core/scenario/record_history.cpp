@@ -1,4 +1,4 @@
-#include "core/record_history.hpp"
+#include "core/scenario/record_history.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -12,7 +12,7 @@
 
 #include <cstdint>
 
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab {
 

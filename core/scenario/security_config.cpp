@@ -1,4 +1,4 @@
-#include "core/security_config.hpp"
+#include "core/scenario/security_config.hpp"
 
 #include <filesystem>
 
@@ -7,7 +7,7 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wrestrict"
 #endif
-#include "core/config_reader.hpp"
+#include "core/scenario/config_reader.hpp"
 
 namespace doblab {
 

@@ -1,4 +1,4 @@
-#include "core/runtime/session.hpp"
+#include "core/scenario/session.hpp"
 
 #include <cstdio>
 #include <random>

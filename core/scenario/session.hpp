@@ -14,7 +14,7 @@
 #include <optional>
 #include <string>
 
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::runtime {
 

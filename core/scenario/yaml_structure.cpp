@@ -1,4 +1,4 @@
-#include "core/yaml_structure.hpp"
+#include "core/scenario/yaml_structure.hpp"
 
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/exceptions.h>

@@ -1,6 +1,6 @@
-#include "core/expectation_check.hpp"
+#include "core/study/expectation_check.hpp"
 
-#include "core/json_file.hpp"
+#include "core/base/json_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/run_output.hpp"
+#include "core/rundir/run_output.hpp"
 
 namespace doblab {
 namespace {

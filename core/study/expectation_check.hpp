@@ -1,4 +1,4 @@
-// Evaluating `expect:` (core/expectations.hpp) against what a run left in its directory:
+// Evaluating `expect:` (core/scenario/expectations.hpp) against what a run left in its directory:
 // summary.json, trajectory.csv, events.jsonl, and the per-segment prediction of the scenario.
 #pragma once
 
@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "core/analysis/segments.hpp"
-#include "core/line_reader.hpp"
-#include "core/metrics.hpp"
+#include "core/base/line_reader.hpp"
+#include "core/rundir/metrics.hpp"
 #include "core/runtime/event_log.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab {
 
@@ -31,7 +31,7 @@ struct Observation {
 };
 
 // Reads DIR/{summary.json,trajectory.csv,events.jsonl} (each missing or bad file noted) and
-// predicts the segments of `s`. Throws LineTooLong (core/line_reader.hpp) for an events.jsonl
+// predicts the segments of `s`. Throws LineTooLong (core/base/line_reader.hpp) for an events.jsonl
 // line over kMaxEventLine bytes: not a doblab record, bad input.
 Observation observe_run(const Scenario& s, const std::string& dir);
 // events.jsonl, read a line at a time -> lines per "kind" (blank lines skipped); throws
@@ -46,7 +46,7 @@ struct ExpectationResult {
   bool pass = false;
 };
 
-// One result per single check, in the order of core/expectations.hpp.
+// One result per single check, in the order of core/scenario/expectations.hpp.
 std::vector<ExpectationResult> evaluate(const Scenario& s, const Observation& o);
 
 // The statistic `stat` of one trajectory signal over rows with k_from ≤ k < k_to, fed row by

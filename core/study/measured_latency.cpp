@@ -1,7 +1,7 @@
-#include "core/regular_file.hpp"
-#include "core/analysis/measured_latency.hpp"
+#include "core/base/regular_file.hpp"
+#include "core/study/measured_latency.hpp"
 
-#include "core/json_file.hpp"
+#include "core/base/json_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,13 +13,13 @@
 #include <vector>
 
 #include "core/analysis/analyzer.hpp"
-#include "core/config.hpp"
-#include "core/link_model.hpp"
-#include "core/line_reader.hpp"
-#include "core/metrics.hpp"
-#include "core/number_text.hpp"
-#include "core/streaming_percentiles.hpp"
-#include "core/utf8.hpp"
+#include "core/scenario/config.hpp"
+#include "core/loop/link_model.hpp"
+#include "core/base/line_reader.hpp"
+#include "core/rundir/metrics.hpp"
+#include "core/base/number_text.hpp"
+#include "core/rundir/streaming_percentiles.hpp"
+#include "core/base/utf8.hpp"
 
 namespace doblab::analysis {
 

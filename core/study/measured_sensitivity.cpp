@@ -1,4 +1,4 @@
-#include "core/analysis/measured_sensitivity.hpp"
+#include "core/study/measured_sensitivity.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -8,7 +8,7 @@
 
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/loop_model.hpp"
-#include "core/dob.hpp"
+#include "core/model/dob.hpp"
 
 namespace doblab::analysis {
 

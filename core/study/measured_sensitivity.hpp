@@ -29,8 +29,8 @@
 #include <vector>
 
 #include "core/analysis/frequency_response.hpp"
-#include "core/dob.hpp"
-#include "core/scenario.hpp"
+#include "core/model/dob.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::analysis {
 

@@ -1,4 +1,4 @@
-#include "core/analysis/sweep.hpp"
+#include "core/study/sweep.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,11 +8,11 @@
 
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/dominant_mode.hpp"
-#include "core/config.hpp"
-#include "core/metrics.hpp"
-#include "core/number_text.hpp"
-#include "core/run_output.hpp"
-#include "core/simulator.hpp"
+#include "core/scenario/config.hpp"
+#include "core/rundir/metrics.hpp"
+#include "core/base/number_text.hpp"
+#include "core/rundir/run_output.hpp"
+#include "core/runtime/simulator.hpp"
 
 namespace doblab::analysis {
 

@@ -1,7 +1,7 @@
 // Sweeps (docs/design.md §11): predict, then observe, over a grid of config keys.
 //   grid SPEC    lo:hi:n (linear), lo:hi:n:log (geometric, lo, hi > 0) or a,b,c (a list);
 //                1 ≤ n ≤ 10000; the values are applied as `--set KEY=value` overrides through
-//                load_scenario (core/config), so every key the config knows can be swept;
+//                load_scenario (core/scenario/config), so every key the config knows can be swept;
 //   prediction   closed outer loop with the configured delay: max|p|, ln max|p|, the dominant
 //                ζ, ω_n, time constant (dominant_mode.hpp), margins at both breaks, verdict;
 //   observation  simulate() for N = clamp(14/|ln max|p||, 2000, 200000) samples (≈ 14 e-folds of
@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "core/scenario.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::analysis {
 

@@ -1,5 +1,5 @@
 // doblab-controller: DDS ports around runtime::ControllerEngine (validation, idempotent resends,
-// the step of core/controller.hpp — the same as `doblab simulate`) and runtime::ControllerDriver
+// the step of core/loop/controller.hpp — the same as `doblab simulate`) and runtime::ControllerDriver
 // (core/runtime/controller_driver.hpp: the direct and the delayed state path, the main loop).
 // It joins the plant's session (same resolved scenario, else exit 2) and accepts states and the
 // end of the run only from the session's plant.
@@ -7,12 +7,12 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "core/regular_file.hpp"
+#include "core/base/regular_file.hpp"
 #include "core/runtime/background_batcher.hpp"
 #include "core/runtime/controller_driver.hpp"
 #include "transport/arrival_inbox.hpp"
-#include "transport/node_main.hpp"
-#include "transport/plant_events.hpp"
+#include "nodes/node_main.hpp"
+#include "session/plant_events.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 
@@ -111,7 +111,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     checkpoint_w_->write(checkpoint_);
   }
   void push(const runtime::ControllerRecord& r) override { status_.push(r); }  // written on its own thread
-  // The end of the run, and a lockstep fault that will stop or kill us (transport/plant_events).
+  // The end of the run, and a lockstep fault that will stop or kill us (session/plant_events).
   bool ended() override {
     return plant_events_.poll([this] {
       driver_.exclusive([this] { status_.flush(); });

@@ -7,15 +7,15 @@
 #include <filesystem>
 #include <iostream>
 
-#include "core/json_file.hpp"
-#include "core/run_dir_lock.hpp"
-#include "core/run_identity.hpp"
-#include "core/run_output.hpp"
+#include "core/base/json_file.hpp"
+#include "core/base/run_dir_lock.hpp"
+#include "core/rundir/run_identity.hpp"
+#include "core/rundir/run_output.hpp"
 #include "core/runtime/monitor_driver.hpp"
 #include "core/runtime/run_record.hpp"
-#include "monitor/record_fanout.hpp"
-#include "monitor/session_picker.hpp"
-#include "transport/node_main.hpp"
+#include "nodes/monitor/record_fanout.hpp"
+#include "nodes/monitor/session_picker.hpp"
+#include "nodes/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 

@@ -10,9 +10,9 @@
 
 #include "core/runtime/monitor_engine.hpp"
 #include "core/runtime/run_record.hpp"
-#include "core/runtime/session.hpp"
+#include "core/scenario/session.hpp"
 #include "dashboard/live_dashboard.hpp"
-#include "transport/node_options.hpp"
+#include "nodes/node_options.hpp"
 
 namespace doblab::monitor {
 

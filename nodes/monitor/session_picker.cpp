@@ -1,6 +1,6 @@
-#include "monitor/session_picker.hpp"
+#include "nodes/monitor/session_picker.hpp"
 
-#include "core/runtime/session.hpp"
+#include "core/scenario/session.hpp"
 #include "transport/qos.hpp"
 
 namespace doblab::monitor {

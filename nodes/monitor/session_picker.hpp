@@ -11,7 +11,7 @@
 
 #include "transport/participant.hpp"
 #include "transport/records.hpp"
-#include "transport/session_link.hpp"
+#include "session/session_link.hpp"
 
 namespace doblab::monitor {
 

@@ -11,8 +11,8 @@
 #include "core/runtime/plant_lockstep_driver.hpp"
 #include "core/runtime/plant_realtime_driver.hpp"
 #include "transport/arrival_inbox.hpp"
-#include "transport/fault_hold.hpp"
-#include "transport/node_main.hpp"
+#include "session/fault_hold.hpp"
+#include "nodes/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 
@@ -125,7 +125,7 @@ class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>,
     return true;
   }
   bool wait(std::int64_t timeout_ns) override { return command_r_.wait(std::chrono::nanoseconds(timeout_ns)); }
-  // Lockstep process faults (transport/fault_hold.hpp): simulated time holds at this sample.
+  // Lockstep process faults (session/fault_hold.hpp): simulated time holds at this sample.
   bool hold_at(std::int64_t k) override { return faults_.hold_at(k, hold_hooks_); }
   const FaultHold::Hooks hold_hooks_{
       [this](const ProcessStep& step, std::size_t index) {

@@ -13,9 +13,9 @@
 #include <string>
 #include <string_view>
 
-#include "core/analysis/measured_latency.hpp"
-#include "core/json_file.hpp"
-#include "core/run_output.hpp"
+#include "core/study/measured_latency.hpp"
+#include "core/base/json_file.hpp"
+#include "core/rundir/run_output.hpp"
 #include "dashboard/run_reader.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-// libFuzzer target: loop-sample validation (core/sample_check.hpp) against its own contract: a
+// libFuzzer target: loop-sample validation (core/loop/sample_check.hpp) against its own contract: a
 // sample is accepted only if it is on this axis, finite, within the physical bounds, inside
 // [0, horizon) and in the valid k window; otherwise the reason given is the first rule it breaks.
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "core/sample_check.hpp"
+#include "core/loop/sample_check.hpp"
 
 namespace {
 struct Input {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "core/config.hpp"
+#include "core/scenario/config.hpp"
 
 namespace {
 const char* kBase = R"(name: fig6-regulation

@@ -5,8 +5,8 @@
 
 #include <fstream>
 
-#include "core/chaos_timeline.hpp"
-#include "core/run_output.hpp"
+#include "core/scenario/chaos_timeline.hpp"
+#include "core/rundir/run_output.hpp"
 #include "tests/integration/run_support.hpp"
 
 using namespace doblab;

@@ -19,7 +19,7 @@
 #include <thread>
 #include <vector>
 
-#include "core/run_output.hpp"
+#include "core/rundir/run_output.hpp"
 #include "tests/integration/run_support.hpp"
 
 extern char** environ;

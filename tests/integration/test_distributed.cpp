@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "core/run_output.hpp"
+#include "core/rundir/run_output.hpp"
 #include "tests/integration/run_support.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"

@@ -13,10 +13,10 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "cli/shm_cleanup.hpp"
-#include "core/config.hpp"
-#include "core/run_identity.hpp"
-#include "core/runtime/session.hpp"
+#include "launch/shm_cleanup.hpp"
+#include "core/scenario/config.hpp"
+#include "core/rundir/run_identity.hpp"
+#include "core/scenario/session.hpp"
 #include "tests/integration/run_support.hpp"
 
 extern char** environ;
@@ -92,7 +92,7 @@ std::size_t lines_in(const std::string& path) {
 TEST(MonitorResume, KilledMonitorRestartedWithResumeGivesTheSimulateTrajectoryByteForByte) {
   TempDir run_dir, sim_dir, logs;
   const TestDomain domain;
-  // 20 000 samples in batches of 1000: the record history (core/record_history.hpp, 2 s of
+  // 20 000 samples in batches of 1000: the record history (core/scenario/record_history.hpp, 2 s of
   // samples + 16 batches = 36 batches) holds the whole run, so the restart may take its time.
   const std::vector<std::string> sets{"--set", "duration=2", "--set", "network.telemetry_batch=1000",
                                       "--set", "network.domain=" + std::to_string(domain.id())};

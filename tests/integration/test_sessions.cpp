@@ -15,12 +15,12 @@
 #include <thread>
 #include <vector>
 
-#include "cli/shm_cleanup.hpp"
-#include "core/run_output.hpp"
+#include "launch/shm_cleanup.hpp"
+#include "core/rundir/run_output.hpp"
 #include "tests/integration/run_support.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
-#include "transport/session_link.hpp"
+#include "session/session_link.hpp"
 
 using namespace doblab;
 using namespace doblab::test;
@@ -450,7 +450,7 @@ TEST(Sessions, NodesStopWhenTheLauncherIsKilled) {
   ASSERT_FALSE(pid.empty());
   ASSERT_FALSE(wait_for_pid("doblab-plant .*network.domain=" + std::to_string(domain) + "( |$)").empty());
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  // The Fast DDS shared-memory segments each process holds now (cli/shm_cleanup). The nodes
+  // The Fast DDS shared-memory segments each process holds now (launch/shm_cleanup). The nodes
   // remove theirs when they stop; the launcher holds none (its participant has no SHM
   // transport), so its SIGKILL leaves nothing behind.
   const pid_t launcher_pid = std::stoi(pid);

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "core/config.hpp"
+#include "core/scenario/config.hpp"
 
 namespace doblab::test {
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "core/config.hpp"
-#include "core/scenario.hpp"
+#include "core/scenario/config.hpp"
+#include "core/scenario/scenario.hpp"
 
 namespace doblab::test {
 

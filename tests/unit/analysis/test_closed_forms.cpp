@@ -6,7 +6,7 @@
 
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/closed_forms.hpp"
-#include "core/config.hpp"
+#include "core/scenario/config.hpp"
 
 using namespace doblab;
 using namespace doblab::analysis;

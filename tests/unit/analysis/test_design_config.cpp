@@ -10,8 +10,8 @@
 #include <string>
 
 #include "core/analysis/analyzer.hpp"
-#include "core/analysis/sweep.hpp"
-#include "core/config.hpp"
+#include "core/study/sweep.hpp"
+#include "core/scenario/config.hpp"
 
 using namespace doblab;
 using namespace doblab::analysis;

@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "core/analysis/loop_model.hpp"
-#include "core/config.hpp"
-#include "core/link_model.hpp"
+#include "core/scenario/config.hpp"
+#include "core/loop/link_model.hpp"
 
 using namespace doblab;
 using namespace doblab::analysis;

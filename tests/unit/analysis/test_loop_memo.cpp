@@ -8,7 +8,7 @@
 
 #include "core/analysis/loop_memo.hpp"
 #include "core/analysis/segments.hpp"
-#include "core/config.hpp"
+#include "core/scenario/config.hpp"
 
 using namespace doblab;
 using namespace doblab::analysis;

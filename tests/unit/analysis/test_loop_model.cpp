@@ -6,8 +6,8 @@
 
 #include "core/analysis/continuous.hpp"
 #include "core/analysis/loop_model.hpp"
-#include "core/config.hpp"
-#include "core/simulator.hpp"
+#include "core/scenario/config.hpp"
+#include "core/runtime/simulator.hpp"
 
 using namespace doblab;
 using namespace doblab::analysis;

@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "core/analysis/segments.hpp"
-#include "core/config.hpp"
-#include "core/metrics.hpp"
-#include "core/run_output.hpp"
+#include "core/scenario/config.hpp"
+#include "core/rundir/metrics.hpp"
+#include "core/rundir/run_output.hpp"
 
 using namespace doblab;
 using namespace doblab::analysis;

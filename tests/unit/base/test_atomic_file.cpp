@@ -10,9 +10,9 @@
 #include <functional>
 #include <fstream>
 
-#include "core/atomic_file.hpp"
-#include "core/run_output.hpp"
-#include "test_support.hpp"
+#include "core/base/atomic_file.hpp"
+#include "core/rundir/run_output.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 namespace fs = std::filesystem;

@@ -1,7 +1,7 @@
 // Levenshtein distance and the "did you mean" candidate.
 #include <gtest/gtest.h>
 
-#include "core/edit_distance.hpp"
+#include "core/base/edit_distance.hpp"
 
 using namespace doblab;
 

@@ -1,10 +1,10 @@
-#include "core/host_profile.hpp"
+#include "core/base/host_profile.hpp"
 
 #include <gtest/gtest.h>
 
 #include <regex>
 
-#include "test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

@@ -1,10 +1,10 @@
-#include "core/install_layout.hpp"
+#include "core/base/install_layout.hpp"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 
-#include "test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 namespace fs = std::filesystem;

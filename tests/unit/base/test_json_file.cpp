@@ -1,11 +1,11 @@
-// Bounded JSON files (core/json_file.hpp): depth checked on the text before parsing, size and
+// Bounded JSON files (core/base/json_file.hpp): depth checked on the text before parsing, size and
 // file kind through read_regular_file, and typed fields that name the file and key.
 #include <gtest/gtest.h>
 
 #include <fstream>
 
-#include "core/json_file.hpp"
-#include "test_support.hpp"
+#include "core/base/json_file.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

@@ -1,6 +1,6 @@
 // LineReader: lines, their numbers and byte offsets, a torn last line, a line over the bound
 // skipped (also across buffer refills), and a file far larger than its buffer.
-#include "core/line_reader.hpp"
+#include "core/base/line_reader.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include <fstream>
 
-#include "test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 namespace doblab {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <limits>
 
-#include "core/number_text.hpp"
+#include "core/base/number_text.hpp"
 
 using doblab::parse_finite_number;
 using doblab::read_number_text;

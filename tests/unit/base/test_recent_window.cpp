@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "core/recent_window.hpp"
+#include "core/base/recent_window.hpp"
 
 using doblab::RecentWindow;
 

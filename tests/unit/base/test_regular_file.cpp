@@ -5,8 +5,8 @@
 
 #include <fstream>
 
-#include "core/regular_file.hpp"
-#include "test_support.hpp"
+#include "core/base/regular_file.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

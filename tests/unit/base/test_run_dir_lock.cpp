@@ -1,4 +1,4 @@
-// One writer per output directory (core/run_dir_lock.hpp): a second lock fails, also in another
+// One writer per output directory (core/base/run_dir_lock.hpp): a second lock fails, also in another
 // process (`doblab simulate --out` into a directory this test holds exits 2 and writes nothing),
 // and the lock goes with its process.
 #include <gtest/gtest.h>
@@ -8,8 +8,8 @@
 
 #include <filesystem>
 
-#include "core/run_dir_lock.hpp"
-#include "test_support.hpp"
+#include "core/base/run_dir_lock.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 using namespace doblab::test;

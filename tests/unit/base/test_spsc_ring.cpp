@@ -3,7 +3,7 @@
 #include <thread>
 #include <vector>
 
-#include "core/spsc_ring.hpp"
+#include "core/base/spsc_ring.hpp"
 
 using doblab::SpscRing;
 

@@ -1,7 +1,7 @@
 // UTF-8 validation (RFC 3629) and the printable form of arbitrary bytes.
 #include <gtest/gtest.h>
 
-#include "core/utf8.hpp"
+#include "core/base/utf8.hpp"
 
 using namespace doblab;
 

@@ -7,7 +7,7 @@
 
 #include <fstream>
 
-#include "test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 using namespace doblab::test;

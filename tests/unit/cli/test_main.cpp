@@ -3,7 +3,7 @@
 
 #include <fstream>
 
-#include "test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 using doblab::test::doblab_bin;
 using doblab::test::run_command;

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

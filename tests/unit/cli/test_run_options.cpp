@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab::test;
 

@@ -2,7 +2,7 @@
 
 #include "core/runtime/monitor_engine.hpp"
 #include "dashboard/live_feed.hpp"
-#include "dashboard_sse_parse.hpp"
+#include "tests/unit/dashboard/dashboard_sse_parse.hpp"
 
 using namespace doblab::dashboard;
 using doblab::test::take_sse;

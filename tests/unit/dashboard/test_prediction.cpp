@@ -3,10 +3,10 @@
 #include <cmath>
 
 #include "core/analysis/analyzer.hpp"
-#include "core/run_output.hpp"
-#include "core/simulator.hpp"
+#include "core/rundir/run_output.hpp"
+#include "core/runtime/simulator.hpp"
 #include "dashboard/prediction.hpp"
-#include "test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 using namespace doblab::dashboard;

@@ -7,7 +7,7 @@
 
 #include "dashboard/replay.hpp"
 #include "dashboard/run_reader.hpp"
-#include "test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 using namespace doblab::dashboard;

@@ -8,11 +8,11 @@
 #include <chrono>
 #include <thread>
 
-#include "core/config.hpp"
+#include "core/scenario/config.hpp"
 #include "dashboard/assets.hpp"
 #include "dashboard/live_dashboard.hpp"
 #include "dashboard/server.hpp"
-#include "dashboard_sse_parse.hpp"
+#include "tests/unit/dashboard/dashboard_sse_parse.hpp"
 
 using namespace doblab::dashboard;
 using doblab::test::take_sse;

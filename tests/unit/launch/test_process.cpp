@@ -1,4 +1,4 @@
-// cli/process.hpp: the one bounded child wait of the CLI (launcher, bench) and the executables'
+// launch/process.hpp: the one bounded child wait of the CLI (launcher, bench) and the executables'
 // directory. Real children (/bin/sh, /bin/sleep); the bounds are far below the children's own
 // run time, so a wait that did not signal would be seen as a hang of that length, not a pass.
 #include <gtest/gtest.h>
@@ -6,8 +6,8 @@
 #include <atomic>
 #include <filesystem>
 
-#include "cli/process.hpp"
-#include "core/install_layout.hpp"
+#include "launch/process.hpp"
+#include "core/base/install_layout.hpp"
 #include "tests/unit/test_support.hpp"
 
 using namespace doblab::cli;

@@ -1,4 +1,4 @@
-// The launcher's shared-memory cleanup (cli/shm_cleanup.hpp): it removes the Fast DDS files a
+// The launcher's shared-memory cleanup (launch/shm_cleanup.hpp): it removes the Fast DDS files a
 // dead node held, and nothing else — not a live process's, not an unheld stranger's (which
 // `fastdds shm clean` would remove).
 #include <gtest/gtest.h>
@@ -14,8 +14,8 @@
 #include <fstream>
 #include <thread>
 
-#include "cli/shm_cleanup.hpp"
-#include "test_support.hpp"
+#include "launch/shm_cleanup.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 using namespace doblab::cli;

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "core/command_timeline.hpp"
+#include "core/loop/command_timeline.hpp"
 
 using namespace doblab;
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "core/controller.hpp"
-#include "test_support.hpp"
+#include "core/loop/controller.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

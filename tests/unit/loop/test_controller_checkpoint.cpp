@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/controller_checkpoint.hpp"
+#include "core/loop/controller_checkpoint.hpp"
 
 using namespace doblab;
 

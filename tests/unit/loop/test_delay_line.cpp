@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "core/delay_line.hpp"
-#include "test_support.hpp"
+#include "core/loop/delay_line.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "core/link_model.hpp"
+#include "core/loop/link_model.hpp"
 
 using namespace doblab;
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "core/plant_loop.hpp"
-#include "test_support.hpp"
+#include "core/loop/plant_loop.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

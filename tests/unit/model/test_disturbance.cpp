@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/disturbance.hpp"
+#include "core/model/disturbance.hpp"
 
 using namespace doblab;
 

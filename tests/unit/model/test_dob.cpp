@@ -6,9 +6,9 @@
 
 #include <cmath>
 
-#include "core/dob.hpp"
-#include "core/simulator.hpp"
-#include "test_support.hpp"
+#include "core/model/dob.hpp"
+#include "core/runtime/simulator.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "core/pd.hpp"
+#include "core/model/pd.hpp"
 
 using namespace doblab;
 

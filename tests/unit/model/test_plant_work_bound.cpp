@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "core/servo_plant.hpp"
+#include "core/model/servo_plant.hpp"
 
 using namespace doblab;
 

@@ -12,9 +12,9 @@
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/delayed_loop.hpp"
 #include "core/analysis/frequency_response.hpp"
-#include "core/config.hpp"
-#include "core/position_delay.hpp"
-#include "core/simulator.hpp"
+#include "core/scenario/config.hpp"
+#include "core/model/position_delay.hpp"
+#include "core/runtime/simulator.hpp"
 #include "tests/unit/test_support.hpp"
 
 using namespace doblab;

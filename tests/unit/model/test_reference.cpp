@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/reference.hpp"
+#include "core/model/reference.hpp"
 
 using namespace doblab;
 

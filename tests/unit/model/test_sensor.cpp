@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/sensor.hpp"
+#include "core/model/sensor.hpp"
 
 using namespace doblab;
 

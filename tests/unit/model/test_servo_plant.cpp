@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/disturbance.hpp"
-#include "core/servo_plant.hpp"
+#include "core/model/disturbance.hpp"
+#include "core/model/servo_plant.hpp"
 
 using namespace doblab;
 

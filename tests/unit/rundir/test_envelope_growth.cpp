@@ -9,11 +9,11 @@
 
 #include "core/analysis/analyzer.hpp"
 #include "core/analysis/dominant_mode.hpp"
-#include "core/config.hpp"
-#include "core/envelope_growth.hpp"
-#include "core/metrics.hpp"
-#include "core/run_output.hpp"
-#include "core/simulator.hpp"
+#include "core/scenario/config.hpp"
+#include "core/rundir/envelope_growth.hpp"
+#include "core/rundir/metrics.hpp"
+#include "core/rundir/run_output.hpp"
+#include "core/runtime/simulator.hpp"
 
 using namespace doblab;
 

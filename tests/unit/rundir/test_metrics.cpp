@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "core/metrics.hpp"
+#include "core/rundir/metrics.hpp"
 
 using namespace doblab;
 

@@ -2,10 +2,10 @@
 
 #include <fstream>
 
-#include "core/config.hpp"
-#include "core/run_identity.hpp"
-#include "core/runtime/session.hpp"
-#include "core/simulator.hpp"
+#include "core/scenario/config.hpp"
+#include "core/rundir/run_identity.hpp"
+#include "core/scenario/session.hpp"
+#include "core/runtime/simulator.hpp"
 #include "tests/unit/test_support.hpp"
 
 using namespace doblab;

@@ -4,9 +4,9 @@
 #include <cstring>
 #include <limits>
 
-#include "core/config.hpp"
-#include "core/run_output.hpp"
-#include "test_support.hpp"
+#include "core/scenario/config.hpp"
+#include "core/rundir/run_output.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

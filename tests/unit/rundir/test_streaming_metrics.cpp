@@ -12,10 +12,10 @@
 #include <random>
 #include <sstream>
 
-#include "core/envelope_growth.hpp"
-#include "core/metrics.hpp"
-#include "core/streaming_percentiles.hpp"
-#include "test_support.hpp"
+#include "core/rundir/envelope_growth.hpp"
+#include "core/rundir/metrics.hpp"
+#include "core/rundir/streaming_percentiles.hpp"
+#include "tests/unit/test_support.hpp"
 
 extern char** environ;
 

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/runtime/controller_driver.hpp"
-#include "tests/unit/driver_fakes.hpp"
+#include "tests/unit/runtime/driver_fakes.hpp"
 #include "tests/unit/test_support.hpp"
 
 using namespace doblab;

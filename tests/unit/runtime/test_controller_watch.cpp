@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "core/runtime/controller_watch.hpp"
-#include "tests/unit/driver_fakes.hpp"
+#include "tests/unit/runtime/driver_fakes.hpp"
 #include "tests/unit/test_support.hpp"
 
 using namespace doblab;

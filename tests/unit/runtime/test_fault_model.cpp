@@ -7,11 +7,11 @@
 #include <iostream>
 #include <sstream>
 
-#include "core/config.hpp"
-#include "core/link_model.hpp"
+#include "core/scenario/config.hpp"
+#include "core/loop/link_model.hpp"
 #include "core/runtime/event_log.hpp"
-#include "core/sensor_faults.hpp"
-#include "core/simulator.hpp"
+#include "core/loop/sensor_faults.hpp"
+#include "core/runtime/simulator.hpp"
 
 using namespace doblab;
 

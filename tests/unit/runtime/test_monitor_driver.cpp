@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "core/runtime/monitor_driver.hpp"
-#include "tests/unit/driver_fakes.hpp"
+#include "tests/unit/runtime/driver_fakes.hpp"
 
 using namespace doblab;
 using namespace doblab::runtime;

@@ -1,5 +1,5 @@
 // MonitorEngine (core/runtime/monitor_engine.hpp), RunRecord (run_record.hpp) and the record
-// history depth (core/record_history.hpp): the k-join, duplicates, gaps, foreign samples,
+// history depth (core/scenario/record_history.hpp): the k-join, duplicates, gaps, foreign samples,
 // completeness, and a resumed record that equals an unbroken one byte for byte.
 #include <gtest/gtest.h>
 
@@ -8,12 +8,12 @@
 #include <cmath>
 #include <fstream>
 
-#include "core/record_history.hpp"
-#include "core/run_output.hpp"
+#include "core/scenario/record_history.hpp"
+#include "core/rundir/run_output.hpp"
 #include "core/runtime/monitor_engine.hpp"
 #include "core/runtime/run_record.hpp"
-#include "test_memory.hpp"
-#include "test_support.hpp"
+#include "tests/unit/test_memory.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 using namespace doblab::runtime;

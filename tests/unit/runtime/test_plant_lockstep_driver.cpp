@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/runtime/plant_lockstep_driver.hpp"
-#include "tests/unit/driver_fakes.hpp"
+#include "tests/unit/runtime/driver_fakes.hpp"
 #include "tests/unit/test_support.hpp"
 
 using namespace doblab;

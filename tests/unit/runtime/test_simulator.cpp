@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "core/controller.hpp"
-#include "core/run_output.hpp"
-#include "core/servo_plant.hpp"
-#include "core/simulator.hpp"
-#include "test_support.hpp"
+#include "core/loop/controller.hpp"
+#include "core/rundir/run_output.hpp"
+#include "core/model/servo_plant.hpp"
+#include "core/runtime/simulator.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 using ld = long double;

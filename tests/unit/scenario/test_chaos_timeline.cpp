@@ -1,4 +1,4 @@
-// The random fault timelines of `doblab check --chaos` (core/chaos_timeline.hpp): every one the
+// The random fault timelines of `doblab check --chaos` (core/scenario/chaos_timeline.hpp): every one the
 // loader accepts, the same for the same seed and index, and over a few hundred of them every
 // fault kind, overlapping windows, out-of-order files and the hot standby all occur.
 #include <gtest/gtest.h>
@@ -6,8 +6,8 @@
 #include <map>
 #include <set>
 
-#include "core/chaos_timeline.hpp"
-#include "core/config.hpp"
+#include "core/scenario/chaos_timeline.hpp"
+#include "core/scenario/config.hpp"
 
 using namespace doblab;
 

@@ -8,9 +8,9 @@
 #include <algorithm>
 #include <fstream>
 
-#include "core/config.hpp"
-#include "test_config_error.hpp"
-#include "test_support.hpp"
+#include "core/scenario/config.hpp"
+#include "tests/unit/test_config_error.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

@@ -1,11 +1,11 @@
-// `faults:` validation (docs/design.md §8, core/fault_config.cpp): every fault kind read into the
+// `faults:` validation (docs/design.md §8, core/scenario/fault_config.cpp): every fault kind read into the
 // right Fault fields (k = round(t/T_s)), and every bad entry rejected with its exact message.
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "core/config.hpp"
-#include "test_config_error.hpp"
+#include "core/scenario/config.hpp"
+#include "tests/unit/test_config_error.hpp"
 
 using namespace doblab;
 

@@ -8,8 +8,8 @@
 #include <set>
 #include <sstream>
 
-#include "core/config.hpp"
-#include "test_support.hpp"
+#include "core/scenario/config.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

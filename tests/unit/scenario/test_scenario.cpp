@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "core/config.hpp"
+#include "core/scenario/config.hpp"
 
 TEST(Scenario, AlphaAndX) {
   doblab::Scenario s;

@@ -1,13 +1,13 @@
-// network.security (core/security_config.hpp): defaults, the strict reader's messages, pki_dir
+// network.security (core/scenario/security_config.hpp): defaults, the strict reader's messages, pki_dir
 // resolved beside the scenario file, and the resolved text that loads back.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "core/config.hpp"
-#include "core/run_identity.hpp"
-#include "core/runtime/session.hpp"
+#include "core/scenario/config.hpp"
+#include "core/rundir/run_identity.hpp"
+#include "core/scenario/session.hpp"
 #include "tests/unit/test_config_error.hpp"
 #include "tests/unit/test_support.hpp"
 

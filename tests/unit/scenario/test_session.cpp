@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "core/runtime/session.hpp"
+#include "core/scenario/session.hpp"
 #include "tests/unit/test_support.hpp"
 
 using namespace doblab;

@@ -1,7 +1,7 @@
 // The structural YAML checks, on their own: line and key path of each finding.
 #include <gtest/gtest.h>
 
-#include "core/yaml_structure.hpp"
+#include "core/scenario/yaml_structure.hpp"
 
 using namespace doblab;
 

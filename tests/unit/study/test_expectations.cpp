@@ -1,16 +1,16 @@
-// `expect:` (core/expectations.hpp): reading (strict, exact messages), the normalised form that
+// `expect:` (core/scenario/expectations.hpp): reading (strict, exact messages), the normalised form that
 // loads back, and evaluation against synthetic run data: each check passes and fails.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 
-#include "core/config.hpp"
-#include "core/expectation_check.hpp"
-#include "core/runtime/session.hpp"
-#include "test_config_error.hpp"
-#include "test_memory.hpp"
-#include "test_support.hpp"
+#include "core/scenario/config.hpp"
+#include "core/study/expectation_check.hpp"
+#include "core/scenario/session.hpp"
+#include "tests/unit/test_config_error.hpp"
+#include "tests/unit/test_memory.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 

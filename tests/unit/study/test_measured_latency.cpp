@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/analysis/analyzer.hpp"
-#include "core/analysis/measured_latency.hpp"
+#include "core/study/measured_latency.hpp"
 #include "tests/unit/test_memory.hpp"
 #include "tests/unit/test_support.hpp"
 

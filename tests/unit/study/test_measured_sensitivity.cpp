@@ -1,4 +1,4 @@
-// Measured sensitivities (core/analysis/measured_sensitivity.hpp) from simulate runs with a
+// Measured sensitivities (core/study/measured_sensitivity.hpp) from simulate runs with a
 // multisine load, against the analysis and the closed forms of docs/design.md §2.
 #include <gtest/gtest.h>
 
@@ -7,13 +7,13 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "core/analysis/measured_sensitivity.hpp"
-#include "core/config.hpp"
-#include "core/disturbance.hpp"
-#include "core/run_identity.hpp"
-#include "core/run_output.hpp"
-#include "core/simulator.hpp"
-#include "test_support.hpp"
+#include "core/study/measured_sensitivity.hpp"
+#include "core/scenario/config.hpp"
+#include "core/model/disturbance.hpp"
+#include "core/rundir/run_identity.hpp"
+#include "core/rundir/run_output.hpp"
+#include "core/runtime/simulator.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 using namespace doblab::analysis;

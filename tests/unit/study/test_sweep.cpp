@@ -11,11 +11,11 @@
 #include <sstream>
 #include <string>
 
-#include "test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 #include "core/analysis/analyzer.hpp"
-#include "core/analysis/sweep.hpp"
-#include "core/config.hpp"
+#include "core/study/sweep.hpp"
+#include "core/scenario/config.hpp"
 
 using namespace doblab;
 using namespace doblab::analysis;
