@@ -13,9 +13,9 @@
 
 #include "core/scenario/config.hpp"
 #include "core/base/json_file.hpp"
-#include "core/base/line_reader.hpp"
 #include "core/base/regular_file.hpp"
-#include "core/base/utf8.hpp"
+#include "core/rundir/columns.hpp"
+#include "core/rundir/csv_table.hpp"
 
 namespace doblab::dashboard {
 
@@ -23,48 +23,6 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
-double parse_field(const std::string& text, const std::string& file, std::size_t line, const std::string& column) {
-  if (text.empty() || text == "nan" || text == "NaN") return kNaN;
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || end != text.c_str() + text.size() || errno == ERANGE) {  // a NUL ends no field
-    throw RunDirError(file + ":" + std::to_string(line) + ": column '" + column + "': expected a number, got '" +
-                      printable(text) + "'");
-  }
-  return v;
-}
-
-// A CSV table with a header row, columns by name.
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  int col(const std::string& name) const {
-    auto it = std::find(header.begin(), header.end(), name);
-    return it == header.end() ? -1 : static_cast<int>(it - header.begin());
-  }
-};
-
-// A FIFO or device where a run file belongs is named, never opened (it would block the server).
-void require_regular_file(const std::string& path) {
-  if (const auto why = regular_file_problem(path)) throw RunDirError(path + ": " + *why);
-}
 
 // summary.json, run.json: one JSON object, or nullopt when the file is absent.
 std::optional<json> read_json_object(const std::string& path) {
@@ -82,62 +40,69 @@ std::int64_t sample_index(double v, const std::string& path, std::size_t row) {
   return static_cast<std::int64_t>(v);
 }
 
-// Each line of `path` with its 1-based number, read through one bounded buffer: a line longer
-// than kMaxLine bytes (a sparse file's holes read as one endless line) is named, never held.
-constexpr std::size_t kMaxLine = 1 << 16;
-template <class F>
-void for_each_line(const std::string& path, F&& f) {
-  require_regular_file(path);
-  LineReader in(path, kMaxLine);
-  if (!in.is_open()) throw RunDirError(path + ": cannot read");
-  std::string_view view;
-  for (LineReader::Status st; (st = in.next(view)) != LineReader::Status::end;) {
-    if (st == LineReader::Status::too_long) {
-      throw RunDirError(path + ":" + std::to_string(in.number()) + ": a line of more than " + std::to_string(kMaxLine) + " bytes");
-    }
-    f(in.number(), std::string(view));
-  }
+double field(const std::vector<double>& f, int c) { return c < 0 ? kNaN : f[static_cast<std::size_t>(c)]; }
+
+// trajectory.csv row by row into points (k, t, q required; the others NaN when absent).
+void read_trajectory(const std::string& path, RunDirectory& r) {
+  int ck = -1, ct = -1, cq = -1, cr = -1, ci = -1, ca = -1, cd = -1, ch = -1;
+  const auto header = [&](const CsvHeader& h) {
+    ck = h.col(column::k), ct = h.col(column::t), cq = h.col(column::q), cr = h.col(column::q_ref);
+    ci = h.col(column::current), ca = h.col(column::current_applied), cd = h.col(column::tau_dis);
+    ch = h.col(column::tau_dis_hat);
+    r.has_controller = cr >= 0 && ci >= 0;
+  };
+  for_each_csv_row(path, {column::k, column::t, column::q}, header, [&](std::size_t, const std::vector<double>& f) {
+    SeriesPoint p;
+    p.k = sample_index(field(f, ck), path, r.points.size());
+    p.t = field(f, ct);
+    p.q = field(f, cq);
+    p.q_ref = field(f, cr);
+    p.current = field(f, ci);
+    p.current_applied = field(f, ca);
+    p.tau_dis = field(f, cd);
+    p.tau_hat = field(f, ch);
+    r.points.push_back(p);
+  });
+  std::sort(r.points.begin(), r.points.end(), [](const auto& a, const auto& b) { return a.k < b.k; });
 }
 
-Table read_csv(const std::string& path, const std::vector<std::string>& required) {
-  Table t;
-  bool header = false;
-  for_each_line(path, [&](std::size_t n, const std::string& line) {
-    if (!header) {
-      header = true;
-      t.header = split_csv(line);
-      for (const auto& r : required) {
-        if (t.col(r) < 0) throw RunDirError(path + ":1: header has no column '" + r + "'");
-      }
-      return;
-    }
-    if (line.empty() || line == "\r") return;
-    const auto f = split_csv(line);
-    if (f.size() != t.header.size()) {
-      throw RunDirError(path + ":" + std::to_string(n) + ": expected " + std::to_string(t.header.size()) +
-                        " fields, got " + std::to_string(f.size()));
-    }
-    std::vector<double> row(f.size());
-    for (std::size_t i = 0; i < f.size(); ++i) row[i] = parse_field(f[i], path, n, t.header[i]);
-    t.rows.push_back(std::move(row));
+// What timing.csv says of one sample.
+struct TimingOfK {
+  double latency_us = kNaN;
+  bool miss = false, late = false, watchdog = false;
+};
+
+// timing.csv row by row into the points' latency and cumulative counters.
+void read_timing(const std::string& path, RunDirectory& r) {
+  int lk = -1, ll = -1, lm = -1, lw = -1, la = -1;
+  const auto header = [&](const CsvHeader& h) {
+    lk = h.col(column::k), ll = h.col(column::command_latency_us), lm = h.col(column::deadline_miss);
+    lw = h.col(column::watchdog), la = h.col(column::late);
+  };
+  std::unordered_map<std::int64_t, TimingOfK> of_k;
+  std::size_t row = 0;
+  for_each_csv_row(path, {column::k}, header, [&](std::size_t, const std::vector<double>& f) {
+    const double lat = field(f, ll);
+    of_k[sample_index(field(f, lk), path, row++)] =
+        TimingOfK{(std::isfinite(lat) && lat >= 0.0) ? lat : kNaN, field(f, lm) > 0.5, field(f, la) > 0.5, field(f, lw) > 0.5};
   });
-  if (!header) throw RunDirError(path + ":1: empty file (expected a header row)");
-  return t;
+  std::int64_t misses = 0, late = 0;
+  for (auto& p : r.points) {
+    if (auto it = of_k.find(p.k); it != of_k.end()) {
+      p.latency_us = it->second.latency_us;
+      misses += it->second.miss;
+      late += it->second.late;
+      p.watchdog = it->second.watchdog ? 1 : 0;
+    }
+    p.misses = misses;
+    p.late = late;
+  }
+  r.has_timing = true;
 }
 
 std::vector<json> read_jsonl(const std::string& path) {
   std::vector<json> out;
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return out;
-  for_each_line(path, [&](std::size_t n, const std::string& line) {
-    if (line.empty()) return;
-    if (const auto deep = json_depth_problem(line)) throw RunDirError(path + ":" + std::to_string(n) + ": " + *deep);
-    json j = json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) {
-      throw RunDirError(path + ":" + std::to_string(n) + ": not a JSON object");
-    }
-    out.push_back(std::move(j));
-  });
+  for_each_jsonl_object(path, [&](std::size_t, json& j) { out.push_back(std::move(j)); });
   return out;
 }
 
@@ -160,49 +125,8 @@ RunDirectory read_run_directory(const std::string& dir) {
   }
   if (auto j = read_json_object(dir + "/run.json")) r.run = std::move(*j);
 
-  const Table t = read_csv(traj, {"k", "t", "q"});
-  const int ck = t.col("k"), ct = t.col("t"), cq = t.col("q"), cr = t.col("q_ref"), ci = t.col("current"),
-            ca = t.col("current_applied"), cd = t.col("tau_dis"), ch = t.col("tau_dis_hat");
-  r.has_controller = cr >= 0 && ci >= 0;
-  auto at = [](const std::vector<double>& row, int c) { return c < 0 ? kNaN : row[static_cast<std::size_t>(c)]; };
-  r.points.reserve(t.rows.size());
-  for (const auto& row : t.rows) {
-    SeriesPoint p;
-    p.k = sample_index(row[static_cast<std::size_t>(ck)], traj, r.points.size());
-    p.t = row[static_cast<std::size_t>(ct)];
-    p.q = row[static_cast<std::size_t>(cq)];
-    p.q_ref = at(row, cr);
-    p.current = at(row, ci);
-    p.current_applied = at(row, ca);
-    p.tau_dis = at(row, cd);
-    p.tau_hat = at(row, ch);
-    r.points.push_back(p);
-  }
-  std::sort(r.points.begin(), r.points.end(), [](const auto& a, const auto& b) { return a.k < b.k; });
-
-  if (fs::exists(dir + "/timing.csv")) {
-    const std::string path = dir + "/timing.csv";
-    const Table tm = read_csv(path, {"k"});
-    const int lk = tm.col("k"), ll = tm.col("command_latency_us"), lm = tm.col("deadline_miss"),
-              lw = tm.col("watchdog"), la = tm.col("late");
-    std::unordered_map<std::int64_t, std::size_t> row_of;
-    for (std::size_t i = 0; i < tm.rows.size(); ++i) row_of[sample_index(tm.rows[i][static_cast<std::size_t>(lk)], path, i)] = i;
-    std::int64_t misses = 0, late = 0;
-    for (auto& p : r.points) {
-      auto it = row_of.find(p.k);
-      if (it != row_of.end()) {
-        const auto& row = tm.rows[it->second];
-        const double lat = at(row, ll);
-        p.latency_us = (std::isfinite(lat) && lat >= 0.0) ? lat : kNaN;
-        misses += at(row, lm) > 0.5;
-        late += at(row, la) > 0.5;
-        p.watchdog = at(row, lw) > 0.5 ? 1 : 0;
-      }
-      p.misses = misses;
-      p.late = late;
-    }
-    r.has_timing = true;
-  }
+  read_trajectory(traj, r);
+  if (fs::exists(dir + "/timing.csv")) read_timing(dir + "/timing.csv", r);
   // Telemetry lost: gaps in k.
   std::int64_t lost = 0;
   for (std::size_t i = 0; i < r.points.size(); ++i) {

@@ -10,7 +10,8 @@
 //                    one that does not load is reported in scenario_error, not fatal (the
 //                    recorded data do not depend on it);
 //   run.json         optional: run id, scenario digest, doblab version.
-// A malformed data file is a RunDirError naming the file and the line.
+// The files are read through core/rundir (csv_table.hpp, columns.hpp); a malformed data file is
+// a RunDirError naming the file and the line.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -19,15 +20,13 @@
 #include <string>
 #include <vector>
 
+#include "core/rundir/csv_table.hpp"
 #include "core/scenario/scenario.hpp"
 #include "dashboard/series.hpp"
 
 namespace doblab::dashboard {
 
-class RunDirError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using doblab::RunDirError;  // core/rundir/csv_table.hpp: the file and the line
 
 struct RunDirectory {
   std::string dir;

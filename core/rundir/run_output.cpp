@@ -1,5 +1,6 @@
 #include "core/base/regular_file.hpp"
 #include "core/rundir/run_output.hpp"
+#include "core/rundir/columns.hpp"
 
 #include "core/base/utf8.hpp"
 
@@ -35,9 +36,65 @@ std::vector<TrajectoryRow> trajectory_rows(const SimulationResult& r) {
   return rows;
 }
 
-static const char* kHeader = "k,t,q_ref,q,qdot,current,tau_dis,tau_dis_hat,current_applied,qdd_des,q_meas,v_meas";
+const std::array<ColumnDoc, 12> kTrajectoryColumns{{
+    {column::k, "1", "sample index; t_k = k*T_s"},
+    {column::t, "s", "time of sample k (simulated in lockstep, nominal in realtime)"},
+    {column::q_ref, "rad", "reference position at t_k"},
+    {column::q, "rad", "true position at t_k"},
+    {column::qdot, "rad/s", "true velocity at t_k"},
+    {column::current, "A", "I[k] computed by the controller, held on [t_k, t_k+1)"},
+    {column::tau_dis, "N*m", "physical load + friction torque at t_k"},
+    {column::tau_dis_hat, "N*m", "the DOb's disturbance estimate tau_hat[k]"},
+    {column::current_applied, "A", "current in effect at the plant at t_k (after saturation)"},
+    {column::qdd_des, "rad/s^2", "desired acceleration of the PD law"},
+    {column::q_meas, "rad", "measured position sent to the controller"},
+    {column::v_meas, "rad/s", "measured velocity sent to the controller"},
+}};
 
-const char* trajectory_csv_header() { return kHeader; }
+const std::array<ColumnDoc, 10> kTimingColumns{{
+    {column::k, "1", "sample index"},
+    {column::t, "s", "time of sample k"},
+    {column::command_latency_us, "us",
+     "state stamp -> command effective at the plant (incl. injected delay); -0.001: none"},
+    {column::plant_period_error_us, "us", "actual - nominal start of the plant's sample (realtime)"},
+    {column::controller_period_error_us, "us", "state arrival interval - T_s at the controller"},
+    {column::compute_us, "us", "controller step compute time"},
+    {column::deadline_miss, "0|1", "no command applied in the interval it was due for"},
+    {column::watchdog, "0|1", "the watchdog holds the plant in its safe state"},
+    {column::late, "0|1", "a late command was applied"},
+    {column::controller_sample, "0|1", "the controller's record of this k arrived (else its values are held)"},
+}};
+
+namespace {
+const std::string kHeader = csv_header(kTrajectoryColumns);
+const std::string kTimingHeader = csv_header(kTimingColumns);
+}  // namespace
+
+const char* trajectory_csv_header() { return kHeader.c_str(); }
+const char* timing_csv_header() { return kTimingHeader.c_str(); }
+
+void append_timing_line(std::string& out, const TimingRow& r) {
+  char line[256];
+  const int n = std::snprintf(line, sizeof line, "%lld,%.9g,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,%d\n",
+                              static_cast<long long>(r.k), r.t, r.command_latency_us, r.plant_period_error_us,
+                              r.controller_period_error_us, r.compute_us, r.deadline_miss ? 1 : 0, r.watchdog ? 1 : 0,
+                              r.late ? 1 : 0, r.has_controller ? 1 : 0);
+  out.append(line, static_cast<std::size_t>(n));
+}
+
+bool parse_timing_line(const std::string& line, TimingRow& t) {
+  long long k = 0;
+  int miss = 0, wd = 0, late = 0, ctrl = 1, used = 0;
+  const int n = std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%d,%d,%d,%d%n", &k, &t.t, &t.command_latency_us,
+                            &t.plant_period_error_us, &t.controller_period_error_us, &t.compute_us, &miss, &wd, &late,
+                            &ctrl, &used);
+  t.k = k;
+  t.deadline_miss = miss != 0;
+  t.watchdog = wd != 0;
+  t.late = late != 0;
+  t.has_controller = ctrl != 0;
+  return n == 10 && static_cast<std::size_t>(used) == line.size();
+}
 
 void append_trajectory_line(std::string& out, const TrajectoryRow& r, int precision) {
   char line[512];
@@ -72,46 +129,21 @@ void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryR
 }
 
 namespace {
-nlohmann::json column(const char* name, const char* unit, const char* description) {
-  return nlohmann::json{{"name", name}, {"unit", unit}, {"description", description}};
+nlohmann::json columns_json(const ColumnDoc* begin, const ColumnDoc* end) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const ColumnDoc* c = begin; c != end; ++c) a.push_back({{"name", c->name}, {"unit", c->unit}, {"description", c->description}});
+  return a;
 }
 }  // namespace
 
 nlohmann::json trajectory_columns_json(int precision) {
-  using nlohmann::json;
-  return json{{"file", "trajectory.csv"},
-              {"precision", precision},
-              {"columns",
-               json::array({column("k", "1", "sample index; t_k = k*T_s"),
-                            column("t", "s", "time of sample k (simulated in lockstep, nominal in realtime)"),
-                            column("q_ref", "rad", "reference position at t_k"),
-                            column("q", "rad", "true position at t_k"),
-                            column("qdot", "rad/s", "true velocity at t_k"),
-                            column("current", "A", "I[k] computed by the controller, held on [t_k, t_k+1)"),
-                            column("tau_dis", "N*m", "physical load + friction torque at t_k"),
-                            column("tau_dis_hat", "N*m", "the DOb's disturbance estimate tau_hat[k]"),
-                            column("current_applied", "A", "current in effect at the plant at t_k (after saturation)"),
-                            column("qdd_des", "rad/s^2", "desired acceleration of the PD law"),
-                            column("q_meas", "rad", "measured position sent to the controller"),
-                            column("v_meas", "rad/s", "measured velocity sent to the controller")})}};
+  return nlohmann::json{{"file", "trajectory.csv"},
+                        {"precision", precision},
+                        {"columns", columns_json(kTrajectoryColumns.begin(), kTrajectoryColumns.end())}};
 }
 
 nlohmann::json timing_columns_json() {
-  using nlohmann::json;
-  return json{{"file", "timing.csv"},
-              {"columns",
-               json::array({column("k", "1", "sample index"),
-                            column("t", "s", "time of sample k"),
-                            column("command_latency_us", "us",
-                                   "state stamp -> command effective at the plant (incl. injected delay); -0.001: none"),
-                            column("plant_period_error_us", "us", "actual - nominal start of the plant's sample (realtime)"),
-                            column("controller_period_error_us", "us", "state arrival interval - T_s at the controller"),
-                            column("compute_us", "us", "controller step compute time"),
-                            column("deadline_miss", "0|1", "no command applied in the interval it was due for"),
-                            column("watchdog", "0|1", "the watchdog holds the plant in its safe state"),
-                            column("late", "0|1", "a late command was applied"),
-                            column("controller_sample", "0|1",
-                                   "the controller's record of this k arrived (else its values are held)")})}};
+  return nlohmann::json{{"file", "timing.csv"}, {"columns", columns_json(kTimingColumns.begin(), kTimingColumns.end())}};
 }
 
 void write_run_trajectory(const std::string& dir, const std::vector<TrajectoryRow>& rows, const Scenario& s) {

@@ -22,6 +22,19 @@ std::vector<TrajectoryRow> trajectory_rows(const SimulationResult& r);
 void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryRow>& rows, int precision = 17);
 
 const char* trajectory_csv_header();  // without the newline
+
+// One timing.csv row (realtime figures of sample k; lockstep writes zeros): the columns of
+// kTimingColumns (core/rundir/columns.hpp), latencies and period errors in µs.
+struct TimingRow {
+  std::int64_t k = 0;
+  double t = 0.0;
+  double command_latency_us = 0.0, plant_period_error_us = 0.0, controller_period_error_us = 0.0, compute_us = 0.0;
+  bool deadline_miss = false, watchdog = false, late = false;
+  bool has_controller = true;  // controller_sample
+};
+const char* timing_csv_header();  // without the newline
+void append_timing_line(std::string& out, const TimingRow& r);  // with its newline
+bool parse_timing_line(const std::string& line, TimingRow& r);  // exactly its 10 fields
 // One row with its newline, appended to `out`.
 void append_trajectory_line(std::string& out, const TrajectoryRow& r, int precision = 17);
 

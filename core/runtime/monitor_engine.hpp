@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/rundir/metrics.hpp"
+#include "core/rundir/run_output.hpp"
 #include "core/rundir/streaming_percentiles.hpp"
 #include "core/runtime/controller_engine.hpp"
 #include "core/runtime/plant_engine.hpp"
@@ -122,12 +123,7 @@ class MonitorEngine {
   // ---- resume (a restarted monitor: docs/design.md §6) ----
   // The rows and timing already on disk, in k order (timing by k, may be shorter), and the
   // events.jsonl lines; the metrics are re-fed from them, the join resumes after the last row.
-  struct TimingRow {
-    std::int64_t k = 0;
-    double command_latency_us = 0.0, plant_period_error_us = 0.0, controller_period_error_us = 0.0, compute_us = 0.0;
-    bool deadline_miss = false, watchdog = false, late = false;
-    bool has_controller = true;
-  };
+  using TimingRow = doblab::TimingRow;  // a timing.csv row (core/rundir/run_output.hpp)
   // Each argument is visited with for_each(f) in file order (RunRecord::resume()'s RowsOnDisk,
   // which streams the files: the rows are never all in memory); `rows` also gives size(), back().
   template <class Rows, class Timing, class Events>

@@ -19,10 +19,6 @@ namespace doblab::runtime {
 
 namespace {
 
-const char* kTimingHeader =
-    "k,t,command_latency_us,plant_period_error_us,controller_period_error_us,compute_us,deadline_miss,watchdog,late,"
-    "controller_sample";
-
 [[noreturn]] void fail(const std::string& path, const std::string& what, int err) {
   throw OutputError(path + ": " + what + ": " + std::strerror(err));
 }
@@ -46,20 +42,7 @@ void truncate_to(const std::string& path, std::uint64_t size) {
 
 bool parse_line(const std::string& line, TrajectoryRow& r) { return parse_trajectory_line(line, r); }
 
-bool parse_line(const std::string& line, MonitorEngine::TimingRow& t) {
-  long long k = 0;
-  double time = 0.0;
-  int miss = 0, wd = 0, late = 0, ctrl = 1, used = 0;
-  const int n = std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%d,%d,%d,%d%n", &k, &time, &t.command_latency_us,
-                            &t.plant_period_error_us, &t.controller_period_error_us, &t.compute_us, &miss, &wd, &late,
-                            &ctrl, &used);
-  t.k = k;
-  t.deadline_miss = miss != 0;
-  t.watchdog = wd != 0;
-  t.late = late != 0;
-  t.has_controller = ctrl != 0;
-  return n == 10 && static_cast<std::size_t>(used) == line.size();
-}
+bool parse_line(const std::string& line, TimingRow& t) { return parse_timing_line(line, t); }
 
 bool parse_line(const std::string& line, nlohmann::json& j) {
   j = nlohmann::json::parse(line, nullptr, false);
@@ -119,18 +102,24 @@ Scan scan_csv(const std::string& path, const char* header, Take take) {
 
 }  // namespace
 
-const char* RunRecord::timing_header() { return kTimingHeader; }
+const char* RunRecord::timing_header() { return timing_csv_header(); }
 
-void RunRecord::append_timing_line(std::string& out, const JoinedSample& s) {
-  char line[256];
-  const int n = std::snprintf(
-      line, sizeof line, "%lld,%.9g,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,%d\n", static_cast<long long>(s.row.k), s.row.t,
-      static_cast<double>(s.command_latency_ns) / 1e3, static_cast<double>(s.plant_period_error_ns) / 1e3,
-      s.has_controller ? static_cast<double>(s.controller_period_error_ns) / 1e3 : 0.0,
-      s.has_controller ? static_cast<double>(s.compute_ns) / 1e3 : 0.0, (s.plant_flags & kFlagDeadlineMiss) ? 1 : 0,
-      (s.plant_flags & kFlagWatchdog) ? 1 : 0, (s.plant_flags & kFlagLate) ? 1 : 0, s.has_controller ? 1 : 0);
-  out.append(line, static_cast<std::size_t>(n));
+TimingRow RunRecord::timing_row(const JoinedSample& s) {
+  TimingRow r;
+  r.k = s.row.k;
+  r.t = s.row.t;
+  r.command_latency_us = static_cast<double>(s.command_latency_ns) / 1e3;
+  r.plant_period_error_us = static_cast<double>(s.plant_period_error_ns) / 1e3;
+  r.controller_period_error_us = s.has_controller ? static_cast<double>(s.controller_period_error_ns) / 1e3 : 0.0;
+  r.compute_us = s.has_controller ? static_cast<double>(s.compute_ns) / 1e3 : 0.0;
+  r.deadline_miss = (s.plant_flags & kFlagDeadlineMiss) != 0;
+  r.watchdog = (s.plant_flags & kFlagWatchdog) != 0;
+  r.late = (s.plant_flags & kFlagLate) != 0;
+  r.has_controller = s.has_controller;
+  return r;
 }
+
+void RunRecord::append_timing_line(std::string& out, const JoinedSample& s) { doblab::append_timing_line(out, timing_row(s)); }
 
 RunRecord::RunRecord(std::string dir, int precision) : dir_(std::move(dir)), precision_(precision) {}
 
@@ -151,7 +140,7 @@ void RunRecord::create() {
     ::close(fd);
   };
   put(dir_ + "/trajectory.csv", std::string(trajectory_csv_header()) + "\n");
-  put(dir_ + "/timing.csv", std::string(kTimingHeader) + "\n");
+  put(dir_ + "/timing.csv", std::string(timing_csv_header()) + "\n");
   put(dir_ + "/events.jsonl", "");
   write_json(dir_ + "/trajectory.columns.json", trajectory_columns_json(precision_));
   write_json(dir_ + "/timing.columns.json", timing_columns_json());
@@ -182,7 +171,7 @@ RunRecord::Restored RunRecord::resume() {
   const auto timing_up_to = [&](std::int64_t k_max) {
     start(r.timing, mp, kMaxCsvLine);
     r.timing.count_ = 0;
-    const Scan sc = scan_csv<TimingRow>(mp, kTimingHeader, [&](const TimingRow& t, std::uint64_t end) {
+    const Scan sc = scan_csv<TimingRow>(mp, timing_csv_header(), [&](const TimingRow& t, std::uint64_t end) {
       if (t.k <= k_max) keep(r.timing, t, end);
     });
     r.timing.begin_ = sc.header_end;
@@ -208,7 +197,7 @@ RunRecord::Restored RunRecord::resume() {
   if (ms.exists) {
     truncate_to(mp, r.timing.end_);
   } else {
-    const std::string header = std::string(kTimingHeader) + "\n";
+    const std::string header = std::string(timing_csv_header()) + "\n";
     const int fd = open_file(mp, O_WRONLY | O_CREAT | O_TRUNC);
     write_all(fd, header.data(), header.size(), mp);
     ::close(fd);

@@ -62,6 +62,7 @@ class RunRecord : public RowSink {
   void flush();  // write(2) what is buffered
 
   static const char* timing_header();
+  static TimingRow timing_row(const JoinedSample& s);
   static void append_timing_line(std::string& out, const JoinedSample& s);
 
  private:

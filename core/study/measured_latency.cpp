@@ -15,11 +15,11 @@
 #include "core/analysis/analyzer.hpp"
 #include "core/scenario/config.hpp"
 #include "core/loop/link_model.hpp"
-#include "core/base/line_reader.hpp"
+#include "core/rundir/columns.hpp"
+#include "core/rundir/csv_table.hpp"
 #include "core/rundir/metrics.hpp"
 #include "core/base/number_text.hpp"
 #include "core/rundir/streaming_percentiles.hpp"
-#include "core/base/utf8.hpp"
 
 namespace doblab::analysis {
 
@@ -61,28 +61,20 @@ class LatencyStats {
   StreamingPercentiles p_;
 };
 
-// realtime: timing.csv command_latency_us (third column), −0.001 = no command; a line at a time.
+// realtime: timing.csv command_latency_us, −0.001 = no command; a line at a time.
 void realtime_latency(const std::string& path, double ts, LatencyStats& out) {
-  LineReader in(path, 4096);
-  if (in.not_regular() || !in.is_open()) {
-    fail(path + ": " + regular_file_problem(path).value_or("cannot be read") +
-         " (a realtime run records its latency there; was the monitor running?)");
+  if (const auto why = regular_file_problem(path)) {
+    fail(path + ": " + *why + " (a realtime run records its latency there; was the monitor running?)");
   }
-  std::string_view line;
-  if (in.next(line) != LineReader::Status::line || line.rfind("k,t,command_latency_us,", 0) != 0) {
-    fail(path + ": not a doblab timing.csv (header '" + printable(line.substr(0, 80)) + "')");
-  }
-  for (LineReader::Status st; (st = in.next(line)) != LineReader::Status::end;) {
-    const std::string row = std::to_string(in.number());
-    if (st == LineReader::Status::too_long) fail(path + ":" + row + ": a line of more than 4096 bytes");
-    if (line.empty()) continue;
-    const auto a = line.find(',');
-    const auto b = a == std::string::npos ? a : line.find(',', a + 1);
-    const auto c = b == std::string::npos ? b : line.find(',', b + 1);
-    if (c == std::string::npos) fail(path + ":" + row + ": malformed row '" + printable(line.substr(0, 80)) + "'");
-    const auto us = parse_finite_number(std::string(line.substr(b + 1, c - b - 1)));
-    if (!us) fail(path + ":" + row + ": command_latency_us is not a number");
-    if (*us >= 0.0) out.add(*us * 1e-6 / ts);
+  int col = -1;
+  try {
+    for_each_csv_row(path, {column::command_latency_us}, [&](const CsvHeader& h) { col = h.col(column::command_latency_us); },
+                     [&](std::size_t, const std::vector<double>& f) {
+                       const double us = f[static_cast<std::size_t>(col)];
+                       if (us >= 0.0) out.add(us * 1e-6 / ts);
+                     });
+  } catch (const RunDirError& e) {
+    fail(e.what());
   }
 }
 
