@@ -1,7 +1,9 @@
-// The launcher as a library (docs/design.md §1): starts a run's nodes on this host, injects --kill
-// faults at simulated times (progress from the session over DDS), stops everything on a signal,
-// a time bound or a node's unexpected death, and returns what happened as data — never by
-// scraping a node's log. `doblab run` prints it; tests and sweeps can call it directly.
+// The launcher as a library (docs/design.md §1): starts a run's nodes on this host
+// (launch/process_set.hpp), executes the timeline's process faults and the --kill shortcuts at
+// their simulated times (launch/fault_executor.hpp, progress from the session over DDS), stops
+// everything on a signal, a time bound or a node's unexpected death, removes its nodes'
+// shared-memory files, and returns what happened as data — never by scraping a node's log.
+// `doblab run` prints it; tests and sweeps can call it directly.
 #pragma once
 
 #include <sys/types.h>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "core/scenario/scenario.hpp"
+#include "launch/process_set.hpp"
 
 namespace doblab::cli {
 
@@ -33,15 +36,6 @@ struct LaunchRequest {
   std::optional<std::uint64_t> run_id;  // join this session (else new, or the live one)
   double match_timeout = 15.0;
   double timeout = 60.0;  // bound on the whole run, s
-};
-
-struct NodeOutcome {
-  std::string name;
-  pid_t pid = -1;
-  int status = 0;                // waitpid status
-  bool killed_by_fault = false;  // a --kill
-  bool exited_ok() const;
-  std::string describe() const;  // "exit code 0", "signal 9 (Killed)"
 };
 
 struct LaunchResult {
