@@ -160,10 +160,11 @@ int free_local_port() {
   return ntohs(addr.sin_port);
 }
 
-int cmd_run(const Args& args_in) {
-  // --dashboard [PORT]: the value is optional, so it is taken out before the common parser.
+namespace {
+
+// --dashboard [PORT]: the value is optional, so it is taken out before the common parser.
+Args take_dashboard_flag(const Args& args_in, std::optional<int>& dashboard_port) {
   Args args;
-  std::optional<int> dashboard_port;
   for (std::size_t i = 0; i < args_in.size(); ++i) {
     if (args_in[i] != "--dashboard") {
       args.push_back(args_in[i]);
@@ -177,20 +178,15 @@ int cmd_run(const Args& args_in) {
       dashboard_port = std::stoi(v);
     }
   }
-  ScenarioArgs a = parse_scenario_args(args, {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id"},
-                                             {"--no-monitor", "--standby"});
-  if (a.help) {
-    std::cout << kRunHelp;
-    return 0;
-  }
-  if (has_flag(a.rest, "--standby")) a.overrides.push_back("controller.standby=true");
-  Scenario s = load_scenario(a.config, a.overrides);
-  LaunchRequest req;
-  req.config = a.config;
-  req.overrides = a.overrides;
-  for (std::size_t i = 0; i + 1 < a.rest.size(); ++i) {
-    if (a.rest[i] != "--kill") continue;
-    const std::string spec = a.rest[i + 1];
+  return args;
+}
+
+// --kill NAME@TIME, each checked against the scenario's duration.
+std::vector<KillAt> parse_kills(const std::vector<std::string>& rest, const Scenario& s) {
+  std::vector<KillAt> kills;
+  for (std::size_t i = 0; i + 1 < rest.size(); ++i) {
+    if (rest[i] != "--kill") continue;
+    const std::string spec = rest[i + 1];
     const auto at = spec.find('@');
     const std::string name = spec.substr(0, at);
     if (spec.find_first_of(" \t\n\r\v\f") != std::string::npos) {
@@ -203,33 +199,34 @@ int cmd_run(const Args& args_in) {
     if (time < 0.0 || time > s.duration) {
       throw UsageError("--kill: TIME must be in [0, duration = " + std::to_string(s.duration) + "] s, got '" + spec + "'");
     }
-    req.kills.push_back({name, time, spec});
+    kills.push_back({name, time, spec});
   }
-  req.expect_monitor = !has_flag(a.rest, "--no-monitor");
-  if (const auto nodes = flag_value(a.rest, "--nodes")) {
-    req.nodes.clear();
-    std::stringstream list(*nodes);
-    for (std::string n; std::getline(list, n, ',');) {
-      if (n != "plant" && n != "controller" && n != "monitor") {
-        throw UsageError("--nodes: expected a comma-separated subset of plant,controller,monitor, got '" + *nodes + "'");
-      }
-      if (std::find(req.nodes.begin(), req.nodes.end(), n) != req.nodes.end()) {
-        throw UsageError("--nodes: '" + n + "' named twice in '" + *nodes + "'");
-      }
-      req.nodes.push_back(n);
+  return kills;
+}
+
+// --nodes a,b: a subset of plant,controller,monitor, each once.
+std::vector<std::string> parse_nodes(const std::string& nodes) {
+  std::vector<std::string> out;
+  std::stringstream list(nodes);
+  for (std::string n; std::getline(list, n, ',');) {
+    if (n != "plant" && n != "controller" && n != "monitor") {
+      throw UsageError("--nodes: expected a comma-separated subset of plant,controller,monitor, got '" + nodes + "'");
     }
-    if (req.nodes.empty()) throw UsageError("--nodes: expected at least one node");
-    if (nodes->back() == ',') throw UsageError("--nodes: a trailing comma in '" + *nodes + "'");
-  }
-  if (!req.expect_monitor) req.nodes.erase(std::remove(req.nodes.begin(), req.nodes.end(), "monitor"), req.nodes.end());
-  for (const auto& k : req.kills) {  // (--kill plant@T: the others are timeline entries now)
-    if (std::find(req.nodes.begin(), req.nodes.end(), k.node) == req.nodes.end()) {
-      throw UsageError("--kill " + k.node + "@...: doblab-" + k.node + " is not started here" +
-                       (k.node == "monitor" && !req.expect_monitor ? " (--no-monitor)" : ""));
+    if (std::find(out.begin(), out.end(), n) != out.end()) {
+      throw UsageError("--nodes: '" + n + "' named twice in '" + nodes + "'");
     }
+    out.push_back(n);
   }
-  // --kill controller@T and monitor@T are shortcuts for a controller_crash / monitor_crash entry
-  // of the fault timeline (deterministic in lockstep); --kill plant@T stays a plain SIGKILL.
+  if (out.empty()) throw UsageError("--nodes: expected at least one node");
+  if (nodes.back() == ',') throw UsageError("--nodes: a trailing comma in '" + nodes + "'");
+  return out;
+}
+
+// --kill controller@T and monitor@T are shortcuts for a controller_crash / monitor_crash entry
+// of the fault timeline (deterministic in lockstep); --kill plant@T stays a plain SIGKILL. The
+// scenario is loaded again with the entries added; an entry the timeline refuses is named as
+// the --kill the user wrote.
+void fold_kill_shortcuts(ScenarioArgs& a, Scenario& s, LaunchRequest& req) {
   nlohmann::json added = runtime::resolved_scenario(s)["faults"];
   const std::size_t written = added.size();
   std::vector<std::string> shortcuts;  // "controller@0.006" as written, per added entry
@@ -242,27 +239,45 @@ int cmd_run(const Args& args_in) {
     shortcuts.push_back(it->spec);
     it = req.kills.erase(it);
   }
-  if (added.size() != written) {
-    a.overrides.push_back("faults=" + added.dump());  // JSON is YAML flow; passed as one argv item
-    try {
-      s = load_scenario(a.config, a.overrides);
-    } catch (const ConfigError& e) {
-      // "--set faults: faults[N].at: why": the user wrote --kill, not that --set.
-      const std::string what = e.what();
-      std::size_t n = 0;
-      if (std::sscanf(what.c_str(), "--set faults: faults[%zu]", &n) == 1 && n >= written && n - written < shortcuts.size()) {
-        const std::size_t colon = what.find(": ", what.find(']'));
-        throw UsageError("--kill " + shortcuts[n - written] + ": " + (colon == std::string::npos ? what : what.substr(colon + 2)));
-      }
-      throw;
+  if (added.size() == written) return;
+  a.overrides.push_back("faults=" + added.dump());  // JSON is YAML flow; passed as one argv item
+  try {
+    s = load_scenario(a.config, a.overrides);
+  } catch (const ConfigError& e) {
+    // "--set faults: faults[N].at: why": the user wrote --kill, not that --set.
+    const std::string what = e.what();
+    std::size_t n = 0;
+    if (std::sscanf(what.c_str(), "--set faults: faults[%zu]", &n) == 1 && n >= written && n - written < shortcuts.size()) {
+      const std::size_t colon = what.find(": ", what.find(']'));
+      throw UsageError("--kill " + shortcuts[n - written] + ": " + (colon == std::string::npos ? what : what.substr(colon + 2)));
     }
-    req.overrides = a.overrides;
+    throw;
   }
+  req.overrides = a.overrides;
+}
+
+// The nodes started here, the --kill shortcuts folded into the timeline, and what they need.
+void parse_nodes_and_faults(ScenarioArgs& a, Scenario& s, LaunchRequest& req) {
+  req.kills = parse_kills(a.rest, s);
+  req.expect_monitor = !has_flag(a.rest, "--no-monitor");
+  if (const auto nodes = flag_value(a.rest, "--nodes")) req.nodes = parse_nodes(*nodes);
+  if (!req.expect_monitor) req.nodes.erase(std::remove(req.nodes.begin(), req.nodes.end(), "monitor"), req.nodes.end());
+  for (const auto& k : req.kills) {  // (--kill plant@T: the others are timeline entries now)
+    if (std::find(req.nodes.begin(), req.nodes.end(), k.node) == req.nodes.end()) {
+      throw UsageError("--kill " + k.node + "@...: doblab-" + k.node + " is not started here" +
+                       (k.node == "monitor" && !req.expect_monitor ? " (--no-monitor)" : ""));
+    }
+  }
+  fold_kill_shortcuts(a, s, req);
   for (const Fault& f : s.faults.faults) {
     if ((f.kind == FaultKind::monitor_crash || f.kind == FaultKind::monitor_restart) && !req.expect_monitor) {
       throw UsageError(std::string("faults: ") + to_string(f.kind) + " needs the monitor (drop --no-monitor)");
     }
   }
+}
+
+// --run-id, --match-timeout, --timeout and the run directory.
+void parse_session_and_bounds(const ScenarioArgs& a, const Scenario& s, LaunchRequest& req) {
   if (const auto id = flag_value(a.rest, "--run-id")) {
     req.run_id = runtime::parse_run_id(*id);
     if (!req.run_id) throw UsageError("--run-id: expected 1-16 hex digits, not all zero, got '" + *id + "'");
@@ -279,20 +294,22 @@ int cmd_run(const Args& args_in) {
                                                 : default_timeout;
   if (!(req.timeout > 0.0)) throw UsageError("--timeout: expected seconds > 0");
   req.dir = a.out.value_or(s.output_dir + "/" + s.name + "-run");
+}
 
-  std::cout << "doblab run: " << s.name << " (" << to_string(s.mode) << ", T_s=" << s.sample_time << " s, "
-            << s.samples() << " samples, domain " << s.network.domain << ") -> " << req.dir << "\n";
-  if (dashboard_port) {
-    if (std::find(req.nodes.begin(), req.nodes.end(), "monitor") == req.nodes.end()) {
-      throw UsageError("--dashboard needs the monitor here (it serves the page): drop --no-monitor, or add monitor to --nodes");
-    }
-    if (*dashboard_port == 0) dashboard_port = free_local_port();
-    req.monitor_args = {"--http", "127.0.0.1:" + std::to_string(*dashboard_port)};
-    std::cout << "doblab run: dashboard at http://127.0.0.1:" << *dashboard_port << "/ (served by the monitor)"
-              << std::endl;
+// --dashboard: the monitor started here serves the page.
+void add_dashboard(std::optional<int> port, LaunchRequest& req) {
+  if (!port) return;
+  if (std::find(req.nodes.begin(), req.nodes.end(), "monitor") == req.nodes.end()) {
+    throw UsageError("--dashboard needs the monitor here (it serves the page): drop --no-monitor, or add monitor to --nodes");
   }
-  LaunchResult run = launch(s, req);
+  if (*port == 0) port = free_local_port();
+  req.monitor_args = {"--http", "127.0.0.1:" + std::to_string(*port)};
+  std::cout << "doblab run: dashboard at http://127.0.0.1:" << *port << "/ (served by the monitor)" << std::endl;
+}
 
+// What the run did: the nodes' ends, the record's report (or the summary written without the
+// monitor), the longest command gap, the session.
+void report_run(const Scenario& s, const LaunchRequest& req, LaunchResult& run) {
   std::cout << "doblab run: nodes finished:";
   for (const auto& n : run.nodes) {
     std::cout << " " << n.name << "=" << n.describe() << (n.killed_by_fault ? " (killed by a fault)" : "");
@@ -319,24 +336,50 @@ int cmd_run(const Args& args_in) {
   // A node killed by --kill is a fault the user asked for, but the record of that run is
   // incomplete when it was the monitor: exit 1 so that scripts notice.
   if (!run.failure && monitor && !monitor_ok) run.failure = "doblab-monitor died: the record is incomplete";
-  if (run.failure) {
-    std::cerr << "doblab run: FAILED: " << *run.failure << "\n";
-    for (const auto& n : run.nodes) {
-      if (n.name != "monitor" && !n.exited_ok()) {
-        std::cerr << "--- " << n.name << ".log (tail) ---\n" << tail_of_file(req.dir + "/" + n.name + ".log", 1500) << "\n";
-      }
+}
+
+// 0, or the failure said with the failed nodes' log tails: 130 interrupted; 2 a node refused its
+// input (a DDS profile or security file, a session mismatch); 3 a node's peers never appeared; 1.
+int exit_code(const LaunchRequest& req, const LaunchResult& run) {
+  if (!run.failure) return 0;
+  std::cerr << "doblab run: FAILED: " << *run.failure << "\n";
+  for (const auto& n : run.nodes) {
+    if (n.name != "monitor" && !n.exited_ok()) {
+      std::cerr << "--- " << n.name << ".log (tail) ---\n" << tail_of_file(req.dir + "/" + n.name + ".log", 1500) << "\n";
     }
-    // A node that refused its input (exit 2: a DDS profile or security file, a session mismatch) is bad input.
-    const auto exited = [&](int code) {
-      return std::any_of(run.nodes.begin(), run.nodes.end(), [code](const NodeOutcome& n) {
-        return !n.killed_by_fault && WIFEXITED(n.status) && WEXITSTATUS(n.status) == code;
-      });
-    };
-    // 2: a node refused its input (a DDS profile or security file, a session mismatch);
-    // 3: a node's peers never appeared (the documented exit code; it was 1).
-    return run.interrupted ? 130 : exited(2) ? 2 : exited(3) ? 3 : 1;
   }
-  return 0;
+  const auto exited = [&](int code) {
+    return std::any_of(run.nodes.begin(), run.nodes.end(), [code](const NodeOutcome& n) {
+      return !n.killed_by_fault && WIFEXITED(n.status) && WEXITSTATUS(n.status) == code;
+    });
+  };
+  return run.interrupted ? 130 : exited(2) ? 2 : exited(3) ? 3 : 1;
+}
+
+}  // namespace
+
+int cmd_run(const Args& args_in) {
+  std::optional<int> dashboard_port;
+  ScenarioArgs a = parse_scenario_args(take_dashboard_flag(args_in, dashboard_port),
+                                       {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id"},
+                                       {"--no-monitor", "--standby"});
+  if (a.help) {
+    std::cout << kRunHelp;
+    return 0;
+  }
+  if (has_flag(a.rest, "--standby")) a.overrides.push_back("controller.standby=true");
+  Scenario s = load_scenario(a.config, a.overrides);
+  LaunchRequest req;
+  req.config = a.config;
+  req.overrides = a.overrides;
+  parse_nodes_and_faults(a, s, req);
+  parse_session_and_bounds(a, s, req);
+  std::cout << "doblab run: " << s.name << " (" << to_string(s.mode) << ", T_s=" << s.sample_time << " s, "
+            << s.samples() << " samples, domain " << s.network.domain << ") -> " << req.dir << "\n";
+  add_dashboard(dashboard_port, req);
+  LaunchResult run = launch(s, req);
+  report_run(s, req, run);
+  return exit_code(req, run);
 }
 
 }  // namespace doblab::cli

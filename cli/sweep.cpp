@@ -172,19 +172,23 @@ class RunObserver {
   std::atomic<std::size_t> next_{0};
 };
 
-}  // namespace
-
-int cmd_sweep(const Args& args) {
-  const ScenarioArgs a = parse_scenario_args(args, {"--grid", "--observe", "--jobs", "--refine"}, {});
-  if (a.help) {
-    std::cout << kSweepHelp;
-    return 0;
-  }
+// What `doblab sweep` was asked for, checked before any work.
+struct SweepPlan {
+  ScenarioArgs a;
   std::vector<GridAxis> axes;
-  for (std::size_t i = 0; i + 1 < a.rest.size(); ++i) {
-    if (a.rest[i] != "--grid") continue;
+  std::string observe;
+  unsigned jobs = 1;
+  std::optional<std::size_t> refine_axis;
+  std::size_t total = 0;
+  std::string dir;
+};
+
+std::vector<GridAxis> parse_axes(const std::vector<std::string>& rest) {
+  std::vector<GridAxis> axes;
+  for (std::size_t i = 0; i + 1 < rest.size(); ++i) {
+    if (rest[i] != "--grid") continue;
     try {
-      axes.push_back(analysis::parse_grid(a.rest[i + 1]));
+      axes.push_back(analysis::parse_grid(rest[i + 1]));
     } catch (const std::invalid_argument& e) {
       throw UsageError(e.what());
     }
@@ -192,61 +196,72 @@ int cmd_sweep(const Args& args) {
   if (axes.empty()) throw UsageError("at least one --grid KEY=SPEC is needed");
   if (axes.size() > 2) throw UsageError("at most two --grid axes (a 1-D or 2-D sweep)");
   if (axes.size() == 2 && axes[0].key == axes[1].key) throw UsageError("the two --grid keys must differ");
-  const std::string observe = flag_value(a.rest, "--observe").value_or("simulate");
-  if (observe != "simulate" && observe != "run" && observe != "none")
-    throw UsageError("--observe must be simulate, run or none, got '" + observe + "'");
-  unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
+  return axes;
+}
+
+SweepPlan parse_plan(ScenarioArgs a) {
+  SweepPlan p;
+  p.axes = parse_axes(a.rest);
+  p.observe = flag_value(a.rest, "--observe").value_or("simulate");
+  if (p.observe != "simulate" && p.observe != "run" && p.observe != "none")
+    throw UsageError("--observe must be simulate, run or none, got '" + p.observe + "'");
+  p.jobs = std::max(1u, std::thread::hardware_concurrency());
   if (const auto j = flag_value(a.rest, "--jobs")) {
     const double v = parse_double("--jobs", *j);
     if (!(v >= 1 && v <= 256 && v == std::floor(v))) throw UsageError("--jobs must be an integer in [1, 256], got " + *j);
-    jobs = static_cast<unsigned>(v);
+    p.jobs = static_cast<unsigned>(v);
   }
-  std::optional<std::size_t> refine_axis;
   if (const auto r = flag_value(a.rest, "--refine")) {
-    for (std::size_t i = 0; i < axes.size(); ++i)
-      if (axes[i].key == *r) refine_axis = i;
-    if (!refine_axis) throw UsageError("--refine " + *r + " is not one of the --grid keys");
-    if (observe == "none") throw UsageError("--refine needs --observe simulate or run");
+    for (std::size_t i = 0; i < p.axes.size(); ++i)
+      if (p.axes[i].key == *r) p.refine_axis = i;
+    if (!p.refine_axis) throw UsageError("--refine " + *r + " is not one of the --grid keys");
+    if (p.observe == "none") throw UsageError("--refine needs --observe simulate or run");
   }
   if (!a.out) throw UsageError("--out DIR is required");
-  const std::size_t total = axes.size() == 1 ? axes[0].values.size() : axes[0].values.size() * axes[1].values.size();
-  if (total > 100000) throw UsageError("at most 100000 grid points, got " + std::to_string(total));
+  p.dir = *a.out;
+  p.total = p.axes.size() == 1 ? p.axes[0].values.size() : p.axes[0].values.size() * p.axes[1].values.size();
+  if (p.total > 100000) throw UsageError("at most 100000 grid points, got " + std::to_string(p.total));
+  p.a = std::move(a);
+  return p;
+}
 
-  analysis::SweepSetup setup{a.config, a.overrides, observe != "none", {}};
-  const Scenario base = load_scenario(a.config, a.overrides);  // a bad CONFIG or --set: exit 2 before any work
-  std::shared_ptr<RunObserver> run_observer;
-  if (observe == "run") {
-    if (base.mode != TimingMode::lockstep) throw UsageError("--observe run needs mode: lockstep (the runs must equal simulate)");
-    const std::string runs = *a.out + "/runs";
-    std::error_code ec;
-    std::filesystem::create_directories(runs, ec);
-    if (ec) throw std::runtime_error("cannot create " + runs + ": " + ec.message());
-    run_observer = std::make_shared<RunObserver>(a.config, runs);
-    setup.observer = [run_observer](const Scenario& s, const std::vector<std::string>& o) { return (*run_observer)(s, o); };
-    setup.divergence_bound = 1e6;  // the nodes reject |q|, |v| > 1e12 (sweep.hpp)
-  }
+// --observe run: the points observed by lockstep runs in DIR/runs.
+std::shared_ptr<RunObserver> observe_by_runs(const SweepPlan& p, const Scenario& base, analysis::SweepSetup& setup) {
+  if (p.observe != "run") return nullptr;
+  if (base.mode != TimingMode::lockstep) throw UsageError("--observe run needs mode: lockstep (the runs must equal simulate)");
+  const std::string runs = p.dir + "/runs";
+  std::error_code ec;
+  std::filesystem::create_directories(runs, ec);
+  if (ec) throw std::runtime_error("cannot create " + runs + ": " + ec.message());
+  auto observer = std::make_shared<RunObserver>(p.a.config, runs);
+  setup.observer = [observer](const Scenario& s, const std::vector<std::string>& o) { return (*observer)(s, o); };
+  setup.divergence_bound = 1e6;  // the nodes reject |q|, |v| > 1e12 (sweep.hpp)
+  return observer;
+}
 
-  // Points in row-major order: axis 0 varies fastest.
-  const std::size_t n0 = axes[0].values.size();
+// Every grid point, in row-major order (axis 0 varies fastest).
+std::vector<SweepPoint> evaluate_points(const SweepPlan& p, const analysis::SweepSetup& setup) {
+  const std::size_t n0 = p.axes[0].values.size();
   auto assignment = [&](std::size_t i) {
-    Assignment v{{axes[0].key, axes[0].values[i % n0]}};
-    if (axes.size() == 2) v.emplace_back(axes[1].key, axes[1].values[i / n0]);
+    Assignment v{{p.axes[0].key, p.axes[0].values[i % n0]}};
+    if (p.axes.size() == 2) v.emplace_back(p.axes[1].key, p.axes[1].values[i / n0]);
     return v;
   };
-  std::vector<SweepPoint> points(total);
-  const auto t0 = std::chrono::steady_clock::now();
-  {
-    Progress progress("sweep", total);
-    parallel_for(total, jobs, [&](std::size_t i) {
-      points[i] = analysis::evaluate_point(setup, assignment(i));
-      progress.tick();
-    });
-  }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<SweepPoint> points(p.total);
+  Progress progress("sweep", p.total);
+  parallel_for(p.total, p.jobs, [&](std::size_t i) {
+    points[i] = analysis::evaluate_point(setup, assignment(i));
+    progress.tick();
+  });
+  return points;
+}
 
-  // Boundaries along the refine key (or axis 0): every pair of neighbours whose predicted
-  // (and, with --refine, observed) classes differ.
-  const std::size_t along = refine_axis.value_or(0);
+// Boundaries along the refine key (or axis 0): every pair of neighbours whose predicted
+// (and, with --refine, observed) classes differ.
+std::vector<analysis::Boundary> find_boundaries(const SweepPlan& p, const std::vector<SweepPoint>& points) {
+  const auto& axes = p.axes;
+  const std::size_t n0 = axes[0].values.size();
+  const std::size_t along = p.refine_axis.value_or(0);
   const std::size_t other = along == 0 ? 1 : 0;
   const std::size_t n_along = axes[along].values.size();
   const std::size_t lines = axes.size() == 2 ? axes[other].values.size() : 1;
@@ -258,92 +273,109 @@ int cmd_sweep(const Args& args) {
   for (std::size_t line = 0; line < lines; ++line) {
     int branch = 0;
     for (std::size_t k = 0; k + 1 < n_along; ++k) {
-      const SweepPoint& p = points[index(k, line)];
-      const SweepPoint& q = points[index(k + 1, line)];
-      if (!p.error.empty() || !q.error.empty()) continue;
-      const bool predicted_change = p.predicted_stable != q.predicted_stable;
-      const bool observed_change = refine_axis && p.observed_class != q.observed_class &&
-                                   (p.observed_class == "decaying" || p.observed_class == "growing") &&
-                                   (q.observed_class == "decaying" || q.observed_class == "growing");
+      const SweepPoint& a = points[index(k, line)];
+      const SweepPoint& b = points[index(k + 1, line)];
+      if (!a.error.empty() || !b.error.empty()) continue;
+      const bool predicted_change = a.predicted_stable != b.predicted_stable;
+      const bool observed_change = p.refine_axis && a.observed_class != b.observed_class &&
+                                   (a.observed_class == "decaying" || a.observed_class == "growing") &&
+                                   (b.observed_class == "decaying" || b.observed_class == "growing");
       if (!predicted_change && !observed_change) continue;
-      analysis::Boundary b;
-      if (axes.size() == 2) b.fixed = {{axes[other].key, axes[other].values[line]}};
-      b.key = axes[along].key;
-      b.lo = axes[along].values[k];
-      b.hi = axes[along].values[k + 1];
-      b.branch = branch++;
-      boundaries.push_back(b);
+      analysis::Boundary bd;
+      if (axes.size() == 2) bd.fixed = {{axes[other].key, axes[other].values[line]}};
+      bd.key = axes[along].key;
+      bd.lo = axes[along].values[k];
+      bd.hi = axes[along].values[k + 1];
+      bd.branch = branch++;
+      boundaries.push_back(bd);
     }
   }
-  {
-    Progress progress(refine_axis ? "refine" : "boundary", boundaries.size());
-    parallel_for(boundaries.size(), jobs, [&](std::size_t i) {
-      auto& b = boundaries[i];
-      b.predicted = analysis::bisect_predicted(setup, b.fixed, b.key, b.lo, b.hi);
-      if (refine_axis) b.observed = analysis::bisect_observed(setup, b.fixed, b.key, b.lo, b.hi, b.observations);
-      progress.tick();
-    });
-  }
+  return boundaries;
+}
 
-  // Outputs (every write checked).
-  const std::string dir = *a.out;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
-  std::string csv = analysis::csv_header(axes);
+void bisect_boundaries(const SweepPlan& p, const analysis::SweepSetup& setup, std::vector<analysis::Boundary>& boundaries) {
+  Progress progress(p.refine_axis ? "refine" : "boundary", boundaries.size());
+  parallel_for(boundaries.size(), p.jobs, [&](std::size_t i) {
+    auto& b = boundaries[i];
+    b.predicted = analysis::bisect_predicted(setup, b.fixed, b.key, b.lo, b.hi);
+    if (p.refine_axis) b.observed = analysis::bisect_observed(setup, b.fixed, b.key, b.lo, b.hi, b.observations);
+    progress.tick();
+  });
+}
+
+struct SweepCounts {
   std::size_t agree = 0, observed = 0, errors = 0;
+};
+
+// sweep.csv and sweep.json (every write checked).
+SweepCounts write_outputs(const SweepPlan& p, const std::vector<SweepPoint>& points,
+                          const std::vector<analysis::Boundary>& boundaries, double seconds) {
+  std::error_code ec;
+  std::filesystem::create_directories(p.dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + p.dir + ": " + ec.message());
+  std::string csv = analysis::csv_header(p.axes);
+  SweepCounts n;
   nlohmann::json jpoints = nlohmann::json::array();
-  for (const auto& p : points) {
-    csv += analysis::csv_row(p);
-    jpoints.push_back(analysis::point_json(p));
-    if (!p.error.empty()) ++errors;
-    if (p.observed) {
-      ++observed;
-      agree += p.agree ? 1 : 0;
+  for (const auto& pt : points) {
+    csv += analysis::csv_row(pt);
+    jpoints.push_back(analysis::point_json(pt));
+    if (!pt.error.empty()) ++n.errors;
+    if (pt.observed) {
+      ++n.observed;
+      n.agree += pt.agree ? 1 : 0;
     }
   }
   nlohmann::json jaxes = nlohmann::json::array();
-  for (const auto& ax : axes) jaxes.push_back({{"key", ax.key}, {"spec", ax.spec}, {"log", ax.log}, {"values", ax.values}});
+  for (const auto& ax : p.axes) jaxes.push_back({{"key", ax.key}, {"spec", ax.spec}, {"log", ax.log}, {"values", ax.values}});
   nlohmann::json jbound = nlohmann::json::array();
   for (const auto& b : boundaries) jbound.push_back(analysis::boundary_json(b));
   const nlohmann::json j{{"command", "sweep"},
-                         {"config", a.config},
-                         {"overrides", a.overrides},
-                         {"observe", observe},
-                         {"jobs", jobs},
+                         {"config", p.a.config},
+                         {"overrides", p.a.overrides},
+                         {"observe", p.observe},
+                         {"jobs", p.jobs},
                          {"axes", jaxes},
-                         {"refine", refine_axis ? nlohmann::json(axes[*refine_axis].key) : nlohmann::json(nullptr)},
+                         {"refine", p.refine_axis ? nlohmann::json(p.axes[*p.refine_axis].key) : nlohmann::json(nullptr)},
                          {"points", jpoints},
                          {"boundaries", jbound},
                          {"seconds", seconds},
-                         {"points_per_second", seconds > 0 ? total / seconds : 0.0},
-                         {"agreement", {{"observed", observed}, {"agree", agree}, {"errors", errors}}}};
-  analysis::write_file_checked(dir + "/sweep.csv", csv);
-  analysis::write_file_checked(dir + "/sweep.json", j.dump(2) + "\n");
+                         {"points_per_second", seconds > 0 ? p.total / seconds : 0.0},
+                         {"agreement", {{"observed", n.observed}, {"agree", n.agree}, {"errors", n.errors}}}};
+  analysis::write_file_checked(p.dir + "/sweep.csv", csv);
+  analysis::write_file_checked(p.dir + "/sweep.json", j.dump(2) + "\n");
+  return n;
+}
 
-  std::cout << "doblab sweep: " << total << " points in " << seconds << " s (" << (seconds > 0 ? total / seconds : 0.0)
-            << " points/s, " << jobs << " jobs)";
-  if (observed) std::cout << "; observed agrees with predicted at " << agree << "/" << observed;
-  if (errors) std::cout << "; " << errors << " invalid points (see sweep.csv)";
+std::string boundary_number(const std::optional<double>& v) {
+  if (!v) return std::string("-");
+  char t[32];
+  std::snprintf(t, sizeof t, "%.10g", *v);
+  return std::string(t);
+}
+
+void print_report(const SweepPlan& p, const SweepCounts& n, const std::vector<analysis::Boundary>& boundaries,
+                  double seconds) {
+  std::cout << "doblab sweep: " << p.total << " points in " << seconds << " s ("
+            << (seconds > 0 ? p.total / seconds : 0.0) << " points/s, " << p.jobs << " jobs)";
+  if (n.observed) std::cout << "; observed agrees with predicted at " << n.agree << "/" << n.observed;
+  if (n.errors) std::cout << "; " << n.errors << " invalid points (see sweep.csv)";
   std::cout << "\n";
   for (const auto& b : boundaries) {
     std::cout << "  boundary in " << b.key;
     for (const auto& [k, v] : b.fixed) std::cout << " at " << k << " = " << v;
-    auto num = [](const std::optional<double>& v) {
-      if (!v) return std::string("-");
-      char t[32];
-      std::snprintf(t, sizeof t, "%.10g", *v);
-      return std::string(t);
-    };
-    std::cout << " between " << b.lo << " and " << b.hi << ": predicted " << num(b.predicted);
-    if (refine_axis) {
-      std::cout << ", observed " << num(b.observed);
+    std::cout << " between " << b.lo << " and " << b.hi << ": predicted " << boundary_number(b.predicted);
+    if (p.refine_axis) {
+      std::cout << ", observed " << boundary_number(b.observed);
       if (b.predicted && b.observed)
         std::cout << " (" << 100.0 * (*b.observed - *b.predicted) / std::abs(*b.predicted) << " %, " << b.observations
                   << " runs)";
     }
     std::cout << "\n";
   }
+}
+
+// sweep_map.png by scripts/plot_sweep.py (a warning, not a failure, when it cannot be drawn).
+void render_map(const std::string& dir) {
   const std::string script = doblab::data_file("scripts/plot_sweep.py");
   const std::string python = "/usr/bin/python3";
   if (!std::filesystem::exists(python) || !std::filesystem::exists(script)) {
@@ -353,8 +385,30 @@ int cmd_sweep(const Args& args) {
     if (!plot.ok()) std::cerr << "doblab sweep: warning: map not rendered (" << script_failure(python, plot) << ")\n";
   }
   std::cout << "  wrote " << dir << "/{sweep.csv,sweep.json,sweep_map.png}\n";
-  if (!points.empty() && errors == points.size()) {  // nothing was predicted: the grid itself is bad input
-    std::cerr << "doblab sweep: every one of the " << points.size() << " points is invalid (the reasons are in " << dir
+}
+
+}  // namespace
+
+int cmd_sweep(const Args& args) {
+  ScenarioArgs a = parse_scenario_args(args, {"--grid", "--observe", "--jobs", "--refine"}, {});
+  if (a.help) {
+    std::cout << kSweepHelp;
+    return 0;
+  }
+  const SweepPlan p = parse_plan(std::move(a));
+  analysis::SweepSetup setup{p.a.config, p.a.overrides, p.observe != "none", {}};
+  const Scenario base = load_scenario(p.a.config, p.a.overrides);  // a bad CONFIG or --set: exit 2 before any work
+  const auto run_observer = observe_by_runs(p, base, setup);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<SweepPoint> points = evaluate_points(p, setup);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<analysis::Boundary> boundaries = find_boundaries(p, points);
+  bisect_boundaries(p, setup, boundaries);
+  const SweepCounts n = write_outputs(p, points, boundaries, seconds);
+  print_report(p, n, boundaries, seconds);
+  render_map(p.dir);
+  if (!points.empty() && n.errors == points.size()) {  // nothing was predicted: the grid itself is bad input
+    std::cerr << "doblab sweep: every one of the " << points.size() << " points is invalid (the reasons are in " << p.dir
               << "/sweep.csv)\n";
     return 2;
   }
