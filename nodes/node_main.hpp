@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/runtime/clock.hpp"
+#include "core/runtime/readiness.hpp"
 #include "nodes/node_options.hpp"
 #include "session/session_link.hpp"
 
@@ -37,19 +38,28 @@ inline std::uint64_t session_run_id(const NodeOptions& o, const Scenario& s, con
   return find_run_id(s, std::chrono::milliseconds(static_cast<long>(o.match_timeout * 1000)), program);
 }
 
-// Waits until a live member of `role` has joined the session and a reader of it is matched with
-// `writer` (the session's node, not just any reader); bounded by `t` and ended by a stop.
+// A live member of `role` has joined the session and a reader of it is matched with `writer`
+// (the session's node, not just any reader).
 template <class W>
-bool wait_session_subscribed(const Participant& p, const SessionIdentity& id, const char* role, const W& writer,
-                             std::chrono::milliseconds t) {
-  const std::int64_t end = monotonic_ns() + t.count() * 1'000'000LL;
+bool session_subscribed(const Participant& p, const SessionIdentity& id, const char* role, const W& writer) {
   std::vector<GuidPrefix> members;
-  while (monotonic_ns() < end && !stop_requested()) {
-    p.peers().members(role, id.run_id, id.digest, members);
-    if (!members.empty() && writer.matched_with(members)) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  p.peers().members(role, id.run_id, id.digest, members);
+  return !members.empty() && writer.matched_with(members);
+}
+
+// The readiness rule (core/runtime/readiness.hpp) bounded by --match-timeout: on failure
+// "<program>: <what is missing> within T s (domain D<where>)" and false.
+inline bool await_ready(const std::vector<runtime::ReadinessCondition>& conditions, const NodeOptions& o,
+                        const Scenario& s, const char* program, const std::string& where = "",
+                        const std::function<void()>& refresh = {}) {
+  MonotonicClock clock;
+  const auto unmet =
+      runtime::await_readiness(conditions, static_cast<std::int64_t>(o.match_timeout * 1e9), clock, refresh);
+  if (unmet) {
+    std::cerr << program << ": " << *unmet << " within " << o.match_timeout << " s (domain " << s.network.domain << where
+              << ")\n";
   }
-  return false;
+  return !unmet;
 }
 
 template <class Node>

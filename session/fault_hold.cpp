@@ -9,7 +9,7 @@ FaultHold::FaultHold(Participant& p, const Scenario& s, const SessionIdentity& i
     : p_(p),
       id_(id),
       steps_(s.faults.process_steps()),
-      event_r_(p, kEventTopic, event_reader_qos(s)),
+      event_r_(p, EventTopic::name, EventTopic::reader_qos(s)),
       launchers_(p, "launcher", id.run_id, id.digest) {}
 
 const ProcessStep* FaultHold::due(std::int64_t k) const {

@@ -11,12 +11,12 @@ LauncherLink::LauncherLink(const Scenario& s, const SessionIdentity& id)
       domain_(s.network.domain),
       dds_(s.network.domain, s.network.profile, "doblab-launcher", runtime::encode_tag(id.tag("launcher")),
            id.partition(), credentials(s.network.security, "launcher", s.network.domain), /*shared_memory=*/false),
-      session_r_(dds_, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition),
-      progress_r_(dds_, kProgressTopic, progress_reader_qos()),
-      event_r_(dds_, kEventTopic, event_reader_qos(s)),
-      event_w_(dds_, kEventTopic, event_writer_qos(s)),
+      session_r_(dds_, SessionTopic::name, SessionTopic::reader_qos(), nullptr, Scope::default_partition),
+      progress_r_(dds_, ProgressTopic::name, ProgressTopic::reader_qos()),
+      event_r_(dds_, EventTopic::name, EventTopic::reader_qos(s)),
+      event_w_(dds_, EventTopic::name, EventTopic::writer_qos(s)),
       checkpoint_r_(s.faults.has_warm_restart()
-                        ? std::make_unique<CheckpointReader>(dds_, kCheckpointTopic, checkpoint_reader_qos())
+                        ? std::make_unique<CheckpointReader>(dds_, CheckpointTopic::name, CheckpointTopic::reader_qos())
                         : nullptr),
       plants_(dds_, "plant", id.run_id, id.digest),
       controllers_(dds_, "controller", id.run_id, id.digest) {}

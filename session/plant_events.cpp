@@ -7,7 +7,7 @@
 namespace doblab::transport {
 
 PlantEvents::PlantEvents(Participant& p, const Scenario& s, const SessionIdentity& id, EventWriter& ours)
-    : reader_(p, kEventTopic, event_reader_qos(s)), plants_(p, "plant", id.run_id, id.digest), ours_(ours) {}
+    : reader_(p, EventTopic::name, EventTopic::reader_qos(s)), plants_(p, "plant", id.run_id, id.digest), ours_(ours) {}
 
 bool PlantEvents::poll(const std::function<void()>& before_fault) {
   msg::Event e;

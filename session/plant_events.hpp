@@ -21,7 +21,7 @@ class PlantEvents {
   bool poll(const std::function<void()>& before_fault);
   bool wait(std::chrono::milliseconds timeout) { return reader_.wait(timeout); }
   // Our own event writer matches our reader too: 2 = ours + the plant's.
-  bool wait_for_plant(std::chrono::milliseconds timeout) { return reader_.wait_for_match(2, timeout); }
+  bool plant_present() const { return reader_.matched() >= 2; }
   std::int64_t foreign() const { return foreign_; }
 
  private:

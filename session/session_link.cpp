@@ -30,8 +30,8 @@ std::string host_name() {
 }  // namespace
 
 SessionAnnouncer::SessionAnnouncer(Participant& p, const Scenario& s, const SessionIdentity& id)
-    : writer_(p, kSessionTopic, session_writer_qos(), Scope::default_partition),
-      progress_writer_(p, kProgressTopic, progress_writer_qos()) {
+    : writer_(p, SessionTopic::name, SessionTopic::writer_qos(), Scope::default_partition),
+      progress_writer_(p, ProgressTopic::name, ProgressTopic::writer_qos()) {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
   msg_.run_id(id.run_id);
@@ -108,10 +108,10 @@ std::int64_t ProgressBook::k_of(const Participant& p, const msg::Session& s) con
 }
 
 std::vector<msg::Session> read_sessions(Participant& p, std::chrono::milliseconds wait, bool with_progress) {
-  SessionReader r(p, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition);
+  SessionReader r(p, SessionTopic::name, SessionTopic::reader_qos(), nullptr, Scope::default_partition);
   // Unkeyed: one history for every plant's progress, taken every 20 ms (64 >> plants × 10).
   std::optional<ProgressReader> pr;
-  if (with_progress) pr.emplace(p, kProgressTopic, progress_reader_qos(64), nullptr, Scope::every_session);
+  if (with_progress) pr.emplace(p, ProgressTopic::name, ProgressTopic::reader_qos(64), nullptr, Scope::every_session);
   std::map<std::uint64_t, msg::Session> latest;
   ProgressBook progress;
   const auto end = std::chrono::steady_clock::now() + wait;
@@ -133,7 +133,7 @@ std::vector<msg::Session> read_sessions(Participant& p, std::chrono::millisecond
 
 msg::Session join_session(Participant& p, const SessionIdentity& ours, std::chrono::milliseconds timeout,
                           const char* program) {
-  SessionReader r(p, kSessionTopic, session_reader_qos(), nullptr, Scope::default_partition);
+  SessionReader r(p, SessionTopic::name, SessionTopic::reader_qos(), nullptr, Scope::default_partition);
   const auto end = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < end) {
     r.wait(std::chrono::milliseconds(20));

@@ -59,15 +59,7 @@ class NoPeerError : public TransportError {
   using TransportError::TransportError;
 };
 
-// Topic names are part of the interface (docs/design.md §3).
-inline constexpr const char* kStateTopic = "doblab/state";
-inline constexpr const char* kCommandTopic = "doblab/command";
-inline constexpr const char* kTelemetryTopic = "doblab/telemetry";
-inline constexpr const char* kControllerStatusTopic = "doblab/controller_status";
-inline constexpr const char* kEventTopic = "doblab/event";
-inline constexpr const char* kSessionTopic = "doblab/session";
-inline constexpr const char* kCheckpointTopic = "doblab/checkpoint";
-inline constexpr const char* kProgressTopic = "doblab/progress";
+// Topic names, types and QoS: transport/topics.hpp.
 
 std::string default_profile_path();
 

@@ -12,26 +12,27 @@
 #include "core/runtime/controller_engine.hpp"
 #include "core/runtime/plant_engine.hpp"
 #include "core/runtime/clock.hpp"
+#include "transport/topics.hpp"
 #include "transport/endpoint.hpp"
 
 namespace doblab::transport {
 
-using StateWriter = Writer<msg::State, msg::StatePubSubType>;
-using StateReader = Reader<msg::State, msg::StatePubSubType>;
-using CommandWriter = Writer<msg::Command, msg::CommandPubSubType>;
-using CommandReader = Reader<msg::Command, msg::CommandPubSubType>;
-using TelemetryWriter = Writer<msg::Telemetry, msg::TelemetryPubSubType>;
-using TelemetryReader = Reader<msg::Telemetry, msg::TelemetryPubSubType>;
-using StatusWriter = Writer<msg::ControllerStatus, msg::ControllerStatusPubSubType>;
-using StatusReader = Reader<msg::ControllerStatus, msg::ControllerStatusPubSubType>;
-using EventWriter = Writer<msg::Event, msg::EventPubSubType>;
-using EventReader = Reader<msg::Event, msg::EventPubSubType>;
-using CheckpointWriter = Writer<msg::Checkpoint, msg::CheckpointPubSubType>;
-using CheckpointReader = Reader<msg::Checkpoint, msg::CheckpointPubSubType>;
-using SessionWriter = Writer<msg::Session, msg::SessionPubSubType>;
-using SessionReader = Reader<msg::Session, msg::SessionPubSubType>;
-using ProgressWriter = Writer<msg::Progress, msg::ProgressPubSubType>;
-using ProgressReader = Reader<msg::Progress, msg::ProgressPubSubType>;
+using StateWriter = StateTopic::Writer;
+using StateReader = StateTopic::Reader;
+using CommandWriter = CommandTopic::Writer;
+using CommandReader = CommandTopic::Reader;
+using TelemetryWriter = TelemetryTopic::Writer;
+using TelemetryReader = TelemetryTopic::Reader;
+using StatusWriter = ControllerStatusTopic::Writer;
+using StatusReader = ControllerStatusTopic::Reader;
+using EventWriter = EventTopic::Writer;
+using EventReader = EventTopic::Reader;
+using CheckpointWriter = CheckpointTopic::Writer;
+using CheckpointReader = CheckpointTopic::Reader;
+using SessionWriter = SessionTopic::Writer;
+using SessionReader = SessionTopic::Reader;
+using ProgressWriter = ProgressTopic::Writer;
+using ProgressReader = ProgressTopic::Reader;
 
 inline void publish_event(EventWriter& w, std::uint32_t axis, const std::string& source, const std::string& kind,
                           std::int64_t k, const std::string& detail) {

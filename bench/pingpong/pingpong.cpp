@@ -105,8 +105,8 @@ struct Options {
 };
 
 // Secure: the loop topics and a doblab.* partition, as the permissions of the roles allow.
-const char* ping_topic(const Options& o) { return o.pki.empty() ? kPingTopic : kStateTopic; }
-const char* pong_topic(const Options& o) { return o.pki.empty() ? kPongTopic : kCommandTopic; }
+const char* ping_topic(const Options& o) { return o.pki.empty() ? kPingTopic : StateTopic::name; }
+const char* pong_topic(const Options& o) { return o.pki.empty() ? kPongTopic : CommandTopic::name; }
 std::optional<Credentials> security(const Options& o, const char* role) {
   return credentials(SecurityParams{!o.pki.empty(), o.pki}, role);
 }

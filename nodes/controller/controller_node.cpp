@@ -15,6 +15,7 @@
 #include "session/plant_events.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
+#include "transport/topic_ports.hpp"
 
 using namespace doblab;
 using namespace doblab::transport;
@@ -23,7 +24,7 @@ using nlohmann::json;
 namespace {
 
 class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public runtime::EventSink,
-                       runtime::Outbox<runtime::CommandMsg>, runtime::Outbox<ControllerCheckpoint>,
+                       runtime::Outbox<ControllerCheckpoint>,
                        runtime::RecordSink<runtime::ControllerRecord>, runtime::PlantSignals {
  public:
   ControllerNode(const NodeOptions& o, const Scenario& s)
@@ -33,19 +34,19 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         scheduling_(realtime_scheduling_json(s, "doblab-controller")),
         dds_(s.network.domain, s.network.profile, o.standby ? "doblab-controller-standby" : "doblab-controller",
              runtime::encode_tag(id_.tag("controller")), id_.partition(), credentials(s.network.security, "controller", s.network.domain)),
-        command_w_(dds_, kCommandTopic, command_writer_qos(s, o.standby)),
-        status_w_(dds_, kControllerStatusTopic, record_writer_qos(s)),
-        event_w_(dds_, kEventTopic, event_writer_qos(s)),
+        commands_(dds_, CommandTopic::writer_qos(s, o.standby)),
+        status_w_(dds_, ControllerStatusTopic::name, ControllerStatusTopic::writer_qos(s)),
+        event_w_(dds_, EventTopic::name, EventTopic::writer_qos(s)),
         plant_events_(dds_, s, id_, event_w_),
         checkpoint_w_(s.faults.has_warm_restart()
-                          ? std::make_unique<CheckpointWriter>(dds_, kCheckpointTopic, checkpoint_writer_qos())
+                          ? std::make_unique<CheckpointWriter>(dds_, CheckpointTopic::name, CheckpointTopic::writer_qos())
                           : nullptr),
         status_(s.network.telemetry_batch, group_writer<msg::ControllerStatus, runtime::ControllerRecord>(status_w_, runtime::kAxis)),
         plants_(dds_, "plant", id_.run_id, id_.digest),
         engine_(s, *this),
-        ports_{clock_, *this, *this, checkpoint_w_ ? this : nullptr, plants_, *this, inbox_, std::cerr},
+        ports_{clock_, commands_, *this, checkpoint_w_ ? this : nullptr, plants_, *this, inbox_, std::cerr},
         driver_(s, engine_, ports_),
-        state_r_(dds_, kStateTopic, loop_reader_qos(s)) {}
+        state_r_(dds_, StateTopic::name, StateTopic::reader_qos(s)) {}
 
   ~ControllerNode() override { state_r_.get()->set_listener(nullptr); }
 
@@ -66,17 +67,14 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     }
     const auto t = std::chrono::milliseconds(static_cast<long>(opt_.match_timeout * 1000));
     join_session(dds_, id_, t, "doblab-controller");
-    const char* failed = !state_r_.wait_for_match(1, t)           ? "no doblab-plant publishes doblab/state"
-                         : !command_w_.wait_for_match(1, t)        ? "no doblab-plant subscribed to doblab/command"
-                         : !plant_events_.wait_for_plant(t)        ? "no doblab-plant publishes doblab/event"
-                         : opt_.expect_monitor && !wait_session_subscribed(dds_, id_, "monitor", status_w_, t)
-                             ? "no doblab-monitor subscribed to doblab/controller_status"
-                                                                   : nullptr;
-    if (failed) {
-      std::cerr << "doblab-controller: " << failed << " within " << opt_.match_timeout << " s (domain "
-                << s_.network.domain << ")\n";
-      return 3;
-    }
+    const bool monitor_expected = opt_.expect_monitor;
+    const std::vector<runtime::ReadinessCondition> ready{
+        {"no doblab-plant publishes doblab/state", [&] { return state_r_.matched() >= 1; }},
+        {"no doblab-plant subscribed to doblab/command", [&] { return commands_.writer().matched() >= 1; }},
+        {"no doblab-plant publishes doblab/event", [&] { return plant_events_.plant_present(); }},
+        {"no doblab-monitor subscribed to doblab/controller_status",
+         [&] { return !monitor_expected || session_subscribed(dds_, id_, "monitor", status_w_); }}};
+    if (!await_ready(ready, opt_, s_, "doblab-controller")) return 3;
     // Answer states only now: a status record published before the monitor's reader matched
     // would be lost to the record (a restarted controller starts under a running session).
     DataReaderListener* listener = driver_.delayed() ? static_cast<DataReaderListener*>(&inbox_) : this;
@@ -98,10 +96,6 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
 
  private:
   // ---- the driver's ports over DDS ----
-  void publish(const runtime::CommandMsg& c) override {
-    to_wire(c, cmd_);
-    command_w_.write(cmd_);
-  }
   // After every answered state when the timeline has a warm restart (the launcher keeps the last).
   void publish(const ControllerCheckpoint& c) override {
     checkpoint_.axis(runtime::kAxis);
@@ -145,7 +139,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   nlohmann::json scheduling_;  // before dds_: DDS threads (our listener) inherit the policy
   ArrivalInbox<msg::State, runtime::StateMsg> inbox_;  // the delayed path: stamps arrivals
   Participant dds_;
-  CommandWriter command_w_;
+  TopicOutbox<CommandTopic> commands_;
   StatusWriter status_w_;
   EventWriter event_w_;
   PlantEvents plant_events_;
@@ -157,7 +151,6 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   MonotonicClock clock_;
   runtime::ControllerPorts ports_;
   runtime::ControllerDriver driver_;
-  msg::Command cmd_;
   StateReader state_r_;  // last: its listener (set in run()) uses everything above
 };
 

@@ -39,9 +39,9 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
         dash_(monitor::open_dashboard(o, s, dir_, id_.run_id, dash_error_)),
         dds_(s.network.domain, s.network.profile, dash_ ? "doblab-monitor " + dash_->url() : "doblab-monitor",
              runtime::encode_tag(id_.tag("monitor")), id_.partition(), credentials(s.network.security, "monitor", s.network.domain)),
-        telemetry_r_(dds_, kTelemetryTopic, record_reader_qos(s)),
-        status_r_(dds_, kControllerStatusTopic, record_reader_qos(s)),
-        event_r_(dds_, kEventTopic, event_reader_qos(s)),
+        telemetry_r_(dds_, TelemetryTopic::name, TelemetryTopic::reader_qos(s)),
+        status_r_(dds_, ControllerStatusTopic::name, ControllerStatusTopic::reader_qos(s)),
+        event_r_(dds_, EventTopic::name, EventTopic::reader_qos(s)),
         plants_(dds_, "plant", id_.run_id, id_.digest),
         controllers_(dds_, "controller", id_.run_id, id_.digest),
         launchers_(dds_, "launcher", id_.run_id, id_.digest),
@@ -98,13 +98,12 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
     write_run_identity(dir_, s_, runtime::run_id_text(id_.run_id), id_.digest);
     // A controller crashed for good before this monitor came back is waited for by no one.
     const int writers = controller_expected ? 2 : 1;
-    if (!telemetry_r_.wait_for_match(1, t) || (controller_expected && !status_r_.wait_for_match(1, t)) ||
-        !event_r_.wait_for_match(writers, t)) {
-      std::cerr << "doblab-monitor: the plant" << (controller_expected ? " and controller" : "")
-                << " did not appear within " << opt_.match_timeout
-                << " s (domain " << s_.network.domain << ")\n";
-      return 3;
-    }
+    const std::string unmet = std::string("the plant") + (controller_expected ? " and controller" : "") + " did not appear";
+    const std::vector<runtime::ReadinessCondition> ready{
+        {unmet, [&] { return telemetry_r_.matched() >= 1; }},
+        {unmet, [&] { return !controller_expected || status_r_.matched() >= 1; }},
+        {unmet, [&] { return event_r_.matched() >= writers; }}};
+    if (!await_ready(ready, opt_, s_, "doblab-monitor")) return 3;
     runtime::MonitorPorts ports{clock_, *this, *this, *this, plants_, controllers_, launchers_, *this, std::cerr};
     const int rc = runtime::MonitorDriver(engine_, ports).run();
     engine_.poll(true);

@@ -11,9 +11,9 @@ SessionPicker::SessionPicker(transport::Participant& p, std::uint64_t ours, std:
     : p_(p),
       ours_(ours),
       our_url_(std::move(our_url)),
-      reader_(p, transport::kSessionTopic, transport::session_reader_qos(), nullptr,
+      reader_(p, transport::SessionTopic::name, transport::SessionTopic::reader_qos(), nullptr,
               transport::Scope::default_partition),
-      progress_r_(p, transport::kProgressTopic, transport::progress_reader_qos(64), nullptr,
+      progress_r_(p, transport::ProgressTopic::name, transport::ProgressTopic::reader_qos(64), nullptr,
                   transport::Scope::every_session) {}
 
 void SessionPicker::drain() {

@@ -15,6 +15,7 @@
 #include "nodes/node_main.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
+#include "transport/topic_ports.hpp"
 
 using namespace doblab;
 using namespace doblab::transport;
@@ -22,8 +23,8 @@ using nlohmann::json;
 
 namespace {
 
-class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>, runtime::RecordSink<runtime::TelemetryRecord>,
-                  runtime::ProgressSink, runtime::FaultGate, runtime::Inbox<runtime::CommandMsg> {
+class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::TelemetryRecord>, runtime::ProgressSink,
+                  runtime::FaultGate {
  public:
   PlantNode(const NodeOptions& o, const Scenario& s)
       : opt_(o),
@@ -32,10 +33,10 @@ class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>,
         scheduling_(realtime_scheduling_json(s, "doblab-plant")),
         dds_(s.network.domain, s.network.profile, "doblab-plant", runtime::encode_tag(id_.tag("plant")),
              id_.partition(), credentials(s.network.security, "plant", s.network.domain)),
-        state_w_(dds_, kStateTopic, loop_writer_qos(s)),
-        command_r_(dds_, kCommandTopic, command_reader_qos(s), s.mode == TimingMode::realtime ? &inbox_ : nullptr),
-        telemetry_w_(dds_, kTelemetryTopic, record_writer_qos(s)),
-        event_w_(dds_, kEventTopic, event_writer_qos(s)),
+        states_(dds_, StateTopic::writer_qos(s)),
+        commands_(dds_, CommandTopic::reader_qos(s), s.mode == TimingMode::realtime ? &inbox_ : nullptr),
+        telemetry_w_(dds_, TelemetryTopic::name, TelemetryTopic::writer_qos(s)),
+        event_w_(dds_, EventTopic::name, EventTopic::writer_qos(s)),
         faults_(dds_, s, id_),
         telemetry_(s.network.telemetry_batch, group_writer<msg::Telemetry, runtime::TelemetryRecord>(telemetry_w_, runtime::kAxis)),
         controllers_(dds_, "controller", id_.run_id, id_.digest),
@@ -61,11 +62,11 @@ class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>,
     announcer_->start_progress(std::chrono::milliseconds(s_.mode == TimingMode::realtime ? 2 : 20));
     event("mode", 0, json{{"mode", to_string(s_.mode)}, {"samples", s_.samples()},
                           {"run_id", runtime::run_id_text(id_.run_id)}}.dump());
-    runtime::PlantPorts ports{clock_, *this, *this, controllers_, *this, *this, std::cerr};
+    runtime::PlantPorts ports{clock_, states_, *this, controllers_, *this, *this, std::cerr};
     const std::int64_t t0 = monotonic_ns();
     int rc = 0;
     if (s_.mode == TimingMode::lockstep) {
-      runtime::PlantLockstepDriver driver(s_, engine_, ports, *this, *this);
+      runtime::PlantLockstepDriver driver(s_, engine_, ports, commands_, *this);
       rc = driver.run();
       states_resent_ = driver.states_resent();
     } else {
@@ -76,33 +77,28 @@ class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>,
   }
 
  private:
+  // The session's own nodes joined and matched with our endpoints, not just any reader.
   bool match() {
-    const std::int64_t end = monotonic_ns() + static_cast<std::int64_t>(opt_.match_timeout * 1e9);
     std::vector<GuidPrefix> controller, monitor, both;
-    const char* failed = nullptr;
-    while (true) {
+    const auto members = [&] {
       dds_.peers().members("controller", id_.run_id, id_.digest, controller);
       dds_.peers().members("monitor", id_.run_id, id_.digest, monitor);
       both = controller;
       both.insert(both.end(), monitor.begin(), monitor.end());
-      // Matched with the readers of the session's own nodes, not with just any reader.
-      failed = faults_.any() && !faults_.launcher_present()    ? "no doblab launcher in the session (the process "
-                                                                 "faults of `faults:` are executed by `doblab run`)"
-               : controller.empty()                            ? "no doblab-controller joined the session"
-               : s_.controller.standby && controller.size() < 2 ? "the hot-standby doblab-controller did not join "
-                                                                  "the session (controller.standby: true)"
-               : opt_.expect_monitor && monitor.empty()        ? "no doblab-monitor joined the session"
-               : !state_w_.matched_with(controller)            ? "no doblab-controller subscribed to doblab/state"
-               : command_r_.matched() < 1                      ? "no doblab-controller publishes doblab/command"
-               : !telemetry_w_.matched_with(monitor)           ? "no doblab-monitor subscribed to doblab/telemetry"
-               : !event_w_.matched_with(both)                  ? "the session's nodes did not subscribe to doblab/event"
-                                                               : nullptr;
-      if (!failed || monotonic_ns() > end || stop_requested()) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    if (failed) {
-      std::cerr << "doblab-plant: " << failed << " within " << opt_.match_timeout << " s (domain "
-                << s_.network.domain << ", session " << runtime::run_id_text(id_.run_id) << ")\n";
+    };
+    const bool standby = s_.controller.standby, monitor_expected = opt_.expect_monitor;
+    const std::vector<runtime::ReadinessCondition> ready{
+        {"no doblab launcher in the session (the process faults of `faults:` are executed by `doblab run`)",
+         [&] { return !faults_.any() || faults_.launcher_present(); }},
+        {"no doblab-controller joined the session", [&] { return !controller.empty(); }},
+        {"the hot-standby doblab-controller did not join the session (controller.standby: true)",
+         [&] { return !standby || controller.size() >= 2; }},
+        {"no doblab-monitor joined the session", [&] { return !monitor_expected || !monitor.empty(); }},
+        {"no doblab-controller subscribed to doblab/state", [&] { return states_.writer().matched_with(controller); }},
+        {"no doblab-controller publishes doblab/command", [&] { return commands_.reader().matched() >= 1; }},
+        {"no doblab-monitor subscribed to doblab/telemetry", [&] { return telemetry_w_.matched_with(monitor); }},
+        {"the session's nodes did not subscribe to doblab/event", [&] { return event_w_.matched_with(both); }}};
+    if (!await_ready(ready, opt_, s_, "doblab-plant", ", session " + runtime::run_id_text(id_.run_id), members)) {
       return false;
     }
     // Give the remote side time to match our endpoints too before the first sample.
@@ -111,20 +107,9 @@ class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>,
   }
 
   // ---- the drivers' ports over DDS ----
-  void publish(const runtime::StateMsg& m) override {
-    to_wire(m, st_);
-    state_w_.write(st_);
-  }
   // The record leaves on the batcher's thread (serialised and written there, not in the loop).
   void push(const runtime::TelemetryRecord& r) override { telemetry_.push(r); }
   void set_k(std::int64_t k) override { announcer_->set_k(k); }
-  bool take(runtime::Arrival<runtime::CommandMsg>& out) override {  // lockstep: the reader's queue
-    eprosima::fastdds::dds::SampleInfo info;
-    if (!command_r_.take(cmd_, info)) return false;
-    out = {from_wire(cmd_), monotonic_ns(), writer_prefix(info)};
-    return true;
-  }
-  bool wait(std::int64_t timeout_ns) override { return command_r_.wait(std::chrono::nanoseconds(timeout_ns)); }
   // Lockstep process faults (session/fault_hold.hpp): simulated time holds at this sample.
   bool hold_at(std::int64_t k) override { return faults_.hold_at(k, hold_hooks_); }
   const FaultHold::Hooks hold_hooks_{
@@ -134,7 +119,7 @@ class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>,
                    {"t", engine_.t()}}.dump());
       },
       [this](const std::string& node, const std::vector<GuidPrefix>& fresh) {
-        return (node == "controller" ? state_w_.matched_with(fresh) : telemetry_w_.matched_with(fresh)) &&
+        return (node == "controller" ? states_.writer().matched_with(fresh) : telemetry_w_.matched_with(fresh)) &&
                event_w_.matched_with(fresh);
       },
       [] { return stop_requested(); }};
@@ -165,8 +150,8 @@ class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>,
   json scheduling_;  // before dds_: DDS threads inherit the realtime policy
   ArrivalInbox<msg::Command, runtime::CommandMsg> inbox_;  // realtime: stamps arrivals
   Participant dds_;
-  StateWriter state_w_;
-  CommandReader command_r_;
+  TopicOutbox<StateTopic> states_;
+  TopicInbox<CommandTopic> commands_;  // lockstep: the reader's queue; realtime: inbox_ listens
   TelemetryWriter telemetry_w_;
   EventWriter event_w_;
   FaultHold faults_;
@@ -175,8 +160,6 @@ class PlantNode : public runtime::EventSink, runtime::Outbox<runtime::StateMsg>,
   runtime::PlantEngine engine_;
   MonotonicClock clock_;
   std::optional<SessionAnnouncer> announcer_;
-  msg::State st_;
-  msg::Command cmd_;
   std::int64_t states_resent_ = 0;
 };
 

@@ -101,10 +101,10 @@ struct Stranger {
   transport::CommandWriter command;
   Stranger(int domain, const std::string& name, const std::string& partition, std::optional<transport::Credentials> c)
       : dds(domain, "loopback", name, "", partition, std::move(c)),
-        state(dds, transport::kStateTopic, transport::loop_reader_qos(TimingMode::lockstep, 1e-4)),
-        session(dds, transport::kSessionTopic, transport::session_reader_qos(), nullptr,
+        state(dds, transport::StateTopic::name, transport::loop_reader_qos(TimingMode::lockstep, 1e-4)),
+        session(dds, transport::SessionTopic::name, transport::SessionTopic::reader_qos(), nullptr,
                 transport::Scope::default_partition),
-        command(dds, transport::kCommandTopic, transport::loop_writer_qos(TimingMode::lockstep, 1e-4)) {}
+        command(dds, transport::CommandTopic::name, transport::loop_writer_qos(TimingMode::lockstep, 1e-4)) {}
   int received = 0;
   int max_matched = 0;
   void step(std::int64_t k) {
@@ -215,10 +215,10 @@ TEST(Security, MonitorPermissionsRefuseACommandWriter) {
   transport::Participant mon(domain, "loopback", "monitor-creds", "", "doblab.00000000000000aa",
                              transport::credentials(secure(pki().ours), "monitor"));
   // Reading is what the monitor may do...
-  EXPECT_NO_THROW(transport::StateReader(mon, transport::kStateTopic, transport::loop_reader_qos(TimingMode::lockstep, 1e-4)));
+  EXPECT_NO_THROW(transport::StateReader(mon, transport::StateTopic::name, transport::loop_reader_qos(TimingMode::lockstep, 1e-4)));
   // ...writing a command is not: Fast DDS creates no writer, and we say why.
   try {
-    transport::CommandWriter w(mon, transport::kCommandTopic, transport::loop_writer_qos(TimingMode::lockstep, 1e-4));
+    transport::CommandWriter w(mon, transport::CommandTopic::name, transport::loop_writer_qos(TimingMode::lockstep, 1e-4));
     ADD_FAILURE() << "a command writer with the monitor's permissions was created";
   } catch (const transport::SecurityError& e) {
     const std::string m = e.what();

@@ -44,9 +44,9 @@ struct Rogue {
     if (live.empty()) return;
     session = live.front();
     dds = std::make_unique<transport::Participant>(domain, "loopback", "rogue", "", session.partition());
-    state = std::make_unique<transport::StateWriter>(*dds, transport::kStateTopic, transport::loop_writer_qos(mode, ts));
-    command = std::make_unique<transport::CommandWriter>(*dds, transport::kCommandTopic, transport::loop_writer_qos(mode, ts));
-    event = std::make_unique<transport::EventWriter>(*dds, transport::kEventTopic, transport::event_writer_qos(Scenario{}));
+    state = std::make_unique<transport::StateWriter>(*dds, transport::StateTopic::name, transport::loop_writer_qos(mode, ts));
+    command = std::make_unique<transport::CommandWriter>(*dds, transport::CommandTopic::name, transport::loop_writer_qos(mode, ts));
+    event = std::make_unique<transport::EventWriter>(*dds, transport::EventTopic::name, transport::EventTopic::writer_qos(Scenario{}));
   }
   bool joined() const { return dds != nullptr; }
 
@@ -181,9 +181,9 @@ TEST(Sessions, ProgressHasItsOwnTopicAndTheSessionIsPublishedTwice) {
     run = doblab_run(fig6(), dir.str(), domain, "--set mode=realtime --set sample_time=1e-3 --set duration=3");
   });
   transport::Participant watcher(domain, "loopback", "progress-watcher", "", transport::kEverySession);
-  transport::SessionReader sessions(watcher, transport::kSessionTopic, transport::session_reader_qos(), nullptr,
+  transport::SessionReader sessions(watcher, transport::SessionTopic::name, transport::SessionTopic::reader_qos(), nullptr,
                                     transport::Scope::default_partition);
-  transport::ProgressReader progress(watcher, transport::kProgressTopic, transport::progress_reader_qos(64));
+  transport::ProgressReader progress(watcher, transport::ProgressTopic::name, transport::ProgressTopic::reader_qos(64));
   std::vector<msg::Session> announced;
   std::vector<msg::Progress> got;
   std::string runs_out;
