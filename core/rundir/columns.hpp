@@ -48,7 +48,10 @@ extern const std::array<ColumnDoc, 10> kTimingColumns;
 template <std::size_t N>
 std::string csv_header(const std::array<ColumnDoc, N>& columns) {
   std::string h;
-  for (const auto& c : columns) h += (h.empty() ? "" : ",") + std::string(c.name);
+  for (const auto& c : columns) {
+    if (!h.empty()) h += ',';
+    h += c.name;
+  }
   return h;
 }
 

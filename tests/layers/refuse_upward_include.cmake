@@ -16,6 +16,17 @@ foreach(item CMakeLists.txt CMakePresets.json cmake core transport session dashb
   file(COPY ${SOURCE}/${item} DESTINATION ${parent})
 endforeach()
 
+# expect_refused(RC ERR NEEDLE WHAT): WHAT (the check, the configure) failed naming NEEDLE.
+function(expect_refused rc err needle what)
+  if(rc EQUAL 0)
+    message(FATAL_ERROR "${what} passed a tree that breaks the layers (${needle})")
+  endif()
+  string(FIND "${err}" "${needle}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "${what} failed without naming '${needle}':\n${err}")
+  endif()
+endfunction()
+
 # check(EXPECT_OK NEEDLE): runs the include check on the copy; NEEDLE must appear when it fails.
 function(check expect_ok needle)
   execute_process(COMMAND ${CMAKE_COMMAND} -DDOBLAB_ROOT=${tree} -P ${tree}/cmake/check_layers.cmake
@@ -24,17 +35,28 @@ function(check expect_ok needle)
     message(FATAL_ERROR "the unchanged tree fails the layer check:\n${err}")
   endif()
   if(NOT expect_ok)
-    if(rc EQUAL 0)
-      message(FATAL_ERROR "the layer check passed a tree that breaks the layers (${needle})")
-    endif()
-    string(FIND "${err}" "${needle}" at)
-    if(at EQUAL -1)
-      message(FATAL_ERROR "the layer check failed without naming '${needle}':\n${err}")
-    endif()
+    expect_refused("${rc}" "${err}" "${needle}" "the layer check")
   endif()
 endfunction()
 
 check(TRUE "")
+
+# docs/architecture.md draws the same layers: a row per layer of cmake/layers.cmake, in order.
+set(DOBLAB_ROOT ${tree})
+include(${tree}/cmake/check_layers.cmake)  # the table, and the check of the copy once more
+file(READ ${SOURCE}/docs/architecture.md doc)
+set(last -1)
+foreach(entry IN LISTS DOBLAB_LAYERS)
+  doblab_layer_entry("${entry}" name folder allowed)
+  string(FIND "${doc}" "| ${name} | `${folder}/`" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "docs/architecture.md has no row for the layer ${name} (${folder}/)")
+  endif()
+  if(at LESS last)
+    message(FATAL_ERROR "docs/architecture.md lists the layer ${name} out of the order of cmake/layers.cmake")
+  endif()
+  set(last ${at})
+endforeach()
 
 # An upward include: a block of the model layer including the runtime.
 file(READ ${tree}/core/model/pd.hpp pd)
@@ -44,13 +66,7 @@ check(FALSE "core/model/pd.hpp (layer model) includes core/runtime/plant_engine.
 # The same tree does not configure.
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${tree} -B ${WORK}/build -DCMAKE_BUILD_TYPE=Release
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
-if(rc EQUAL 0)
-  message(FATAL_ERROR "cmake configured a tree with an upward include")
-endif()
-string(FIND "${err}" "core/model/pd.hpp (layer model) includes core/runtime/plant_engine.hpp" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "configure failed without naming both files:\n${err}")
-endif()
+expect_refused("${rc}" "${err}" "core/model/pd.hpp (layer model) includes core/runtime/plant_engine.hpp" "cmake configure")
 file(WRITE ${tree}/core/model/pd.hpp "${pd}")
 check(TRUE "")
 

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -69,6 +70,17 @@ struct TempDir {
   }
   std::string str() const { return path.string(); }
 };
+
+// The message of the E that f throws, "" when it throws none.
+template <class E>
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  return "";
+}
 
 inline std::string read_text(const std::string& path) {
   std::ifstream in(path);

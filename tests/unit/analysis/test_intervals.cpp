@@ -17,7 +17,7 @@ const std::vector<std::string> kNoDisturbance = {"plant.disturbance.friction.cou
                                                  "plant.disturbance.friction.viscous=0",
                                                  "plant.disturbance.load_steps=[]"};
 
-Scenario paper_scenario(const char* file, std::vector<std::string> overrides = {}) {
+Scenario undisturbed_paper(const char* file, std::vector<std::string> overrides = {}) {
   overrides.insert(overrides.end(), kNoDisturbance.begin(), kNoDisturbance.end());
   return load_scenario(std::string(DOBLAB_SOURCE_DIR) + "/config/paper/" + file, overrides);
 }
@@ -47,7 +47,7 @@ bool simulation_converges(Scenario s, double alpha) {
 }  // namespace
 
 TEST(AnalysisIntervals, Fig5DiscreteUpperEndIsFiniteContinuousIsNot) {
-  const AnalysisResult r = analyze(paper_scenario("fig5.yaml"));
+  const AnalysisResult r = analyze(undisturbed_paper("fig5.yaml"));
   ASSERT_EQ(r.alpha_intervals.size(), 1u);
   ASSERT_TRUE(r.alpha_intervals[0].hi.has_value());
   EXPECT_NEAR(*r.alpha_intervals[0].hi, 2.0 / (750 * 1e-3), 1e-9);  // x = 2
@@ -66,7 +66,7 @@ TEST(AnalysisIntervals, LowerAlphaBoundRisesWithCommandDelay) {
     double previous = 0.0;
     for (int d = 0; d <= 3; ++d) {
       const auto v = discrete_alpha_intervals(
-          LoopParams::from(paper_scenario(file, {"network.command_delay.samples=" + std::to_string(d)})));
+          LoopParams::from(undisturbed_paper(file, {"network.command_delay.samples=" + std::to_string(d)})));
       ASSERT_FALSE(v.empty()) << file << " d=" << d;
       EXPECT_GT(v.front().lo, previous) << file << " d=" << d;
       previous = v.front().lo;
@@ -75,8 +75,8 @@ TEST(AnalysisIntervals, LowerAlphaBoundRisesWithCommandDelay) {
 }
 
 TEST(AnalysisIntervals, StateAndCommandDelaysAreTheSameLoop) {
-  const auto a = discrete_alpha_intervals(LoopParams::from(paper_scenario("fig5.yaml", {"network.command_delay.samples=1"})));
-  const auto b = discrete_alpha_intervals(LoopParams::from(paper_scenario("fig5.yaml", {"network.state_delay.samples=1"})));
+  const auto a = discrete_alpha_intervals(LoopParams::from(undisturbed_paper("fig5.yaml", {"network.command_delay.samples=1"})));
+  const auto b = discrete_alpha_intervals(LoopParams::from(undisturbed_paper("fig5.yaml", {"network.state_delay.samples=1"})));
   ASSERT_EQ(a.size(), b.size());
   EXPECT_DOUBLE_EQ(a[0].lo, b[0].lo);
 }
@@ -85,7 +85,7 @@ TEST(AnalysisIntervals, PredictionAgreesWithSimulation) {
   const std::vector<std::vector<std::string>> delays = {
       {}, {"network.command_delay.samples=1"}, {"network.command_delay.fraction=0.5"}};
   for (const auto& delay : delays) {
-    const Scenario s = paper_scenario("fig5.yaml", delay);
+    const Scenario s = undisturbed_paper("fig5.yaml", delay);
     const auto intervals = discrete_alpha_intervals(LoopParams::from(s));
     ASSERT_FALSE(intervals.empty());
     for (const auto& i : intervals) {
@@ -105,7 +105,7 @@ TEST(AnalysisIntervals, PredictionAgreesWithSimulation) {
 }
 
 TEST(AnalysisIntervals, Fig6PredictionAgreesWithSimulation) {
-  const Scenario s = paper_scenario("fig6_regulation.yaml");
+  const Scenario s = undisturbed_paper("fig6_regulation.yaml");
   const auto intervals = discrete_alpha_intervals(LoopParams::from(s));
   ASSERT_EQ(intervals.size(), 1u);
   EXPECT_TRUE(simulation_converges(s, *intervals[0].hi * 0.99));

@@ -13,6 +13,7 @@
 #include "core/base/atomic_file.hpp"
 #include "core/rundir/run_output.hpp"
 #include "tests/unit/test_support.hpp"
+#include "tests/unit/test_support.hpp"
 
 using namespace doblab;
 namespace fs = std::filesystem;
@@ -26,14 +27,7 @@ std::vector<std::string> names_in(const fs::path& dir) {
   return n;
 }
 
-std::string thrown(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const OutputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string thrown(const std::function<void()>& f) { return doblab::test::error_of<OutputError>(f); }
 
 // A 64 KiB tmpfs mounted on a fresh directory, unmounted at scope exit; `ok` is false where
 // mounting is not permitted (not root, no CAP_SYS_ADMIN).
