@@ -129,17 +129,7 @@ set_source_files_properties(core/base/version.cpp PROPERTIES
 doblab_layer_library(transport transport doblab_types Threads::Threads OpenSSL::Crypto)
 target_compile_definitions(doblab_transport PUBLIC DOBLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 doblab_layer_library(session session)
-# launch/ is two libraries: its processes (spawn by argv, wait and signal by PID, shared-memory
-# cleanup; no DDS, so the unit tests and the sanitizer leg link them without Fast DDS) and the
-# launcher over the session.
-set(DOBLAB_PROCESS_SRC launch/process.cpp launch/process_set.cpp launch/shm_cleanup.cpp)
-add_library(doblab_processes STATIC ${DOBLAB_PROCESS_SRC})
-target_link_libraries(doblab_processes PUBLIC doblab_base)
-target_compile_options(doblab_processes PRIVATE ${DOBLAB_WARNINGS})
-add_dependencies(doblab_processes doblab_layers)
-add_library(doblab_launch STATIC launch/fault_executor.cpp launch/launcher.cpp)
-target_link_libraries(doblab_launch PUBLIC doblab_processes doblab_session)
-target_compile_options(doblab_launch PRIVATE ${DOBLAB_WARNINGS})
+doblab_layer_library(launch launch)
 
 # ---- node executables: nodes/<node>/ over what nodes/ shares ----
 doblab_layer_library(nodes nodes)
@@ -162,7 +152,7 @@ enable_testing()
 include(GoogleTest)
 file(GLOB_RECURSE DOBLAB_UNIT_SRC CONFIGURE_DEPENDS tests/unit/*.cpp)  # tests/unit/<layer>/
 add_executable(unit_tests ${DOBLAB_UNIT_SRC})
-target_link_libraries(unit_tests PRIVATE doblab_core doblab_processes GTest::gtest_main)
+target_link_libraries(unit_tests PRIVATE doblab_launch GTest::gtest_main)
 target_compile_options(unit_tests PRIVATE ${DOBLAB_WARNINGS})
 target_compile_definitions(unit_tests PRIVATE DOBLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                               DOBLAB_BIN_DIR="${CMAKE_BINARY_DIR}")
@@ -247,7 +237,7 @@ if(DOBLAB_SANITIZE OR DOBLAB_FUZZ)
   set(DOBLAB_SAN_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
                        -fno-omit-frame-pointer)
   foreach(t doblab_types doblab_base doblab_model doblab_scenario doblab_loop doblab_analysis doblab_rundir
-            doblab_runtime doblab_study doblab_transport doblab_session doblab_processes doblab_launch doblab_nodes doblab
+            doblab_runtime doblab_study doblab_transport doblab_session doblab_launch doblab_nodes doblab
             doblab-plant doblab-controller doblab-monitor unit_tests integration_tests doblab-pingpong
             doblab_microbench)
     if(TARGET ${t})
@@ -385,13 +375,11 @@ if(TARGET doblab-monitor)
 endif()
 
 # ---- unity groups (see DOBLAB_UNITY_BUILD at the top): about 8 sources a group ----
-foreach(layer base model loop rundir study transport session launch processes nodes)
+foreach(layer base model loop analysis rundir runtime study transport session launch nodes)
   doblab_unity_groups(doblab_${layer} 1)
 endforeach()
-doblab_unity_groups(doblab_scenario 3)
-doblab_unity_groups(doblab_analysis 2)
-doblab_unity_groups(doblab_runtime 2)
+doblab_unity_groups(doblab_scenario 2)
 doblab_unity_groups(doblab_dashboard 2)
-doblab_unity_groups(doblab 5)
+doblab_unity_groups(doblab 4)
 doblab_unity_groups(unit_tests 11)
 doblab_unity_groups(integration_tests 3)

@@ -9,22 +9,11 @@
 #include <optional>
 #include <random>
 
-#include "core/model/position_delay.hpp"
-#include "core/model/velocity_filter.hpp"
+#include "core/model/plant_params.hpp"
 
 namespace doblab {
 
 struct PlantState;  // core/model/servo_plant.hpp
-
-struct SensorParams {
-  std::optional<double> velocity_bandwidth;  // g_v, rad/s; nullopt = ideal velocity
-  VelocityFilter velocity_filter = VelocityFilter::digital;
-  double velocity_noise_std = 0.0;           // rad/s
-  std::optional<std::int64_t> encoder_counts;  // counts per revolution
-  std::uint64_t seed = 1;
-  PositionDelayParams position_delay;          // q to the controller is q(t_k − (d+f)·T_s)
-};
-
 
 struct Measurement {
   double q = 0.0;

@@ -14,22 +14,9 @@
 #include <vector>
 
 #include "core/model/disturbance.hpp"
-#include "core/model/sensor.hpp"
+#include "core/model/plant_params.hpp"
 
 namespace doblab {
-
-struct PlantParams {
-  double inertia = 0.003;          // J_m
-  double torque_constant = 0.25;   // K_τ
-  std::optional<double> current_limit;
-  double initial_position = 0.0;
-  double initial_velocity = 0.0;
-  DisturbanceParams disturbance;
-  SensorParams sensor;
-  int watchdog_samples = 20;
-  int substeps = 8;  // minimum RK4 sub-steps per sample when friction or sine load is present
-};
-
 
 struct PlantState {
   double q = 0.0;

@@ -35,25 +35,24 @@ const Options<ReferenceType> kReferences{{"step", ReferenceType::step},
                                          {"smooth_step", ReferenceType::smooth_step},
                                          {"sine", ReferenceType::sine},
                                          {"chirp", ReferenceType::chirp}};
-const Options<JitterDistribution> kJitter{{"uniform", JitterDistribution::uniform},
-                                          {"normal", JitterDistribution::normal},
-                                          {"exponential", JitterDistribution::exponential}};
 const Options<LossModel> kLoss{{"bernoulli", LossModel::bernoulli}, {"gilbert_elliott", LossModel::gilbert_elliott}};
 const Options<LockstepQos> kLockstepQos{{"best_effort", LockstepQos::best_effort}, {"reliable", LockstepQos::reliable}};
 const Options<LatePolicy> kLate{{"apply_late", LatePolicy::apply_late}, {"hold_previous", LatePolicy::hold_previous}};
 
 // The ranges (README "Configuration reference"): every accepted value keeps the simulation
 // bounded in time and memory. Dimensionless products with T_s are what the discrete loop sees.
-constexpr double kPhysMin = 1e-9, kPhysMax = 1e6;  // inertias, torque constants, v_s
+using config::kJitter;
+using config::kMaxDelaySamples;
+using config::kPhysMax;
+using config::kPhysMin;
+using config::kTimeMax;
 constexpr double kPhysicalBound = 1e9;  // torques, currents, positions, velocities
-constexpr double kTimeMax = 1e6;                    // s (the longest duration)
 constexpr double kFreqMax = 1e7;                    // Hz
 constexpr double kMaxFrictionStiffness = 10.0;      // F_c·T_s/(J_m·v_s)
 constexpr double kMaxRk4Rate = 2.0;                 // (b/J_m or g_v)·T_s/substeps; RK4 is stable to 2.78
 constexpr double kMaxGainProduct = 1e6;             // g_DOb·T_s, kp·T_s², kd·T_s
 constexpr double kAlphaMin = 1e-6, kAlphaMax = 1e6;
 constexpr int kMaxSubsteps = 32;
-constexpr int kMaxDelaySamples = 1000;
 constexpr std::size_t kMaxLoadSteps = 1000;
 
 constexpr std::int64_t kMaxMultisinePeriod = 10'000'000;  // samples per multisine period

@@ -264,4 +264,15 @@ class MapReader {
 template <class E>
 using Options = std::vector<std::pair<const char*, E>>;
 
+// What the scenario's readers share (README "Configuration reference"): the ranges of physical
+// parameters, times and whole-sample delays, the jitter distributions, and k = round(t/T_s)
+// (faults and expectation windows take effect at sample boundaries).
+inline constexpr double kPhysMin = 1e-9, kPhysMax = 1e6;  // inertias, torque constants, v_s
+inline constexpr double kTimeMax = 1e6;                   // s (the longest duration)
+inline constexpr int kMaxDelaySamples = 1000;
+inline const Options<JitterDistribution> kJitter{{"uniform", JitterDistribution::uniform},
+                                                 {"normal", JitterDistribution::normal},
+                                                 {"exponential", JitterDistribution::exponential}};
+inline std::int64_t sample_of(double t, double ts) { return static_cast<std::int64_t>(std::llround(t / ts)); }
+
 }  // namespace doblab::config

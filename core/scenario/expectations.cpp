@@ -38,7 +38,7 @@ json bounds_json(const Bounds& b) {
 constexpr double kMetricBound = 1e12;
 constexpr std::int64_t kMaxCount = 1'000'000'000;
 
-std::int64_t sample_of(double t, double ts) { return static_cast<std::int64_t>(std::llround(t / ts)); }
+using config::sample_of;
 
 // {min, max}, at least one, min ≤ max.
 Bounds read_bounds(MapReader b, double lo = -kMetricBound, double hi = kMetricBound) {

@@ -25,16 +25,14 @@ const Options<FaultKind> kKinds{{"delay", FaultKind::delay},
                                 {"monitor_restart", FaultKind::monitor_restart}};
 const Options<FaultPath> kPaths{{"state", FaultPath::state}, {"command", FaultPath::command}, {"both", FaultPath::both}};
 const Options<RestartMemory> kMemory{{"cold", RestartMemory::cold}, {"warm", RestartMemory::warm}};
-const Options<JitterDistribution> kJitter{{"uniform", JitterDistribution::uniform},
-                                          {"normal", JitterDistribution::normal},
-                                          {"exponential", JitterDistribution::exponential}};
-
-constexpr double kTimeMax = 1e6, kBig = 1e9, kPhysMin = 1e-9, kPhysMax = 1e6;
-constexpr int kMaxDelaySamples = 1000;
+using config::kJitter;
+using config::kMaxDelaySamples;
+using config::kPhysMax;
+using config::kPhysMin;
+using config::kTimeMax;
+using config::sample_of;
+constexpr double kBig = 1e9;
 constexpr std::size_t kMaxFaults = 1000;
-
-// k = round(t/T_s): faults take effect at sample boundaries.
-std::int64_t sample_of(double t, double ts) { return static_cast<std::int64_t>(std::llround(t / ts)); }
 
 void read_times(MapReader& m, Fault& f, const Scenario& s) {
   const std::int64_t n = s.samples();

@@ -11,7 +11,7 @@
 #include "core/model/dob.hpp"
 #include "core/model/pd.hpp"
 #include "core/model/reference.hpp"
-#include "core/model/servo_plant.hpp"
+#include "core/model/plant_params.hpp"
 #include "core/scenario/expectations.hpp"
 #include "core/scenario/fault_timeline.hpp"
 #include "core/scenario/security_config.hpp"
