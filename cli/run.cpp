@@ -136,6 +136,16 @@ void print_report(const Scenario& s, const std::string& dir) {
                 t.value("deadline_miss_pct", 0.0), static_cast<long long>(t.value("rejected_samples", 0LL)),
                 static_cast<long long>(t.value("watchdog_trips", 0LL)));
   std::cout << buf;
+  if (t.contains("late_fraction")) {  // realtime: the figure above counts every applied command
+    nlohmann::json on_time = t.value("command_latency_on_time_us", nlohmann::json::object());
+    if (!on_time.is_object()) on_time = nlohmann::json::object();
+    std::snprintf(buf, sizeof buf,
+                  "  late commands %lld (%.1f %% of those applied, counted above); on time only (censored): "
+                  "p50 %.1f  p99 %.1f  max %.1f\n",
+                  static_cast<long long>(t.value("commands_late", 0LL)), 100.0 * t.value("late_fraction", 0.0),
+                  on_time.value("p50", 0.0), on_time.value("p99", 0.0), on_time.value("max", 0.0));
+    std::cout << buf;
+  }
   // -1: the plant's end record never came (a killed plant), so its count is unknown.
   const long long received = t.value("samples_received", 0LL), published = t.value("samples_published", -1LL);
   std::cout << "  telemetry samples received " << received

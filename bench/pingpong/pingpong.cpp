@@ -20,7 +20,8 @@
 //                      QoS = the realtime loop QoS with deadline = T. An overrun is a period whose
 //                      pong is not back before the next deadline, or a wake-up more than T late.
 //                      RTT is measured from the deadline (as doblab's command latency, whose state
-//                      stamp is the deadline) and from the write.
+//                      stamp is the deadline) and from the write, for every pong that came back,
+//                      on time or late; rtt_on_time_us (censored) only for those back in time.
 //   --session          the same loop with doblab's session machinery (docs/design.md §3), as the plant
 //                      and controller have it: both participants carry peer tags (USER_DATA) and
 //                      use the session's partition doblab.<run id>; the ping announces the session
@@ -481,7 +482,7 @@ class Ping {
     }
     r_.get()->set_listener(nullptr);
     collect();
-    std::vector<double> rtt_deadline_us, rtt_send_us, wake_us;
+    std::vector<double> rtt_deadline_us, rtt_send_us, rtt_on_time_us, wake_us;
     long overruns = 0, late_wakes = 0, missed = 0;
     for (long j = o_.warmup; j < total; ++j) {
       const auto i = static_cast<std::size_t>(j);
@@ -493,10 +494,11 @@ class Ping {
       if (late) ++late_wakes;
       if (!got) ++missed;
       if (late || !got) ++overruns;
-      if (got) {
+      if (at >= 0) {  // every pong that came back, on time or late (as doblab's command latency)
         rtt_deadline_us.push_back(static_cast<double>(at - deadline) / 1e3);
         rtt_send_us.push_back(static_cast<double>(at - sent[i]) / 1e3);
       }
+      if (got) rtt_on_time_us.push_back(static_cast<double>(at - deadline) / 1e3);
     }
     out["period_s"] = o_.period;
     out["periods"] = o_.count;
@@ -506,6 +508,7 @@ class Ping {
     out["missed_pongs"] = missed;
     out["rtt_us"] = pct_json(rtt_deadline_us);  // from the deadline, as doblab's command latency
     out["rtt_from_send_us"] = pct_json(rtt_send_us);
+    out["rtt_on_time_us"] = pct_json(rtt_on_time_us);  // censored: only the pongs back before the next deadline
     out["wake_latency_us"] = pct_json(wake_us);
     out["stray_replies"] = stray;
     out["scheduling"] = json{{"policy", sched.policy}, {"priority", sched.priority},

@@ -79,4 +79,9 @@ Percentiles StreamingPercentiles::result() const {
   return p;
 }
 
+nlohmann::json percentiles_json(const Percentiles& p) {
+  return nlohmann::json{{"count", p.count}, {"p50", p.p50}, {"p90", p.p90}, {"p99", p.p99},
+                        {"p99_9", p.p999}, {"max", p.max},  {"mean", p.mean}};
+}
+
 }  // namespace doblab

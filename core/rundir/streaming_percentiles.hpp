@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "core/rundir/metrics.hpp"
@@ -34,5 +35,9 @@ class StreamingPercentiles {
   std::int64_t count_ = 0;
   double sum_ = 0.0, min_ = 0.0, max_ = 0.0;
 };
+
+// {count, p50, p90, p99, p99_9, max, mean}: a latency or period figure in summary.json and the
+// nodes' end records.
+nlohmann::json percentiles_json(const Percentiles& p);
 
 }  // namespace doblab

@@ -263,15 +263,32 @@ json MonitorEngine::missing() const {
   return m;
 }
 
+// Realtime: the latency of every command the plant applied, on time or late, from the plant's
+// end record; the on-time-only figure (censored: late commands left out) only beside it,
+// labelled; the late fraction. Without the plant's end record (a killed plant) the figure is
+// timing.csv's, one command per sample, and says so.
+void MonitorEngine::add_command_latency(json& timing) const {
+  if (s_.mode != TimingMode::realtime) return;
+  if (plant_end_.is_object() && plant_end_.contains("command_latency_us")) {
+    timing["command_latency_us"] = plant_end_["command_latency_us"];
+    timing["command_latency_on_time_us"] = plant_end_.value("command_latency_on_time_us", json(nullptr));
+    timing["commands_late"] = plant_end_.value("commands_late", std::int64_t{0});
+    timing["late_fraction"] = plant_end_.value("late_fraction", 0.0);
+    timing["command_latency_source"] =
+        "every command the plant applied, on time or late (the plant's end record); "
+        "command_latency_on_time_us: only those applied in the interval they were due (censored)";
+  } else {
+    timing["command_latency_source"] =
+        "timing.csv: one command per sample (the due one, else the late one); the plant's end record is missing";
+  }
+}
+
 json MonitorEngine::summary() const {
   const bool diverged = plant_end_.is_object() && plant_end_.value("diverged", false);
   std::optional<double> t_div;
   if (diverged && plant_end_["t_diverge"].is_number()) t_div = plant_end_["t_diverge"].get<double>();
   json j = summary_json(metrics_.summary(diverged, t_div));
-  auto pct = [](const Percentiles& p) {
-    return json{{"count", p.count}, {"p50", p.p50}, {"p90", p.p90}, {"p99", p.p99},
-                {"p99_9", p.p999}, {"max", p.max},  {"mean", p.mean}};
-  };
+  const auto pct = [](const Percentiles& p) { return percentiles_json(p); };
   const std::int64_t published =
       plant_end_.is_object() ? plant_end_.value("telemetry_published", std::int64_t{-1}) : -1;
   const std::int64_t rejected =
@@ -293,6 +310,7 @@ json MonitorEngine::summary() const {
       {"samples_published", published},
       {"samples_received", join_.plant_received() + restored_rows_},
       {"controller_samples_received", join_.controller_received()}};
+  add_command_latency(j["timing"]);
   j["record"] = json{{"rows", rows_written()},
                      {"resumed_after_rows", restored_rows_},
                      {"plant_duplicates", join_.plant_duplicates()},

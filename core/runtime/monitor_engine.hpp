@@ -162,6 +162,7 @@ class MonitorEngine {
   void admit(std::uint32_t axis, const std::vector<Record>& batch, bool trusted, K k_of, Add add);
   void account(const JoinedSample& j);
   void restore_timing(const TimingRow& t);
+  void add_command_latency(nlohmann::json& timing) const;
   void restore_event(const nlohmann::json& line);
 
   const Scenario& s_;

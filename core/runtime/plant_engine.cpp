@@ -177,10 +177,13 @@ const TelemetryRecord& PlantEngine::apply_realtime(std::vector<Arrival>& pending
     loop_.command_now(c.k, c.current, fraction);
     last_applied_k_ = c.k;
     ++stats_.commands_applied;
+    const std::int64_t latency_ns = a.effective_ns - c.state_stamp_ns;
+    applied_latency_us_.add(static_cast<double>(latency_ns) / 1e3);
     if (due >= interval) {
       due_applied = true;
-      rec_.command_latency_ns = a.effective_ns - c.state_stamp_ns;
+      on_time_latency_us_.add(static_cast<double>(latency_ns) / 1e3);
     }
+    if (due >= interval || !due_applied) rec_.command_latency_ns = latency_ns;  // the due one, else the late one
   }
   pending.erase(pending.begin(), pending.begin() + static_cast<std::ptrdiff_t>(used));
   // A command was due in this interval if its state existed: k − ⌊δ⌋ ≥ 0.
@@ -210,27 +213,34 @@ json PlantEngine::end_record() const {
   for (std::size_t i = 1; i < stats_.rejected.by_reason.size(); ++i) {
     reasons[to_string(static_cast<Rejection>(i))] = stats_.rejected.by_reason[i];
   }
-  return json{{"diverged", loop_.diverged()},
-              {"t_diverge", loop_.diverged() ? json(loop_.t()) : json(nullptr)},
-              {"deterministic", deterministic_},
-              {"nondeterministic_reason", deterministic_ ? json(nullptr) : json(nondeterministic_reason_)},
-              {"states_published", stats_.states_published},
-              {"commands_applied", stats_.commands_applied},
-              {"commands_lost_by_model", stats_.commands_lost_by_model},
-              {"deadline_misses", stats_.deadline_misses},
-              {"commands_late", stats_.commands_late},
-              {"late_discarded", stats_.late_discarded},
-              {"duplicate_commands", stats_.duplicates},
-              {"commands_given_up", stats_.given_up},
-              {"overruns", stats_.overruns},
-              {"longest_command_gap", {{"samples", stats_.longest_gap},
-                                       {"from_k", stats_.longest_gap_from},
-                                       {"seconds", static_cast<double>(stats_.longest_gap) * s_.sample_time}}},
-              {"watchdog_trips", watchdog_.trips()},
-              {"watchdog_recoveries", watchdog_.recoveries()},
-              {"rejected_commands", stats_.rejected.total()},
-              {"rejected_by_reason", reasons},
-              {"stale_dropped", loop_.stale_commands()}};
+  json j{{"diverged", loop_.diverged()},
+          {"t_diverge", loop_.diverged() ? json(loop_.t()) : json(nullptr)},
+          {"deterministic", deterministic_},
+          {"nondeterministic_reason", deterministic_ ? json(nullptr) : json(nondeterministic_reason_)},
+          {"states_published", stats_.states_published},
+          {"commands_applied", stats_.commands_applied},
+          {"commands_lost_by_model", stats_.commands_lost_by_model},
+          {"deadline_misses", stats_.deadline_misses},
+          {"commands_late", stats_.commands_late},
+          {"late_discarded", stats_.late_discarded},
+          {"duplicate_commands", stats_.duplicates},
+          {"commands_given_up", stats_.given_up},
+          {"overruns", stats_.overruns},
+          {"longest_command_gap", {{"samples", stats_.longest_gap},
+                                   {"from_k", stats_.longest_gap_from},
+                                   {"seconds", static_cast<double>(stats_.longest_gap) * s_.sample_time}}},
+          {"watchdog_trips", watchdog_.trips()},
+          {"watchdog_recoveries", watchdog_.recoveries()},
+          {"rejected_commands", stats_.rejected.total()},
+          {"rejected_by_reason", reasons},
+          {"stale_dropped", loop_.stale_commands()}};
+  if (!simulated_time_) {  // realtime: the latency of every applied command, and how many were late
+    const std::int64_t valid = stats_.commands_applied + stats_.late_discarded;
+    j["command_latency_us"] = percentiles_json(applied_latency_us_.result());
+    j["command_latency_on_time_us"] = percentiles_json(on_time_latency_us_.result());
+    j["late_fraction"] = valid == 0 ? 0.0 : static_cast<double>(stats_.commands_late) / static_cast<double>(valid);
+  }
+  return j;
 }
 
 }  // namespace doblab::runtime

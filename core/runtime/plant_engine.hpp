@@ -11,7 +11,10 @@
 // Realtime, per period:    begin_sample() → publish → apply_realtime(arrivals of the interval)
 //   → advance(). A command answering state k is due in interval k + ⌊δ⌋ (δ = injected loop
 //   delay in samples); its deadline is the end of that interval (t_k + δ + one period), and its
-//   latency is measured to its effective instant (so it includes the injected part).
+//   latency is measured to its effective instant (so it includes the injected part). Every
+//   applied command's latency counts, on time or late: the sample's record carries the due
+//   command's (else the last late one's, flagged late), and the end record the percentiles of
+//   all of them (`command_latency_us`) with the late fraction and the on-time-only figure.
 #pragma once
 
 #include <cstdint>
@@ -23,6 +26,7 @@
 #include "core/loop/plant_loop.hpp"
 #include "core/base/recent_window.hpp"
 #include "core/runtime/ports.hpp"
+#include "core/rundir/streaming_percentiles.hpp"
 #include "core/runtime/watchdog.hpp"
 #include "core/loop/sample_check.hpp"
 #include "core/scenario/scenario.hpp"
@@ -121,6 +125,7 @@ class PlantEngine {
   PlantLoop loop_;
   Watchdog watchdog_;
   PlantStats stats_;
+  StreamingPercentiles applied_latency_us_, on_time_latency_us_;  // realtime: every applied command, the due ones
   TelemetryRecord rec_;
   RecentWindow<double> answered_window_;  // k → current received, to recognise answers to resends
   std::int64_t last_applied_k_ = -1;

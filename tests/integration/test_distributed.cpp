@@ -92,6 +92,33 @@ TEST(Distributed, Realtime1kHzFor5Seconds) {
   expect_nothing_left(domain);
 }
 
+// A realtime 1 kHz run whose commands take effect 0.99 samples after their state plus the
+// middleware's round trip (≥ 10 µs on any machine: p50 72 µs here): nearly all land after the
+// end of the interval they were due in (late). Their latency counts: the figure is the loop's
+// (≥ 0.99 ms), not the on-time few's, which stand beside it, labelled; the terminal says both.
+// (With 0.9 samples only 3 % are late on this machine: 900 + 72 µs < 1 ms.)
+TEST(Distributed, RealtimeLatencyCountsTheLateCommands) {
+  TempDir dir;
+  const TestDomain domain;
+  const auto run = doblab_run(fig6(), dir.str(), domain,
+                              "--set mode=realtime --set sample_time=1e-3 --set duration=1 "
+                              "--set network.command_delay.fraction=0.99");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json t = read_json(dir.str() + "/summary.json")["timing"];
+  EXPECT_GE(t["command_latency_us"]["p50"].get<double>(), 990.0) << t.dump();
+  EXPECT_GT(t["late_fraction"].get<double>(), 0.5) << t.dump();
+  // Every applied command has its latency (the loop may diverge at this delay; what was applied
+  // counts): the late ones are most of them, the on-time figure a small labelled remainder.
+  const auto all = t["command_latency_us"]["count"].get<std::int64_t>();
+  EXPECT_GE(all, 100) << t.dump();
+  EXPECT_GT(2 * t["commands_late"].get<std::int64_t>(), all) << t.dump();
+  ASSERT_TRUE(t["command_latency_on_time_us"].is_object()) << t.dump();
+  EXPECT_LT(2 * t["command_latency_on_time_us"]["count"].get<std::int64_t>(), all) << t.dump();
+  EXPECT_NE(t["command_latency_source"].get<std::string>().find("on time or late"), std::string::npos);
+  EXPECT_NE(run.output.find("on time only (censored)"), std::string::npos) << run.output;
+  expect_nothing_left(domain);
+}
+
 TEST(Distributed, KilledControllerTripsTheWatchdog) {
   TempDir dir;
   const std::string segments_before = run_command("ls /dev/shm | grep fast_ | sort").output;

@@ -145,3 +145,44 @@ TEST(PlantEngine, RealtimeLateCommandsFollowThePolicy) {
     EXPECT_EQ(e.watchdog().trips(), 0) << policy;  // late but alive: no trip
   }
 }
+
+// The latency of every applied command counts, on time or late: the late ones were left out of
+// the record and of the figures, which then showed the on-time few (the sample period, not the
+// loop). Here 3 of every 4 answers come 1.5 periods after their state (late), the fourth 0.8
+// (on time, after the late one that shares its interval).
+TEST(PlantEngine, RealtimeLatencyCountsEveryAppliedCommandOnTimeOrLate) {
+  const Scenario s = test::paper_scenario("fig6_regulation.yaml", {"mode=realtime", "sample_time=0.001"});
+  PlantEventRecorder ev;
+  PlantEngine e(s, ev, false);
+  const std::int64_t T = 1'000'000;
+  std::vector<PlantEngine::Arrival> pending;
+  int late_records = 0, recorded = 0;
+  for (std::int64_t j = 0; j < 400; ++j) {
+    const std::int64_t start = j * T;
+    e.begin_sample();
+    const std::int64_t after = j % 4 == 3 ? 8 * T / 10 : 3 * T / 2;
+    pending.push_back({{kAxis, j, 0.2, start, start}, true, start + after});
+    const TelemetryRecord& rec = e.apply_realtime(pending, start, start + T, T);
+    if (rec.command_latency_ns >= 0) {
+      ++recorded;
+      late_records += (rec.flags & kFlagLate) != 0 && rec.command_latency_ns == 3 * T / 2;
+    }
+    e.advance();
+  }
+  const nlohmann::json end = e.end_record();
+  ASSERT_TRUE(end.contains("command_latency_us")) << end.dump();
+  // 300 late (1500 µs) and 100 on time (800 µs): all 400 applied.
+  EXPECT_EQ(end["command_latency_us"]["count"], 400);
+  EXPECT_DOUBLE_EQ(end["command_latency_us"]["p50"].get<double>(), 1500.0);
+  EXPECT_DOUBLE_EQ(end["command_latency_us"]["max"].get<double>(), 1500.0);
+  EXPECT_EQ(end["command_latency_on_time_us"]["count"], 100);
+  EXPECT_DOUBLE_EQ(end["command_latency_on_time_us"]["max"].get<double>(), 800.0);
+  EXPECT_DOUBLE_EQ(end["late_fraction"].get<double>(), 0.75);
+  EXPECT_EQ(e.stats().commands_late, 300);
+  // Each sample's record carries the due command's latency, else the late one's (flagged).
+  EXPECT_EQ(recorded, 300);      // every interval but the 100 whose due answer is late
+  EXPECT_EQ(late_records, 200);  // the intervals with only a late one
+  // Lockstep end records have none of it (nothing wall-clock in them).
+  PlantEngine lockstep(test::paper_scenario("fig6_regulation.yaml"), ev, true);
+  EXPECT_FALSE(lockstep.end_record().contains("command_latency_us"));
+}
