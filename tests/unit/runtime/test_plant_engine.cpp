@@ -183,6 +183,7 @@ TEST(PlantEngine, RealtimeLatencyCountsEveryAppliedCommandOnTimeOrLate) {
   EXPECT_EQ(recorded, 300);      // every interval but the 100 whose due answer is late
   EXPECT_EQ(late_records, 200);  // the intervals with only a late one
   // Lockstep end records have none of it (nothing wall-clock in them).
-  PlantEngine lockstep(test::paper_scenario("fig6_regulation.yaml"), ev, true);
+  const Scenario ls = test::paper_scenario("fig6_regulation.yaml");  // the engine keeps a reference
+  PlantEngine lockstep(ls, ev, true);
   EXPECT_FALSE(lockstep.end_record().contains("command_latency_us"));
 }
