@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "core/model/sensor.hpp"
+#include "core/model/servo_plant.hpp"
 
 using namespace doblab;
 

@@ -6,6 +6,7 @@
 
 #include "core/scenario/config.hpp"
 #include "core/rundir/run_output.hpp"
+#include "core/runtime/simulator.hpp"
 #include "tests/unit/test_support.hpp"
 
 using namespace doblab;
