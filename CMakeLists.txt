@@ -32,6 +32,10 @@ function(doblab_unity_groups target groups)
   endforeach()
   set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 endfunction()
+# The layers are a chain of static libraries: without this, make compiles a layer only after the
+# layers below it are archived, one or two translation units at a time. A static library needs
+# none of them to compile (generated headers and the layer check stay dependencies).
+set(CMAKE_OPTIMIZE_DEPENDENCIES ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
