@@ -47,14 +47,17 @@ bool session_subscribed(const Participant& p, const SessionIdentity& id, const c
   return !members.empty() && writer.matched_with(members);
 }
 
-// The readiness rule (core/runtime/readiness.hpp) bounded by --match-timeout: on failure
-// "<program>: <what is missing> within T s (domain D<where>)" and false.
-inline bool await_ready(const std::vector<runtime::ReadinessCondition>& conditions, const NodeOptions& o,
-                        const Scenario& s, const char* program, const std::string& where = "",
+// The readiness rule (core/runtime/readiness.hpp) bounded by --match-timeout, all at once (the
+// plant) or in order (a joining peer): on failure "<program>: <what is missing> within T s
+// (domain D<where>)" and false.
+enum class Readiness { all_at_once, in_order };
+inline bool await_ready(Readiness rule, const std::vector<runtime::ReadinessCondition>& conditions,
+                        const NodeOptions& o, const Scenario& s, const char* program, const std::string& where = "",
                         const std::function<void()>& refresh = {}) {
   MonotonicClock clock;
-  const auto unmet =
-      runtime::await_readiness(conditions, static_cast<std::int64_t>(o.match_timeout * 1e9), clock, refresh);
+  const auto timeout = static_cast<std::int64_t>(o.match_timeout * 1e9);
+  const auto unmet = rule == Readiness::all_at_once ? runtime::await_readiness(conditions, timeout, clock, refresh)
+                                                    : runtime::await_readiness_in_order(conditions, timeout, clock);
   if (unmet) {
     std::cerr << program << ": " << *unmet << " within " << o.match_timeout << " s (domain " << s.network.domain << where
               << ")\n";

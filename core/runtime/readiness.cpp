@@ -29,4 +29,12 @@ std::optional<std::string> await_readiness(const std::vector<ReadinessCondition>
   }
 }
 
+std::optional<std::string> await_readiness_in_order(const std::vector<ReadinessCondition>& conditions,
+                                                    std::int64_t timeout_ns, Clock& clock, std::int64_t poll_ns) {
+  for (const auto& c : conditions) {
+    if (auto unmet = await_readiness({c}, timeout_ns, clock, {}, poll_ns)) return unmet;
+  }
+  return std::nullopt;
+}
+
 }  // namespace doblab::runtime

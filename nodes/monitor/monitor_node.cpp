@@ -103,7 +103,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
         {unmet, [&] { return telemetry_r_.matched() >= 1; }},
         {unmet, [&] { return !controller_expected || status_r_.matched() >= 1; }},
         {unmet, [&] { return event_r_.matched() >= writers; }}};
-    if (!await_ready(ready, opt_, s_, "doblab-monitor")) return 3;
+    if (!await_ready(Readiness::in_order, ready, opt_, s_, "doblab-monitor")) return 3;
     runtime::MonitorPorts ports{clock_, *this, *this, *this, plants_, controllers_, launchers_, *this, std::cerr};
     const int rc = runtime::MonitorDriver(engine_, ports).run();
     engine_.poll(true);

@@ -60,3 +60,32 @@ TEST(Readiness, AStopEndsTheWaitAndAConditionThatBecomesFalseAgainCounts) {
   EXPECT_EQ(await_readiness(f, 1000 * kMilli, flap), std::nullopt);
   EXPECT_EQ(flap.now, 40 * kMilli);
 }
+
+// A joining peer's rule: each condition in turn, each within the timeout; one that held is not
+// checked again (a match that flaps while a fault restarts a peer does not hold the rest up).
+TEST(Readiness, InOrderEachConditionWithinTheTimeoutAndNotCheckedAgain) {
+  test::FakeClock clock;
+  int checks_of_first = 0;
+  std::vector<ReadinessCondition> c{
+      {"no doblab-plant publishes doblab/state", [&] { ++checks_of_first; return clock.now >= 10 * kMilli && clock.now < 20 * kMilli; }},
+      {"no doblab-plant publishes doblab/event", [&] { return clock.now >= 60 * kMilli; }}};
+  // All at once never: the first holds only in [10, 20) ms, the second from 60 ms.
+  test::FakeClock once;
+  std::vector<ReadinessCondition> a{{c[0].unmet, [&] { return once.now >= 10 * kMilli && once.now < 20 * kMilli; }},
+                                    {c[1].unmet, [&] { return once.now >= 60 * kMilli; }}};
+  EXPECT_EQ(await_readiness(a, 100 * kMilli, once), "no doblab-plant publishes doblab/state");
+  // In order: the first at 10 ms, then the second within its own 50 ms → ready at 60 ms.
+  EXPECT_EQ(await_readiness_in_order(c, 50 * kMilli, clock), std::nullopt);
+  EXPECT_EQ(clock.now, 60 * kMilli);
+  EXPECT_EQ(checks_of_first, 3);  // at 0, 5 and 10 ms, never after it held
+  // Each within its own timeout: the second's 50 ms run from when the first held.
+  test::FakeClock late;
+  std::vector<ReadinessCondition> l{{"first", [&] { return late.now >= 40 * kMilli; }},
+                                    {"second", [&] { return late.now >= 85 * kMilli; }}};
+  EXPECT_EQ(await_readiness_in_order(l, 50 * kMilli, late), std::nullopt);
+  EXPECT_EQ(late.now, 85 * kMilli);
+  test::FakeClock never;
+  EXPECT_EQ(await_readiness_in_order({{"first", [] { return true; }}, {"second", [] { return false; }}}, 50 * kMilli, never),
+            "second");
+  EXPECT_EQ(never.now, 50 * kMilli);
+}
