@@ -34,6 +34,14 @@ double bucket_mid(std::uint64_t key) {
 
 void StreamingPercentiles::bucket(double v) { ++buckets_[ordered_bits(v) >> kDropBits]; }
 
+// The kept values join a copy of the histogram here, not in add(): add() stays one map
+// increment (it runs in the plant's realtime loop), never a rebucketing of kExact values.
+std::map<std::uint64_t, std::int64_t> StreamingPercentiles::all_buckets() const {
+  std::map<std::uint64_t, std::int64_t> all = buckets_;
+  for (double x : exact_) ++all[ordered_bits(x) >> kDropBits];
+  return all;
+}
+
 void StreamingPercentiles::add(double v) {
   if (count_ == 0) {
     min_ = max_ = v;
@@ -45,12 +53,11 @@ void StreamingPercentiles::add(double v) {
   sum_ += v;
   if (!histogram_) {
     if (exact_.size() < kExact) {
+      if (exact_.empty()) exact_.reserve(kExact);  // one allocation, no reallocation later
       exact_.push_back(v);
       return;
     }
-    for (double x : exact_) bucket(x);  // full: from here on the histogram holds everything
-    std::vector<double>().swap(exact_);
-    histogram_ = true;
+    histogram_ = true;  // full: the kept values and the histogram together hold everything
   }
   bucket(v);
 }
@@ -62,11 +69,12 @@ Percentiles StreamingPercentiles::result() const {
   p.max = max_;
   p.mean = sum_ / static_cast<double>(count_);
   // nearest rank: the ceil(q·n)-th smallest value (1-based), as percentiles()
-  const auto at_rank = [this](double q) {
+  const std::map<std::uint64_t, std::int64_t> all = all_buckets();
+  const auto at_rank = [this, &all](double q) {
     auto rank = static_cast<std::int64_t>(std::ceil(q * static_cast<double>(count_)));
     rank = std::clamp<std::int64_t>(rank, 1, count_);
     std::int64_t seen = 0;
-    for (const auto& [key, n] : buckets_) {
+    for (const auto& [key, n] : all) {
       seen += n;
       if (seen >= rank) return std::clamp(bucket_mid(key), min_, max_);
     }

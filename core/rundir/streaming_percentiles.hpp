@@ -6,7 +6,8 @@
 //   the midpoint of the bucket holding its rank, within 2^-(kMantissaBits+1) relative of the
 //   exact one, clamped to [min, max]; count, max and the mean (a running sum) stay exact.
 // Memory: ≤ kExact doubles plus one map entry per bucket that occurs (a few thousand for
-// timing values spanning µs to s).
+// timing values spanning µs to s). add() is O(log buckets) and allocates only once for the kept
+// values (it runs in the plant's realtime loop); the kept values join the histogram in result().
 #pragma once
 
 #include <cstdint>
@@ -29,6 +30,7 @@ class StreamingPercentiles {
 
  private:
   void bucket(double v);
+  std::map<std::uint64_t, std::int64_t> all_buckets() const;  // the histogram with the kept values
   std::vector<double> exact_;
   bool histogram_ = false;
   std::map<std::uint64_t, std::int64_t> buckets_;  // order-preserving key -> count
