@@ -15,8 +15,6 @@ namespace doblab::cli {
 
 namespace {
 
-bool has(const std::vector<std::string>& v, const std::string& x) { return std::find(v.begin(), v.end(), x) != v.end(); }
-
 nlohmann::json step_json(const ProcessStep& st) {
   return nlohmann::json{{"fault", st.fault}, {"action", to_string(st.action)}, {"node", st.node}};
 }
@@ -166,7 +164,7 @@ void FaultExecutor::report(const ProcessStep& st, const nlohmann::json& d) {
 void FaultExecutor::run_due_steps(std::int64_t progress_k, std::optional<std::string>& failure) {
   while (next_step_ < steps_.size() && !failure) {
     const ProcessStep& st = steps_[next_step_];
-    if (!has(r_.nodes, st.node)) {  // another host's launcher executes it
+    if (!r_.starts(st.node)) {  // another host's launcher executes it
       ++next_step_;
       continue;
     }

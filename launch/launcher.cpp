@@ -28,13 +28,11 @@ namespace {
 std::atomic<int> g_signal{0};
 void on_signal(int sig) { g_signal = sig; }
 
-bool has(const std::vector<std::string>& v, const char* x) { return std::find(v.begin(), v.end(), x) != v.end(); }
-
 // The session: one run id for this run's nodes (new when the plant starts here, else the one
 // given or the one live session on the domain).
 std::uint64_t run_id_of(const Scenario& s, const LaunchRequest& r) {
   if (r.run_id) return *r.run_id;
-  if (has(r.nodes, "plant")) return runtime::new_run_id();
+  if (r.starts("plant")) return runtime::new_run_id();
   return transport::find_run_id(s, std::chrono::milliseconds(static_cast<long>(r.match_timeout * 1000)), "doblab run");
 }
 
@@ -54,14 +52,14 @@ std::vector<std::string> common_args(const LaunchRequest& r, const std::string& 
 // arguments (given again on a restart).
 std::map<std::string, std::vector<std::string>> start_nodes(ProcessSet& procs, const Scenario& s, const LaunchRequest& r) {
   std::map<std::string, std::vector<std::string>> extras;
-  if (has(r.nodes, "monitor")) {
+  if (r.starts("monitor")) {
     extras["monitor"] = {"--out", r.dir};
     extras["monitor"].insert(extras["monitor"].end(), r.monitor_args.begin(), r.monitor_args.end());
     procs.start("monitor", extras["monitor"], "");
   }
-  if (has(r.nodes, "controller")) procs.start("controller", {}, "controller.log");
-  if (has(r.nodes, "controller") && s.controller.standby) procs.start("standby", {"--standby"}, "standby.log");
-  if (has(r.nodes, "plant")) procs.start("plant", {}, "plant.log");
+  if (r.starts("controller")) procs.start("controller", {}, "controller.log");
+  if (r.starts("controller") && s.controller.standby) procs.start("standby", {"--standby"}, "standby.log");
+  if (r.starts("plant")) procs.start("plant", {}, "plant.log");
   return extras;
 }
 

@@ -36,6 +36,12 @@ struct LaunchRequest {
   std::optional<std::uint64_t> run_id;  // join this session (else new, or the live one)
   double match_timeout = 15.0;
   double timeout = 60.0;  // bound on the whole run, s
+  bool starts(const std::string& node) const {  // is `node` one of the nodes started here?
+    for (const auto& n : nodes) {
+      if (n == node) return true;
+    }
+    return false;
+  }
 };
 
 struct LaunchResult {
