@@ -41,8 +41,6 @@ const Options<LatePolicy> kLate{{"apply_late", LatePolicy::apply_late}, {"hold_p
 
 // The ranges (README "Configuration reference"): every accepted value keeps the simulation
 // bounded in time and memory. Dimensionless products with T_s are what the discrete loop sees.
-using config::kJitter;
-using config::kMaxDelaySamples;
 using config::kPhysMax;
 using config::kPhysMin;
 using config::kTimeMax;
@@ -272,17 +270,7 @@ void read_controller(MapReader m, double ts, const PlantParams& plant, Controlle
 }
 
 void read_delay(MapReader m, DelayParams& d) {
-  d.samples = static_cast<int>(m.integer("samples", 0, 0, kMaxDelaySamples));
-  d.fraction = m.number("fraction", 0.0, 0.0, 1.0, false, true);
-  d.jitter.reset();
-  if (m.has_non_null("jitter")) {
-    MapReader j = m.child("jitter");
-    JitterParams jp;
-    jp.distribution = j.choice("distribution", std::optional(JitterDistribution::uniform), kJitter);
-    jp.scale = j.number("scale", std::nullopt, 0.0, kMaxDelaySamples);
-    j.finish();
-    d.jitter = jp;
-  }
+  config::read_delay_fields(m, d);
   m.finish();
 }
 

@@ -275,4 +275,20 @@ inline const Options<JitterDistribution> kJitter{{"uniform", JitterDistribution:
                                                  {"exponential", JitterDistribution::exponential}};
 inline std::int64_t sample_of(double t, double ts) { return static_cast<std::int64_t>(std::llround(t / ts)); }
 
+// A delay's `samples`, `fraction` and optional `jitter` {distribution, scale} from `m`
+// (network.state_delay / command_delay and a `delay` fault); `m` is not finished here.
+inline void read_delay_fields(MapReader& m, DelayParams& d) {
+  d.samples = static_cast<int>(m.integer("samples", 0, 0, kMaxDelaySamples));
+  d.fraction = m.number("fraction", 0.0, 0.0, 1.0, false, true);
+  d.jitter.reset();
+  if (m.has_non_null("jitter")) {
+    MapReader j = m.child("jitter");
+    JitterParams jp;
+    jp.distribution = j.choice("distribution", std::optional(JitterDistribution::uniform), kJitter);
+    jp.scale = j.number("scale", std::nullopt, 0.0, kMaxDelaySamples);
+    j.finish();
+    d.jitter = jp;
+  }
+}
+
 }  // namespace doblab::config

@@ -25,8 +25,6 @@ const Options<FaultKind> kKinds{{"delay", FaultKind::delay},
                                 {"monitor_restart", FaultKind::monitor_restart}};
 const Options<FaultPath> kPaths{{"state", FaultPath::state}, {"command", FaultPath::command}, {"both", FaultPath::both}};
 const Options<RestartMemory> kMemory{{"cold", RestartMemory::cold}, {"warm", RestartMemory::warm}};
-using config::kJitter;
-using config::kMaxDelaySamples;
 using config::kPhysMax;
 using config::kPhysMin;
 using config::kTimeMax;
@@ -58,16 +56,7 @@ void read_kind_fields(MapReader& m, Fault& f) {
   switch (f.kind) {
     case FaultKind::delay: {
       f.path = m.choice<FaultPath>("path", std::nullopt, kPaths);
-      f.delay.samples = static_cast<int>(m.integer("samples", 0, 0, kMaxDelaySamples));
-      f.delay.fraction = m.number("fraction", 0.0, 0.0, 1.0, false, true);
-      if (m.has_non_null("jitter")) {
-        MapReader j = m.child("jitter");
-        JitterParams jp;
-        jp.distribution = j.choice("distribution", std::optional(JitterDistribution::uniform), kJitter);
-        jp.scale = j.number("scale", std::nullopt, 0.0, kMaxDelaySamples);
-        j.finish();
-        f.delay.jitter = jp;
-      }
+      config::read_delay_fields(m, f.delay);
       break;
     }
     case FaultKind::loss:
