@@ -62,7 +62,7 @@ void report_measured_latency_prediction(const Scenario& s, const std::string& di
                    {"classification", json_field(observed, "classification", std::string("unknown"), path)},
                    {"overshoot_pct", summary.value("overshoot_pct", nlohmann::json(nullptr))}};
   const std::string predicted = j["prediction"].value("classification", std::string("n/a"));
-  j["agree"] = predicted == j["observed"]["classification"].get<std::string>();
+  j["agree"] = classes_agree(j["observed"]["classification"].get<std::string>(), predicted);
   summary["prediction_measured_latency"] = j;
   write_json(path, summary);
   out << "  prediction with the measured latency (mean " << num(j["run_samples"]["mean"]) << " samples = "

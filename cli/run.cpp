@@ -93,33 +93,7 @@ void print_report(const Scenario& s, const std::string& dir) {
   }
   const auto j = nlohmann::json::parse(in, nullptr, false);
   if (j.is_discarded()) return;
-  Summary sum;
-  sum.rms_error = j.value("rms_error", 0.0);
-  sum.max_abs_q = j.value("max_abs_q", 0.0);
-  sum.max_abs_current = j.value("max_abs_current", 0.0);
-  if (j["overshoot_pct"].is_number()) sum.overshoot_pct = j["overshoot_pct"].get<double>();
-  if (j["settling_time_2pct"].is_number()) sum.settling_time_2pct = j["settling_time_2pct"].get<double>();
-  sum.diverged = j.value("diverged", false);
-  if (j["t_diverge"].is_number()) sum.t_diverge = j["t_diverge"].get<double>();
-  sum.samples = j.value("samples", std::int64_t{0});
-  // The observation and the prediction the monitor wrote (else the report says "unknown").
-  if (j.contains("observed") && j["observed"].is_object()) {
-    const auto& o = j["observed"];
-    if (o["growth_rate_per_sample"].is_number()) sum.observed.rate = o["growth_rate_per_sample"].get<double>();
-    sum.observed.classification = o.value("classification", std::string("unknown"));
-  }
-  if (j.contains("predicted") && j["predicted"].is_object()) {
-    const auto& p = j["predicted"];
-    auto num = [&](const char* k) { return p[k].is_number() ? std::optional<double>(p[k].get<double>()) : std::nullopt; };
-    if (num("max_pole_modulus") && num("growth_rate_per_sample") && num("zeta") && num("omega_n")) {
-      sum.predicted_max_pole_modulus = num("max_pole_modulus");
-      sum.predicted_growth_rate = num("growth_rate_per_sample");
-      sum.predicted_zeta = num("zeta");
-      sum.predicted_omega_n = num("omega_n");
-      sum.predicted_time_constant = num("time_constant");
-      sum.predicted_class = p.value("classification", std::string());
-    }
-  }
+  const Summary sum = summary_from_json(j);
   std::cout << human_summary(s, sum);
   if (s.mode == TimingMode::lockstep && j.value("deterministic", true) == false) {
     const auto& why = j["nondeterministic_reason"];

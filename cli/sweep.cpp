@@ -277,9 +277,9 @@ std::vector<analysis::Boundary> find_boundaries(const SweepPlan& p, const std::v
       const SweepPoint& b = points[index(k + 1, line)];
       if (!a.error.empty() || !b.error.empty()) continue;
       const bool predicted_change = a.predicted_stable != b.predicted_stable;
-      const bool observed_change = p.refine_axis && a.observed_class != b.observed_class &&
-                                   (a.observed_class == "decaying" || a.observed_class == "growing") &&
-                                   (b.observed_class == "decaying" || b.observed_class == "growing");
+      const bool observed_change = p.refine_axis && definite_class(a.observed_class) &&
+                                   definite_class(b.observed_class) &&
+                                   unstable_class(a.observed_class) != unstable_class(b.observed_class);
       if (!predicted_change && !observed_change) continue;
       analysis::Boundary bd;
       if (axes.size() == 2) bd.fixed = {{axes[other].key, axes[other].values[line]}};

@@ -103,13 +103,16 @@ def text_panel(ax, runs):
                 fmt(dom.get("zeta")), fmt(dom.get("wn"))), "#067647" if p.get("stable") else "#b42318", False))
         obs = []
         if "rms_error" in s:
-            obs.append("rms error %s rad · max|q| %s rad · overshoot %s %% · settling %s s%s" % (
-                fmt(s.get("rms_error")), fmt(s.get("max_abs_q")), fmt(s.get("overshoot_pct")),
-                fmt(s.get("settling_time_2pct")), " · DIVERGED" if s.get("diverged") else ""))
+            step = ("overshoot, settling " + s["step_metrics_withheld"]) if s.get("step_metrics_withheld") else \
+                "overshoot %s %% · settling %s s" % (fmt(s.get("overshoot_pct")), fmt(s.get("settling_time_2pct")))
+            obs.append("rms error %s rad · max|q| %s rad · %s%s" % (
+                fmt(s.get("rms_error")), fmt(s.get("max_abs_q")), step, " · DIVERGED" if s.get("diverged") else ""))
         og = s.get("observed") if isinstance(s.get("observed"), dict) else {}
         if og.get("growth_rate_per_sample") is not None:
-            obs.append("error envelope growth %s /sample (%s) vs predicted ln max|p| %s" % (
-                fmt(og["growth_rate_per_sample"]), og.get("classification", ""), fmt(p.get("ln_max_pole"))))
+            # the run's class is the worst of its signals' (docs/analysis.md)
+            obs.append("observed %s (in %s), envelope growth %s /sample vs predicted ln max|p| %s%s" % (
+                og.get("classification", ""), og.get("signal") or "error", fmt(og["growth_rate_per_sample"]),
+                fmt(p.get("ln_max_pole")), (" · forced by " + og["forced_by"]) if og.get("forced_by") else ""))
         if st.get("count"):
             obs.append("latency p50 %s µs · p99 %s µs · max %s µs" % (fmt(st["p50"]), fmt(st["p99"]), fmt(st["max"])))
         obs.append("deadline misses %s · telemetry lost %s" % (st.get("deadline_misses", 0), st.get("lost", 0)))

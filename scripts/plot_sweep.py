@@ -16,7 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-COLORS = {"decaying": "tab:green", "sustained": "tab:orange", "growing": "tab:red", "unknown": "tab:gray"}
+COLORS = {"decaying": "tab:green", "sustained": "tab:orange", "growing": "tab:red", "diverged": "darkred", "unknown": "tab:gray"}
 
 
 def cls(p):

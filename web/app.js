@@ -27,6 +27,19 @@
   const fmt = (v, d = 4) => (v === null || v === undefined || Number.isNaN(v)) ? "—"
     : (typeof v === "number" ? (Math.abs(v) >= 1e5 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(3) : +v.toPrecision(d)) : String(v));
   const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" }[c]));
+  // The observed class of a run: the worst of its signals' (docs/design.md §6), never "did not diverge".
+  const observedClass = (s) => {
+    if (s.diverged) return `<span class="verdict-unstable">diverged at t = ${fmt(s.t_diverge)} s</span>`;
+    const c = s.observed && s.observed.classification;
+    if (!c) return s.diverged === false ? "not diverged (class not yet observed)" : "";
+    return c === "growing" ? `<span class="verdict-unstable">growing</span>` : esc(c);
+  };
+  const signalClasses = (s) => {
+    const sig = s.observed && s.observed.signals;
+    if (!sig) return "";
+    return Object.entries(sig).map(([k, g]) => `${esc(k)} ${esc(g.classification)} ${fmt(g.growth_rate_per_sample)}`).join(" · ") +
+      (s.observed.forced_by ? `<br><i>forced by ${esc(s.observed.forced_by)}: the envelopes include the forced response</i>` : "");
+  };
 
   // ---------------- runs ----------------
   const COLS = ["k", "t", "q_ref", "q", "current", "current_applied", "tau_dis", "tau_hat", "latency_us",
@@ -280,12 +293,15 @@
           (p.response ? "" : `<br><i>${esc(p.response_note || "")}</i>`)
         : "waiting for the analysis…");
       const observed = (s.rms_error !== undefined || st.count !== undefined)
-        ? [s.diverged !== undefined ? (s.diverged ? `<span class="verdict-unstable">diverged at t = ${fmt(s.t_diverge)} s</span>` : "did not diverge") : "",
+        ? [observedClass(s),
            s.rms_error !== undefined ? `rms error ${fmt(s.rms_error)} rad · max|q| ${fmt(s.max_abs_q)} rad` : "",
-           s.overshoot_pct !== undefined ? `overshoot ${fmt(s.overshoot_pct)} % · settling ${fmt(s.settling_time_2pct)} s` : "",
+           s.step_metrics_withheld ? `overshoot, settling: not reported (${esc(s.step_metrics_withheld)})`
+             : s.overshoot_pct !== undefined ? `overshoot ${fmt(s.overshoot_pct)} % · settling ${fmt(s.settling_time_2pct)} s` : "",
            s.observed && s.observed.growth_rate_per_sample != null
-             ? `envelope growth ${fmt(s.observed.growth_rate_per_sample)} /sample (${esc(s.observed.classification || "")})` +
+             ? `envelope growth ${fmt(s.observed.growth_rate_per_sample)} /sample` +
+               (s.observed.signal ? ` (in ${esc(s.observed.signal)})` : "") +
                (p.ln_max_pole !== undefined ? ` vs predicted ln max|p| ${fmt(p.ln_max_pole)}` : "") : "",
+           signalClasses(s),
            st.count ? `latency p50 ${fmt(st.p50)} µs · p99 ${fmt(st.p99)} µs · max ${fmt(st.max)} µs` : "",
            st.deadline_misses !== undefined ? `deadline misses ${st.deadline_misses} · lost ${st.lost ?? 0}` : ""]
           .filter(Boolean).join("<br>")

@@ -15,6 +15,22 @@ std::int64_t envelope_window(double pole_angle, std::size_t n) {
   return static_cast<std::int64_t>(w);
 }
 
+int class_rank(const std::string& c) {
+  if (c == "diverged") return 4;
+  if (c == "growing") return 3;
+  if (c == "sustained") return 2;
+  if (c == "decaying") return 1;
+  return 0;
+}
+
+bool unstable_class(const std::string& c) { return class_rank(c) >= 3; }
+
+bool definite_class(const std::string& c) { return c == "decaying" || unstable_class(c); }
+
+bool classes_agree(const std::string& observed, const std::string& predicted) {
+  return observed == predicted || (predicted == "growing" && observed == "diverged");
+}
+
 EnvelopeGrowth envelope_growth(const std::vector<double>& e, std::int64_t window, std::size_t usable) {
   usable = std::min(usable, e.size());
   if (window < 1) {

@@ -28,6 +28,16 @@ struct EnvelopeGrowth {
   int windows_fitted = 0;
 };
 
+// The run's class from its signals' (metrics.hpp): the worst of them, in the order
+//   diverged > growing > sustained > decaying   (unknown: no fit; it ranks below all others).
+// A diverged run agrees with a growing prediction; sustained is neither stable nor unstable.
+int class_rank(const std::string& classification);  // 0 unknown … 4 diverged
+bool unstable_class(const std::string& classification);  // growing | diverged
+// A definite class (decaying, or unstable as above) and whether it matches `predicted`
+// (decaying | growing).
+bool definite_class(const std::string& classification);
+bool classes_agree(const std::string& observed, const std::string& predicted);
+
 // `usable` = number of leading samples that belong to the linear loop (the rest is ignored).
 EnvelopeGrowth envelope_growth(const std::vector<double>& error, std::int64_t window, std::size_t usable);
 // The fit above from the window maxima E_i (windows of `window` samples) alone.

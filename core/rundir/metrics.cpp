@@ -55,13 +55,43 @@ Summary predict(const Scenario& s, double& angle) {
   return out;
 }
 
+// The run's observation from its signals': the worst class, ties to the largest rate.
+void observe(Summary& out, bool diverged) {
+  const SignalGrowth* worst = nullptr;
+  for (const auto& sg : out.observed_signals) {
+    const int r = class_rank(sg.growth.classification), w = worst ? class_rank(worst->growth.classification) : -1;
+    const double rate = sg.growth.rate.value_or(-std::numeric_limits<double>::infinity());
+    if (r > w || (r == w && rate > worst->growth.rate.value_or(-std::numeric_limits<double>::infinity()))) worst = &sg;
+  }
+  if (worst && class_rank(worst->growth.classification) > 0) {
+    out.observed = worst->growth;
+    out.observed_signal = worst->signal;
+  }
+  if (diverged) out.observed.classification = "diverged";
+}
+
 }  // namespace
 
-RunMetrics::RunMetrics(const Scenario& s) : s_(s), envelope_(0.0) {
+std::string persistent_excitation(const Scenario& s) {
+  std::string out;
+  auto add = [&](bool on, const char* what) {
+    if (on) out += (out.empty() ? "" : ", ") + std::string(what);
+  };
+  const auto& ref = s.controller.reference;
+  const auto& d = s.plant.disturbance;
+  add(ref.type == ReferenceType::sine && ref.amplitude != 0.0, "sine reference");
+  add(ref.type == ReferenceType::chirp && ref.amplitude != 0.0, "chirp reference");
+  add(d.sine.amplitude != 0.0 && d.sine.frequency != 0.0, "sine load");
+  add(d.multisine.active(), "multisine load");
+  add(s.plant.sensor.velocity_noise_std > 0.0, "velocity noise");
+  return out;
+}
+
+RunMetrics::RunMetrics(const Scenario& s) : s_(s), error_(0.0), current_(0.0), tau_hat_(0.0) {
   last_.k = -1;
   double angle = 0.0;
   predicted_ = predict(s, angle);
-  envelope_ = EnvelopeTracker(angle);
+  error_ = current_ = tau_hat_ = EnvelopeTracker(angle);
   const auto& ref = s.controller.reference;
   step_like_ = ref.type == ReferenceType::step || ref.type == ReferenceType::smooth_step;
   size_ = ref.amplitude - s.plant.initial_position;
@@ -74,6 +104,7 @@ RunMetrics::RunMetrics(const Scenario& s) : s_(s), envelope_(0.0) {
 }
 
 void RunMetrics::add(const TrajectoryRow& r) {
+  const TrajectoryRow prev = last_;
   ++n_;
   last_ = r;
   const double e = r.q_ref - r.q;
@@ -90,7 +121,11 @@ void RunMetrics::add(const TrajectoryRow& r) {
     if (saturated || absurd) {
       linear_ = false;
     } else {
-      envelope_.add(e);
+      error_.add(e);
+      if (prev.k >= 0) {
+        current_.add(r.current - prev.current);
+        tau_hat_.add(r.tau_dis_hat - prev.tau_dis_hat);
+      }
     }
   }
   if (!step_like_ || size_ == 0.0 || past_window_) return;
@@ -118,7 +153,9 @@ Summary RunMetrics::summary(bool diverged, std::optional<double> t_diverge) cons
   out.rms_error = std::sqrt(sq_ / static_cast<double>(n_));
   out.max_abs_q = max_abs_q_;
   out.max_abs_current = max_abs_current_;
-  out.observed = envelope_.result();
+  out.observed_signals = {{"error", error_.result()}, {"current", current_.result()}, {"tau_dis_hat", tau_hat_.result()}};
+  observe(out, diverged);
+  out.forced_by = persistent_excitation(s_);
   out.predicted_max_pole_modulus = predicted_.predicted_max_pole_modulus;
   out.predicted_growth_rate = predicted_.predicted_growth_rate;
   out.predicted_zeta = predicted_.predicted_zeta;
@@ -126,7 +163,12 @@ Summary RunMetrics::summary(bool diverged, std::optional<double> t_diverge) cons
   out.predicted_time_constant = predicted_.predicted_time_constant;
   out.predicted_class = predicted_.predicted_class;
   if (analysis::has_linear_faults(s_.faults)) out.predicted_segments = analysis::predict_segments(s_);
-  if (!step_like_ || size_ == 0.0 || diverged) return out;
+  if (!step_like_ || size_ == 0.0) return out;
+  if (unstable_class(out.observed.classification)) {
+    out.step_metrics_withheld = diverged ? "not reported: the run diverged"
+                                         : "not reported: a growing loop has no overshoot or settling time";
+    return out;
+  }
   const auto& ref = s_.controller.reference;
   out.step_window_start = ref.time;
   out.step_window_end = std::min(last_.t + s_.sample_time, load_end_);

@@ -7,7 +7,23 @@
 // [t0, t_w): from the reference time t0 to the first load step after t0 (the end of the run
 // without one) — a load step's response is not the reference's overshoot; "settled" then means
 // inside the band from t_m to t_w. The window is reported (step_window_start/end).
-//   observed / predicted_*: envelope_growth.hpp and analysis/dominant_mode.hpp
+// Neither is reported for a run whose observed class is growing or diverged (a growing loop has
+// no overshoot or settling time); step_metrics_withheld says why.
+//   observed    the envelope growth (envelope_growth.hpp) of every signal the loop shows, each fitted
+//               on its own over the samples before the current limit or a bound:
+//                 error        e = q_ref − q
+//                 current      ΔI[k] = I[k] − I[k−1]
+//                 tau_dis_hat  Δτ̂[k] = τ̂[k] − τ̂[k−1]
+//               (a change drops the steady value, e.g. the load the DOb holds, and shows a mode z^k
+//               with the same rate). A mode can hide from e: the zero of G_P(z) at z = −1 nearly
+//               cancels a DOb pole near −1, which then grows in I and τ̂ alone. The run's class
+//               is the worst of the three (class_rank), `diverged` when the run diverged; its rate
+//               is that signal's (the largest among equals), comparable with ln max|p|.
+//               A loop excited for the whole run (sine or chirp reference, sine or multisine load,
+//               velocity noise) has signals that need not decay even when it is stable: the
+//               envelope includes the forced response. forced_by names the excitation, and the
+//               reports print it next to the class.
+//   predicted_* analysis/dominant_mode.hpp
 #pragma once
 
 #include <cstdint>
@@ -35,6 +51,11 @@ struct TrajectoryRow {
   double v_meas = 0.0;
 };
 
+struct SignalGrowth {
+  std::string signal;  // error | current | tau_dis_hat
+  EnvelopeGrowth growth;
+};
+
 struct Summary {
   double rms_error = 0.0;
   double max_abs_q = 0.0;
@@ -46,9 +67,13 @@ struct Summary {
   bool diverged = false;
   std::optional<double> t_diverge;
   std::int64_t samples = 0;
-  // Observation (envelope_growth.hpp) of e = q_ref − q: the fitted envelope growth rate per
-  // sample, over the samples before the current limit or the divergence bound is reached.
+  // Observation (above): the run's (the worst signal's fit, classified diverged when it diverged),
+  // which signal it is, and every signal's own.
   EnvelopeGrowth observed;
+  std::string observed_signal;  // error | current | tau_dis_hat; "" when none could be fitted
+  std::vector<SignalGrowth> observed_signals;
+  std::string forced_by;  // "sine reference, multisine load", … ("" for a free response)
+  std::string step_metrics_withheld;  // why overshoot and settling are null ("" when measured)
   // Prediction of the linear analysis for this scenario (analysis/dominant_mode.hpp): ln max|p|
   // of the closed outer loop with the configured delay, and the dominant mode; empty when the
   // scenario is outside what the analysis handles.
@@ -87,7 +112,7 @@ class RunMetrics {
   double sq_ = 0.0, max_abs_q_ = 0.0, max_abs_current_ = 0.0;
   // prediction (scenario only) and the envelope of the linear part of the run
   Summary predicted_;
-  EnvelopeTracker envelope_;
+  EnvelopeTracker error_, current_, tau_hat_;  // e, ΔI, Δτ̂
   bool linear_ = true;  // no sample has left the linear loop yet
   // step response over [ref.time, first load step after it)
   bool step_like_ = false;
@@ -96,6 +121,9 @@ class RunMetrics {
   double peak_ = 0.0;
   std::optional<double> first_inside_t_;
 };
+
+// What excites the loop for the whole run (above), "" when nothing does.
+std::string persistent_excitation(const Scenario& s);
 
 // summary.json's metrics of a whole trajectory: RunMetrics fed every row.
 Summary summarize(const Scenario& s, const std::vector<TrajectoryRow>& rows, bool diverged,

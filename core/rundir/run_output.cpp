@@ -185,24 +185,52 @@ static nlohmann::json opt(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 
+namespace {
+
+nlohmann::json finite(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json growth_json(const EnvelopeGrowth& g) {
+  return {{"growth_rate_per_sample", finite(g.rate)},
+          {"classification", g.classification},
+          {"window_samples", g.window},
+          {"fit_samples", {g.fit_first, g.fit_last}}};
+}
+
+std::optional<double> number(const nlohmann::json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_number() ? std::optional<double>(j[key].get<double>())
+                                                                 : std::nullopt;
+}
+
+EnvelopeGrowth growth_from(const nlohmann::json& o) {
+  EnvelopeGrowth g;
+  if (!o.is_object()) return g;
+  g.rate = number(o, "growth_rate_per_sample");
+  if (o.contains("classification") && o["classification"].is_string()) g.classification = o["classification"];
+  return g;
+}
+
+}  // namespace
+
 nlohmann::json summary_json(const Summary& s) {
-  const auto finite = [](const std::optional<double>& v) {
-    return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
-  };
+  nlohmann::json observed = growth_json(s.observed);
+  observed["signal"] = s.observed_signal;
+  observed["forced_by"] = s.forced_by.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.forced_by);
+  observed["signals"] = nlohmann::json::object();
+  for (const auto& sg : s.observed_signals) observed["signals"][sg.signal] = growth_json(sg.growth);
   return nlohmann::json{{"rms_error", s.rms_error},
                         {"max_abs_q", s.max_abs_q},
                         {"max_abs_current", s.max_abs_current},
                         {"overshoot_pct", opt(s.overshoot_pct)},
                         {"settling_time_2pct", opt(s.settling_time_2pct)},
                         {"step_window", {opt(s.step_window_start), opt(s.step_window_end)}},
+                        {"step_metrics_withheld", s.step_metrics_withheld.empty() ? nlohmann::json(nullptr)
+                                                                                  : nlohmann::json(s.step_metrics_withheld)},
                         {"diverged", s.diverged},
                         {"t_diverge", opt(s.t_diverge)},
                         {"samples", s.samples},
-                        {"observed",
-                         {{"growth_rate_per_sample", finite(s.observed.rate)},
-                          {"classification", s.observed.classification},
-                          {"window_samples", s.observed.window},
-                          {"fit_samples", {s.observed.fit_first, s.observed.fit_last}}}},
+                        {"observed", observed},
                         {"predicted",
                          {{"max_pole_modulus", finite(s.predicted_max_pole_modulus)},
                           {"growth_rate_per_sample", finite(s.predicted_growth_rate)},
@@ -211,6 +239,39 @@ nlohmann::json summary_json(const Summary& s) {
                           {"time_constant", finite(s.predicted_time_constant)},
                           {"classification", s.predicted_class}}},
                         {"predicted_segments", analysis::segments_json(s.predicted_segments)}};
+}
+
+Summary summary_from_json(const nlohmann::json& j) {
+  Summary sum;
+  if (!j.is_object()) return sum;
+  sum.rms_error = number(j, "rms_error").value_or(0.0);
+  sum.max_abs_q = number(j, "max_abs_q").value_or(0.0);
+  sum.max_abs_current = number(j, "max_abs_current").value_or(0.0);
+  sum.overshoot_pct = number(j, "overshoot_pct");
+  sum.settling_time_2pct = number(j, "settling_time_2pct");
+  if (j.contains("step_metrics_withheld") && j["step_metrics_withheld"].is_string())
+    sum.step_metrics_withheld = j["step_metrics_withheld"];
+  sum.diverged = j.contains("diverged") && j["diverged"].is_boolean() && j["diverged"].get<bool>();
+  sum.t_diverge = number(j, "t_diverge");
+  sum.samples = static_cast<std::int64_t>(number(j, "samples").value_or(0.0));
+  const nlohmann::json none = nlohmann::json::object();
+  const auto& o = j.contains("observed") && j["observed"].is_object() ? j["observed"] : none;
+  sum.observed = growth_from(o);
+  if (o.contains("signal") && o["signal"].is_string()) sum.observed_signal = o["signal"];
+  if (o.contains("forced_by") && o["forced_by"].is_string()) sum.forced_by = o["forced_by"];
+  if (o.contains("signals") && o["signals"].is_object())
+    for (const char* name : {"error", "current", "tau_dis_hat"})
+      if (o["signals"].contains(name)) sum.observed_signals.push_back({name, growth_from(o["signals"][name])});
+  const auto& p = j.contains("predicted") && j["predicted"].is_object() ? j["predicted"] : none;
+  if (number(p, "max_pole_modulus") && number(p, "growth_rate_per_sample") && number(p, "zeta") && number(p, "omega_n")) {
+    sum.predicted_max_pole_modulus = number(p, "max_pole_modulus");
+    sum.predicted_growth_rate = number(p, "growth_rate_per_sample");
+    sum.predicted_zeta = number(p, "zeta");
+    sum.predicted_omega_n = number(p, "omega_n");
+    sum.predicted_time_constant = number(p, "time_constant");
+    if (p.contains("classification") && p["classification"].is_string()) sum.predicted_class = p["classification"];
+  }
+  return sum;
 }
 
 nlohmann::json scenario_json(const Scenario& s) {
@@ -260,17 +321,26 @@ std::string human_summary(const Scenario& s, const Summary& sum) {
   std::snprintf(buf, sizeof buf,
                 "%s: alpha=%.4g  g_DOb=%.6g rad/s  T_s=%.3g s  x=alpha*g*T_s=%.4g  DOb=%s\n"
                 "  samples %lld   rms error %.4g rad   max |q| %.4g rad   max |I| %.4g A\n"
-                "  overshoot %s   settling (2%%) %s   %s\n",
+                "  overshoot %s   settling (2%%) %s   %s%s\n",
                 s.name.c_str(), s.alpha(), s.controller.dob_bandwidth, s.sample_time, s.x(),
                 to_string(s.controller.dob_variant), static_cast<long long>(sum.samples), sum.rms_error, sum.max_abs_q,
                 sum.max_abs_current, o(sum.overshoot_pct, 1.0, " %").c_str(),
                 o(sum.settling_time_2pct, 1.0, " s").c_str(),
-                sum.diverged ? ("DIVERGED at t=" + o(sum.t_diverge, 1.0, " s")).c_str() : "did not diverge");
+                sum.diverged ? ("DIVERGED at t=" + o(sum.t_diverge, 1.0, " s")).c_str()
+                             : (sum.observed.classification == "unknown" ? "class unknown (too short to fit)"
+                                                                         : sum.observed.classification.c_str()),
+                sum.step_metrics_withheld.empty() ? "" : ("  (" + sum.step_metrics_withheld + ")").c_str());
   std::string text = buf;
-  // Observed envelope growth next to the prediction (core/rundir/envelope_growth.hpp, analysis).
-  std::snprintf(buf, sizeof buf, "  observed: error envelope %s, growth %s/sample", sum.observed.classification.c_str(),
+  // Observed envelope growth of every signal next to the prediction (core/rundir/metrics.hpp).
+  std::snprintf(buf, sizeof buf, "  observed: %s%s, growth %s/sample", sum.observed.classification.c_str(),
+                sum.observed_signal.empty() ? "" : (" (in " + sum.observed_signal + ")").c_str(),
                 o(sum.observed.rate, 1.0, "").c_str());
   text += buf;
+  std::string each;
+  for (const auto& sg : sum.observed_signals)
+    each += (each.empty() ? "" : ", ") + sg.signal + " " + sg.growth.classification + " " + o(sg.growth.rate, 1.0, "");
+  if (!each.empty()) text += " [" + each + "]";
+  if (!sum.forced_by.empty()) text += "\n  (forced by " + sum.forced_by + " for the whole run: the envelopes include the forced response)";
   if (!sum.predicted_class.empty()) {
     std::snprintf(buf, sizeof buf,
                   "   predicted: %s (%s), ln max|p| = %.4g/sample (max|p| = %.10g), zeta = %.3g, omega_n = %.4g "

@@ -68,6 +68,9 @@ bool parse_trajectory_line(const std::string& line, TrajectoryRow& r);
 // std::runtime_error naming the path on a bad header or row.
 void for_each_trajectory_row(const std::string& path, const std::function<void(const TrajectoryRow&)>& row);
 nlohmann::json summary_json(const Summary& s);
+// Its inverse for what the reports print (the metrics, observation and prediction; a field
+// missing or of another type stays at its default).
+Summary summary_from_json(const nlohmann::json& j);
 nlohmann::json scenario_json(const Scenario& s);  // the resolved parameters that a result used
 // Checked and atomic like the CSV; invalid UTF-8 in strings is replaced (U+FFFD), never a throw.
 void write_json(const std::string& path, const nlohmann::json& j);

@@ -154,7 +154,7 @@ void read_expectations(MapReader& top, Scenario& s) {
   if (e.has_non_null("classification")) {
     x.classification = e.choice<std::string>(
         "classification", std::nullopt,
-        {{"decaying", "decaying"}, {"sustained", "sustained"}, {"growing", "growing"}});
+        {{"decaying", "decaying"}, {"sustained", "sustained"}, {"growing", "growing"}, {"diverged", "diverged"}});
   }
   for (const FigureName& f : kFigures) {
     if (e.has_non_null(f.key)) x.figures.push_back({f.key, read_bounds(e.child(f.key))});

@@ -2,11 +2,12 @@
 // `doblab check` against the run directory (summary.json, trajectory.csv, events.jsonl) and the
 // per-segment prediction (analysis/segments.hpp). Every bound is inclusive: min ≤ observed ≤ max.
 //
-//   stable: true        not diverged and the observed error envelope `decaying`
-//   stable: false       diverged, or the observed envelope `growing`
+//   stable: true        not diverged and the observed class `decaying`
+//   stable: false       diverged, or the observed class `growing`
 //                       (a `sustained` or `unknown` envelope satisfies neither)
 //   diverged, complete  summary.json's booleans
-//   classification      summary.json observed.classification (decaying | sustained | growing)
+//   classification      summary.json observed.classification (decaying | sustained | growing |
+//                       diverged), the worst of the loop's signals (rundir/metrics.hpp)
 //   FIGURE: {min, max}  a number of summary.json (kFigures)
 //   windows             a statistic of one trajectory signal over samples k_from ≤ k < k_to,
 //                       k = round(t/T_s) as for faults; max_abs_error_after {t, max} and

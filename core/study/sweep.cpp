@@ -148,7 +148,7 @@ SweepPoint evaluate_point(const SweepSetup& setup, const Assignment& values) {
     pt.diverged = o.diverged;
     pt.run_dir = o.run_dir;
     const bool unresolvable = std::abs(pt.predicted_rate) * static_cast<double>(n) < 0.05;
-    pt.agree = pt.observed_class == pt.predicted_class || (pt.observed_class == "sustained" && unresolvable);
+    pt.agree = classes_agree(pt.observed_class, pt.predicted_class) || (pt.observed_class == "sustained" && unresolvable);
   } catch (const std::exception& e) {
     pt.error = e.what();
   }
@@ -179,15 +179,15 @@ std::optional<double> bisect_observed(const SweepSetup& setup, const Assignment&
   };
   const SweepPoint pa = observe(a);
   const SweepPoint pb = observe(b);
-  auto definite = [](const SweepPoint& p) { return p.observed_class == "decaying" || p.observed_class == "growing"; };
-  if (!definite(pa) || !definite(pb) || pa.observed_class == pb.observed_class) return std::nullopt;
-  const std::string ca = pa.observed_class;
+  auto definite = [](const SweepPoint& p) { return definite_class(p.observed_class); };
+  auto unstable = [](const SweepPoint& p) { return unstable_class(p.observed_class); };
+  if (!definite(pa) || !definite(pb) || unstable(pa) == unstable(pb)) return std::nullopt;
   for (int i = 0; i < 40 && std::abs(b - a) > 1e-3 * std::max(std::abs(a), std::abs(b)); ++i) {
     const double m = midpoint(a, b);
     const SweepPoint pm = observe(m);
     if (!pm.error.empty()) return std::nullopt;
     if (!definite(pm)) return m;  // sustained: the observation cannot resolve further
-    (pm.observed_class == ca ? a : b) = m;
+    (unstable(pm) == unstable(pa) ? a : b) = m;
   }
   return midpoint(a, b);
 }

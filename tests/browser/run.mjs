@@ -192,7 +192,8 @@ async function replayTest(pw) {
           `${snap.panels.position.series} series`);
     const kinds = await page.evaluate(() => Array.from(document.querySelectorAll("#events td")).map((td) => td.textContent));
     check(kinds.includes("watchdog_trip") && kinds.includes("fault_injected"), "watchdog trip and injected fault listed");
-    const verdicts = await page.evaluate(() => Array.from(document.querySelectorAll(".verdict-stable, .verdict-unstable")).map((e) => e.textContent));
+    // the predicted column of each run's card (the observed column has its own class: growing after the kill)
+    const verdicts = await page.evaluate(() => Array.from(document.querySelectorAll(".cmp > div:first-child .verdict-stable, .cmp > div:first-child .verdict-unstable")).map((e) => e.textContent));
     check(verdicts.length >= 2 && verdicts.every((v) => v.startsWith("stable")), "predicted verdict shown for each run", verdicts.join(" | "));
     // Drag-zoom on the position panel zooms every time panel.
     const over = await page.locator("#panel-position .u-over").boundingBox();

@@ -44,7 +44,7 @@ TEST(PredictObserve, SweepObservedByLockstepRunsClassifiesAsSimulateDoes) {
   TempDir sim_dir, run_dir;
   const TestDomain domain;
   // Fig. 5: the stable α interval is (0.00438, 2.667): 0.3 and 1 decay (3450 samples each),
-  // 2.9 and 3.5 grow and diverge within ~120 samples.
+  // 2.9 and 3.5 grow and diverge within ~120 samples (class diverged, which agrees with growing).
   const std::string grid = " --grid controller.alpha=0.3,1,2.9,3.5 --jobs 2 --set network.domain=" + std::to_string(domain.id());
   const auto sim = run_command("timeout -k 10 300 " + doblab_bin() + " sweep " + paper("fig5.yaml") + grid +
                                " --observe simulate --out " + sim_dir.str());
@@ -75,7 +75,48 @@ TEST(PredictObserve, SweepObservedByLockstepRunsClassifiesAsSimulateDoes) {
     EXPECT_TRUE(summary.value("deterministic", false));
     sessions.insert(read_json(pr["observed"]["run_dir"].get<std::string>() + "/run.json").value("run_id", std::string()));
   }
-  EXPECT_EQ(classes, (std::set<std::string>{"decaying", "growing"}));
+  EXPECT_EQ(classes, (std::set<std::string>{"decaying", "diverged"}));
   EXPECT_EQ(sessions.size(), 4u);  // each run its own session
+  expect_nothing_left(domain);
+}
+
+// Fig. 5 at g_DOb = 2001 (x = 2.001, predicted growing at 0.00133/sample): the growing mode hides
+// from the error and shows in I and τ̂. A lockstep run, `check` of it and the dashboard's JSON of
+// it all say growing, with no settling time.
+TEST(PredictObserve, AModeHiddenFromTheErrorIsGrowingInARunInCheckAndOnTheDashboard) {
+  TempDir run_dir, check_dir;
+  const TestDomain domain;
+  const std::string g = " --set controller.dob.bandwidth=2001";
+  const auto run = doblab_run(paper("fig5.yaml"), run_dir.str(), domain, g);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(run.output.find("did not diverge"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("observed: growing (in "), std::string::npos) << run.output;
+  const json sum = read_json(run_dir.str() + "/summary.json");
+  EXPECT_EQ(sum["observed"]["classification"], "growing") << sum["observed"].dump();
+  EXPECT_EQ(sum["observed"]["signals"]["error"]["classification"], "decaying");
+  EXPECT_NEAR(sum["observed"]["growth_rate_per_sample"].get<double>(), sum["predicted"]["growth_rate_per_sample"].get<double>(),
+              1e-3 * sum["predicted"]["growth_rate_per_sample"].get<double>());
+  EXPECT_TRUE(sum["settling_time_2pct"].is_null());
+  EXPECT_TRUE(sum["overshoot_pct"].is_null());
+
+  // check: a scenario file that expects it unstable and growing, run distributed
+  const std::string scenario = check_dir.str() + "/fig5_g2001.yaml";
+  write_text(scenario, read_text(paper("fig5.yaml")) + "\nexpect: {stable: false, classification: growing}\n");
+  const std::string out = check_dir.str() + "/out";
+  const auto c = run_command("timeout -k 10 300 " + doblab_bin() + " check " + scenario + " --mode run --timeout 120 --out " +
+                             out + g + " --set network.domain=" + std::to_string(domain.id()));
+  EXPECT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_TRUE(read_json(out + "/check.json")["pass"].get<bool>()) << c.output;
+
+  // the dashboard serves the run's summary as the page gets it (bounded, the server ended by PID)
+  const std::string log = check_dir.str() + "/dashboard.log";
+  const auto d = run_command("timeout -k 5 40 " + doblab_bin() + " dashboard " + run_dir.str() +
+                             " --http 127.0.0.1:0 --timeout 30 > " + log + " & pid=$!; url=; for i in $(seq 200); do "
+                             "url=$(grep -o 'http://[0-9.:]*' " + log + "); [ -n \"$url\" ] && break; sleep 0.05; done; "
+                             "curl -s --max-time 10 $url/api/run/0; kill $pid");
+  const json page = json::parse(d.output.substr(std::min(d.output.find('{'), d.output.size())), nullptr, false);
+  ASSERT_FALSE(page.is_discarded()) << d.output.substr(0, 400);
+  EXPECT_EQ(page["meta"]["summary"]["observed"]["classification"], "growing");
+  EXPECT_TRUE(page["meta"]["summary"]["settling_time_2pct"].is_null());
   expect_nothing_left(domain);
 }

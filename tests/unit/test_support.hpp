@@ -89,4 +89,6 @@ inline std::string read_text(const std::string& path) {
   return ss.str();
 }
 
+inline void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
 }  // namespace doblab::test

@@ -85,7 +85,7 @@ TEST(EnvelopeGrowth, ObservedRateIsLnMaxPoleAcrossTheFig5AlphaBoundaries) {
       EXPECT_NEAR(*sum.observed.rate, predicted, 0.02 * std::abs(predicted))
           << "delay " << delay << ", α = " << pt.alpha << " (" << pt.side << ")";
       const bool stable = predicted < 0;
-      EXPECT_EQ(sum.observed.classification, stable ? "decaying" : "growing") << pt.side;
+      EXPECT_EQ(sum.observed.classification, stable ? "decaying" : sum.diverged ? "diverged" : "growing") << pt.side;
       EXPECT_EQ(sum.predicted_class, stable ? "decaying" : "growing") << pt.side;
       const auto j = summary_json(sum);
       EXPECT_EQ(j["observed"]["classification"], sum.observed.classification);
@@ -108,4 +108,67 @@ TEST(EnvelopeGrowth, DominantModeZetaOmegaAndTimeConstant) {
   // a negative real pole rings at Nyquist
   const auto n = analysis::dominant_mode({{-0.5, 0.0}}, ts);
   EXPECT_NEAR(n.omega_n, std::hypot(std::log(0.5), M_PI) / ts, 1e-9);
+}
+
+// Fig. 5 with g_DOb just past the x = 2 boundary: the DOb's pole near z = −1 grows, and the zero
+// of G_P(z) at z = −1 nearly cancels it in q, so the error alone looks decaying (rate −0.0017);
+// the current and τ̂ carry it at exactly ln max|p|. The run is growing: no overshoot, no settling.
+TEST(EnvelopeGrowth, AModeHiddenFromTheErrorGrowsInTheCurrentAndTheEstimate) {
+  struct Case {
+    double bandwidth, seconds;
+  };
+  for (const Case c : {Case{2001, 1.0}, Case{2002, 0.3}, Case{2002, 0.6}}) {
+    const Scenario s = load_scenario(std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig5.yaml",
+                                     {"controller.dob.bandwidth=" + exact(c.bandwidth), "duration=" + exact(c.seconds)});
+    const SimulationResult r = simulate(s);
+    const Summary sum = summarize(s, trajectory_rows(r), r.diverged, r.t_diverge);
+    const std::string at = "g " + exact(c.bandwidth) + ", " + exact(c.seconds) + " s";
+    ASSERT_FALSE(sum.diverged) << at;
+    ASSERT_EQ(sum.observed_signals.size(), 3u);
+    EXPECT_EQ(sum.observed_signals[0].signal, "error");
+    EXPECT_EQ(sum.observed_signals[0].growth.classification, "decaying") << at;  // the hidden mode
+    for (int i : {1, 2}) {
+      const auto& g = sum.observed_signals[i].growth;
+      EXPECT_EQ(g.classification, "growing") << at << " " << sum.observed_signals[i].signal;
+      ASSERT_TRUE(g.rate);
+      EXPECT_NEAR(*g.rate, *sum.predicted_growth_rate, 1e-3 * *sum.predicted_growth_rate) << at;
+    }
+    EXPECT_EQ(sum.predicted_class, "growing");
+    EXPECT_EQ(sum.observed.classification, "growing") << at;
+    EXPECT_TRUE(classes_agree(sum.observed.classification, sum.predicted_class));
+    EXPECT_NE(sum.observed_signal, "error");
+    EXPECT_NEAR(*sum.observed.rate, *sum.predicted_growth_rate, 1e-3 * *sum.predicted_growth_rate) << at;
+    EXPECT_FALSE(sum.overshoot_pct) << at;
+    EXPECT_FALSE(sum.settling_time_2pct) << at;
+    EXPECT_NE(sum.step_metrics_withheld.find("growing"), std::string::npos);
+    // summary.json and what the reports read back from it
+    const auto j = summary_json(sum);
+    EXPECT_EQ(j["observed"]["classification"], "growing");
+    EXPECT_EQ(j["observed"]["signals"]["current"]["classification"], "growing");
+    EXPECT_TRUE(j["settling_time_2pct"].is_null());
+    const Summary back = summary_from_json(j);
+    EXPECT_EQ(back.observed.classification, "growing");
+    EXPECT_EQ(back.observed_signals.size(), 3u);
+    const std::string text = human_summary(s, back);
+    EXPECT_EQ(text.find("did not diverge"), std::string::npos) << text;
+    EXPECT_NE(text.find("observed: growing (in "), std::string::npos) << text;
+  }
+}
+
+// A run that diverges before a fit is possible (α = 20 on Fig. 5: within 20 samples) is
+// `diverged` (no fit: it was `unknown`), and that agrees with a growing prediction.
+TEST(EnvelopeGrowth, ARunThatDivergesEarlyIsDivergedNotUnknown) {
+  const Scenario s = fig5(20.0, 0.0, 1.0);
+  const SimulationResult r = simulate(s);
+  ASSERT_TRUE(r.diverged);
+  const Summary sum = summarize(s, trajectory_rows(r), r.diverged, r.t_diverge);
+  EXPECT_LE(sum.samples, 30);
+  EXPECT_EQ(sum.observed_signals[0].growth.classification, "unknown");
+  EXPECT_EQ(sum.observed.classification, "diverged");
+  EXPECT_EQ(sum.predicted_class, "growing");
+  EXPECT_TRUE(classes_agree(sum.observed.classification, sum.predicted_class));
+  EXPECT_FALSE(classes_agree("diverged", "decaying"));
+  EXPECT_FALSE(classes_agree("sustained", "growing"));
+  EXPECT_FALSE(sum.overshoot_pct);
+  EXPECT_EQ(sum.step_metrics_withheld, "not reported: the run diverged");
 }

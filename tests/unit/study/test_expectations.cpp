@@ -145,7 +145,7 @@ TEST(ExpectConfig, BadEntriesGiveExactMessages) {
                             "events, …), got a mapping");
   EXPECT_EQ(error_of("{stable: yes}"), "e.yaml:6: expect.stable: expected true or false, got 'yes'");
   EXPECT_EQ(error_of("{classification: stable}"),
-            "e.yaml:6: expect.classification: expected one of decaying | sustained | growing, got 'stable'");
+            "e.yaml:6: expect.classification: expected one of decaying | sustained | growing | diverged, got 'stable'");
   EXPECT_EQ(error_of("{max_abs_error_after: {t: 0.6}}"),
             "e.yaml:6: expect.max_abs_error_after.max: required key is missing (expected a number in [0, 1e+12])");
   EXPECT_EQ(error_of("{max_abs_error_after: {t: 1.2, max: 1}}"),
