@@ -12,7 +12,7 @@ namespace doblab::cli {
 static const char* kDesignHelp =
     "usage: doblab design [CONFIG [--set key=value]...] [--sample-time TS] [--inertia-range LO HI]\n"
     "                     [--torque-constant K] [--gamma-s G] [--gamma-t G] [--kp KP --kd KD]\n"
-    "                     [--delay SAMPLES] [--max-bandwidth G] [--bandwidth-margin M]\n"
+    "                     [--delay SAMPLES] [--viscous B] [--max-bandwidth G] [--bandwidth-margin M]\n"
     "                     [--inner numerical|closed-form] [--criterion worst-sensitivity|geometric-mean]\n"
     "                     [--json]\n"
     "\n"
@@ -33,6 +33,7 @@ static const char* kDesignHelp =
     "  --gamma-t G           Gamma_T of Eq. 14, 0 < G < 1 (default 0.5)\n"
     "  --kp KP --kd KD       PD gains, both or neither (default 1000 and 25, paper Fig. 6)\n"
     "  --delay SAMPLES       total loop delay in samples, fractions exact, 0..50 (default 0)\n"
+    "  --viscous B           viscous friction b in N·m·s/rad, in G_P (default 0; CONFIG gives its own)\n"
     "  --max-bandwidth G     upper end of the g_DOb search in rad/s (default 1/T_s: beyond it\n"
     "                        the backward-Euler Q(z) no longer behaves as a g_DOb low-pass;\n"
     "                        at most 100/T_s)\n"
@@ -87,6 +88,7 @@ int cmd_design(const Args& args) {
     r.kp = s.controller.kp;
     r.kd = s.controller.kd;
     r.delay_samples = s.network.state_delay.nominal_samples() + s.network.command_delay.nominal_samples();
+    r.viscous = s.plant.disturbance.friction.viscous;
     r.source = s.source_file;
     have_ts = have_range = have_kp = have_kd = true;
     if (s.controller.dob_variant != DobVariant::paper || s.plant.sensor.velocity_bandwidth ||
@@ -129,6 +131,9 @@ int cmd_design(const Args& args) {
       if (!(r.delay_samples >= 0.0 && r.delay_samples <= analysis::kMaxDesignDelaySamples))
         throw UsageError("--delay must be in [0, " + std::to_string(int(analysis::kMaxDesignDelaySamples)) +
                          "] samples, got " + args[i]);
+    } else if (a == "--viscous") {
+      r.viscous = parse_double(a, value());
+      if (!(r.viscous >= 0.0 && r.viscous < 1e12)) throw UsageError("--viscous must be in [0, 1e12) N·m·s/rad");
     } else if (a == "--max-bandwidth") {
       r.max_bandwidth = positive(a, value());
     } else if (a == "--bandwidth-margin") {

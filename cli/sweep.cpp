@@ -299,6 +299,7 @@ void bisect_boundaries(const SweepPlan& p, const analysis::SweepSetup& setup, st
     auto& b = boundaries[i];
     b.predicted = analysis::bisect_predicted(setup, b.fixed, b.key, b.lo, b.hi);
     if (p.refine_axis) b.observed = analysis::bisect_observed(setup, b.fixed, b.key, b.lo, b.hi, b.observations);
+    analysis::explain_difference(setup, b);
     progress.tick();
   });
 }
@@ -371,6 +372,16 @@ void print_report(const SweepPlan& p, const SweepCounts& n, const std::vector<an
                   << " runs)";
     }
     std::cout << "\n";
+    if (!b.differs) continue;
+    std::cout << "    observed and predicted differ by more than the bisection's resolution ("
+              << 100.0 * analysis::kObservedResolution << " %): ";
+    if (b.outside_model.empty()) {
+      std::cout << "nothing this scenario configures is outside the linear model\n";
+    } else {
+      std::cout << "outside the linear model this scenario has";
+      for (std::size_t i = 0; i < b.outside_model.size(); ++i) std::cout << (i ? "; " : " ") << b.outside_model[i];
+      std::cout << "\n";
+    }
   }
 }
 

@@ -61,6 +61,7 @@ std::optional<Scenario> scenario_from_summary(const json& summary) {
     d.samples = static_cast<int>(std::floor(n));
     d.fraction = n - d.samples;
   };
+  s.plant.disturbance.friction.viscous = j.value("viscous_friction", 0.0);  // in G_P (loop_model.hpp)
   delay("state_delay_samples", s.network.state_delay);
   delay("command_delay_samples", s.network.command_delay);
   return s;

@@ -156,7 +156,8 @@ InnerLoopResult analyze_inner(const LoopParams& p, const AnalysisOptions& o) {
   r.bode_integral = bode_integral(loop);
 
   const double x = p.x();
-  r.closed_form_applies = p.dob_variant == DobVariant::paper && !p.velocity_bandwidth && p.delay_samples == 0.0;
+  r.closed_form_applies =
+      p.dob_variant == DobVariant::paper && !p.velocity_bandwidth && p.delay_samples == 0.0 && p.viscous_rate == 0.0;
   r.s_peak_closed_form = closed_form::sensitivity_peak(x);
   r.t_peak_closed_form = closed_form::complementary_peak(x);
   r.eq13_x_max = closed_form::eq13_x_max(o.gamma_s);
@@ -343,8 +344,10 @@ json to_json(const AnalysisResult& r) {
              {"position_delay_samples", p.position_delay.total()},
              {"position_delay", "q to the PD is q(t_k − (d+f)·T_s), exact ZoH; the DOb's velocity is current"},
              {"outer_break", "position (Eq. 15); S_peak_input and outer.input: plant input (command)"},
-             {"ignored", json::array({"friction", "load", "current limit", "noise", "quantisation", "jitter spread (its mean is in delay_samples)",
-                                      "loss"})}};
+             {"viscous_rate", p.viscous_rate},
+             {"outside_model", outside_linear_model(r.scenario)},
+             {"ignored", json::array({"Coulomb friction", "load (an input: no effect on the poles)", "current limit", "noise",
+                                      "quantisation", "jitter spread (its mean is in delay_samples)", "loss"})}};
   const auto& in = r.inner;
   json pole = in.pole.imag() == 0.0 ? json(in.pole.real()) : pole_json(in.pole);
   json inner{{"stable", in.stable},
@@ -439,8 +442,12 @@ std::string human_report(const AnalysisResult& r) {
       << fmt(p.position_delay.fraction) << ": z^−d·L_o, the PD's position only)";
   }
   o << "\n";
-  o << "  (friction, load, saturation, noise, the jitter's spread and loss are not in the linear model; the jitter's"
-       " mean is in the loop delay)\n\n";
+  if (p.viscous_rate != 0.0) o << "  plant K_τ/(J_m s² + b s): viscous friction b/J_m = " << fmt(p.viscous_rate) << " 1/s is in G_P\n";
+  const auto outside = outside_linear_model(r.scenario);
+  o << "  outside the linear model: ";
+  if (outside.empty()) o << "nothing this scenario configures";
+  for (std::size_t i = 0; i < outside.size(); ++i) o << (i ? "; " : "") << outside[i];
+  o << " (loads are inputs and do not move the poles; the jitter's mean is in the loop delay)\n\n";
 
   const auto& in = r.inner;
   o << "inner loop (DOb, Eq. 7)\n";

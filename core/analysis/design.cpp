@@ -14,7 +14,8 @@ namespace doblab::analysis {
 
 namespace {
 
-LoopParams loop_for(const DesignRequest& r, double g, double alpha) {
+// The loop at α = J_mn/J_m for a true inertia J_m (which sets β = b/J_m of viscous friction).
+LoopParams loop_for(const DesignRequest& r, double g, double alpha, double jm) {
   LoopParams p;
   p.sample_time = r.sample_time;
   p.alpha = alpha;
@@ -22,7 +23,26 @@ LoopParams loop_for(const DesignRequest& r, double g, double alpha) {
   p.kp = r.kp;
   p.kd = r.kd;
   p.delay_samples = r.delay_samples;
+  p.viscous_rate = r.viscous / jm;
   return p;
+}
+
+// The stable α intervals of the outer loop at g for the true inertia J_m, scanned up to
+// 1.25·alpha_cap.
+std::vector<StableInterval> alpha_intervals(const DesignRequest& r, double g, double jm, double alpha_cap) {
+  const LoopParams p = loop_for(r, g, 1.0, jm);
+  const PlantModel plant = plant_model(p, true);
+  IntervalScan scan;
+  scan.min = 1e-7 * alpha_cap;
+  scan.max = 1.25 * alpha_cap;
+  scan.points_per_decade = 20;
+  return stable_intervals(
+      [&](double a) {
+        LoopParams q = p;
+        q.alpha = a;
+        return outer_stable(q, plant);
+      },
+      scan);
 }
 
 double x_max_of(const DesignRequest& r) {
@@ -34,7 +54,7 @@ double x_max_of(const DesignRequest& r) {
 // Eq. 13/14 x limit at g: the closed form, or this loop's numerical one (delay included).
 double inner_x_cap(const DesignRequest& r, double g) {
   if (!r.numerical_inner) return x_max_of(r);
-  const LoopParams p = loop_for(r, g, 1.0);
+  const LoopParams p = loop_for(r, g, 1.0, r.inertia_lo);  // the largest α is at J_lo
   const PlantModel velocity = plant_model(p, false);
   const auto xs = inner_x_limit(p, velocity, true, 1.0 / r.gamma_s);
   const auto xt = inner_x_limit(p, velocity, false, 1.0 / r.gamma_t);
@@ -46,26 +66,21 @@ std::optional<InertiaRange> admissible_nominal_inertia(const DesignRequest& r, d
   const double x_cap = inner_x_cap(r, g);
   if (!(x_cap > 0.0)) return std::nullopt;
   const double alpha_cap = x_cap / (g * r.sample_time);  // Eq. 13/14 at the largest α
-  LoopParams p = loop_for(r, g, 1.0);
-  const PlantModel plant = plant_model(p, true);
-  IntervalScan scan;
-  scan.min = 1e-7 * alpha_cap;
-  scan.max = 1.25 * alpha_cap;
-  scan.points_per_decade = 20;
-  const auto intervals = stable_intervals(
-      [&](double a) {
-        LoopParams q = p;
-        q.alpha = a;
-        return outer_stable(q, plant);
-      },
-      scan);
+  // The smallest α = J_mn/J_hi meets the lower end of an interval at J_hi, the largest
+  // J_mn/J_lo the upper end at J_lo; without viscous friction both are the same intervals.
+  const auto at_hi = alpha_intervals(r, g, r.inertia_hi, alpha_cap);
+  const auto at_lo = r.viscous == 0.0 ? at_hi : alpha_intervals(r, g, r.inertia_lo, alpha_cap);
   std::optional<InertiaRange> best;
-  for (const auto& i : intervals) {
-    const double hi_alpha = std::min(i.hi.value_or(alpha_cap), alpha_cap);
-    InertiaRange range{r.inertia_hi * i.lo, r.inertia_lo * hi_alpha};
-    // The open end at the scan floor (lo = 0) still needs a positive J_mn.
-    if (i.lo == 0.0) range.lo = r.inertia_hi * scan.min;
-    if (range.hi > range.lo && (!best || range.hi / range.lo > best->hi / best->lo)) best = range;
+  for (const auto& i : at_hi) {
+    for (const auto& j : at_lo) {
+      if (!(i.lo < j.hi.value_or(std::numeric_limits<double>::infinity()) &&
+            j.lo < i.hi.value_or(std::numeric_limits<double>::infinity()))) continue;  // not the same interval
+      const double hi_alpha = std::min(j.hi.value_or(alpha_cap), alpha_cap);
+      InertiaRange range{r.inertia_hi * i.lo, r.inertia_lo * hi_alpha};
+      // The open end at the scan floor (lo = 0) still needs a positive J_mn.
+      if (i.lo == 0.0) range.lo = r.inertia_hi * 1e-7 * alpha_cap;
+      if (range.hi > range.lo && (!best || range.hi / range.lo > best->hi / best->lo)) best = range;
+    }
   }
   return best;
 }
@@ -135,7 +150,7 @@ DesignResult design(const DesignRequest& r) {
     auto worst_so = [&](double jmn) {
       double w = 0.0;
       for (int i = 0; i <= 8; ++i) {
-        const LoopParams p = loop_for(r, d.g_design, jmn / inertia(i));
+        const LoopParams p = loop_for(r, d.g_design, jmn / inertia(i), inertia(i));
         if (!is_stable(outer_poles(p))) return std::numeric_limits<double>::infinity();
         w = std::max(w, sensitivity_peak(loop_gain(p, LoopBreak::position, plant_model(p, true)), grid).value);
       }
@@ -181,7 +196,7 @@ DesignResult design(const DesignRequest& r) {
   AnalysisOptions o{r.gamma_s, r.gamma_t};
   for (int i = 0; i <= 8; ++i) {
     const double jm = inertia(i);
-    const LoopParams p = loop_for(r, d.g_design, d.nominal_inertia / jm);
+    const LoopParams p = loop_for(r, d.g_design, d.nominal_inertia / jm, jm);
     d.worst_max_pole_modulus = std::max(d.worst_max_pole_modulus, max_modulus(outer_poles(p)));
     const InnerLoopResult in = analyze_inner(p, o);
     d.worst_s_peak = std::max(d.worst_s_peak, in.s_peak.value);
@@ -197,7 +212,7 @@ DesignResult design(const DesignRequest& r) {
     lower(d.worst_delay_margin_samples, out.input.delay_margin_samples);
   }
   {
-    LoopParams p = loop_for(r, d.g_design, 1.0);
+    LoopParams p = loop_for(r, d.g_design, 1.0, r.inertia_lo);
     const PlantModel velocity = plant_model(p, false);
     const auto xs = inner_x_limit(p, velocity, true, 1.0 / r.gamma_s);
     const auto xt = inner_x_limit(p, velocity, false, 1.0 / r.gamma_t);
@@ -246,6 +261,7 @@ nlohmann::json to_json(const DesignResult& d) {
               {"kp", r.kp},
               {"kd", r.kd},
               {"delay_samples", r.delay_samples},
+              {"viscous_friction", r.viscous},
               {"max_bandwidth", r.max_bandwidth.value_or(1.0 / r.sample_time)},
               {"x_max", d.x_max},
               {"feasible", d.feasible},
@@ -283,7 +299,9 @@ std::string human_report(const DesignResult& d) {
   std::ostringstream o;
   o << "doblab design: T_s = " << write_number_text(r.sample_time) << " s, J_m ∈ [" << write_number_text(r.inertia_lo) << ", "
     << write_number_text(r.inertia_hi) << "], K_τ = K_τn = " << write_number_text(r.torque_constant) << ", K_P = " << write_number_text(r.kp)
-    << ", K_D = " << write_number_text(r.kd) << ", loop delay " << write_number_text(r.delay_samples) << " samples\n";
+    << ", K_D = " << write_number_text(r.kd) << ", loop delay " << write_number_text(r.delay_samples) << " samples";
+  if (r.viscous != 0.0) o << ", viscous friction b = " << write_number_text(r.viscous) << " N·m·s/rad (in G_P, b/J_m per inertia)";
+  o << "\n";
   if (r.numerical_inner) {
     o << "  Eq. 13/14 with Γ_S = " << write_number_text(r.gamma_s) << ", Γ_T = " << write_number_text(r.gamma_t)
       << ": this loop's numerical ‖S_i‖∞, ‖T_i‖∞ (delay included) for the largest α = J_mn/J_lo"

@@ -4,6 +4,8 @@
 //   outer loop stable for every J_m:           [J_mn/J_hi, J_mn/J_lo] ⊂ one stable α interval
 //                                              (α_lo(g), α_hi(g)) of the discrete loop (with delay)
 //   ⇒ admissible nominal inertia  J_mn ∈ [J_hi·α_lo(g),  J_lo·min(α_hi(g), x_max/(g·T_s))]
+//   (with viscous friction b the intervals depend on J_m through β = b/J_m: α_lo at J_hi, α_hi at
+//   J_lo; the report's worst case over 9 inertias of the range checks the inside);
 // g_DOb is the largest g (≤ the cap, default 1/T_s) for which that range is not empty (scan on a
 // log grid, then bisection). The recommended J_mn is the geometric mean of the range at a design
 // bandwidth g_design = margin·g_max (default margin 0.8), and the report gives what is left:
@@ -33,6 +35,7 @@ struct DesignRequest {
   double kp = 1000.0;
   double kd = 25.0;
   double delay_samples = 0.0;
+  double viscous = 0.0;  // b, N·m·s/rad: in G_P with β = b/J_m at each inertia of the range
   std::optional<double> max_bandwidth;  // default 1/T_s
   double bandwidth_margin = 0.8;        // g_design = margin·g_max, in (0, 1]
   // Inner constraint from the loop's numerical Eq. 13/14 limit (with the delay) instead of the

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "core/analysis/delayed_loop.hpp"
@@ -53,7 +54,30 @@ LoopParams LoopParams::from(const Scenario& s) {
   // Jitter enters the LTI prediction with its mean (it is not LTI; its spread is ignored).
   p.delay_samples = mean_delay_samples(s.network.state_delay) + mean_delay_samples(s.network.command_delay);
   p.position_delay = SampleDelay{s.plant.sensor.position_delay.samples, s.plant.sensor.position_delay.fraction};
+  p.viscous_rate = s.plant.disturbance.friction.viscous / s.plant.inertia;
   return p;
+}
+
+std::vector<std::string> outside_linear_model(const Scenario& s) {
+  std::vector<std::string> out;
+  auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v);
+    return std::string(b);
+  };
+  const auto& sensor = s.plant.sensor;
+  const auto& net = s.network;
+  if (s.plant.disturbance.friction.coulomb != 0.0)
+    out.push_back("Coulomb friction F_c = " + num(s.plant.disturbance.friction.coulomb) + " N·m");
+  if (s.plant.current_limit) out.push_back("current limit ±" + num(*s.plant.current_limit) + " A");
+  if (sensor.velocity_noise_std > 0.0) out.push_back("velocity noise σ = " + num(sensor.velocity_noise_std) + " rad/s");
+  if (sensor.encoder_counts) out.push_back("encoder quantisation " + std::to_string(*sensor.encoder_counts) + " counts/rev");
+  if ((net.state_delay.jitter && net.state_delay.jitter->scale > 0.0) ||
+      (net.command_delay.jitter && net.command_delay.jitter->scale > 0.0))
+    out.push_back("jitter spread (its mean is in the loop delay)");
+  if (net.loss.state > 0.0 || net.loss.command > 0.0)
+    out.push_back("loss (state " + num(net.loss.state) + ", command " + num(net.loss.command) + ")");
+  return out;
 }
 
 PlantModel plant_model(const LoopParams& p, bool with_position) {
@@ -65,6 +89,7 @@ PlantModel plant_model(const LoopParams& p, bool with_position) {
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m.size, m.size);
   Eigen::VectorXd b = Eigen::VectorXd::Zero(m.size);
   if (with_position) a(0, 1) = 1.0;
+  a(offset, offset) = -p.viscous_rate;
   b(offset) = 1.0;
   m.measured_velocity = offset;
   if (p.analog_filter()) {

@@ -3,7 +3,9 @@
 // α, g, T_s, K_P, K_D, g_v and the delay only; τ̂ is carried as τ̂/α to keep the matrix balanced).
 //
 //   plant      ẋ_p = A_p·x_p + B_p·a,  x_p = [q, q̇] (+ v_f for an `analog` g_v: v̇_f = g_v(q̇ − v_f)),
-//              a = K_τ·I/J_m, exact ZoH with loop delay δ = (d+f)·T_s (zoh_delay.hpp);
+//              a = K_τ·I/J_m, q̈ = a − β·q̇ with β = b/J_m (viscous friction b·q̇ is linear:
+//              G_P(z) is the exact ZoH of K_τ/(J_m·s² + b·s)), exact ZoH with loop delay
+//              δ = (d+f)·T_s (zoh_delay.hpp);
 //   sensor     q[k] = q(t_k),  v[k] = q̇(t_k) or v_f(t_k); with plant.sensor.position_delay (d_p, f_p)
 //              the controller's q[k] = q(t_k − (d_p+f_p)·T_s) (position_delay.hpp): d_p + ⌈f_p⌉ shift
 //              states after the controller's, the first (f_p > 0) the exact ZoH solution at
@@ -12,8 +14,9 @@
 //              obtained by probing controller_step() (controller.hpp: digital g_v filter, PD,
 //              DOb variant) with unit vectors, with q_ref ≡ 0 and no current limit;
 //   delay line z_i[k] = I[k−i], i = 1..d+⌈f⌉.
-// Friction, load, saturation, noise, quantisation, jitter and loss are not part of the model:
-// they are exogenous disturbances or nonlinear effects.
+// Coulomb friction, saturation, noise, quantisation, the jitter's spread and loss are not part
+// of the model (nonlinear or not time-invariant: outside_linear_model lists those a scenario
+// configures); loads are exogenous inputs and do not move the poles.
 //
 // Loop breaks (L = −H, H the open-loop transfer from the injected signal w to the measured one):
 //   position     the controller's position input is w, output q   → L_o(z) = C·C_i·G_P (Eq. 15)
@@ -24,6 +27,7 @@
 #include <Eigen/Dense>
 #include <complex>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/analysis/zoh_delay.hpp"
@@ -43,6 +47,7 @@ struct LoopParams {
   VelocityFilter velocity_filter = VelocityFilter::digital;
   double delay_samples = 0.0;  // state path + command path, whole + fraction
   SampleDelay position_delay;  // plant.sensor.position_delay: the PD's position only
+  double viscous_rate = 0.0;   // β = b/J_m, 1/s (plant.disturbance.friction.viscous / plant.inertia)
 
   static LoopParams from(const Scenario& s);
   double x() const { return alpha * dob_bandwidth * sample_time; }
@@ -50,6 +55,10 @@ struct LoopParams {
   bool digital_filter() const { return velocity_bandwidth && velocity_filter == VelocityFilter::digital; }
   bool operator==(const LoopParams&) const = default;  // same loop, same analysis
 };
+
+// What the scenario configures that the linear model leaves out, one entry each, e.g.
+// "Coulomb friction F_c = 0.01 N·m" (empty: the model is the whole loop but for the loads).
+std::vector<std::string> outside_linear_model(const Scenario& s);
 
 // Mean loop delay of one link in samples: nominal + the jitter's mean (uniform U[0, s): s/2,
 // exponential: s, normal N(0, s²) clamped to ±3s: by quadrature), the delay clipped at 0 as

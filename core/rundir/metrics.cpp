@@ -48,6 +48,7 @@ Summary predict(const Scenario& s, double& angle) {
     out.predicted_omega_n = mode.omega_n;
     out.predicted_time_constant = mode.time_constant;
     out.predicted_class = mode.modulus < 1.0 - analysis::kStabilityTolerance ? "decaying" : "growing";
+    out.predicted_outside_model = analysis::outside_linear_model(s);
     angle = std::arg(mode.pole);
   } catch (const std::invalid_argument&) {
     // outside the analysis' range: observation only
@@ -162,6 +163,7 @@ Summary RunMetrics::summary(bool diverged, std::optional<double> t_diverge) cons
   out.predicted_omega_n = predicted_.predicted_omega_n;
   out.predicted_time_constant = predicted_.predicted_time_constant;
   out.predicted_class = predicted_.predicted_class;
+  out.predicted_outside_model = predicted_.predicted_outside_model;
   if (analysis::has_linear_faults(s_.faults)) out.predicted_segments = analysis::predict_segments(s_);
   if (!step_like_ || size_ == 0.0) return out;
   if (unstable_class(out.observed.classification)) {

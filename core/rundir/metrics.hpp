@@ -84,6 +84,7 @@ struct Summary {
   std::optional<double> predicted_time_constant;
   std::string predicted_class;  // decaying | growing (max|p| < 1 or not), "" without prediction
   std::vector<analysis::SegmentPrediction> predicted_segments;  // with linear faults only (segments.hpp)
+  std::vector<std::string> predicted_outside_model;  // analysis::outside_linear_model of the scenario
 };
 
 // Order statistics of a sample (nearest-rank percentiles); all zero for an empty sample.

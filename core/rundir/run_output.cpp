@@ -237,7 +237,8 @@ nlohmann::json summary_json(const Summary& s) {
                           {"zeta", finite(s.predicted_zeta)},
                           {"omega_n", finite(s.predicted_omega_n)},
                           {"time_constant", finite(s.predicted_time_constant)},
-                          {"classification", s.predicted_class}}},
+                          {"classification", s.predicted_class},
+                          {"outside_model", s.predicted_outside_model}}},
                         {"predicted_segments", analysis::segments_json(s.predicted_segments)}};
 }
 
@@ -270,6 +271,9 @@ Summary summary_from_json(const nlohmann::json& j) {
     sum.predicted_omega_n = number(p, "omega_n");
     sum.predicted_time_constant = number(p, "time_constant");
     if (p.contains("classification") && p["classification"].is_string()) sum.predicted_class = p["classification"];
+    if (p.contains("outside_model") && p["outside_model"].is_array())
+      for (const auto& e : p["outside_model"])
+        if (e.is_string()) sum.predicted_outside_model.push_back(e);
   }
   return sum;
 }
@@ -296,6 +300,7 @@ nlohmann::json scenario_json(const Scenario& s) {
       {"velocity_bandwidth", p.sensor.velocity_bandwidth ? nlohmann::json(*p.sensor.velocity_bandwidth)
                                                           : nlohmann::json(nullptr)},
       {"velocity_filter", to_string(p.sensor.velocity_filter)},
+      {"viscous_friction", p.disturbance.friction.viscous},
       {"state_delay_samples", s.network.state_delay.nominal_samples()},
       {"command_delay_samples", s.network.command_delay.nominal_samples()},
       {"position_delay_samples", p.sensor.position_delay.total()},
@@ -348,6 +353,9 @@ std::string human_summary(const Scenario& s, const Summary& sum) {
                   sum.predicted_class == "decaying" ? "stable" : "UNSTABLE", sum.predicted_class.c_str(), *sum.predicted_growth_rate, *sum.predicted_max_pole_modulus,
                   *sum.predicted_zeta, *sum.predicted_omega_n, o(sum.predicted_time_constant, 1.0, " s").c_str());
     text += buf;
+    std::string outside;
+    for (const auto& e : sum.predicted_outside_model) outside += (outside.empty() ? "" : "; ") + e;
+    if (!outside.empty()) text += "\n  outside the linear model: " + outside;
   }
   // Per segment of the fault timeline (analysis/segments.hpp), when it has linear faults.
   if (analysis::has_linear_faults(s.faults)) {

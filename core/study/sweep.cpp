@@ -182,7 +182,7 @@ std::optional<double> bisect_observed(const SweepSetup& setup, const Assignment&
   auto definite = [](const SweepPoint& p) { return definite_class(p.observed_class); };
   auto unstable = [](const SweepPoint& p) { return unstable_class(p.observed_class); };
   if (!definite(pa) || !definite(pb) || unstable(pa) == unstable(pb)) return std::nullopt;
-  for (int i = 0; i < 40 && std::abs(b - a) > 1e-3 * std::max(std::abs(a), std::abs(b)); ++i) {
+  for (int i = 0; i < 40 && std::abs(b - a) > kObservedResolution * std::max(std::abs(a), std::abs(b)); ++i) {
     const double m = midpoint(a, b);
     const SweepPoint pm = observe(m);
     if (!pm.error.empty()) return std::nullopt;
@@ -223,6 +223,12 @@ nlohmann::json point_json(const SweepPoint& p) {
   return j;
 }
 
+void explain_difference(const SweepSetup& setup, Boundary& b) {
+  b.differs = b.predicted && b.observed && std::abs(*b.observed - *b.predicted) > kObservedResolution * std::abs(*b.predicted);
+  if (!b.differs) return;
+  b.outside_model = outside_linear_model(load_scenario(setup.config, overrides_for(setup, with(b.fixed, b.key, *b.observed))));
+}
+
 nlohmann::json boundary_json(const Boundary& b) {
   using nlohmann::json;
   json fixed = json::object();
@@ -235,6 +241,7 @@ nlohmann::json boundary_json(const Boundary& b) {
          {"observations", b.observations},
          {"branch", b.branch}};
   if (b.predicted && b.observed) j["relative_difference"] = (*b.observed - *b.predicted) / std::abs(*b.predicted);
+  if (b.differs) j["outside_model"] = b.outside_model;  // [] : nothing configured explains it
   return j;
 }
 

@@ -104,7 +104,17 @@ struct Boundary {
   std::optional<double> observed;
   int observations = 0;  // simulations spent by the observed bisection
   int branch = 0;        // k-th boundary on its grid line (lower end 0, upper end 1, …)
+  // Observed and predicted apart by more than kObservedResolution: what the scenario at the
+  // observed boundary configures outside the linear model (outside_linear_model), explained
+  // true; empty with explained false when nothing is (a difference the model does not explain).
+  bool differs = false;
+  std::vector<std::string> outside_model;
 };
+
+// The observed bisection stops when its bracket is this narrow, relative to its ends.
+constexpr double kObservedResolution = 1e-3;
+// Sets b.differs and b.outside_model from b.predicted and b.observed.
+void explain_difference(const SweepSetup& setup, Boundary& b);
 
 // Between values a and b of `key` (other keys fixed): the predicted boundary.
 std::optional<double> bisect_predicted(const SweepSetup& setup, const Assignment& fixed, const std::string& key,

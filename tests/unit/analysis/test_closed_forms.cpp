@@ -107,9 +107,14 @@ TEST(AnalysisClosedForms, PositionBreakIsEq15) {
 
 TEST(AnalysisClosedForms, PaperCasesFromConfig) {
   for (const char* name : {"fig5.yaml", "fig6_regulation.yaml", "fig6_regulation_g15000.yaml"}) {
-    const Scenario s = load_scenario(std::string(DOBLAB_SOURCE_DIR) + "/config/paper/" + name);
+    // the closed forms are for the double integrator: b = 0 (viscous friction is in G_P)
+    const Scenario s = load_scenario(std::string(DOBLAB_SOURCE_DIR) + "/config/paper/" + name,
+                                     {"plant.disturbance.friction.viscous=0"});
     const AnalysisResult r = analyze(s);
     ASSERT_TRUE(r.inner.closed_form_applies);
+    EXPECT_FALSE(analyze(load_scenario(std::string(DOBLAB_SOURCE_DIR) + "/config/paper/" + name,
+                                       {"plant.disturbance.friction.viscous=0.002"}))
+                     .inner.closed_form_applies);
     EXPECT_NEAR(r.inner.pole.real(), 1.0 - r.x, 1e-9) << name;
     EXPECT_NEAR(r.inner.s_peak.value, closed_form::sensitivity_peak(r.x), 1e-9) << name;
     EXPECT_NEAR(r.inner.t_peak.value, closed_form::complementary_peak(r.x), 1e-9) << name;

@@ -53,6 +53,9 @@ TEST(AnalysisLoopModel, ReproducesSimulationForEveryBlockVariant) {
       {"plant.sensor.velocity_bandwidth=2000", "plant.sensor.velocity_filter=analog"},
       {"plant.sensor.velocity_bandwidth=2000", "plant.sensor.velocity_filter=analog",
        "network.command_delay.fraction=0.25", "controller.dob.variant=time_aligned"},
+      {"plant.disturbance.friction.viscous=0.3"},  // b/J_m = 100 1/s: in G_P
+      {"plant.disturbance.friction.viscous=0.3", "plant.sensor.velocity_bandwidth=2000",
+       "plant.sensor.velocity_filter=analog", "network.command_delay.fraction=0.4"},
   };
   for (const auto& o : cases) {
     std::vector<std::string> ov = o;
@@ -117,4 +120,21 @@ TEST(AnalysisLoopModel, PlantInputGainMarginsAreTheAlphaInterval) {
   EXPECT_TRUE(is_stable(outer_poles(p)));
   p.alpha = *m.gain_margin_lower * (1 - 1e-6);
   EXPECT_FALSE(is_stable(outer_poles(p)));
+}
+
+// Viscous friction in G_P: with β = b/J_m the plant ẋ = [0 1; 0 −β]x + [0; 1]a has the exact ZoH
+//   Φ = [1, (1 − e^{−βT})/β; 0, e^{−βT}],   Γ = [(T − (1 − e^{−βT})/β)/β; (1 − e^{−βT})/β].
+TEST(AnalysisLoopModel, ViscousFrictionIsTheExactZohOfTheDampedPlant) {
+  const Scenario s = load_scenario(std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig6_regulation.yaml",
+                                   {"plant.disturbance.friction.viscous=0.3", "sample_time=1e-3"});
+  const LoopParams p = LoopParams::from(s);
+  const double beta = 0.3 / s.plant.inertia, t = 1e-3, e = std::exp(-beta * t), w = (1.0 - e) / beta;
+  EXPECT_DOUBLE_EQ(p.viscous_rate, beta);
+  const PlantModel m = plant_model(p, true);
+  EXPECT_NEAR(m.zoh.phi(0, 0), 1.0, 1e-15);
+  EXPECT_NEAR(m.zoh.phi(0, 1), w, 1e-15);
+  EXPECT_NEAR(m.zoh.phi(1, 0), 0.0, 1e-15);
+  EXPECT_NEAR(m.zoh.phi(1, 1), e, 1e-15);
+  EXPECT_NEAR(m.zoh.gamma_new(0), (t - w) / beta, 1e-15);
+  EXPECT_NEAR(m.zoh.gamma_new(1), w, 1e-15);
 }

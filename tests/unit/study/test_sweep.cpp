@@ -104,3 +104,35 @@ TEST(AnalysisSweep, RefinedObservedBoundaryIsTheAnalysisIntervalWithAndWithoutDe
     fs::remove_all(dir);
   }
 }
+
+// Viscous friction b·q̇ is linear and in G_P(z) (the exact ZoH of K_τ/(J_m s² + b s)): Fig. 6 with
+// b = 0.002 and no Coulomb friction has its lower α boundary at 0.0368473 (an independent
+// matrix-exponential model of the same loop; without b in G_P the analysis said 0.0374972), and
+// the observed one (simulate, --refine) is within 0.1 % of it. With Coulomb friction the two
+// differ by more than the bisection's resolution, and the sweep says what is outside the model.
+TEST(AnalysisSweep, ViscousFrictionIsInTheModelAndADifferenceNamesWhatIsNot) {
+  const std::string fig6 = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig6_regulation.yaml";
+  for (const char* coulomb : {"0", "0.05"}) {
+    const fs::path dir = fs::temp_directory_path() / ("doblab-sweep-viscous-" + std::to_string(getpid()) + "-" + coulomb);
+    fs::remove_all(dir);
+    const auto r = doblab_cli("sweep " + fig6 + " --set plant.disturbance.friction.coulomb=" + coulomb +
+                              " --grid controller.alpha=0.02:0.06:5 --refine controller.alpha --jobs 2 --out " + dir.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream in(dir / "sweep.json");
+    const auto j = nlohmann::json::parse(in);
+    ASSERT_EQ(j["boundaries"].size(), 1u) << r.output;
+    const auto& b = j["boundaries"][0];
+    EXPECT_NEAR(b["predicted"].get<double>(), 0.0368473, 1e-4 * 0.0368473) << r.output;
+    ASSERT_TRUE(b["observed"].is_number()) << r.output;
+    if (std::string(coulomb) == "0") {
+      EXPECT_NEAR(b["observed"].get<double>(), 0.0368473, 1e-3 * 0.0368473) << r.output;
+      EXPECT_FALSE(b.contains("outside_model")) << b.dump();
+    } else {
+      ASSERT_TRUE(b.contains("outside_model")) << b.dump();
+      EXPECT_EQ(b["outside_model"], nlohmann::json::array({"Coulomb friction F_c = 0.05 N·m"}));
+      EXPECT_NE(r.output.find("outside the linear model this scenario has Coulomb friction F_c = 0.05 N·m"), std::string::npos)
+          << r.output;
+    }
+    fs::remove_all(dir);
+  }
+}
