@@ -1,4 +1,5 @@
 // doblab design [CONFIG] [--sample-time TS] [--inertia-range LO HI] [options]
+#include <cstdio>
 #include <iostream>
 #include <stdexcept>
 
@@ -6,13 +7,15 @@
 #include "cli/options.hpp"
 #include "core/analysis/design.hpp"
 #include "core/scenario/config.hpp"
+#include "core/study/measured_latency.hpp"
 
 namespace doblab::cli {
 
 static const char* kDesignHelp =
     "usage: doblab design [CONFIG [--set key=value]...] [--sample-time TS] [--inertia-range LO HI]\n"
     "                     [--torque-constant K] [--gamma-s G] [--gamma-t G] [--kp KP --kd KD]\n"
-    "                     [--delay SAMPLES] [--viscous B] [--max-bandwidth G] [--bandwidth-margin M]\n"
+    "                     [--delay SAMPLES | --latency-from RUN_DIR] [--viscous B] [--margin M]\n"
+    "                     [--max-bandwidth G] [--bandwidth-margin M]\n"
     "                     [--inner numerical|closed-form] [--criterion worst-sensitivity|geometric-mean]\n"
     "                     [--json]\n"
     "\n"
@@ -34,6 +37,10 @@ static const char* kDesignHelp =
     "  --kp KP --kd KD       PD gains, both or neither (default 1000 and 25, paper Fig. 6)\n"
     "  --delay SAMPLES       total loop delay in samples, fractions exact, 0..50 (default 0)\n"
     "  --viscous B           viscous friction b in N·m·s/rad, in G_P (default 0; CONFIG gives its own)\n"
+    "  --latency-from RUN_DIR  design for the loop delay that run measured (its mean; replaces\n"
+    "                        --delay and the CONFIG's)\n"
+    "  --margin M            relative margin kept off Eq. 13/14 and the stability boundaries,\n"
+    "                        0 <= M < 0.5 (default 0.1)\n"
     "  --max-bandwidth G     upper end of the g_DOb search in rad/s (default 1/T_s: beyond it\n"
     "                        the backward-Euler Q(z) no longer behaves as a g_DOb low-pass;\n"
     "                        at most 100/T_s)\n"
@@ -64,6 +71,7 @@ int cmd_design(const Args& args) {
   bool have_kd = false;
   bool json = false;
   std::optional<std::string> inner_mode;
+  std::optional<std::string> latency_from;
   std::string criterion = "worst-sensitivity";
   // CONFIG (positional) and --set first: the scenario gives the defaults, the flags override.
   std::optional<std::string> config;
@@ -131,6 +139,11 @@ int cmd_design(const Args& args) {
       if (!(r.delay_samples >= 0.0 && r.delay_samples <= analysis::kMaxDesignDelaySamples))
         throw UsageError("--delay must be in [0, " + std::to_string(int(analysis::kMaxDesignDelaySamples)) +
                          "] samples, got " + args[i]);
+    } else if (a == "--margin") {
+      r.margin = parse_double(a, value());
+      if (!(r.margin >= 0.0 && r.margin < 0.5)) throw UsageError("--margin must be in [0, 0.5), got " + args[i]);
+    } else if (a == "--latency-from") {
+      latency_from = value();
     } else if (a == "--viscous") {
       r.viscous = parse_double(a, value());
       if (!(r.viscous >= 0.0 && r.viscous < 1e12)) throw UsageError("--viscous must be in [0, 1e12) N·m·s/rad");
@@ -168,6 +181,24 @@ int cmd_design(const Args& args) {
   if (r.inertia_hi / r.inertia_lo > 1e6) throw UsageError("--inertia-range: HI/LO must be <= 1e6");
   if (config && (r.delay_samples < 0.0 || r.delay_samples > analysis::kMaxDesignDelaySamples))
     throw UsageError("the scenario's loop delay " + std::to_string(r.delay_samples) + " samples is outside [0, 50] for design");
+  if (latency_from) {
+    // The loop delay a recorded run really had (core/study/measured_latency.hpp): its mean.
+    analysis::MeasuredLatency m;
+    try {
+      m = analysis::measured_latency(*latency_from);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--latency-from: ") + e.what());
+    }
+    r.delay_samples = analysis::in_samples_of(m, m.mean, r.sample_time);
+    char b[200];
+    std::snprintf(b, sizeof b, "mean of %s's %s latency; p50 %.4g, p99 %.4g samples", latency_from->c_str(),
+                  m.mode.c_str(), analysis::in_samples_of(m, m.p50, r.sample_time),
+                  analysis::in_samples_of(m, m.p99, r.sample_time));
+    r.delay_source = b;
+    if (r.delay_samples > analysis::kMaxDesignDelaySamples)
+      throw UsageError("--latency-from: the measured loop delay " + std::to_string(r.delay_samples) +
+                       " samples is outside [0, 50] for design");
+  }
   r.numerical_inner = inner_mode ? *inner_mode == "numerical" : r.delay_samples > 0.0;
   r.minimise_worst_sensitivity = criterion == "worst-sensitivity";
   const analysis::DesignResult d = analysis::design(r);

@@ -65,7 +65,8 @@ double inner_x_cap(const DesignRequest& r, double g) {
 std::optional<InertiaRange> admissible_nominal_inertia(const DesignRequest& r, double g) {
   const double x_cap = inner_x_cap(r, g);
   if (!(x_cap > 0.0)) return std::nullopt;
-  const double alpha_cap = x_cap / (g * r.sample_time);  // Eq. 13/14 at the largest α
+  const double keep = 1.0 - r.margin;
+  const double alpha_cap = keep * x_cap / (g * r.sample_time);  // Eq. 13/14 at the largest α
   // The smallest α = J_mn/J_hi meets the lower end of an interval at J_hi, the largest
   // J_mn/J_lo the upper end at J_lo; without viscous friction both are the same intervals.
   const auto at_hi = alpha_intervals(r, g, r.inertia_hi, alpha_cap);
@@ -75,8 +76,8 @@ std::optional<InertiaRange> admissible_nominal_inertia(const DesignRequest& r, d
     for (const auto& j : at_lo) {
       if (!(i.lo < j.hi.value_or(std::numeric_limits<double>::infinity()) &&
             j.lo < i.hi.value_or(std::numeric_limits<double>::infinity()))) continue;  // not the same interval
-      const double hi_alpha = std::min(j.hi.value_or(alpha_cap), alpha_cap);
-      InertiaRange range{r.inertia_hi * i.lo, r.inertia_lo * hi_alpha};
+      const double hi_alpha = std::min(j.hi ? keep * *j.hi : alpha_cap, alpha_cap);
+      InertiaRange range{r.inertia_hi * i.lo * (1.0 + r.margin), r.inertia_lo * hi_alpha};
       // The open end at the scan floor (lo = 0) still needs a positive J_mn.
       if (i.lo == 0.0) range.lo = r.inertia_hi * 1e-7 * alpha_cap;
       if (range.hi > range.lo && (!best || range.hi / range.lo > best->hi / best->lo)) best = range;
@@ -90,6 +91,7 @@ DesignResult design(const DesignRequest& r) {
   if (!(r.inertia_lo > 0 && r.inertia_hi >= r.inertia_lo)) throw std::invalid_argument("need 0 < LO <= HI");
   if (!(r.gamma_s > 0 && r.gamma_s < 1) || !(r.gamma_t > 0 && r.gamma_t < 1))
     throw std::invalid_argument("gamma must be in (0, 1)");
+  if (!(r.margin >= 0.0 && r.margin < 0.5)) throw std::invalid_argument("margin must be in [0, 0.5)");
   if (!(r.delay_samples >= 0 && r.delay_samples <= kMaxDesignDelaySamples))
     throw std::invalid_argument("delay must be in [0, 50] samples");
   if (r.max_bandwidth && !(*r.max_bandwidth > 0 && *r.max_bandwidth * r.sample_time <= kMaxDesignBandwidthTs))
@@ -140,10 +142,16 @@ DesignResult design(const DesignRequest& r) {
     d.range_at_design = d.range_at_g_max;
   }
   if (!d.range_at_design) return d;
-  d.nominal_inertia = std::sqrt(d.range_at_design->lo * d.range_at_design->hi);
   d.range_ratio = d.range_at_design->hi / d.range_at_design->lo;
+  // Phase lead at every inertia: the part of the range above J_hi/(1+g·T_s), when there is one.
+  d.phase_lead_min_inertia = r.inertia_hi / (1.0 + d.g_design * r.sample_time);
+  InertiaRange search = *d.range_at_design;
+  const double lead_lo = d.phase_lead_min_inertia * (1.0 + kPhaseLeadMargin);
+  d.phase_lead = lead_lo < search.hi;
+  if (d.phase_lead) search.lo = std::max(search.lo, lead_lo);
+  d.nominal_inertia = std::sqrt(search.lo * search.hi);
   auto inertia = [&](int i) { return r.inertia_lo * std::pow(r.inertia_hi / r.inertia_lo, i / 8.0); };
-  if (r.minimise_worst_sensitivity && d.range_ratio > 1.0 + 1e-9) {
+  if (r.minimise_worst_sensitivity && search.hi / search.lo > 1.0 + 1e-9) {
     // Worst ‖S_o‖∞ over the 9 inertias as a function of J_mn: 17-point log scan inside the
     // range, then golden section (in log J_mn) between the best point's neighbours.
     const auto grid = frequency_grid(1e-6, 300, 300);
@@ -156,7 +164,7 @@ DesignResult design(const DesignRequest& r) {
       }
       return w;
     };
-    const double l0 = std::log(d.range_at_design->lo), l1 = std::log(d.range_at_design->hi);
+    const double l0 = std::log(search.lo), l1 = std::log(search.hi);
     const int n = 17;
     int best = 1;
     double best_v = std::numeric_limits<double>::infinity();
@@ -218,6 +226,13 @@ DesignResult design(const DesignRequest& r) {
     const auto xt = inner_x_limit(p, velocity, false, 1.0 / r.gamma_t);
     if (xs && xt) d.x_max_loop = std::min(*xs, *xt);
   }
+  if (!d.phase_lead) {
+    d.warnings.push_back("no phase lead: C_i leads only for α > 1/(1+g·T_s), i.e. J_mn > J_hi/(1+g·T_s) = " +
+                         write_number_text(d.phase_lead_min_inertia) + ", above the admissible J_mn ≤ " +
+                         write_number_text(d.range_at_design->hi) +
+                         " (Eq. 13/14 with the margin): C_i lags at the heavy end of the range — narrow the inertia range, "
+                         "or lower --margin or Γ");
+  }
   // Useless designs: a DOb slower than the outer loop it is supposed to serve.
   const double disc = r.kd * r.kd - 4.0 * r.kp;
   const double outer_bw = disc > 0 ? 0.5 * (r.kd + std::sqrt(disc)) : std::sqrt(r.kp);
@@ -262,6 +277,9 @@ nlohmann::json to_json(const DesignResult& d) {
               {"kd", r.kd},
               {"delay_samples", r.delay_samples},
               {"viscous_friction", r.viscous},
+              {"delay_source", r.delay_source.empty() ? json(nullptr) : json(r.delay_source)},
+              {"design_margin", r.margin},
+              {"phase_lead", {{"holds", d.phase_lead}, {"needs_nominal_inertia_above", d.phase_lead_min_inertia}}},
               {"max_bandwidth", r.max_bandwidth.value_or(1.0 / r.sample_time)},
               {"x_max", d.x_max},
               {"feasible", d.feasible},
@@ -277,6 +295,8 @@ nlohmann::json to_json(const DesignResult& d) {
                 {"worst_x", d.worst_x},
                 {"worst_S_i_peak", d.worst_s_peak},
                 {"worst_T_i_peak", d.worst_t_peak},
+                {"S_i_margin", 1.0 - d.worst_s_peak * r.gamma_s},
+                {"T_i_margin", 1.0 - d.worst_t_peak * r.gamma_t},
                 {"S_i_limit", 1.0 / r.gamma_s},
                 {"T_i_limit", 1.0 / r.gamma_t},
                 {"worst_S_o_peak", d.worst_so_peak},
@@ -300,6 +320,7 @@ std::string human_report(const DesignResult& d) {
   o << "doblab design: T_s = " << write_number_text(r.sample_time) << " s, J_m ∈ [" << write_number_text(r.inertia_lo) << ", "
     << write_number_text(r.inertia_hi) << "], K_τ = K_τn = " << write_number_text(r.torque_constant) << ", K_P = " << write_number_text(r.kp)
     << ", K_D = " << write_number_text(r.kd) << ", loop delay " << write_number_text(r.delay_samples) << " samples";
+  if (!r.delay_source.empty()) o << " (" << r.delay_source << ")";
   if (r.viscous != 0.0) o << ", viscous friction b = " << write_number_text(r.viscous) << " N·m·s/rad (in G_P, b/J_m per inertia)";
   o << "\n";
   if (r.numerical_inner) {
@@ -310,6 +331,8 @@ std::string human_report(const DesignResult& d) {
     o << "  Eq. 13/14 with Γ_S = " << write_number_text(r.gamma_s) << ", Γ_T = " << write_number_text(r.gamma_t) << ": x = α·g·T_s ≤ "
       << write_number_text(d.x_max) << " for the largest α = J_mn/J_lo (closed form)\n";
   }
+  o << "  every limit kept with a margin of " << write_number_text(100.0 * r.margin)
+    << " % (x ≤ (1 − m)·x_max, α inside [(1 + m)·α_lo, (1 − m)·α_hi]; --margin)\n";
   if (!d.feasible) {
     o << "  INFEASIBLE: no g_DOb ≤ " << write_number_text(r.max_bandwidth.value_or(1.0 / r.sample_time))
       << " rad/s keeps the outer loop stable over the whole inertia range under Eq. 13/14\n"
@@ -327,6 +350,8 @@ std::string human_report(const DesignResult& d) {
       << "] (ratio " << write_number_text(d.range_ratio) << ")\n";
     o << "    recommended J_mn = " << write_number_text(d.nominal_inertia)
       << (r.minimise_worst_sensitivity ? " (smallest worst-case ‖S_o‖∞ over the inertia range)" : " (geometric mean)")
+      << (d.phase_lead ? ", C_i phase lead at every J_m (J_mn > J_hi/(1+gT_s) = " + write_number_text(d.phase_lead_min_inertia) + ")"
+                       : ", NO phase lead (see the warning)")
       << "\n";
     o << "  inner constraint: "
       << (r.numerical_inner ? "numerical Eq. 13/14 of this loop (delay included)" : "closed-form Eq. 13/14 x ≤ x_max");
@@ -335,8 +360,10 @@ std::string human_report(const DesignResult& d) {
     o << "  margin left over J_m ∈ [" << write_number_text(r.inertia_lo) << ", " << write_number_text(r.inertia_hi) << "]:\n";
     o << "    worst max |pole| = " << write_number_text(d.worst_max_pole_modulus) << " (< 1)\n";
     o << "    worst x = " << write_number_text(d.worst_x) << " (≤ " << write_number_text(d.x_max) << ")\n";
-    o << "    worst ‖S_i‖∞ = " << write_number_text(d.worst_s_peak) << " (≤ " << write_number_text(1.0 / r.gamma_s) << "), worst ‖T_i‖∞ = "
-      << write_number_text(d.worst_t_peak) << " (≤ " << write_number_text(1.0 / r.gamma_t) << ")\n";
+    o << "    worst ‖S_i‖∞ = " << write_number_text(d.worst_s_peak) << " (≤ 1/Γ_S = " << write_number_text(1.0 / r.gamma_s)
+      << ", " << write_number_text(100.0 * (1.0 - d.worst_s_peak * r.gamma_s)) << " % below), worst ‖T_i‖∞ = "
+      << write_number_text(d.worst_t_peak) << " (≤ 1/Γ_T = " << write_number_text(1.0 / r.gamma_t) << ", "
+      << write_number_text(100.0 * (1.0 - d.worst_t_peak * r.gamma_t)) << " % below)\n";
     o << "    outer loop: worst ‖S_o‖∞ = " << write_number_text(d.worst_so_peak) << ", smallest gain margin "
       << (d.worst_gain_margin ? write_number_text(*d.worst_gain_margin) : std::string("∞")) << ", phase margin "
       << (d.worst_phase_margin_deg ? write_number_text(*d.worst_phase_margin_deg) + "°" : std::string("n/a"))

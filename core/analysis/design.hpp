@@ -10,6 +10,9 @@
 // log grid, then bisection). The recommended J_mn is the geometric mean of the range at a design
 // bandwidth g_design = margin·g_max (default margin 0.8), and the report gives what is left:
 // the range ratio, the worst max |pole|, the worst ‖S_i‖∞, ‖T_i‖∞ over the inertia range.
+// Every limit above is taken with a relative margin m (DesignRequest::margin, default 10 %):
+// the design never sits on Eq. 13/14 or on a stability boundary. Within the range the J_mn
+// search prefers phase lead of C_i (α > 1/(1+g·T_s) at J_hi) and flags a range that has none.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -24,6 +27,7 @@ namespace doblab::analysis {
 // Request limits that keep a design run to seconds (every step is an interval scan).
 constexpr double kMaxDesignDelaySamples = 50.0;
 constexpr double kMaxDesignBandwidthTs = 100.0;  // --max-bandwidth ≤ 100/T_s
+constexpr double kPhaseLeadMargin = 0.01;         // α ≥ 1.01/(1+g·T_s) at J_hi counts as lead
 
 struct DesignRequest {
   double sample_time = 1e-4;
@@ -38,6 +42,10 @@ struct DesignRequest {
   double viscous = 0.0;  // b, N·m·s/rad: in G_P with β = b/J_m at each inertia of the range
   std::optional<double> max_bandwidth;  // default 1/T_s
   double bandwidth_margin = 0.8;        // g_design = margin·g_max, in (0, 1]
+  // Kept off every boundary, relative: x ≤ (1 − m)·x_max (Eq. 13/14) and α inside
+  // [(1 + m)·α_lo, (1 − m)·α_hi] of the stable interval, at every inertia of the range; [0, 0.5).
+  double margin = 0.1;
+  std::string delay_source;  // where delay_samples came from ("" = given)
   // Inner constraint from the loop's numerical Eq. 13/14 limit (with the delay) instead of the
   // no-delay closed form x ≤ x_max (the CLI turns it on whenever the delay is not 0).
   bool numerical_inner = false;
@@ -75,6 +83,12 @@ struct DesignResult {
   std::optional<double> worst_gain_margin;
   std::optional<double> worst_phase_margin_deg;
   std::optional<double> worst_delay_margin_samples;
+  // C_i = α((1+gT_s)z − 1)/(z − (1−x)) leads in phase iff α > 1/(1+g·T_s): over the whole range iff
+  // J_mn > J_hi/(1+g·T_s). The J_mn search keeps to the part of the admissible range above
+  // (1 + kPhaseLeadMargin) times that when it is not empty (phase_lead; at the bound itself C_i's
+  // zero cancels its pole: no lead), else it is flagged in warnings.
+  double phase_lead_min_inertia = 0.0;
+  bool phase_lead = false;
   std::vector<std::string> warnings;
 };
 

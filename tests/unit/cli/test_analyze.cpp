@@ -1,8 +1,11 @@
 // The doblab binary: analyze/design options, exit codes and messages.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -94,4 +97,23 @@ TEST(AnalysisCli, BadDesignIsReportedWithExitZero) {
   const auto d = run("design --sample-time 1e-3 --inertia-range 0.002 0.004 --kp 1000 --kd 250 --json");
   EXPECT_EQ(d.exit_code, 0) << d.output;
   EXPECT_TRUE(nlohmann::json::parse(d.output)["feasible"].get<bool>());
+}
+
+// design --latency-from: the loop delay a recorded run had (a lockstep run's is its seeded link
+// model: 0.21 + 0.37 samples here), in place of the configured one, named in the report.
+TEST(AnalysisCli, DesignWithTheLatencyARunMeasured) {
+  const std::string dir = ::testing::TempDir() + "doblab-design-latency-" + std::to_string(::getpid());
+  const std::string fig5 = std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig5.yaml";
+  const auto sim = run("simulate " + fig5 + " --set network.state_delay.fraction=0.21 --set network.command_delay.fraction=0.37 --out " + dir);
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const auto d = run("design " + fig5 + " --latency-from " + dir + " --json");
+  ASSERT_EQ(d.exit_code, 0) << d.output;
+  const auto j = nlohmann::json::parse(d.output);
+  EXPECT_NEAR(j["delay_samples"].get<double>(), 0.58, 1e-12);
+  EXPECT_NE(j["delay_source"].get<std::string>().find(dir), std::string::npos);
+  EXPECT_EQ(j["inner_constraint"], "numerical (this loop, delay included)");
+  const auto bad = run("design " + fig5 + " --latency-from " + dir + "/nope");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--latency-from"), std::string::npos) << bad.output;
+  std::filesystem::remove_all(dir);
 }
