@@ -50,6 +50,8 @@ nlohmann::json to_json(const analysis::MeasuredSensitivity& m, double ts) {
   return {{"window", {{"first_sample", m.first_sample}, {"periods", m.periods}, {"period_samples", m.period_samples},
                       {"settle_samples", m.settle_samples}, {"settle_max_pole_modulus", m.settle_modulus}}},
           {"exact", m.exact},
+          {"exact_tolerance", analysis::kExactTolerance},
+          {"errors", {{"S_i", m.errors.s_i}, {"T_i", m.errors.t_i}, {"S_o", m.errors.s_o}, {"S_input", m.errors.s_in}}},
           {"notes", m.notes},
           {"peaks",
            {{"S_i", peak(m.s_i_peak_pred, m.s_i_peak)},
@@ -71,7 +73,8 @@ std::string report(const analysis::MeasuredSensitivity& m, const Scenario& run, 
                 static_cast<long long>(m.period_samples), static_cast<long long>(m.first_sample),
                 static_cast<long long>(m.first_sample + m.periods * m.period_samples - 1),
                 static_cast<long long>(m.periods), static_cast<long long>(m.settle_samples), m.settle_modulus,
-                m.exact ? "yes (linear loop, whole periods in steady state)" : "no (see notes)");
+                m.exact ? "yes (linear loop, whole periods in steady state, every tone within 1e-6 of the prediction)"
+                        : "no (see notes)");
   t += line;
   std::snprintf(line, sizeof line, "%12s %8s | %10s %10s %8s | %10s %10s | %10s %10s | %10s %10s\n", "f (Hz)",
                 "wT_s", "|S_i| pred", "measured", "err %", "|T_i| pred", "measured", "|S_o| pred", "measured",
@@ -84,15 +87,10 @@ std::string report(const analysis::MeasuredSensitivity& m, const Scenario& run, 
                   std::abs(p.s_in));
     t += line;
   }
-  double worst[4] = {0, 0, 0, 0};  // max |measured/predicted − 1| over the tones
-  for (const auto& p : m.points) {
-    worst[0] = std::max(worst[0], std::abs(std::abs(p.s_i) / std::abs(p.s_i_pred) - 1.0));
-    worst[1] = std::max(worst[1], std::abs(std::abs(p.t_i) / std::abs(p.t_i_pred) - 1.0));
-    worst[2] = std::max(worst[2], std::abs(std::abs(p.s_o) / std::abs(p.s_o_pred) - 1.0));
-    worst[3] = std::max(worst[3], std::abs(std::abs(p.s_in) / std::abs(p.s_in_pred) - 1.0));
-  }
-  std::snprintf(line, sizeof line, "\nlargest |measured/predicted - 1| over the tones: S_i %.3g, T_i %.3g, S_o %.3g, S_in %.3g\n",
-                worst[0], worst[1], worst[2], worst[3]);
+  std::snprintf(line, sizeof line,
+                "\nlargest |measured - predicted|/|predicted| over the tones (complex): S_i %.3g, T_i %.3g, S_o %.3g, "
+                "S_in %.3g (exact needs <= %.0e)\n",
+                m.errors.s_i, m.errors.t_i, m.errors.s_o, m.errors.s_in, analysis::kExactTolerance);
   t += line;
   auto peak_line = [&](const char* name, const analysis::Peak& pred, const analysis::MeasuredPeak& meas) {
     std::snprintf(line, sizeof line, "  %-6s predicted peak %.6g at %.6g Hz (wT_s %.4f); largest measured %.6g at %.6g Hz\n",
@@ -185,6 +183,7 @@ int analyze_measured(const Scenario& config, const std::string& run_dir, bool js
     }
   }
   for (const auto& r : rows) {
+    sig.q.push_back(r.q);
     sig.tau_dis.push_back(r.tau_dis);
     sig.qdot.push_back(r.qdot);
     sig.current.push_back(r.current);

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 
@@ -101,6 +102,29 @@ std::vector<Complex> tone_coefficients(const std::vector<double>& x, std::int64_
   return out;
 }
 
+namespace {
+
+// The largest relative error per quantity; exact only when each is within kExactTolerance.
+void check_errors(MeasuredSensitivity& out) {
+  auto rel = [](Complex m, Complex p) { return std::abs(m - p) / std::abs(p); };
+  auto& e = out.errors;
+  for (const auto& p : out.points) {
+    e.s_i = std::max(e.s_i, rel(p.s_i, p.s_i_pred));
+    e.t_i = std::max(e.t_i, rel(p.t_i, p.t_i_pred));
+    e.s_o = std::max(e.s_o, rel(p.s_o, p.s_o_pred));
+    e.s_in = std::max(e.s_in, rel(p.s_in, p.s_in_pred));
+  }
+  const double worst = std::max({e.s_i, e.t_i, e.s_o, e.s_in});
+  if (worst <= kExactTolerance || out.points.empty()) return;
+  char b[200];
+  std::snprintf(b, sizeof b, "measured off the prediction by more than %.0e: S_i %.3g, T_i %.3g, S_o %.3g, S_in %.3g",
+                kExactTolerance, e.s_i, e.t_i, e.s_o, e.s_in);
+  out.notes.push_back(b);
+  out.exact = false;
+}
+
+}  // namespace
+
 MeasuredSensitivity measure_sensitivity(const Scenario& run, const Scenario& predict, const RunSignals& sig,
                                         std::optional<std::int64_t> settle_samples) {
   const MultisineLoad& ms = run.plant.disturbance.multisine;
@@ -147,12 +171,18 @@ MeasuredSensitivity measure_sensitivity(const Scenario& run, const Scenario& pre
   out.periods = usable / n;
   out.first_sample = static_cast<std::int64_t>(rows) - 1 - out.periods * n;
 
-  std::vector<double> accel_torque(rows - 1);  // ū[k] = J_m·(q̇[k+1] − q̇[k])/T_s
+  const double b = run.plant.disturbance.friction.viscous;
+  if (b != 0.0 && sig.q.size() != rows) throw std::invalid_argument("viscous friction needs the position signal q");
+  std::vector<double> accel_torque(rows - 1);  // ū[k] = J_m·(q̇[k+1] − q̇[k])/T_s + b·(q[k+1] − q[k])/T_s
+  std::vector<double> load = sig.tau_dis;      // tau_dis holds the friction at t_k too: b·q̇[k] is G_P's
   for (std::size_t k = 0; k + 1 < rows; ++k) {
     accel_torque[k] = run.plant.inertia * (sig.qdot[k + 1] - sig.qdot[k]) / ts;
+    if (b != 0.0) accel_torque[k] += b * (sig.q[k + 1] - sig.q[k]) / ts;
   }
+  if (b != 0.0)
+    for (std::size_t k = 0; k < rows; ++k) load[k] -= b * sig.qdot[k];
   const auto& h = ms.harmonics;
-  const auto td = tone_coefficients(sig.tau_dis, out.first_sample, out.periods, n, h);
+  const auto td = tone_coefficients(load, out.first_sample, out.periods, n, h);
   const auto ub = tone_coefficients(accel_torque, out.first_sample, out.periods, n, h);
   const auto ic = tone_coefficients(sig.current, out.first_sample, out.periods, n, h);
   const auto qd = tone_coefficients(sig.qdd_des, out.first_sample, out.periods, n, h);
@@ -213,7 +243,6 @@ MeasuredSensitivity measure_sensitivity(const Scenario& run, const Scenario& pre
   };
   const auto& dist = run.plant.disturbance;
   if (dist.friction.coulomb != 0.0) inexact("Coulomb friction is nonlinear");
-  if (dist.friction.viscous != 0.0) inexact("viscous friction: the estimator takes J_m*dq/dt as the net torque");
   if (dist.sine.amplitude != 0.0) inexact("a sine load at a frequency that may not fall on a tone's bin");
   if (run.plant.current_limit) {
     double peak = 0.0;
@@ -238,6 +267,7 @@ MeasuredSensitivity measure_sensitivity(const Scenario& run, const Scenario& pre
       break;
     }
   }
+  check_errors(out);
   return out;
 }
 

@@ -1,9 +1,11 @@
 // Measured sensitivities: S_i, T_i, S_o and the plant-input S from a run with a multisine load
 // (plant.disturbance.multisine; `doblab analyze CONFIG --measured RUN_DIR`, docs/analysis.md).
 //
-// Signals of sample k (trajectory.csv): τ_d[k] = tau_dis (the load, held on [t_k, t_k+1)),
+// Signals of sample k (trajectory.csv): τ_d[k] = tau_dis − b·q̇[k] (the load, held on [t_k, t_k+1);
+// tau_dis also holds the viscous friction at t_k, which is part of G_P),
 // q̇[k] = qdot (true velocity), I[k] = current (the controller's command), q̈_des[k] = qdd_des.
-//   plant       J_m·(q̇[k+1] − q̇[k])/T_s = ū[k] = K_τ·Ī[k] − τ_d[k]   (no viscous friction),
+//   plant       J_m·(q̇[k+1] − q̇[k])/T_s + b·(q[k+1] − q[k])/T_s = ū[k] = K_τ·Ī[k] − τ_d[k]
+//               (viscous friction b·q̇ averaged over the interval is b·Δq/T_s exactly),
 //               Ī = D(z)·I the command averaged over the interval, loop delay d + f samples:
 //               D(z) = z^−d·((1 − f) + f·z^−1)
 //   controller  I = F(z)·q̈_des + I_v: F is the DOb's path from q̈_des to I with v ≡ 0 (probed from
@@ -17,9 +19,13 @@
 //   S_in = −Ū/T_d = S_i·S_o              plant-input break
 // since ū = S_i·(K_τ·D·F·q̈_des − τ_d) and q = −S_o·M·τ_d with M the plant + inner loop.
 // S_i + T_i = 1 is not built in: it holds when the recorded current and velocity obey the plant.
-// Exact (to rounding) for a linear loop — no Coulomb or viscous friction, saturation, noise,
-// jitter or loss — with a whole-sample loop delay; S_i is exact with a fractional delay too when
-// the velocity is ideal or digitally filtered (the velocity only sees the interval average).
+// Exact (to rounding) for a linear loop — no Coulomb friction, saturation, noise, jitter or
+// loss — with a whole-sample loop delay; S_i is exact with a fractional delay too when the
+// velocity is ideal or digitally filtered (the velocity only sees the interval average).
+// `exact` is claimed only when those conditions hold AND every tone of S_i, T_i, S_o and S_in is
+// within kExactTolerance of the prediction (relative complex error |measured − predicted| /
+// |predicted|, the largest reported per quantity in `errors`): a fractional delay's S_o and S_in
+// (≈ 5 % off) are not exact.
 #pragma once
 
 #include <complex>
@@ -38,6 +44,7 @@ using Complex = std::complex<double>;
 
 // One column per signal, index k = row k of trajectory.csv.
 struct RunSignals {
+  std::vector<double> q;  // for viscous friction; may be empty when b = 0
   std::vector<double> tau_dis;
   std::vector<double> qdot;
   std::vector<double> current;
@@ -68,9 +75,15 @@ struct MeasuredSensitivity {
   // Predicted ‖·‖∞ over θ ∈ (0, π] (analysis), and the largest measured tone.
   Peak s_i_peak_pred, t_i_peak_pred, s_o_peak_pred, s_in_peak_pred;
   MeasuredPeak s_i_peak, t_i_peak, s_o_peak, s_in_peak;
-  bool exact = true;               // the conditions above hold
+  // The largest relative complex error of each quantity over the tones.
+  struct Errors {
+    double s_i = 0.0, t_i = 0.0, s_o = 0.0, s_in = 0.0;
+  } errors;
+  bool exact = true;               // the conditions above hold and every error ≤ kExactTolerance
   std::vector<std::string> notes;  // why not exact, or what to mind
 };
+
+constexpr double kExactTolerance = 1e-6;
 
 // F(e^{jθ}): the controller's path q̈_des → I with v ≡ 0 (probed from dob_estimate).
 Complex dob_feedforward(const DobParams& dob, double theta);

@@ -2,6 +2,7 @@
 // multisine load, against the analysis and the closed forms of docs/design.md §2.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <nlohmann/json.hpp>
@@ -37,6 +38,7 @@ RunSignals signals_of(const Scenario& s) {
   const SimulationResult r = simulate(s, true);
   RunSignals sig;
   for (const auto& row : trajectory_rows(r)) {
+    sig.q.push_back(row.q);
     sig.tau_dis.push_back(row.tau_dis);
     sig.qdot.push_back(row.qdot);
     sig.current.push_back(row.current);
@@ -190,7 +192,22 @@ TEST(MeasuredSensitivity, ExactWithWholeDelaysAndSiWithAFraction) {
                                   "duration=10"});
     const MeasuredSensitivity m = measure_sensitivity(s, s, signals_of(s));
     for (const auto& p : m.points) EXPECT_LT(rel(p.s_i, p.s_i_pred), 1e-6) << p.frequency_hz;
+    // S_o and S_in are about 5 % off with a fractional delay: not exact, and the error is shown.
+    EXPECT_FALSE(m.exact);
+    EXPECT_LT(m.errors.s_i, 1e-9);
+    EXPECT_GT(m.errors.s_o, 0.01);
+    EXPECT_GT(m.errors.s_in, 0.01);
+    EXPECT_NE(m.notes.back().find("off the prediction by more than 1e-06"), std::string::npos) << m.notes.back();
   }
+}
+
+// Viscous friction b·q̇ is in G_P: the estimator takes the load as tau_dis − b·q̇ and the net
+// input torque as J_m·Δq̇/T_s + b·Δq/T_s; every break is then exact (without it 0.13 % off).
+TEST(MeasuredSensitivity, ExactWithViscousFriction) {
+  const Scenario s = fig4(0.75, {"plant.disturbance.friction.viscous=0.002", "duration=10"});
+  const MeasuredSensitivity m = measure_sensitivity(s, s, signals_of(s));
+  EXPECT_TRUE(m.exact) << (m.notes.empty() ? "" : m.notes.back());
+  EXPECT_LT(std::max({m.errors.s_i, m.errors.t_i, m.errors.s_o, m.errors.s_in}), 1e-9);
 }
 
 TEST(MeasuredSensitivity, OuterLoopOpenMeasuresSiDirectly) {
