@@ -62,16 +62,32 @@ void report_measured_latency_prediction(const Scenario& s, const std::string& di
                    {"classification", json_field(observed, "classification", std::string("unknown"), path)},
                    {"overshoot_pct", summary.value("overshoot_pct", nlohmann::json(nullptr))}};
   const std::string predicted = j["prediction"].value("classification", std::string("n/a"));
-  j["agree"] = classes_agree(j["observed"]["classification"].get<std::string>(), predicted);
+  const std::string observed_class = j["observed"]["classification"].get<std::string>();
+  j["agree"] = classes_agree(observed_class, predicted);
   summary["prediction_measured_latency"] = j;
+  // The run is judged against the loop it really had; the configured verdict stays beside it.
+  const nlohmann::json configured = summary["verdict"].is_object() ? summary["verdict"] : nlohmann::json(nullptr);
+  summary["verdict"] = {{"against", "measured loop delay"},
+                        {"loop_delay_samples", j["loop_delay_samples"]},
+                        {"predicted", predicted},
+                        {"observed", observed_class},
+                        {"agrees", j["agree"]},
+                        {"configured", configured}};
   write_json(path, summary);
   out << "  prediction with the measured latency (mean " << num(j["run_samples"]["mean"]) << " samples = "
       << num(j["mean_us"], "%.4g") << " us, p99 " << num(j["run_samples"]["p99"]) << "): " << verdict(j["prediction"])
-      << "\n    at the p99 delay: " << verdict(j["p99_prediction"]) << "\n    observed: error envelope "
+      << "\n    at the p99 delay: " << verdict(j["p99_prediction"]) << "\n    observed: "
       << j["observed"]["classification"].get<std::string>() << ", growth "
       << num(j["observed"]["growth_rate_per_sample"], "%.4g") << "/sample, overshoot "
       << num(j["observed"]["overshoot_pct"], "%.4g") << " %  (predicted " << predicted
       << (j["agree"].get<bool>() ? ", agrees" : ", DISAGREES") << ")\n";
+  const auto& cfg = summary["verdict"]["configured"];
+  if (cfg.is_object()) {
+    out << "  verdict: judged against the measured loop delay " << num(j["loop_delay_samples"], "%.4g") << " samples ("
+        << (j["agree"].get<bool>() ? "agrees" : "DISAGREES") << "); at the configured delay the prediction is "
+        << cfg.value("predicted", std::string("n/a")) << " ("
+        << (cfg.value("agrees", false) ? "agrees" : "disagrees") << ")\n";
+  }
 }
 
 }  // namespace doblab::cli

@@ -302,6 +302,11 @@
                (s.observed.signal ? ` (in ${esc(s.observed.signal)})` : "") +
                (p.ln_max_pole !== undefined ? ` vs predicted ln max|p| ${fmt(p.ln_max_pole)}` : "") : "",
            signalClasses(s),
+           s.verdict && s.verdict.against === "measured loop delay"
+             ? `judged at the measured loop delay ${fmt(s.verdict.loop_delay_samples)} samples: predicted ${esc(s.verdict.predicted)}, ` +
+               `<span class="${s.verdict.agrees ? "verdict-stable" : "verdict-unstable"}">${s.verdict.agrees ? "agrees" : "DISAGREES"}</span>` +
+               (s.verdict.configured ? ` (at the configured delay: ${esc(s.verdict.configured.predicted)})` : "")
+             : "",
            st.count ? `latency p50 ${fmt(st.p50)} µs · p99 ${fmt(st.p99)} µs · max ${fmt(st.max)} µs` : "",
            st.deadline_misses !== undefined ? `deadline misses ${st.deadline_misses} · lost ${st.lost ?? 0}` : ""]
           .filter(Boolean).join("<br>")

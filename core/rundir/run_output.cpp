@@ -219,7 +219,17 @@ nlohmann::json summary_json(const Summary& s) {
   observed["forced_by"] = s.forced_by.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.forced_by);
   observed["signals"] = nlohmann::json::object();
   for (const auto& sg : s.observed_signals) observed["signals"][sg.signal] = growth_json(sg.growth);
-  return nlohmann::json{{"rms_error", s.rms_error},
+  // The verdict: the observation against the prediction at the configured loop delay (a realtime
+  // run's report replaces it by the one at the loop delay it measured: cli/latency_report.cpp).
+  const nlohmann::json verdict =
+      s.predicted_class.empty()
+          ? nlohmann::json(nullptr)
+          : nlohmann::json{{"against", "configured loop delay"},
+                           {"predicted", s.predicted_class},
+                           {"observed", s.observed.classification},
+                           {"agrees", classes_agree(s.observed.classification, s.predicted_class)}};
+  return nlohmann::json{{"verdict", verdict},
+                        {"rms_error", s.rms_error},
                         {"max_abs_q", s.max_abs_q},
                         {"max_abs_current", s.max_abs_current},
                         {"overshoot_pct", opt(s.overshoot_pct)},

@@ -184,6 +184,15 @@ std::vector<ExpectationResult> evaluate(const Scenario& s, const Observation& o)
                      std::string(diverged ? "diverged" : "not diverged") + ", " + cls, pass});
     }
   }
+  // A run judged against the loop delay it measured (realtime): its verdict is a result too.
+  const json& verdict = at(sum, "/verdict");
+  if (verdict.is_object() && verdict.value("against", std::string()) == "measured loop delay") {
+    char delay[32];
+    std::snprintf(delay, sizeof delay, "%.4g", verdict.value("loop_delay_samples", 0.0));
+    out.push_back({"prediction at the measured loop delay (" + std::string(delay) + " samples)",
+                   verdict.value("predicted", std::string("n/a")), verdict.value("observed", std::string("n/a")),
+                   verdict.value("agrees", false)});
+  }
   if (x.diverged) out.push_back(boolean_result("diverged", *x.diverged, at(sum, "/diverged")));
   if (x.complete) out.push_back(boolean_result("complete", *x.complete, at(sum, "/complete")));
   if (x.classification) {

@@ -120,3 +120,39 @@ TEST(PredictObserve, AModeHiddenFromTheErrorIsGrowingInARunInCheckAndOnTheDashbo
   EXPECT_TRUE(page["meta"]["summary"]["settling_time_2pct"].is_null());
   expect_nothing_left(domain);
 }
+
+// A realtime run is judged against the loop delay it measured: summary.json's verdict says so,
+// names the delay (the measured mean, the middleware's share included) and its prediction, keeps
+// the configured verdict beside it, and `check` reports it as a result of its own.
+TEST(PredictObserve, ARealtimeRunIsJudgedAtTheLoopDelayItMeasured) {
+  TempDir dir;
+  const TestDomain domain;
+  const std::string scenario = dir.str() + "/fig5_realtime.yaml";
+  write_text(scenario, read_text(paper("fig5.yaml")) + "\nexpect: {stable: true}\n");
+  const std::string out = dir.str() + "/out";
+  const auto c = run_command("timeout -k 10 300 " + doblab_bin() + " check " + scenario +
+                             " --mode run --timeout 120 --out " + out + " --set mode=realtime --set duration=1" +
+                             " --set network.command_delay.fraction=0.3 --set network.domain=" + std::to_string(domain.id()));
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const json check = read_json(out + "/check.json");
+  const json run = read_json(check["results"][0]["run_dir"].get<std::string>() + "/summary.json");
+  const json& v = run["verdict"];
+  ASSERT_TRUE(v.is_object()) << run.dump();
+  EXPECT_EQ(v["against"], "measured loop delay");
+  const double measured = v["loop_delay_samples"].get<double>();
+  EXPECT_EQ(measured, run["prediction_measured_latency"]["loop_delay_samples"].get<double>());
+  EXPECT_GT(measured, 0.3);  // the injected 0.3 samples plus the middleware's latency
+  EXPECT_EQ(v["predicted"], run["prediction_measured_latency"]["prediction"]["classification"]);
+  EXPECT_EQ(v["configured"]["against"], "configured loop delay");
+  EXPECT_EQ(v["agrees"], true);
+  bool row = false;
+  for (const auto& r : check["results"][0]["results"]) {
+    if (r["expectation"].get<std::string>().rfind("prediction at the measured loop delay (", 0) == 0) {
+      row = true;
+      EXPECT_EQ(r["pass"], true) << r.dump();
+      EXPECT_EQ(r["expected"], v["predicted"]);
+    }
+  }
+  EXPECT_TRUE(row) << check.dump(2);
+  expect_nothing_left(domain);
+}
