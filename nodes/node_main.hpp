@@ -2,16 +2,20 @@
 // and a non-zero exit for anything that escapes the node.
 #pragma once
 
+#include <sched.h>
 #include <sys/prctl.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <exception>
 #include <iostream>
 #include <thread>
 #include <vector>
 
+#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "core/runtime/clock.hpp"
@@ -22,13 +26,41 @@
 namespace doblab::transport {
 
 // Realtime mode: SCHED_FIFO + mlockall when permitted (else a warning), as JSON for the end
-// event; null in lockstep. Call before creating the participant so that its threads inherit it.
+// event; null in lockstep and, with realtime.fifo_threads: loop, until the loop thread asks
+// (loop_scheduling). Call before creating the participant so that with `all` its threads
+// inherit it.
 inline nlohmann::json realtime_scheduling_json(const Scenario& s, const char* program) {
-  if (s.mode != TimingMode::realtime) return nullptr;
+  if (s.mode != TimingMode::realtime || s.realtime.fifo_threads != FifoThreads::all) return nullptr;
   const SchedulingResult r = setup_realtime_scheduling(s.realtime.try_fifo, s.realtime.fifo_priority);
   if (!r.warning.empty()) std::cerr << program << ": warning: " << r.warning << "\n";
   return nlohmann::json{{"policy", r.policy}, {"priority", r.priority}, {"memory_locked", r.memory_locked},
-                        {"timer_slack_ns", r.timer_slack_ns}};
+                        {"timer_slack_ns", r.timer_slack_ns}, {"threads", "all"}};
+}
+
+// realtime.cpu: pin the calling thread (the plant's loop) to that CPU; the JSON says what happened.
+inline void pin_loop_thread(const Scenario& s, const char* program, nlohmann::json& out) {
+  if (s.mode != TimingMode::realtime || s.realtime.cpu < 0) return;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(s.realtime.cpu, &set);
+  const bool ok = sched_setaffinity(0, sizeof set, &set) == 0;
+  if (!ok) std::cerr << program << ": warning: realtime.cpu " << s.realtime.cpu << ": " << std::strerror(errno) << "\n";
+  if (out.is_object()) out["loop_cpu"] = ok ? nlohmann::json(s.realtime.cpu) : nlohmann::json(nullptr);
+}
+
+// realtime.fifo_threads: loop — the calling thread (the loop's) alone gets the policy, once per
+// thread; `out` gets the JSON the first time. Nothing in lockstep or with `all`.
+inline void loop_scheduling(const Scenario& s, const char* program, nlohmann::json& out) {
+  thread_local bool done = false;
+  if (done || s.mode != TimingMode::realtime || s.realtime.fifo_threads != FifoThreads::loop) return;
+  done = true;
+  const SchedulingResult r = setup_realtime_scheduling(s.realtime.try_fifo, s.realtime.fifo_priority);
+  if (!r.warning.empty()) std::cerr << program << ": warning: " << r.warning << "\n";
+  static std::mutex m;  // a listener thread and the main thread may both be first
+  const std::lock_guard<std::mutex> lock(m);
+  if (out.is_null())
+    out = nlohmann::json{{"policy", r.policy}, {"priority", r.priority}, {"memory_locked", r.memory_locked},
+                         {"timer_slack_ns", r.timer_slack_ns}, {"threads", "loop"}};
 }
 
 // The session a controller or monitor joins: --run-id, else the one announced on the domain for

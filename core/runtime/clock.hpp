@@ -25,6 +25,10 @@ class MonotonicClock : public runtime::Clock {
  public:
   std::int64_t now_ns() override { return monotonic_ns(); }
   void sleep_until_ns(std::int64_t deadline_ns) override { transport::sleep_until_ns(deadline_ns); }
+  void spin_until_ns(std::int64_t deadline_ns) override {
+    while (monotonic_ns() < deadline_ns) {  // bounded by the deadline: the clock is monotonic
+    }
+  }
   bool stop_requested() override { return transport::stop_requested(); }
 };
 

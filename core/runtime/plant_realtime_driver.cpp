@@ -11,6 +11,7 @@ PlantRealtimeDriver::PlantRealtimeDriver(const Scenario& s, PlantEngine& e, Plan
       commands_(commands),
       watch_(e, p),
       ts_ns_(std::llround(s.sample_time * 1e9)),
+      spin_ns_(std::llround(s.realtime.spin_us * 1e3)),
       line_(s, FaultPath::command) {
   pending_.reserve(256);
   batch_.reserve(kBatch);
@@ -23,7 +24,8 @@ int PlantRealtimeDriver::run() {
   bool have_record = false;
   for (std::int64_t j = 0; !clock.stop_requested(); ++j) {
     const std::int64_t deadline = t0 + j * ts_ns_;
-    clock.sleep_until_ns(deadline);
+    clock.sleep_until_ns(deadline - spin_ns_);
+    if (spin_ns_ > 0) clock.spin_until_ns(deadline);
     const std::int64_t wake = clock.now_ns();
     if (wake - deadline > ts_ns_) e_.count_overrun();
     if (j > 0) {

@@ -1,6 +1,7 @@
 // PlantRealtimeDriver: the plant's realtime loop (docs/design.md §3) over its ports, without DDS.
 // Period j has the absolute deadline d_j = t0 + j·T_s (t0 = start + 20 ms); per period:
-//   sleep until d_j, wake w_j; w_j − d_j > T_s counts an overrun;
+//   sleep until d_j (with realtime.spin_us = σ: until d_j − σ, then spin on the clock to d_j),
+//   wake w_j; w_j − d_j > T_s counts an overrun;
 //   j > 0: the commands that arrived (stamped a by the receive thread) enter the command-path
 //          DelayLine, effective at a + injected delay; those effective before d_j are applied in
 //          interval j−1 = [d_{j−1}, d_j) (engine.apply_realtime), then advance();
@@ -38,6 +39,7 @@ class PlantRealtimeDriver {
   BatchInbox<CommandMsg>& commands_;
   ControllerWatch watch_;
   const std::int64_t ts_ns_;
+  const std::int64_t spin_ns_;
   DelayLine<PlantEngine::Arrival> line_;
   DelayLine<PlantEngine::Arrival>::Held due_;
   std::vector<PlantEngine::Arrival> pending_;

@@ -57,6 +57,9 @@ class Clock {
   virtual ~Clock() = default;
   virtual std::int64_t now_ns() = 0;
   virtual void sleep_until_ns(std::int64_t deadline_ns) = 0;
+  // Busy-waits on the clock to the deadline (the last few µs before a realtime deadline); a clock
+  // that only jumps (a test's) sleeps.
+  virtual void spin_until_ns(std::int64_t deadline_ns) { sleep_until_ns(deadline_ns); }
   virtual bool stop_requested() = 0;
 };
 

@@ -406,6 +406,10 @@ Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
     s.realtime.late_policy = rt.choice("late_policy", std::optional(LatePolicy::apply_late), kLate);
     s.realtime.try_fifo = rt.boolean("fifo", true);
     s.realtime.fifo_priority = static_cast<int>(rt.integer("fifo_priority", 80, 1, 99));
+    s.realtime.fifo_threads = rt.choice("fifo_threads", std::optional(FifoThreads::all),
+                                        {{"loop", FifoThreads::loop}, {"all", FifoThreads::all}});
+    s.realtime.spin_us = rt.number("spin_us", std::min(20.0, 0.25 * s.sample_time * 1e6), 0.0, 0.5 * s.sample_time * 1e6);
+    s.realtime.cpu = static_cast<int>(rt.integer("cpu", -1, -1, 1023));
     rt.finish();
   }
   {

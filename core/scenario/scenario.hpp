@@ -56,10 +56,23 @@ struct NetworkParams {
   SecurityParams security;  // DDS Security (core/scenario/security_config.hpp)
 };
 
+// Which threads of the plant and the controller get SCHED_FIFO: `loop` only the thread that runs
+// the loop (the plant's periodic loop, the controller's state listener), the DDS and bookkeeping
+// threads stay SCHED_OTHER (as the bare baseline's periodic ping); `all` every thread of the
+// process (set before the participant, which its threads inherit).
+enum class FifoThreads { loop, all };
+
 struct RealtimeParams {
   LatePolicy late_policy = LatePolicy::apply_late;
   bool try_fifo = true;   // SCHED_FIFO + mlockall when permitted
   int fifo_priority = 80;
+  FifoThreads fifo_threads = FifoThreads::all;
+  // The plant's loop sleeps until spin_us before each deadline, then spins on the clock to it
+  // (0 = sleep to the deadline itself); [0, T_s/2], default min(20 µs, T_s/4): the timer's own
+  // wake-up latency (≈ 20–40 µs here) leaves the loop (docs/performance.md, the A/B).
+  double spin_us = 0.0;
+  // CPU the plant's loop thread is pinned to (sched_setaffinity of that thread alone); -1 = none.
+  int cpu = -1;
 };
 
 struct Scenario {

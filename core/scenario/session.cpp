@@ -171,7 +171,10 @@ json resolved_scenario(const Scenario& s) {
       {"realtime",
        {{"late_policy", to_string(s.realtime.late_policy)},
         {"fifo", s.realtime.try_fifo},
-        {"fifo_priority", s.realtime.fifo_priority}}},
+        {"fifo_priority", s.realtime.fifo_priority},
+        {"fifo_threads", s.realtime.fifo_threads == FifoThreads::loop ? "loop" : "all"},
+        {"spin_us", s.realtime.spin_us},
+        {"cpu", s.realtime.cpu}}},
       {"output", {{"dir", s.output_dir}, {"precision", s.output_precision}}},
       {"about", s.about.empty() ? json(nullptr) : json(s.about)},
       {"faults", faults_json(s.faults)},
@@ -185,6 +188,9 @@ std::string canonical_text(const Scenario& s) {
   j["network"].erase("security");  // host-local paths; nodes without it never meet anyway
   j["realtime"].erase("fifo");
   j["realtime"].erase("fifo_priority");
+  j["realtime"].erase("fifo_threads");
+  j["realtime"].erase("spin_us");
+  j["realtime"].erase("cpu");
   j.erase("output");
   return j.dump();
 }

@@ -81,12 +81,14 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     state_r_.get()->set_listener(listener, eprosima::fastdds::dds::StatusMask::data_available());
     // What arrived before (the inbox, a single-producer ring, waits for the next arrival instead).
     if (!driver_.delayed()) on_data_available(state_r_.get());
+    if (driver_.delayed()) loop_scheduling(s_, "doblab-controller", scheduling_);  // the answering thread
     const int rc = driver_.run();
     finish();
     return rc;
   }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+    loop_scheduling(s_, "doblab-controller", scheduling_);  // fifo_threads: loop — the listener answers
     msg::State st;
     eprosima::fastdds::dds::SampleInfo info;
     while (r->take_next_sample(&st, &info) == ReturnCode_t::RETCODE_OK) {

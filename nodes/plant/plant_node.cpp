@@ -70,6 +70,8 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
       rc = driver.run();
       states_resent_ = driver.states_resent();
     } else {
+      loop_scheduling(s_, "doblab-plant", scheduling_);  // fifo_threads: loop
+      pin_loop_thread(s_, "doblab-plant", scheduling_);
       rc = runtime::PlantRealtimeDriver(s_, engine_, ports, inbox_).run();
     }
     finish(static_cast<double>(monotonic_ns() - t0) * 1e-9);

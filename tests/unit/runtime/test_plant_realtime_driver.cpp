@@ -54,7 +54,7 @@ struct RealtimeRig {
 }  // namespace
 
 TEST(PlantRealtimeDriver, SleepsToAbsoluteDeadlinesAndCountsOverrunsBeyondOnePeriod) {
-  RealtimeRig r({"duration=0.001"});  // 10 samples
+  RealtimeRig r({"duration=0.001", "realtime.spin_us=0"});  // 10 samples
   // Period 3 wakes 150 µs late (> T_s: an overrun), period 6 wakes 60 µs late (not one).
   r.clock.late = [&](std::int64_t d) { return d == r.deadline(3) ? 150'000 : d == r.deadline(6) ? 60'000 : 0; };
   ASSERT_EQ(r.driver.run(), 0);
@@ -67,6 +67,21 @@ TEST(PlantRealtimeDriver, SleepsToAbsoluteDeadlinesAndCountsOverrunsBeyondOnePer
   ASSERT_EQ(r.telemetry.sent.size(), 10u);
   EXPECT_EQ(r.telemetry.sent[3].period_error_ns, 150'000);
   EXPECT_EQ(r.telemetry.sent[6].period_error_ns, 60'000);
+  EXPECT_EQ(r.telemetry.sent[5].period_error_ns, 0);
+}
+
+// realtime.spin_us (default min(20 µs, T_s/4)): the loop sleeps to d_j − 20 µs, then spins to d_j
+// (a test clock's spin is a sleep, recorded too); the wake-up and the stamps stay the deadline's.
+TEST(PlantRealtimeDriver, SleepsToSpinBeforeEachDeadlineThenSpinsToIt) {
+  RealtimeRig r({"duration=0.001"});
+  ASSERT_EQ(r.driver.run(), 0);
+  ASSERT_GE(r.clock.sleeps.size(), 20u);
+  for (std::size_t j = 0; j < 10; ++j) {
+    EXPECT_EQ(r.clock.sleeps[2 * j], r.deadline(static_cast<std::int64_t>(j)) - 20'000) << j;
+    EXPECT_EQ(r.clock.sleeps[2 * j + 1], r.deadline(static_cast<std::int64_t>(j))) << j;
+  }
+  ASSERT_EQ(r.states.sent.size(), 10u);
+  EXPECT_EQ(r.states.sent[4].stamp_ns, r.deadline(4));
   EXPECT_EQ(r.telemetry.sent[5].period_error_ns, 0);
 }
 

@@ -169,6 +169,12 @@ TEST(Config, MoreOutOfRangeValues) {
   has({"plant.sensor.velocity_bandwidth=-1"}, "plant.sensor.velocity_bandwidth: expected a number in (0, 1e+10] or null (velocity_bandwidth*sample_time <= 1e6)");
   has({"duration=1e-5"}, "duration: expected at least one sample_time");
   has({"controller=null"}, "--set controller: controller.nominal_inertia: required key is missing");
+  // fig6: T_s = 100 µs, so the spin is at most 50 µs
+  has({"realtime.spin_us=60"}, "realtime.spin_us: expected a number in [0, 50], got '60'");
+  has({"realtime.fifo_threads=some"}, "realtime.fifo_threads: expected one of loop | all, got 'some'");
+  has({"realtime.cpu=-2"}, "realtime.cpu: expected an integer in [-1, 1023]");
+  EXPECT_EQ(load_scenario(cfg).realtime.spin_us, 20.0);  // min(20 µs, T_s/4)
+  EXPECT_EQ(load_scenario(cfg, {"sample_time=4e-5"}).realtime.spin_us, 10.0);
   EXPECT_EQ(config_error("/nonexistent/x.yaml"), "/nonexistent/x.yaml: file not found");
 }
 
