@@ -4,6 +4,7 @@
 
 #include <sched.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -35,6 +36,17 @@ inline nlohmann::json realtime_scheduling_json(const Scenario& s, const char* pr
   if (!r.warning.empty()) std::cerr << program << ": warning: " << r.warning << "\n";
   return nlohmann::json{{"policy", r.policy}, {"priority", r.priority}, {"memory_locked", r.memory_locked},
                         {"timer_slack_ns", r.timer_slack_ns}, {"threads", "all"}};
+}
+
+// The calling thread's context switches so far (getrusage RUSAGE_THREAD).
+struct ContextSwitches {
+  long involuntary = 0, voluntary = 0;
+  ContextSwitches operator-(const ContextSwitches& o) const { return {involuntary - o.involuntary, voluntary - o.voluntary}; }
+};
+inline ContextSwitches thread_context_switches() {
+  rusage u{};
+  getrusage(RUSAGE_THREAD, &u);
+  return {u.ru_nivcsw, u.ru_nvcsw};
 }
 
 // realtime.cpu: pin the calling thread (the plant's loop) to that CPU; the JSON says what happened.

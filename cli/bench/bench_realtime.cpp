@@ -32,7 +32,11 @@ json doblab_realtime(Context& ctx, int hz) {
                          r.contains("controller") && r["controller"].is_object()
                              ? json(r["controller"].value("period_jitter_rms_ns", 0.0) / 1e3)
                              : json(nullptr)},
-                        {"overruns", r["plant"].value("overruns", 0)}};
+                        {"overruns", r["plant"].value("overruns", 0)},
+                        {"loop_involuntary_switches",
+                         r["plant"].contains("loop_context_switches")
+                             ? r["plant"]["loop_context_switches"].value("involuntary", json(nullptr))
+                             : json(nullptr)}};
   }
   return r;
 }
@@ -46,6 +50,7 @@ json realtime_json(const Context& ctx, int hz, const std::vector<json>& rt, cons
   d["wake_latency_us"] = median_pct(rt, "/figures/wake_latency_us");
   d["controller_jitter_rms_us"] = num_or_null(median_at(rt, "/figures/controller_jitter_rms_us"));
   d["overruns_total"] = num_or_null(sum_at(rt, "/figures/overruns"));
+  d["loop_involuntary_switches"] = num_or_null(median_at(rt, "/figures/loop_involuntary_switches"));
   json b;
   b["rtt_us"] = median_pct(per, "/rtt_us");
   b["rtt_from_send_us"] = median_pct(per, "/rtt_from_send_us");

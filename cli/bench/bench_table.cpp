@@ -140,18 +140,18 @@ std::string markdown_table(const json& j) {
   }
   if (!rt.empty()) {
     o << "\nRealtime detail (us; doblab latency = state deadline stamp -> command at the plant; baseline RTT = "
-         "deadline -> pong at the ping; wake = wake-up after the deadline):\n\n"
-      << "| rate | doblab p50 | p90 | p99 | p99.9 | max | wake p99 | wake max | ctrl jitter rms | baseline p50 | p90 | "
-         "p99 "
-         "| p99.9 | max | wake p99 | wake max |\n"
-      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "deadline -> pong at the ping; wake = wake-up after the deadline; loop preempted = involuntary context switches "
+         "of the plant's loop thread over the run, median):\n\n"
+      << "| rate | doblab p50 | p90 | p99 | p99.9 | max | wake p99 | wake max | ctrl jitter rms | loop preempted | "
+         "baseline p50 | p90 | p99 | p99.9 | max | wake p99 | wake max |\n"
+      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const auto& r : rt) {
       const json& d = r["doblab"];
       const json& b = r["baseline"];
       o << "| " << r["rate_hz"].get<int>() / 1000 << " kHz";
       for (const auto& key : kPctKeys) o << " | " << fmt(d["latency_us"][key]);
       o << " | " << fmt(d["wake_latency_us"]["p99"]) << " | " << fmt(d["wake_latency_us"]["max"]) << " | "
-        << fmt(d["controller_jitter_rms_us"]);
+        << fmt(d["controller_jitter_rms_us"]) << " | " << fmt(d["loop_involuntary_switches"], "%.0f");
       for (const auto& key : kPctKeys) o << " | " << fmt(b["rtt_us"][key]);
       o << " | " << fmt(b["wake_latency_us"]["p99"]) << " | " << fmt(b["wake_latency_us"]["max"]) << " |\n";
     }

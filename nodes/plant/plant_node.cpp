@@ -72,7 +72,9 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
     } else {
       loop_scheduling(s_, "doblab-plant", scheduling_);  // fifo_threads: loop
       pin_loop_thread(s_, "doblab-plant", scheduling_);
+      const ContextSwitches before = thread_context_switches();
       rc = runtime::PlantRealtimeDriver(s_, engine_, ports, inbox_).run();
+      loop_switches_ = thread_context_switches() - before;
     }
     finish(static_cast<double>(monotonic_ns() - t0) * 1e-9);
     return rc;
@@ -139,6 +141,12 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
     detail["steps_per_second"] = loop_seconds > 0 ? static_cast<double>(telemetry_.published()) / loop_seconds : 0.0;
     detail["run_id"] = runtime::run_id_text(id_.run_id);
     if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
+    if (loop_switches_) {
+      // The realtime loop thread's own (getrusage RUSAGE_THREAD over the loop): an involuntary
+      // switch is the loop preempted by another runnable thread.
+      detail["loop_context_switches"] = {{"involuntary", loop_switches_->involuntary},
+                                         {"voluntary", loop_switches_->voluntary}};
+    }
     telemetry_w_.wait_acknowledged(std::chrono::seconds(5));
     event("end", engine_.k(), detail.dump());
     event_w_.wait_acknowledged(std::chrono::seconds(5));
@@ -146,6 +154,7 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
     std::cerr << "doblab-plant: done: " << detail.dump() << "\n";
   }
 
+  std::optional<ContextSwitches> loop_switches_;  // realtime only
   const NodeOptions& opt_;
   const Scenario& s_;
   SessionIdentity id_;

@@ -92,6 +92,7 @@ TEST(Bench, TinyRunWritesTheSchema) {
     expect_non_negative(j, p + "/doblab/deadline_miss_pct");
     expect_positive(j, p + "/doblab/samples_total");
     expect_percentiles(j, p + "/doblab/wake_latency_us");
+    expect_non_negative(j, p + "/doblab/loop_involuntary_switches");  // the loop thread's (getrusage)
     expect_percentiles(j, p + "/baseline/rtt_us");
     expect_non_negative(j, p + "/baseline/overrun_pct");
     expect_positive(j, p + "/baseline/periods_total");
