@@ -31,7 +31,7 @@ static const char* kDashboardHelp =
     "  --config CONFIG     scenario for the prediction of runs whose directory has no\n"
     "                      scenario.resolved.yaml (default: loop parameters from summary.json,\n"
     "                      verdict only, no predicted response)\n"
-    "  --max-points N      samples per run sent to the page (min/max decimation; default 20000)\n"
+    "  --max-points N      samples per run sent to the page (M4 decimation of every series; default 20000)\n"
     "  --timeout S         stop serving after S seconds (default: until Ctrl-C)\n";
 
 int cmd_dashboard(const Args& args) {

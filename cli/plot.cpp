@@ -34,7 +34,7 @@ static const char* kPlotHelp =
     "  --out FILE        the figure; the format follows the extension (.png or .pdf)\n"
     "  --config CONFIG   scenario for the prediction of runs without scenario.resolved.yaml\n"
     "  --manifest FILE   also write what was drawn (axes, series and their point counts) as JSON\n"
-    "  --max-points N    samples per run drawn (min/max decimation; default 20000)\n";
+    "  --max-points N    samples per run drawn (M4 decimation of every series; default 20000)\n";
 
 static std::string plot_script() { return doblab::data_file("scripts/plot_run.py"); }
 

@@ -215,7 +215,7 @@ void LiveFeed::process(double now_s) {
   last_now_ = now_s;
   std::vector<SeriesPoint> send;
   const auto m = static_cast<std::size_t>(std::floor(std::max(0.0, tokens_)));
-  for (std::size_t i : pick_evenly(ready.size(), m)) send.push_back(ready[i]);
+  if (m > 0) send = decimate_m4(ready, m);  // every extreme of the tick kept (series.hpp)
   tokens_ -= static_cast<double>(send.size());
   if (send.empty() && !ready.empty()) last_unsent_ = ready.back();
   if (!send.empty()) last_unsent_.reset();
@@ -229,11 +229,8 @@ void LiveFeed::process(double now_s) {
     }
     if (!send.empty()) {
       history_.insert(history_.end(), send.begin(), send.end());
-      while (history_.size() > c_.history_points) {  // halve, keeping the newest point
-        std::vector<SeriesPoint> h;
-        for (std::size_t i : pick_evenly(history_.size(), history_.size() / 2)) h.push_back(history_[i]);
-        history_.swap(h);
-      }
+      // halve, keeping the newest point and every extreme (series.hpp)
+      if (history_.size() > c_.history_points) history_ = decimate_m4(history_, c_.history_points / 2);
       out.push_back(sse_message("samples", series_json(send).dump(), ++seq_));
       points_sent_.fetch_add(static_cast<std::int64_t>(send.size()));
     }

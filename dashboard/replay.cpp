@@ -76,7 +76,7 @@ json replay_payload(const RunDirectory& r, std::size_t max_points, const std::op
   }
 
   return {{"meta", meta},
-          {"series", series_json(decimate_minmax(r.points, max_points))},
+          {"series", series_json(decimate_m4(r.points, max_points))},
           {"events", r.events},
           {"stats", stats},
           {"prediction", prediction}};

@@ -1,6 +1,6 @@
 // The replay payload of one run directory, as GET /api/run/I serves it and `doblab plot` reads it:
 //   meta        name, run id, mode, command, T_s, α, g_DOb, x = α·g·T_s, directory, summary.json;
-//   series      series_json of decimate_minmax(points, max_points) (the last sample is kept);
+//   series      series_json of decimate_m4(points, max_points) (series.hpp: every extreme and the last sample kept);
 //   events      every event (events.jsonl + launcher.jsonl) with k and t;
 //   stats       latency histogram and p50/p99/max over every sample, counters by reason;
 //   prediction  predicted_verdict (+ predicted_response when the full scenario is known), or

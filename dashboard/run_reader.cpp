@@ -165,31 +165,6 @@ RunDirectory read_run_directory(const std::string& dir) {
   return r;
 }
 
-std::vector<SeriesPoint> decimate_minmax(const std::vector<SeriesPoint>& pts, std::size_t max_points) {
-  if (pts.size() <= max_points || max_points < 3) return pts;
-  const std::size_t buckets = max_points / 3;
-  std::vector<std::size_t> keep;
-  keep.reserve(buckets * 3);
-  for (std::size_t b = 0; b < buckets; ++b) {
-    const std::size_t lo = b * pts.size() / buckets, hi = (b + 1) * pts.size() / buckets;  // [lo, hi)
-    if (lo >= hi) continue;
-    std::size_t imin = lo, imax = lo;
-    for (std::size_t i = lo; i < hi; ++i) {
-      if (pts[i].q < pts[imin].q) imin = i;
-      if (pts[i].q > pts[imax].q) imax = i;
-    }
-    keep.push_back(std::min(imin, imax));
-    keep.push_back(std::max(imin, imax));
-    keep.push_back(hi - 1);
-  }
-  std::sort(keep.begin(), keep.end());
-  keep.erase(std::unique(keep.begin(), keep.end()), keep.end());
-  std::vector<SeriesPoint> out;
-  out.reserve(keep.size());
-  for (std::size_t i : keep) out.push_back(pts[i]);
-  return out;
-}
-
 LatencyStats latency_stats(const RunDirectory& r) {
   LatencyStats s;
   for (const auto& p : r.points) s.add(p.latency_us);

@@ -43,9 +43,6 @@ struct RunDirectory {
 
 RunDirectory read_run_directory(const std::string& dir);
 
-// Decimation for display: at most max_points samples, per bucket the samples holding min q,
-// max q and the bucket's last sample (all real samples, so envelopes and the last row survive).
-std::vector<SeriesPoint> decimate_minmax(const std::vector<SeriesPoint>& pts, std::size_t max_points);
 
 // Latency statistics over every sample of the run.
 LatencyStats latency_stats(const RunDirectory& r);

@@ -84,4 +84,60 @@ nlohmann::json LatencyStats::json() const {
           {"p50", percentile(0.50)}, {"p99", percentile(0.99)}, {"max", max_}};
 }
 
+namespace {
+
+// The rows M4 keeps with `buckets` buckets, sorted and unique.
+std::vector<std::size_t> m4_rows(const std::vector<SeriesPoint>& pts, std::size_t buckets) {
+  static constexpr double SeriesPoint::*kSignals[] = {&SeriesPoint::q_ref,   &SeriesPoint::q,
+                                                      &SeriesPoint::current, &SeriesPoint::current_applied,
+                                                      &SeriesPoint::tau_dis, &SeriesPoint::tau_hat,
+                                                      &SeriesPoint::latency_us};
+  std::vector<std::size_t> keep;
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const std::size_t lo = b * pts.size() / buckets, hi = (b + 1) * pts.size() / buckets;  // [lo, hi)
+    if (lo >= hi) continue;
+    keep.push_back(lo);
+    keep.push_back(hi - 1);
+    for (const auto member : kSignals) {
+      std::size_t imin = hi, imax = hi;  // NaN (no value) never wins
+      for (std::size_t i = lo; i < hi; ++i) {
+        const double v = pts[i].*member;
+        if (std::isnan(v)) continue;
+        if (imin == hi || v < pts[imin].*member) imin = i;
+        if (imax == hi || v > pts[imax].*member) imax = i;
+      }
+      if (imin != hi) keep.push_back(imin);
+      if (imax != hi) keep.push_back(imax);
+    }
+  }
+  std::sort(keep.begin(), keep.end());
+  keep.erase(std::unique(keep.begin(), keep.end()), keep.end());
+  return keep;
+}
+
+}  // namespace
+
+std::vector<SeriesPoint> decimate_m4(const std::vector<SeriesPoint>& pts, std::size_t max_points) {
+  if (pts.size() <= max_points) return pts;
+  std::size_t buckets = std::max<std::size_t>(1, max_points / 4);
+  std::vector<std::size_t> keep = m4_rows(pts, buckets);
+  while (keep.size() > max_points && buckets > 1) {  // at most log2(max_points) rounds
+    buckets /= 2;
+    keep = m4_rows(pts, buckets);
+  }
+  // Rows left over (extremes that coincide) go to evenly spaced samples: the budget is used.
+  if (keep.size() < max_points) {
+    const std::vector<std::size_t> extremes = keep;  // sorted
+    for (std::size_t i : pick_evenly(pts.size(), max_points)) {
+      if (keep.size() >= max_points) break;
+      if (!std::binary_search(extremes.begin(), extremes.end(), i)) keep.push_back(i);
+    }
+    std::sort(keep.begin(), keep.end());
+  }
+  std::vector<SeriesPoint> out;
+  out.reserve(keep.size());
+  for (std::size_t i : keep) out.push_back(pts[i]);
+  return out;
+}
+
 }  // namespace doblab::dashboard

@@ -3,6 +3,13 @@
 //   series_json   columnar JSON {"k":[…],"t":[…],"q":[…],…} — one array per column, NaN → null;
 //   sse_message   one Server-Sent Events message: "id: N\nevent: E\ndata: JSON\n\n";
 //   pick_evenly   indices of m of n samples, evenly spaced, always including the last one;
+//   decimate_m4   at most max_points of the samples for display, never hiding an extreme: per
+//                 time bucket the first and the last sample and, for every signal (q_ref, q,
+//                 current, current_applied, tau_dis, tau_hat, latency_us), the samples holding its
+//                 minimum and its maximum (M4 for every series; the counters are cumulative, so
+//                 first and last carry them); buckets halve until the rows fit (with a single
+//                 bucket the ≤ 16 rows it needs are returned even beyond max_points); rows left
+//                 in the budget go to evenly spaced samples, in order until it is used;
 //   LatencyStats  histogram on log-spaced bins (10 per decade, 1 µs … 1 s, plus under/overflow)
 //                 and nearest-rank p50/p99 and max over every value added.
 #pragma once
@@ -43,6 +50,7 @@ nlohmann::json series_json(const std::vector<SeriesPoint>& points);
 std::string sse_message(const std::string& event, const std::string& data, std::int64_t id);
 
 std::vector<std::size_t> pick_evenly(std::size_t n, std::size_t m);
+std::vector<SeriesPoint> decimate_m4(const std::vector<SeriesPoint>& pts, std::size_t max_points);
 
 class LatencyStats {
  public:

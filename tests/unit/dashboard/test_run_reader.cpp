@@ -154,24 +154,3 @@ TEST(DashboardRunReader, AFifoInTheRunDirectoryIsNamedNotOpened) {
   }
 }
 
-TEST(DashboardRunReader, MinMaxDecimationKeepsExtremesAndTheLastSample) {
-  std::vector<SeriesPoint> pts(10000);
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    pts[i].k = static_cast<std::int64_t>(i);
-    pts[i].q = std::sin(0.01 * static_cast<double>(i));
-  }
-  pts[4321].q = 5.0;   // a spike a stride would miss
-  pts[777].q = -7.0;
-  const auto d = decimate_minmax(pts, 300);
-  EXPECT_LE(d.size(), 300u);
-  EXPECT_EQ(d.back().k, 9999);
-  bool spike = false, dip = false;
-  for (const auto& p : d) {
-    spike |= p.k == 4321;
-    dip |= p.k == 777;
-  }
-  EXPECT_TRUE(spike);
-  EXPECT_TRUE(dip);
-  for (std::size_t i = 1; i < d.size(); ++i) ASSERT_GT(d[i].k, d[i - 1].k);
-  EXPECT_EQ(decimate_minmax(pts, 20000).size(), pts.size());
-}

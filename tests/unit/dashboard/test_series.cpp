@@ -63,3 +63,46 @@ TEST(DashboardSeries, LatencyPercentilesAreNearestRankAndBinsAreDecadeTenths) {
   EXPECT_EQ(counts[21], 26);
   EXPECT_NEAR(edges[20].get<double>(), 100.0, 1e-9);
 }
+
+// M4 for every series: a one-sample spike on any signal of a 10⁶-sample run survives the
+// decimation to 20 000 rows (the former min/max of q alone showed 703 A of a 6 615 A spike), and
+// so do the first and the last sample; rows stay in order, never more than asked.
+TEST(DashboardSeries, DecimationKeepsASpikeOnEverySignal) {
+  std::vector<SeriesPoint> pts(1'000'000);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    auto& p = pts[i];
+    p.k = static_cast<std::int64_t>(i);
+    p.t = 1e-4 * static_cast<double>(i);
+    const double w = std::sin(1e-3 * static_cast<double>(i));
+    p.q_ref = 1.0;
+    p.q = w;
+    p.current = 10 * w;
+    p.current_applied = 10 * w;
+    p.tau_dis = 0.1 * w;
+    p.tau_hat = 0.1 * w;
+    p.latency_us = 50 + w;
+  }
+  struct Spike {
+    double SeriesPoint::*member;
+    std::size_t at;
+    double value;
+  };
+  const Spike spikes[] = {{&SeriesPoint::q_ref, 12'345, 3.0},       {&SeriesPoint::q, 98'765, -4.0},
+                          {&SeriesPoint::current, 456'789, 6615.0},  {&SeriesPoint::current_applied, 500'001, -6770.0},
+                          {&SeriesPoint::tau_dis, 700'003, 9.0},     {&SeriesPoint::tau_hat, 800'009, -9.0},
+                          {&SeriesPoint::latency_us, 999'001, 4000.0}};
+  for (const auto& sp : spikes) pts[sp.at].*sp.member = sp.value;
+  const auto d = decimate_m4(pts, 20'000);
+  EXPECT_LE(d.size(), 20'000u);
+  EXPECT_GT(d.size(), 10'000u);
+  EXPECT_EQ(d.front().k, 0);
+  EXPECT_EQ(d.back().k, 999'999);
+  for (std::size_t i = 1; i < d.size(); ++i) ASSERT_GT(d[i].k, d[i - 1].k);
+  for (const auto& sp : spikes) {
+    bool found = false;
+    for (const auto& p : d) found |= p.k == static_cast<std::int64_t>(sp.at) && p.*sp.member == sp.value;
+    EXPECT_TRUE(found) << "the spike at " << sp.at;
+  }
+  EXPECT_EQ(decimate_m4(pts, 2'000'000).size(), pts.size());
+  EXPECT_LE(decimate_m4(pts, 3).size(), 16u);  // one bucket: its first, last and extremes
+}
