@@ -52,6 +52,15 @@ int DashboardServer::start() {
       res.set_content("too many request headers", "text/plain");
       return httplib::Server::HandlerResponse::Handled;
     }
+    // Read-only: any other method is refused here, before a body is waited for (a POST without
+    // one used to hold its worker), OPTIONS included.
+    if (req.method != "GET" && req.method != "HEAD") {
+      res.status = 405;
+      res.set_header("Allow", "GET, HEAD");
+      res.set_header("Connection", "close");
+      res.set_content("the dashboard is read-only", "text/plain");
+      return httplib::Server::HandlerResponse::Handled;
+    }
     if (!loopback) return httplib::Server::HandlerResponse::Unhandled;
     std::string host = req.get_header_value("Host");  // name[:port] or [v6]:port
     if (!host.empty() && host.front() == '[') {
@@ -71,7 +80,8 @@ int DashboardServer::start() {
     res.set_header("Cache-Control", "no-store");
     res.set_content(j.dump(), "application/json");
   });
-  s.Get(R"(/api/run/(\d+))", [this](const httplib::Request& req, httplib::Response& res) {
+  // At most 9 digits (a longer index is no run: the catch-all answers 404, never a stoul throw).
+  s.Get(R"(/api/run/(\d{1,9}))", [this](const httplib::Request& req, httplib::Response& res) {
     const auto i = std::stoul(req.matches[1].str());
     if (i >= runs_.size()) {
       res.status = 404;
@@ -126,14 +136,6 @@ int DashboardServer::start() {
     if (type.rfind("text/", 0) == 0) type += "; charset=utf-8";
     res.set_content(std::string(a->data), type);
   });
-  auto refuse = [](const httplib::Request&, httplib::Response& res) {
-    res.status = 405;
-    res.set_content("the dashboard is read-only", "text/plain");
-  };
-  s.Post(".*", refuse);
-  s.Put(".*", refuse);
-  s.Delete(".*", refuse);
-  s.Patch(".*", refuse);
 
   if (o_.port == 0) {
     port_ = s.bind_to_any_port(o_.address);

@@ -62,6 +62,29 @@ int stalled_client(int port) {
 
 }  // namespace
 
+// A POST without a body (no Content-Length) is answered at once, not after a body that never
+// comes (it held a worker until the client gave up).
+TEST(DashboardServer, APostWithoutABodyIsRefusedAtOnce) {
+  DashboardServer server;
+  server.add_run({{"meta", {{"name", "a"}}}});
+  const int port = server.start();
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  timeval tv{1, 0};  // bounded: an answer within 1 s or the test fails
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  const std::string req = "POST /api/info HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  ASSERT_EQ(::send(fd, req.data(), req.size(), 0), static_cast<ssize_t>(req.size()));
+  char buf[64] = {};
+  const ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
+  ::close(fd);
+  ASSERT_GT(n, 0) << "no answer within 1 s";
+  EXPECT_EQ(std::string(buf).rfind("HTTP/1.1 405", 0), 0u) << buf;
+}
+
 TEST(DashboardServer, ParsesAddrPort) {
   EXPECT_EQ(parse_http_address("8080"), (std::pair<std::string, int>{"127.0.0.1", 8080}));
   EXPECT_EQ(parse_http_address("0.0.0.0:9"), (std::pair<std::string, int>{"0.0.0.0", 9}));
@@ -99,6 +122,15 @@ TEST(DashboardServer, ServesThePageRunsAndIsReadOnly) {
   EXPECT_EQ(cli.Get("/api/run/1")->status, 404);
   EXPECT_EQ(cli.Get("/api/live")->status, 404);  // replay has no live feed
   EXPECT_EQ(cli.Post("/api/run/0", "x", "text/plain")->status, 405);
+  // Other methods too (405 with Allow), and a run index beyond any run is 404, never a 500.
+  auto options = cli.Options("/");
+  ASSERT_TRUE(options);
+  EXPECT_EQ(options->status, 405);
+  EXPECT_EQ(options->get_header_value("Allow"), "GET, HEAD");
+  auto huge = cli.Get("/api/run/99999999999999999999");
+  ASSERT_TRUE(huge);
+  EXPECT_EQ(huge->status, 404);
+  EXPECT_FALSE(huge->has_header("EXCEPTION_WHAT"));
   // DNS rebinding: another origin's Host is refused; loopback names are served.
   EXPECT_EQ(cli.Get("/api/run/0", {{"Host", "evil.example:" + std::to_string(port)}})->status, 403);
   EXPECT_EQ(cli.Get("/api/run/0", {{"Host", "localhost:" + std::to_string(port)}})->status, 200);
@@ -320,7 +352,7 @@ TEST(DashboardServer, LargeBodiesAndManyHeadersAreRefused) {
   httplib::Client cli("127.0.0.1", port);
   const auto post = cli.Post("/api/run/0", std::string(1 << 20, 'x'), "text/plain");
   ASSERT_TRUE(post);
-  EXPECT_EQ(post->status, 413);
+  EXPECT_EQ(post->status, 405);  // refused by its method before the body is read (else 413)
   httplib::Headers many;
   for (int i = 0; i < 200; ++i) many.emplace("X-Filler-" + std::to_string(i), "1");
   const auto get = cli.Get("/api/info", many);
