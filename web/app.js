@@ -384,9 +384,19 @@
   }
 
   // ---------------- live ----------------
+  // The live stream. The browser retries an EventSource by itself after a network error but not
+  // after an HTTP error (a 503 when the monitor has all the clients it serves): such a stream is
+  // reopened here, with backoff 1, 2, 4 … 30 s, at most kMaxReconnects times.
+  const kMaxReconnects = 60;
   function live() {
     const run = newRun(0);
     state.runs.push(run);
+    state.test.reconnects = 0;
+    connectLive(run, 0);
+    state.test.ready = true;
+  }
+
+  function connectLive(run, attempt) {
     const es = new EventSource("api/live");
     let k0 = null;
     es.addEventListener("meta", (ev) => {
@@ -400,6 +410,7 @@
     });
     es.addEventListener("sessions", (ev) => showSessions(JSON.parse(ev.data)));
     es.addEventListener("samples", (ev) => {
+      attempt = 0;  // a stream that delivers resets the backoff
       const s = JSON.parse(ev.data);
       appendSeries(run, s);
       state.test.series = [{ name: run.meta.name, k: run.cols.k, q: run.cols.q, t: run.cols.t }];
@@ -430,9 +441,20 @@
     });
     es.onerror = () => {
       if (state.ended) return;
-      $("status").textContent = "disconnected — retrying…";
+      if (es.readyState !== EventSource.CLOSED) {  // the browser retries this one itself
+        $("status").textContent = "disconnected — retrying…";
+        return;
+      }
+      es.close();
+      if (attempt >= kMaxReconnects) {
+        $("status").textContent = "the live stream refused this page " + attempt + " times; reload to try again";
+        return;
+      }
+      const wait = Math.min(30, 2 ** attempt);
+      $("status").textContent = `live stream refused (too many viewers?) — retrying in ${wait} s`;
+      state.test.reconnects++;
+      setTimeout(() => connectLive(run, attempt + 1), wait * 1000);
     };
-    state.test.ready = true;
   }
 
   async function main() {

@@ -7,6 +7,8 @@
 //       served by `doblab dashboard`, overlaid;
 //   node run.mjs live   --doblab BIN --chromium PATH --source SRC --artifacts DIR
 //       the page during a real `doblab run --dashboard` (realtime, 1 kHz, 3 s, a controller kill).
+//   node run.mjs retry  --doblab BIN --chromium PATH --source SRC --artifacts DIR
+//       a 9th viewer of a live run (8 clients held): refused (503), retries, streams once one leaves.
 //
 // Checks: no console errors; every panel receives data; the plotted q series' last values equal
 // the run's trajectory.csv rows with the same k; the event/fault markers are drawn; a screenshot
@@ -30,8 +32,8 @@ const doblab = opt("doblab");
 const chromium = opt("chromium", "/usr/bin/chromium");
 const source = opt("source", path.resolve(here, "../.."));
 const artifacts = path.resolve(opt("artifacts", "browser-artifacts"));
-if (!["replay", "live"].includes(which) || !doblab) {
-  console.error("usage: node run.mjs replay|live --doblab BIN [--chromium PATH] [--source DIR] [--artifacts DIR]");
+if (!["replay", "live", "retry"].includes(which) || !doblab) {
+  console.error("usage: node run.mjs replay|live|retry --doblab BIN [--chromium PATH] [--source DIR] [--artifacts DIR]");
   process.exit(2);
 }
 fs.mkdirSync(artifacts, { recursive: true });
@@ -313,9 +315,57 @@ async function liveTest(pw) {
   }
 }
 
+// A page that comes when the monitor already serves its 8 clients gets 503: it retries with
+// backoff and streams (with the history) once a client leaves.
+async function retryTest(pw) {
+  const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "doblab-browser-"));
+  const cfg = path.join(source, "config/paper/fig6_regulation.yaml");
+  const domain = 190 + (process.pid % 10);
+  const run = start(doblab, ["run", cfg, "--out", path.join(tmp, "run"), "--dashboard", "0",
+                             "--set", `network.domain=${domain}`, "--set", "mode=realtime",
+                             "--set", "sample_time=0.001", "--set", "duration=15.0"], "retry-run.log");
+  let browser = null;
+  const holders = [];
+  try {
+    const url = await waitFor(() => (run.out.match(/dashboard at (http:\/\/127\.0\.0\.1:\d+\/)/) || [])[1],
+                              30000, "the dashboard URL from doblab run");
+    await waitFor(() => new Promise((res) => {
+      const req = http.get(url + "api/info", (r) => { r.resume(); res(r.statusCode === 200); });
+      req.on("error", () => res(false));
+      req.setTimeout(1000, () => { req.destroy(); res(false); });
+    }), 30000, "the dashboard server at " + url);
+    const statuses = [];
+    for (let i = 0; i < 8; i++) {
+      holders.push(http.get(url + "api/live", (r) => { statuses.push(r.statusCode); r.on("data", () => {}); }));
+    }
+    await waitFor(() => statuses.length === 8, 10000, "8 live clients");
+    check(statuses.every((c) => c === 200), "8 clients hold the live stream", JSON.stringify(statuses));
+    browser = await launch(pw);
+    const { page } = await newPage(browser);
+    await page.goto(url, { waitUntil: "load", timeout: 30000 });
+    await page.waitForFunction(() => window.__doblab && window.__doblab.reconnects >= 1, null, { timeout: 15000 });
+    const refused = await page.evaluate(() => ({ r: window.__doblab.reconnects, m: window.__doblab.samplesMessages,
+                                                 s: document.getElementById("status").textContent }));
+    check(refused.m === 0 && refused.s.includes("retrying"), "the 9th page is refused and says it retries",
+          JSON.stringify(refused));
+    for (const h of holders) h.destroy();
+    await page.waitForFunction(() => window.__doblab.samplesMessages >= 3, null, { timeout: 20000 });
+    const after = await page.evaluate(() => ({ n: window.__doblab.series.length ? window.__doblab.series[0].k.length : 0,
+                                               m: window.__doblab.samplesMessages }));
+    check(after.n > 0 && after.m >= 3, "once a client leaves the page streams, with the history", JSON.stringify(after));
+    const ex = await Promise.race([run.exited, new Promise((r) => setTimeout(() => r(null), 60000))]);
+    check(ex !== null, "doblab run ends", JSON.stringify(ex));
+  } finally {
+    for (const h of holders) h.destroy();
+    if (browser) await browser.close();
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+}
+
 try {
   const pw = loadPlaywright();
   if (which === "replay") await replayTest(pw);
+  else if (which === "retry") await retryTest(pw);
   else await liveTest(pw);
 } catch (e) {
   failed++;
