@@ -5,6 +5,20 @@
 
 using namespace doblab::analysis;
 
+namespace {
+// A request over J_m ∈ [lo, hi] with the PD gains and T_s given, worst-sensitivity criterion.
+DesignRequest request(double ts, double lo, double hi, double kp, double kd) {
+  DesignRequest r;
+  r.sample_time = ts;
+  r.inertia_lo = lo;
+  r.inertia_hi = hi;
+  r.kp = kp;
+  r.kd = kd;
+  r.minimise_worst_sensitivity = true;
+  return r;
+}
+}  // namespace
+
 TEST(AnalysisDesign, RangeMeetsEq13And14AndStaysStableOverTheInertiaRange) {
   DesignRequest r;
   r.sample_time = 1e-3;
@@ -73,13 +87,7 @@ TEST(AnalysisDesign, RejectsBadRequests) {
 // with margin 0 the criterion drives J_mn onto the boundary itself (x = 1, ‖S_i‖∞ = 2). C_i leads
 // in phase at every inertia (α ≥ 1.01/(1 + g·T_s) at J_hi).
 TEST(AnalysisDesign, TheChosenPointKeepsTheMarginAndLeadsInPhase) {
-  DesignRequest r;
-  r.sample_time = 1e-4;
-  r.inertia_lo = 0.002;
-  r.inertia_hi = 0.004;
-  r.kp = 1000;
-  r.kd = 25;
-  r.minimise_worst_sensitivity = true;
+  DesignRequest r = request(1e-4, 0.002, 0.004, 1000, 25);
   const DesignResult d = design(r);
   ASSERT_TRUE(d.range_at_design);
   EXPECT_NEAR(d.worst_x, 0.9 * d.x_max, 1e-6);
@@ -98,12 +106,7 @@ TEST(AnalysisDesign, TheChosenPointKeepsTheMarginAndLeadsInPhase) {
 // Fig. 5's loop (one inertia, g_design = 800 rad/s): α = J_mn/J_m above 1.01/(1 + g·T_s) = 0.561;
 // a 10× inertia range cannot lead at its heavy end within Eq. 13/14, and says so.
 TEST(AnalysisDesign, PhaseLeadIsPreferredAndItsAbsenceFlagged) {
-  DesignRequest r;
-  r.sample_time = 1e-3;
-  r.inertia_lo = r.inertia_hi = 0.003;
-  r.kp = 1000;
-  r.kd = 250;
-  r.minimise_worst_sensitivity = true;
+  DesignRequest r = request(1e-3, 0.003, 0.003, 1000, 250);
   const DesignResult d = design(r);
   ASSERT_TRUE(d.range_at_design);
   EXPECT_TRUE(d.phase_lead);
