@@ -355,7 +355,6 @@ std::string human_summary(const Scenario& s, const Summary& sum) {
   for (const auto& sg : sum.observed_signals)
     each += (each.empty() ? "" : ", ") + sg.signal + " " + sg.growth.classification + " " + o(sg.growth.rate, 1.0, "");
   if (!each.empty()) text += " [" + each + "]";
-  if (!sum.forced_by.empty()) text += "\n  (forced by " + sum.forced_by + " for the whole run: the envelopes include the forced response)";
   if (!sum.predicted_class.empty()) {
     std::snprintf(buf, sizeof buf,
                   "   predicted: %s (%s), ln max|p| = %.4g/sample (max|p| = %.10g), zeta = %.3g, omega_n = %.4g "
@@ -367,6 +366,7 @@ std::string human_summary(const Scenario& s, const Summary& sum) {
     for (const auto& e : sum.predicted_outside_model) outside += (outside.empty() ? "" : "; ") + e;
     if (!outside.empty()) text += "\n  outside the linear model: " + outside;
   }
+  if (!sum.forced_by.empty()) text += "\n  (forced by " + sum.forced_by + " for the whole run: the envelopes include the forced response)";
   // Per segment of the fault timeline (analysis/segments.hpp), when it has linear faults.
   if (analysis::has_linear_faults(s.faults)) {
     text += "\n  " + analysis::prediction_line(sum.predicted_segments.empty() ? analysis::predict_segments(s) : sum.predicted_segments);
