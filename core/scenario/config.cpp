@@ -7,6 +7,7 @@
 
 #include "core/model/disturbance.hpp"
 #include "core/base/edit_distance.hpp"
+#include "core/base/install_layout.hpp"
 #include "core/base/number_text.hpp"
 #include "core/base/regular_file.hpp"
 #include "core/base/utf8.hpp"
@@ -492,9 +493,29 @@ std::string shown_path(const std::string& path) {
 
 }  // namespace
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+std::string resolve_scenario_path(const std::string& path) {
+  std::error_code ec;
+  if (path.empty() || path.find('/') != std::string::npos || std::filesystem::exists(path, ec)) return path;
+  const std::string file = path.size() > 5 && path.compare(path.size() - 5, 5, ".yaml") == 0 ? path : path + ".yaml";
+  try {
+    for (const char* dir : {"config/paper/", "config/scenarios/"}) {
+      const std::string candidate = data_file(dir + file);
+      if (std::filesystem::is_regular_file(candidate, ec)) return candidate;
+    }
+  } catch (const InstallLayoutError&) {
+    // no data directory: the name stays a path (and is not found)
+  }
+  return path;
+}
+
+Scenario load_scenario(const std::string& given, const std::vector<std::string>& overrides) {
+  const std::string path = resolve_scenario_path(given);
   const std::string shown = shown_path(path);
   const FileText f = read_regular_file(path, kMaxConfigBytes);
+  if (f.error && path == given && given.find('/') == std::string::npos) {
+    throw ConfigError(shown + ": " + *f.error + " (nor a shipped scenario of that name in config/paper or " +
+                      "config/scenarios: ls " + printable(data_file("config")) + ")");
+  }
   if (f.error) throw ConfigError(shown + ": " + *f.error);
   Source src{shown, {}};
   YAML::Node root = parse_checked(f.text, shown);

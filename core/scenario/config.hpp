@@ -18,7 +18,11 @@ class ConfigError : public std::runtime_error {
 
 // `overrides` are "key.path=value" strings (value parsed as YAML, so `null`, `[1, 2]` and
 // `{a: 1}` work). Throws ConfigError.
+// `path` may also be a shipped scenario's bare name (no '/', no such file here): `fig5`,
+// `fig6_regulation.yaml`, `latency_spike` resolve to config/paper/ or config/scenarios/ of the
+// data directory (core/base/install_layout.hpp: the source tree or <prefix>/share/doblab).
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+std::string resolve_scenario_path(const std::string& path);
 Scenario load_scenario_from_string(const std::string& yaml_text, const std::string& display_name,
                                    const std::vector<std::string>& overrides = {});
 

@@ -178,6 +178,17 @@ TEST(Config, MoreOutOfRangeValues) {
   EXPECT_EQ(config_error("/nonexistent/x.yaml"), "/nonexistent/x.yaml: file not found");
 }
 
+// A shipped scenario by its bare name: config/paper/ or config/scenarios/ of the data directory
+// (here the source tree), with or without .yaml; an unknown name says where the shipped ones are.
+TEST(Config, ShippedScenariosResolveByName) {
+  EXPECT_EQ(resolve_scenario_path("fig5"), std::string(DOBLAB_SOURCE_DIR) + "/config/paper/fig5.yaml");
+  EXPECT_EQ(resolve_scenario_path("latency_spike.yaml"), std::string(DOBLAB_SOURCE_DIR) + "/config/scenarios/latency_spike.yaml");
+  EXPECT_EQ(load_scenario("fig6_regulation").name, load_scenario(test::paper("fig6_regulation.yaml")).name);
+  EXPECT_EQ(resolve_scenario_path("./fig5"), "./fig5");  // a path stays a path
+  const std::string m = config_error("no_such_scenario");
+  EXPECT_NE(m.find("no_such_scenario: file not found (nor a shipped scenario of that name"), std::string::npos) << m;
+}
+
 // The real binary: exit code 2 and the same message on stderr.
 TEST(Config, CliExitsWithCode2AndTheMessage) {
   test::TempDir out;
