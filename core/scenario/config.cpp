@@ -512,9 +512,14 @@ Scenario load_scenario(const std::string& given, const std::vector<std::string>&
   const std::string path = resolve_scenario_path(given);
   const std::string shown = shown_path(path);
   const FileText f = read_regular_file(path, kMaxConfigBytes);
-  if (f.error && path == given && given.find('/') == std::string::npos) {
-    throw ConfigError(shown + ": " + *f.error + " (nor a shipped scenario of that name in config/paper or " +
-                      "config/scenarios: ls " + printable(data_file("config")) + ")");
+  if (f.error && path == given && given.find('/') == std::string::npos && *f.error == "file not found") {
+    std::string where = "config/paper or config/scenarios";
+    try {
+      where += " of " + printable(data_file("config"));
+    } catch (const InstallLayoutError&) {
+      // no data directory to name
+    }
+    throw ConfigError(shown + ": file not found (nor a shipped scenario of that name in " + where + ")");
   }
   if (f.error) throw ConfigError(shown + ": " + *f.error);
   Source src{shown, {}};
