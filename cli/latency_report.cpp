@@ -62,17 +62,13 @@ void report_measured_latency_prediction(const Scenario& s, const std::string& di
                    {"classification", json_field(observed, "classification", std::string("unknown"), path)},
                    {"overshoot_pct", summary.value("overshoot_pct", nlohmann::json(nullptr))}};
   const std::string predicted = j["prediction"].value("classification", std::string("n/a"));
-  const std::string observed_class = j["observed"]["classification"].get<std::string>();
-  j["agree"] = classes_agree(observed_class, predicted);
-  summary["prediction_measured_latency"] = j;
   // The run is judged against the loop it really had; the configured verdict stays beside it.
-  const nlohmann::json configured = summary["verdict"].is_object() ? summary["verdict"] : nlohmann::json(nullptr);
-  summary["verdict"] = {{"against", "measured loop delay"},
-                        {"loop_delay_samples", j["loop_delay_samples"]},
-                        {"predicted", predicted},
-                        {"observed", observed_class},
-                        {"agrees", j["agree"]},
-                        {"configured", configured}};
+  nlohmann::json v = verdict_json("measured loop delay", predicted, j["observed"]["classification"].get<std::string>());
+  j["agree"] = v["agrees"];
+  summary["prediction_measured_latency"] = j;
+  v["loop_delay_samples"] = j["loop_delay_samples"];
+  v["configured"] = summary["verdict"].is_object() ? summary["verdict"] : nlohmann::json(nullptr);
+  summary["verdict"] = v;
   write_json(path, summary);
   out << "  prediction with the measured latency (mean " << num(j["run_samples"]["mean"]) << " samples = "
       << num(j["mean_us"], "%.4g") << " us, p99 " << num(j["run_samples"]["p99"]) << "): " << verdict(j["prediction"])

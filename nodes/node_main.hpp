@@ -13,10 +13,10 @@
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <mutex>
 #include <thread>
 #include <vector>
 
-#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "core/runtime/clock.hpp"
@@ -30,12 +30,17 @@ namespace doblab::transport {
 // event; null in lockstep and, with realtime.fifo_threads: loop, until the loop thread asks
 // (loop_scheduling). Call before creating the participant so that with `all` its threads
 // inherit it.
-inline nlohmann::json realtime_scheduling_json(const Scenario& s, const char* program) {
-  if (s.mode != TimingMode::realtime || s.realtime.fifo_threads != FifoThreads::all) return nullptr;
+// The policy on the calling thread (and what its later threads inherit), as the end event's JSON.
+inline nlohmann::json apply_scheduling(const Scenario& s, const char* program, const char* threads) {
   const SchedulingResult r = setup_realtime_scheduling(s.realtime.try_fifo, s.realtime.fifo_priority);
   if (!r.warning.empty()) std::cerr << program << ": warning: " << r.warning << "\n";
   return nlohmann::json{{"policy", r.policy}, {"priority", r.priority}, {"memory_locked", r.memory_locked},
-                        {"timer_slack_ns", r.timer_slack_ns}, {"threads", "all"}};
+                        {"timer_slack_ns", r.timer_slack_ns}, {"threads", threads}};
+}
+
+inline nlohmann::json realtime_scheduling_json(const Scenario& s, const char* program) {
+  if (s.mode != TimingMode::realtime || s.realtime.fifo_threads != FifoThreads::all) return nullptr;
+  return apply_scheduling(s, program, "all");
 }
 
 // The calling thread's context switches so far (getrusage RUSAGE_THREAD).
@@ -66,13 +71,10 @@ inline void loop_scheduling(const Scenario& s, const char* program, nlohmann::js
   thread_local bool done = false;
   if (done || s.mode != TimingMode::realtime || s.realtime.fifo_threads != FifoThreads::loop) return;
   done = true;
-  const SchedulingResult r = setup_realtime_scheduling(s.realtime.try_fifo, s.realtime.fifo_priority);
-  if (!r.warning.empty()) std::cerr << program << ": warning: " << r.warning << "\n";
+  nlohmann::json applied = apply_scheduling(s, program, "loop");
   static std::mutex m;  // a listener thread and the main thread may both be first
   const std::lock_guard<std::mutex> lock(m);
-  if (out.is_null())
-    out = nlohmann::json{{"policy", r.policy}, {"priority", r.priority}, {"memory_locked", r.memory_locked},
-                         {"timer_slack_ns", r.timer_slack_ns}, {"threads", "loop"}};
+  if (out.is_null()) out = std::move(applied);
 }
 
 // The session a controller or monitor joins: --run-id, else the one announced on the domain for

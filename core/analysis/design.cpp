@@ -70,7 +70,7 @@ std::optional<InertiaRange> admissible_nominal_inertia(const DesignRequest& r, d
   // The smallest α = J_mn/J_hi meets the lower end of an interval at J_hi, the largest
   // J_mn/J_lo the upper end at J_lo; without viscous friction both are the same intervals.
   const auto at_hi = alpha_intervals(r, g, r.inertia_hi, alpha_cap);
-  const auto at_lo = r.viscous == 0.0 ? at_hi : alpha_intervals(r, g, r.inertia_lo, alpha_cap);
+  const auto at_lo = r.viscous == 0.0 || r.inertia_lo == r.inertia_hi ? at_hi : alpha_intervals(r, g, r.inertia_lo, alpha_cap);
   std::optional<InertiaRange> best;
   for (const auto& i : at_hi) {
     for (const auto& j : at_lo) {

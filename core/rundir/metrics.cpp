@@ -105,7 +105,8 @@ RunMetrics::RunMetrics(const Scenario& s) : s_(s), error_(0.0), current_(0.0), t
 }
 
 void RunMetrics::add(const TrajectoryRow& r) {
-  const TrajectoryRow prev = last_;
+  const bool first = last_.k < 0;
+  const double d_current = r.current - last_.current, d_tau_hat = r.tau_dis_hat - last_.tau_dis_hat;
   ++n_;
   last_ = r;
   const double e = r.q_ref - r.q;
@@ -123,9 +124,9 @@ void RunMetrics::add(const TrajectoryRow& r) {
       linear_ = false;
     } else {
       error_.add(e);
-      if (prev.k >= 0) {
-        current_.add(r.current - prev.current);
-        tau_hat_.add(r.tau_dis_hat - prev.tau_dis_hat);
+      if (!first) {
+        current_.add(d_current);
+        tau_hat_.add(d_tau_hat);
       }
     }
   }

@@ -213,21 +213,24 @@ EnvelopeGrowth growth_from(const nlohmann::json& o) {
 
 }  // namespace
 
+nlohmann::json verdict_json(const std::string& against, const std::string& predicted, const std::string& observed) {
+  return {{"against", against},
+          {"predicted", predicted},
+          {"observed", observed},
+          {"agrees", classes_agree(observed, predicted)}};
+}
+
 nlohmann::json summary_json(const Summary& s) {
   nlohmann::json observed = growth_json(s.observed);
   observed["signal"] = s.observed_signal;
   observed["forced_by"] = s.forced_by.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.forced_by);
   observed["signals"] = nlohmann::json::object();
   for (const auto& sg : s.observed_signals) observed["signals"][sg.signal] = growth_json(sg.growth);
-  // The verdict: the observation against the prediction at the configured loop delay (a realtime
-  // run's report replaces it by the one at the loop delay it measured: cli/latency_report.cpp).
-  const nlohmann::json verdict =
-      s.predicted_class.empty()
-          ? nlohmann::json(nullptr)
-          : nlohmann::json{{"against", "configured loop delay"},
-                           {"predicted", s.predicted_class},
-                           {"observed", s.observed.classification},
-                           {"agrees", classes_agree(s.observed.classification, s.predicted_class)}};
+  // The verdict at the configured loop delay (a realtime run's report replaces it by the one at
+  // the loop delay it measured: cli/latency_report.cpp).
+  const nlohmann::json verdict = s.predicted_class.empty()
+                                     ? nlohmann::json(nullptr)
+                                     : verdict_json("configured loop delay", s.predicted_class, s.observed.classification);
   return nlohmann::json{{"verdict", verdict},
                         {"rms_error", s.rms_error},
                         {"max_abs_q", s.max_abs_q},
