@@ -16,6 +16,7 @@
 #include "core/analysis/export_data.hpp"
 #include "core/study/measured_latency.hpp"
 #include "core/analysis/segments.hpp"
+#include "core/analysis/workspace.hpp"
 #include "core/scenario/config.hpp"
 #include "core/base/install_layout.hpp"
 
@@ -149,6 +150,25 @@ std::string segments_report(const nlohmann::json& segs) {
   return text;
 }
 
+// Each joint over the workspace (core/analysis/workspace.hpp).
+int analyze_robot(const Scenario& s, const ScenarioArgs& a, const analysis::AnalysisOptions& options) {
+  for (const char* flag : {"--measured", "--latency-from", "--export", "--settle"}) {
+    if (flag_value(a.rest, flag)) throw UsageError(std::string(flag) + " is for a single axis; this scenario has robot: (" + s.source_file + ")");
+  }
+  std::vector<analysis::JointAnalysis> joints;
+  try {
+    joints = analysis::analyze_joints(s, options);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(s.source_file + ": " + e.what());  // exit 2: a range the analysis cannot handle
+  }
+  if (has_flag(a.rest, "--json")) {
+    std::cout << nlohmann::json{{"robot", to_string(s.robot->model)}, {"joints", analysis::joints_json(joints)}}.dump(2) << "\n";
+  } else {
+    std::cout << analysis::joints_report(s, joints);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int cmd_analyze(const Args& args) {
@@ -165,6 +185,7 @@ int cmd_analyze(const Args& args) {
   const auto export_dir = flag_value(a.rest, "--export");
   if (export_dir && export_dir->empty()) throw UsageError("--export needs a directory");
   const Scenario config = load_scenario(a.config, a.overrides);
+  if (config.robot) return analyze_robot(config, a, options);
   if (const auto run_dir = flag_value(a.rest, "--measured")) {  // analyze_measured.hpp
     if (flag_value(a.rest, "--latency-from")) throw UsageError("--measured and --latency-from are separate analyses");
     const auto settle = flag_value(a.rest, "--settle");

@@ -221,6 +221,7 @@ int cmd_check(const Args& args) {
     Checked c;
     c.file = file;
     c.scenario = load_scenario(file, a.overrides);
+    require_one_axis(c.scenario, "doblab check");
     if (!c.scenario.expect.present) {
       throw ConfigError(printable(file) + ": expect: is missing (doblab check needs the expectations of a scenario; "
                         "see docs/faults.md)");

@@ -139,6 +139,7 @@ int check_chaos(const ChaosArgs& a) {
   if (ec) throw std::runtime_error("cannot create " + a.out + ": " + ec.message());
   const std::string base = prepare_base(a);
   const Scenario s = load_scenario(base, a.overrides);
+  require_one_axis(s, "doblab check --chaos");
   if (s.mode != TimingMode::lockstep) throw UsageError("--chaos checks lockstep runs: the base scenario has mode: realtime");
   if (s.samples() < 200) {
     throw UsageError("--chaos needs a base scenario of at least 200 samples (" + printable(base) + " has " +

@@ -76,6 +76,7 @@ int cmd_dashboard(const Args& args) {
   }
   std::optional<Scenario> scenario;
   if (config) scenario = load_scenario(*config, overrides);
+  if (scenario) require_one_axis(*scenario, "doblab dashboard");
 
   dashboard::ServerOptions so;
   so.address = addr.first;

@@ -90,6 +90,7 @@ int cmd_design(const Args& args) {
   if (!overrides.empty() && !config) throw UsageError("--set needs a CONFIG");
   if (config) {
     const Scenario s = load_scenario(*config, overrides);
+    require_one_axis(s, "doblab design");
     r.sample_time = s.sample_time;
     r.inertia_lo = r.inertia_hi = s.plant.inertia;
     r.torque_constant = s.plant.torque_constant;

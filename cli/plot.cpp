@@ -78,6 +78,7 @@ int cmd_plot(const Args& args) {
   }
   std::optional<Scenario> scenario;
   if (config) scenario = load_scenario(*config, overrides);
+  if (scenario) require_one_axis(*scenario, "doblab plot");
 
   const std::string python = "/usr/bin/python3";
   if (!std::filesystem::exists(python)) {

@@ -4,13 +4,21 @@
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "core/base/atomic_file.hpp"
+#include "core/base/number_text.hpp"
 #include "core/scenario/config.hpp"
 #include "core/base/run_dir_lock.hpp"
 #include "core/rundir/run_identity.hpp"
 #include "core/rundir/run_output.hpp"
 #include "core/runtime/event_log.hpp"
 #include "core/scenario/session.hpp"
+#include "core/runtime/robot_simulator.hpp"
 #include "core/runtime/simulator.hpp"
+#include "core/analysis/workspace.hpp"
+#include "core/rundir/envelope_growth.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
 
 namespace doblab::cli {
 
@@ -37,6 +45,86 @@ class FileEventLog : public runtime::EventSink {
   AtomicFile& out_;
   std::string source_;
 };
+// summary.json of several axes (docs/design.md §12): each joint's figures in `axes`, its
+// prediction at M_ii of the initial configuration; the run's class the worst joint's. One axis:
+// that axis's summary at the top as well.
+nlohmann::json robot_summary(const Scenario& s, const std::vector<Summary>& axes) {
+  nlohmann::json list = nlohmann::json::array();
+  std::size_t worst = 0;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    nlohmann::json a = summary_json(axes[i]);
+    a["axis"] = i;
+    list.push_back(a);
+    if (class_rank(axes[i].observed.classification) > class_rank(axes[worst].observed.classification)) worst = i;
+  }
+  nlohmann::json j = axes.size() == 1 ? summary_json(axes[0]) : nlohmann::json::object();
+  if (axes.size() > 1) {
+    j["diverged"] = axes[worst].diverged || std::any_of(axes.begin(), axes.end(), [](const Summary& a) { return a.diverged; });
+    j["t_diverge"] = list[0]["t_diverge"];
+    j["samples"] = axes[0].samples;
+    j["observed"] = {{"classification", axes[worst].observed.classification}, {"axis", worst},
+                     {"signal", axes[worst].observed_signal}};
+  }
+  j["robot"] = to_string(s.robot->model);
+  j["axes"] = list;
+  return j;
+}
+
+// The run of a scenario with robot: (core/runtime/robot_simulator.hpp) into `dir`: the
+// trajectory and its sidecar; returns summary.json's figures and the report's text.
+std::string simulate_axes(const Scenario& s, const std::string& dir, FileEventLog& plant_events,
+                          FileEventLog& controller_events, nlohmann::json& j) {
+  const bool with_axis = s.axes.size() > 1;
+  TrajectoryCsvWriter csv(dir + "/trajectory.csv", s.output_precision, with_axis);
+  std::vector<std::unique_ptr<RunMetrics>> metrics;
+  std::vector<Scenario> models;  // each joint's decoupled loop at M_ii(q0): the prediction's
+  for (std::size_t i = 0; i < s.axes.size(); ++i) {
+    models.push_back(analysis::decoupled_joint(s, i, analysis::joint_range(s, i).inertia_initial));
+  }
+  for (const Scenario& m : models) metrics.push_back(std::make_unique<RunMetrics>(m));
+  const RobotSimulation r = simulate_robot(
+      s,
+      [&](std::size_t axis, const SampleRecord& rec) {
+        const TrajectoryRow row = trajectory_row(rec);
+        csv.append(row, axis);
+        metrics[axis]->add(row);
+      },
+      &plant_events, &controller_events);
+  std::vector<Summary> sums;
+  std::int64_t states_lost = 0, commands_lost = 0;
+  for (std::size_t i = 0; i < s.axes.size(); ++i) {
+    sums.push_back(metrics[i]->summary(r.diverged, r.t_diverge));
+    if (s.robot->model == RobotModel::planar_2r) {
+      sums.back().predicted_outside_model.push_back("coupling, gravity and M_ii(q) away from the initial configuration");
+    }
+    states_lost += r.axes[i].states_lost;
+    commands_lost += r.axes[i].commands_lost;
+  }
+  csv.commit();
+  write_json(dir + "/trajectory.columns.json", trajectory_columns_json(s.output_precision, with_axis));
+  j = robot_summary(s, sums);
+  j["states_lost"] = states_lost;
+  j["commands_lost"] = commands_lost;
+  j["scenario"] = {{"name", s.name}, {"mode", to_string(s.mode)}, {"sample_time", s.sample_time},
+                   {"duration", s.duration}, {"robot", to_string(s.robot->model)}, {"axes", s.axes.size()}};
+  std::string text;
+  const std::vector<analysis::JointAnalysis> joints = analysis::analyze_joints(s);
+  const nlohmann::json workspace = analysis::joints_json(joints);
+  for (std::size_t i = 0; i < s.axes.size(); ++i) {
+    j["axes"][i]["scenario"] = scenario_json(models[i]);  // alpha, x at M_ii(q0)
+    j["axes"][i]["workspace"] = workspace[i];              // the joint over the workspace (analyze)
+    text += "axis " + std::to_string(i) + " (predicted at M_ii of the initial configuration):\n" + human_summary(models[i], sums[i]);
+    text += std::string("  over the workspace (M_ii in [") + write_number_text(joints[i].range.inertia_min) + ", " +
+            write_number_text(joints[i].range.inertia_max) + "]): " +
+            (joints[i].stable_over_workspace ? "stable" : "NOT stable (doblab analyze)") + "\n";
+  }
+  if (s.axes.size() > 1) {
+    text += "run: " + j["observed"]["classification"].get<std::string>() + " (the worst axis, " +
+            std::to_string(j["observed"]["axis"].get<std::size_t>()) + ")\n";
+  }
+  return text;
+}
+
 }  // namespace
 
 int cmd_simulate(const Args& args) {
@@ -55,6 +143,19 @@ int cmd_simulate(const Args& args) {
   TrajectoryCsvWriter csv(dir + "/trajectory.csv", s.output_precision);
   AtomicFile events(dir + "/events.jsonl");
   FileEventLog plant_events(events, "plant"), controller_events(events, "controller");
+  if (s.robot) {
+    nlohmann::json j;
+    const std::string report = simulate_axes(s, dir, plant_events, controller_events, j);
+    events.commit();
+    j["command"] = "simulate";
+    j["deterministic"] = true;
+    j["nondeterministic_reason"] = nullptr;
+    j["complete"] = true;
+    write_json(dir + "/summary.json", j);
+    write_run_identity(dir, s, "", runtime::digest_of(runtime::canonical_text(s)), "simulate");
+    std::cout << report << "  wrote " << dir << "/{trajectory.csv,summary.json,events.jsonl,scenario.resolved.yaml,run.json}\n";
+    return 0;
+  }
   RunMetrics metrics(s);
   const SimulationResult r = simulate_streaming(
       s,

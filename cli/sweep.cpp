@@ -409,6 +409,7 @@ int cmd_sweep(const Args& args) {
   const SweepPlan p = parse_plan(std::move(a));
   analysis::SweepSetup setup{p.a.config, p.a.overrides, p.observe != "none", {}};
   const Scenario base = load_scenario(p.a.config, p.a.overrides);  // a bad CONFIG or --set: exit 2 before any work
+  require_one_axis(base, "doblab sweep");
   const auto run_observer = observe_by_runs(p, base, setup);
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<SweepPoint> points = evaluate_points(p, setup);

@@ -124,6 +124,10 @@ RunDirectory read_run_directory(const std::string& dir) {
     }
   }
   if (auto j = read_json_object(dir + "/run.json")) r.run = std::move(*j);
+  if (r.scenario && r.scenario->robot) {
+    throw RunDirError(dir + ": a run of " + std::to_string(r.scenario->axes.size()) +
+                      " axes (robot:); the dashboard shows one axis so far (doblab simulate's files are complete)");
+  }
 
   read_trajectory(traj, r);
   if (fs::exists(dir + "/timing.csv")) read_timing(dir + "/timing.csv", r);

@@ -91,7 +91,9 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
 
 Scenario load_node_scenario(const NodeOptions& o) {
   try {
-    return load_scenario(o.config, o.overrides);
+    Scenario s = load_scenario(o.config, o.overrides);
+    require_one_axis(s, o.program);
+    return s;
   } catch (const ConfigError& e) {
     std::cerr << o.program << ": config error: " << e.what() << "\n";
     std::exit(2);

@@ -235,6 +235,7 @@ std::vector<StableInterval> discrete_g_intervals(const LoopParams& p) {
 }
 
 AnalysisResult analyze(const Scenario& s, const AnalysisOptions& o) {
+  if (s.robot) throw std::invalid_argument("robot: each joint is analysed by analyze_joints (workspace.hpp)");
   if (!(o.gamma_s > 0.0 && o.gamma_s < 1.0)) throw std::invalid_argument("gamma_s must be in (0, 1)");
   if (!(o.gamma_t > 0.0 && o.gamma_t < 1.0)) throw std::invalid_argument("gamma_t must be in (0, 1)");
   AnalysisResult r;

@@ -117,8 +117,18 @@ std::optional<std::int64_t> PlantLoop::awaited_command() const {
   return expected_.begin()->first;
 }
 
-void PlantLoop::advance() {
+const std::vector<ZohPiece>& PlantLoop::take_pieces() {
   timeline_.pieces(k_, pieces_);
+  return pieces_;
+}
+
+void PlantLoop::advance_to(const PlantState& next) {
+  state_ = next;
+  ++k_;
+}
+
+void PlantLoop::advance() {
+  take_pieces();
   const double t0 = t();
   for (std::size_t i = 0; i < pieces_.size(); ++i) {
     const double start = pieces_[i].offset;

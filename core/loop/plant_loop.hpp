@@ -66,6 +66,11 @@ class PlantLoop {
   // within sample k; its delay only shifts when it takes effect).
   std::optional<std::int64_t> awaited_command() const;
   void advance();
+  // A joint of a coupled plant (core/loop/arm_plant.hpp) advances in two steps instead: its
+  // pieces of the current interval (consumes the commands due in it), then the state that the
+  // coupled integration reached at t_{k+1}.
+  const std::vector<ZohPiece>& take_pieces();
+  void advance_to(const PlantState& next);
   // Watchdog: drop every pending command and hold zero current.
   void safe_state();
 

@@ -13,6 +13,7 @@ namespace column {
 // trajectory.csv
 inline constexpr const char* k = "k";
 inline constexpr const char* t = "t";
+inline constexpr const char* axis = "axis";  // after t, only in a run of several axes
 inline constexpr const char* q_ref = "q_ref";
 inline constexpr const char* q = "q";
 inline constexpr const char* qdot = "qdot";
@@ -43,6 +44,7 @@ struct ColumnDoc {
 // In file order.
 extern const std::array<ColumnDoc, 12> kTrajectoryColumns;
 extern const std::array<ColumnDoc, 10> kTimingColumns;
+extern const ColumnDoc kAxisColumn;  // trajectory.csv of several axes: after t (rows by k, then axis)
 
 // "name,name,…" without the newline.
 template <std::size_t N>

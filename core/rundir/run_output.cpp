@@ -51,6 +51,8 @@ const std::array<ColumnDoc, 12> kTrajectoryColumns{{
     {column::v_meas, "rad/s", "measured velocity sent to the controller"},
 }};
 
+const ColumnDoc kAxisColumn{column::axis, "1", "joint index (axes[i] of the scenario); rows by k, then axis"};
+
 const std::array<ColumnDoc, 10> kTimingColumns{{
     {column::k, "1", "sample index"},
     {column::t, "s", "time of sample k"},
@@ -71,6 +73,11 @@ const std::string kTimingHeader = csv_header(kTimingColumns);
 }  // namespace
 
 const char* trajectory_csv_header() { return kHeader.c_str(); }
+
+std::string trajectory_header_with_axis() {
+  const std::string kt = std::string(column::k) + "," + column::t;
+  return kt + "," + kAxisColumn.name + kHeader.substr(kt.size());
+}
 const char* timing_csv_header() { return kTimingHeader.c_str(); }
 
 void append_timing_line(std::string& out, const TimingRow& r) {
@@ -96,26 +103,27 @@ bool parse_timing_line(const std::string& line, TimingRow& t) {
   return n == 10 && static_cast<std::size_t>(used) == line.size();
 }
 
-void append_trajectory_line(std::string& out, const TrajectoryRow& r, int precision) {
+void append_trajectory_line(std::string& out, const TrajectoryRow& r, int precision, std::optional<std::size_t> axis) {
   char line[512];
   const int p = precision;
-  const int n = std::snprintf(line, sizeof line,
-                              "%lld,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g\n",
-                              static_cast<long long>(r.k), p, r.t, p, r.q_ref, p, r.q, p, r.qdot, p, r.current, p,
-                              r.tau_dis, p, r.tau_dis_hat, p, r.current_applied, p, r.qdd_des, p, r.q_meas, p, r.v_meas);
-  // 11 numbers of at most 24 characters and a 20-digit k always fit in 512 bytes
+  int n = std::snprintf(line, sizeof line, "%lld,%.*g,", static_cast<long long>(r.k), p, r.t);
+  if (axis) n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "%zu,", *axis);
+  n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g\n",
+                     p, r.q_ref, p, r.q, p, r.qdot, p, r.current, p, r.tau_dis, p, r.tau_dis_hat, p, r.current_applied,
+                     p, r.qdd_des, p, r.q_meas, p, r.v_meas);
+  // 11 numbers of at most 24 characters, a 20-digit k and an axis always fit in 512 bytes
   out.append(line, static_cast<std::size_t>(n));
 }
 
-TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path, int precision)
-    : file_(path), precision_(precision) {
-  file_.write(kHeader);
+TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path, int precision, bool with_axis)
+    : file_(path), precision_(precision), with_axis_(with_axis) {
+  file_.write(with_axis ? trajectory_header_with_axis() : kHeader);
   file_.write("\n");
 }
 
-void TrajectoryCsvWriter::append(const TrajectoryRow& r) {
+void TrajectoryCsvWriter::append(const TrajectoryRow& r, std::size_t axis) {
   line_.clear();
-  append_trajectory_line(line_, r, precision_);
+  append_trajectory_line(line_, r, precision_, with_axis_ ? std::optional(axis) : std::nullopt);
   file_.write(line_);
   ++rows_;
 }
@@ -136,10 +144,10 @@ nlohmann::json columns_json(const ColumnDoc* begin, const ColumnDoc* end) {
 }
 }  // namespace
 
-nlohmann::json trajectory_columns_json(int precision) {
-  return nlohmann::json{{"file", "trajectory.csv"},
-                        {"precision", precision},
-                        {"columns", columns_json(kTrajectoryColumns.begin(), kTrajectoryColumns.end())}};
+nlohmann::json trajectory_columns_json(int precision, bool with_axis) {
+  nlohmann::json columns = columns_json(kTrajectoryColumns.begin(), kTrajectoryColumns.end());
+  if (with_axis) columns.insert(columns.begin() + 2, columns_json(&kAxisColumn, &kAxisColumn + 1)[0]);
+  return nlohmann::json{{"file", "trajectory.csv"}, {"precision", precision}, {"columns", columns}};
 }
 
 nlohmann::json timing_columns_json() {

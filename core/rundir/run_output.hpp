@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,8 @@ std::vector<TrajectoryRow> trajectory_rows(const SimulationResult& r);
 void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryRow>& rows, int precision = 17);
 
 const char* trajectory_csv_header();  // without the newline
+// Several axes (docs/design.md §12): k,t,axis,q_ref,… (rows by k, then axis).
+std::string trajectory_header_with_axis();
 
 // One timing.csv row (realtime figures of sample k; lockstep writes zeros): the columns of
 // kTimingColumns (core/rundir/columns.hpp), latencies and period errors in µs.
@@ -35,27 +38,30 @@ struct TimingRow {
 const char* timing_csv_header();  // without the newline
 void append_timing_line(std::string& out, const TimingRow& r);  // with its newline
 bool parse_timing_line(const std::string& line, TimingRow& r);  // exactly its 10 fields
-// One row with its newline, appended to `out`.
-void append_trajectory_line(std::string& out, const TrajectoryRow& r, int precision = 17);
+// One row with its newline, appended to `out`; `axis` after t in a run of several axes.
+void append_trajectory_line(std::string& out, const TrajectoryRow& r, int precision = 17,
+                            std::optional<std::size_t> axis = std::nullopt);
 
 // The same file written row by row as a run goes (O(1) memory); commit() publishes it.
 class TrajectoryCsvWriter {
  public:
-  explicit TrajectoryCsvWriter(const std::string& path, int precision = 17);  // writes the header
-  void append(const TrajectoryRow& r);
+  // Writes the header; `with_axis`: the axis column after t (a run of several axes).
+  explicit TrajectoryCsvWriter(const std::string& path, int precision = 17, bool with_axis = false);
+  void append(const TrajectoryRow& r, std::size_t axis = 0);
   void commit();
   std::int64_t rows() const { return rows_; }
 
  private:
   AtomicFile file_;
   int precision_;
+  bool with_axis_;
   std::string line_;
   std::int64_t rows_ = 0;
 };
 
 // The column sidecars (docs/design.md §6): `trajectory.columns.json` and `timing.columns.json`,
 // {"file", "precision", "columns": [{"name", "unit", "description"}…]} in the CSV's order.
-nlohmann::json trajectory_columns_json(int precision);
+nlohmann::json trajectory_columns_json(int precision, bool with_axis = false);
 nlohmann::json timing_columns_json();
 // trajectory.csv at the scenario's output.precision plus its sidecar, in `dir` (simulate).
 void write_run_trajectory(const std::string& dir, const std::vector<TrajectoryRow>& rows, const Scenario& s);

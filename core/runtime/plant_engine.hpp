@@ -106,6 +106,10 @@ class PlantEngine {
   void count_overrun() { ++stats_.overruns; }
 
   void advance() { loop_.advance(); }
+  // A joint of a coupled plant: its pieces of the interval, then the state the coupled
+  // integration reached (PlantLoop::take_pieces, advance_to).
+  const std::vector<ZohPiece>& take_pieces() { return loop_.take_pieces(); }
+  void advance_to(const PlantState& next) { loop_.advance_to(next); }
 
   const PlantStats& stats() const { return stats_; }
   const Watchdog& watchdog() const { return watchdog_; }

@@ -4,6 +4,7 @@
 #include "core/runtime/plant_engine.hpp"
 
 #include <memory>
+#include <stdexcept>
 
 namespace doblab {
 
@@ -23,6 +24,7 @@ SimulationResult simulate(const Scenario& s, bool record, runtime::EventSink* pl
 
 SimulationResult simulate_streaming(const Scenario& s, const SampleSink& sink, runtime::EventSink* plant_events,
                                     runtime::EventSink* controller_events) {
+  if (s.robot) throw std::invalid_argument(s.source_file + ": robot: several axes run in simulate_robot (robot_simulator.hpp)");
   SimulationResult r;
   const bool record = static_cast<bool>(sink);
   runtime::NullEventSink none;

@@ -1,6 +1,7 @@
 #include "core/scenario/config.hpp"
 #include "core/scenario/config_reader.hpp"
 #include "core/scenario/fault_config.hpp"
+#include "core/scenario/robot_config.hpp"
 #include "core/scenario/expectation_config.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -35,7 +36,8 @@ const Options<VelocityFilter> kFilters{{"digital", VelocityFilter::digital}, {"a
 const Options<ReferenceType> kReferences{{"step", ReferenceType::step},
                                          {"smooth_step", ReferenceType::smooth_step},
                                          {"sine", ReferenceType::sine},
-                                         {"chirp", ReferenceType::chirp}};
+                                         {"chirp", ReferenceType::chirp},
+                                         {"min_jerk", ReferenceType::min_jerk}};
 const Options<LossModel> kLoss{{"bernoulli", LossModel::bernoulli}, {"gilbert_elliott", LossModel::gilbert_elliott}};
 const Options<LockstepQos> kLockstepQos{{"best_effort", LockstepQos::best_effort}, {"reliable", LockstepQos::reliable}};
 const Options<LatePolicy> kLate{{"apply_late", LatePolicy::apply_late}, {"hold_previous", LatePolicy::hold_previous}};
@@ -199,8 +201,31 @@ void read_plant(MapReader m, double ts, PlantParams& p) {
   m.finish();
 }
 
+constexpr std::size_t kMaxWaypoints = 1000;
+
+// min_jerk: {waypoints: [{t, position}, ...]}, 1 to kMaxWaypoints, times strictly increasing.
+void read_waypoints(MapReader& r, ReferenceParams& ref) {
+  const YAML::Node list = r.raw("waypoints");
+  if (!r.has("waypoints")) r.missing("waypoints", "a list of {t, position}");
+  const std::string expected = "a list of 1 to " + std::to_string(kMaxWaypoints) + " {t, position}";
+  if (!list.IsSequence() || list.size() == 0 || list.size() > kMaxWaypoints) r.fail("waypoints", expected);
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    MapReader w(list[i], r.key_path("waypoints[" + std::to_string(i) + "]"), r.source());
+    const double lo = ref.waypoints.empty() ? 0.0 : ref.waypoints.back().time;
+    const double t = w.number("t", std::nullopt, lo, kTimeMax, !ref.waypoints.empty(), false,
+                              ref.waypoints.empty() ? "" : "after the previous waypoint's t");
+    ref.waypoints.push_back({t, w.number("position", std::nullopt, -kPhysicalBound, kPhysicalBound)});
+    w.finish();
+  }
+}
+
 void read_reference(MapReader r, ReferenceParams& ref) {
   ref.type = r.choice("type", std::optional(ReferenceType::step), kReferences);
+  if (ref.type == ReferenceType::min_jerk) {
+    read_waypoints(r, ref);
+    r.finish();
+    return;
+  }
   ref.amplitude = r.number("amplitude", 1.0, -kPhysicalBound, kPhysicalBound);
   switch (ref.type) {
     case ReferenceType::step:
@@ -218,6 +243,8 @@ void read_reference(MapReader r, ReferenceParams& ref) {
       ref.f0 = r.number("f0", 0.1, 0.0, kFreqMax);
       ref.f1 = r.number("f1", 10.0, 0.0, kFreqMax);
       ref.duration = r.number("duration", 1.0, 0.0, kTimeMax, true);
+      break;
+    case ReferenceType::min_jerk:
       break;
   }
   r.finish();
@@ -328,6 +355,56 @@ bool is_key_char(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
 }
 
+// One component of a --set key path: a key, or a key and a list index ("axes[1]").
+struct PathPart {
+  std::string key;
+  std::optional<std::size_t> index;
+};
+
+PathPart parse_part(const std::string& part, const std::string& shown, const std::string& path) {
+  if (part.empty()) throw ConfigError(shown + ": empty component in key path '" + printable(path) + "'");
+  PathPart out;
+  std::string key = part;
+  const auto open = part.find('[');
+  if (open != std::string::npos && part.back() == ']' && open > 0) {
+    const std::string digits = part.substr(open + 1, part.size() - open - 2);
+    const bool numeric = !digits.empty() && digits.size() <= 4 && digits.find_first_not_of("0123456789") == std::string::npos;
+    if (!numeric) throw ConfigError(shown + ": list index in '" + printable(part) + "' must be a number, e.g. axes[1]");
+    out.index = static_cast<std::size_t>(std::stoul(digits));
+    key = part.substr(0, open);
+  }
+  for (char c : key) {
+    if (!is_key_char(c)) {
+      throw ConfigError(shown + ": key path component '" + printable(part) + "' must be letters, digits and '_' (a list item: key[n])");
+    }
+  }
+  out.key = key;
+  return out;
+}
+
+// The node a --set walks into for `p` below `cur` (created as a mapping when missing; a list
+// item must exist).
+YAML::Node walk_into(YAML::Node cur, const PathPart& p, const std::string& walked, const std::string& shown,
+                     const std::string& path, Source& src) {
+  YAML::Node next = cur[p.key];
+  if (p.index) {
+    if (!next.IsDefined() || !next.IsSequence() || *p.index >= next.size()) {
+      throw ConfigError(shown + ": '" + p.key + "' has no item [" + std::to_string(*p.index) + "], cannot set '" + path + "'");
+    }
+    YAML::Node item = next[*p.index];
+    if (!item.IsMap()) throw ConfigError(shown + ": '" + walked + "' is not a mapping, cannot set '" + path + "'");
+    return item;
+  }
+  if (!next.IsDefined() || next.IsNull()) {
+    cur[p.key] = YAML::Node(YAML::NodeType::Map);
+    next.reset(cur[p.key]);
+    src.overridden.emplace(walked, path);  // a mapping this --set created
+  } else if (!next.IsMap()) {
+    throw ConfigError(shown + ": '" + walked + "' is not a mapping, cannot set '" + path + "'");
+  }
+  return next;
+}
+
 void apply_override(YAML::Node& root, const std::string& spec, Source& src) {
   const std::string shown = "--set " + printable(spec);
   const auto eq = spec.find('=');
@@ -336,36 +413,20 @@ void apply_override(YAML::Node& root, const std::string& spec, Source& src) {
   }
   const std::string path = spec.substr(0, eq);
   const std::string value = spec.substr(eq + 1);
-  std::vector<std::string> parts;
+  std::vector<PathPart> parts;
   std::stringstream ss(path);
-  for (std::string part; std::getline(ss, part, '.');) {
-    if (part.empty()) throw ConfigError(shown + ": empty component in key path '" + printable(path) + "'");
-    for (char c : part) {
-      if (!is_key_char(c)) {
-        throw ConfigError(shown + ": key path component '" + printable(part) +
-                          "' must be letters, digits and '_'");
-      }
-    }
-    parts.push_back(part);
-  }
+  for (std::string part; std::getline(ss, part, '.');) parts.push_back(parse_part(part, shown, path));
   if (path.back() == '.') throw ConfigError(shown + ": empty component in key path '" + printable(path) + "'");
+  if (parts.back().index) throw ConfigError(shown + ": the last component names a key, not a list item");
   YAML::Node parsed = parse_override_value(spec, value);
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   YAML::Node cur = root;
   std::string walked;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    walked += (walked.empty() ? "" : ".") + parts[i];
-    YAML::Node next = cur[parts[i]];
-    if (!next.IsDefined() || next.IsNull()) {
-      cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
-      next.reset(cur[parts[i]]);
-      src.overridden.emplace(walked, path);  // a mapping this --set created
-    } else if (!next.IsMap()) {
-      throw ConfigError(shown + ": '" + walked + "' is not a mapping, cannot set '" + path + "'");
-    }
-    cur.reset(next);
+    walked += (walked.empty() ? "" : ".") + parts[i].key + (parts[i].index ? "[" + std::to_string(*parts[i].index) + "]" : "");
+    cur.reset(walk_into(cur, parts[i], walked, shown, path, src));
   }
-  cur[parts.back()] = parsed;
+  cur[parts.back().key] = parsed;
   src.overridden[path] = path;
 }
 
@@ -394,13 +455,20 @@ Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
   s.duration = top.number("duration", std::nullopt, 0.0, kTimeMax, true);
   s.sample_time = top.number("sample_time", std::nullopt, 1e-7, 10.0);
   s.divergence_bound = top.number("divergence_bound", 1e3, 0.0, 1e12, true);
-  if (!top.has("plant")) top.missing("plant", "the plant section");
-  read_plant(top.child("plant"), s.sample_time, s.plant);
-  if (!top.has("controller")) top.missing("controller", "the controller section");
-  read_controller(top.child("controller"), s.sample_time, s.plant, s.controller);
+  const double ts = s.sample_time;
+  read_robot(top, s,
+             {[ts](MapReader m, PlantParams& p) { read_plant(m, ts, p); },
+              [ts](MapReader m, const PlantParams& p, ControllerParams& c) { read_controller(m, ts, p, c); }});
+  if (!s.robot) {
+    if (!top.has("plant")) top.missing("plant", "the plant section");
+    read_plant(top.child("plant"), s.sample_time, s.plant);
+    if (!top.has("controller")) top.missing("controller", "the controller section");
+    read_controller(top.child("controller"), s.sample_time, s.plant, s.controller);
+  }
   read_network(top.child("network"), config_dir, s.network);
   if (top.has_non_null("about")) s.about = top.string("about", std::nullopt);
   read_faults(top, s);
+  check_robot_faults(top, s);
   read_expectations(top, s);
   {
     MapReader rt = top.child("realtime");
@@ -525,6 +593,12 @@ Scenario load_scenario(const std::string& given, const std::vector<std::string>&
   Source src{shown, {}};
   YAML::Node root = parse_checked(f.text, shown);
   return build_checked(root, src, std::filesystem::path(path).parent_path().string(), overrides);
+}
+
+void require_one_axis(const Scenario& s, const std::string& what) {
+  if (!s.robot) return;
+  throw ConfigError(s.source_file + ": robot: (" + std::to_string(s.axes.size()) + " axes): " + what +
+                    " handles one axis so far; doblab simulate and doblab analyze run several axes (docs/design.md §12)");
 }
 
 std::string key_location(const std::string& path, const std::vector<std::string>& overrides,

@@ -29,6 +29,10 @@ Scenario load_scenario_from_string(const std::string& yaml_text, const std::stri
 // Where a checked scenario's value of `key_path` ("controller.pd.kp") was written, for a message
 // about a limit found after loading: "--set controller.pd.kp=1e13" when an override wrote it,
 // else "file:line" of the key in the file, else "file" (the default applied).
+// Commands and nodes that handle one axis refuse a scenario with robot: (ConfigError naming the
+// file and `what`); docs/design.md §12 lists what runs several axes.
+void require_one_axis(const Scenario& s, const std::string& what);
+
 std::string key_location(const std::string& path, const std::vector<std::string>& overrides,
                          const std::string& key_path);
 

@@ -22,7 +22,8 @@ const Options<FaultKind> kKinds{{"delay", FaultKind::delay},
                                 {"controller_crash", FaultKind::controller_crash},
                                 {"controller_restart", FaultKind::controller_restart},
                                 {"monitor_crash", FaultKind::monitor_crash},
-                                {"monitor_restart", FaultKind::monitor_restart}};
+                                {"monitor_restart", FaultKind::monitor_restart},
+                                {"payload_change", FaultKind::payload_change}};
 const Options<FaultPath> kPaths{{"state", FaultPath::state}, {"command", FaultPath::command}, {"both", FaultPath::both}};
 const Options<RestartMemory> kMemory{{"cold", RestartMemory::cold}, {"warm", RestartMemory::warm}};
 using config::kPhysMax;
@@ -95,6 +96,9 @@ void read_kind_fields(MapReader& m, Fault& f) {
       break;
     case FaultKind::controller_restart:
       f.memory = m.choice("memory", std::optional(RestartMemory::cold), kMemory);
+      break;
+    case FaultKind::payload_change:
+      f.value = m.number("mass", std::nullopt, 0.0, kPhysMax);
       break;
     default:
       break;

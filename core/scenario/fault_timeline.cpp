@@ -20,6 +20,7 @@ const char* to_string(FaultKind k) {
     case FaultKind::controller_restart: return "controller_restart";
     case FaultKind::monitor_crash: return "monitor_crash";
     case FaultKind::monitor_restart: return "monitor_restart";
+    case FaultKind::payload_change: return "payload_change";
   }
   return "?";
 }

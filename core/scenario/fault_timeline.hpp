@@ -31,6 +31,7 @@ enum class FaultKind {
   controller_restart,      // instant: a new controller process, memory cold | warm (checkpoint)
   monitor_crash,           // instant: the monitor process is killed
   monitor_restart,         // instant: a new monitor process resumes the record
+  payload_change,          // instant: the arm's tip payload ← value (kg) from k_at on (docs/design.md §12)
 };
 enum class FaultPath { state, command, both };
 enum class RestartMemory { cold, warm };
@@ -58,7 +59,7 @@ struct Fault {
   double position_std = 0.0, velocity_std = 0.0;
   // load_pulse (N·m)
   double torque = 0.0;
-  // inertia_change, torque_constant_change, current_limit_change
+  // inertia_change, torque_constant_change, current_limit_change, payload_change
   std::optional<double> value;
   // controller_restart
   RestartMemory memory = RestartMemory::cold;

@@ -23,6 +23,18 @@ const char* to_string(DobVariant v) {
   }
   return "?";
 }
+Scenario axis_scenario(const Scenario& s, std::size_t i) {
+  Scenario a = s;
+  a.plant = s.axes.at(i).plant;
+  a.controller = s.axes.at(i).controller;
+  if (i > 0) a.faults = {};  // joint 0's plant engine announces the robot's faults
+  a.expect = {};
+  a.robot.reset();
+  a.axes.clear();
+  return a;
+}
+
+const char* to_string(RobotModel m) { return m == RobotModel::planar_2r ? "planar_2r" : "independent"; }
 const char* to_string(DerivativeOn d) { return d == DerivativeOn::error ? "error" : "measurement"; }
 const char* to_string(VelocityFilter f) { return f == VelocityFilter::digital ? "digital" : "analog"; }
 const char* to_string(ReferenceType r) {
@@ -31,6 +43,7 @@ const char* to_string(ReferenceType r) {
     case ReferenceType::smooth_step: return "smooth_step";
     case ReferenceType::sine: return "sine";
     case ReferenceType::chirp: return "chirp";
+    case ReferenceType::min_jerk: return "min_jerk";
   }
   return "?";
 }

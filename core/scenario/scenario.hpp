@@ -12,6 +12,7 @@
 #include "core/model/pd.hpp"
 #include "core/model/reference.hpp"
 #include "core/model/plant_params.hpp"
+#include "core/model/planar_2r.hpp"
 #include "core/scenario/expectations.hpp"
 #include "core/scenario/fault_timeline.hpp"
 #include "core/scenario/security_config.hpp"
@@ -75,6 +76,19 @@ struct RealtimeParams {
   int cpu = -1;
 };
 
+// Several axes (docs/design.md §12): `robot:` and one `axes:` entry per joint.
+enum class RobotModel { planar_2r, independent };
+struct AxisParams {
+  PlantParams plant;  // planar_2r: plant.inertia is the rotor inertia J_m,i of the joint's motor
+  ControllerParams controller;
+};
+struct RobotParams {
+  RobotModel model = RobotModel::independent;
+  Planar2rParams arm;  // planar_2r: gravity, links, payload; arm.rotor = the axes' plant.inertia
+  int substeps = 8;    // planar_2r: RK4 steps per sample (a piece of f·T_s gets ⌈substeps·f⌉)
+};
+inline constexpr std::size_t kMaxAxes = 64;
+
 struct Scenario {
   std::string name = "unnamed";
   TimingMode mode = TimingMode::lockstep;
@@ -91,6 +105,10 @@ struct Scenario {
   FaultTimeline faults;       // `faults:` (docs/design.md §8)
   Expectations expect;        // `expect:` (docs/design.md §8, core/scenario/expectations.hpp)
   std::string source_file;  // where it was loaded from (for messages)
+  // With `robot:`, one entry per joint; `plant` and `controller` above are then axes[0]'s (a
+  // reader of one axis sees the first joint). Without it, empty: the single axis above.
+  std::optional<RobotParams> robot;
+  std::vector<AxisParams> axes;
 
   std::int64_t samples() const;  // number of samples in `duration`
   // α = J_mn·K_τ/(J_m·K_τn)
@@ -99,7 +117,13 @@ struct Scenario {
   double x() const { return alpha() * controller.dob_bandwidth * sample_time; }
 };
 
+// Joint i as a single-axis scenario: its plant and controller, the common keys. Joint 0 keeps the
+// robot's faults so that its plant engine announces them as events; their effect (payload_change)
+// is the coupled plant's (core/loop/arm_plant.hpp), the single-axis loop ignores the kind.
+Scenario axis_scenario(const Scenario& s, std::size_t i);
+
 const char* to_string(TimingMode);
+const char* to_string(RobotModel);
 const char* to_string(DobVariant);
 const char* to_string(DerivativeOn);
 const char* to_string(VelocityFilter);

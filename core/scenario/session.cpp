@@ -32,6 +32,13 @@ json reference_json(const ReferenceParams& r) {
       j["f1"] = r.f1;
       j["duration"] = r.duration;
       break;
+    case ReferenceType::min_jerk: {
+      j.erase("amplitude");
+      json w = json::array();
+      for (const Waypoint& p : r.waypoints) w.push_back({{"t", p.time}, {"position", p.position}});
+      j["waypoints"] = w;
+      break;
+    }
   }
   return j;
 }
@@ -98,6 +105,7 @@ json faults_json(const FaultTimeline& t) {
       case FaultKind::torque_constant_change: j["torque_constant"] = *f.value; break;
       case FaultKind::current_limit_change: j["current_limit"] = opt(f.value); break;
       case FaultKind::controller_restart: j["memory"] = to_string(f.memory); break;
+      case FaultKind::payload_change: j["mass"] = *f.value; break;
       default: break;
     }
     out.push_back(j);
@@ -105,22 +113,11 @@ json faults_json(const FaultTimeline& t) {
   return out;
 }
 
-json resolved_scenario(const Scenario& s) {
-  const auto& p = s.plant;
+json plant_json(const PlantParams& p) {
   const auto& d = p.disturbance;
-  const auto& c = s.controller;
-  const auto& r = c.reference;
-  const auto& n = s.network;
   json steps = json::array();
   for (const auto& l : d.load_steps) steps.push_back({{"time", l.time}, {"torque", l.torque}});
-  return json{
-      {"name", s.name},
-      {"mode", to_string(s.mode)},
-      {"duration", s.duration},
-      {"sample_time", s.sample_time},
-      {"divergence_bound", s.divergence_bound},
-      {"plant",
-       {{"inertia", p.inertia},
+  return json{{"inertia", p.inertia},
         {"torque_constant", p.torque_constant},
         {"current_limit", opt(p.current_limit)},
         {"initial", {{"position", p.initial_position}, {"velocity", p.initial_velocity}}},
@@ -146,14 +143,57 @@ json resolved_scenario(const Scenario& s) {
           {"position_delay",
            {{"samples", p.sensor.position_delay.samples}, {"fraction", p.sensor.position_delay.fraction}}}}},
         {"watchdog_samples", p.watchdog_samples},
-        {"substeps", p.substeps}}},
-      {"controller",
-       {{"nominal_inertia", c.nominal_inertia},
+        {"substeps", p.substeps}};
+}
+
+json controller_json(const ControllerParams& c) {
+  return json{{"nominal_inertia", c.nominal_inertia},
         {"nominal_torque_constant", c.nominal_torque_constant},
         {"dob", {{"bandwidth", c.dob_bandwidth}, {"variant", to_string(c.dob_variant)}}},
         {"pd", {{"kp", c.kp}, {"kd", c.kd}, {"derivative_on", to_string(c.derivative_on)}}},
-        {"reference", reference_json(r)},
-        {"standby", c.standby}}},
+        {"reference", reference_json(c.reference)},
+        {"standby", c.standby}};
+}
+
+json robot_json(const RobotParams& r) {
+  json j{{"model", to_string(r.model)}, {"substeps", r.substeps}};
+  if (r.model != RobotModel::planar_2r) return j;
+  json links = json::array();
+  for (const ArmLink& l : r.arm.links) {
+    links.push_back({{"length", l.length}, {"mass", l.mass}, {"com", l.com}, {"inertia", l.inertia}});
+  }
+  j["gravity"] = r.arm.gravity;
+  j["links"] = links;
+  j["payload"] = r.arm.payload;
+  return j;
+}
+
+// `plant` and `controller`, or with a robot `robot` and `axes` (a joint's plant takes no
+// substeps on the arm: robot.substeps is the arm's).
+void put_axes(const Scenario& s, json& j) {
+  if (!s.robot) {
+    j["plant"] = plant_json(s.plant);
+    j["controller"] = controller_json(s.controller);
+    return;
+  }
+  j["robot"] = robot_json(*s.robot);
+  json axes = json::array();
+  for (const AxisParams& a : s.axes) {
+    json plant = plant_json(a.plant);
+    if (s.robot->model == RobotModel::planar_2r) plant.erase("substeps");
+    axes.push_back({{"plant", plant}, {"controller", controller_json(a.controller)}});
+  }
+  j["axes"] = axes;
+}
+
+json resolved_scenario(const Scenario& s) {
+  const auto& n = s.network;
+  json j{
+      {"name", s.name},
+      {"mode", to_string(s.mode)},
+      {"duration", s.duration},
+      {"sample_time", s.sample_time},
+      {"divergence_bound", s.divergence_bound},
       {"network",
        {{"domain", n.domain},
         {"profile", n.profile},
@@ -180,6 +220,8 @@ json resolved_scenario(const Scenario& s) {
       {"faults", faults_json(s.faults)},
       {"expect", expectations_json(s.expect)},
   };
+  put_axes(s, j);
+  return j;
 }
 
 std::string canonical_text(const Scenario& s) {

@@ -48,3 +48,21 @@ TEST(Reference, SineAndChirp) {
   EXPECT_NEAR(reference_at(r, tT - e), 2.0 * std::sin(2 * std::numbers::pi * (phase_T - 5.0 * e)), 1e-9);
   EXPECT_NEAR(reference_at(r, tT + 0.3), 2.0 * std::sin(2 * std::numbers::pi * (phase_T + 5.0 * 0.3)), 1e-12);
 }
+
+TEST(Reference, MinJerkThroughWaypoints) {
+  ReferenceParams r;
+  r.type = ReferenceType::min_jerk;
+  r.waypoints = {{0.1, 0.5}, {0.3, -0.5}, {0.4, -0.5}, {0.6, 1.0}};
+  EXPECT_EQ(reference_at(r, 0.0), 0.5);   // before the first waypoint: its position
+  EXPECT_EQ(reference_at(r, 0.1), 0.5);
+  EXPECT_NEAR(reference_at(r, 0.2), 0.0, 1e-15);  // mid-segment: half way (s = 1/2 → 1/2)
+  // t = 0.15 is s = 1/4 of the first segment
+  const double s = 0.25, shape = s * s * s * (10 - 15 * s + 6 * s * s);
+  EXPECT_NEAR(reference_at(r, 0.15), 0.5 - 1.0 * shape, 1e-15);
+  EXPECT_NEAR(reference_at(r, 0.35), -0.5, 1e-15);  // a dwell between equal waypoints
+  EXPECT_NEAR(reference_at(r, 0.5), 0.25, 1e-15);
+  EXPECT_EQ(reference_at(r, 2.0), 1.0);   // after the last: its position
+  // zero velocity at a waypoint: the central difference across t = 0.3 is second order small
+  const double h = 1e-5;
+  EXPECT_LT(std::abs(reference_at(r, 0.3 + h) - reference_at(r, 0.3 - h)) / (2 * h), 1e-6);
+}

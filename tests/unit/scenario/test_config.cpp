@@ -302,20 +302,20 @@ TEST(ConfigStrict, UnknownKeysSuggestTheClosestKnownKey) {
   const int m = fig6_line("mode:");
   EXPECT_EQ(text_error(fig6_with("mode:", "mode: lockstep\nsampletime: 1")),
             "t.yaml:" + std::to_string(m + 1) +
-                ": sampletime: unknown key, did you mean 'sample_time'? (expected one of: about, controller, "
-                "divergence_bound, duration, expect, faults, mode, name, network, output, plant, realtime, sample_time)");
+                ": sampletime: unknown key, did you mean 'sample_time'? (expected one of: about, axes, controller, "
+                "divergence_bound, duration, expect, faults, mode, name, network, output, plant, realtime, robot, sample_time)");
   // nothing close: no suggestion
   EXPECT_EQ(text_error(fig6_with("mode:", "mode: lockstep\nzzz: 1")),
             "t.yaml:" + std::to_string(m + 1) +
-                ": zzz: unknown key (expected one of: about, controller, divergence_bound, duration, expect, faults, mode, name, "
-                "network, output, plant, realtime, sample_time)");
+                ": zzz: unknown key (expected one of: about, axes, controller, divergence_bound, duration, expect, faults, mode, name, "
+                "network, output, plant, realtime, robot, sample_time)");
 }
 
 TEST(ConfigStrict, SetErrorsNameTheSet) {
   const std::string cfg = test::paper("fig6_regulation.yaml");
   EXPECT_EQ(config_error(cfg, {"bogus.deep.key=1"}),
-            "--set bogus.deep.key: bogus: unknown key (expected one of: about, controller, divergence_bound, "
-            "duration, expect, faults, mode, name, network, output, plant, realtime, sample_time)");
+            "--set bogus.deep.key: bogus: unknown key (expected one of: about, axes, controller, divergence_bound, "
+            "duration, expect, faults, mode, name, network, output, plant, realtime, robot, sample_time)");
   EXPECT_EQ(config_error(cfg, {"plant.disturbance.fricton.coulomb=1"}),
             "--set plant.disturbance.fricton.coulomb: plant.disturbance.fricton: unknown key, did you mean "
             "'friction'? (expected one of: friction, load_steps, multisine, sine)");
@@ -323,7 +323,7 @@ TEST(ConfigStrict, SetErrorsNameTheSet) {
   EXPECT_EQ(config_error(cfg, {"duration=&a [*a]"}),
             "--set duration=&a [*a]: YAML aliases (*name) are not supported: write the value out");
   EXPECT_EQ(config_error(cfg, {"plant.in ertia=1"}),
-            "--set plant.in ertia=1: key path component 'in ertia' must be letters, digits and '_'");
+            "--set plant.in ertia=1: key path component 'in ertia' must be letters, digits and '_' (a list item: key[n])");
   // a scalar or list at the top level cannot take a --set
   EXPECT_EQ(text_error("5\n", {"duration=1"}), "t.yaml:1: expected a YAML mapping at the top level, got '5'");
   EXPECT_EQ(text_error("[1, 2]\n", {"duration=1"}), "t.yaml:1: expected a YAML mapping at the top level, got a list");

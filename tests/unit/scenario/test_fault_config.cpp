@@ -249,11 +249,11 @@ INSTANTIATE_TEST_SUITE_P(
                  "f.yaml:7: faults[0].kind: required key is missing (expected one of delay | loss | sensor_freeze | "
                  "sensor_bias | sensor_noise | load_pulse | inertia_change | torque_constant_change | "
                  "current_limit_change | controller_freeze | controller_crash | controller_restart | monitor_crash | "
-                 "monitor_restart)"},
+                 "monitor_restart | payload_change)"},
         BadFault{"  - {kind: dealy, from: 0.1, to: 0.2}\n",
                  "f.yaml:7: faults[0].kind: expected one of delay | loss | sensor_freeze | sensor_bias | sensor_noise | "
                  "load_pulse | inertia_change | torque_constant_change | current_limit_change | controller_freeze | "
-                 "controller_crash | controller_restart | monitor_crash | monitor_restart, got 'dealy'"},
+                 "controller_crash | controller_restart | monitor_crash | monitor_restart | payload_change, got 'dealy'"},
         BadFault{"  - 3\n", "f.yaml:7: faults[0]: expected a mapping {kind, ...}, got '3'"},
         // delay
         BadFault{"  - {kind: delay, from: 0.1, to: 0.2, samples: 1}\n",
