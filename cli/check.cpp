@@ -10,6 +10,7 @@
 #include "cli/check_chaos.hpp"
 #include "cli/check_runs.hpp"
 #include "cli/commands.hpp"
+#include "core/analysis/workspace.hpp"
 #include "cli/options.hpp"
 #include "launch/process.hpp"
 #include "core/scenario/config.hpp"
@@ -148,6 +149,26 @@ struct Checked {
   }
 };
 
+bool has_expectations(const Scenario& s) {
+  return s.expect.present || std::any_of(s.axes.begin(), s.axes.end(), [](const AxisParams& a) { return a.expect.present; });
+}
+
+// Each joint's axes[i].expect against its figures, rows and decoupled prediction at M_ii(q0)
+// (docs/design.md §12), each result named axes[i].….
+std::vector<ExpectationResult> evaluate_joints(const Scenario& s, const std::string& dir) {
+  std::vector<ExpectationResult> out;
+  for (std::size_t i = 0; i < s.axes.size(); ++i) {
+    if (!s.axes[i].expect.present) continue;
+    Scenario joint = analysis::decoupled_joint(s, i, analysis::joint_range(s, i).inertia_initial);
+    joint.expect = s.axes[i].expect;
+    for (ExpectationResult r : evaluate(joint, observe_run(joint, dir, i))) {
+      r.expectation = "axes[" + std::to_string(i) + "]." + r.expectation;
+      out.push_back(std::move(r));
+    }
+  }
+  return out;
+}
+
 // `doblab simulate` in this process (the same code), its report kept in `log`.
 ExpectationResult simulate_into(const Checked& c, const CheckArgs& a) {
   const InProcessExit e = simulate_in_process(with_sets({c.file, "--out", c.run_dir}, a.overrides), c.log);
@@ -221,8 +242,8 @@ int cmd_check(const Args& args) {
     Checked c;
     c.file = file;
     c.scenario = load_scenario(file, a.overrides);
-    require_one_axis(c.scenario, "doblab check");
-    if (!c.scenario.expect.present) {
+    if (a.mode == "run") require_one_axis(c.scenario, "doblab check --mode run");
+    if (!has_expectations(c.scenario)) {
       throw ConfigError(printable(file) + ": expect: is missing (doblab check needs the expectations of a scenario; "
                         "see docs/faults.md)");
     }
@@ -256,6 +277,10 @@ int cmd_check(const Args& args) {
     }
     const auto results = evaluate(c.scenario, o);
     c.results.insert(c.results.end(), results.begin(), results.end());
+    if (c.scenario.robot) {
+      const auto joints = evaluate_joints(c.scenario, c.run_dir);
+      c.results.insert(c.results.end(), joints.begin(), joints.end());
+    }
   }
   print_table(all);
   std::size_t passed = 0, failed = 0, scenarios_failed = 0;

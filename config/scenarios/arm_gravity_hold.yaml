@@ -21,6 +21,11 @@ axes:
       dob: {bandwidth: 300.0}
       pd: {kp: 400.0, kd: 40.0}
       reference: {type: step, amplitude: 0.0}
+    expect:
+      stable: true
+      max_abs_error_after: {t: 0.5, max: 1.0e-5}   # 4.3e-6: the DOb holds the sag
+      # the DOb's estimate is the gravity torque b1*g*cos q1 + b2*g*cos(q1+q2) = 7.9812 N*m (K_tau = 1)
+      windows: [{signal: tau_dis_hat, stat: final, from: 0.9, min: 7.97, max: 7.99}]
   - plant: {inertia: 0.002, torque_constant: 1.0, initial: {position: 0.5}}
     controller:
       nominal_inertia: 0.04
@@ -28,3 +33,10 @@ axes:
       dob: {bandwidth: 300.0}
       pd: {kp: 400.0, kd: 40.0}
       reference: {type: step, amplitude: 0.5}
+    expect:
+      stable: true
+      max_abs_error_after: {t: 0.5, max: 1.0e-5}
+      windows: [{signal: tau_dis_hat, stat: final, from: 0.9, min: 1.50, max: 1.51}]   # b2*g*cos(0.5) = 1.5066
+expect:
+  diverged: false
+  classification: decaying

@@ -25,6 +25,12 @@ axes:
       dob: {bandwidth: 300.0}
       pd: {kp: 400.0, kd: 40.0}
       reference: {type: step, amplitude: 0.01, time: 0.1}
+    expect:
+      predicted: {workspace_stable: false}   # alpha leaves the stable interval stretched out
+      classification: growing
+      windows:
+        - {signal: error, stat: max_abs, from: 0.3, to: 1.0, max: 0.02}   # folded: the step settles
+        - {signal: error, stat: max_abs, from: 5.0, min: 0.1}            # stretched: it grows
   - plant: {inertia: 0.002, torque_constant: 1.0, initial: {position: 3.0}}
     controller:
       nominal_inertia: 0.04
@@ -34,3 +40,8 @@ axes:
       reference:
         type: min_jerk
         waypoints: [{t: 0.5, position: 3.0}, {t: 1.5, position: 0.0}]
+    expect:
+      predicted: {workspace_stable: true}
+expect:
+  diverged: false
+  classification: growing

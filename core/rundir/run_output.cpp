@@ -175,11 +175,39 @@ void for_each_trajectory_row(const std::string& path, const std::function<void(c
   if (!in) throw std::runtime_error("cannot read " + path);
   std::string line;
   std::getline(in, line);
+  if (line == trajectory_header_with_axis()) throw std::runtime_error(path + ": a trajectory of several axes (its axis column)");
   if (line != kHeader) throw std::runtime_error(path + ": unexpected header");
   while (std::getline(in, line)) {
     TrajectoryRow r;
     if (!parse_trajectory_line(line, r)) throw std::runtime_error(path + ": malformed row: " + printable(line));
     row(r);
+  }
+}
+
+void for_each_axis_row(const std::string& path, const std::function<void(std::size_t, const TrajectoryRow&)>& row) {
+  if (const auto why = regular_file_problem(path)) throw std::runtime_error("cannot read " + path + ": " + *why);
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::string line;
+  std::getline(in, line);
+  const bool with_axis = line == trajectory_header_with_axis();
+  if (!with_axis && line != kHeader) throw std::runtime_error(path + ": unexpected header");
+  while (std::getline(in, line)) {
+    TrajectoryRow r;
+    std::size_t axis = 0;
+    bool ok = true;
+    if (with_axis) {  // k,t,axis,…: the axis taken out, the rest is a single-axis row
+      const auto c1 = line.find(','), c2 = c1 == std::string::npos ? c1 : line.find(',', c1 + 1);
+      const auto c3 = c2 == std::string::npos ? c2 : line.find(',', c2 + 1);
+      const std::string digits = c3 == std::string::npos ? "" : line.substr(c2 + 1, c3 - c2 - 1);
+      ok = !digits.empty() && digits.size() <= 3 && digits.find_first_not_of("0123456789") == std::string::npos;
+      if (ok) {
+        axis = std::stoul(digits);
+        line.erase(c2, c3 - c2);
+      }
+    }
+    if (!ok || !parse_trajectory_line(line, r)) throw std::runtime_error(path + ": malformed row: " + printable(line));
+    row(axis, r);
   }
 }
 

@@ -73,6 +73,8 @@ bool parse_trajectory_line(const std::string& line, TrajectoryRow& r);
 // The same file row by row (O(1) memory): `row` is called for each in file order. Throws
 // std::runtime_error naming the path on a bad header or row.
 void for_each_trajectory_row(const std::string& path, const std::function<void(const TrajectoryRow&)>& row);
+// The same for either layout: a single axis (axis 0) or several (the axis column).
+void for_each_axis_row(const std::string& path, const std::function<void(std::size_t, const TrajectoryRow&)>& row);
 // summary.json's `verdict`: the observed class against the one predicted at `against` (the
 // configured or the measured loop delay), and whether they agree (classes_agree).
 nlohmann::json verdict_json(const std::string& against, const std::string& predicted, const std::string& observed);

@@ -470,6 +470,7 @@ Scenario build(YAML::Node root, Source& src, const std::string& config_dir,
   read_faults(top, s);
   check_robot_faults(top, s);
   read_expectations(top, s);
+  check_robot_expect(top, s);
   {
     MapReader rt = top.child("realtime");
     s.realtime.late_policy = rt.choice("late_policy", std::optional(LatePolicy::apply_late), kLate);

@@ -14,7 +14,8 @@ const std::vector<std::string> kKnownEventKinds{
 std::size_t Expectations::count() const {
   std::size_t n = figures.size() + windows.size() + events.size();
   for (bool b : {stable.has_value(), diverged.has_value(), complete.has_value(), classification.has_value(),
-                 predicted.stable.has_value(), predicted.has_unstable_from, predicted.segments.has_value()}) {
+                 predicted.stable.has_value(), predicted.has_unstable_from, predicted.segments.has_value(),
+                 predicted.workspace_stable.has_value()}) {
     n += b ? 1 : 0;
   }
   if (predicted.max_x.min || predicted.max_x.max) ++n;
@@ -130,12 +131,16 @@ void read_predicted(MapReader m, const Scenario& s, PredictedExpectation& p) {
                                         "s, the start of the first unstable segment; null = no unstable segment");
   }
   p.segments = m.optional_integer("segments", 1, 100000);
+  if (m.has_non_null("workspace_stable")) {
+    if (!m.path().starts_with("axes[")) m.fail("workspace_stable", "workspace_stable only in a robot joint's axes[i].expect");
+    p.workspace_stable = m.boolean("workspace_stable", false);
+  }
   if (m.has_non_null("max_x")) p.max_x = read_bounds(m.child("max_x"), 0.0, 1e6);
   if (m.has_non_null("min_x")) p.min_x = read_bounds(m.child("min_x"), 0.0, 1e6);
   if (m.has_non_null("max_pole_modulus")) p.max_pole_modulus = read_bounds(m.child("max_pole_modulus"), 0.0, kMetricBound);
   m.finish();
   if (p.empty()) {
-    m.fail_at(m.path(), m.node(), "expected at least one of stable, unstable_from, segments, max_x, min_x, max_pole_modulus",
+    m.fail_at(m.path(), m.node(), "expected at least one of stable, unstable_from, segments, max_x, min_x, max_pole_modulus, workspace_stable",
               m.node());
   }
 }
@@ -245,6 +250,7 @@ json expectations_json(const Expectations& x) {
   if (!p.empty()) {
     json o = json::object();
     if (p.stable) o["stable"] = *p.stable;
+    if (p.workspace_stable) o["workspace_stable"] = *p.workspace_stable;
     if (p.has_unstable_from) o["unstable_from"] = p.unstable_from ? json(*p.unstable_from) : json(nullptr);
     if (p.segments) o["segments"] = *p.segments;
     if (p.max_x.min || p.max_x.max) o["max_x"] = bounds_json(p.max_x);

@@ -15,7 +15,9 @@
 //   events              events.jsonl lines per kind: `kind: n` (exactly) or `kind: {min, max}`
 //   predicted           the per-segment prediction: stable (every segment), unstable_from (the
 //                       first unstable segment's start, s, within T_s/2; null = none), segments
-//                       (their number), max_x, min_x and max_pole_modulus (over the segments)
+//                       (their number), max_x, min_x and max_pole_modulus (over the segments);
+//                       workspace_stable (axes[i].expect of a robot): the joint's analysis over the
+//                       workspace (core/analysis/workspace.hpp) says stable over it, or not
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -78,8 +80,9 @@ struct PredictedExpectation {
   std::optional<double> unstable_from;  // s; nullopt with has_unstable_from = never unstable
   std::optional<std::int64_t> segments;
   Bounds max_x, min_x, max_pole_modulus;  // over the segments
+  std::optional<bool> workspace_stable;   // a robot's joint: stable over the workspace (docs/design.md §12)
   bool empty() const {
-    return !stable && !has_unstable_from && !segments && !max_x.min && !max_x.max && !min_x.min && !min_x.max &&
+    return !stable && !workspace_stable && !has_unstable_from && !segments && !max_x.min && !max_x.max && !min_x.min && !min_x.max &&
            !max_pole_modulus.min && !max_pole_modulus.max;
   }
 };

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/scenario/expectation_config.hpp"
+
 namespace doblab {
 namespace {
 
@@ -112,6 +114,9 @@ void read_axes(MapReader& top, Scenario& s, const AxisReaders& read) {
     PlantParams effective = s.axes[i].plant;
     if (arm) effective.inertia = Planar2r(s.robot->arm).mass(q0)(static_cast<int>(i), static_cast<int>(i));
     read.controller(e.child("controller"), effective, s.axes[i].controller);
+    Scenario joint = s;  // its sample_time and duration bound the windows
+    read_expectations(e, joint);
+    s.axes[i].expect = joint.expect;
     e.finish();
     round_switching_times(s.sample_time, s.axes[i]);
   }
@@ -141,6 +146,17 @@ void read_robot(MapReader& top, Scenario& s, const AxisReaders& read) {
   }
   s.plant = s.axes[0].plant;
   s.controller = s.axes[0].controller;
+}
+
+void check_robot_expect(MapReader& top, const Scenario& s) {
+  if (!s.robot) return;
+  const Expectations& x = s.expect;
+  if (!x.figures.empty() || !x.windows.empty() || !x.predicted.empty() || x.stable) {
+    MapReader e = top.child("expect");
+    e.fail(x.stable ? "stable" : !x.figures.empty() ? x.figures[0].key : !x.windows.empty() ? "windows" : "predicted",
+           "only diverged, complete, classification and events in a robot's top-level expect:",
+           "a joint's figures, windows, stability and prediction go under axes[i].expect");
+  }
 }
 
 void check_robot_faults(MapReader& top, const Scenario& s) {

@@ -4,8 +4,9 @@
 //   robot.gravity    m/s² along −y, [0, 1000] (planar_2r only)
 //   robot.links      two {length > 0, mass > 0, com in [0, length], inertia > 0} (planar_2r only)
 //   robot.payload    kg at the tip, ≥ 0 (planar_2r only)
-//   axes[i]          {plant, controller}: the single-axis keys of docs/design.md §5 per joint;
-//                    `controller.alpha` is taken at the initial configuration and payload
+//   axes[i]          {plant, controller, expect}: the single-axis keys of docs/design.md §5 per
+//                    joint; `controller.alpha` is taken at the initial configuration and payload;
+//                    `expect` the joint's (figures, windows, stability, prediction: `doblab check`)
 // A planar_2r arm must have M(q) positive definite for every q and every payload it carries; its
 // joints take no `plant.substeps` (robot.substeps is the arm's), no analog velocity filter and no
 // position delay, and their friction must keep RK4 stable at robot.substeps. Every scenario time
@@ -33,5 +34,8 @@ void read_robot(config::MapReader& top, Scenario& s, const AxisReaders& read);
 // After `faults:`: payload_change only on a planar_2r arm (M(q) positive definite at its mass),
 // and with `robot:` no other kind yet (the per-joint faults of docs/design.md §12 are not built).
 void check_robot_faults(config::MapReader& top, const Scenario& s);
+// After `expect:`: a robot's top-level expect: is about the whole run (diverged, complete, the
+// worst joint's classification, events); each joint's figures are its axes[i].expect.
+void check_robot_expect(config::MapReader& top, const Scenario& s);
 
 }  // namespace doblab

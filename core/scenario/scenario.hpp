@@ -81,6 +81,7 @@ enum class RobotModel { planar_2r, independent };
 struct AxisParams {
   PlantParams plant;  // planar_2r: plant.inertia is the rotor inertia J_m,i of the joint's motor
   ControllerParams controller;
+  Expectations expect;  // axes[i].expect: this joint's figures, windows and prediction
 };
 struct RobotParams {
   RobotModel model = RobotModel::independent;

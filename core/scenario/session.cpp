@@ -181,7 +181,7 @@ void put_axes(const Scenario& s, json& j) {
   for (const AxisParams& a : s.axes) {
     json plant = plant_json(a.plant);
     if (s.robot->model == RobotModel::planar_2r) plant.erase("substeps");
-    axes.push_back({{"plant", plant}, {"controller", controller_json(a.controller)}});
+    axes.push_back({{"plant", plant}, {"controller", controller_json(a.controller)}, {"expect", expectations_json(a.expect)}});
   }
   j["axes"] = axes;
 }

@@ -83,7 +83,7 @@ std::map<std::string, std::int64_t> count_events(const std::string& path, std::s
   return n;
 }
 
-Observation observe_run(const Scenario& s, const std::string& dir) {
+Observation observe_run(const Scenario& s, const std::string& dir, std::optional<std::size_t> axis) {
   Observation o;
   namespace fs = std::filesystem;
   const std::string sp = dir + "/summary.json", tp = dir + "/trajectory.csv", ep = dir + "/events.jsonl";
@@ -93,6 +93,16 @@ Observation observe_run(const Scenario& s, const std::string& dir) {
     o.summary_error = "summary.json: " + *f.error;
   } else {
     o.summary = std::move(f.value);
+  }
+  if (axis && o.summary_error.empty()) {  // the joint's figures, the run's completeness
+    const nlohmann::json& axes = o.summary["axes"];
+    if (!axes.is_array() || *axis >= axes.size() || !axes[*axis].is_object()) {
+      o.summary_error = "summary.json has no axes[" + std::to_string(*axis) + "]";
+    } else {
+      nlohmann::json joint = axes[*axis];
+      joint["complete"] = o.summary.value("complete", nlohmann::json(nullptr));
+      o.summary = std::move(joint);
+    }
   }
   if (!fs::is_regular_file(tp)) {
     o.trajectory_error = "no trajectory.csv";
@@ -104,9 +114,16 @@ Observation observe_run(const Scenario& s, const std::string& dir) {
         const auto k_of = [&](double t) { return static_cast<std::int64_t>(std::llround(t / s.sample_time)); };
         stats.emplace_back(w.signal, w.stat, k_of(w.from), w.to ? k_of(*w.to) : s.samples());
       }
-      for_each_trajectory_row(tp, [&stats](const TrajectoryRow& r) {
-        for (auto& st : stats) st.add(r);
-      });
+      if (axis) {
+        for_each_axis_row(tp, [&stats, &axis](std::size_t a, const TrajectoryRow& r) {
+          if (a != *axis) return;
+          for (auto& st : stats) st.add(r);
+        });
+      } else if (!stats.empty()) {
+        for_each_trajectory_row(tp, [&stats](const TrajectoryRow& r) {
+          for (auto& st : stats) st.add(r);
+        });
+      }
       for (const auto& st : stats) o.window_values.push_back(st.value());
     } catch (const std::exception& e) {
       o.trajectory_error = e.what();
@@ -123,7 +140,7 @@ Observation observe_run(const Scenario& s, const std::string& dir) {
       o.events_error = e.what();
     }
   }
-  o.segments = analysis::predict_segments(s);
+  if (!s.robot) o.segments = analysis::predict_segments(s);  // a robot's joints: their own scenario
   return o;
 }
 
@@ -252,6 +269,18 @@ std::vector<ExpectationResult> evaluate(const Scenario& s, const Observation& o)
   const bool all_known = std::all_of(o.segments.begin(), o.segments.end(),
                                      [](const analysis::SegmentPrediction& g) { return g.max_pole_modulus.has_value(); });
   const std::string unknown = "outside the analysis range in a segment";
+  if (p.workspace_stable) {  // the joint's summary carries its analysis over the workspace
+    const nlohmann::json w = o.summary.is_object() ? o.summary.value("workspace", nlohmann::json()) : nlohmann::json();
+    ExpectationResult r{"predicted.workspace_stable", *p.workspace_stable ? "true" : "false", "", false};
+    if (!w.is_object() || !w.contains("stable_over_workspace") || !w["stable_over_workspace"].is_boolean()) {
+      r.observed = "missing: no workspace analysis in summary.json";
+    } else {
+      const bool got = w["stable_over_workspace"].get<bool>();
+      r.observed = got ? "true" : "false";
+      r.pass = got == *p.workspace_stable;
+    }
+    out.push_back(r);
+  }
   if (p.stable) {
     ExpectationResult r{"predicted.stable", *p.stable ? "true (every segment)" : "false (an unstable segment)", "", false};
     if (!all_known) {

@@ -33,7 +33,9 @@ struct Observation {
 // Reads DIR/{summary.json,trajectory.csv,events.jsonl} (each missing or bad file noted) and
 // predicts the segments of `s`. Throws LineTooLong (core/base/line_reader.hpp) for an events.jsonl
 // line over kMaxEventLine bytes: not a doblab record, bad input.
-Observation observe_run(const Scenario& s, const std::string& dir);
+// `axis`: joint i of a run of several axes, `s` that joint's scenario (its expect:): its figures
+// are summary.json's axes[i], its windows over the rows of axis i, the events the run's.
+Observation observe_run(const Scenario& s, const std::string& dir, std::optional<std::size_t> axis = std::nullopt);
 // events.jsonl, read a line at a time -> lines per "kind" (blank lines skipped); throws
 // std::runtime_error naming path:line on a bad line, LineTooLong on one over `max_line` bytes.
 std::map<std::string, std::int64_t> count_events(const std::string& path,
