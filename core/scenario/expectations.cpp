@@ -131,16 +131,16 @@ void read_predicted(MapReader m, const Scenario& s, PredictedExpectation& p) {
                                         "s, the start of the first unstable segment; null = no unstable segment");
   }
   p.segments = m.optional_integer("segments", 1, 100000);
-  if (m.has_non_null("workspace_stable")) {
-    if (!m.path().starts_with("axes[")) m.fail("workspace_stable", "workspace_stable only in a robot joint's axes[i].expect");
-    p.workspace_stable = m.boolean("workspace_stable", false);
-  }
+  const bool joint = m.path().starts_with("axes[");  // a robot's joint (docs/design.md §12)
+  if (joint && m.has_non_null("workspace_stable")) p.workspace_stable = m.boolean("workspace_stable", false);
   if (m.has_non_null("max_x")) p.max_x = read_bounds(m.child("max_x"), 0.0, 1e6);
   if (m.has_non_null("min_x")) p.min_x = read_bounds(m.child("min_x"), 0.0, 1e6);
   if (m.has_non_null("max_pole_modulus")) p.max_pole_modulus = read_bounds(m.child("max_pole_modulus"), 0.0, kMetricBound);
   m.finish();
   if (p.empty()) {
-    m.fail_at(m.path(), m.node(), "expected at least one of stable, unstable_from, segments, max_x, min_x, max_pole_modulus, workspace_stable",
+    m.fail_at(m.path(), m.node(),
+              std::string("expected at least one of stable, unstable_from, segments, max_x, min_x, max_pole_modulus") +
+                  (joint ? ", workspace_stable" : ""),
               m.node());
   }
 }
