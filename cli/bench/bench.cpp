@@ -182,6 +182,7 @@ json run_bench(bench::Context& ctx, int& rc) {
   if (plan.runs("inprocess")) {
     Context::progress("simulate / analyze (in process)");
     result["simulate"] = bench::simulate_figures(ctx);
+    result["simulate_arm"] = bench::arm_figures(ctx);
     result["analyze"] = bench::analyze_figures(ctx);
     Context::progress("sweep throughput (sweep points, 1 thread vs all cores)");
     sweep = bench::measure_sweep_throughput(ctx.config(), ctx.plan().quick || ctx.plan().tiny);
@@ -190,6 +191,11 @@ json run_bench(bench::Context& ctx, int& rc) {
   }
 
   bench::summarize(ctx, reps, result);
+  if (result.contains("simulate_arm")) {
+    const double rate = result["simulate_arm"]["joint_samples_per_second"].get<double>();
+    result["targets"].push_back(json{{"name", "simulate of the two-link arm, joint-samples/s"}, {"value", rate},
+                                     {"target", ">= 500000"}, {"met", rate >= 500000.0}});
+  }
   if (sweep) {
     result["targets"].push_back(json{{"name", "sweep scaling (all cores / 1 core)"}, {"value", sweep->json["scaling"]},
                                      {"target", ">= 0.8 x cores"}, {"met", sweep->json["met"]}});

@@ -8,6 +8,7 @@
 #include "cli/bench/bench_stats.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/scenario/config.hpp"
+#include "core/runtime/robot_simulator.hpp"
 #include "core/runtime/simulator.hpp"
 
 namespace doblab::bench {
@@ -37,6 +38,25 @@ json simulate_figures(const Context& ctx) {
              {"repetitions", ctx.plan().simulate_repetitions}};
   }
   return out;
+}
+
+json arm_figures(const Context& ctx) {
+  const Scenario s = load_scenario("arm_gravity_hold", {ctx.plan().tiny ? "duration=0.1" : "duration=10.0"});
+  std::vector<double> rates, secs;
+  const double joint_samples = static_cast<double>(s.samples() * static_cast<std::int64_t>(s.axes.size()));
+  for (int i = 0; i < ctx.plan().simulate_repetitions; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const RobotSimulation r = simulate_robot(s, nullptr);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    secs.push_back(dt);
+    rates.push_back(joint_samples / dt);
+    (void)r;
+  }
+  return json{{"samples", s.samples()},
+              {"joints", s.axes.size()},
+              {"joint_samples_per_second", median(rates)},
+              {"seconds", median(secs)},
+              {"repetitions", ctx.plan().simulate_repetitions}};
 }
 
 json analyze_figures(Context& ctx) {
