@@ -378,6 +378,14 @@ if(CHROMIUM AND NODE)
 else()
   message(WARNING "chromium or node not found: the dashboard browser tests are not registered")
 endif()
+# The MCAP export read back by the reference reader (npm @mcap/core, tests/mcap/; the test
+# installs its pinned packages itself when they are missing).
+if(NODE)
+  add_test(NAME mcap_reference_reader
+           COMMAND ${NODE} ${CMAKE_SOURCE_DIR}/tests/mcap/check.mjs --doblab ${CMAKE_BINARY_DIR}/doblab
+                   --work ${CMAKE_BINARY_DIR}/mcap-artifacts/work)
+  set_tests_properties(mcap_reference_reader PROPERTIES LABELS mcap TIMEOUT 400 RUN_SERIAL TRUE)
+endif()
 if(TARGET doblab-monitor)
   target_link_libraries(doblab-monitor PRIVATE doblab_dashboard)  # --http: the live page
 endif()

@@ -21,5 +21,6 @@ int cmd_profile(const Args& args);
 int cmd_dashboard(const Args& args);
 int cmd_plot(const Args& args);
 int cmd_check(const Args& args);
+int cmd_export(const Args& args);
 
 }  // namespace doblab::cli

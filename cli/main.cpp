@@ -32,6 +32,7 @@ const char* kHelp =
     "  dashboard RUN...  serve recorded runs on the dashboard page (overlaid)\n"
     "  plot RUN... --out FILE  the dashboard's panels as a PNG or PDF (matplotlib)\n"
     "  check SCENARIO|DIR...  run scenarios and check their expect: blocks\n"
+    "  export RUN_DIR --mcap FILE  a recorded run as MCAP (Foxglove, PlotJuggler)\n"
     "\n"
     "`doblab COMMAND --help` describes each command; `doblab --version` prints the version.\n"
     "Exit codes: 0 ok, 1 failure (a node died, a record is incomplete), 2 bad input, 3 peers never\n"
@@ -46,7 +47,8 @@ int run_command(int argc, char** argv) {
       {"simulate", cmd_simulate}, {"run", cmd_run},     {"analyze", cmd_analyze},
       {"design", cmd_design},     {"bench", cmd_bench}, {"demo", cmd_demo},
       {"runs", cmd_runs},         {"sweep", cmd_sweep},     {"profile", cmd_profile},
-      {"dashboard", cmd_dashboard}, {"plot", cmd_plot}, {"check", cmd_check}};
+      {"dashboard", cmd_dashboard}, {"plot", cmd_plot}, {"check", cmd_check},
+      {"export", cmd_export}};
   if (argc == 2 && !std::strcmp(argv[1], "--version")) {
     std::cout << "doblab " << doblab::version() << "\n";
     return 0;

@@ -183,6 +183,7 @@ json run_bench(bench::Context& ctx, int& rc) {
     Context::progress("simulate / analyze (in process)");
     result["simulate"] = bench::simulate_figures(ctx);
     result["simulate_arm"] = bench::arm_figures(ctx);
+    result["mcap_export"] = bench::mcap_figures(ctx);
     result["analyze"] = bench::analyze_figures(ctx);
     Context::progress("sweep throughput (sweep points, 1 thread vs all cores)");
     sweep = bench::measure_sweep_throughput(ctx.config(), ctx.plan().quick || ctx.plan().tiny);
@@ -191,6 +192,11 @@ json run_bench(bench::Context& ctx, int& rc) {
   }
 
   bench::summarize(ctx, reps, result);
+  if (result.contains("mcap_export") && result["mcap_export"]["samples_per_second"].is_number()) {
+    const double rate = result["mcap_export"]["samples_per_second"].get<double>();
+    result["targets"].push_back(json{{"name", "MCAP export, samples/s on one core"}, {"value", rate},
+                                     {"target", ">= 1000000"}, {"met", rate >= 1e6}});
+  }
   if (result.contains("simulate_arm")) {
     const double rate = result["simulate_arm"]["joint_samples_per_second"].get<double>();
     result["targets"].push_back(json{{"name", "simulate of the two-link arm, joint-samples/s"}, {"value", rate},

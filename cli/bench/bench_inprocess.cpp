@@ -8,6 +8,7 @@
 #include "cli/bench/bench_stats.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/scenario/config.hpp"
+#include "core/rundir/mcap_export.hpp"
 #include "core/runtime/robot_simulator.hpp"
 #include "core/runtime/simulator.hpp"
 
@@ -41,7 +42,8 @@ json simulate_figures(const Context& ctx) {
 }
 
 json arm_figures(const Context& ctx) {
-  const Scenario s = load_scenario("arm_gravity_hold", {ctx.plan().tiny ? "duration=0.1" : "duration=10.0"});
+  // 1 s as shipped (--tiny), else 10 s; its expectations stay within either
+  const Scenario s = load_scenario("arm_gravity_hold", ctx.plan().tiny ? std::vector<std::string>{} : std::vector<std::string>{"duration=10.0"});
   std::vector<double> rates, secs;
   const double joint_samples = static_cast<double>(s.samples() * static_cast<std::int64_t>(s.axes.size()));
   for (int i = 0; i < ctx.plan().simulate_repetitions; ++i) {
@@ -57,6 +59,26 @@ json arm_figures(const Context& ctx) {
               {"joint_samples_per_second", median(rates)},
               {"seconds", median(secs)},
               {"repetitions", ctx.plan().simulate_repetitions}};
+}
+
+json mcap_figures(Context& ctx) {
+  const std::string dir = ctx.fresh_dir("mcap-run");
+  const std::string seconds = ctx.plan().tiny ? "0.05" : "2.0";
+  const pid_t p = cli::spawn_process(ctx.doblab(), {"simulate", ctx.config(), "--out", dir, "--set", "duration=" + seconds},
+                                     "/dev/null", "/dev/null");
+  if (!Context::wait(p, 120).ok()) {
+    ctx.error("doblab simulate for the MCAP export failed");
+    return json{{"samples_per_second", nullptr}};
+  }
+  std::vector<double> rates;
+  std::int64_t samples = 0;
+  for (int i = 0; i < std::max(3, ctx.plan().repetitions); ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    samples = export_mcap(dir, dir + "/run.mcap").samples;
+    rates.push_back(static_cast<double>(samples) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return json{{"samples", samples}, {"samples_per_second", median(rates)},
+              {"note", "doblab export RUN_DIR --mcap in process, one thread: read trajectory.csv, write the MCAP"}};
 }
 
 json analyze_figures(Context& ctx) {

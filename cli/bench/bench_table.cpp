@@ -172,6 +172,8 @@ std::string markdown_table(const json& j) {
       << " |\n"
       << "| simulate of the two-link arm, joint-samples/s (target >= 500000) | "
       << fmt(j.value("simulate_arm", json::object()).value("joint_samples_per_second", json(nullptr)), "%.0f") << " |\n"
+      << "| `doblab export --mcap`, samples/s on one core (target >= 1000000) | "
+      << fmt(j.value("mcap_export", json::object()).value("samples_per_second", json(nullptr)), "%.0f") << " |\n"
       << "| analyze (in process), ms | " << fmt(j["analyze"]["in_process_ms"], "%.2f") << " |\n"
       << "| `doblab analyze --json` (subprocess), ms | " << fmt(j["analyze"]["subprocess_ms"], "%.1f") << " |\n";
     for (const auto& r : j.value("sweep", json::object()).value("table", json::array())) {  // cli/bench/bench_sweep.hpp

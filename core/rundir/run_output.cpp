@@ -4,6 +4,7 @@
 
 #include "core/base/utf8.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -159,7 +160,30 @@ void write_run_trajectory(const std::string& dir, const std::vector<TrajectoryRo
   write_json(dir + "/trajectory.columns.json", trajectory_columns_json(s.output_precision));
 }
 
+namespace {
+// The line as doblab writes it, read by std::from_chars (exact, like strtod, and 5–10× faster
+// than sscanf); false for anything else (a sign, a space), which the sscanf grammar then decides.
+bool parse_trajectory_fast(const std::string& line, TrajectoryRow& r) {
+  const char* p = line.data();
+  const char* end = p + line.size();
+  auto k = std::from_chars(p, end, r.k);
+  if (k.ec != std::errc() || k.ptr == end || *k.ptr != ',') return false;
+  p = k.ptr + 1;
+  double* fields[] = {&r.t, &r.q_ref, &r.q, &r.qdot, &r.current, &r.tau_dis, &r.tau_dis_hat, &r.current_applied,
+                      &r.qdd_des, &r.q_meas, &r.v_meas};
+  for (std::size_t i = 0; i < std::size(fields); ++i) {
+    const auto v = std::from_chars(p, end, *fields[i]);
+    if (v.ec != std::errc()) return false;
+    const bool last = i + 1 == std::size(fields);
+    if (last ? v.ptr != end : (v.ptr == end || *v.ptr != ',')) return false;
+    p = v.ptr + 1;
+  }
+  return true;
+}
+}  // namespace
+
 bool parse_trajectory_line(const std::string& line, TrajectoryRow& r) {
+  if (parse_trajectory_fast(line, r)) return true;
   long long k = 0;
   int used = -1;  // the whole line must be the 12 fields: a NUL (c_str() ends there) or trailing text is no row
   const int n = std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf%n", &k, &r.t, &r.q_ref,

@@ -1,0 +1,234 @@
+#include "core/rundir/mcap_export.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
+
+#include "core/base/json_file.hpp"
+#include "core/base/line_reader.hpp"
+#include "core/base/version.hpp"
+#include "core/rundir/mcap_writer.hpp"
+#include "core/rundir/run_output.hpp"
+
+namespace doblab {
+
+namespace {
+
+using nlohmann::json;
+constexpr std::size_t kMaxEventLine = 1024 * 1024;
+
+// JSON Schema of an object of numbers (integers where named).
+std::string schema(const std::vector<const char*>& numbers, const std::vector<const char*>& integers) {
+  json props = json::object();
+  for (const char* n : integers) props[n] = {{"type", "integer"}};
+  for (const char* n : numbers) props[n] = {{"type", "number"}};
+  return json{{"type", "object"}, {"properties", props}}.dump();
+}
+
+// "key":v, with the shortest text that reads back as the same double (std::to_chars).
+void num(std::string& out, const char* key, double v) {
+  out += '"';
+  out += key;
+  out += "\":";
+  if (std::isfinite(v)) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, static_cast<std::size_t>(r.ptr - buf));
+  } else {
+    out += "null";
+  }
+  out += ',';
+}
+
+// {"k":…, the fields…}: `out` is reused from message to message (no allocation per sample).
+void open_object(std::string& out, std::int64_t k) {
+  out.assign("{\"k\":");
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, k);
+  out.append(buf, static_cast<std::size_t>(r.ptr - buf));
+  out += ',';
+}
+
+void close_object(std::string& out) { out.back() = '}'; }  // over the last comma
+
+void plant_message(std::string& f, const TrajectoryRow& r) {
+  open_object(f, r.k);
+  num(f, "t", r.t);
+  num(f, "q", r.q);
+  num(f, "qdot", r.qdot);
+  num(f, "q_meas", r.q_meas);
+  num(f, "v_meas", r.v_meas);
+  num(f, "current_applied", r.current_applied);
+  num(f, "tau_dis", r.tau_dis);
+  close_object(f);
+}
+
+void controller_message(std::string& f, const TrajectoryRow& r) {
+  open_object(f, r.k);
+  num(f, "t", r.t);
+  num(f, "q_ref", r.q_ref);
+  num(f, "current", r.current);
+  num(f, "tau_dis_hat", r.tau_dis_hat);
+  num(f, "qdd_des", r.qdd_des);
+  close_object(f);
+}
+
+std::string timing_message(const TimingRow& r) {
+  std::string f;
+  open_object(f, r.k);
+  num(f, "t", r.t);
+  num(f, "command_latency_us", r.command_latency_us);
+  num(f, "plant_period_error_us", r.plant_period_error_us);
+  num(f, "controller_period_error_us", r.controller_period_error_us);
+  num(f, "compute_us", r.compute_us);
+  f += "\"deadline_miss\":" + std::to_string(r.deadline_miss) + ",\"watchdog\":" + std::to_string(r.watchdog) +
+       ",\"late\":" + std::to_string(r.late) + ",\"controller_sample\":" + std::to_string(r.has_controller) + ",";
+  close_object(f);
+  return f;
+}
+
+std::uint64_t ns_of(double t) { return t > 0.0 ? static_cast<std::uint64_t>(std::llround(t * 1e9)) : 0; }
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Channels {
+  std::vector<std::uint16_t> plant, controller, prediction;
+  std::uint16_t timing = 0, events = 0;
+};
+
+Channels declare(McapWriter& w, std::size_t axes, bool timing) {
+  const std::uint16_t plant = w.add_schema("doblab.Plant", "jsonschema",
+                                           schema({"t", "q", "qdot", "q_meas", "v_meas", "current_applied", "tau_dis"}, {"k"}));
+  const std::uint16_t ctl = w.add_schema("doblab.Controller", "jsonschema",
+                                         schema({"t", "q_ref", "current", "tau_dis_hat", "qdd_des"}, {"k"}));
+  const std::uint16_t pred = w.add_schema("doblab.Prediction", "jsonschema", json{{"type", "object"}}.dump());
+  const std::uint16_t event = w.add_schema("doblab.Event", "jsonschema", json{{"type", "object"}}.dump());
+  Channels c;
+  for (std::size_t i = 0; i < axes; ++i) {
+    const std::string prefix = axes == 1 ? "/doblab/" : "/doblab/joint" + std::to_string(i) + "/";
+    c.plant.push_back(w.add_channel(plant, prefix + "plant", "json"));
+    c.controller.push_back(w.add_channel(ctl, prefix + "controller", "json"));
+    c.prediction.push_back(w.add_channel(pred, prefix + "prediction", "json"));
+  }
+  if (timing) {
+    const std::uint16_t t = w.add_schema(
+        "doblab.Timing", "jsonschema",
+        schema({"t", "command_latency_us", "plant_period_error_us", "controller_period_error_us", "compute_us"},
+               {"k", "deadline_miss", "watchdog", "late", "controller_sample"}));
+    c.timing = w.add_channel(t, "/doblab/timing", "json");
+  }
+  c.events = w.add_channel(event, "/doblab/events", "json");
+  return c;
+}
+
+json read_summary(const std::string& dir) {
+  const std::string path = dir + "/summary.json";
+  if (!std::filesystem::is_regular_file(path)) throw McapExportError(path + ": missing (not a finished doblab run)");
+  JsonFile f = read_json_object_file(path);
+  if (f.error) throw McapExportError(path + ": " + *f.error);
+  return f.value;
+}
+
+void add_predictions(McapWriter& w, const Channels& c, const json& summary) {
+  const json& axes = summary.contains("axes") && summary["axes"].is_array() ? summary["axes"] : json::array({summary});
+  for (std::size_t i = 0; i < c.prediction.size() && i < axes.size(); ++i) {
+    const json& a = axes[i];
+    json p{{"predicted", a.value("predicted", json())}, {"verdict", a.value("verdict", json())},
+           {"predicted_segments", a.value("predicted_segments", json())}};
+    if (a.contains("workspace")) p["workspace"] = a["workspace"];
+    w.message(c.prediction[i], 0, p.dump());
+  }
+}
+
+std::int64_t add_events(McapWriter& w, std::uint16_t channel, const std::string& path, double ts) {
+  if (!std::filesystem::exists(path)) return 0;
+  LineReader in(path, kMaxEventLine);
+  if (!in.is_open()) throw McapExportError(path + ": cannot be read");
+  std::int64_t n = 0;
+  std::string_view line;
+  for (auto st = in.next(line); st != LineReader::Status::end; st = in.next(line)) {
+    const std::string where = path + ":" + std::to_string(in.number());
+    if (st == LineReader::Status::torn) throw McapExportError(where + ": a torn last line (the writer was cut short)");
+    if (st == LineReader::Status::too_long) throw McapExportError(where + ": a line over 1 MiB (not doblab's events)");
+    if (line.empty()) continue;
+    json e = json::parse(line, nullptr, false);
+    if (e.is_discarded() || !e.is_object()) throw McapExportError(where + ": not a JSON object");
+    const double k = e.contains("k") && e["k"].is_number() ? e["k"].get<double>() : 0.0;
+    w.message(channel, ns_of(k * ts), std::string(line));  // the line as the node wrote it
+    ++n;
+  }
+  return n;
+}
+
+void add_timing(McapWriter& w, std::uint16_t channel, const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  if (line != timing_csv_header()) throw McapExportError(path + ":1: unexpected header");
+  for (std::int64_t n = 2; std::getline(in, line); ++n) {
+    TimingRow r;
+    if (!parse_timing_line(line, r)) throw McapExportError(path + ":" + std::to_string(n) + ": malformed row");
+    w.message(channel, ns_of(r.t), timing_message(r));
+  }
+}
+
+std::map<std::string, std::string> flat(const json& j) {
+  std::map<std::string, std::string> m;
+  for (auto it = j.begin(); it != j.end(); ++it) m[it.key()] = it->is_string() ? it->get<std::string>() : it->dump();
+  return m;
+}
+
+}  // namespace
+
+McapExportStats export_mcap(const std::string& dir, const std::string& mcap_path) {
+  if (!std::filesystem::is_directory(dir)) throw McapExportError(dir + ": not a directory");
+  const std::string traj = dir + "/trajectory.csv";
+  if (!std::filesystem::is_regular_file(traj)) throw McapExportError(traj + ": missing (not a doblab run directory)");
+  const json summary = read_summary(dir);
+  const double ts = summary.value("scenario", json::object()).value("sample_time", 0.0);
+  if (!(ts > 0.0)) throw McapExportError(dir + "/summary.json: no scenario.sample_time");
+  McapExportStats stats;
+  stats.axes = summary.contains("axes") && summary["axes"].is_array() ? summary["axes"].size() : 1;
+  const bool timing = std::filesystem::is_regular_file(dir + "/timing.csv");
+  McapWriter w(mcap_path, "", std::string("doblab ") + version());
+  const Channels c = declare(w, stats.axes, timing);
+  add_predictions(w, c, summary);
+  try {
+    std::string text;
+    for_each_axis_row(traj, [&](std::size_t axis, const TrajectoryRow& r) {
+      if (axis >= stats.axes) throw McapExportError(traj + ": axis " + std::to_string(axis) + " beyond summary.json's axes");
+      const std::uint64_t t = ns_of(r.t);
+      plant_message(text, r);
+      w.message(c.plant[axis], t, text);
+      controller_message(text, r);
+      w.message(c.controller[axis], t, text);
+      ++stats.samples;
+    });
+  } catch (const McapExportError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw McapExportError(e.what());
+  }
+  if (timing) add_timing(w, c.timing, dir + "/timing.csv");
+  stats.events = add_events(w, c.events, dir + "/events.jsonl", ts);
+  if (const JsonFile run = read_json_object_file(dir + "/run.json"); !run.error) w.metadata("doblab.run", flat(run.value));
+  if (std::filesystem::is_regular_file(dir + "/scenario.resolved.yaml")) {
+    w.metadata("doblab.scenario", {{"resolved_yaml", read_text(dir + "/scenario.resolved.yaml")}});
+  }
+  w.metadata("doblab.summary", {{"json", summary.dump()}});
+  w.finish();
+  stats.messages = 2 * stats.samples + stats.events;
+  return stats;
+}
+
+}  // namespace doblab
