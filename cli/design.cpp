@@ -6,6 +6,7 @@
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "core/analysis/design.hpp"
+#include "core/analysis/workspace.hpp"
 #include "core/scenario/config.hpp"
 #include "core/study/measured_latency.hpp"
 
@@ -17,7 +18,7 @@ static const char* kDesignHelp =
     "                     [--delay SAMPLES | --latency-from RUN_DIR] [--viscous B] [--margin M]\n"
     "                     [--max-bandwidth G] [--bandwidth-margin M]\n"
     "                     [--inner numerical|closed-form] [--criterion worst-sensitivity|geometric-mean]\n"
-    "                     [--json]\n"
+    "                     [--joint I] [--json]\n"
     "\n"
     "Largest DOb bandwidth g_DOb and the range of nominal inertia J_mn that meet Eq. 13/14\n"
     "(paper DOb) and keep the discrete outer loop stable for every true inertia J_m in\n"
@@ -45,6 +46,9 @@ static const char* kDesignHelp =
     "                        the backward-Euler Q(z) no longer behaves as a g_DOb low-pass;\n"
     "                        at most 100/T_s)\n"
     "  --bandwidth-margin M  design g_DOb = M·(largest g_DOb), 0 < M <= 1 (default 0.8)\n"
+    "  --joint I             CONFIG with robot: (docs/design.md §12): design for joint I, its\n"
+    "                        true inertia range M_ii,min..M_ii,max over the workspace and the\n"
+    "                        payload phases (as doblab analyze reports it)\n"
     "  --json                print JSON instead of the report\n";
 
 namespace {
@@ -53,6 +57,21 @@ double positive(const std::string& flag, const std::string& text) {
   const double v = parse_double(flag, text);
   if (!(v > 0.0)) throw UsageError(flag + " must be > 0, got " + text);
   return v;
+}
+
+// --joint I (removed from `rest`): a robot's joint to design for.
+std::optional<std::size_t> take_joint(std::vector<std::string>& rest) {
+  for (std::size_t i = 0; i < rest.size(); ++i) {
+    if (rest[i] != "--joint") continue;
+    if (i + 1 >= rest.size()) throw UsageError("--joint needs a joint index");
+    const double v = parse_double("--joint", rest[i + 1]);
+    if (!(v >= 0.0 && v < 64.0 && v == static_cast<double>(static_cast<int>(v)))) {
+      throw UsageError("--joint must be a joint index 0..63, got " + rest[i + 1]);
+    }
+    rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i), rest.begin() + static_cast<std::ptrdiff_t>(i) + 2);
+    return static_cast<std::size_t>(v);
+  }
+  return std::nullopt;
 }
 
 double unit_open(const std::string& flag, const std::string& text) {
@@ -88,11 +107,24 @@ int cmd_design(const Args& args) {
     }
   }
   if (!overrides.empty() && !config) throw UsageError("--set needs a CONFIG");
+  const std::optional<std::size_t> joint = take_joint(rest);
+  if (joint && !config) throw UsageError("--joint needs a CONFIG with robot:");
   if (config) {
-    const Scenario s = load_scenario(*config, overrides);
-    require_one_axis(s, "doblab design");
+    const Scenario loaded = load_scenario(*config, overrides);
+    if (loaded.robot && !joint) {
+      throw UsageError(loaded.source_file + " has robot: (" + std::to_string(loaded.axes.size()) +
+                       " axes): name the joint to design for, --joint I (its inertia range over the workspace)");
+    }
+    if (joint && (!loaded.robot || *joint >= loaded.axes.size())) {
+      throw UsageError("--joint " + std::to_string(*joint) + ": " + loaded.source_file +
+                       (loaded.robot ? " has axes 0.." + std::to_string(loaded.axes.size() - 1) : " has no robot:"));
+    }
+    // A robot's joint: its decoupled loop over M_ii's range on the workspace (core/analysis/workspace.hpp).
+    const std::optional<analysis::JointRange> range = joint ? std::optional(analysis::joint_range(loaded, *joint)) : std::nullopt;
+    const Scenario s = joint ? analysis::decoupled_joint(loaded, *joint, range->inertia_initial) : loaded;
     r.sample_time = s.sample_time;
-    r.inertia_lo = r.inertia_hi = s.plant.inertia;
+    r.inertia_lo = range ? range->inertia_min : s.plant.inertia;
+    r.inertia_hi = range ? range->inertia_max : s.plant.inertia;
     r.torque_constant = s.plant.torque_constant;
     r.kp = s.controller.kp;
     r.kd = s.controller.kd;

@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "core/analysis/workspace.hpp"
+
+#include <nlohmann/json.hpp>
 #include "core/scenario/config.hpp"
 #include "tests/unit/test_support.hpp"
 
@@ -81,4 +83,17 @@ TEST(Workspace, AJointStableFoldedAndUnstableStretchedOutIsNotStableOverTheWorks
   EXPECT_LT(j.interval->lo, j.range.alpha_max);
   EXPECT_FALSE(j.stable_over_workspace);
   EXPECT_TRUE(joints[1].stable_over_workspace);
+}
+
+// `doblab design CONFIG --joint I` designs over the joint's workspace range (the real binary).
+TEST(Workspace, DesignTakesTheJointsRange) {
+  const auto r = test::run_command(test::doblab_bin() + " design " + scenario("arm_workspace_alpha.yaml") + " --joint 0 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  const auto range = analysis::joint_range(load_scenario(scenario("arm_workspace_alpha.yaml")), 0);
+  EXPECT_EQ(j["inertia_range"][0].get<double>(), range.inertia_min);
+  EXPECT_EQ(j["inertia_range"][1].get<double>(), range.inertia_max);
+  const auto none = test::run_command(test::doblab_bin() + " design " + scenario("arm_workspace_alpha.yaml"));
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.output.find("--joint I"), std::string::npos) << none.output;
 }
