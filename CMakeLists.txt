@@ -287,6 +287,8 @@ endforeach()
 install(TARGETS ${DOBLAB_INSTALL_PROGRAMS} RUNTIME DESTINATION bin)
 install(DIRECTORY config/ DESTINATION share/doblab/config)
 install(DIRECTORY idl/ DESTINATION share/doblab/idl)
+install(DIRECTORY docs/ DESTINATION share/doc/doblab)  # the documentation set the messages cite
+install(FILES LICENSE README.md DESTINATION share/doc/doblab)
 install(PROGRAMS scripts/plot_analysis.py scripts/plot_sweep.py scripts/plot_measured.py scripts/make-pki.sh
         DESTINATION share/doblab/scripts)
 

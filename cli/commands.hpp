@@ -22,5 +22,6 @@ int cmd_dashboard(const Args& args);
 int cmd_plot(const Args& args);
 int cmd_check(const Args& args);
 int cmd_export(const Args& args);
+int cmd_scenarios(const Args& args);
 
 }  // namespace doblab::cli

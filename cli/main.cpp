@@ -33,6 +33,7 @@ const char* kHelp =
     "  plot RUN... --out FILE  the dashboard's panels as a PNG or PDF (matplotlib)\n"
     "  check SCENARIO|DIR...  run scenarios and check their expect: blocks\n"
     "  export RUN_DIR --mcap FILE  a recorded run as MCAP (Foxglove, PlotJuggler)\n"
+    "  scenarios         the shipped scenarios, the names they run by and what each shows\n"
     "\n"
     "`doblab COMMAND --help` describes each command; `doblab --version` prints the version.\n"
     "Exit codes: 0 ok, 1 failure (a node died, a record is incomplete), 2 bad input, 3 peers never\n"
@@ -48,7 +49,7 @@ int run_command(int argc, char** argv) {
       {"design", cmd_design},     {"bench", cmd_bench}, {"demo", cmd_demo},
       {"runs", cmd_runs},         {"sweep", cmd_sweep},     {"profile", cmd_profile},
       {"dashboard", cmd_dashboard}, {"plot", cmd_plot}, {"check", cmd_check},
-      {"export", cmd_export}};
+      {"export", cmd_export}, {"scenarios", cmd_scenarios}};
   if (argc == 2 && !std::strcmp(argv[1], "--version")) {
     std::cout << "doblab " << doblab::version() << "\n";
     return 0;

@@ -6,7 +6,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "core/scenario/config.hpp"
 #include "tests/unit/test_config_error.hpp"
@@ -457,4 +459,21 @@ TEST(ConfigRanges, GainsBandwidthsDelaysAndAlpha) {
   EXPECT_EQ(config_error(cfg, {many}),
             "--set plant.disturbance.load_steps: plant.disturbance.load_steps: expected a list of at most 1000 {time, "
             "torque}, got a list");
+}
+
+// `doblab scenarios --json` lists every shipped file by the name it runs by, each loading.
+TEST(Config, ScenariosListsEveryShippedFile) {
+  const auto r = test::run_command(test::doblab_bin() + " scenarios --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto list = nlohmann::json::parse(r.output);
+  std::size_t files = 0;
+  for (const char* dir : {"/config/paper", "/config/scenarios"}) {
+    for (const auto& e : std::filesystem::directory_iterator(std::string(DOBLAB_SOURCE_DIR) + dir)) files += e.path().extension() == ".yaml";
+  }
+  EXPECT_EQ(list.size(), files);
+  for (const auto& s : list) {
+    EXPECT_FALSE(s.contains("error")) << s.dump();
+    EXPECT_FALSE(s["about"].get<std::string>().empty()) << s["name"];
+    EXPECT_EQ(resolve_scenario_path(s["name"].get<std::string>()), s["file"].get<std::string>());
+  }
 }
