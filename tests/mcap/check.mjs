@@ -141,7 +141,9 @@ async function verify(name, dir, file, { mcap, crc }) {
         JSON.stringify(JSON.parse(meta.get("doblab.summary").get("json"))) === JSON.stringify(summary),
         `${name}: metadata (run, scenario, summary)`);
   const run = JSON.parse(fs.readFileSync(path.join(dir, "run.json"), "utf8"));
-  check(meta.get("doblab.run").get("digest") === run.digest, `${name}: the run's digest in the metadata`);
+  check(typeof run.scenario_digest === "string" && meta.get("doblab.run").get("scenario_digest") === run.scenario_digest &&
+        meta.get("doblab.run").get("command") === run.command, `${name}: the run's identity in the metadata`,
+        `${meta.get("doblab.run").get("scenario_digest")} vs ${run.scenario_digest}`);
 }
 
 async function main() {
