@@ -171,14 +171,14 @@ std::vector<ExpectationResult> evaluate_joints(const Scenario& s, const std::str
 
 // `doblab simulate` in this process (the same code), its report kept in `log`.
 ExpectationResult simulate_into(const Checked& c, const CheckArgs& a) {
-  const InProcessExit e = simulate_in_process(with_sets({c.file, "--out", c.run_dir}, a.overrides), c.log);
+  const InProcessExit e = simulate_in_process(with_sets({c.file, "--out", c.run_dir, "--force"}, a.overrides), c.log);
   return ExpectationResult{"simulate", "exit 0", e.describe(), e.code == 0};
 }
 
 // `doblab run` as a child process (an argv, never a shell line), bounded by `timeout`.
 ExpectationResult run_into(const Checked& c, const CheckArgs& a) {
   ExpectationResult r{"run", "exit 0", "", false};
-  const ChildExit f = doblab_child(with_sets({"run", c.file, "--out", c.run_dir}, a.overrides), c.log, a.timeout);
+  const ChildExit f = doblab_child(with_sets({"run", c.file, "--out", c.run_dir, "--force"}, a.overrides), c.log, a.timeout);
   if (f.timed_out) {
     r.observed = "timed out after " + std::to_string(static_cast<long long>(a.timeout)) + " s";
   } else if (f.exit_code >= 0) {

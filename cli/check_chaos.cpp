@@ -31,11 +31,11 @@ struct Case {
 
 // `doblab simulate` in this process into DIR/simulate, its report in DIR/simulate.log.
 int simulate_case(const std::string& base, const Case& c) {
-  return simulate_in_process(with_sets({base, "--out", c.dir + "/simulate"}, c.overrides), c.dir + "/simulate.log").code;
+  return simulate_in_process(with_sets({base, "--out", c.dir + "/simulate", "--force"}, c.overrides), c.dir + "/simulate.log").code;
 }
 
 ChildExit run_case(const std::string& base, const Case& c, double timeout) {
-  return doblab_child(with_sets({"run", base, "--out", c.dir + "/run"}, c.overrides), c.dir + "/run.log", timeout);
+  return doblab_child(with_sets({"run", base, "--out", c.dir + "/run", "--force"}, c.overrides), c.dir + "/run.log", timeout);
 }
 
 // The first line where two files differ ("" when they are equal), named by its k (first field).

@@ -59,6 +59,7 @@ int cmd_demo(const Args& args) {
   Args run_args{config};
   run_args.insert(run_args.end(), args.begin(), args.end());
   const ScenarioArgs parsed = parse_scenario_args(run_args);
+  if (!parsed.out) run_args.push_back("--force");  // its default directory is the demo's own
   const Scenario s = load_scenario(config, parsed.overrides);
   std::cout << "doblab demo: paper Fig. 6 regulation (" << config << ")\n\n";
   print_prediction(s);
@@ -70,7 +71,7 @@ int cmd_demo(const Args& args) {
 
   if (s.mode == TimingMode::lockstep) {
     const std::string sim_dir = run_dir + "/simulate";
-    Args sim_args{config, "--out", sim_dir};
+    Args sim_args{config, "--out", sim_dir, "--force"};  // the demo's own directory
     for (const auto& o : parsed.overrides) {
       sim_args.push_back("--set");
       sim_args.push_back(o);

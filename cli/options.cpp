@@ -21,6 +21,8 @@ ScenarioArgs parse_scenario_args(const std::vector<std::string>& args, const std
     } else if (s == "--out") {
       a.out = value(s);
       if (a.out->empty()) throw UsageError("--out: expected a directory, got an empty path");
+    } else if (s == "--force") {
+      a.force = true;
     } else if (s == "--set") {
       a.overrides.push_back(value(s));
     } else if (s.rfind("--set=", 0) == 0) {

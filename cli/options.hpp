@@ -21,6 +21,7 @@ struct ScenarioArgs {
   std::vector<std::string> overrides;
   std::vector<std::string> rest;
   bool help = false;
+  bool force = false;  // --force: a --out that holds a finished run is cleared first (run_identity.hpp)
 };
 
 ScenarioArgs parse_scenario_args(const std::vector<std::string>& args, const std::vector<std::string>& value_flags = {},

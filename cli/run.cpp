@@ -30,13 +30,15 @@ namespace doblab::cli {
 namespace {
 
 const char* kRunHelp =
-    "usage: doblab run CONFIG [--out DIR] [--set key.path=value]... [--kill NAME@TIME]...\n"
+    "usage: doblab run CONFIG [--out DIR] [--force] [--set key.path=value]... [--kill NAME@TIME]...\n"
     "                  [--no-monitor] [--nodes LIST] [--run-id HEX] [--match-timeout S] [--timeout S]\n"
     "                  [--dashboard [PORT]] [--standby]\n"
     "\n"
     "Runs the scenario as three processes over Fast DDS (loopback profile by default):\n"
     "doblab-plant, doblab-controller and doblab-monitor. Writes DIR/trajectory.csv, timing.csv,\n"
     "events.jsonl, summary.json and the nodes' logs; DIR defaults to <output.dir>/<name>-run.\n"
+    "A DIR that holds a finished run is refused (exit 2, naming it) unless --force, which first\n"
+    "removes doblab's files in it (and only those).\n"
     "\n"
     "  --kill NAME@TIME   kill node NAME (plant | controller | monitor) with SIGKILL at TIME s;\n"
     "                     controller@T and monitor@T add a controller_crash / monitor_crash entry\n"
@@ -238,6 +240,7 @@ void fold_kill_shortcuts(ScenarioArgs& a, Scenario& s, LaunchRequest& req) {
     throw;
   }
   req.overrides = a.overrides;
+  req.force = a.force;
 }
 
 // The nodes started here, the --kill shortcuts folded into the timeline, and what they need.

@@ -17,21 +17,53 @@
 #include "core/rundir/envelope_growth.hpp"
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <memory>
 
 namespace doblab::cli {
 
 static const char* kSimulateHelp =
-    "usage: doblab simulate CONFIG [--out DIR] [--set key.path=value]...\n"
+    "usage: doblab simulate CONFIG [--out DIR] [--force] [--set key.path=value]...\n"
     "\n"
     "Runs the scenario in one process (plant, sensor, controller and the delay/loss model in\n"
     "simulated time) with the same engines as the nodes, and writes DIR/trajectory.csv,\n"
     "DIR/summary.json, DIR/events.jsonl (faults, watchdog), DIR/scenario.resolved.yaml and\n"
     "DIR/run.json.\n"
-    "DIR defaults to <output.dir>/<name>-simulate.\n";
+    "DIR defaults to <output.dir>/<name>-simulate. A DIR that holds a finished run is refused\n"
+    "(exit 2, naming it) unless --force, which first removes doblab's files in it (and only those).\n"
+    "Ctrl-C (SIGINT) or SIGTERM stops the run and leaves no partial or temporary file (exit 130).\n";
 
 namespace {
+// SIGINT and SIGTERM stop a simulate between two samples; the writers' temporary files go with
+// the unwinding (core/base/atomic_file.hpp), so nothing partial is left. Previous handlers return.
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop_signal(int) { g_stop = 1; }
+struct Interrupted {};
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+void stop_point() {
+  if (g_stop) throw Interrupted{};
+}
+
 // events.jsonl lines (runtime/event_log.hpp's format) straight into the checked temporary file.
 class FileEventLog : public runtime::EventSink {
  public:
@@ -85,6 +117,7 @@ std::string simulate_axes(const Scenario& s, const std::string& dir, FileEventLo
   const RobotSimulation r = simulate_robot(
       s,
       [&](std::size_t axis, const SampleRecord& rec) {
+        stop_point();
         const TrajectoryRow row = trajectory_row(rec);
         csv.append(row, axis);
         metrics[axis]->add(row);
@@ -127,6 +160,34 @@ std::string simulate_axes(const Scenario& s, const std::string& dir, FileEventLo
 
 }  // namespace
 
+namespace {
+
+// One axis into `dir`: trajectory and sidecar; summary.json's figures into `j`; the report.
+std::string simulate_one_axis(const Scenario& s, const std::string& dir, FileEventLog& plant_events,
+                              FileEventLog& controller_events, nlohmann::json& j) {
+  TrajectoryCsvWriter csv(dir + "/trajectory.csv", s.output_precision);
+  RunMetrics metrics(s);
+  const SimulationResult r = simulate_streaming(
+      s,
+      [&](const SampleRecord& rec) {
+        stop_point();
+        const TrajectoryRow row = trajectory_row(rec);
+        csv.append(row);
+        metrics.add(row);
+      },
+      &plant_events, &controller_events);
+  const Summary sum = metrics.summary(r.diverged, r.t_diverge);
+  csv.commit();
+  write_json(dir + "/trajectory.columns.json", trajectory_columns_json(s.output_precision));
+  j = summary_json(sum);
+  j["scenario"] = scenario_json(s);
+  j["states_lost"] = r.states_lost;
+  j["commands_lost"] = r.commands_lost;
+  return human_summary(s, sum);
+}
+
+}  // namespace
+
 int cmd_simulate(const Args& args) {
   const ScenarioArgs a = parse_scenario_args(args);
   if (a.help) {
@@ -137,15 +198,21 @@ int cmd_simulate(const Args& args) {
   const std::string dir = a.out.value_or(s.output_dir + "/" + s.name + "-simulate");
   std::filesystem::create_directories(dir);
   if (const auto busy = lock_run_dir(dir)) throw UsageError(*busy);
-  // Rows are written and measured as the run makes them (O(1) memory per sample); every file
-  // goes to a temporary name and appears only when the whole run has been written (all or
-  // nothing: a failure leaves no partial output).
-  TrajectoryCsvWriter csv(dir + "/trajectory.csv", s.output_precision);
-  AtomicFile events(dir + "/events.jsonl");
-  FileEventLog plant_events(events, "plant"), controller_events(events, "controller");
-  if (s.robot) {
+  if (a.force) {
+    clear_run_files(dir);
+  } else if (const auto held = finished_run_in(dir)) {
+    throw UsageError(*held);
+  }
+  const StopSignals signals;
+  try {
+    // Rows are written and measured as the run makes them (O(1) memory per sample); every file
+    // goes to a temporary name and appears only when the whole run has been written (all or
+    // nothing: a failure or a stop leaves no partial output).
+    AtomicFile events(dir + "/events.jsonl");
+    FileEventLog plant_events(events, "plant"), controller_events(events, "controller");
     nlohmann::json j;
-    const std::string report = simulate_axes(s, dir, plant_events, controller_events, j);
+    const std::string report = s.robot ? simulate_axes(s, dir, plant_events, controller_events, j)
+                                       : simulate_one_axis(s, dir, plant_events, controller_events, j);
     events.commit();
     j["command"] = "simulate";
     j["deterministic"] = true;
@@ -154,32 +221,10 @@ int cmd_simulate(const Args& args) {
     write_json(dir + "/summary.json", j);
     write_run_identity(dir, s, "", runtime::digest_of(runtime::canonical_text(s)), "simulate");
     std::cout << report << "  wrote " << dir << "/{trajectory.csv,summary.json,events.jsonl,scenario.resolved.yaml,run.json}\n";
-    return 0;
+  } catch (const Interrupted&) {
+    std::cerr << "doblab simulate: interrupted at a signal; nothing written into " << dir << "\n";
+    return 130;
   }
-  RunMetrics metrics(s);
-  const SimulationResult r = simulate_streaming(
-      s,
-      [&](const SampleRecord& rec) {
-        const TrajectoryRow row = trajectory_row(rec);
-        csv.append(row);
-        metrics.add(row);
-      },
-      &plant_events, &controller_events);
-  const Summary sum = metrics.summary(r.diverged, r.t_diverge);
-  csv.commit();
-  write_json(dir + "/trajectory.columns.json", trajectory_columns_json(s.output_precision));
-  events.commit();
-  nlohmann::json j = summary_json(sum);
-  j["command"] = "simulate";
-  j["scenario"] = scenario_json(s);
-  j["states_lost"] = r.states_lost;
-  j["commands_lost"] = r.commands_lost;
-  j["deterministic"] = true;
-  j["nondeterministic_reason"] = nullptr;
-  j["complete"] = true;
-  write_json(dir + "/summary.json", j);
-  write_run_identity(dir, s, "", runtime::digest_of(runtime::canonical_text(s)), "simulate");
-  std::cout << human_summary(s, sum) << "  wrote " << dir << "/{trajectory.csv,summary.json,events.jsonl,scenario.resolved.yaml,run.json}\n";
   return 0;
 }
 

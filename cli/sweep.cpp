@@ -116,7 +116,7 @@ class RunObserver {
     std::snprintf(name, sizeof name, "%04zu", next_++);
     const std::string dir = runs_dir_ + "/" + name;
     const double timeout = 75.0 + static_cast<double>(s.samples()) / 500.0;  // doblab run's default bound
-    std::vector<std::string> argv{"run", config_, "--out", dir, "--timeout", std::to_string(timeout)};
+    std::vector<std::string> argv{"run", config_, "--out", dir, "--force", "--timeout", std::to_string(timeout)};
     for (const auto& o : overrides) {
       argv.push_back("--set");
       argv.push_back(o);

@@ -122,6 +122,11 @@ const NodeOutcome* LaunchResult::node(const std::string& name) const {
 LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
   std::filesystem::create_directories(r.dir);
   if (const auto busy = lock_run_dir(r.dir)) throw UsageError(*busy);  // its nodes write under it
+  if (r.force) {
+    clear_run_files(r.dir);
+  } else if (const auto held = finished_run_in(r.dir)) {
+    throw UsageError(*held);
+  }
   std::filesystem::remove(r.dir + "/summary.json");
   // Progress and end records come over DDS, in the session.
   const std::uint64_t id = run_id_of(s, r);

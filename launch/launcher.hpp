@@ -36,6 +36,7 @@ struct LaunchRequest {
   std::optional<std::uint64_t> run_id;  // join this session (else new, or the live one)
   double match_timeout = 15.0;
   double timeout = 60.0;  // bound on the whole run, s
+  bool force = false;     // a `dir` holding a finished run is cleared first (else refused)
   bool starts(const std::string& node) const {  // is `node` one of the nodes started here?
     for (const auto& n : nodes) {
       if (n == node) return true;

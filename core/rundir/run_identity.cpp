@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -65,6 +66,50 @@ void write_run_identity(const std::string& dir, const Scenario& s, const std::st
                          {"version", version()},
                          {"source_file", s.source_file}};
   write_file(dir + "/run.json", j.dump(2) + "\n");
+}
+
+namespace {
+// What a run writes into its directory (besides the lock, which the kernel releases).
+bool is_run_file(const std::string& name) {
+  static const char* kFiles[] = {"trajectory.csv", "trajectory.columns.json", "timing.csv", "timing.columns.json",
+                                 "summary.json", "events.jsonl", "scenario.resolved.yaml", "run.json",
+                                 "plant.log", "controller.log", "standby.log", "monitor.log"};
+  for (const char* f : kFiles) {
+    if (name == f) return true;
+  }
+  const bool restart_log = name.find("-restart-") != std::string::npos && name.size() > 4 &&
+                           name.compare(name.size() - 4, 4, ".log") == 0;
+  const bool temporary = name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos;  // atomic_file.hpp
+  return restart_log || temporary;
+}
+}  // namespace
+
+std::optional<std::string> finished_run_in(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(dir + "/summary.json", ec)) return std::nullopt;
+  std::string what = "a finished run";
+  std::ifstream in(dir + "/run.json");
+  const nlohmann::json id = nlohmann::json::parse(in, nullptr, false);
+  if (id.is_object()) {
+    const std::string command = id.value("command", std::string("doblab"));
+    const nlohmann::json run = id.value("run_id", nlohmann::json());
+    what = "a finished " + command + " run of " + id.value("source_file", std::string("?")) +
+           (run.is_string() ? " (run id " + run.get<std::string>() + ")" : "");
+  }
+  return dir + " holds " + what + ": choose another --out, or --force to clear doblab's files in it first";
+}
+
+std::size_t clear_run_files(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::size_t removed = 0;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (!e.is_regular_file(ec) || !is_run_file(e.path().filename().string())) continue;
+    if (fs::remove(e.path(), ec)) ++removed;
+    if (ec) throw std::runtime_error("cannot remove " + e.path().string() + ": " + ec.message());
+  }
+  return removed;
 }
 
 }  // namespace doblab

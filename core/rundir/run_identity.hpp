@@ -3,6 +3,8 @@
 // version, command), so that a result can always be traced to exactly what produced it.
 #pragma once
 
+#include <cstddef>
+#include <optional>
 #include <string>
 
 #include "core/scenario/scenario.hpp"
@@ -14,5 +16,13 @@ void write_run_identity(const std::string& dir, const Scenario& s, const std::st
                         const std::string& command = "run");
 // The resolved scenario as YAML text (loadable again by `doblab simulate`).
 std::string resolved_yaml(const Scenario& s);
+
+// A directory that already holds a finished run (its summary.json: every run writes it at its
+// end) is not written into again: `doblab simulate` and `doblab run` refuse it with this text
+// ("DIR holds a finished simulate run of fig5 (run id …): …"), nullopt when it holds none.
+std::optional<std::string> finished_run_in(const std::string& dir);
+// --force: removes doblab's files of a run from `dir` (the record's files of docs/record.md,
+// the nodes' logs, their leftover temporaries) and nothing else; returns how many.
+std::size_t clear_run_files(const std::string& dir);
 
 }  // namespace doblab
