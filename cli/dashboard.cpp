@@ -19,7 +19,7 @@ namespace doblab::cli {
 
 static const char* kDashboardHelp =
     "usage: doblab dashboard RUN_DIR [RUN_DIR...] [--http [ADDR:]PORT] [--config CONFIG]\n"
-    "                        [--max-points N] [--timeout S]\n"
+    "                        [--axis I] [--max-points N] [--timeout S]\n"
     "\n"
     "Serves the recorded runs (doblab simulate|run output directories) on the dashboard page,\n"
     "overlaid: q_ref and q with the linear model's prediction, error, current commanded and\n"
@@ -31,6 +31,8 @@ static const char* kDashboardHelp =
     "  --config CONFIG     scenario for the prediction of runs whose directory has no\n"
     "                      scenario.resolved.yaml (default: loop parameters from summary.json,\n"
     "                      verdict only, no predicted response)\n"
+    "  --axis I            a run of several axes (robot:): show joint I (its rows, figures and\n"
+    "                      its decoupled loop's prediction at the initial configuration)\n"
     "  --max-points N      samples per run sent to the page (M4 decimation of every series; default 20000)\n"
     "  --timeout S         stop serving after S seconds (default: until Ctrl-C)\n";
 
@@ -40,6 +42,7 @@ int cmd_dashboard(const Args& args) {
   std::optional<std::string> config;
   std::vector<std::string> overrides;
   double max_points = 20000, timeout = -1;
+  std::optional<std::size_t> axis;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&] {
@@ -55,6 +58,8 @@ int cmd_dashboard(const Args& args) {
       config = value();
     } else if (a == "--set") {
       overrides.push_back(value());
+    } else if (a == "--axis") {
+      axis = joint_option(a, value());
     } else if (a == "--max-points") {
       max_points = parse_double(a, value());
       if (max_points < 3 || max_points > 1e7) throw UsageError("--max-points: expected a number in [3, 1e7]");
@@ -84,7 +89,7 @@ int cmd_dashboard(const Args& args) {
   dashboard::DashboardServer server(so);
   for (const auto& d : dirs) {
     try {
-      const auto run = dashboard::read_run_directory(d);
+      const auto run = dashboard::read_run_directory(d, axis);
       std::optional<Scenario> s = run.scenario ? run.scenario : scenario;
       server.add_run(dashboard::replay_payload(run, static_cast<std::size_t>(max_points), s));
       std::cerr << "doblab dashboard: " << d << ": " << run.points.size() << " samples, " << run.events.size()

@@ -64,12 +64,9 @@ std::optional<std::size_t> take_joint(std::vector<std::string>& rest) {
   for (std::size_t i = 0; i < rest.size(); ++i) {
     if (rest[i] != "--joint") continue;
     if (i + 1 >= rest.size()) throw UsageError("--joint needs a joint index");
-    const double v = parse_double("--joint", rest[i + 1]);
-    if (!(v >= 0.0 && v < 64.0 && v == static_cast<double>(static_cast<int>(v)))) {
-      throw UsageError("--joint must be a joint index 0..63, got " + rest[i + 1]);
-    }
+    const std::size_t joint = joint_option("--joint", rest[i + 1]);
     rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i), rest.begin() + static_cast<std::ptrdiff_t>(i) + 2);
-    return static_cast<std::size_t>(v);
+    return joint;
   }
   return std::nullopt;
 }

@@ -56,6 +56,14 @@ bool has_flag(const std::vector<std::string>& rest, const std::string& flag) {
   return std::find(rest.begin(), rest.end(), flag) != rest.end();
 }
 
+std::size_t joint_option(const std::string& flag, const std::string& text) {
+  const auto v = parse_finite_number(text);
+  if (!v || *v < 0 || *v > 63 || *v != static_cast<double>(static_cast<int>(*v))) {
+    throw UsageError(flag + ": expected a joint index 0..63, got '" + text + "'");
+  }
+  return static_cast<std::size_t>(*v);
+}
+
 double parse_double(const std::string& flag, const std::string& text) {
   const auto v = parse_finite_number(text);
   if (!v) throw UsageError(flag + ": expected a number, got '" + text + "'");

@@ -29,6 +29,8 @@ ScenarioArgs parse_scenario_args(const std::vector<std::string>& args, const std
 // Value of `--flag` in rest, if any.
 std::optional<std::string> flag_value(const std::vector<std::string>& rest, const std::string& flag);
 bool has_flag(const std::vector<std::string>& rest, const std::string& flag);
+// --axis I, --joint I: a joint index 0..63.
+std::size_t joint_option(const std::string& flag, const std::string& text);
 double parse_double(const std::string& flag, const std::string& text);
 // A whole number in [lo, hi] (`--flag: expected an integer in [lo, hi], got 'text'` otherwise).
 std::int64_t parse_integer(const std::string& flag, const std::string& text, std::int64_t lo, std::int64_t hi);

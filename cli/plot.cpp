@@ -23,7 +23,7 @@ namespace doblab::cli {
 
 static const char* kPlotHelp =
     "usage: doblab plot RUN_DIR [RUN_DIR...] --out FILE.png|FILE.pdf [--config CONFIG]\n"
-    "                   [--manifest FILE.json] [--max-points N]\n"
+    "                   [--manifest FILE.json] [--max-points N] [--axis I]\n"
     "\n"
     "Draws the dashboard's panels for recorded runs (overlaid): q_ref, q and the linear model's\n"
     "prediction; error; current commanded and applied; tau_dis and its estimate; deadline misses,\n"
@@ -34,6 +34,8 @@ static const char* kPlotHelp =
     "  --out FILE        the figure; the format follows the extension (.png or .pdf)\n"
     "  --config CONFIG   scenario for the prediction of runs without scenario.resolved.yaml\n"
     "  --manifest FILE   also write what was drawn (axes, series and their point counts) as JSON\n"
+    "  --axis I          a run of several axes (robot:): draw joint I (its rows, figures and its\n"
+    "                    decoupled loop's prediction at the initial configuration)\n"
     "  --max-points N    samples per run drawn (M4 decimation of every series; default 20000)\n";
 
 static std::string plot_script() { return doblab::data_file("scripts/plot_run.py"); }
@@ -42,6 +44,7 @@ int cmd_plot(const Args& args) {
   std::vector<std::string> dirs, overrides;
   std::optional<std::string> out, config, manifest;
   double max_points = 20000;
+  std::optional<std::size_t> axis;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&] {
@@ -59,6 +62,8 @@ int cmd_plot(const Args& args) {
       overrides.push_back(value());
     } else if (a == "--manifest") {
       manifest = value();
+    } else if (a == "--axis") {
+      axis = joint_option(a, value());
     } else if (a == "--max-points") {
       max_points = parse_double(a, value());
       if (max_points < 3 || max_points > 1e7) throw UsageError("--max-points: expected a number in [3, 1e7]");
@@ -95,7 +100,7 @@ int cmd_plot(const Args& args) {
   }
   try {
     for (std::size_t i = 0; i < dirs.size(); ++i) {
-      const auto run = dashboard::read_run_directory(dirs[i]);
+      const auto run = dashboard::read_run_directory(dirs[i], axis);
       if (!run.scenario_error.empty()) {
         std::cerr << "doblab plot: warning: " << run.scenario_error << " (prediction from summary.json"
                   << (scenario ? " and --config" : "") << ")\n";

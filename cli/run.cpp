@@ -357,6 +357,7 @@ int cmd_run(const Args& args_in) {
   if (has_flag(a.rest, "--standby")) a.overrides.push_back("controller.standby=true");
   Scenario s = load_scenario(a.config, a.overrides);
   require_one_axis(s, "doblab run");
+  for (const std::string& n : plausibility_notes(s)) std::cerr << "doblab run: note: " << n << "\n";
   LaunchRequest req;
   req.config = a.config;
   req.overrides = a.overrides;

@@ -195,6 +195,7 @@ int cmd_simulate(const Args& args) {
     return 0;
   }
   const Scenario s = load_scenario(a.config, a.overrides);
+  for (const std::string& n : plausibility_notes(s)) std::cerr << "doblab simulate: note: " << n << "\n";
   const std::string dir = a.out.value_or(s.output_dir + "/" + s.name + "-simulate");
   std::filesystem::create_directories(dir);
   if (const auto busy = lock_run_dir(dir)) throw UsageError(*busy);

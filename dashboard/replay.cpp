@@ -40,6 +40,10 @@ json replay_payload(const RunDirectory& r, std::size_t max_points, const std::op
     if (r.run.contains(key) && !r.run[key].is_null()) meta[key] = r.run[key];
   }
   meta["dir"] = r.dir;
+  if (r.joint) {  // one joint of a run of several axes (docs/design.md §12)
+    meta["joint"] = *r.joint;
+    meta["name"] = meta["name"].get<std::string>() + " joint " + std::to_string(*r.joint);
+  }
   meta["samples"] = r.points.size();
   meta["has_timing"] = r.has_timing;
   meta["summary"] = sum;

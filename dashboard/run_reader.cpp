@@ -9,6 +9,8 @@
 #include <map>
 #include <optional>
 #include <sstream>
+
+#include "core/analysis/workspace.hpp"
 #include <unordered_map>
 
 #include "core/scenario/config.hpp"
@@ -44,14 +46,16 @@ double field(const std::vector<double>& f, int c) { return c < 0 ? kNaN : f[stat
 
 // trajectory.csv row by row into points (k, t, q required; the others NaN when absent).
 void read_trajectory(const std::string& path, RunDirectory& r) {
-  int ck = -1, ct = -1, cq = -1, cr = -1, ci = -1, ca = -1, cd = -1, ch = -1;
+  int ck = -1, ct = -1, cq = -1, cr = -1, ci = -1, ca = -1, cd = -1, ch = -1, cx = -1;
   const auto header = [&](const CsvHeader& h) {
+    cx = h.col(column::axis);  // several axes: the picked joint's rows only
     ck = h.col(column::k), ct = h.col(column::t), cq = h.col(column::q), cr = h.col(column::q_ref);
     ci = h.col(column::current), ca = h.col(column::current_applied), cd = h.col(column::tau_dis);
     ch = h.col(column::tau_dis_hat);
     r.has_controller = cr >= 0 && ci >= 0;
   };
   for_each_csv_row(path, {column::k, column::t, column::q}, header, [&](std::size_t, const std::vector<double>& f) {
+    if (cx >= 0 && field(f, cx) != static_cast<double>(r.joint.value_or(0))) return;
     SeriesPoint p;
     p.k = sample_index(field(f, ck), path, r.points.size());
     p.t = field(f, ct);
@@ -106,9 +110,30 @@ std::vector<json> read_jsonl(const std::string& path) {
   return out;
 }
 
+// A run of several axes is shown one joint at a time: that joint's rows, its summary.json entry
+// and, for the prediction, its decoupled loop at M_ii of the initial configuration (the scenario
+// then is that single axis; docs/design.md §12).
+void pick_joint(RunDirectory& r, std::optional<std::size_t> axis) {
+  const bool robot = r.scenario && r.scenario->robot;
+  const json& listed = r.summary.contains("axes") && r.summary["axes"].is_array() ? r.summary["axes"] : json();
+  const std::size_t axes = robot ? r.scenario->axes.size() : listed.is_array() ? listed.size() : 1;
+  if (!axis && axes > 1) {
+    throw RunDirError(r.dir + ": a run of " + std::to_string(axes) + " axes (robot:): choose the joint with --axis 0.." +
+                      std::to_string(axes - 1));
+  }
+  const std::size_t joint = axis.value_or(0);
+  if (joint >= axes) {
+    throw RunDirError(r.dir + ": --axis " + std::to_string(joint) + ": the run has axes 0.." + std::to_string(axes - 1));
+  }
+  if (!robot && !listed.is_array()) return;  // a single-axis run
+  r.joint = joint;
+  if (listed.is_array() && joint < listed.size()) r.summary = json(listed[joint]);
+  if (robot) r.scenario = analysis::decoupled_joint(*r.scenario, joint, analysis::joint_range(*r.scenario, joint).inertia_initial);
+}
+
 }  // namespace
 
-RunDirectory read_run_directory(const std::string& dir) {
+RunDirectory read_run_directory(const std::string& dir, std::optional<std::size_t> axis) {
   RunDirectory r;
   r.dir = dir;
   if (!fs::is_directory(dir)) throw RunDirError(dir + ": not a directory");
@@ -124,11 +149,7 @@ RunDirectory read_run_directory(const std::string& dir) {
     }
   }
   if (auto j = read_json_object(dir + "/run.json")) r.run = std::move(*j);
-  if (r.scenario && r.scenario->robot) {
-    throw RunDirError(dir + ": a run of " + std::to_string(r.scenario->axes.size()) +
-                      " axes (robot:); the dashboard shows one axis so far (doblab simulate's files are complete)");
-  }
-
+  pick_joint(r, axis);
   read_trajectory(traj, r);
   if (fs::exists(dir + "/timing.csv")) read_timing(dir + "/timing.csv", r);
   // Telemetry lost: gaps in k.

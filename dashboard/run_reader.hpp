@@ -10,6 +10,7 @@
 //                    one that does not load is reported in scenario_error, not fatal (the
 //                    recorded data do not depend on it);
 //   run.json         optional: run id, scenario digest, doblab version.
+// A run of several axes (an `axis` column) is read one joint at a time.
 // The files are read through core/rundir (csv_table.hpp, columns.hpp); a malformed data file is
 // a RunDirError naming the file and the line.
 #pragma once
@@ -39,9 +40,12 @@ struct RunDirectory {
   bool has_timing = false;
   bool has_controller = false;        // trajectory.csv carried q_ref/current/tau_dis_hat
   double sample_time = 0.0;           // from the scenario, the summary, or the t column
+  std::optional<std::size_t> joint;   // a run of several axes: the joint shown
 };
 
-RunDirectory read_run_directory(const std::string& dir);
+// `axis`: the joint of a run of several axes (required for more than one; docs/design.md §12):
+// its rows, its summary.json entry, and as the scenario its decoupled loop at M_ii(q0).
+RunDirectory read_run_directory(const std::string& dir, std::optional<std::size_t> axis = std::nullopt);
 
 
 // Latency statistics over every sample of the run.

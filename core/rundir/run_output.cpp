@@ -434,6 +434,12 @@ std::string human_summary(const Scenario& s, const Summary& sum) {
   if (analysis::has_linear_faults(s.faults)) {
     text += "\n  " + analysis::prediction_line(sum.predicted_segments.empty() ? analysis::predict_segments(s) : sum.predicted_segments);
   }
+  if (sum.max_abs_current > kPlausibleCurrent) {  // a note, not an error: the run is what was asked for
+    std::snprintf(buf, sizeof buf,
+                  "\n  note: max |I| = %.4g A is above 1 kA, beyond what servo amplifiers deliver (%s)", sum.max_abs_current,
+                  s.plant.current_limit ? "check the units" : "no plant.current_limit; or check the units");
+    text += buf;
+  }
   return text + "\n";
 }
 

@@ -85,6 +85,8 @@ Summary summary_from_json(const nlohmann::json& j);
 nlohmann::json scenario_json(const Scenario& s);  // the resolved parameters that a result used
 // Checked and atomic like the CSV; invalid UTF-8 in strings is replaced (U+FFFD), never a throw.
 void write_json(const std::string& path, const nlohmann::json& j);
+// The run's report; ends with a plausibility note when max |I| exceeds kPlausibleCurrent.
 std::string human_summary(const Scenario& s, const Summary& sum);
+inline constexpr double kPlausibleCurrent = 1000.0;  // A
 
 }  // namespace doblab

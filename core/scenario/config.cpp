@@ -596,6 +596,26 @@ Scenario load_scenario(const std::string& given, const std::vector<std::string>&
   return build_checked(root, src, std::filesystem::path(path).parent_path().string(), overrides);
 }
 
+std::vector<std::string> plausibility_notes(const Scenario& s) {
+  std::vector<std::string> notes;
+  const std::size_t axes = s.robot ? s.axes.size() : 1;
+  for (std::size_t i = 0; i < axes; ++i) {
+    const PlantParams& p = s.robot ? s.axes[i].plant : s.plant;
+    const std::string key = s.robot ? "axes[" + std::to_string(i) + "].plant.inertia" : "plant.inertia";
+    if (p.inertia > 1.0) {
+      notes.push_back(key + " = " + fmt(p.inertia) + " kg*m^2 is far above a servo motor's rotor (1e-5 to 1e-2): check the units");
+    }
+  }
+  if (s.samples() > 1'000'000) {
+    // ≈ 210 bytes per row at 17 digits (12 columns), per axis
+    const double mb = 210.0 * static_cast<double>(s.samples()) * static_cast<double>(axes) * s.output_precision / 17.0 / 1e6;
+    notes.push_back(std::to_string(s.samples()) + " samples (duration " + fmt(s.duration) + " s / sample_time " +
+                    fmt(s.sample_time) + " s): trajectory.csv will take about " + fmt(std::round(mb)) +
+                    " MB; was the duration meant in s?");
+  }
+  return notes;
+}
+
 void require_one_axis(const Scenario& s, const std::string& what) {
   if (!s.robot) return;
   throw ConfigError(s.source_file + ": robot: (" + std::to_string(s.axes.size()) + " axes): " + what +

@@ -29,6 +29,11 @@ Scenario load_scenario_from_string(const std::string& yaml_text, const std::stri
 // Where a checked scenario's value of `key_path` ("controller.pd.kp") was written, for a message
 // about a limit found after loading: "--set controller.pd.kp=1e13" when an override wrote it,
 // else "file:line" of the key in the file, else "file" (the default applied).
+// Notes, not errors, for values far outside what servo drives are (a units slip: inertia in
+// g·cm², a duration in ms): an inertia above 1 kg·m², a run above 1e6 samples (with the size of
+// its trajectory.csv). Empty when nothing is implausible.
+std::vector<std::string> plausibility_notes(const Scenario& s);
+
 // Commands and nodes that handle one axis refuse a scenario with robot: (ConfigError naming the
 // file and `what`); docs/design.md §12 lists what runs several axes.
 void require_one_axis(const Scenario& s, const std::string& what);

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include <fstream>
+#include <sstream>
 
 #include "dashboard/replay.hpp"
 #include "dashboard/run_reader.hpp"
@@ -154,3 +155,37 @@ TEST(DashboardRunReader, AFifoInTheRunDirectoryIsNamedNotOpened) {
   }
 }
 
+
+// A run of several axes is read one joint at a time (docs/design.md §12): without --axis it is
+// refused naming the choice; with it, that joint's rows, its summary entry and its decoupled
+// loop (J_m = M_ii at the initial configuration) for the prediction.
+TEST(RunReader, ARunOfSeveralAxesIsReadOneJointAtATime) {
+  test::TempDir d;
+  const std::string dir = d.str() + "/arm";
+  const auto made = test::run_command(test::doblab_bin() + " simulate arm_gravity_hold --out " + dir);
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  const std::string why = test::error_of<RunDirError>([&] { read_run_directory(dir); });
+  EXPECT_NE(why.find("a run of 2 axes (robot:): choose the joint with --axis 0..1"), std::string::npos) << why;
+  EXPECT_NE(test::error_of<RunDirError>([&] { read_run_directory(dir, 2); }).find("--axis 2: the run has axes 0..1"),
+            std::string::npos);
+  const RunDirectory j1 = read_run_directory(dir, 1);
+  ASSERT_EQ(j1.points.size(), 1000u);
+  std::ifstream in(dir + "/trajectory.csv");
+  std::string line;
+  std::getline(in, line);
+  std::size_t row = 0;
+  while (std::getline(in, line)) {  // k,t,axis,q_ref,q,…: joint 1's q, in order
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    if (f.at(2) != "1") continue;
+    EXPECT_EQ(j1.points.at(row).q, std::stod(f.at(4))) << "row " << row;
+    ++row;
+  }
+  EXPECT_EQ(row, 1000u);
+  ASSERT_TRUE(j1.scenario);
+  EXPECT_FALSE(j1.scenario->robot);
+  EXPECT_NEAR(j1.scenario->plant.inertia, 0.005 + 0.125 * 0.125 + 0.2 * 0.0625 + 0.002, 1e-15);  // M_22
+  EXPECT_EQ(j1.summary["axis"], 1);
+  EXPECT_EQ(replay_payload(j1, 1000)["meta"]["name"], "arm-gravity-hold joint 1");
+}
