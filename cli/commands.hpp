@@ -22,6 +22,8 @@ int cmd_dashboard(const Args& args);
 int cmd_plot(const Args& args);
 int cmd_check(const Args& args);
 int cmd_export(const Args& args);
+// `simulate|run --mcap FILE`: the finished run directory `dir` exported (cli/export.cpp); 0 or 1.
+int write_mcap(const std::string& dir, const std::string& mcap, const std::string& who);
 int cmd_scenarios(const Args& args);
 
 }  // namespace doblab::cli

@@ -19,6 +19,17 @@ static const char* kExportHelp =
     "indexed, with a summary section (docs/interop.md). A missing or torn run exits 2 naming\n"
     "the file.\n";
 
+int write_mcap(const std::string& dir, const std::string& mcap, const std::string& who) {
+  try {
+    const McapExportStats st = export_mcap(dir, mcap);
+    std::cout << "  wrote " << mcap << " (" << st.samples << " samples, " << st.events << " events; docs/interop.md)\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << who << ": the MCAP export failed: " << e.what() << "\n";
+    return 1;
+  }
+}
+
 int cmd_export(const Args& args) {
   std::optional<std::string> dir, mcap;
   for (std::size_t i = 0; i < args.size(); ++i) {

@@ -32,7 +32,7 @@ namespace {
 const char* kRunHelp =
     "usage: doblab run CONFIG [--out DIR] [--force] [--set key.path=value]... [--kill NAME@TIME]...\n"
     "                  [--no-monitor] [--nodes LIST] [--run-id HEX] [--match-timeout S] [--timeout S]\n"
-    "                  [--dashboard [PORT]] [--standby]\n"
+    "                  [--dashboard [PORT]] [--standby] [--mcap FILE]\n"
     "\n"
     "Runs the scenario as three processes over Fast DDS (loopback profile by default):\n"
     "doblab-plant, doblab-controller and doblab-monitor. Writes DIR/trajectory.csv, timing.csv,\n"
@@ -52,6 +52,8 @@ const char* kRunHelp =
     "                     else the one live session on the domain)\n"
     "  --match-timeout S  how long each node waits for its peers (default 15)\n"
     "  --timeout S        bound on the whole run (default: duration-based)\n"
+    "  --mcap FILE        also write the record as one MCAP file when the run has ended\n"
+    "                     (doblab export RUN_DIR --mcap FILE, docs/interop.md)\n"
     "  --dashboard [PORT] the monitor serves the live dashboard on 127.0.0.1:PORT (default 8050;\n"
     "                     0 = a free port); the URL is printed\n"
     "Ctrl-C stops all nodes cleanly. Exit 1 if a node fails, naming it.\n";
@@ -348,7 +350,7 @@ int exit_code(const LaunchRequest& req, const LaunchResult& run) {
 int cmd_run(const Args& args_in) {
   std::optional<int> dashboard_port;
   ScenarioArgs a = parse_scenario_args(take_dashboard_flag(args_in, dashboard_port),
-                                       {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id"},
+                                       {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id", "--mcap"},
                                        {"--no-monitor", "--standby"});
   if (a.help) {
     std::cout << kRunHelp;
@@ -368,7 +370,9 @@ int cmd_run(const Args& args_in) {
   add_dashboard(dashboard_port, req);
   LaunchResult run = launch(s, req);
   report_run(s, req, run);
-  return exit_code(req, run);
+  const int rc = exit_code(req, run);
+  if (const auto mcap = flag_value(a.rest, "--mcap"); mcap && rc == 0) return write_mcap(req.dir, *mcap, "doblab run");
+  return rc;
 }
 
 }  // namespace doblab::cli

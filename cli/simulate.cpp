@@ -24,7 +24,7 @@
 namespace doblab::cli {
 
 static const char* kSimulateHelp =
-    "usage: doblab simulate CONFIG [--out DIR] [--force] [--set key.path=value]...\n"
+    "usage: doblab simulate CONFIG [--out DIR] [--force] [--mcap FILE] [--set key.path=value]...\n"
     "\n"
     "Runs the scenario in one process (plant, sensor, controller and the delay/loss model in\n"
     "simulated time) with the same engines as the nodes, and writes DIR/trajectory.csv,\n"
@@ -32,6 +32,7 @@ static const char* kSimulateHelp =
     "DIR/run.json.\n"
     "DIR defaults to <output.dir>/<name>-simulate. A DIR that holds a finished run is refused\n"
     "(exit 2, naming it) unless --force, which first removes doblab's files in it (and only those).\n"
+    "--mcap FILE also writes the run as one MCAP file (doblab export, docs/interop.md).\n"
     "Ctrl-C (SIGINT) or SIGTERM stops the run and leaves no partial or temporary file (exit 130).\n";
 
 namespace {
@@ -189,7 +190,7 @@ std::string simulate_one_axis(const Scenario& s, const std::string& dir, FileEve
 }  // namespace
 
 int cmd_simulate(const Args& args) {
-  const ScenarioArgs a = parse_scenario_args(args);
+  const ScenarioArgs a = parse_scenario_args(args, {"--mcap"});
   if (a.help) {
     std::cout << kSimulateHelp;
     return 0;
@@ -226,6 +227,7 @@ int cmd_simulate(const Args& args) {
     std::cerr << "doblab simulate: interrupted at a signal; nothing written into " << dir << "\n";
     return 130;
   }
+  if (const auto mcap = flag_value(a.rest, "--mcap")) return write_mcap(dir, *mcap, "doblab simulate");
   return 0;
 }
 

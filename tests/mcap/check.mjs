@@ -153,16 +153,18 @@ async function main() {
     ["latency-spike", ["simulate", "latency_spike"]],
     ["lockstep-run", ["run", "fig5", "--set", "duration=0.2", "--set", `network.domain=${40 + (process.pid % 150)}`]],
     ["arm", ["simulate", "arm_pick_place"]],
+    ["simulate-mcap", ["simulate", "fig5", "--set", "duration=0.2"], true],  // simulate --mcap, not export
   ];
-  for (const [name, args] of cases) {
+  for (const [name, args, inline] of cases) {
     const dir = path.join(work, name), file = path.join(work, `${name}.mcap`);
-    const made = doblabRun([...args, "--out", dir], 180);
+    const made = doblabRun([...args, "--out", dir, ...(inline ? ["--mcap", file] : [])], 180);
     if (made.status !== 0) {
       check(false, `${name}: doblab ${args[0]}`, made.stderr + made.stdout);
       continue;
     }
-    const ex = doblabRun(["export", dir, "--mcap", file]);
-    check(ex.status === 0, `${name}: doblab export`, ex.stderr.trim() || ex.stdout.trim());
+    const ex = inline ? made : doblabRun(["export", dir, "--mcap", file]);
+    check(ex.status === 0 && fs.existsSync(file), `${name}: ${inline ? "simulate --mcap" : "doblab export"}`,
+          ex.stderr.trim() || ex.stdout.trim().split("\n").pop());
     if (ex.status === 0) await verify(name, dir, file, libs);
   }
   const missing = doblabRun(["export", path.join(work, "nope"), "--mcap", path.join(work, "x.mcap")]);
