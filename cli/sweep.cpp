@@ -24,12 +24,18 @@
 #include "core/scenario/config.hpp"
 #include "core/base/install_layout.hpp"
 #include "core/scenario/scenario.hpp"
+#include "core/base/json_file.hpp"
+#include "core/base/number_text.hpp"
+
+#include <cmath>
+#include <set>
 
 namespace doblab::cli {
 
 static const char* kSweepHelp =
     "usage: doblab sweep CONFIG --grid KEY=SPEC [--grid KEY=SPEC] [--observe simulate|run|none]\n"
-    "                    [--jobs N] [--refine KEY] --out DIR [--set key.path=value]...\n"
+    "                    [--jobs N] [--refine KEY] [--shard I/N] --out DIR [--set key.path=value]...\n"
+    "       doblab sweep --merge DIR... --out DIR [--jobs N]\n"
     "\n"
     "Predict, then observe, over a 1-D or 2-D grid of config keys (docs/design.md §11,\n"
     "docs/analysis.md). For every point: the analysis (max|pole|, ln max|pole|, dominant zeta,\n"
@@ -48,6 +54,11 @@ static const char* kSweepHelp =
     "                    class changes between neighbours, next to the predicted boundary\n"
     "  --out DIR         writes sweep.csv, sweep.json and sweep_map.png (plot needs\n"
     "                    /usr/bin/python3 with matplotlib)\n"
+    "  --shard I/N       evaluate only grid points i with i mod N = I-1 (a deterministic slice, e.g.\n"
+    "                    one task of a Slurm array); DIR/sweep.json then holds that slice's points\n"
+    "\n"
+    "doblab sweep --merge DIR... --out DIR [--jobs N] joins the N slices into the sweep.json,\n"
+    "sweep.csv and map an unsharded run writes (boundaries and --refine made at the merge).\n"
     "\n"
     "Progress and ETA on stderr. Exit 0 when the sweep ran (disagreements are reported), 2 on\n"
     "bad options, 1 when an output cannot be written.\n";
@@ -181,7 +192,22 @@ struct SweepPlan {
   std::optional<std::size_t> refine_axis;
   std::size_t total = 0;
   std::string dir;
+  std::size_t shard = 0, shards = 0;  // --shard I/N (1-based; 0 = the whole grid)
+  // The grid indices this run evaluates: all, or those with i mod N = I − 1.
+  bool mine(std::size_t i) const { return shards == 0 || i % shards == shard - 1; }
 };
+
+// --shard I/N: 1 ≤ I ≤ N ≤ 10000.
+std::pair<std::size_t, std::size_t> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  const auto i = parse_finite_number(text.substr(0, slash == std::string::npos ? 0 : slash));
+  const auto n = slash == std::string::npos ? std::nullopt : parse_finite_number(text.substr(slash + 1));
+  const bool whole = i && n && *i == std::floor(*i) && *n == std::floor(*n);
+  if (!whole || *i < 1 || *i > *n || *n > 10000) {
+    throw UsageError("--shard: expected I/N with 1 <= I <= N <= 10000, got '" + text + "'");
+  }
+  return {static_cast<std::size_t>(*i), static_cast<std::size_t>(*n)};
+}
 
 std::vector<GridAxis> parse_axes(const std::vector<std::string>& rest) {
   std::vector<GridAxis> axes;
@@ -217,6 +243,7 @@ SweepPlan parse_plan(ScenarioArgs a) {
     if (!p.refine_axis) throw UsageError("--refine " + *r + " is not one of the --grid keys");
     if (p.observe == "none") throw UsageError("--refine needs --observe simulate or run");
   }
+  if (const auto s = flag_value(a.rest, "--shard")) std::tie(p.shard, p.shards) = parse_shard(*s);
   if (!a.out) throw UsageError("--out DIR is required");
   p.dir = *a.out;
   p.total = p.axes.size() == 1 ? p.axes[0].values.size() : p.axes[0].values.size() * p.axes[1].values.size();
@@ -248,8 +275,13 @@ std::vector<SweepPoint> evaluate_points(const SweepPlan& p, const analysis::Swee
     return v;
   };
   std::vector<SweepPoint> points(p.total);
-  Progress progress("sweep", p.total);
-  parallel_for(p.total, p.jobs, [&](std::size_t i) {
+  std::vector<std::size_t> indices;
+  for (std::size_t i = 0; i < p.total; ++i) {
+    if (p.mine(i)) indices.push_back(i);
+  }
+  Progress progress("sweep", indices.size());
+  parallel_for(indices.size(), p.jobs, [&](std::size_t n) {
+    const std::size_t i = indices[n];
     points[i] = analysis::evaluate_point(setup, assignment(i));
     progress.tick();
   });
@@ -347,6 +379,39 @@ SweepCounts write_outputs(const SweepPlan& p, const std::vector<SweepPoint>& poi
   return n;
 }
 
+// The plan's identity in sweep.json: what a merge checks its shards agree on.
+nlohmann::json plan_json(const SweepPlan& p) {
+  nlohmann::json jaxes = nlohmann::json::array();
+  for (const auto& ax : p.axes) jaxes.push_back({{"key", ax.key}, {"spec", ax.spec}});
+  return {{"config", p.a.config},
+          {"overrides", p.a.overrides},
+          {"observe", p.observe},
+          {"axes", jaxes},
+          {"refine", p.refine_axis ? nlohmann::json(p.axes[*p.refine_axis].key) : nlohmann::json(nullptr)},
+          {"total", p.total}};
+}
+
+// --shard I/N: DIR/sweep.json with this slice's points (each with its grid index); no
+// boundaries and no map: `doblab sweep --merge` makes them from every slice.
+void write_shard(const SweepPlan& p, const std::vector<SweepPoint>& points, double seconds) {
+  std::error_code ec;
+  std::filesystem::create_directories(p.dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + p.dir + ": " + ec.message());
+  nlohmann::json jpoints = nlohmann::json::array();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!p.mine(i)) continue;
+    nlohmann::json j = analysis::point_json(points[i]);
+    j["index"] = i;
+    jpoints.push_back(j);
+  }
+  const nlohmann::json j{{"command", "sweep"}, {"plan", plan_json(p)}, {"shard", {{"index", p.shard}, {"count", p.shards}}},
+                         {"points", jpoints}, {"seconds", seconds}};
+  analysis::write_file_checked(p.dir + "/sweep.json", j.dump(2) + "\n");
+  std::cout << "doblab sweep: shard " << p.shard << "/" << p.shards << ": " << jpoints.size() << " of " << p.total
+            << " points in " << seconds << " s; wrote " << p.dir << "/sweep.json (join the shards with doblab sweep "
+            << "--merge DIR... --out DIR)\n";
+}
+
 std::string boundary_number(const std::optional<double>& v) {
   if (!v) return std::string("-");
   char t[32];
@@ -400,8 +465,91 @@ void render_map(const std::string& dir) {
 
 }  // namespace
 
+// One shard's sweep.json, checked to be a shard of the same plan as the first.
+nlohmann::json read_shard(const std::string& dir, const nlohmann::json* first) {
+  const JsonFile f = read_json_object_file(dir + "/sweep.json", 512u << 20);
+  if (f.error) throw UsageError(dir + "/sweep.json: " + *f.error);
+  const nlohmann::json& j = f.value;
+  if (!j.contains("shard") || !j.contains("plan") || !j.contains("points") || !j["points"].is_array()) {
+    throw UsageError(dir + "/sweep.json: not a shard of doblab sweep --shard I/N");
+  }
+  if (first && (j["plan"] != (*first)["plan"] || j["shard"]["count"] != (*first)["shard"]["count"])) {
+    throw UsageError(dir + "/sweep.json: a shard of another sweep (config, --set, --grid, --observe, --refine or N differ)");
+  }
+  return j;
+}
+
+// The plan a shard's sweep.json records, for the merge into `out`.
+SweepPlan plan_of(const nlohmann::json& plan, const std::string& out, unsigned jobs) {
+  SweepPlan p;
+  p.a.config = plan["config"].get<std::string>();
+  p.a.overrides = plan["overrides"].get<std::vector<std::string>>();
+  p.a.out = out;
+  for (const auto& ax : plan["axes"]) p.axes.push_back(analysis::parse_grid(ax["key"].get<std::string>() + "=" + ax["spec"].get<std::string>()));
+  p.observe = plan["observe"].get<std::string>();
+  for (std::size_t i = 0; i < p.axes.size(); ++i) {
+    if (plan["refine"].is_string() && p.axes[i].key == plan["refine"].get<std::string>()) p.refine_axis = i;
+  }
+  p.total = plan["total"].get<std::size_t>();
+  p.dir = out;
+  p.jobs = jobs;
+  return p;
+}
+
+// doblab sweep --merge DIR... --out DIR [--jobs N]: the shards' points joined into the sweep an
+// unsharded run writes (the boundaries, their refinement and the map made here).
+int merge_sweep(const Args& args) {
+  std::vector<std::string> dirs;
+  std::optional<std::string> out;
+  unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    if (args[i] == "--out" && i + 1 < args.size()) {
+      out = args[++i];
+    } else if (args[i] == "--jobs" && i + 1 < args.size()) {
+      jobs = static_cast<unsigned>(std::max(1.0, parse_double("--jobs", args[++i])));
+    } else if (!args[i].empty() && args[i][0] == '-') {
+      throw UsageError("--merge: unknown option '" + args[i] + "' (--merge DIR... --out DIR [--jobs N])");
+    } else {
+      dirs.push_back(args[i]);
+    }
+  }
+  if (dirs.empty() || !out) throw UsageError("--merge needs the shards' directories and --out DIR");
+  std::vector<nlohmann::json> shards;
+  for (const auto& d : dirs) shards.push_back(read_shard(d, shards.empty() ? nullptr : &shards.front()));
+  SweepPlan p = plan_of(shards.front()["plan"], *out, jobs);
+  const std::size_t count = shards.front()["shard"]["count"].get<std::size_t>();
+  std::vector<std::optional<SweepPoint>> slot(p.total);
+  std::vector<std::string> keys;
+  for (const auto& ax : p.axes) keys.push_back(ax.key);
+  double seconds = 0.0;
+  std::set<std::size_t> seen;
+  for (std::size_t s = 0; s < shards.size(); ++s) {
+    if (!seen.insert(shards[s]["shard"]["index"].get<std::size_t>()).second) throw UsageError(dirs[s] + ": the same shard twice");
+    seconds += shards[s].value("seconds", 0.0);
+    for (const auto& j : shards[s]["points"]) slot.at(j.at("index").get<std::size_t>()) = analysis::point_from_json(j, keys);
+  }
+  if (seen.size() != count) {
+    throw UsageError("--merge: " + std::to_string(seen.size()) + " of the " + std::to_string(count) + " shards given");
+  }
+  std::vector<SweepPoint> points;
+  for (std::size_t i = 0; i < p.total; ++i) {
+    if (!slot[i]) throw UsageError("--merge: grid point " + std::to_string(i) + " is in no shard");
+    points.push_back(*slot[i]);
+  }
+  analysis::SweepSetup setup{p.a.config, p.a.overrides, p.observe != "none", {}};
+  const Scenario base = load_scenario(p.a.config, p.a.overrides);
+  const auto run_observer = observe_by_runs(p, base, setup);
+  std::vector<analysis::Boundary> boundaries = find_boundaries(p, points);
+  bisect_boundaries(p, setup, boundaries);
+  const SweepCounts n = write_outputs(p, points, boundaries, seconds);
+  print_report(p, n, boundaries, seconds);
+  render_map(p.dir);
+  return 0;
+}
+
 int cmd_sweep(const Args& args) {
-  ScenarioArgs a = parse_scenario_args(args, {"--grid", "--observe", "--jobs", "--refine"}, {});
+  if (!args.empty() && args[0] == "--merge") return merge_sweep(args);
+  ScenarioArgs a = parse_scenario_args(args, {"--grid", "--observe", "--jobs", "--refine", "--shard"}, {});
   if (a.help) {
     std::cout << kSweepHelp;
     return 0;
@@ -414,6 +562,10 @@ int cmd_sweep(const Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<SweepPoint> points = evaluate_points(p, setup);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (p.shards) {
+    write_shard(p, points, seconds);
+    return 0;
+  }
   std::vector<analysis::Boundary> boundaries = find_boundaries(p, points);
   bisect_boundaries(p, setup, boundaries);
   const SweepCounts n = write_outputs(p, points, boundaries, seconds);

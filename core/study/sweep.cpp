@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -221,6 +222,45 @@ nlohmann::json point_json(const SweepPoint& p) {
     j["agree"] = p.agree;
   }
   return j;
+}
+
+SweepPoint point_from_json(const nlohmann::json& j, const std::vector<std::string>& keys) {
+  using nlohmann::json;
+  auto num = [](const json& o, const char* k) { return o.contains(k) && o[k].is_number() ? o[k].get<double>() : 0.0; };
+  auto opt = [](const json& o, const char* k) {
+    return o.contains(k) && o[k].is_number() ? std::optional(o[k].get<double>()) : std::nullopt;
+  };
+  SweepPoint p;
+  for (const std::string& k : keys) p.values.emplace_back(k, j.at("values").at(k).get<double>());
+  if (j.contains("error")) {
+    p.error = j["error"].get<std::string>();
+    return p;
+  }
+  const json& pr = j.at("predicted");
+  p.max_pole_modulus = num(pr, "max_pole_modulus");
+  // null is a non-finite ln max|p|: −inf at max|p| = 0, +inf beyond every finite modulus
+  p.predicted_rate = pr["growth_rate_per_sample"].is_number() ? pr["growth_rate_per_sample"].get<double>()
+                     : p.max_pole_modulus > 0.0 ? std::numeric_limits<double>::infinity()
+                                                : -std::numeric_limits<double>::infinity();
+  p.zeta = num(pr, "zeta");
+  p.omega_n = num(pr, "omega_n");
+  p.time_constant = opt(pr, "time_constant");
+  p.gain_margin = opt(pr, "gain_margin");
+  p.phase_margin_deg = opt(pr, "phase_margin_deg");
+  p.delay_margin_samples = opt(pr, "delay_margin_samples");
+  p.predicted_stable = pr.at("stable").get<bool>();
+  p.predicted_class = pr.at("classification").get<std::string>();
+  if (j.contains("observed")) {
+    const json& ob = j["observed"];
+    p.observed = true;
+    p.observed_rate = opt(ob, "growth_rate_per_sample");
+    p.observed_class = ob.at("classification").get<std::string>();
+    p.samples = ob.at("samples").get<std::int64_t>();
+    p.diverged = ob.at("diverged").get<bool>();
+    if (ob.contains("run_dir")) p.run_dir = ob["run_dir"].get<std::string>();
+    p.agree = j.at("agree").get<bool>();
+  }
+  return p;
 }
 
 void explain_difference(const SweepSetup& setup, Boundary& b) {

@@ -124,6 +124,9 @@ std::optional<double> bisect_observed(const SweepSetup& setup, const Assignment&
                                       double a, double b, int& observations);
 
 nlohmann::json point_json(const SweepPoint& p);
+// point_json read back (a sharded sweep's merge): `keys` in grid order; throws
+// nlohmann::json::exception on a point that is not point_json's.
+SweepPoint point_from_json(const nlohmann::json& j, const std::vector<std::string>& keys);
 nlohmann::json boundary_json(const Boundary& b);
 std::string csv_header(const std::vector<GridAxis>& axes);
 std::string csv_row(const SweepPoint& p);
