@@ -22,7 +22,7 @@ extern char** environ;
 namespace doblab::cli {
 
 static const char* kPlotHelp =
-    "usage: doblab plot RUN_DIR [RUN_DIR...] --out FILE.png|FILE.pdf [--config CONFIG]\n"
+    "usage: doblab plot RUN_DIR [RUN_DIR...] --out FILE.png|FILE.svg|FILE.pdf [--config CONFIG]\n"
     "                   [--manifest FILE.json] [--max-points N] [--axis I]\n"
     "\n"
     "Draws the dashboard's panels for recorded runs (overlaid): q_ref, q and the linear model's\n"
@@ -31,7 +31,7 @@ static const char* kPlotHelp =
     "events and faults as markers on every time axis; predicted verdict beside the observation.\n"
     "Needs /usr/bin/python3 with matplotlib (python3-matplotlib).\n"
     "\n"
-    "  --out FILE        the figure; the format follows the extension (.png or .pdf)\n"
+    "  --out FILE        the figure; the format follows the extension (.png, .svg or .pdf)\n"
     "  --config CONFIG   scenario for the prediction of runs without scenario.resolved.yaml\n"
     "  --manifest FILE   also write what was drawn (axes, series and their point counts) as JSON\n"
     "  --axis I          a run of several axes (robot:): draw joint I (its rows, figures and its\n"
@@ -76,7 +76,9 @@ int cmd_plot(const Args& args) {
   if (dirs.empty()) throw UsageError("missing RUN_DIR (a directory written by doblab simulate or run)");
   if (!out) throw UsageError("missing --out FILE.png|FILE.pdf");
   const std::string ext = std::filesystem::path(*out).extension().string();
-  if (ext != ".png" && ext != ".pdf") throw UsageError("--out " + *out + ": expected a .png or .pdf file name");
+  if (ext != ".png" && ext != ".pdf" && ext != ".svg") {
+    throw UsageError("--out " + *out + ": expected a .png, .svg or .pdf file name");
+  }
   const std::filesystem::path out_dir = std::filesystem::absolute(*out).parent_path();
   if (std::error_code ec; !std::filesystem::is_directory(out_dir, ec)) {
     throw UsageError("--out " + printable(*out) + ": " + out_dir.string() + " is not a directory");

@@ -1,11 +1,11 @@
 #!/usr/bin/python3
 """Static figure of recorded runs for `doblab plot` (the dashboard's panels, docs/design.md §9).
 
-usage: /usr/bin/python3 scripts/plot_run.py --out FILE.png|FILE.pdf [--manifest FILE.json] RUN.json...
+usage: /usr/bin/python3 scripts/plot_run.py --out FILE.png|FILE.svg|FILE.pdf [--manifest FILE.json] RUN.json...
 
 Each RUN.json is the replay payload that `doblab plot` writes for one run directory (the same data
 as the dashboard's /api/run/I: meta, series, events, stats, prediction). Several runs are overlaid,
-one colour per run. Panels:
+one colour per run (one run: one colour per series). Panels:
   position q_ref, q and the linear model's q [rad] · error [rad] · current commanded and applied [A]
   · τ_dis and τ̂ [N·m] · deadline misses, late commands, telemetry lost (cumulative) · watchdog
   state · latency histogram with p50/p99/max [µs] · predicted verdict beside the observation,
@@ -26,6 +26,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.gridspec import GridSpec  # noqa: E402
 
 COLORS = ["#175cd3", "#c4320a", "#067647", "#6941c6", "#b54708", "#0e7090"]
+# One run: each series of a panel its own colour (q_ref, q and the prediction told apart at a
+# glance); several runs: one colour per run, the series by line style.
+SERIES_COLORS = ["#344054", "#175cd3", "#c4320a", "#067647"]
+PREDICTION_COLOR = "#e04f16"
 EVENT_COLORS = {"fault_injected": "#b42318", "fault_start": "#b42318", "fault_end": "#f97066",
                 "watchdog_trip": "#dc6803", "watchdog_recover": "#12b76a", "error": "#7a271a", "rejected": "#c11574"}
 HIDDEN_EVENTS = ("mode", "end")  # the edges of the time axis
@@ -59,9 +63,10 @@ def plot_time(ax, entry, run, color, n_runs, columns, t=None, linestyles=None):
     for j, (col, label) in enumerate(columns):
         ys = col(s) if callable(col) else values(s, col)
         ls = (linestyles or ["-", "--", ":", "-."])[j % 4]
-        ax.plot(t, ys, ls, color=color, lw=1.2 if j == 0 else 1.0, alpha=1.0 if j == 0 else 0.85,
+        c = SERIES_COLORS[j % len(SERIES_COLORS)] if n_runs == 1 and len(columns) > 1 else color
+        ax.plot(t, ys, ls, color=c, lw=1.2 if j == 0 else 1.0, alpha=1.0 if j == 0 else 0.85,
                 label=label + run_label(run, n_runs))
-        entry["series"].append({"label": label + run_label(run, n_runs), "points": len(ys)})
+        entry["series"].append({"label": label + run_label(run, n_runs), "points": len(ys), "color": c})
 
 
 def markers(ax, entry, runs, top):
@@ -180,8 +185,10 @@ def main():
         resp = (run.get("prediction") or {}).get("response")
         if resp:
             ys = [float("nan") if v is None else v for v in resp["q"]]
-            ax.plot(resp["t"], ys, ":", color=c, lw=2.0, alpha=0.7, label="q linear model [rad]" + run_label(run, n))
-            e["series"].append({"label": "q linear model [rad]" + run_label(run, n), "points": len(ys)})
+            ax.plot(resp["t"], ys, ":", color=PREDICTION_COLOR if n == 1 else c, lw=2.0, alpha=0.8,
+                    label="q linear model [rad]" + run_label(run, n))
+            e["series"].append({"label": "q linear model [rad]" + run_label(run, n), "points": len(ys),
+                                "color": PREDICTION_COLOR if n == 1 else c})
         plot_time(*axes["error"], run, c, n, [(err, "e [rad]")])
         plot_time(*axes["current"], run, c, n, [("current", "I commanded [A]"), ("current_applied", "I applied [A]")])
         plot_time(*axes["disturbance"], run, c, n, [("tau_dis", "τ_dis [N·m]"), ("tau_hat", "τ̂ [N·m]")])
@@ -196,7 +203,7 @@ def main():
     for k, (name, _, _) in enumerate(panels):
         ax, e = axes[name]
         markers(ax, e, runs, top=(k == 0))  # labelled once, on the top axis
-        ax.legend(fontsize=6.5, loc="best", ncol=2)
+        ax.legend(fontsize=8, loc="best", ncol=2)
 
     # Latency histogram, p50/p99/max lines.
     ax = fig.add_subplot(gs[6, 0])

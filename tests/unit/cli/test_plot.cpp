@@ -52,6 +52,15 @@ TEST(DashboardPlot, OverlaysRunsWithUnitsMarkersAndThePrediction) {
   const std::string pdf = d.str() + "/fig.pdf";
   ASSERT_EQ(test::run_command(test::doblab_bin() + " plot " + a + " --out " + pdf).exit_code, 0);
   EXPECT_EQ(test::read_text(pdf).substr(0, 4), "%PDF");
+  // one run as SVG: q_ref, q and the prediction each in its own colour
+  const std::string svg = d.str() + "/fig.svg", one = d.str() + "/one.json";
+  ASSERT_EQ(test::run_command(test::doblab_bin() + " plot " + a + " --out " + svg + " --manifest " + one).exit_code, 0);
+  EXPECT_NE(test::read_text(svg).find("<svg"), std::string::npos);
+  const auto single = axis(nlohmann::json::parse(test::read_text(one)), "position")["series"];
+  ASSERT_EQ(single.size(), 3u);
+  EXPECT_NE(single[0]["color"], single[1]["color"]);
+  EXPECT_NE(single[1]["color"], single[2]["color"]);
+  EXPECT_NE(single[0]["color"], single[2]["color"]);
 }
 
 TEST(DashboardPlot, BadInputIsExitTwoWithTheReason) {
@@ -59,9 +68,9 @@ TEST(DashboardPlot, BadInputIsExitTwoWithTheReason) {
   auto r = test::run_command(test::doblab_bin() + " plot " + d.str() + " --out " + d.str() + "/x.png");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("no trajectory.csv"), std::string::npos) << r.output;
-  r = test::run_command(test::doblab_bin() + " plot " + d.str() + " --out " + d.str() + "/x.svg");
+  r = test::run_command(test::doblab_bin() + " plot " + d.str() + " --out " + d.str() + "/x.jpg");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("expected a .png or .pdf"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("expected a .png, .svg or .pdf"), std::string::npos) << r.output;
   r = test::run_command(test::doblab_bin() + " plot " + d.str());
   EXPECT_EQ(r.exit_code, 2);
   r = test::run_command(test::doblab_bin() + " dashboard " + d.str() + "/nope --http 0");
