@@ -6,6 +6,10 @@
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -150,6 +154,42 @@ bool TrustedWriters::any_alive() {
   return !alive_.empty();
 }
 
+namespace {
+// This host's IPv4 addresses (getifaddrs), dotted.
+std::vector<std::string> host_ipv4_addresses() {
+  std::vector<std::string> out;
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return out;
+  for (const ifaddrs* a = list; a; a = a->ifa_next) {
+    if (!a->ifa_addr || a->ifa_addr->sa_family != AF_INET) continue;
+    char text[INET_ADDRSTRLEN] = {};
+    const auto* in = reinterpret_cast<const sockaddr_in*>(a->ifa_addr);
+    if (::inet_ntop(AF_INET, &in->sin_addr, text, sizeof text)) out.emplace_back(text);
+  }
+  ::freeifaddrs(list);
+  return out;
+}
+
+// A profile's UDPv4 interface whitelist (a host profile's `--self`, core/base/host_profile.hpp)
+// must name addresses of this host: Fast DDS would otherwise bind nothing, log a line and wait
+// out the match timeout in silence. Refused at once, naming the address and the host's.
+void check_whitelist(const DomainParticipantQos& qos, const std::string& profile) {
+  const std::vector<std::string> mine = host_ipv4_addresses();
+  for (const auto& d : qos.transport().user_transports) {
+    const auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(d);
+    if (!udp) continue;
+    for (const std::string& a : udp->interfaceWhiteList) {
+      if (std::find(mine.begin(), mine.end(), a) != mine.end()) continue;
+      std::string list;
+      for (const std::string& m : mine) list += (list.empty() ? "" : ", ") + m;
+      throw ProfileError("DDS profile " + profile + ": its UDPv4 interface whitelist names " + a +
+                         ", which is not an address of this host (" + list +
+                         "); was the profile written for another host (doblab profile --self)?");
+    }
+  }
+}
+}  // namespace
+
 // ---- Participant ----
 Participant::Participant(int domain, const std::string& profile, const std::string& name, const std::string& tag,
                          const std::string& partition, std::optional<Credentials> security, bool shared_memory)
@@ -163,6 +203,7 @@ Participant::Participant(int domain, const std::string& profile, const std::stri
                        ": has no participant profile named 'doblab_participant' (<participant "
                        "profile_name=\"doblab_participant\">); doblab never falls back to Fast DDS defaults");
   }
+  check_whitelist(qos, profile_path_);
   qos.name(name);
   if (!shared_memory) {
     auto& t = qos.transport();

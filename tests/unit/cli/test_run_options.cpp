@@ -35,3 +35,17 @@ TEST(RunOptions, BadKillNodesAndControlTextExitTwoNamingWhatWasWritten) {
   EXPECT_NE(r.output.find("c1.yaml:2: about: expected a non-empty string"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(d.path / "out"));
 }
+
+// A host profile written for another host (its --self is no address of this one) fails at once,
+// naming the address, instead of waiting out the match timeout in silence: the command is
+// bounded well below its 30 s match timeout.
+TEST(RunOptions, AProfileForAnotherHostFailsAtOnceNamingTheAddress) {
+  test::TempDir d;
+  const std::string xml = d.str() + "/other.xml";
+  ASSERT_EQ(test::run_command(test::doblab_bin() + " profile --self 198.51.100.77 --peer 198.51.100.78 --out " + xml).exit_code, 0);
+  const auto r = test::run_command("timeout -k 5 20 " + test::doblab_bin() + " run " + test::kFig5 +
+                                   " --set duration=0.01 --match-timeout 30 --set network.profile=" + xml + " --out " +
+                                   d.str() + "/run");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("whitelist names 198.51.100.77, which is not an address of this host"), std::string::npos) << r.output;
+}
