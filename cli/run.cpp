@@ -135,17 +135,27 @@ void print_report(const Scenario& s, const std::string& dir) {
 }  // namespace
 
 // A free TCP port on 127.0.0.1 (bound, read back, released) for `--dashboard 0`.
-int free_local_port() {
+// Binds 127.0.0.1:port (0 = any) and returns the port bound, or -1 when it is taken; the socket
+// is closed again (SO_REUSEADDR as the server's: a listener makes it fail, a TIME_WAIT does not).
+int bind_local_port(int port) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  const int yes = 1;
+  if (fd >= 0) ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
   socklen_t len = sizeof addr;
   const bool ok = fd >= 0 && ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
                   ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0;
   if (fd >= 0) ::close(fd);
-  if (!ok) throw std::runtime_error("--dashboard 0: no free port on 127.0.0.1");
-  return ntohs(addr.sin_port);
+  return ok ? ntohs(addr.sin_port) : -1;
+}
+
+int free_local_port() {
+  const int port = bind_local_port(0);
+  if (port < 0) throw std::runtime_error("--dashboard 0: no free port on 127.0.0.1");
+  return port;
 }
 
 namespace {
@@ -292,8 +302,13 @@ void add_dashboard(std::optional<int> port, LaunchRequest& req) {
     throw UsageError("--dashboard needs the monitor here (it serves the page): drop --no-monitor, or add monitor to --nodes");
   }
   if (*port == 0) port = free_local_port();
+  // A taken port is said before anything starts (else the URL would show someone else's page).
+  if (bind_local_port(*port) < 0) {
+    throw UsageError("--dashboard " + std::to_string(*port) + ": 127.0.0.1:" + std::to_string(*port) +
+                     " is taken by another process: choose another port, or --dashboard 0 for a free one");
+  }
   req.monitor_args = {"--http", "127.0.0.1:" + std::to_string(*port)};
-  std::cout << "doblab run: dashboard at http://127.0.0.1:" << *port << "/ (served by the monitor)" << std::endl;
+  req.dashboard_port = *port;  // the launcher prints the URL once the monitor serves it
 }
 
 // What the run did: the nodes' ends, the record's report (or the summary written without the

@@ -1,6 +1,9 @@
 #include "launch/launcher.hpp"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -119,6 +122,31 @@ const NodeOutcome* LaunchResult::node(const std::string& name) const {
   return nullptr;
 }
 
+namespace {
+// The page's URL, printed once the monitor accepts connections on its port (bounded: 5 s), so
+// that the URL never points at a port nobody (or someone else) serves yet.
+void announce_dashboard(const LaunchRequest& r) {
+  if (!r.dashboard_port) return;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < until && !g_signal) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    addr.sin_port = htons(static_cast<std::uint16_t>(*r.dashboard_port));
+    const bool up = fd >= 0 && ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+    if (fd >= 0) ::close(fd);
+    if (up) {
+      std::cout << "doblab run: dashboard at http://127.0.0.1:" << *r.dashboard_port << "/ (served by the monitor)" << std::endl;
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::cout << "doblab run: the monitor's dashboard did not come up on 127.0.0.1:" << *r.dashboard_port
+            << " within 5 s (see the monitor's messages)" << std::endl;
+}
+}  // namespace
+
 LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
   std::filesystem::create_directories(r.dir);
   if (const auto busy = lock_run_dir(r.dir)) throw UsageError(*busy);  // its nodes write under it
@@ -144,6 +172,7 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
   // Ctrl-C reaches the nodes through the terminal's process group too; they stop cleanly.
   ProcessSet procs(common_args(r, result.run_id), r.dir);
   FaultExecutor faults(s, r, procs, link, start_nodes(procs, s, r));
+  announce_dashboard(r);
   supervise(procs, faults, link, r, result);
   link.poll();
   procs.clean_all_shm();

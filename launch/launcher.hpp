@@ -37,6 +37,7 @@ struct LaunchRequest {
   double match_timeout = 15.0;
   double timeout = 60.0;  // bound on the whole run, s
   bool force = false;     // a `dir` holding a finished run is cleared first (else refused)
+  std::optional<int> dashboard_port;  // the monitor serves the page on 127.0.0.1:PORT (--http)
   bool starts(const std::string& node) const {  // is `node` one of the nodes started here?
     for (const auto& n : nodes) {
       if (n == node) return true;

@@ -3,6 +3,11 @@
 // a trailing comma in --nodes, and C1 control characters in a string of the scenario.
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -48,4 +53,26 @@ TEST(RunOptions, AProfileForAnotherHostFailsAtOnceNamingTheAddress) {
                                    d.str() + "/run");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("whitelist names 198.51.100.77, which is not an address of this host"), std::string::npos) << r.output;
+}
+
+// --dashboard PORT on a port another process listens on is refused before anything starts
+// (the URL would show someone else's page).
+TEST(RunOptions, ATakenDashboardPortIsRefusedAtOnce) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof addr;
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(fd, 1), 0);
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len), 0);
+  const std::string port = std::to_string(ntohs(addr.sin_port));
+  test::TempDir d;
+  const auto r = test::run_command("timeout -k 5 20 " + test::doblab_bin() + " run " + test::kFig5 +
+                                   " --set duration=0.01 --dashboard " + port + " --out " + d.str() + "/run");
+  ::close(fd);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("127.0.0.1:" + port + " is taken by another process"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("dashboard at"), std::string::npos) << r.output;
 }
