@@ -92,7 +92,7 @@ nlohmann::json robot_summary(const Scenario& s, const std::vector<Summary>& axes
   }
   nlohmann::json j = axes.size() == 1 ? summary_json(axes[0]) : nlohmann::json::object();
   if (axes.size() > 1) {
-    j["diverged"] = axes[worst].diverged || std::any_of(axes.begin(), axes.end(), [](const Summary& a) { return a.diverged; });
+    j["diverged"] = std::any_of(axes.begin(), axes.end(), [](const Summary& a) { return a.diverged; });
     j["t_diverge"] = list[0]["t_diverge"];
     j["samples"] = axes[0].samples;
     j["observed"] = {{"classification", axes[worst].observed.classification}, {"axis", worst},

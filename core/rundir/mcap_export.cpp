@@ -56,26 +56,33 @@ void open_object(std::string& out, std::int64_t k) {
 
 void close_object(std::string& out) { out.back() = '}'; }  // over the last comma
 
-void plant_message(std::string& f, const TrajectoryRow& r) {
+// The fields of a sample's two messages: the schema and the message are made from one table.
+struct Field {
+  const char* name;
+  double TrajectoryRow::*member;
+};
+constexpr Field kPlantFields[] = {{"t", &TrajectoryRow::t},           {"q", &TrajectoryRow::q},
+                                  {"qdot", &TrajectoryRow::qdot},     {"q_meas", &TrajectoryRow::q_meas},
+                                  {"v_meas", &TrajectoryRow::v_meas}, {"current_applied", &TrajectoryRow::current_applied},
+                                  {"tau_dis", &TrajectoryRow::tau_dis}};
+constexpr Field kControllerFields[] = {{"t", &TrajectoryRow::t},
+                                       {"q_ref", &TrajectoryRow::q_ref},
+                                       {"current", &TrajectoryRow::current},
+                                       {"tau_dis_hat", &TrajectoryRow::tau_dis_hat},
+                                       {"qdd_des", &TrajectoryRow::qdd_des}};
+
+template <std::size_t N>
+void sample_message(std::string& f, const TrajectoryRow& r, const Field (&fields)[N]) {
   open_object(f, r.k);
-  num(f, "t", r.t);
-  num(f, "q", r.q);
-  num(f, "qdot", r.qdot);
-  num(f, "q_meas", r.q_meas);
-  num(f, "v_meas", r.v_meas);
-  num(f, "current_applied", r.current_applied);
-  num(f, "tau_dis", r.tau_dis);
+  for (const Field& x : fields) num(f, x.name, r.*x.member);
   close_object(f);
 }
 
-void controller_message(std::string& f, const TrajectoryRow& r) {
-  open_object(f, r.k);
-  num(f, "t", r.t);
-  num(f, "q_ref", r.q_ref);
-  num(f, "current", r.current);
-  num(f, "tau_dis_hat", r.tau_dis_hat);
-  num(f, "qdd_des", r.qdd_des);
-  close_object(f);
+template <std::size_t N>
+std::vector<const char*> names(const Field (&fields)[N]) {
+  std::vector<const char*> out;
+  for (const Field& x : fields) out.push_back(x.name);
+  return out;
 }
 
 std::string timing_message(const TimingRow& r) {
@@ -107,10 +114,8 @@ struct Channels {
 };
 
 Channels declare(McapWriter& w, std::size_t axes, bool timing) {
-  const std::uint16_t plant = w.add_schema("doblab.Plant", "jsonschema",
-                                           schema({"t", "q", "qdot", "q_meas", "v_meas", "current_applied", "tau_dis"}, {"k"}));
-  const std::uint16_t ctl = w.add_schema("doblab.Controller", "jsonschema",
-                                         schema({"t", "q_ref", "current", "tau_dis_hat", "qdd_des"}, {"k"}));
+  const std::uint16_t plant = w.add_schema("doblab.Plant", "jsonschema", schema(names(kPlantFields), {"k"}));
+  const std::uint16_t ctl = w.add_schema("doblab.Controller", "jsonschema", schema(names(kControllerFields), {"k"}));
   const std::uint16_t pred = w.add_schema("doblab.Prediction", "jsonschema", json{{"type", "object"}}.dump());
   const std::uint16_t event = w.add_schema("doblab.Event", "jsonschema", json{{"type", "object"}}.dump());
   Channels c;
@@ -208,9 +213,9 @@ McapExportStats export_mcap(const std::string& dir, const std::string& mcap_path
     for_each_axis_row(traj, [&](std::size_t axis, const TrajectoryRow& r) {
       if (axis >= stats.axes) throw McapExportError(traj + ": axis " + std::to_string(axis) + " beyond summary.json's axes");
       const std::uint64_t t = ns_of(r.t);
-      plant_message(text, r);
+      sample_message(text, r, kPlantFields);
       w.message(c.plant[axis], t, text);
-      controller_message(text, r);
+      sample_message(text, r, kControllerFields);
       w.message(c.controller[axis], t, text);
       ++stats.samples;
     });

@@ -1,6 +1,7 @@
 #include "core/runtime/robot_simulator.hpp"
 
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "core/loop/arm_plant.hpp"
 #include "core/runtime/controller_engine.hpp"
@@ -10,8 +11,25 @@ namespace doblab {
 
 namespace {
 
+// A joint's events name it: "axis": i in the detail (a JSON object; other text is wrapped).
+class AxisEvents : public runtime::EventSink {
+ public:
+  AxisEvents(runtime::EventSink& to, std::size_t axis) : to_(to), axis_(axis) {}
+  void event(const std::string& kind, std::int64_t k, const std::string& detail) override {
+    nlohmann::json j = nlohmann::json::parse(detail, nullptr, false);
+    if (!j.is_object()) j = nlohmann::json{{"detail", detail}};
+    j["axis"] = axis_;
+    to_.event(kind, k, j.dump());
+  }
+
+ private:
+  runtime::EventSink& to_;
+  std::size_t axis_;
+};
+
 struct Joint {
   Scenario s;
+  std::unique_ptr<AxisEvents> plant_events, controller_events;
   std::unique_ptr<runtime::PlantEngine> plant;
   std::unique_ptr<runtime::ControllerEngine> controller;
   ControllerOutput last;
@@ -60,9 +78,12 @@ RobotSimulation simulate_robot(const Scenario& s, const AxisSampleSink& sink, ru
   runtime::EventSink& c_events = controller_events ? *controller_events : none;
   std::vector<Joint> joints(s.axes.size());
   for (std::size_t i = 0; i < joints.size(); ++i) {
-    joints[i].s = axis_scenario(s, i);  // the engines keep a reference: joints never reallocate
-    joints[i].plant = std::make_unique<runtime::PlantEngine>(joints[i].s, events, /*simulated_time=*/true);
-    joints[i].controller = std::make_unique<runtime::ControllerEngine>(joints[i].s, c_events);
+    Joint& j = joints[i];
+    j.s = axis_scenario(s, i);  // the engines keep references: joints never reallocate
+    j.plant_events = std::make_unique<AxisEvents>(events, i);
+    j.controller_events = std::make_unique<AxisEvents>(c_events, i);
+    j.plant = std::make_unique<runtime::PlantEngine>(j.s, *j.plant_events, /*simulated_time=*/true);
+    j.controller = std::make_unique<runtime::ControllerEngine>(j.s, *j.controller_events);
   }
   std::unique_ptr<ArmPlant> arm;
   if (s.robot->model == RobotModel::planar_2r) arm = std::make_unique<ArmPlant>(s);

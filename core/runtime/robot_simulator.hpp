@@ -3,6 +3,7 @@
 // scenario, axis_scenario), stepped sample by sample in axis order. The joints of an
 // `independent` robot each integrate their own exact servo; the two joints of a `planar_2r` arm
 // integrate together (core/loop/arm_plant.hpp). A run ends for all axes when one diverges.
+// Each joint's events carry "axis": i in their detail.
 #pragma once
 
 #include <functional>

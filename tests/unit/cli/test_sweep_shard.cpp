@@ -3,20 +3,9 @@
 // another sweep is refused.
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "tests/unit/test_support.hpp"
-
-namespace {
-std::string text_of(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-}  // namespace
 
 TEST(SweepShard, ThreeSlicesMergedEqualTheUnshardedSweep) {
   doblab::test::TempDir d;
@@ -28,7 +17,7 @@ TEST(SweepShard, ThreeSlicesMergedEqualTheUnshardedSweep) {
   for (int i = 1; i <= 3; ++i) {
     const auto r = doblab::test::run_command(bin + " --shard " + std::to_string(i) + "/3 --out " + d.str() + "/s" + std::to_string(i));
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    const auto j = nlohmann::json::parse(text_of(d.str() + "/s" + std::to_string(i) + "/sweep.json"));
+    const auto j = nlohmann::json::parse(doblab::test::read_text(d.str() + "/s" + std::to_string(i) + "/sweep.json"));
     EXPECT_EQ(j["points"].size(), 7u);
     EXPECT_EQ(j["points"][0]["index"], i - 1);
     merge += " " + d.str() + "/s" + std::to_string(i);
@@ -39,13 +28,13 @@ TEST(SweepShard, ThreeSlicesMergedEqualTheUnshardedSweep) {
   EXPECT_NE(missing.output.find("2 of the 3 shards given"), std::string::npos) << missing.output;
   const auto merged = doblab::test::run_command(merge + " --out " + d.str() + "/merged");
   ASSERT_EQ(merged.exit_code, 0) << merged.output;
-  const auto a = nlohmann::json::parse(text_of(d.str() + "/all/sweep.json"));
-  const auto b = nlohmann::json::parse(text_of(d.str() + "/merged/sweep.json"));
+  const auto a = nlohmann::json::parse(doblab::test::read_text(d.str() + "/all/sweep.json"));
+  const auto b = nlohmann::json::parse(doblab::test::read_text(d.str() + "/merged/sweep.json"));
   EXPECT_EQ(a["points"], b["points"]);
   ASSERT_EQ(a["boundaries"].size(), 3u);
   EXPECT_EQ(a["boundaries"], b["boundaries"]);  // the observed refinement too
   EXPECT_TRUE(a["boundaries"][0]["observed"].is_number());
-  EXPECT_EQ(text_of(d.str() + "/all/sweep.csv"), text_of(d.str() + "/merged/sweep.csv"));
+  EXPECT_EQ(doblab::test::read_text(d.str() + "/all/sweep.csv"), doblab::test::read_text(d.str() + "/merged/sweep.csv"));
   // a slice of another sweep (another grid) is refused
   ASSERT_EQ(doblab::test::run_command(doblab::test::doblab_bin() + " sweep " + doblab::test::kFig5 +
                                       " --grid controller.dob.bandwidth=200:2500:5 --shard 2/3 --out " + d.str() + "/other")

@@ -7,8 +7,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "core/runtime/robot_simulator.hpp"
 #include "core/runtime/simulator.hpp"
@@ -19,16 +17,9 @@ using namespace doblab;
 
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // fig6_regulation.yaml with its plant and controller moved into axes: [{plant, controller}].
 std::string as_one_axis_robot(const std::string& path) {
-  YAML::Node root = YAML::Load(read_text(path));
+  YAML::Node root = YAML::Load(test::read_text(path));
   YAML::Node axis;
   axis["plant"] = root["plant"];
   axis["controller"] = root["controller"];
