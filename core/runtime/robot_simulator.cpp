@@ -11,11 +11,16 @@ namespace doblab {
 
 namespace {
 
-// A joint's events name it: "axis": i in the detail (a JSON object; other text is wrapped).
+// A joint's events name it: "axis": i in the detail (a JSON object; other text is wrapped). The
+// robot's faults (payload_change, announced once, by joint 0) belong to no joint and name none.
 class AxisEvents : public runtime::EventSink {
  public:
   AxisEvents(runtime::EventSink& to, std::size_t axis) : to_(to), axis_(axis) {}
   void event(const std::string& kind, std::int64_t k, const std::string& detail) override {
+    if (kind.rfind("fault", 0) == 0) {
+      to_.event(kind, k, detail);
+      return;
+    }
     nlohmann::json j = nlohmann::json::parse(detail, nullptr, false);
     if (!j.is_object()) j = nlohmann::json{{"detail", detail}};
     j["axis"] = axis_;
