@@ -252,7 +252,6 @@ void fold_kill_shortcuts(ScenarioArgs& a, Scenario& s, LaunchRequest& req) {
     throw;
   }
   req.overrides = a.overrides;
-  req.force = a.force;
 }
 
 // The nodes started here, the --kill shortcuts folded into the timeline, and what they need.
@@ -378,6 +377,7 @@ int cmd_run(const Args& args_in) {
   LaunchRequest req;
   req.config = a.config;
   req.overrides = a.overrides;
+  req.force = a.force;
   parse_nodes_and_faults(a, s, req);
   parse_session_and_bounds(a, s, req);
   std::cout << "doblab run: " << s.name << " (" << to_string(s.mode) << ", T_s=" << s.sample_time << " s, "

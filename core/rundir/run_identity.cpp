@@ -94,8 +94,8 @@ std::optional<std::string> finished_run_in(const std::string& dir) {
   if (id.is_object()) {
     const std::string command = id.value("command", std::string("doblab"));
     const nlohmann::json run = id.value("run_id", nlohmann::json());
-    what = "a finished " + command + " run of " + id.value("source_file", std::string("?")) +
-           (run.is_string() ? " (run id " + run.get<std::string>() + ")" : "");
+    what = "a finished run (doblab " + command + ") of " + id.value("source_file", std::string("?")) +
+           (run.is_string() ? ", run id " + run.get<std::string>() : "");
   }
   return dir + " holds " + what + ": choose another --out, or --force to clear doblab's files in it first";
 }

@@ -19,7 +19,7 @@ std::string resolved_yaml(const Scenario& s);
 
 // A directory that already holds a finished run (its summary.json: every run writes it at its
 // end) is not written into again: `doblab simulate` and `doblab run` refuse it with this text
-// ("DIR holds a finished simulate run of fig5 (run id …): …"), nullopt when it holds none.
+// ("DIR holds a finished run (doblab simulate) of fig5.yaml: …"), nullopt when it holds none.
 std::optional<std::string> finished_run_in(const std::string& dir);
 // --force: removes doblab's files of a run from `dir` (the record's files of docs/record.md,
 // the nodes' logs, their leftover temporaries) and nothing else; returns how many.

@@ -58,6 +58,7 @@ void MonitorDriver::drain() {
 }
 
 void MonitorDriver::print_status() {
+  if (const auto w = e_.take_feasibility_warning()) p_.log << "\ndoblab-monitor: warning: " << *w << "\n";
   const TrajectoryRow& r = e_.last_row();
   if (r.k < 0 || r.k == last_status_k_) return;
   last_status_k_ = r.k;

@@ -177,6 +177,7 @@ bool MonitorEngine::event(const EventRecord& e, const std::string& writer_role) 
 void MonitorEngine::account(const JoinedSample& j) {
   metrics_.add(j.row);
   misses_ += (j.plant_flags & kFlagDeadlineMiss) != 0;
+  miss_watch_.add((j.plant_flags & kFlagDeadlineMiss) != 0);
   if (j.command_latency_ns >= 0) latency_us_.add(static_cast<double>(j.command_latency_ns) / 1e3);
   period_err_us_.add(static_cast<double>(j.plant_period_error_ns) / 1e3);
   if (j.has_controller) {

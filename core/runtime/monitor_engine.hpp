@@ -24,6 +24,7 @@
 #include "core/rundir/run_output.hpp"
 #include "core/rundir/streaming_percentiles.hpp"
 #include "core/runtime/controller_engine.hpp"
+#include "core/runtime/miss_rate_watch.hpp"
 #include "core/runtime/plant_engine.hpp"
 #include "core/scenario/scenario.hpp"
 
@@ -145,6 +146,9 @@ class MonitorEngine {
   // The last row written (k = −1 before the first).
   const TrajectoryRow& last_row() const { return metrics_.last(); }
   std::int64_t deadline_misses() const { return misses_; }
+  // A realtime run missing more than 1 % of a window's deadlines, said as it happens (once per
+  // window, with a suggestion: miss_rate_watch.hpp).
+  std::optional<std::string> take_feasibility_warning() { return miss_watch_.take_warning(); }
   std::int64_t foreign() const { return foreign_; }
   std::int64_t rejected(const std::string& reason) const;
   const SampleJoin& join() const { return join_; }
@@ -166,6 +170,7 @@ class MonitorEngine {
   void restore_event(const nlohmann::json& line);
 
   const Scenario& s_;
+  MissRateWatch miss_watch_{s_};  // after s_
   std::string run_id_, digest_;
   RowSink& sink_;
   SampleJoin join_;
