@@ -14,7 +14,6 @@
 #include "core/runtime/robot_simulator.hpp"
 #include "core/runtime/simulator.hpp"
 #include "core/analysis/workspace.hpp"
-#include "core/rundir/envelope_growth.hpp"
 
 #include <algorithm>
 #include <csignal>
@@ -78,31 +77,6 @@ class FileEventLog : public runtime::EventSink {
   AtomicFile& out_;
   std::string source_;
 };
-// summary.json of several axes (docs/design.md §12): each joint's figures in `axes`, its
-// prediction at M_ii of the initial configuration; the run's class the worst joint's. One axis:
-// that axis's summary at the top as well.
-nlohmann::json robot_summary(const Scenario& s, const std::vector<Summary>& axes) {
-  nlohmann::json list = nlohmann::json::array();
-  std::size_t worst = 0;
-  for (std::size_t i = 0; i < axes.size(); ++i) {
-    nlohmann::json a = summary_json(axes[i]);
-    a["axis"] = i;
-    list.push_back(a);
-    if (class_rank(axes[i].observed.classification) > class_rank(axes[worst].observed.classification)) worst = i;
-  }
-  nlohmann::json j = axes.size() == 1 ? summary_json(axes[0]) : nlohmann::json::object();
-  if (axes.size() > 1) {
-    j["diverged"] = std::any_of(axes.begin(), axes.end(), [](const Summary& a) { return a.diverged; });
-    j["t_diverge"] = list[0]["t_diverge"];
-    j["samples"] = axes[0].samples;
-    j["observed"] = {{"classification", axes[worst].observed.classification}, {"axis", worst},
-                     {"signal", axes[worst].observed_signal}};
-  }
-  j["robot"] = to_string(s.robot->model);
-  j["axes"] = list;
-  return j;
-}
-
 // The run of a scenario with robot: (core/runtime/robot_simulator.hpp) into `dir`: the
 // trajectory and its sidecar; returns summary.json's figures and the report's text.
 std::string simulate_axes(const Scenario& s, const std::string& dir, FileEventLog& plant_events,
@@ -136,7 +110,7 @@ std::string simulate_axes(const Scenario& s, const std::string& dir, FileEventLo
   }
   csv.commit();
   write_json(dir + "/trajectory.columns.json", trajectory_columns_json(s.output_precision, with_axis));
-  j = robot_summary(s, sums);
+  j = robot_summary_json(s, sums);
   j["states_lost"] = states_lost;
   j["commands_lost"] = commands_lost;
   j["scenario"] = {{"name", s.name}, {"mode", to_string(s.mode)}, {"sample_time", s.sample_time},

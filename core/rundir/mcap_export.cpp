@@ -12,6 +12,7 @@
 #include "core/base/json_file.hpp"
 #include "core/base/line_reader.hpp"
 #include "core/base/version.hpp"
+#include "core/rundir/columns.hpp"
 #include "core/rundir/mcap_writer.hpp"
 #include "core/rundir/run_output.hpp"
 
@@ -47,7 +48,9 @@ void num(std::string& out, const char* key, double v) {
 
 // {"k":…, the fields…}: `out` is reused from message to message (no allocation per sample).
 void open_object(std::string& out, std::int64_t k) {
-  out.assign("{\"k\":");
+  out.assign("{\"");
+  out += column::k;
+  out += "\":";
   char buf[24];
   const auto r = std::to_chars(buf, buf + sizeof buf, k);
   out.append(buf, static_cast<std::size_t>(r.ptr - buf));
@@ -61,15 +64,15 @@ struct Field {
   const char* name;
   double TrajectoryRow::*member;
 };
-constexpr Field kPlantFields[] = {{"t", &TrajectoryRow::t},           {"q", &TrajectoryRow::q},
-                                  {"qdot", &TrajectoryRow::qdot},     {"q_meas", &TrajectoryRow::q_meas},
-                                  {"v_meas", &TrajectoryRow::v_meas}, {"current_applied", &TrajectoryRow::current_applied},
-                                  {"tau_dis", &TrajectoryRow::tau_dis}};
-constexpr Field kControllerFields[] = {{"t", &TrajectoryRow::t},
-                                       {"q_ref", &TrajectoryRow::q_ref},
-                                       {"current", &TrajectoryRow::current},
-                                       {"tau_dis_hat", &TrajectoryRow::tau_dis_hat},
-                                       {"qdd_des", &TrajectoryRow::qdd_des}};
+constexpr Field kPlantFields[] = {{column::t, &TrajectoryRow::t},           {column::q, &TrajectoryRow::q},
+                                  {column::qdot, &TrajectoryRow::qdot},     {column::q_meas, &TrajectoryRow::q_meas},
+                                  {column::v_meas, &TrajectoryRow::v_meas}, {column::current_applied, &TrajectoryRow::current_applied},
+                                  {column::tau_dis, &TrajectoryRow::tau_dis}};
+constexpr Field kControllerFields[] = {{column::t, &TrajectoryRow::t},
+                                       {column::q_ref, &TrajectoryRow::q_ref},
+                                       {column::current, &TrajectoryRow::current},
+                                       {column::tau_dis_hat, &TrajectoryRow::tau_dis_hat},
+                                       {column::qdd_des, &TrajectoryRow::qdd_des}};
 
 template <std::size_t N>
 void sample_message(std::string& f, const TrajectoryRow& r, const Field (&fields)[N]) {
@@ -88,13 +91,17 @@ std::vector<const char*> names(const Field (&fields)[N]) {
 std::string timing_message(const TimingRow& r) {
   std::string f;
   open_object(f, r.k);
-  num(f, "t", r.t);
-  num(f, "command_latency_us", r.command_latency_us);
-  num(f, "plant_period_error_us", r.plant_period_error_us);
-  num(f, "controller_period_error_us", r.controller_period_error_us);
-  num(f, "compute_us", r.compute_us);
-  f += "\"deadline_miss\":" + std::to_string(r.deadline_miss) + ",\"watchdog\":" + std::to_string(r.watchdog) +
-       ",\"late\":" + std::to_string(r.late) + ",\"controller_sample\":" + std::to_string(r.has_controller) + ",";
+  num(f, column::t, r.t);
+  num(f, column::command_latency_us, r.command_latency_us);
+  num(f, column::plant_period_error_us, r.plant_period_error_us);
+  num(f, column::controller_period_error_us, r.controller_period_error_us);
+  num(f, column::compute_us, r.compute_us);
+  for (const auto& [name, flag] : {std::pair{column::deadline_miss, r.deadline_miss}, std::pair{column::watchdog, r.watchdog},
+                                   std::pair{column::late, r.late}, std::pair{column::controller_sample, r.has_controller}}) {
+    f += '"';
+    f += name;
+    f += flag ? "\":1," : "\":0,";
+  }
   close_object(f);
   return f;
 }
@@ -114,8 +121,8 @@ struct Channels {
 };
 
 Channels declare(McapWriter& w, std::size_t axes, bool timing) {
-  const std::uint16_t plant = w.add_schema("doblab.Plant", "jsonschema", schema(names(kPlantFields), {"k"}));
-  const std::uint16_t ctl = w.add_schema("doblab.Controller", "jsonschema", schema(names(kControllerFields), {"k"}));
+  const std::uint16_t plant = w.add_schema("doblab.Plant", "jsonschema", schema(names(kPlantFields), {column::k}));
+  const std::uint16_t ctl = w.add_schema("doblab.Controller", "jsonschema", schema(names(kControllerFields), {column::k}));
   const std::uint16_t pred = w.add_schema("doblab.Prediction", "jsonschema", json{{"type", "object"}}.dump());
   const std::uint16_t event = w.add_schema("doblab.Event", "jsonschema", json{{"type", "object"}}.dump());
   Channels c;
@@ -128,8 +135,9 @@ Channels declare(McapWriter& w, std::size_t axes, bool timing) {
   if (timing) {
     const std::uint16_t t = w.add_schema(
         "doblab.Timing", "jsonschema",
-        schema({"t", "command_latency_us", "plant_period_error_us", "controller_period_error_us", "compute_us"},
-               {"k", "deadline_miss", "watchdog", "late", "controller_sample"}));
+        schema({column::t, column::command_latency_us, column::plant_period_error_us, column::controller_period_error_us,
+                column::compute_us},
+               {column::k, column::deadline_miss, column::watchdog, column::late, column::controller_sample}));
     c.timing = w.add_channel(t, "/doblab/timing", "json");
   }
   c.events = w.add_channel(event, "/doblab/events", "json");

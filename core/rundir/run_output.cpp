@@ -1,9 +1,11 @@
 #include "core/base/regular_file.hpp"
 #include "core/rundir/run_output.hpp"
 #include "core/rundir/columns.hpp"
+#include "core/rundir/envelope_growth.hpp"
 
 #include "core/base/utf8.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -313,6 +315,28 @@ nlohmann::json summary_json(const Summary& s) {
                           {"classification", s.predicted_class},
                           {"outside_model", s.predicted_outside_model}}},
                         {"predicted_segments", analysis::segments_json(s.predicted_segments)}};
+}
+
+nlohmann::json robot_summary_json(const Scenario& s, const std::vector<Summary>& axes) {
+  nlohmann::json list = nlohmann::json::array();
+  std::size_t worst = 0;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    nlohmann::json a = summary_json(axes[i]);
+    a["axis"] = i;
+    list.push_back(a);
+    if (class_rank(axes[i].observed.classification) > class_rank(axes[worst].observed.classification)) worst = i;
+  }
+  nlohmann::json j = axes.size() == 1 ? summary_json(axes[0]) : nlohmann::json::object();
+  if (axes.size() > 1) {
+    j["diverged"] = std::any_of(axes.begin(), axes.end(), [](const Summary& a) { return a.diverged; });
+    j["t_diverge"] = list[0]["t_diverge"];
+    j["samples"] = axes[0].samples;
+    j["observed"] = {{"classification", axes[worst].observed.classification}, {"axis", worst},
+                     {"signal", axes[worst].observed_signal}};
+  }
+  j["robot"] = to_string(s.robot->model);
+  j["axes"] = list;
+  return j;
 }
 
 Summary summary_from_json(const nlohmann::json& j) {

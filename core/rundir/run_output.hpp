@@ -82,6 +82,10 @@ nlohmann::json summary_json(const Summary& s);
 // Its inverse for what the reports print (the metrics, observation and prediction; a field
 // missing or of another type stays at its default).
 Summary summary_from_json(const nlohmann::json& j);
+// summary.json of several axes (docs/design.md §12): each joint's summary_json (with its `axis`)
+// in `axes`, the run's class the worst joint's (with its axis); one axis: its summary at the
+// top as well.
+nlohmann::json robot_summary_json(const Scenario& s, const std::vector<Summary>& axes);
 nlohmann::json scenario_json(const Scenario& s);  // the resolved parameters that a result used
 // Checked and atomic like the CSV; invalid UTF-8 in strings is replaced (U+FFFD), never a throw.
 void write_json(const std::string& path, const nlohmann::json& j);
