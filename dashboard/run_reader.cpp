@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/analysis/workspace.hpp"
+#include "core/rundir/run_identity.hpp"
 #include <unordered_map>
 
 #include "core/scenario/config.hpp"
@@ -149,6 +150,7 @@ RunDirectory read_run_directory(const std::string& dir, std::optional<std::size_
     }
   }
   if (auto j = read_json_object(dir + "/run.json")) r.run = std::move(*j);
+  if (const auto mixed = mixed_run_files(dir)) throw RunDirError(*mixed);
   pick_joint(r, axis);
   read_trajectory(traj, r);
   if (fs::exists(dir + "/timing.csv")) read_timing(dir + "/timing.csv", r);

@@ -14,6 +14,7 @@
 #include "core/base/version.hpp"
 #include "core/rundir/columns.hpp"
 #include "core/rundir/mcap_writer.hpp"
+#include "core/rundir/run_identity.hpp"
 #include "core/rundir/run_output.hpp"
 
 namespace doblab {
@@ -207,6 +208,7 @@ McapExportStats export_mcap(const std::string& dir, const std::string& mcap_path
   if (!std::filesystem::is_directory(dir)) throw McapExportError(dir + ": not a directory");
   const std::string traj = dir + "/trajectory.csv";
   if (!std::filesystem::is_regular_file(traj)) throw McapExportError(traj + ": missing (not a doblab run directory)");
+  if (const auto mixed = mixed_run_files(dir)) throw McapExportError(*mixed);
   const json summary = read_summary(dir);
   const double ts = summary.value("scenario", json::object()).value("sample_time", 0.0);
   if (!(ts > 0.0)) throw McapExportError(dir + "/summary.json: no scenario.sample_time");

@@ -84,6 +84,43 @@ bool is_run_file(const std::string& name) {
 }
 }  // namespace
 
+namespace {
+std::string text_of(const nlohmann::json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
+}
+
+// The run id of events.jsonl's `mode` event (the plant's first), "" when there is none.
+std::string events_run_id(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  for (int n = 0; n < 64 && std::getline(in, line); ++n) {
+    if (line.size() > 65536 || line.find("\"mode\"") == std::string::npos) continue;
+    const nlohmann::json e = nlohmann::json::parse(line, nullptr, false);
+    if (text_of(e, "kind") == "mode") return text_of(e.value("detail", nlohmann::json()), "run_id");
+  }
+  return "";
+}
+}  // namespace
+
+std::optional<std::string> mixed_run_files(const std::string& dir) {
+  std::ifstream id_in(dir + "/run.json");
+  const nlohmann::json id = nlohmann::json::parse(id_in, nullptr, false);
+  if (!id.is_object()) return std::nullopt;
+  std::ifstream sum_in(dir + "/summary.json");
+  const nlohmann::json sum = nlohmann::json::parse(sum_in, nullptr, false);
+  for (const char* key : {"run_id", "scenario_digest"}) {
+    const std::string a = text_of(id, key), b = text_of(sum, key);
+    if (!a.empty() && !b.empty() && a != b) {
+      return dir + ": summary.json is of " + key + " " + b + ", run.json of " + a + ": files of different runs";
+    }
+  }
+  const std::string run = text_of(id, "run_id"), events = events_run_id(dir + "/events.jsonl");
+  if (!run.empty() && !events.empty() && run != events) {
+    return dir + ": events.jsonl is of run_id " + events + ", run.json of " + run + ": files of different runs";
+  }
+  return std::nullopt;
+}
+
 std::optional<std::string> finished_run_in(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;

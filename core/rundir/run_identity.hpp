@@ -21,6 +21,11 @@ std::string resolved_yaml(const Scenario& s);
 // end) is not written into again: `doblab simulate` and `doblab run` refuse it with this text
 // ("DIR holds a finished run (doblab simulate) of fig5.yaml: …"), nullopt when it holds none.
 std::optional<std::string> finished_run_in(const std::string& dir);
+// Files of different runs in one directory (copied together by hand): run.json's run id and
+// scenario digest against summary.json's and the run id of events.jsonl's `mode` event. The
+// text names the files and both ids; nullopt when they agree or there is no run.json to compare.
+std::optional<std::string> mixed_run_files(const std::string& dir);
+
 // --force: removes doblab's files of a run from `dir` (the record's files of docs/record.md,
 // the nodes' logs, their leftover temporaries) and nothing else; returns how many.
 std::size_t clear_run_files(const std::string& dir);

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/rundir/run_identity.hpp"
 #include "core/rundir/run_output.hpp"
 
 namespace doblab {
@@ -87,7 +88,9 @@ Observation observe_run(const Scenario& s, const std::string& dir, std::optional
   Observation o;
   namespace fs = std::filesystem;
   const std::string sp = dir + "/summary.json", tp = dir + "/trajectory.csv", ep = dir + "/events.jsonl";
-  if (!fs::is_regular_file(sp)) {
+  if (const auto mixed = mixed_run_files(dir)) {
+    o.summary_error = *mixed;  // every figure then fails naming it
+  } else if (!fs::is_regular_file(sp)) {
     o.summary_error = "no summary.json";
   } else if (JsonFile f = read_json_object_file(sp); f.error) {  // bounded in size and depth
     o.summary_error = "summary.json: " + *f.error;

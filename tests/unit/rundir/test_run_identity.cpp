@@ -39,3 +39,28 @@ TEST(RunIdentity, SimulateOfARealtimeScenarioAppliesTheCommands) {
   EXPECT_EQ(a.samples.back().plant.q, b.samples.back().plant.q);
   EXPECT_GT(a.samples.back().plant.q, 0.5);  // the step was followed (before the fix: q stayed 0)
 }
+
+// Files of different runs in one directory are named, with both ids; the dashboard's reader, the
+// MCAP export and check refuse such a directory.
+TEST(RunIdentity, FilesOfDifferentRunsAreNamed) {
+  test::TempDir d;
+  const std::string dir = d.str() + "/r";
+  ASSERT_EQ(test::run_command(test::doblab_bin() + " simulate " + test::kFig5 + " --set duration=0.02 --out " + dir).exit_code, 0);
+  EXPECT_FALSE(mixed_run_files(dir));  // simulate's own files agree
+  std::ofstream(dir + "/run.json") << R"({"command":"run","run_id":"00000000000000aa","scenario_digest":"d1"})";
+  EXPECT_FALSE(mixed_run_files(dir));  // simulate's summary names no run id
+  std::ofstream(dir + "/summary.json") << R"({"run_id":"00000000000000bb","scenario":{"sample_time":0.001}})";
+  const auto mixed = mixed_run_files(dir);
+  ASSERT_TRUE(mixed);
+  EXPECT_EQ(*mixed, dir + ": summary.json is of run_id 00000000000000bb, run.json of 00000000000000aa: files of different runs");
+  std::ofstream(dir + "/summary.json") << R"({"run_id":"00000000000000aa"})";
+  std::ofstream(dir + "/events.jsonl") << R"({"detail":{"mode":"lockstep","run_id":"00000000000000cc"},"k":0,"kind":"mode"})" << "\n";
+  ASSERT_TRUE(mixed_run_files(dir));
+  EXPECT_NE(mixed_run_files(dir)->find("events.jsonl is of run_id 00000000000000cc"), std::string::npos);
+  const auto plot = test::run_command(test::doblab_bin() + " plot " + dir + " --out " + d.str() + "/x.png");
+  EXPECT_EQ(plot.exit_code, 2);
+  EXPECT_NE(plot.output.find("files of different runs"), std::string::npos) << plot.output;
+  const auto mcap = test::run_command(test::doblab_bin() + " export " + dir + " --mcap " + d.str() + "/x.mcap");
+  EXPECT_EQ(mcap.exit_code, 2);
+  EXPECT_NE(mcap.output.find("files of different runs"), std::string::npos) << mcap.output;
+}
