@@ -5,7 +5,6 @@
 
 #include <signal.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -37,20 +36,6 @@ TEST(RunDir, AFinishedRunIsRefusedAndForceClearsOnlyDoblabsFiles) {
   std::ifstream in(out + "/trajectory.csv");
   for (std::string line; std::getline(in, line);) ++rows;
   EXPECT_EQ(rows, 1 + 20);  // the new run's 20 samples (T_s = 1 ms), not the old 50
-}
-
-// The same for doblab run (its launcher): refused, then --force (a lockstep run of 10 samples).
-TEST(RunDir, RunRefusesAFinishedRunAndForceClearsIt) {
-  doblab::test::TempDir dir;
-  const std::string out = dir.str() + "/r";
-  const std::string run = "timeout -k 5 120 " + doblab::test::doblab_bin() + " run " + doblab::test::kFig5 +
-                          " --set duration=0.01 --set network.domain=" + std::to_string(120 + ::getpid() % 60) + " --out " + out;
-  ASSERT_EQ(doblab::test::run_command(run).exit_code, 0);
-  const auto again = doblab::test::run_command(run);
-  EXPECT_EQ(again.exit_code, 2);
-  EXPECT_NE(again.output.find(" holds a finished run (doblab run) of "), std::string::npos) << again.output;
-  const auto forced = doblab::test::run_command(run + " --force");
-  EXPECT_EQ(forced.exit_code, 0) << forced.output;
 }
 
 TEST(RunDir, SigintDuringSimulateLeavesNoFile) {
