@@ -288,7 +288,10 @@ install(TARGETS ${DOBLAB_INSTALL_PROGRAMS} RUNTIME DESTINATION bin)
 install(DIRECTORY config/ DESTINATION share/doblab/config)
 install(DIRECTORY idl/ DESTINATION share/doblab/idl)
 install(DIRECTORY docs/ DESTINATION share/doc/doblab)  # the documentation set the messages cite
-install(FILES LICENSE README.md DESTINATION share/doc/doblab)
+install(FILES LICENSE DESTINATION share/doc/doblab)
+if(EXISTS ${CMAKE_SOURCE_DIR}/README.md)  # not in the docker build context (.dockerignore)
+  install(FILES README.md DESTINATION share/doc/doblab)
+endif()
 install(PROGRAMS scripts/plot_analysis.py scripts/plot_sweep.py scripts/plot_measured.py scripts/make-pki.sh
         DESTINATION share/doblab/scripts)
 

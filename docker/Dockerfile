@@ -29,6 +29,8 @@ COPY cli cli
 COPY bench bench
 COPY tests tests
 COPY config config
+COPY docs docs
+COPY LICENSE ./
 COPY dashboard dashboard
 COPY web web
 COPY scripts/*.py scripts/make-pki.sh scripts/
