@@ -43,7 +43,8 @@ std::array<PlantState, 2> ArmPlant::advance(std::int64_t k, const std::array<Pla
   for (; payload_cursor_ < payloads_.size() && payloads_[payload_cursor_].first <= k; ++payload_cursor_) {
     arm_.set_payload(payloads_[payload_cursor_].second);
   }
-  std::vector<double> cuts{0.0, 1.0};
+  std::vector<double>& cuts = cuts_;  // reused: no allocation per sample
+  cuts.assign({0.0, 1.0});
   for (const auto* p : pieces) {
     for (const ZohPiece& z : *p) cuts.push_back(z.offset);
   }

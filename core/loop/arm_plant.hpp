@@ -39,6 +39,7 @@ class ArmPlant {
   double ts_;
   std::vector<std::pair<std::int64_t, double>> payloads_;  // (k, mass), by k
   std::size_t payload_cursor_ = 0;
+  std::vector<double> cuts_;  // the interval's piece boundaries of both joints
 };
 
 }  // namespace doblab

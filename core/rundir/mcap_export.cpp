@@ -11,6 +11,7 @@
 
 #include "core/base/json_file.hpp"
 #include "core/base/line_reader.hpp"
+#include "core/base/regular_file.hpp"
 #include "core/base/version.hpp"
 #include "core/rundir/columns.hpp"
 #include "core/rundir/mcap_writer.hpp"
@@ -109,11 +110,11 @@ std::string timing_message(const TimingRow& r) {
 
 std::uint64_t ns_of(double t) { return t > 0.0 ? static_cast<std::uint64_t>(std::llround(t * 1e9)) : 0; }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// scenario.resolved.yaml, bounded (a scenario is at most 1 MiB; the resolved form a few times that).
+std::string resolved_text(const std::string& path) {
+  FileText f = read_regular_file(path, 16u << 20);
+  if (f.error) throw McapExportError(path + ": " + *f.error);
+  return std::move(f.text);
 }
 
 struct Channels {
@@ -238,7 +239,7 @@ McapExportStats export_mcap(const std::string& dir, const std::string& mcap_path
   stats.events = add_events(w, c.events, dir + "/events.jsonl", ts);
   if (const JsonFile run = read_json_object_file(dir + "/run.json"); !run.error) w.metadata("doblab.run", flat(run.value));
   if (std::filesystem::is_regular_file(dir + "/scenario.resolved.yaml")) {
-    w.metadata("doblab.scenario", {{"resolved_yaml", read_text(dir + "/scenario.resolved.yaml")}});
+    w.metadata("doblab.scenario", {{"resolved_yaml", resolved_text(dir + "/scenario.resolved.yaml")}});
   }
   w.metadata("doblab.summary", {{"json", summary.dump()}});
   w.finish();

@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "core/base/json_file.hpp"
+#include "core/base/line_reader.hpp"
 #include "core/scenario/session.hpp"
 #include "core/base/version.hpp"
 
@@ -89,12 +91,13 @@ std::string text_of(const nlohmann::json& j, const char* key) {
   return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
 }
 
-// The run id of events.jsonl's `mode` event (the plant's first), "" when there is none.
+// The run id of events.jsonl's `mode` event (among its first lines), "" when there is none.
 std::string events_run_id(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  for (int n = 0; n < 64 && std::getline(in, line); ++n) {
-    if (line.size() > 65536 || line.find("\"mode\"") == std::string::npos) continue;
+  LineReader in(path, 65536);
+  if (!in.is_open()) return "";
+  std::string_view line;
+  for (int n = 0; n < 64 && in.next(line) == LineReader::Status::line; ++n) {
+    if (line.find("\"mode\"") == std::string_view::npos) continue;
     const nlohmann::json e = nlohmann::json::parse(line, nullptr, false);
     if (text_of(e, "kind") == "mode") return text_of(e.value("detail", nlohmann::json()), "run_id");
   }
@@ -103,11 +106,9 @@ std::string events_run_id(const std::string& path) {
 }  // namespace
 
 std::optional<std::string> mixed_run_files(const std::string& dir) {
-  std::ifstream id_in(dir + "/run.json");
-  const nlohmann::json id = nlohmann::json::parse(id_in, nullptr, false);
+  const nlohmann::json id = read_json_object_file(dir + "/run.json").value;  // bounded; null when absent or bad
   if (!id.is_object()) return std::nullopt;
-  std::ifstream sum_in(dir + "/summary.json");
-  const nlohmann::json sum = nlohmann::json::parse(sum_in, nullptr, false);
+  const nlohmann::json sum = read_json_object_file(dir + "/summary.json").value;
   for (const char* key : {"run_id", "scenario_digest"}) {
     const std::string a = text_of(id, key), b = text_of(sum, key);
     if (!a.empty() && !b.empty() && a != b) {
@@ -126,8 +127,7 @@ std::optional<std::string> finished_run_in(const std::string& dir) {
   std::error_code ec;
   if (!fs::is_regular_file(dir + "/summary.json", ec)) return std::nullopt;
   std::string what = "a finished run";
-  std::ifstream in(dir + "/run.json");
-  const nlohmann::json id = nlohmann::json::parse(in, nullptr, false);
+  const nlohmann::json id = read_json_object_file(dir + "/run.json").value;
   if (id.is_object()) {
     const std::string command = id.value("command", std::string("doblab"));
     const nlohmann::json run = id.value("run_id", nlohmann::json());

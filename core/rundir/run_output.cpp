@@ -195,46 +195,42 @@ bool parse_trajectory_line(const std::string& line, TrajectoryRow& r) {
   return n == 12 && static_cast<std::size_t>(used) == line.size();
 }
 
-void for_each_trajectory_row(const std::string& path, const std::function<void(const TrajectoryRow&)>& row) {
-  if (const auto why = regular_file_problem(path)) throw std::runtime_error("cannot read " + path + ": " + *why);
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::string line;
-  std::getline(in, line);
-  if (line == trajectory_header_with_axis()) throw std::runtime_error(path + ": a trajectory of several axes (its axis column)");
-  if (line != kHeader) throw std::runtime_error(path + ": unexpected header");
-  while (std::getline(in, line)) {
-    TrajectoryRow r;
-    if (!parse_trajectory_line(line, r)) throw std::runtime_error(path + ": malformed row: " + printable(line));
-    row(r);
-  }
+namespace {
+// k,t,axis,…: the axis taken out of `line` (the rest is a single-axis row); nullopt if malformed.
+std::optional<std::size_t> take_axis(std::string& line) {
+  const auto c1 = line.find(','), c2 = c1 == std::string::npos ? c1 : line.find(',', c1 + 1);
+  const auto c3 = c2 == std::string::npos ? c2 : line.find(',', c2 + 1);
+  const std::string digits = c3 == std::string::npos ? "" : line.substr(c2 + 1, c3 - c2 - 1);
+  if (digits.empty() || digits.size() > 3 || digits.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  line.erase(c2, c3 - c2);
+  return std::stoul(digits);
 }
 
-void for_each_axis_row(const std::string& path, const std::function<void(std::size_t, const TrajectoryRow&)>& row) {
+// The one trajectory.csv reader: either layout, or (single_only) the single-axis one alone.
+void read_rows(const std::string& path, bool single_only, const std::function<void(std::size_t, const TrajectoryRow&)>& row) {
   if (const auto why = regular_file_problem(path)) throw std::runtime_error("cannot read " + path + ": " + *why);
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path);
   std::string line;
   std::getline(in, line);
   const bool with_axis = line == trajectory_header_with_axis();
+  if (with_axis && single_only) throw std::runtime_error(path + ": a trajectory of several axes (its axis column)");
   if (!with_axis && line != kHeader) throw std::runtime_error(path + ": unexpected header");
   while (std::getline(in, line)) {
     TrajectoryRow r;
-    std::size_t axis = 0;
-    bool ok = true;
-    if (with_axis) {  // k,t,axis,…: the axis taken out, the rest is a single-axis row
-      const auto c1 = line.find(','), c2 = c1 == std::string::npos ? c1 : line.find(',', c1 + 1);
-      const auto c3 = c2 == std::string::npos ? c2 : line.find(',', c2 + 1);
-      const std::string digits = c3 == std::string::npos ? "" : line.substr(c2 + 1, c3 - c2 - 1);
-      ok = !digits.empty() && digits.size() <= 3 && digits.find_first_not_of("0123456789") == std::string::npos;
-      if (ok) {
-        axis = std::stoul(digits);
-        line.erase(c2, c3 - c2);
-      }
-    }
-    if (!ok || !parse_trajectory_line(line, r)) throw std::runtime_error(path + ": malformed row: " + printable(line));
-    row(axis, r);
+    const std::optional<std::size_t> axis = with_axis ? take_axis(line) : std::optional<std::size_t>(0);
+    if (!axis || !parse_trajectory_line(line, r)) throw std::runtime_error(path + ": malformed row: " + printable(line));
+    row(*axis, r);
   }
+}
+}  // namespace
+
+void for_each_trajectory_row(const std::string& path, const std::function<void(const TrajectoryRow&)>& row) {
+  read_rows(path, true, [&row](std::size_t, const TrajectoryRow& r) { row(r); });
+}
+
+void for_each_axis_row(const std::string& path, const std::function<void(std::size_t, const TrajectoryRow&)>& row) {
+  read_rows(path, false, row);
 }
 
 std::vector<TrajectoryRow> read_trajectory_csv(const std::string& path) {
