@@ -60,6 +60,25 @@ int stalled_client(int port) {
   return fd;
 }
 
+// Sends one raw request and returns the first bytes of the answer ("" when none came within 1 s).
+std::string raw_answer(int port, const std::string& req) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  timeval tv{1, 0};  // bounded: an answer within 1 s or none
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  char buf[64] = {};
+  ssize_t n = -1;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+      ::send(fd, req.data(), req.size(), 0) == static_cast<ssize_t>(req.size())) {
+    n = ::recv(fd, buf, sizeof buf - 1, 0);
+  }
+  ::close(fd);
+  return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+}
+
 }  // namespace
 
 // A POST without a body (no Content-Length) is answered at once, not after a body that never
@@ -68,21 +87,9 @@ TEST(DashboardServer, APostWithoutABodyIsRefusedAtOnce) {
   DashboardServer server;
   server.add_run({{"meta", {{"name", "a"}}}});
   const int port = server.start();
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  timeval tv{1, 0};  // bounded: an answer within 1 s or the test fails
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  const std::string req = "POST /api/info HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
-  ASSERT_EQ(::send(fd, req.data(), req.size(), 0), static_cast<ssize_t>(req.size()));
-  char buf[64] = {};
-  const ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
-  ::close(fd);
-  ASSERT_GT(n, 0) << "no answer within 1 s";
-  EXPECT_EQ(std::string(buf).rfind("HTTP/1.1 405", 0), 0u) << buf;
+  const std::string answer = raw_answer(port, "POST /api/info HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
+  ASSERT_FALSE(answer.empty()) << "no answer within 1 s";
+  EXPECT_EQ(answer.rfind("HTTP/1.1 405", 0), 0u) << answer;
 }
 
 TEST(DashboardServer, ParsesAddrPort) {
@@ -349,10 +356,13 @@ TEST(DashboardServer, LargeBodiesAndManyHeadersAreRefused) {
   DashboardServer server;
   const int port = server.start();
   ASSERT_GT(port, 0);
+  // Only the headers of a 1 MiB POST are sent: the answer comes without the body being waited
+  // for. (A client that wrote the whole body raced the server's close and sometimes saw a reset.)
+  const std::string answer = raw_answer(port, "POST /api/run/0 HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                                              "Content-Type: text/plain\r\nContent-Length: 1048576\r\n\r\n");
+  ASSERT_FALSE(answer.empty()) << "no answer within 1 s: the body was waited for";
+  EXPECT_EQ(answer.rfind("HTTP/1.1 405", 0), 0u) << answer;
   httplib::Client cli("127.0.0.1", port);
-  const auto post = cli.Post("/api/run/0", std::string(1 << 20, 'x'), "text/plain");
-  ASSERT_TRUE(post);
-  EXPECT_EQ(post->status, 405);  // refused by its method before the body is read (else 413)
   httplib::Headers many;
   for (int i = 0; i < 200; ++i) many.emplace("X-Filler-" + std::to_string(i), "1");
   const auto get = cli.Get("/api/info", many);
