@@ -19,6 +19,8 @@
 #include "launch/launcher.hpp"
 #include "cli/options.hpp"
 #include "launch/process.hpp"
+#include "core/analysis/workspace.hpp"
+#include "core/runtime/robot_plant.hpp"
 #include "core/scenario/config.hpp"
 #include "core/rundir/run_output.hpp"
 #include "core/runtime/plant_engine.hpp"
@@ -89,6 +91,34 @@ void write_summary_without_monitor(const Scenario& s, const std::string& dir, co
   }
 }
 
+// A robot's summary.json: each joint's figures (its decoupled loop at M_ii of the initial
+// configuration), then the run's verdicts.
+void print_robot_report(const Scenario& s, const nlohmann::json& j) {
+  const nlohmann::json& axes = j["axes"];
+  for (std::size_t i = 0; i < s.axes.size() && i < axes.size(); ++i) {
+    const Scenario model = analysis::decoupled_joint(s, i, analysis::joint_range(s, i).inertia_initial);
+    std::cout << "axis " << i << " (predicted at M_ii of the initial configuration):\n"
+              << human_summary(model, summary_from_json(axes[i]));
+    const nlohmann::json& t = axes[i]["timing"];
+    const nlohmann::json& lat = t["command_latency_us"];
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "  latency state->command (us): p50 %.1f  p99 %.1f  max %.1f   deadline misses %lld (%.3f %%)\n",
+                  lat.value("p50", 0.0), lat.value("p99", 0.0), lat.value("max", 0.0),
+                  static_cast<long long>(t.value("deadline_misses", 0LL)), t.value("deadline_miss_pct", 0.0));
+    std::cout << buf;
+  }
+  if (s.mode == TimingMode::realtime) {
+    std::cout << "  (the prediction at the measured loop delay is one axis's so far: each joint's latency is above)\n";
+  }
+  if (j.value("deterministic", true) == false) {
+    const auto& why = j["nondeterministic_reason"];
+    std::cout << "  NOT deterministic: " << (why.is_string() ? why.get<std::string>() : "(no reason recorded)") << "\n";
+  }
+  std::cout << "run: " << j["observed"].value("classification", std::string("unknown")) << " (the worst axis, "
+            << j["observed"].value("axis", 0) << "); record " << (j.value("complete", false) ? "complete" : "INCOMPLETE")
+            << ", " << j["record"].value("rows", 0LL) << " rows of " << s.axes.size() << " joints\n";
+}
+
 void print_report(const Scenario& s, const std::string& dir) {
   std::ifstream in(dir + "/summary.json");
   if (!in) {
@@ -97,6 +127,7 @@ void print_report(const Scenario& s, const std::string& dir) {
   }
   const auto j = nlohmann::json::parse(in, nullptr, false);
   if (j.is_discarded()) return;
+  if (s.robot) return print_robot_report(s, j);
   const Summary sum = summary_from_json(j);
   std::cout << human_summary(s, sum);
   if (s.mode == TimingMode::lockstep && j.value("deterministic", true) == false) {
@@ -322,7 +353,7 @@ void report_run(const Scenario& s, const LaunchRequest& req, LaunchResult& run) 
   const bool monitor_ok = monitor && WIFEXITED(monitor->status) && std::filesystem::exists(req.dir + "/summary.json");
   if (monitor_ok) {
     print_report(s, req.dir);
-    if (s.mode == TimingMode::realtime) report_measured_latency_prediction(s, req.dir, std::cout);
+    if (s.mode == TimingMode::realtime && !s.robot) report_measured_latency_prediction(s, req.dir, std::cout);
   } else {
     write_summary_without_monitor(s, req.dir, run, monitor != nullptr);
     if (monitor) std::cout << "  the monitor died: summary.json says complete: false and what is missing\n";
@@ -361,6 +392,18 @@ int exit_code(const LaunchRequest& req, const LaunchResult& run) {
 
 }  // namespace
 
+namespace {
+// What a robot's run does not do yet (docs/design.md §12): the live page, a run without a record,
+// process faults (--kill).
+void refuse_for_robot(const Scenario& s, const LaunchRequest& req, bool dashboard) {
+  if (!s.robot) return;
+  const std::string what = dashboard ? "--dashboard" : !req.expect_monitor ? "--no-monitor" : !req.kills.empty() ? "--kill" : "";
+  if (what.empty()) return;
+  throw UsageError("doblab run: " + what + " is one axis's so far; a robot (" + std::to_string(s.axes.size()) +
+                   " axes) runs in lockstep with its record (docs/design.md §12)");
+}
+}  // namespace
+
 int cmd_run(const Args& args_in) {
   std::optional<int> dashboard_port;
   ScenarioArgs a = parse_scenario_args(take_dashboard_flag(args_in, dashboard_port),
@@ -372,7 +415,7 @@ int cmd_run(const Args& args_in) {
   }
   if (has_flag(a.rest, "--standby")) a.overrides.push_back("controller.standby=true");
   Scenario s = load_scenario(a.config, a.overrides);
-  require_one_axis(s, "doblab run");
+  runtime::require_runnable_robot(s, "doblab run");
   for (const std::string& n : plausibility_notes(s)) std::cerr << "doblab run: note: " << n << "\n";
   LaunchRequest req;
   req.config = a.config;
@@ -380,6 +423,7 @@ int cmd_run(const Args& args_in) {
   req.force = a.force;
   parse_nodes_and_faults(a, s, req);
   parse_session_and_bounds(a, s, req);
+  refuse_for_robot(s, req, dashboard_port.has_value());
   std::cout << "doblab run: " << s.name << " (" << to_string(s.mode) << ", T_s=" << s.sample_time << " s, "
             << s.samples() << " samples, domain " << s.network.domain << ") -> " << req.dir << "\n";
   add_dashboard(dashboard_port, req);

@@ -51,6 +51,19 @@ std::vector<std::string> common_args(const LaunchRequest& r, const std::string& 
   return common;
 }
 
+// The controllers: one, or a robot's one per joint (robot.controller_processes: per_axis):
+// "controller" serves joint 0 (--axes 0), "controller.i" joint i, each with its own log.
+void start_controllers(ProcessSet& procs, const Scenario& s) {
+  if (!s.robot || s.robot->controller_count(s.axes.size()) == 1) {
+    procs.start("controller", {}, "controller.log");
+    return;
+  }
+  for (std::size_t i = 0; i < s.axes.size(); ++i) {
+    const std::string name = i == 0 ? "controller" : "controller." + std::to_string(i);
+    procs.start(name, {"--axes", std::to_string(i)}, name + ".log");
+  }
+}
+
 // Starts the nodes asked for, the monitor first and the plant last; returns each one's own
 // arguments (given again on a restart).
 std::map<std::string, std::vector<std::string>> start_nodes(ProcessSet& procs, const Scenario& s, const LaunchRequest& r) {
@@ -60,7 +73,7 @@ std::map<std::string, std::vector<std::string>> start_nodes(ProcessSet& procs, c
     extras["monitor"].insert(extras["monitor"].end(), r.monitor_args.begin(), r.monitor_args.end());
     procs.start("monitor", extras["monitor"], "");
   }
-  if (r.starts("controller")) procs.start("controller", {}, "controller.log");
+  if (r.starts("controller")) start_controllers(procs, s);
   if (r.starts("controller") && s.controller.standby) procs.start("standby", {"--standby"}, "standby.log");
   if (r.starts("plant")) procs.start("plant", {}, "plant.log");
   return extras;

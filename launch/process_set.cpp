@@ -41,7 +41,8 @@ void ProcessSet::start(const std::string& name, const std::vector<std::string>& 
   Child c;
   c.outcome.name = name;
   const std::string log = log_name.empty() ? "" : dir_ + "/" + log_name;
-  const std::string program = name == "standby" ? "controller" : name;  // the standby is a controller
+  // The standby and a robot's controller of joint i ("controller.i") are controllers.
+  const std::string program = name == "standby" || name.rfind("controller.", 0) == 0 ? "controller" : name;
   // The nodes are the launcher's siblings, installed or in the build tree.
   c.outcome.pid = spawn_process(sibling_executable("doblab-" + program), argv, log, log);
   c.running = true;

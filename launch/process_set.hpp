@@ -38,7 +38,7 @@ class ProcessSet {
   // `common`: the arguments every node gets; `dir`: the run directory (the nodes' logs).
   ProcessSet(std::vector<std::string> common, std::string dir);
 
-  // doblab-<name> (the standby is a controller) with common + extra, its output to
+  // doblab-<name> (the standby and "controller.i" are controllers) with common + extra, its output to
   // dir/log_name ("" = inherited).
   void start(const std::string& name, const std::vector<std::string>& extra, const std::string& log_name);
   Child* running(const std::string& name);  // the latest running child of that name

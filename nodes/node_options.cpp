@@ -1,8 +1,10 @@
 #include "nodes/node_options.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 
+#include "core/runtime/robot_plant.hpp"
 #include "core/scenario/config.hpp"
 #include "core/base/http_address.hpp"
 #include "core/base/number_text.hpp"
@@ -15,6 +17,24 @@ namespace {
 [[noreturn]] void usage_error(const char* program, const std::string& msg) {
   std::cerr << program << ": " << msg << " (see " << program << " --help)\n";
   std::exit(2);
+}
+// "0,2,5": joint indices below kMaxAxes, each once, in increasing order.
+std::vector<std::uint32_t> parse_axes(const char* program, const std::string& v) {
+  std::vector<std::uint32_t> axes;
+  std::size_t from = 0;
+  while (from <= v.size()) {
+    const std::size_t comma = std::min(v.find(',', from), v.size());
+    const std::string item = v.substr(from, comma - from);
+    const auto n = parse_finite_number(item);
+    if (!n || *n < 0 || *n >= static_cast<double>(kMaxAxes) || *n != static_cast<double>(static_cast<long>(*n)) ||
+        (!axes.empty() && *n <= axes.back())) {
+      usage_error(program, "--axes: expected increasing joint indices 0-" + std::to_string(kMaxAxes - 1) +
+                               " separated by commas, got '" + v + "'");
+    }
+    axes.push_back(static_cast<std::uint32_t>(*n));
+    from = comma + 1;
+  }
+  return axes;
 }
 }  // namespace
 
@@ -38,7 +58,9 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
                    "  --warm-start FILE   (controller) start from this checkpoint (set by doblab run)\n"
                    "  --standby           (controller) run as the hot standby (set by doblab run)\n"
                    "  --resume            (monitor) a restart: reopen --out's record (trajectory.csv,\n"
-                   "                      timing.csv, events.jsonl), drop a torn last line, append after it\n\n"
+                   "                      timing.csv, events.jsonl), drop a torn last line, append after it\n"
+                   "  --axes I[,J...]     (controller of a robot) the joints it serves; without it, all\n"
+                   "                      (robot.controller_processes: per_axis wants exactly one each)\n\n"
                 << description << "\n";
       std::exit(0);
     } else if (a == "--config") {
@@ -81,6 +103,8 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
       o.standby = true;
     } else if (a == "--resume") {
       o.resume = true;
+    } else if (a == "--axes") {
+      o.axes = parse_axes(program, value());
     } else {
       usage_error(program, "unknown argument '" + a + "'");
     }
@@ -89,10 +113,32 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
   return o;
 }
 
+namespace {
+// --axes names joints of the scenario's robot; per_axis controllers serve one joint each.
+void check_axes_option(const Scenario& s, const NodeOptions& o) {
+  const bool per_axis = s.robot && s.robot->controller_processes == ControllerProcesses::per_axis && s.axes.size() > 1;
+  if (o.axes.empty() && per_axis && o.program == "doblab-controller") {
+    usage_error(o.program.c_str(), "robot.controller_processes: per_axis: give --axes I (the one joint this controller "
+                                   "serves), or set robot.controller_processes: one");
+  }
+  if (o.axes.empty()) return;
+  if (o.program != "doblab-controller") usage_error(o.program.c_str(), "--axes is a controller's option");
+  if (!s.robot) usage_error(o.program.c_str(), "--axes: the scenario has one axis (no robot:)");
+  if (o.axes.back() >= s.axes.size()) {
+    usage_error(o.program.c_str(), "--axes: joint " + std::to_string(o.axes.back()) + " is not in the robot (axes 0-" +
+                                       std::to_string(s.axes.size() - 1) + ")");
+  }
+  if (s.robot->controller_processes == ControllerProcesses::per_axis && o.axes.size() != 1) {
+    usage_error(o.program.c_str(), "--axes: robot.controller_processes: per_axis wants one joint per controller process");
+  }
+}
+}  // namespace
+
 Scenario load_node_scenario(const NodeOptions& o) {
   try {
     Scenario s = load_scenario(o.config, o.overrides);
-    require_one_axis(s, o.program);
+    runtime::require_runnable_robot(s, o.program);
+    check_axes_option(s, o);
     return s;
   } catch (const ConfigError& e) {
     std::cerr << o.program << ": config error: " << e.what() << "\n";

@@ -1,6 +1,6 @@
 // Command line shared by doblab-plant, doblab-controller and doblab-monitor:
 //   --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]
-//   [--run-id HEX] [--parent PID] [--no-monitor] [--http [ADDR:]PORT] [--resume]
+//   [--run-id HEX] [--parent PID] [--no-monitor] [--http [ADDR:]PORT] [--resume] [--axes I[,J...]]
 #pragma once
 
 #include <cstdint>
@@ -25,6 +25,7 @@ struct NodeOptions {
   std::optional<std::string> warm_start;  // controller: restore this checkpoint file (warm restart)
   bool standby = false;                   // controller: the hot standby (lower ownership strength)
   bool resume = false;              // monitor: reopen the run dir's record and append (a restart)
+  std::vector<std::uint32_t> axes;  // controller of a robot: the joints it serves (empty: all)
 };
 
 // Parses argv and loads the scenario; on bad input prints a clear message and exits 2.

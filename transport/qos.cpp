@@ -15,6 +15,20 @@ Duration_t duration(double seconds) {
   return Duration_t(static_cast<int32_t>(whole), static_cast<uint32_t>(std::llround((seconds - whole) * 1e9)));
 }
 
+// The keyed topics (axis, docs/design.md §12) hold one instance per joint, each with its own
+// history of `per_instance` samples: a writer its scenario's joints, a reader any axis the wire
+// allows (0 to kMaxAxes − 1), so that samples of a stranger's other axes never take the slot of
+// one of ours (the default limits allow 10 instances and 5000 samples in all).
+template <class Q>
+void per_axis_limits(Q& q, std::int32_t per_instance, std::int32_t instances) {
+  q.resource_limits().max_instances = instances;
+  q.resource_limits().max_samples_per_instance = per_instance;
+  q.resource_limits().max_samples = per_instance * instances;
+}
+
+std::int32_t axes_of(const Scenario& s) { return static_cast<std::int32_t>(std::max<std::size_t>(1, s.axes.size())); }
+constexpr auto kWireAxes = static_cast<std::int32_t>(kMaxAxes);
+
 template <class Q>
 void loop_common(Q& q, const Scenario& s) {
   if (s.mode == TimingMode::lockstep) {
@@ -51,6 +65,7 @@ void record_common(Q& q) {
 DataWriterQos loop_writer_qos(const Scenario& s) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   loop_common(q, s);
+  per_axis_limits(q, q.history().depth, axes_of(s));
   if (q.reliability().kind == RELIABLE_RELIABILITY_QOS) q.reliable_writer_qos().times.heartbeatPeriod = duration(0.01);
   q.representation().m_value.clear();
   q.representation().m_value.push_back(XCDR_DATA_REPRESENTATION);
@@ -60,6 +75,7 @@ DataWriterQos loop_writer_qos(const Scenario& s) {
 DataReaderQos loop_reader_qos(const Scenario& s) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
   loop_common(q, s);
+  per_axis_limits(q, q.history().depth, kWireAxes);
   return q;
 }
 
@@ -87,8 +103,7 @@ DataWriterQos record_writer_qos(const Scenario& s) {
   const auto depth = static_cast<int32_t>(record_history_depth(s));
   q.history().kind = KEEP_LAST_HISTORY_QOS;
   q.history().depth = depth;
-  q.resource_limits().max_samples = depth;
-  q.resource_limits().max_samples_per_instance = depth;
+  per_axis_limits(q, depth, axes_of(s));
   q.resource_limits().allocated_samples = std::min<int32_t>(64, depth);
   q.reliable_writer_qos().times.heartbeatPeriod = duration(0.05);
   q.representation().m_value.clear();
@@ -102,7 +117,7 @@ DataReaderQos record_reader_qos(const Scenario&) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
   record_common(q);
   q.history().kind = KEEP_ALL_HISTORY_QOS;
-  q.resource_limits().max_samples = static_cast<int32_t>(kMaxRecordHistory);
+  per_axis_limits(q, static_cast<int32_t>(kMaxRecordHistory), kWireAxes);
   q.resource_limits().allocated_samples = 64;
   return q;
 }

@@ -46,6 +46,20 @@ inline void publish_event(EventWriter& w, std::uint32_t axis, const std::string&
   w.write(e);
 }
 
+// One node's events about one joint (docs/design.md §12) on doblab/event, with its axis.
+class AxisEventOut : public runtime::EventSink {
+ public:
+  AxisEventOut(EventWriter& w, std::uint32_t axis, std::string source) : w_(w), axis_(axis), source_(std::move(source)) {}
+  void event(const std::string& kind, std::int64_t k, const std::string& detail) override {
+    publish_event(w_, axis_, source_, kind, k, detail);
+  }
+
+ private:
+  EventWriter& w_;
+  std::uint32_t axis_;
+  std::string source_;
+};
+
 // The loop samples on the wire and in the engines (core/runtime/ports.hpp).
 inline runtime::StateMsg from_wire(const msg::State& s) { return {s.axis(), s.k(), s.t_k(), s.q(), s.v(), s.stamp_ns()}; }
 inline runtime::CommandMsg from_wire(const msg::Command& c) {

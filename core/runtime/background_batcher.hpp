@@ -16,11 +16,12 @@
 #include <vector>
 
 #include "core/base/spsc_ring.hpp"
+#include "core/runtime/ports.hpp"
 
 namespace doblab::runtime {
 
 template <class Record>
-class BackgroundBatcher {
+class BackgroundBatcher : public RecordSink<Record> {
  public:
   using Publish = std::function<void(const std::vector<Record>&)>;
 
@@ -29,12 +30,12 @@ class BackgroundBatcher {
     group_.reserve(batch_);
     thread_ = std::thread([this] { run(); });
   }
-  ~BackgroundBatcher() { stop(); }
+  ~BackgroundBatcher() override { stop(); }
   BackgroundBatcher(const BackgroundBatcher&) = delete;
   BackgroundBatcher& operator=(const BackgroundBatcher&) = delete;
 
   // Producer (one thread at a time).
-  void push(const Record& r) {
+  void push(const Record& r) override {
     if (!ring_.push(r)) {
       stalls_.fetch_add(1, std::memory_order_relaxed);
       while (!ring_.push(r)) {

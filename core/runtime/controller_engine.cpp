@@ -7,12 +7,13 @@ namespace doblab::runtime {
 
 using nlohmann::json;
 
-ControllerEngine::ControllerEngine(const Scenario& s, EventSink& events)
+ControllerEngine::ControllerEngine(const Scenario& s, EventSink& events, std::uint32_t axis)
     : s_(s),
       events_(events),
       cc_(ControllerConfig::from(s)),
       ts_ns_(std::llround(s.sample_time * 1e9)),
-      horizon_(s.samples()) {}
+      horizon_(s.samples()),
+      axis_(axis) {}
 
 void ControllerEngine::reject(Rejection r, std::int64_t k) {
   rejected_.add(r);

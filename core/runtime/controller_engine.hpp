@@ -36,7 +36,9 @@ struct ControllerReply {
 
 class ControllerEngine {
  public:
-  ControllerEngine(const Scenario& s, EventSink& events);
+  // `axis`: the joint it serves (docs/design.md §12; 0 for one axis): a state of another is wrong_axis.
+  ControllerEngine(const Scenario& s, EventSink& events, std::uint32_t axis = kAxis);
+  std::uint32_t axis() const { return axis_; }
 
   // `trusted` = from the session's plant; arrival_ns = when the state arrived (or was released
   // by the delay line); now() is read around the step for the compute time.
@@ -68,6 +70,7 @@ class ControllerEngine {
   ControllerState cs_;
   std::int64_t ts_ns_;
   std::int64_t horizon_;
+  std::uint32_t axis_;
   RecentWindow<Answered> recent_;
   std::int64_t last_k_ = -1;
   std::int64_t last_arrival_ = 0;
@@ -84,7 +87,7 @@ ControllerReply ControllerEngine::on_state(const StateMsg& st, bool trusted, std
     reject(r.reason = Rejection::foreign, st.k);
     return r;
   }
-  if ((r.reason = check_state_content(st.axis, kAxis, st.k, st.q, st.v, horizon_)) != Rejection::none) {
+  if ((r.reason = check_state_content(st.axis, axis_, st.k, st.q, st.v, horizon_)) != Rejection::none) {
     reject(r.reason, st.k);
     return r;
   }
@@ -107,7 +110,7 @@ ControllerReply ControllerEngine::on_state(const StateMsg& st, bool trusted, std
   }
   const std::int64_t t0 = now();
   rec.out = controller_step(cc_, cs_, st.k, st.q, st.v);
-  r.command = CommandMsg{kAxis, st.k, rec.out.current, st.stamp_ns, now()};
+  r.command = CommandMsg{axis_, st.k, rec.out.current, st.stamp_ns, now()};
   rec.compute_ns = r.command.stamp_ns - t0;
   if (rec.compute_ns > ts_ns_) {
     ++overruns_;

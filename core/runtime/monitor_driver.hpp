@@ -1,10 +1,10 @@
 // MonitorDriver: the monitor's receive-and-record loop (docs/design.md §3, §6) over its ports,
 // without DDS. Each pass waits ≤ 20 ms for telemetry, then hands every record batch and event
-// that arrived to the MonitorEngine with its writer's trust verdict (telemetry: the session's
-// plants; status: its controllers; events: the writer's role plant / controller / launcher, ""
-// = foreign), logs each new event other than end and mode, lets the engine join and write rows
-// and calls the node's pass() (file flush, session picker); every 500 ms a status line and the
-// node's status_tick(). run() ends
+// that arrived to the recording (one MonitorEngine, or a robot's: robot_monitor.hpp) with its
+// writer's trust verdict (telemetry: the session's plants; status: its controllers; events: the
+// writer's role plant / controller / launcher, "" = foreign), logs each new event other than end
+// and mode, lets the recording join and write rows and calls the node's pass() (file flush,
+// session picker); every 500 ms a status line and the node's status_tick(). run() ends
 //   when the plant has ended, every sample is settled and the controller's end record came;
 //   5 s after the plant's end (stragglers); on a stop request at the plant's end or 2 s later:
 //   → 0 if the plant's end came, else 1;
@@ -52,14 +52,14 @@ class MonitorDriver {
   static constexpr std::int64_t kPassNs = 20'000'000, kStatusNs = 500'000'000, kStragglersNs = 5'000'000'000LL,
                                 kStopGraceNs = 2'000'000'000LL, kSilenceNs = 30'000'000'000LL;
 
-  MonitorDriver(MonitorEngine& e, MonitorPorts& p) : e_(e), p_(p) {}
+  MonitorDriver(Recording& e, MonitorPorts& p) : e_(e), p_(p) {}
   int run();
 
  private:
   void drain();
   void print_status();
 
-  MonitorEngine& e_;
+  Recording& e_;
   MonitorPorts& p_;
   Arrival<RecordBatch<TelemetryRecord>> telemetry_;
   Arrival<RecordBatch<ControllerRecord>> status_;

@@ -118,8 +118,8 @@ std::int64_t wait_bound(const Scenario& s) {
 }
 }  // namespace
 
-MonitorEngine::MonitorEngine(const Scenario& s, std::string run_id, std::string digest, RowSink& sink)
-    : s_(s), run_id_(std::move(run_id)), digest_(std::move(digest)), sink_(sink), join_(batch_patience(s), wait_bound(s)), metrics_(s) {}
+MonitorEngine::MonitorEngine(const Scenario& s, std::string run_id, std::string digest, RowSink& sink, std::uint32_t axis)
+    : s_(s), run_id_(std::move(run_id)), digest_(std::move(digest)), sink_(sink), axis_(axis), join_(batch_patience(s), wait_bound(s)), metrics_(s) {}
 
 // One batch of records: trusted sender, right axis, every k inside [0, samples); the rest is
 // counted by reason and never joined.
@@ -129,7 +129,7 @@ void MonitorEngine::admit(std::uint32_t axis, const std::vector<Record>& batch, 
     ++foreign_;
     return;
   }
-  if (axis != kAxis) {
+  if (axis != axis_) {
     reject("axis");
     return;
   }

@@ -95,6 +95,7 @@ struct EventRecord {
   std::string source;
   std::string kind;
   std::string detail;  // JSON text (or free text)
+  std::uint32_t axis = kAxis;  // the joint it is about (docs/design.md §12)
 };
 
 class RowSink {
@@ -104,22 +105,42 @@ class RowSink {
   virtual void event(const nlohmann::json& line) = 0;  // one events.jsonl line
 };
 
-class MonitorEngine {
+// What the monitor's driver (monitor_driver.hpp) records into: one axis's MonitorEngine, or a
+// robot's engines, one per joint (robot_monitor.hpp).
+class Recording {
  public:
-  MonitorEngine(const Scenario& s, std::string run_id, std::string digest, RowSink& sink);
+  virtual ~Recording() = default;
+  virtual void telemetry(std::uint32_t axis, const std::vector<TelemetryRecord>& batch, bool trusted) = 0;
+  virtual void controller_status(std::uint32_t axis, const std::vector<ControllerRecord>& batch, bool trusted) = 0;
+  virtual bool event(const EventRecord& e, const std::string& writer_role) = 0;
+  virtual void poll(bool final = false) = 0;
+  virtual bool plant_ended() const = 0;
+  virtual bool controller_ended() const = 0;
+  virtual bool done() const = 0;
+  virtual std::int64_t rows_written() const = 0;
+  virtual const TrajectoryRow& last_row() const = 0;
+  virtual std::int64_t deadline_misses() const = 0;
+  virtual std::optional<std::string> take_feasibility_warning() = 0;
+  virtual nlohmann::json summary() const = 0;
+};
+
+class MonitorEngine : public Recording {
+ public:
+  // `axis`: the joint it records (docs/design.md §12; 0 for one axis): records of another are rejected.
+  MonitorEngine(const Scenario& s, std::string run_id, std::string digest, RowSink& sink, std::uint32_t axis = kAxis);
 
   // ---- input (trusted = from the session's plant / controller writers) ----
-  void telemetry(std::uint32_t axis, const std::vector<TelemetryRecord>& batch, bool trusted);
-  void controller_status(std::uint32_t axis, const std::vector<ControllerRecord>& batch, bool trusted);
+  void telemetry(std::uint32_t axis, const std::vector<TelemetryRecord>& batch, bool trusted) override;
+  void controller_status(std::uint32_t axis, const std::vector<ControllerRecord>& batch, bool trusted) override;
   // `writer_role`: the session role of the event's writer ("plant", "controller", "launcher"; ""
   // for a writer outside the session: foreign). An event must name its writer's role as its
   // source (a member speaking for another is foreign too).
   // Returns true when the event is new (it was written), false for a duplicate or a rejection.
-  bool event(const EventRecord& e, const std::string& writer_role);
+  bool event(const EventRecord& e, const std::string& writer_role) override;
   void count_foreign() { ++foreign_; }
 
   // Joins what is ready and hands the rows to the sink; `final` settles everything.
-  void poll(bool final = false);
+  void poll(bool final = false) override;
 
   // ---- resume (a restarted monitor: docs/design.md §6) ----
   // The rows and timing already on disk, in k order (timing by k, may be shorter), and the
@@ -137,18 +158,18 @@ class MonitorEngine {
   }
 
   // ---- state ----
-  bool plant_ended() const { return plant_end_.is_object(); }
-  bool controller_ended() const { return controller_end_.is_object(); }
+  bool plant_ended() const override { return plant_end_.is_object(); }
+  bool controller_ended() const override { return controller_end_.is_object(); }
   // The plant has ended and every sample it published is written (or settled as a gap).
-  bool done() const;
+  bool done() const override;
   std::int64_t expected_samples() const;  // from the plant's end record (else the scenario's)
-  std::int64_t rows_written() const { return metrics_.samples(); }
+  std::int64_t rows_written() const override { return metrics_.samples(); }
   // The last row written (k = −1 before the first).
-  const TrajectoryRow& last_row() const { return metrics_.last(); }
-  std::int64_t deadline_misses() const { return misses_; }
+  const TrajectoryRow& last_row() const override { return metrics_.last(); }
+  std::int64_t deadline_misses() const override { return misses_; }
   // A realtime run missing more than 1 % of a window's deadlines, said as it happens (once per
   // window, with a suggestion: miss_rate_watch.hpp).
-  std::optional<std::string> take_feasibility_warning() { return miss_watch_.take_warning(); }
+  std::optional<std::string> take_feasibility_warning() override { return miss_watch_.take_warning(); }
   std::int64_t foreign() const { return foreign_; }
   std::int64_t rejected(const std::string& reason) const;
   const SampleJoin& join() const { return join_; }
@@ -158,7 +179,7 @@ class MonitorEngine {
   // What the record lacks (empty = complete): end records, samples never received.
   nlohmann::json missing() const;
   // summary.json (docs/design.md §6): metrics, timing, end records, completeness, identity.
-  nlohmann::json summary() const;
+  nlohmann::json summary() const override;
 
  private:
   void reject(const std::string& reason) { ++rejected_[reason]; }
@@ -173,6 +194,7 @@ class MonitorEngine {
   MissRateWatch miss_watch_{s_};  // after s_
   std::string run_id_, digest_;
   RowSink& sink_;
+  std::uint32_t axis_;
   SampleJoin join_;
   std::vector<JoinedSample> ready_;
   RunMetrics metrics_;

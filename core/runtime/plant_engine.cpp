@@ -7,7 +7,7 @@ namespace doblab::runtime {
 
 using nlohmann::json;
 
-PlantEngine::PlantEngine(const Scenario& s, EventSink& events, bool simulated_time)
+PlantEngine::PlantEngine(const Scenario& s, EventSink& events, bool simulated_time, std::uint32_t axis)
     : s_(s),
       events_(events),
       loop_(s),
@@ -15,7 +15,8 @@ PlantEngine::PlantEngine(const Scenario& s, EventSink& events, bool simulated_ti
       horizon_(s.samples()),
       loop_delay_whole_(static_cast<std::int64_t>(
           std::floor(s.network.state_delay.nominal_samples() + s.network.command_delay.nominal_samples()))),
-      simulated_time_(simulated_time) {
+      simulated_time_(simulated_time),
+      axis_(axis) {
   for (const Fault& f : s.faults.faults) {
     if (is_window(f.kind)) {
       fault_marks_.push_back({f.k_from, f.index, "fault_start"});
@@ -69,7 +70,7 @@ Offer PlantEngine::offer(const CommandMsg& c, bool trusted, std::int64_t now_ns)
     return Offer::rejected;
   }
   // Validation first; only a valid command may be recognised as a duplicate.
-  const Rejection content = check_command(c.axis, kAxis, c.k, c.current, -1, loop_.k(), horizon_);
+  const Rejection content = check_command(c.axis, axis_, c.k, c.current, -1, loop_.k(), horizon_);
   if (content != Rejection::none) {
     reject(content, c.k);
     return Offer::rejected;
@@ -156,7 +157,7 @@ const TelemetryRecord& PlantEngine::apply_realtime(std::vector<Arrival>& pending
       reject(Rejection::foreign, c.k);
       continue;
     }
-    const Rejection r = check_command(c.axis, kAxis, c.k, c.current, last_applied_k_, interval, horizon_);
+    const Rejection r = check_command(c.axis, axis_, c.k, c.current, last_applied_k_, interval, horizon_);
     if (r != Rejection::none) {
       reject(r, c.k);
       continue;

@@ -65,7 +65,9 @@ class PlantEngine {
  public:
   // `simulated_time`: the link model decides each sample's fate in simulated time (lockstep,
   // and `simulate` in either mode); false: realtime, the network decides.
-  PlantEngine(const Scenario& s, EventSink& events, bool simulated_time);
+  // `axis`: the joint (docs/design.md §12; 0 for one axis): a command for another is wrong_axis.
+  PlantEngine(const Scenario& s, EventSink& events, bool simulated_time, std::uint32_t axis = kAxis);
+  std::uint32_t axis() const { return axis_; }
 
   struct Sample {
     Measurement m;
@@ -139,6 +141,7 @@ class PlantEngine {
   bool deterministic_ = true;
   std::string nondeterministic_reason_;  // the first wall-clock decision
   bool simulated_time_;
+  std::uint32_t axis_;
   std::int64_t gap_ = 0;  // intervals without a valid command, so far
   struct FaultMark {
     std::int64_t k;

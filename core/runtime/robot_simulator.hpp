@@ -1,5 +1,5 @@
-// In-process simulator of several axes (docs/design.md §12): one plant engine and one
-// controller engine per joint (the single-axis engines, unchanged, each on its joint's
+// In-process simulator of several axes (docs/design.md §12): the robot plant (robot_plant.hpp:
+// one plant engine per joint) and one controller engine per joint (the single-axis engine, on its joint's
 // scenario, axis_scenario), stepped sample by sample in axis order. The joints of an
 // `independent` robot each integrate their own exact servo; the two joints of a `planar_2r` arm
 // integrate together (core/loop/arm_plant.hpp). A run ends for all axes when one diverges.

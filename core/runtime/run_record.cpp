@@ -121,7 +121,8 @@ TimingRow RunRecord::timing_row(const JoinedSample& s) {
 
 void RunRecord::append_timing_line(std::string& out, const JoinedSample& s) { doblab::append_timing_line(out, timing_row(s)); }
 
-RunRecord::RunRecord(std::string dir, int precision) : dir_(std::move(dir)), precision_(precision) {}
+RunRecord::RunRecord(std::string dir, int precision, bool with_axis)
+    : dir_(std::move(dir)), precision_(precision), with_axis_(with_axis) {}
 
 RunRecord::~RunRecord() {
   try {
@@ -139,11 +140,13 @@ void RunRecord::create() {
     write_all(fd, text.data(), text.size(), path);
     ::close(fd);
   };
-  put(dir_ + "/trajectory.csv", std::string(trajectory_csv_header()) + "\n");
-  put(dir_ + "/timing.csv", std::string(timing_csv_header()) + "\n");
+  put(dir_ + "/trajectory.csv", (with_axis_ ? trajectory_header_with_axis() : std::string(trajectory_csv_header())) + "\n");
   put(dir_ + "/events.jsonl", "");
-  write_json(dir_ + "/trajectory.columns.json", trajectory_columns_json(precision_));
-  write_json(dir_ + "/timing.columns.json", timing_columns_json());
+  write_json(dir_ + "/trajectory.columns.json", trajectory_columns_json(precision_, with_axis_));
+  if (!with_axis_) {  // several axes: each joint's timing percentiles are in summary.json
+    put(dir_ + "/timing.csv", std::string(timing_csv_header()) + "\n");
+    write_json(dir_ + "/timing.columns.json", timing_columns_json());
+  }
   open_append();
 }
 
@@ -258,13 +261,18 @@ template class RowsOnDisk<nlohmann::json>;
 
 void RunRecord::open_append() {
   traj_fd_ = open_file(dir_ + "/trajectory.csv", O_WRONLY | O_APPEND);
-  timing_fd_ = open_file(dir_ + "/timing.csv", O_WRONLY | O_APPEND);
+  if (!with_axis_) timing_fd_ = open_file(dir_ + "/timing.csv", O_WRONLY | O_APPEND);
   events_fd_ = open_file(dir_ + "/events.jsonl", O_WRONLY | O_APPEND | O_CREAT);
 }
 
 void RunRecord::row(const JoinedSample& s) {
+  if (with_axis_) return row_of(0, s);
   append_trajectory_line(traj_buf_, s.row, precision_);
   append_timing_line(timing_buf_, s);
+}
+
+void RunRecord::row_of(std::size_t axis, const JoinedSample& s) {
+  append_trajectory_line(traj_buf_, s.row, precision_, axis);
 }
 
 void RunRecord::event(const nlohmann::json& line) {

@@ -40,7 +40,9 @@ class RowsOnDisk {
 
 class RunRecord : public RowSink {
  public:
-  RunRecord(std::string dir, int precision);
+  // `with_axis`: a robot's record (docs/design.md §12): trajectory.csv with its axis column, rows
+  // by k then axis (row_of), and no timing.csv (each joint's timing is in summary.json).
+  RunRecord(std::string dir, int precision, bool with_axis = false);
   ~RunRecord() override;
   RunRecord(const RunRecord&) = delete;
   RunRecord& operator=(const RunRecord&) = delete;
@@ -58,6 +60,7 @@ class RunRecord : public RowSink {
   Restored resume();
 
   void row(const JoinedSample& s) override;
+  void row_of(std::size_t axis, const JoinedSample& s);  // with_axis
   void event(const nlohmann::json& line) override;
   void flush();  // write(2) what is buffered
 
@@ -69,6 +72,7 @@ class RunRecord : public RowSink {
   void open_append();
   std::string dir_;
   int precision_;
+  bool with_axis_;
   int traj_fd_ = -1, timing_fd_ = -1, events_fd_ = -1;
   std::string traj_buf_, timing_buf_, events_buf_;
 };

@@ -12,6 +12,8 @@ using config::MapReader;
 constexpr int kMaxArmSubsteps = 256;
 constexpr double kMaxArmRk4Rate = 2.0;  // (F_c/v_s or b)·T_s/(M_ii,min·substeps); RK4 is stable to 2.78
 const config::Options<RobotModel> kModels{{"planar_2r", RobotModel::planar_2r}, {"independent", RobotModel::independent}};
+const config::Options<ControllerProcesses> kProcesses{{"per_axis", ControllerProcesses::per_axis},
+                                                     {"one", ControllerProcesses::one}};
 
 ArmLink read_link(MapReader m) {
   ArmLink l;
@@ -136,6 +138,7 @@ void read_robot(MapReader& top, Scenario& s, const AxisReaders& read) {
   RobotParams robot;
   robot.model = r.choice<RobotModel>("model", std::nullopt, kModels);
   robot.substeps = static_cast<int>(r.integer("substeps", 8, 1, kMaxArmSubsteps));
+  robot.controller_processes = r.choice<ControllerProcesses>("controller_processes", ControllerProcesses::per_axis, kProcesses);
   if (robot.model == RobotModel::planar_2r) read_arm(r, robot);
   refuse_unless_arm(r, robot);
   r.finish();

@@ -1,6 +1,8 @@
 // Reading and validating `robot:` and `axes:` (docs/design.md §12), strict like every key:
 //   robot.model      planar_2r (the coupled two-link arm, exactly 2 axes) | independent (1–64)
 //   robot.substeps   RK4 steps per sample of the coupled arm, 1–256 (planar_2r)
+//   robot.controller_processes  per_axis (default: `doblab run` starts one controller per joint,
+//                    each with `--axes i`) | one (one controller process serves every joint)
 //   robot.gravity    m/s² along −y, [0, 1000] (planar_2r only)
 //   robot.links      two {length > 0, mass > 0, com in [0, length], inertia > 0} (planar_2r only)
 //   robot.payload    kg at the tip, ≥ 0 (planar_2r only)

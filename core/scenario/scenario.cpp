@@ -35,6 +35,7 @@ Scenario axis_scenario(const Scenario& s, std::size_t i) {
 }
 
 const char* to_string(RobotModel m) { return m == RobotModel::planar_2r ? "planar_2r" : "independent"; }
+const char* to_string(ControllerProcesses p) { return p == ControllerProcesses::one ? "one" : "per_axis"; }
 const char* to_string(DerivativeOn d) { return d == DerivativeOn::error ? "error" : "measurement"; }
 const char* to_string(VelocityFilter f) { return f == VelocityFilter::digital ? "digital" : "analog"; }
 const char* to_string(ReferenceType r) {

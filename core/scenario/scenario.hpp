@@ -78,6 +78,9 @@ struct RealtimeParams {
 
 // Several axes (docs/design.md §12): `robot:` and one `axes:` entry per joint.
 enum class RobotModel { planar_2r, independent };
+// How `doblab run` starts the controllers of a robot: one process per joint (`--axes i` each), or
+// one process serving every joint.
+enum class ControllerProcesses { per_axis, one };
 struct AxisParams {
   PlantParams plant;  // planar_2r: plant.inertia is the rotor inertia J_m,i of the joint's motor
   ControllerParams controller;
@@ -87,6 +90,9 @@ struct RobotParams {
   RobotModel model = RobotModel::independent;
   Planar2rParams arm;  // planar_2r: gravity, links, payload; arm.rotor = the axes' plant.inertia
   int substeps = 8;    // planar_2r: RK4 steps per sample (a piece of f·T_s gets ⌈substeps·f⌉)
+  ControllerProcesses controller_processes = ControllerProcesses::per_axis;
+  // The controller processes the plant waits for: one per joint, or one.
+  std::size_t controller_count(std::size_t axes) const { return controller_processes == ControllerProcesses::one ? 1 : axes; }
 };
 inline constexpr std::size_t kMaxAxes = 64;
 
@@ -125,6 +131,7 @@ Scenario axis_scenario(const Scenario& s, std::size_t i);
 
 const char* to_string(TimingMode);
 const char* to_string(RobotModel);
+const char* to_string(ControllerProcesses);
 const char* to_string(DobVariant);
 const char* to_string(DerivativeOn);
 const char* to_string(VelocityFilter);

@@ -156,7 +156,7 @@ json controller_json(const ControllerParams& c) {
 }
 
 json robot_json(const RobotParams& r) {
-  json j{{"model", to_string(r.model)}, {"substeps", r.substeps}};
+  json j{{"model", to_string(r.model)}, {"substeps", r.substeps}, {"controller_processes", to_string(r.controller_processes)}};
   if (r.model != RobotModel::planar_2r) return j;
   json links = json::array();
   for (const ArmLink& l : r.arm.links) {

@@ -2,13 +2,16 @@
 // the step of core/loop/controller.hpp — the same as `doblab simulate`) and runtime::ControllerDriver
 // (core/runtime/controller_driver.hpp: the direct and the delayed state path, the main loop).
 // It joins the plant's session (same resolved scenario, else exit 2) and accepts states and the
-// end of the run only from the session's plant.
+// end of the run only from the session's plant. For a robot (docs/design.md §12) it serves the
+// joints of --axes (all without it): one engine, driver and status record per joint, each state
+// handed to the engine of its axis (a joint served by another process is not ours: ignored).
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "core/base/regular_file.hpp"
 #include "core/runtime/background_batcher.hpp"
+#include "core/runtime/axis_events.hpp"
 #include "core/runtime/controller_driver.hpp"
 #include "transport/arrival_inbox.hpp"
 #include "nodes/node_main.hpp"
@@ -24,8 +27,7 @@ using nlohmann::json;
 namespace {
 
 class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public runtime::EventSink,
-                       runtime::Outbox<ControllerCheckpoint>,
-                       runtime::RecordSink<runtime::ControllerRecord>, runtime::PlantSignals {
+                       runtime::Outbox<ControllerCheckpoint>, runtime::PlantSignals {
  public:
   ControllerNode(const NodeOptions& o, const Scenario& s)
       : opt_(o),
@@ -41,12 +43,15 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         checkpoint_w_(s.faults.has_warm_restart()
                           ? std::make_unique<CheckpointWriter>(dds_, CheckpointTopic::name, CheckpointTopic::writer_qos())
                           : nullptr),
-        status_(s.network.telemetry_batch, group_writer<msg::ControllerStatus, runtime::ControllerRecord>(status_w_, runtime::kAxis)),
         plants_(dds_, "plant", id_.run_id, id_.digest),
-        engine_(s, *this),
-        ports_{clock_, commands_, *this, checkpoint_w_ ? this : nullptr, plants_, *this, inbox_, std::cerr},
-        driver_(s, engine_, ports_),
-        state_r_(dds_, StateTopic::name, StateTopic::reader_qos(s)) {}
+        state_r_(dds_, StateTopic::name, StateTopic::reader_qos(s)) {
+    served_of_axis_.assign(kMaxAxes, -1);
+    const std::vector<std::uint32_t> axes = served_axes(o, s);
+    for (std::uint32_t axis : axes) {
+      served_of_axis_[axis] = static_cast<int>(served_.size());
+      served_.push_back(serve(axis));
+    }
+  }
 
   ~ControllerNode() override { state_r_.get()->set_listener(nullptr); }
 
@@ -54,16 +59,24 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     publish_event(event_w_, runtime::kAxis, "controller", kind, k, detail);
   }
 
+  // The joints this process serves: --axes, else all of a robot's, else the one axis.
+  static std::vector<std::uint32_t> served_axes(const NodeOptions& o, const Scenario& s) {
+    if (!o.axes.empty()) return o.axes;
+    std::vector<std::uint32_t> all;
+    for (std::size_t i = 0; i < (s.robot ? s.axes.size() : 1); ++i) all.push_back(static_cast<std::uint32_t>(i));
+    return all;
+  }
+
   int run() {
     if (opt_.warm_start) {  // a warm restart: the memory of the controller that crashed
       const FileText f = read_regular_file(*opt_.warm_start, 1 << 16);
       if (f.error) throw SessionError("doblab-controller: --warm-start " + *opt_.warm_start + ": " + *f.error);
       try {
-        engine_.restore(checkpoint_from_text(f.text, *opt_.warm_start));
+        engine().restore(checkpoint_from_text(f.text, *opt_.warm_start));
       } catch (const std::runtime_error& e) {
         throw SessionError(std::string("doblab-controller: --warm-start: ") + e.what());
       }
-      std::cerr << "doblab-controller: warm start from the checkpoint of state k=" << engine_.last_k() << "\n";
+      std::cerr << "doblab-controller: warm start from the checkpoint of state k=" << engine().last_k() << "\n";
     }
     const auto t = std::chrono::milliseconds(static_cast<long>(opt_.match_timeout * 1000));
     join_session(dds_, id_, t, "doblab-controller");
@@ -77,12 +90,13 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     if (!await_ready(Readiness::in_order, ready, opt_, s_, "doblab-controller")) return 3;
     // Answer states only now: a status record published before the monitor's reader matched
     // would be lost to the record (a restarted controller starts under a running session).
-    DataReaderListener* listener = driver_.delayed() ? static_cast<DataReaderListener*>(&inbox_) : this;
+    const bool delayed = driver().delayed();  // one axis only (a robot runs in lockstep)
+    DataReaderListener* listener = delayed ? static_cast<DataReaderListener*>(&inbox_) : this;
     state_r_.get()->set_listener(listener, eprosima::fastdds::dds::StatusMask::data_available());
     // What arrived before (the inbox, a single-producer ring, waits for the next arrival instead).
-    if (!driver_.delayed()) on_data_available(state_r_.get());
-    if (driver_.delayed()) loop_scheduling(s_, "doblab-controller", scheduling_);  // the answering thread
-    const int rc = driver_.run();
+    if (!delayed) on_data_available(state_r_.get());
+    if (delayed) loop_scheduling(s_, "doblab-controller", scheduling_);  // the answering thread
+    const int rc = driver().run();  // the first joint's driver waits for the end for all
     finish();
     return rc;
   }
@@ -92,7 +106,15 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     msg::State st;
     eprosima::fastdds::dds::SampleInfo info;
     while (r->take_next_sample(&st, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) driver_.on_state(from_wire(st), writer_prefix(info), monotonic_ns());
+      if (!info.valid_data) continue;
+      const int served = st.axis() < kMaxAxes ? served_of_axis_[st.axis()] : -1;
+      if (served >= 0) {
+        served_[static_cast<std::size_t>(served)].driver->on_state(from_wire(st), writer_prefix(info), monotonic_ns());
+      } else if (!s_.robot || st.axis() >= s_.axes.size()) {
+        driver().on_state(from_wire(st), writer_prefix(info), monotonic_ns());  // its engine rejects it: wrong_axis
+      } else {
+        ++other_axes_;  // a joint of the robot another controller process serves
+      }
     }
   }
 
@@ -106,11 +128,10 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     checkpoint_.state(checkpoint_values(c.state));
     checkpoint_w_->write(checkpoint_);
   }
-  void push(const runtime::ControllerRecord& r) override { status_.push(r); }  // written on its own thread
   // The end of the run, and a lockstep fault that will stop or kill us (session/plant_events).
   bool ended() override {
     return plant_events_.poll([this] {
-      driver_.exclusive([this] { status_.flush(); });
+      for (Served& a : served_) a.driver->exclusive([&a] { a.status->flush(); });
       status_w_.wait_acknowledged(std::chrono::seconds(2));
       if (checkpoint_w_) checkpoint_w_->wait_acknowledged(std::chrono::seconds(2));
     });
@@ -119,21 +140,58 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
 
   void finish() {
     state_r_.get()->set_listener(nullptr);
-    driver_.exclusive([this] {
-      status_.stop();
-      status_w_.wait_acknowledged(std::chrono::seconds(5));
-      json detail = engine_.end_record();
-      detail["status_published"] = status_.published();
-      detail["status_stalls"] = status_.stalls();
-      detail["foreign_events"] = plant_events_.foreign();
-      detail["inbox_overflow"] = inbox_.overflow();
-      detail["run_id"] = runtime::run_id_text(id_.run_id);
-      if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
-      event("end", engine_.last_k(), detail.dump());
-      event_w_.wait_acknowledged(std::chrono::seconds(5));
-      std::cerr << "doblab-controller: done: " << detail.dump() << "\n";
-    });
+    for (Served& a : served_) a.driver->exclusive([&a] { a.status->stop(); });
+    status_w_.wait_acknowledged(std::chrono::seconds(5));
+    for (Served& a : served_) {
+      a.driver->exclusive([&] {
+        json detail = a.engine->end_record();
+        detail["status_published"] = a.status->published();
+        detail["status_stalls"] = a.status->stalls();
+        detail["foreign_events"] = plant_events_.foreign();
+        detail["inbox_overflow"] = inbox_.overflow();
+        detail["run_id"] = runtime::run_id_text(id_.run_id);
+        if (s_.robot) {
+          detail["axis"] = a.axis;
+          detail["states_of_other_axes"] = other_axes_;
+        }
+        if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
+        a.out->event("end", a.engine->last_k(), detail.dump());
+        std::cerr << "doblab-controller: done" << (s_.robot ? " (axis " + std::to_string(a.axis) + ")" : "") << ": "
+                  << detail.dump() << "\n";
+      });
+    }
+    event_w_.wait_acknowledged(std::chrono::seconds(5));
   }
+
+  // One joint served: its scenario (a robot's joint: axis_scenario), events, status record,
+  // engine and driver.
+  struct Served {
+    std::uint32_t axis = 0;
+    std::unique_ptr<Scenario> s;
+    std::unique_ptr<AxisEventOut> out;
+    std::unique_ptr<runtime::AxisEvents> events;  // a robot's: "axis" in each detail
+    std::unique_ptr<runtime::BackgroundBatcher<runtime::ControllerRecord>> status;
+    std::unique_ptr<runtime::ControllerEngine> engine;
+    std::unique_ptr<runtime::ControllerPorts> ports;
+    std::unique_ptr<runtime::ControllerDriver> driver;
+  };
+  Served serve(std::uint32_t axis) {
+    Served a;
+    a.axis = axis;
+    a.s = std::make_unique<Scenario>(s_.robot ? axis_scenario(s_, axis) : s_);
+    a.out = std::make_unique<AxisEventOut>(event_w_, axis, "controller");
+    runtime::EventSink* events = a.out.get();
+    if (s_.robot) events = (a.events = std::make_unique<runtime::AxisEvents>(*a.out, axis)).get();
+    a.status = std::make_unique<runtime::BackgroundBatcher<runtime::ControllerRecord>>(
+        s_.network.telemetry_batch, group_writer<msg::ControllerStatus, runtime::ControllerRecord>(status_w_, axis));
+    a.engine = std::make_unique<runtime::ControllerEngine>(*a.s, *events, axis);
+    a.ports = std::make_unique<runtime::ControllerPorts>(runtime::ControllerPorts{
+        clock_, commands_, *a.status, checkpoint_w_ ? this : nullptr, plants_, *this, inbox_, std::cerr});
+    a.driver = std::make_unique<runtime::ControllerDriver>(*a.s, *a.engine, *a.ports);
+    return a;
+  }
+  runtime::ControllerEngine& engine() { return *served_[0].engine; }
+  runtime::ControllerDriver& driver() { return *served_[0].driver; }
 
   const NodeOptions& opt_;
   const Scenario& s_;
@@ -147,13 +205,13 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   PlantEvents plant_events_;
   std::unique_ptr<CheckpointWriter> checkpoint_w_;  // only with a warm restart in the timeline
   msg::Checkpoint checkpoint_;
-  runtime::BackgroundBatcher<runtime::ControllerRecord> status_;
   TrustedWriters plants_;  // used under the driver's lock (receive thread and main thread)
-  runtime::ControllerEngine engine_;
   MonotonicClock clock_;
-  runtime::ControllerPorts ports_;
-  runtime::ControllerDriver driver_;
-  StateReader state_r_;  // last: its listener (set in run()) uses everything above
+  StateReader state_r_;
+  std::vector<Served> served_;    // last: the listener (set in run()) uses everything above
+  std::vector<int> served_of_axis_;  // axis → index in served_, −1 when not ours
+  std::int64_t other_axes_ = 0;     // states of joints another process serves (receive thread)
+
 };
 
 }  // namespace

@@ -3,7 +3,9 @@
 // completeness: core/runtime/monitor_engine.hpp) → RunRecord (trajectory.csv, timing.csv,
 // events.jsonl, written as the run goes) and the live dashboard; summary.json at the end.
 // `--resume` (a restarted monitor): the record on disk is reopened and continued; what was
-// missed while down comes from the record writers' transient-local history.
+// missed while down comes from the record writers' transient-local history. A robot (docs/design.md
+// §12) is recorded by one engine per joint (core/runtime/robot_monitor.hpp) into trajectory.csv
+// with its axis column; --resume and --http are one axis's so far.
 #include <filesystem>
 #include <iostream>
 
@@ -12,6 +14,7 @@
 #include "core/rundir/run_identity.hpp"
 #include "core/rundir/run_output.hpp"
 #include "core/runtime/monitor_driver.hpp"
+#include "core/runtime/robot_monitor.hpp"
 #include "core/runtime/run_record.hpp"
 #include "nodes/monitor/record_fanout.hpp"
 #include "nodes/monitor/session_picker.hpp"
@@ -45,11 +48,23 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
         plants_(dds_, "plant", id_.run_id, id_.digest),
         controllers_(dds_, "controller", id_.run_id, id_.digest),
         launchers_(dds_, "launcher", id_.run_id, id_.digest),
-        record_(dir_, s.output_precision),
-        out_(record_),
-        engine_(s, runtime::run_id_text(id_.run_id), id_.digest, out_) {}
+        record_(dir_, s.output_precision, /*with_axis=*/s.robot && s.axes.size() > 1),
+        out_(record_) {
+    const std::string run_id = runtime::run_id_text(id_.run_id);
+    if (s.robot) {
+      robot_ = std::make_unique<runtime::RobotMonitor>(s, run_id, id_.digest, record_);
+    } else {
+      engine_ = std::make_unique<runtime::MonitorEngine>(s, run_id, id_.digest, out_);
+    }
+  }
 
   int run() {
+    if (s_.robot && (opt_.http || opt_.resume)) {
+      std::cerr << "doblab-monitor: " << (opt_.http ? "--http" : "--resume")
+                << ": the live page and a resumed record are one axis's so far; a robot's finished run is shown by "
+                   "doblab dashboard RUN --axis I (docs/design.md §12)\n";
+      return 2;
+    }
     if (opt_.http) {  // the live page: its own threads; the loop only pushes into its lock-free feed
       if (!dash_) {
         std::cerr << "doblab-monitor: --http " << *opt_.http << ": " << dash_error_ << "\n";
@@ -85,7 +100,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
         std::cerr << "doblab-monitor: --resume refused: " << why << "\n";
         return 2;
       }
-      engine_.restore(r.rows, r.timing, r.events);
+      engine_->restore(r.rows, r.timing, r.events);
       controller_expected = s_.controller.standby ||
                             s_.faults.controller_up_at_monitor_restart(r.rows.empty() ? 0 : r.rows.back().k + 1);
       std::cerr << "doblab-monitor: resuming " << dir_ << " after " << r.rows.size() << " rows"
@@ -105,11 +120,13 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
         {unmet, [&] { return event_r_.matched() >= writers; }}};
     if (!await_ready(Readiness::in_order, ready, opt_, s_, "doblab-monitor")) return 3;
     runtime::MonitorPorts ports{clock_, *this, *this, *this, plants_, controllers_, launchers_, *this, std::cerr};
-    const int rc = runtime::MonitorDriver(engine_, ports).run();
-    engine_.poll(true);
+    runtime::Recording& recording = robot_ ? static_cast<runtime::Recording&>(*robot_) : *engine_;
+    const int rc = runtime::MonitorDriver(recording, ports).run();
+    recording.poll(true);
     record_.flush();
-    write_json(dir_ + "/summary.json", engine_.summary());
-    std::cerr << "doblab-monitor: wrote " << dir_ << " (" << engine_.rows_written() << " samples)\n";
+    write_json(dir_ + "/summary.json", recording.summary());
+    std::cerr << "doblab-monitor: wrote " << dir_ << " (" << recording.rows_written() << " samples"
+              << (robot_ ? " of " + std::to_string(s_.axes.size()) + " joints" : "") << ")\n";
     return rc;
   }
 
@@ -162,7 +179,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
   }
   bool take(runtime::Arrival<runtime::EventRecord>& out) override {
     if (!event_r_.take(ev_, info_)) return false;
-    out.sample = {ev_.k(), ev_.stamp_ns(), ev_.source(), ev_.kind(), ev_.detail()};
+    out.sample = {ev_.k(), ev_.stamp_ns(), ev_.source(), ev_.kind(), ev_.detail(), ev_.axis()};
     out.writer = writer_prefix(info_);
     return true;
   }
@@ -193,7 +210,8 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
   TrustedWriters launchers_;
   runtime::RunRecord record_;
   monitor::Fanout out_;
-  runtime::MonitorEngine engine_;
+  std::unique_ptr<runtime::MonitorEngine> engine_;  // one axis
+  std::unique_ptr<runtime::RobotMonitor> robot_;    // several (robot:)
   MonotonicClock clock_;
   eprosima::fastdds::dds::SampleInfo info_;
   msg::Telemetry tm_;

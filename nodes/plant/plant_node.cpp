@@ -2,7 +2,9 @@
 // plant_lockstep_driver.hpp, plant_realtime_driver.hpp), which hold the logic. The plant owns
 // the session: it announces it on doblab/session and runs every loop and record topic in the
 // partition doblab.<run id>; commands count only from the session's controller (writers of live
-// participants tagged role=controller with this run and digest).
+// participants tagged role=controller with this run and digest). A robot (docs/design.md §12)
+// runs one plant engine per joint (core/runtime/robot_plant.hpp) in lockstep: states, commands,
+// telemetry and events carry the joint's axis (the topics are keyed by it).
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -10,6 +12,8 @@
 #include "core/runtime/background_batcher.hpp"
 #include "core/runtime/plant_lockstep_driver.hpp"
 #include "core/runtime/plant_realtime_driver.hpp"
+#include "core/runtime/robot_lockstep_driver.hpp"
+#include "core/runtime/robot_realtime_driver.hpp"
 #include "transport/arrival_inbox.hpp"
 #include "session/fault_hold.hpp"
 #include "nodes/node_main.hpp"
@@ -38,9 +42,22 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
         telemetry_w_(dds_, TelemetryTopic::name, TelemetryTopic::writer_qos(s)),
         event_w_(dds_, EventTopic::name, EventTopic::writer_qos(s)),
         faults_(dds_, s, id_),
-        telemetry_(s.network.telemetry_batch, group_writer<msg::Telemetry, runtime::TelemetryRecord>(telemetry_w_, runtime::kAxis)),
-        controllers_(dds_, "controller", id_.run_id, id_.digest),
-        engine_(s, *this, s.mode == TimingMode::lockstep) {}
+        controllers_(dds_, "controller", id_.run_id, id_.digest) {
+    const std::size_t n = s.robot ? s.axes.size() : 1;
+    std::vector<runtime::EventSink*> sinks;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto axis = static_cast<std::uint32_t>(i);
+      telemetry_.push_back(std::make_unique<Batcher>(s.network.telemetry_batch,
+                                                     group_writer<msg::Telemetry, runtime::TelemetryRecord>(telemetry_w_, axis)));
+      axis_events_.push_back(std::make_unique<AxisEventOut>(event_w_, axis, "plant"));
+      sinks.push_back(axis_events_.back().get());
+    }
+    if (s.robot) {
+      robot_ = std::make_unique<runtime::RobotPlant>(s, sinks, s.mode == TimingMode::lockstep);
+    } else {
+      engine_ = std::make_unique<runtime::PlantEngine>(s, *this, s.mode == TimingMode::lockstep);
+    }
+  }
 
   void event(const std::string& kind, std::int64_t k, const std::string& detail) override {
     publish_event(event_w_, runtime::kAxis, "plant", kind, k, detail);
@@ -65,15 +82,17 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
     runtime::PlantPorts ports{clock_, states_, *this, controllers_, *this, *this, std::cerr};
     const std::int64_t t0 = monotonic_ns();
     int rc = 0;
-    if (s_.mode == TimingMode::lockstep) {
-      runtime::PlantLockstepDriver driver(s_, engine_, ports, commands_, *this);
+    if (robot_) {
+      rc = run_robot();
+    } else if (s_.mode == TimingMode::lockstep) {
+      runtime::PlantLockstepDriver driver(s_, *engine_, ports, commands_, *this);
       rc = driver.run();
       states_resent_ = driver.states_resent();
     } else {
       loop_scheduling(s_, "doblab-plant", scheduling_);  // fifo_threads: loop
       pin_loop_thread(s_, "doblab-plant", scheduling_);
       const ContextSwitches before = thread_context_switches();
-      rc = runtime::PlantRealtimeDriver(s_, engine_, ports, inbox_).run();
+      rc = runtime::PlantRealtimeDriver(s_, *engine_, ports, inbox_).run();
       loop_switches_ = thread_context_switches() - before;
     }
     finish(static_cast<double>(monotonic_ns() - t0) * 1e-9);
@@ -95,6 +114,9 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
         {"no doblab launcher in the session (the process faults of `faults:` are executed by `doblab run`)",
          [&] { return !faults_.any() || faults_.launcher_present(); }},
         {"no doblab-controller joined the session", [&] { return !controller.empty(); }},
+        {"fewer doblab-controllers joined than the robot's " + std::to_string(controllers_wanted()) +
+             " (robot.controller_processes: " + (s_.robot ? to_string(s_.robot->controller_processes) : "") + ")",
+         [&] { return controller.size() >= controllers_wanted(); }},
         {"the hot-standby doblab-controller did not join the session (controller.standby: true)",
          [&] { return !standby || controller.size() >= 2; }},
         {"no doblab-monitor joined the session", [&] { return !monitor_expected || !monitor.empty(); }},
@@ -110,17 +132,39 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
     return true;
   }
 
+  // A robot's loop: lockstep, or realtime with the loop thread's scheduling as for one axis.
+  int run_robot() {
+    runtime::RobotPlantPorts ports{clock_, states_, {}, controllers_, *this, *this, std::cerr};
+    for (auto& t : telemetry_) ports.telemetry.push_back(t.get());
+    if (s_.mode == TimingMode::lockstep) {
+      runtime::RobotLockstepDriver driver(s_, *robot_, ports, commands_, *this);
+      const int rc = driver.run();
+      states_resent_ = driver.states_resent();
+      return rc;
+    }
+    loop_scheduling(s_, "doblab-plant", scheduling_);
+    pin_loop_thread(s_, "doblab-plant", scheduling_);
+    const ContextSwitches before = thread_context_switches();
+    const int rc = runtime::RobotRealtimeDriver(s_, *robot_, ports, inbox_).run();
+    loop_switches_ = thread_context_switches() - before;
+    return rc;
+  }
+
+  std::size_t controllers_wanted() const { return s_.robot ? s_.robot->controller_count(s_.axes.size()) : 1; }
+  std::int64_t k() const { return robot_ ? robot_->k() : engine_->k(); }
+  double t() const { return robot_ ? robot_->t() : engine_->t(); }
+
   // ---- the drivers' ports over DDS ----
   // The record leaves on the batcher's thread (serialised and written there, not in the loop).
-  void push(const runtime::TelemetryRecord& r) override { telemetry_.push(r); }
+  void push(const runtime::TelemetryRecord& r) override { telemetry_[0]->push(r); }
   void set_k(std::int64_t k) override { announcer_->set_k(k); }
   // Lockstep process faults (session/fault_hold.hpp): simulated time holds at this sample.
   bool hold_at(std::int64_t k) override { return faults_.hold_at(k, hold_hooks_); }
   const FaultHold::Hooks hold_hooks_{
       [this](const ProcessStep& step, std::size_t index) {
-        event("fault_hold", engine_.k(),
+        event("fault_hold", k(),
               json{{"step", index}, {"fault", step.fault}, {"action", to_string(step.action)}, {"node", step.node},
-                   {"t", engine_.t()}}.dump());
+                   {"t", t()}}.dump());
       },
       [this](const std::string& node, const std::vector<GuidPrefix>& fresh) {
         return (node == "controller" ? states_.writer().matched_with(fresh) : telemetry_w_.matched_with(fresh)) &&
@@ -130,16 +174,34 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
 
   void finish(double loop_seconds) {
     announcer_->stop_progress();
-    telemetry_.stop();
-    json detail = engine_.end_record();
-    detail["samples"] = telemetry_.published();
-    detail["telemetry_published"] = telemetry_.published();
-    detail["telemetry_stalls"] = telemetry_.stalls();
+    for (auto& t : telemetry_) t->stop();
+    telemetry_w_.wait_acknowledged(std::chrono::seconds(5));
+    for (std::size_t i = 0; i < telemetry_.size(); ++i) {
+      const json detail = end_detail(i, loop_seconds);
+      if (robot_) {
+        axis_events_[i]->event("end", k(), detail.dump());
+      } else {
+        event("end", k(), detail.dump());
+      }
+      std::cerr << "doblab-plant: done" << (robot_ ? " (axis " + std::to_string(i) + ")" : "") << ": " << detail.dump() << "\n";
+    }
+    event_w_.wait_acknowledged(std::chrono::seconds(5));
+    if (announcer_) announcer_->progress(k(), "finished");
+  }
+
+  // The end record of joint i (the only one of a single axis).
+  json end_detail(std::size_t i, double loop_seconds) const {
+    const Batcher& tm = *telemetry_[i];
+    json detail = robot_ ? robot_->joint(i).end_record() : engine_->end_record();
+    detail["samples"] = tm.published();
+    detail["telemetry_published"] = tm.published();
+    detail["telemetry_stalls"] = tm.stalls();
     detail["states_resent"] = states_resent_;
     detail["inbox_overflow"] = inbox_.overflow();
     detail["loop_seconds"] = loop_seconds;
-    detail["steps_per_second"] = loop_seconds > 0 ? static_cast<double>(telemetry_.published()) / loop_seconds : 0.0;
+    detail["steps_per_second"] = loop_seconds > 0 ? static_cast<double>(tm.published()) / loop_seconds : 0.0;
     detail["run_id"] = runtime::run_id_text(id_.run_id);
+    if (robot_) detail["axis"] = i;
     if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
     if (loop_switches_) {
       // The realtime loop thread's own (getrusage RUSAGE_THREAD over the loop): an involuntary
@@ -147,11 +209,7 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
       detail["loop_context_switches"] = {{"involuntary", loop_switches_->involuntary},
                                          {"voluntary", loop_switches_->voluntary}};
     }
-    telemetry_w_.wait_acknowledged(std::chrono::seconds(5));
-    event("end", engine_.k(), detail.dump());
-    event_w_.wait_acknowledged(std::chrono::seconds(5));
-    if (announcer_) announcer_->progress(engine_.k(), "finished");
-    std::cerr << "doblab-plant: done: " << detail.dump() << "\n";
+    return detail;
   }
 
   std::optional<ContextSwitches> loop_switches_;  // realtime only
@@ -166,9 +224,12 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
   TelemetryWriter telemetry_w_;
   EventWriter event_w_;
   FaultHold faults_;
-  runtime::BackgroundBatcher<runtime::TelemetryRecord> telemetry_;
+  using Batcher = runtime::BackgroundBatcher<runtime::TelemetryRecord>;
+  std::vector<std::unique_ptr<Batcher>> telemetry_;  // per joint (one for a single axis)
+  std::vector<std::unique_ptr<AxisEventOut>> axis_events_;  // per joint: doblab/event with its axis
   TrustedWriters controllers_;
-  runtime::PlantEngine engine_;
+  std::unique_ptr<runtime::PlantEngine> engine_;  // one axis
+  std::unique_ptr<runtime::RobotPlant> robot_;     // several (robot:)
   MonotonicClock clock_;
   std::optional<SessionAnnouncer> announcer_;
   std::int64_t states_resent_ = 0;
