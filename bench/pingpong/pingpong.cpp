@@ -30,6 +30,11 @@
 //                      of the session's controller (TrustedWriters); the pong joins the session
 //                      (join_session: digest and scenario checked) and accepts only the plant's
 //                      states. `doblab bench` compares it with the bare loop: the sessions cost.
+//   --instances N      N instances per exchange (the keyed loop topics, axis 0 … N−1: the states of
+//                      a robot's N joints, docs/design.md §12): the ping sends N states per k and
+//                      the exchange (lockstep) or period (periodic) completes when all N pongs
+//                      are back; periodic also counts the (period, instance) pairs without their
+//                      pong before the next deadline (instance_miss_pct, a late wake-up: all N).
 // ping prints one JSON line on stdout. Every wait is bounded; on a timeout both roles exit 1 with
 // a message on stderr. Bad options exit 2.
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -70,7 +75,7 @@ const char* kHelp =
     "usage: doblab-pingpong --role ping|pong --domain N [--qos reliable|best_effort]\n"
     "                       [--mode lockstep|periodic] [--count N] [--warmup N] [--period S]\n"
     "                       [--resend-us US] [--match-timeout S] [--timeout S] [--no-fifo] [--pki DIR]\n"
-    "                       [--session]\n"
+    "                       [--session] [--instances N]\n"
     "\n"
     "Bare Fast DDS ping-pong with doblab's types, loopback profile and loop QoS (the baseline of\n"
     "`doblab bench`). Both roles must use the same --domain, --qos, --mode and --period.\n"
@@ -103,6 +108,7 @@ struct Options {
   bool try_fifo = true;
   std::string pki;  // DDS Security: the plant's (ping) and the controller's (pong) credentials
   bool session = false;
+  int instances = 1;  // keyed instances per exchange (axis 0 … N−1)
 };
 
 // Secure: the loop topics and a doblab.* partition, as the permissions of the roles allow.
@@ -162,6 +168,10 @@ Options parse(int argc, char** argv) {
       o.pki = value();
     } else if (a == "--no-fifo") {
       o.try_fifo = false;
+    } else if (a == "--instances") {
+      const double n = number(a, value());
+      if (!(n >= 1 && n <= static_cast<double>(kMaxAxes) && n == std::floor(n))) usage("--instances: expected 1 to 64");
+      o.instances = static_cast<int>(n);
     } else if (a == "--session") {
       o.session = true;
     } else {
@@ -189,6 +199,7 @@ Scenario qos_scenario(const Options& o) {
   s.mode = o.periodic ? TimingMode::realtime : TimingMode::lockstep;
   s.sample_time = o.period;
   s.network.lockstep_qos = o.reliable ? LockstepQos::reliable : LockstepQos::best_effort;
+  if (o.instances > 1) s.axes.resize(static_cast<std::size_t>(o.instances));  // the writers' instances
   return s;
 }
 eprosima::fastdds::dds::DataWriterQos writer_qos(const Options& o) { return loop_writer_qos(qos_scenario(o)); }
@@ -340,35 +351,43 @@ class Ping {
 
  private:
   void send(std::int64_t k, std::int64_t stamp) {
-    st_.axis(0);
     st_.k(k);
     st_.t_k(static_cast<double>(k));
     st_.q(0.5);
     st_.v(0.25);
     st_.stamp_ns(stamp);
-    w_.write(st_);
+    for (int i = 0; i < o_.instances; ++i) {
+      st_.axis(static_cast<std::uint32_t>(i));
+      w_.write(st_);
+    }
     if (announcer_ && k >= 0 && k < 1'000'000'000'000LL) {
       last_k_ = k;
       announcer_->set_k(k);  // the plant's per-sample share of the progress: an atomic store
     }
   }
 
-  // Takes every reply; true once the one for k is in (`at` = when it was taken).
+  // Takes every reply; true once the ones of every instance for k are in (`at` = when the last
+  // was taken).
   bool drain(std::int64_t k, std::int64_t& at) {
-    bool got = false;
+    if (k != answered_k_) {
+      answered_k_ = k;
+      answered_.assign(static_cast<std::size_t>(o_.instances), false);
+      answered_n_ = 0;
+    }
     while (r_.take(cmd_, info_)) {
       if (o_.session && !controllers_.trusted(info_)) {  // the plant's check: only the session's controller
         ++foreign_;
         continue;
       }
-      if (cmd_.k() == k) {
-        got = true;
-        at = monotonic_ns();
-      } else {
+      const std::size_t axis = cmd_.axis();
+      if (cmd_.k() == k && axis < answered_.size() && !answered_[axis]) {
+        answered_[axis] = true;
+        if (++answered_n_ == o_.instances) at = monotonic_ns();
+      } else if (cmd_.k() != k) {
         ++stray_;
       }
     }
-    return got;
+    return answered_n_ == o_.instances;
   }
 
   bool timed_out() const { return g_stop || monotonic_ns() > end_; }
@@ -432,6 +451,7 @@ class Ping {
     out["exchanges"] = o_.count;
     out["seconds"] = seconds;
     out["exchanges_per_second"] = static_cast<double>(o_.count) / seconds;
+    out["instances"] = o_.instances;
     out["rtt_us"] = pct_json(rtt_us);
     out["resends"] = resends_;
     out["stray_replies"] = stray_;
@@ -446,7 +466,10 @@ class Ping {
     const long total = o_.warmup + o_.count;
     ArrivalInbox<msg::Command> inbox;
     std::vector<ArrivalInbox<msg::Command>::Arrival> batch;
-    std::vector<std::int64_t> arrived(static_cast<std::size_t>(total), -1);  // first pong per k
+    std::vector<std::int64_t> arrived(static_cast<std::size_t>(total), -1);  // the last instance's pong per k
+    std::vector<std::vector<std::int64_t>> instance_at(static_cast<std::size_t>(total),
+                                                       std::vector<std::int64_t>(static_cast<std::size_t>(o_.instances), -1));
+    std::vector<int> count(static_cast<std::size_t>(total), 0);
     long stray = 0;
     auto collect = [&] {
       inbox.take_all(batch);
@@ -454,10 +477,11 @@ class Ping {
         const std::int64_t k = a.sample.k();
         if (o_.session && !controllers_.trusted(a.writer)) {  // as the plant's command inbox
           ++foreign_;
-        } else if (k < 0 || k >= total) {
+        } else if (k < 0 || k >= total || a.sample.axis() >= static_cast<std::uint32_t>(o_.instances)) {
           ++stray;
-        } else if (arrived[static_cast<std::size_t>(k)] < 0) {
-          arrived[static_cast<std::size_t>(k)] = a.at_ns;
+        } else if (std::int64_t& at = instance_at[static_cast<std::size_t>(k)][a.sample.axis()]; at < 0) {
+          at = a.at_ns;
+          if (++count[static_cast<std::size_t>(k)] == o_.instances) arrived[static_cast<std::size_t>(k)] = a.at_ns;
         }
       }
     };
@@ -483,7 +507,7 @@ class Ping {
     r_.get()->set_listener(nullptr);
     collect();
     std::vector<double> rtt_deadline_us, rtt_send_us, rtt_on_time_us, wake_us;
-    long overruns = 0, late_wakes = 0, missed = 0;
+    long overruns = 0, late_wakes = 0, missed = 0, instance_misses = 0;
     for (long j = o_.warmup; j < total; ++j) {
       const auto i = static_cast<std::size_t>(j);
       const std::int64_t deadline = t0 + j * ts, next = deadline + ts;
@@ -494,6 +518,7 @@ class Ping {
       if (late) ++late_wakes;
       if (!got) ++missed;
       if (late || !got) ++overruns;
+      for (const std::int64_t t : instance_at[i]) instance_misses += late || t < 0 || t >= next;
       if (at >= 0) {  // every pong that came back, on time or late (as doblab's command latency)
         rtt_deadline_us.push_back(static_cast<double>(at - deadline) / 1e3);
         rtt_send_us.push_back(static_cast<double>(at - sent[i]) / 1e3);
@@ -505,6 +530,9 @@ class Ping {
     out["overruns"] = overruns;
     out["overrun_pct"] = 100.0 * static_cast<double>(overruns) / static_cast<double>(o_.count);
     out["late_wakes"] = late_wakes;
+    out["instances"] = o_.instances;
+    out["instance_misses"] = instance_misses;
+    out["instance_miss_pct"] = 100.0 * static_cast<double>(instance_misses) / static_cast<double>(o_.count * o_.instances);
     out["missed_pongs"] = missed;
     out["rtt_us"] = pct_json(rtt_deadline_us);  // from the deadline, as doblab's command latency
     out["rtt_from_send_us"] = pct_json(rtt_send_us);
@@ -545,6 +573,9 @@ class Ping {
   std::int64_t end_ = 0;
   long resends_ = 0;
   long stray_ = 0;
+  std::int64_t answered_k_ = -1;  // the exchange drain() counts the instances of
+  std::vector<bool> answered_;
+  int answered_n_ = 0;
 };
 
 }  // namespace

@@ -33,6 +33,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "cli/bench/bench_axes.hpp"
 #include "cli/bench/bench_baseline.hpp"
 #include "cli/bench/bench_context.hpp"
 #include "cli/bench/bench_inprocess.hpp"
@@ -80,7 +81,8 @@ const char* kBenchHelp =
     "  --config CONFIG  scenario (default config/paper/fig6_regulation.yaml)\n"
     "  --domain N       doblab runs on DDS domain N, the baselines on N+1 (default: from the pid)\n"
     "  --only GROUPS    measure only these groups: lockstep, security, sessions, realtime,\n"
-    "                   inprocess (simulate, analyze, sweep); default all\n"
+    "                   inprocess (simulate, analyze, sweep), axes (1-24 independent axes against\n"
+    "                   the keyed ping-pong, lockstep and 1 kHz); default all\n"
     "  --rates HZ,...   realtime rates, each in [100, 20000] (default 1000,2000,5000,10000)\n"
     "The full run (lockstep 2 s simulated; realtime 20 s at 1 kHz, 10 s at the other rates) takes\n"
     "about 6 minutes. Measurements are noisy while other work runs on the machine: see the load.\n"
@@ -191,7 +193,15 @@ json run_bench(bench::Context& ctx, int& rc) {
     for (const auto& e : sweep->errors) ctx.error(e);
   }
 
+  if (plan.runs("axes") && !interrupted) {
+    result["axes"] = bench::axes_figures(ctx);
+    if (interrupted) {
+      rc = 130;
+      return result;
+    }
+  }
   bench::summarize(ctx, reps, result);
+  for (const auto& t : result.value("axes", json::object()).value("targets", json::array())) result["targets"].push_back(t);
   if (result.contains("mcap_export") && result["mcap_export"]["samples_per_second"].is_number()) {
     const double rate = result["mcap_export"]["samples_per_second"].get<double>();
     result["targets"].push_back(json{{"name", "MCAP export, samples/s on one core"}, {"value", rate},
@@ -261,7 +271,7 @@ int cmd_bench(const Args& args) {
       const std::string v = value();
       for (const auto& g : split_list(a, v)) {
         if (std::find(bench::kGroups.begin(), bench::kGroups.end(), g) == bench::kGroups.end()) {
-          throw UsageError("--only: unknown group '" + g + "' (expected lockstep, security, sessions, realtime, inprocess)");
+          throw UsageError("--only: unknown group '" + g + "' (expected lockstep, security, sessions, realtime, inprocess, axes)");
         }
         plan.only.insert(g);
       }

@@ -83,6 +83,23 @@ json baseline_periodic(Context& ctx, int hz, bool session) {
                   30.0 + duration * 2);
 }
 
+json baseline_keyed_lockstep(Context& ctx, bool reliable, int instances, std::int64_t count) {
+  const std::vector<std::string> common{"--mode", "lockstep", "--qos", reliable ? "reliable" : "best_effort",
+                                        "--count", std::to_string(count), "--warmup", "100",
+                                        "--instances", std::to_string(instances)};
+  return pingpong(ctx, "baseline-keyed-" + std::to_string(instances), common,
+                  30.0 + 2e-3 * static_cast<double>(count + 100) * instances);
+}
+
+json baseline_keyed_periodic(Context& ctx, int hz, int instances, double duration) {
+  char p[32];
+  std::snprintf(p, sizeof p, "%.9g", 1.0 / hz);
+  const std::vector<std::string> common{"--mode", "periodic", "--qos", "best_effort", "--period", p,
+                                        "--count", std::to_string(std::lround(duration * hz)), "--warmup", "0",
+                                        "--instances", std::to_string(instances)};
+  return pingpong(ctx, "baseline-keyed-periodic-" + std::to_string(instances), common, 30.0 + duration * 2);
+}
+
 bool secure_baseline_reliable(const Scenario& s) { return s.network.lockstep_qos == LockstepQos::reliable; }
 
 json lockstep_baseline_json(const std::vector<json>& reps) {

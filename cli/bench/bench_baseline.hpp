@@ -24,6 +24,10 @@ nlohmann::json baseline_lockstep(Context& ctx, bool reliable, const std::string&
                                  std::int64_t warmup = 0);
 // One periodic ping-pong at `hz` for the realtime duration of that rate (session: as above).
 nlohmann::json baseline_periodic(Context& ctx, int hz, bool session = false);
+// The keyed ping-pong of the axes group (doblab-pingpong --instances N: N states and N replies
+// per exchange): `count` lockstep exchanges, or `duration` s periodic at `hz`.
+nlohmann::json baseline_keyed_lockstep(Context& ctx, bool reliable, int instances, std::int64_t count);
+nlohmann::json baseline_keyed_periodic(Context& ctx, int hz, int instances, double duration);
 // The secure baseline uses the loop QoS of the secure doblab run it is compared with.
 bool secure_baseline_reliable(const Scenario& s);
 

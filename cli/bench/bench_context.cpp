@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 
 std::atomic<int> g_interrupted{0};
 
-const std::vector<std::string> kGroups{"lockstep", "security", "sessions", "realtime", "inprocess"};
+const std::vector<std::string> kGroups{"lockstep", "security", "sessions", "realtime", "inprocess", "axes"};
 
 TempDir::TempDir() {
   std::random_device rd;

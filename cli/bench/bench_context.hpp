@@ -35,7 +35,8 @@ struct Plan {
   bool runs(const std::string& group) const { return only.empty() || only.count(group) > 0; }
 };
 
-// The groups of --only: lockstep (with monitor, dashboard), security, sessions, realtime, inprocess.
+// The groups of --only: lockstep (with monitor, dashboard), security, sessions, realtime, inprocess,
+// axes (several independent axes against the keyed ping-pong: bench_axes.hpp).
 extern const std::vector<std::string> kGroups;
 
 // SIGINT/SIGTERM received by `doblab bench` (its handler sets it): a child being waited for is

@@ -12,7 +12,7 @@ using nlohmann::json;
 json doblab_run(Context& ctx, const RunCase& c) {
   const std::string dir = ctx.fresh_dir(c.tag);
   const std::string out = dir + "/run";
-  std::vector<std::string> args{"run", ctx.config(), "--out", out, "--set",
+  std::vector<std::string> args{"run", c.config.empty() ? ctx.config() : c.config, "--out", out, "--set",
                                 "network.domain=" + std::to_string(ctx.run_domain())};
   std::vector<std::string> sets = c.sets;
   char d[32];
@@ -51,6 +51,13 @@ json doblab_run(Context& ctx, const RunCase& c) {
       }
     }
   }
+  if (j.is_object() && j.contains("robot") && j["axes"].is_array() && !j["axes"].empty()) {
+    // A robot's summary: each joint's monitor summary; the plant's loop figures are joint 0's.
+    json axes = json::array();
+    for (const json& a : j["axes"]) axes.push_back({{"plant", a["plant"]}, {"timing", a["timing"]}});
+    j["plant"] = j["axes"][0]["plant"];
+    j["axes"] = axes;
+  }
   const std::string why = cli::tail_of_file(dir + "/launcher.log", 800);
   std::filesystem::remove_all(dir);
   if (!f.ok() || !j.is_object() || !j.contains("plant") || !j["plant"].is_object()) {
@@ -67,6 +74,7 @@ json doblab_run(Context& ctx, const RunCase& c) {
   if (!beside.is_null()) r["beside"] = beside;
   if (j.contains("timing")) r["timing"] = j["timing"];
   if (j.contains("controller")) r["controller"] = j["controller"];
+  if (j.contains("robot")) r["axes"] = j["axes"];
   if (r["diverged"].get<bool>()) ctx.error("doblab " + c.tag + ": the loop diverged (figures cover fewer samples)");
   return r;
 }

@@ -17,6 +17,7 @@ namespace doblab::bench {
 
 struct RunCase {
   std::string tag;                 // names the directory and the errors
+  std::string config;              // the scenario; "" = the bench's (--config)
   std::vector<std::string> sets;   // --set key=value (duration= is added)
   bool monitor = true;             // false: --no-monitor
   double duration = 0.0;           // s (simulated in lockstep)
@@ -27,7 +28,7 @@ struct RunCase {
 };
 
 // {wall_seconds, samples, diverged, steps_per_second, loop_seconds, plant, [beside], [timing],
-// [controller]}, or {error} (then an error of the result; a diverged loop is one too).
+// [controller], [axes: a robot's per joint {plant, timing}]}, or {error} (then an error of the result; a diverged loop is one too).
 nlohmann::json doblab_run(Context& ctx, const RunCase& c);
 
 }  // namespace doblab::bench

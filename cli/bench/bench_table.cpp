@@ -182,6 +182,18 @@ std::string markdown_table(const json& j) {
         << (target.empty() ? "" : " (target " + target + ": " + r[3].get<std::string>() + ")") << " |\n";
     }
   }
+  if (j.contains("axes")) {  // cli/bench/bench_axes.hpp
+    o << "\n| axes | lockstep samples/s | keyed ping-pong exchanges/s | ratio (target >= 0.8) | 1 kHz joint miss % | "
+         "keyed ping-pong instance miss % | ratio |\n|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& r : j["axes"]["table"]) {
+      const json& l = r["lockstep"];
+      const json& rt = r["realtime_1khz"];
+      o << "| " << r["axes"].get<int>() << " | " << fmt(l["doblab_samples_per_second"], "%.0f") << " | "
+        << fmt(l["keyed_pingpong_exchanges_per_second"], "%.0f") << " | " << fmt(l["ratio"], "%.2f") << " | "
+        << fmt(rt["doblab_joint_miss_pct"], "%.2f") << " | " << fmt(rt["keyed_pingpong_instance_miss_pct"], "%.2f")
+        << " | " << fmt(rt["ratio"], "%.2f") << " |\n";
+    }
+  }
   if (!j["errors"].empty()) {
     o << "\nErrors:\n";
     for (const auto& e : j["errors"]) o << "- " << e.get<std::string>() << "\n";
