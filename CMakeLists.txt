@@ -378,7 +378,11 @@ if(CHROMIUM AND NODE)
            COMMAND ${NODE} ${CMAKE_SOURCE_DIR}/tests/browser/run.mjs retry
                    --doblab ${CMAKE_BINARY_DIR}/doblab --chromium ${CHROMIUM}
                    --source ${CMAKE_SOURCE_DIR} --artifacts ${CMAKE_BINARY_DIR}/browser-artifacts)
-  set_tests_properties(browser_dashboard_replay browser_dashboard_live browser_dashboard_retry PROPERTIES
+  add_test(NAME browser_dashboard_arm
+           COMMAND ${NODE} ${CMAKE_SOURCE_DIR}/tests/browser/run.mjs arm
+                   --doblab ${CMAKE_BINARY_DIR}/doblab --chromium ${CHROMIUM}
+                   --source ${CMAKE_SOURCE_DIR} --artifacts ${CMAKE_BINARY_DIR}/browser-artifacts)
+  set_tests_properties(browser_dashboard_replay browser_dashboard_live browser_dashboard_retry browser_dashboard_arm PROPERTIES
                        LABELS browser TIMEOUT 240 RUN_SERIAL TRUE)
 else()
   message(WARNING "chromium or node not found: the dashboard browser tests are not registered")

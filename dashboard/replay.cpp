@@ -1,5 +1,7 @@
 #include "dashboard/replay.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "dashboard/prediction.hpp"
@@ -21,6 +23,23 @@ json scenario_meta(const Scenario& s) {
           {"kd", s.controller.kd},
           {"state_delay_samples", s.network.state_delay.nominal_samples()},
           {"command_delay_samples", s.network.command_delay.nominal_samples()}};
+}
+
+// The arm's poses at up to `frames` + 1 instants, every n-th sample and the last (a drawing of
+// the configuration, not a signal: the position panels keep every spike); a pose joint 1 lacks
+// is null.
+json arm_json(const ArmPoses& a, std::size_t frames) {
+  const std::size_t n = a.t.size(), stride = std::max<std::size_t>(1, (n + frames - 1) / std::max<std::size_t>(1, frames));
+  json t = json::array(), q1 = json::array(), q2 = json::array();
+  const auto add = [&](std::size_t i) {
+    t.push_back(a.t[i]);
+    q1.push_back(a.q1[i]);
+    q2.push_back(std::isfinite(a.q2[i]) ? json(a.q2[i]) : json(nullptr));
+  };
+  for (std::size_t i = 0; i < n; i += stride) add(i);
+  if (n > 0 && (n - 1) % stride != 0) add(n - 1);  // the last pose too
+  return {{"links", {a.l1, a.l2}}, {"t", t}, {"q1", q1}, {"q2", q2}, {"every", stride},
+          {"note", "poses every " + std::to_string(stride) + " samples (a drawing of the configuration)"}};
 }
 
 json replay_payload(const RunDirectory& r, std::size_t max_points, const std::optional<Scenario>& scenario) {
@@ -79,11 +98,13 @@ json replay_payload(const RunDirectory& r, std::size_t max_points, const std::op
     prediction = json{{"error", std::string("analysis failed: ") + e.what()}};
   }
 
-  return {{"meta", meta},
+  json out{{"meta", meta},
           {"series", series_json(decimate_m4(r.points, max_points))},
           {"events", r.events},
           {"stats", stats},
           {"prediction", prediction}};
+  if (r.arm) out["arm"] = arm_json(*r.arm, kArmFrames);
+  return out;
 }
 
 }  // namespace doblab::dashboard

@@ -4,7 +4,9 @@
 //   events      every event (events.jsonl + launcher.jsonl) with k and t;
 //   stats       latency histogram and p50/p99/max over every sample, counters by reason;
 //   prediction  predicted_verdict (+ predicted_response when the full scenario is known), or
-//               {"error": …} when the analysis cannot be made.
+//               {"error": …} when the analysis cannot be made;
+//   arm         a planar_2r run (docs/design.md §12): the link lengths and both joints' q at up to
+//               kArmFrames instants, for the page's drawing of the arm in its plane.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -14,6 +16,11 @@
 #include "dashboard/run_reader.hpp"
 
 namespace doblab::dashboard {
+
+inline constexpr std::size_t kArmFrames = 1000;
+
+// The arm's poses at up to `frames` instants (every n-th sample, n in "every").
+nlohmann::json arm_json(const ArmPoses& a, std::size_t frames);
 
 // `scenario` overrides the run directory's own (scenario.resolved.yaml / summary.json).
 nlohmann::json replay_payload(const RunDirectory& r, std::size_t max_points,

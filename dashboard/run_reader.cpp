@@ -46,6 +46,17 @@ std::int64_t sample_index(double v, const std::string& path, std::size_t row) {
 double field(const std::vector<double>& f, int c) { return c < 0 ? kNaN : f[static_cast<std::size_t>(c)]; }
 
 // trajectory.csv row by row into points (k, t, q required; the others NaN when absent).
+// Rows by k then axis: joint 0's row opens the pose of its k, joint 1's completes it.
+void add_pose(ArmPoses& a, double axis, double t, double q) {
+  if (axis == 0.0) {
+    a.t.push_back(t);
+    a.q1.push_back(q);
+  } else if (axis == 1.0 && a.q2.size() < a.q1.size()) {
+    a.q2.resize(a.q1.size() - 1, std::nan(""));  // joint 1 lost samples: no pose for them
+    a.q2.push_back(q);
+  }
+}
+
 void read_trajectory(const std::string& path, RunDirectory& r) {
   int ck = -1, ct = -1, cq = -1, cr = -1, ci = -1, ca = -1, cd = -1, ch = -1, cx = -1;
   const auto header = [&](const CsvHeader& h) {
@@ -56,6 +67,7 @@ void read_trajectory(const std::string& path, RunDirectory& r) {
     r.has_controller = cr >= 0 && ci >= 0;
   };
   for_each_csv_row(path, {column::k, column::t, column::q}, header, [&](std::size_t, const std::vector<double>& f) {
+    if (r.arm && cx >= 0) add_pose(*r.arm, field(f, cx), field(f, ct), field(f, cq));
     if (cx >= 0 && field(f, cx) != static_cast<double>(r.joint.value_or(0))) return;
     SeriesPoint p;
     p.k = sample_index(field(f, ck), path, r.points.size());
@@ -151,8 +163,12 @@ RunDirectory read_run_directory(const std::string& dir, std::optional<std::size_
   }
   if (auto j = read_json_object(dir + "/run.json")) r.run = std::move(*j);
   if (const auto mixed = mixed_run_files(dir)) throw RunDirError(*mixed);
+  if (r.scenario && r.scenario->robot && r.scenario->robot->model == RobotModel::planar_2r) {
+    r.arm = ArmPoses{r.scenario->robot->arm.links[0].length, r.scenario->robot->arm.links[1].length, {}, {}, {}};
+  }
   pick_joint(r, axis);
   read_trajectory(traj, r);
+  if (r.arm) r.arm->q2.resize(r.arm->q1.size(), std::nan(""));
   if (fs::exists(dir + "/timing.csv")) read_timing(dir + "/timing.csv", r);
   // Telemetry lost: gaps in k.
   std::int64_t lost = 0;

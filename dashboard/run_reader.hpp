@@ -29,6 +29,13 @@ namespace doblab::dashboard {
 
 using doblab::RunDirError;  // core/rundir/csv_table.hpp: the file and the line
 
+// A planar_2r run's configuration over time (docs/design.md §12): both joints' q at every sample,
+// for the page's drawing of the arm in its plane.
+struct ArmPoses {
+  double l1 = 0.0, l2 = 0.0;  // link lengths, m
+  std::vector<double> t, q1, q2;
+};
+
 struct RunDirectory {
   std::string dir;
   std::vector<SeriesPoint> points;    // every sample, in k order
@@ -41,6 +48,7 @@ struct RunDirectory {
   bool has_controller = false;        // trajectory.csv carried q_ref/current/tau_dis_hat
   double sample_time = 0.0;           // from the scenario, the summary, or the t column
   std::optional<std::size_t> joint;   // a run of several axes: the joint shown
+  std::optional<ArmPoses> arm;        // a planar_2r run: both joints, whichever is shown
 };
 
 // `axis`: the joint of a run of several axes (required for more than one; docs/design.md §12):

@@ -177,7 +177,7 @@
         axes: [{ label: "t [s]" }, { label: p.unit, size: 70 }],
         series, legend: { live: true },
         cursor: { sync: { key: "doblab-t" }, drag: { x: true, y: false, setScale: false } },
-        hooks: { setSelect: [onSelect] },
+        hooks: { setSelect: [onSelect], setCursor: [onCursor] },
         plugins: [markerPlugin()],
       };
       if (old) old.destroy();
@@ -189,6 +189,48 @@
     state.test.panels[name] = { points: data[0].length, series: series.length - 1 };
   }
 
+  // ---------------- the arm (a planar_2r run, docs/design.md §12) ----------------
+  // The two links drawn at the time under the cursor (else the last pose), with the tip's path;
+  // y up (gravity along −y). The poses are every n-th sample (arm.every): a drawing, not a signal.
+  function armPose(arm, t) {
+    let lo = 0, hi = arm.t.length - 1;
+    if (t !== null && t !== undefined) {
+      while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (arm.t[mid] <= t) lo = mid; else hi = mid - 1; }
+    } else lo = hi;
+    const q1 = arm.q1[lo], q2 = arm.q2[lo], [l1, l2] = arm.links;
+    if (q2 === null) return null;
+    const elbow = [l1 * Math.cos(q1), l1 * Math.sin(q1)];
+    return { t: arm.t[lo], q1, q2, elbow, tip: [elbow[0] + l2 * Math.cos(q1 + q2), elbow[1] + l2 * Math.sin(q1 + q2)] };
+  }
+  function drawArm(t) {
+    const run = state.runs.find((r) => r.arm);
+    if (!run) return;
+    const arm = run.arm, cv = $("arm"), g = cv.getContext("2d");
+    const w = cv.width, h = cv.height, reach = arm.links[0] + arm.links[1];
+    const sc = (Math.min(w, h) / 2 - 12) / reach, X = (x) => w / 2 + x * sc, Y = (y) => h / 2 - y * sc;
+    g.clearRect(0, 0, w, h);
+    g.strokeStyle = "#d0d5dd"; g.beginPath(); g.arc(w / 2, h / 2, reach * sc, 0, 2 * Math.PI); g.stroke();
+    g.strokeStyle = "#98a2b3"; g.beginPath();
+    arm.t.forEach((_, i) => {
+      if (arm.q2[i] === null) return;
+      const p = armPose(arm, arm.t[i]);
+      if (p) (i === 0 ? g.moveTo(X(p.tip[0]), Y(p.tip[1])) : g.lineTo(X(p.tip[0]), Y(p.tip[1])));
+    });
+    g.stroke();
+    const p = armPose(arm, t);
+    if (!p) return;
+    g.strokeStyle = run.color; g.lineWidth = 4; g.beginPath();
+    g.moveTo(X(0), Y(0)); g.lineTo(X(p.elbow[0]), Y(p.elbow[1])); g.lineTo(X(p.tip[0]), Y(p.tip[1])); g.stroke();
+    g.lineWidth = 1; g.fillStyle = "#101828";
+    for (const [x, y] of [[0, 0], p.elbow, p.tip]) { g.beginPath(); g.arc(X(x), Y(y), 4, 0, 2 * Math.PI); g.fill(); }
+    $("arm-info").textContent = `t = ${fmt(p.t)} s · q1 = ${fmt(p.q1)} rad · q2 = ${fmt(p.q2)} rad · tip (${fmt(p.tip[0])}, ${fmt(p.tip[1])}) m · ${arm.note}`;
+    state.test.arm = { frames: arm.t.length, t: p.t, q1: p.q1, q2: p.q2, elbow: p.elbow, tip: p.tip };
+  }
+  function onCursor(u) {
+    const i = u.cursor.idx;
+    if (i !== null && i !== undefined && state.runs.some((r) => r.arm)) drawArm(u.data[0][i]);
+  }
+
   function shadeColor(hex, j) {
     // a lighter/darker variant of the run's colour for its 2nd, 3rd… series
     const n = parseInt(hex.slice(1), 16);
@@ -197,6 +239,14 @@
     return `rgb(${ch(16)},${ch(8)},${ch(0)})`;
   }
 
+  // Why a run has no latency histogram: simulate has no network; a robot's record has no timing.csv,
+  // its joint's percentiles are in summary.json (docs/design.md §12).
+  function noLatency(run) {
+    const m = run.meta, l = m.summary && m.summary.timing && m.summary.timing.command_latency_us;
+    if (l && l.count) return `p50 ${fmt(l.p50)} µs · p99 ${fmt(l.p99)} µs · max ${fmt(l.max)} µs · ${l.count} commands ` +
+      "(summary.json: this record has no timing.csv, so no histogram)";
+    return m.command === "simulate" ? "no latency (simulate)" : "no latency recorded";
+  }
   function buildHistogram() {
     const el = $("panel-latency").querySelector(".chart");
     const series = [{ label: "latency [µs]" }];
@@ -214,7 +264,7 @@
       series.push({ label: "samples" + label(run), stroke: run.color, fill: run.color + "55", width: 1,
                     paths: uPlot.paths.bars({ size: [0.9, 40], align: 0 }) });
       pcts.push(`<span style="color:${run.color}">${esc(run.meta.name || "run")}: ` +
-        (s.count ? `p50 ${fmt(s.p50)} µs · p99 ${fmt(s.p99)} µs · max ${fmt(s.max)} µs · ${s.count} commands` : "no latency (simulate)") + "</span>");
+        (s.count ? `p50 ${fmt(s.p50)} µs · p99 ${fmt(s.p99)} µs · max ${fmt(s.max)} µs · ${s.count} commands` : noLatency(run)) + "</span>");
     }
     $("latency-pcts").innerHTML = pcts.join("<br>");
     if (!tables.length) return;
@@ -325,6 +375,9 @@
     rejectionsTable();
     eventsTable();
     runCards();
+    const armRun = state.runs.find((r) => r.arm);
+    $("panel-arm").hidden = !armRun;
+    if (armRun) drawArm(null);
     state.test.series = state.runs.map((r) => ({ name: r.meta.name, k: r.cols.k, q: r.cols.q, t: r.cols.t }));
     state.test.events = state.runs.reduce((a, r) => a + r.events.filter(SHOW_MARKER).length, 0);
   }
@@ -354,6 +407,7 @@
       run.prediction = j.prediction || null;
       run.stats = j.stats || null;
       run.events = j.events || [];
+      run.arm = j.arm || null;
       appendSeries(run, j.series || {});
       state.runs.push(run);
     }

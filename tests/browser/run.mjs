@@ -9,6 +9,10 @@
 //       the page during a real `doblab run --dashboard` (realtime, 1 kHz, 3 s, a controller kill).
 //   node run.mjs retry  --doblab BIN --chromium PATH --source SRC --artifacts DIR
 //       a 9th viewer of a live run (8 clients held): refused (503), retries, streams once one leaves.
+//   node run.mjs arm    --doblab BIN --chromium PATH --source SRC --artifacts DIR
+//       a lockstep `doblab run` of the two-link arm's pick and place, one joint served by
+//       `doblab dashboard --axis 1`: the arm drawn in its plane at the last pose and at the cursor's
+//       time, its elbow and tip at the forward kinematics of both joints' rows in trajectory.csv.
 //
 // Checks: no console errors; every panel receives data; the plotted q series' last values equal
 // the run's trajectory.csv rows with the same k; the event/fault markers are drawn; a screenshot
@@ -32,8 +36,8 @@ const doblab = opt("doblab");
 const chromium = opt("chromium", "/usr/bin/chromium");
 const source = opt("source", path.resolve(here, "../.."));
 const artifacts = path.resolve(opt("artifacts", "browser-artifacts"));
-if (!["replay", "live", "retry"].includes(which) || !doblab) {
-  console.error("usage: node run.mjs replay|live|retry --doblab BIN [--chromium PATH] [--source DIR] [--artifacts DIR]");
+if (!["replay", "live", "retry", "arm"].includes(which) || !doblab) {
+  console.error("usage: node run.mjs replay|live|retry|arm --doblab BIN [--chromium PATH] [--source DIR] [--artifacts DIR]");
   process.exit(2);
 }
 fs.mkdirSync(artifacts, { recursive: true });
@@ -362,9 +366,71 @@ async function retryTest(pw) {
   }
 }
 
+// trajectory.csv of several axes: t → [q of axis 0, q of axis 1].
+function readArmRows(file) {
+  const lines = fs.readFileSync(file, "utf8").trim().split("\n");
+  const h = lines[0].split(",");
+  const it = h.indexOf("t"), ia = h.indexOf("axis"), iq = h.indexOf("q");
+  const rows = new Map();
+  for (const l of lines.slice(1)) {
+    const f = l.split(",");
+    const t = Number(f[it]);
+    if (!rows.has(t)) rows.set(t, [null, null]);
+    rows.get(t)[Number(f[ia])] = Number(f[iq]);
+  }
+  return rows;
+}
+
+async function armTest(pw) {
+  const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "doblab-browser-arm-"));
+  const cfg = path.join(source, "config/scenarios/arm_pick_place.yaml");
+  const domain = 180 + (process.pid % 10);
+  try {
+    runSync(["run", cfg, "--out", path.join(tmp, "run"), "--set", `network.domain=${domain}`], "arm-run");
+    const dash = start(doblab, ["dashboard", path.join(tmp, "run"), "--axis", "1", "--http", "0", "--timeout", "120"],
+                       "arm-dashboard.log");
+    const url = await waitFor(() => (dash.out.match(/http:\/\/\S+/) || [])[0], 30000, "the dashboard's URL");
+    const browser = await launch(pw);
+    const { page, consoleErrors } = await openPage(pw, url, await newPage(browser));
+    await page.waitForFunction(() => window.__doblab && window.__doblab.ready && window.__doblab.arm, null, { timeout: 30000 });
+    const rows = readArmRows(path.join(tmp, "run", "trajectory.csv"));
+    const [l1, l2] = [0.30, 0.25];  // config/scenarios/arm_pick_place.yaml
+    const fk = (q1, q2) => { const e = [l1 * Math.cos(q1), l1 * Math.sin(q1)]; return [e, [e[0] + l2 * Math.cos(q1 + q2), e[1] + l2 * Math.sin(q1 + q2)]]; };
+    const near = (a, b) => Math.abs(a[0] - b[0]) < 1e-12 && Math.abs(a[1] - b[1]) < 1e-12;
+    const last = await page.evaluate(() => window.__doblab.arm);
+    const tLast = Math.max(...rows.keys());
+    const [qa, qb] = rows.get(last.t) || [NaN, NaN];
+    const [e0, p0] = fk(qa, qb);
+    check(!(await page.locator("#panel-arm").isHidden()), "the arm panel is shown for a planar_2r run");
+    check(last.frames > 100 && last.frames <= 1001, "the arm's poses: at most 1000 frames and the last", String(last.frames));
+    check(last.t === tLast && near(last.elbow, e0) && near(last.tip, p0),
+          "without a cursor the arm is drawn at its last pose, at the forward kinematics of both joints' rows",
+          JSON.stringify({ page: last, csv: { t: tLast, q: [qa, qb], elbow: e0, tip: p0 } }));
+    const over = await page.locator("#panel-position .u-over").boundingBox();
+    await page.mouse.move(over.x + over.width * 0.3, over.y + over.height / 2);
+    await page.waitForTimeout(200);
+    const hovered = await page.evaluate(() => window.__doblab.arm);
+    const [qc, qd] = rows.get(hovered.t) || [NaN, NaN];
+    const [e1, p1] = fk(qc, qd);
+    check(hovered.t > 0.5 && hovered.t < 1.5 && near(hovered.elbow, e1) && near(hovered.tip, p1),
+          "at the cursor's time the arm is drawn at that sample's pose", JSON.stringify({ page: hovered, csv: [qc, qd] }));
+    check(!near(hovered.tip, last.tip), "the drawing follows the cursor", JSON.stringify([hovered.tip, last.tip]));
+    check(consoleErrors.length === 0, "no console errors", consoleErrors.join(" | "));
+    const shot = path.join(artifacts, "dashboard-arm.png");
+    await page.screenshot({ path: shot, fullPage: true });
+    check(fs.statSync(shot).size > 20000, "screenshot written", shot);
+    await browser.close();
+    process.kill(dash.pid, "SIGTERM");
+    await Promise.race([dash.exited, new Promise((r) => setTimeout(r, 5000))]);
+  } finally {
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+}
+
 try {
   const pw = loadPlaywright();
   if (which === "replay") await replayTest(pw);
+  else if (which === "arm") await armTest(pw);
   else if (which === "retry") await retryTest(pw);
   else await liveTest(pw);
 } catch (e) {
