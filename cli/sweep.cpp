@@ -54,6 +54,9 @@ static const char* kSweepHelp =
     "                    class changes between neighbours, next to the predicted boundary\n"
     "  --out DIR         writes sweep.csv, sweep.json and sweep_map.png (plot needs\n"
     "                    /usr/bin/python3 with matplotlib)\n"
+    "  --joint I         a robot (robot:): the joint whose decoupled loop at M_ii of the initial\n"
+    "                    configuration is predicted and whose rows of the robot's simulate are\n"
+    "                    observed; grid keys reach any joint: axes[1].controller.dob.bandwidth\n"
     "  --shard I/N       evaluate only grid points i with i mod N = I-1 (a deterministic slice, e.g.\n"
     "                    one task of a Slurm array); DIR/sweep.json then holds that slice's points\n"
     "\n"
@@ -547,9 +550,29 @@ int merge_sweep(const Args& args) {
   return 0;
 }
 
+// A robot's sweep is about one joint (--joint I, docs/design.md §12): its decoupled loop at M_ii of
+// the initial configuration predicted, its rows of the robot's simulate observed.
+std::size_t sweep_joint(const Scenario& s, const SweepPlan& p) {
+  const auto flag = flag_value(p.a.rest, "--joint");
+  if (!s.robot) {
+    if (flag) throw UsageError("--joint: the scenario has one axis (no robot:)");
+    return 0;
+  }
+  if (p.observe == "run") throw UsageError("--observe run: a robot's sweep observes by simulate (docs/design.md §12)");
+  if (!flag && s.axes.size() > 1) {
+    throw UsageError(s.source_file + ": a robot of " + std::to_string(s.axes.size()) +
+                     " axes: choose the joint to predict and observe with --joint 0.." + std::to_string(s.axes.size() - 1));
+  }
+  const double j = flag ? parse_double("--joint", *flag) : 0.0;
+  if (!(j >= 0 && j < static_cast<double>(s.axes.size()) && j == std::floor(j))) {
+    throw UsageError("--joint: expected a joint 0.." + std::to_string(s.axes.size() - 1) + ", got " + *flag);
+  }
+  return static_cast<std::size_t>(j);
+}
+
 int cmd_sweep(const Args& args) {
   if (!args.empty() && args[0] == "--merge") return merge_sweep(args);
-  ScenarioArgs a = parse_scenario_args(args, {"--grid", "--observe", "--jobs", "--refine", "--shard"}, {});
+  ScenarioArgs a = parse_scenario_args(args, {"--grid", "--observe", "--jobs", "--refine", "--shard", "--joint"}, {});
   if (a.help) {
     std::cout << kSweepHelp;
     return 0;
@@ -557,7 +580,7 @@ int cmd_sweep(const Args& args) {
   const SweepPlan p = parse_plan(std::move(a));
   analysis::SweepSetup setup{p.a.config, p.a.overrides, p.observe != "none", {}};
   const Scenario base = load_scenario(p.a.config, p.a.overrides);  // a bad CONFIG or --set: exit 2 before any work
-  require_one_axis(base, "doblab sweep");
+  setup.joint = sweep_joint(base, p);
   const auto run_observer = observe_by_runs(p, base, setup);
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<SweepPoint> points = evaluate_points(p, setup);

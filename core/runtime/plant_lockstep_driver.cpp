@@ -18,18 +18,20 @@ PlantLockstepDriver::PlantLockstepDriver(const Scenario& s, PlantEngine& e, Plan
       resend_(s.network.lockstep_qos == LockstepQos::best_effort || s.controller.standby),
       lost_pace_ns_(std::max<std::int64_t>(1'000'000, std::llround(s.sample_time * 1e9))) {}
 
+std::optional<int> fault_gate_exit(FaultGate& gate, Clock& clock, std::ostream& log, EventSink& events, std::int64_t k,
+                                   double t) {
+  if (gate.hold_at(k)) return std::nullopt;
+  if (clock.stop_requested()) return 130;
+  log << "doblab-plant: the launcher executing the fault timeline is gone (DDS): stopping at t=" << t << " s\n";
+  events.event("error", k, nlohmann::json{{"why", "launcher gone during a process fault"}, {"t", t}}.dump());
+  return 4;
+}
+
 int PlantLockstepDriver::run() {
   Clock& clock = p_.clock;
   while (!e_.finished() && !clock.stop_requested()) {
     p_.progress.set_k(e_.k());
-    if (!faults_.hold_at(e_.k())) {
-      if (clock.stop_requested()) break;
-      p_.log << "doblab-plant: the launcher executing the fault timeline is gone (DDS): stopping at t=" << e_.t()
-             << " s\n";
-      p_.events.event("error", e_.k(),
-                      nlohmann::json{{"why", "launcher gone during a process fault"}, {"t", e_.t()}}.dump());
-      return 4;
-    }
+    if (const auto rc = fault_gate_exit(faults_, clock, p_.log, p_.events, e_.k(), e_.t())) return *rc;
     const PlantEngine::Sample smp = e_.begin_sample();
     if (e_.diverged()) {
       p_.telemetry.push(e_.end_interval());

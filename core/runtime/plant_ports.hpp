@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <ostream>
 
 #include "core/runtime/plant_engine.hpp"
@@ -25,6 +26,11 @@ class FaultGate {
   virtual ~FaultGate() = default;
   virtual bool hold_at(std::int64_t k) = 0;
 };
+
+// The gate at sample k (t s): nullopt to go on; else the run's exit code — 130 on a stop request,
+// 4 when the launcher executing the fault timeline is gone (said on `log` and as an `error` event).
+std::optional<int> fault_gate_exit(FaultGate& gate, Clock& clock, std::ostream& log, EventSink& events, std::int64_t k,
+                                   double t);
 
 struct PlantPorts {
   Clock& clock;

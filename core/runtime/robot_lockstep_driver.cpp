@@ -21,14 +21,7 @@ int RobotLockstepDriver::run() {
   const std::size_t n = robot_.size();
   while (!robot_.finished() && !clock.stop_requested()) {
     p_.progress.set_k(robot_.k());
-    if (!faults_.hold_at(robot_.k())) {
-      if (clock.stop_requested()) break;
-      p_.log << "doblab-plant: the launcher executing the fault timeline is gone (DDS): stopping at t=" << robot_.t()
-             << " s\n";
-      p_.events.event("error", robot_.k(),
-                      nlohmann::json{{"why", "launcher gone during a process fault"}, {"t", robot_.t()}}.dump());
-      return 4;
-    }
+    if (const auto rc = fault_gate_exit(faults_, clock, p_.log, p_.events, robot_.k(), robot_.t())) return *rc;
     std::vector<PlantEngine::Sample>& smp = samples_;
     for (std::size_t i = 0; i < n; ++i) smp[i] = robot_.joint(i).begin_sample();
     if (robot_.any_diverged()) {

@@ -13,6 +13,8 @@
 #include "core/rundir/metrics.hpp"
 #include "core/base/number_text.hpp"
 #include "core/rundir/run_output.hpp"
+#include "core/analysis/workspace.hpp"
+#include "core/runtime/robot_simulator.hpp"
 #include "core/runtime/simulator.hpp"
 
 namespace doblab::analysis {
@@ -97,10 +99,33 @@ std::int64_t observation_samples(double rate) {
   return static_cast<std::int64_t>(std::clamp(n, 2000.0, 200000.0));
 }
 
+namespace {
+// The loop a point predicts: the scenario's, or a robot's joint at M_ii of the initial
+// configuration (its decoupled loop, docs/design.md §12).
+Scenario predicted_loop(const Scenario& s, const SweepSetup& setup) {
+  if (!s.robot) return s;
+  if (setup.joint >= s.axes.size()) {
+    throw std::invalid_argument("--joint " + std::to_string(setup.joint) + ": the robot has axes 0.." +
+                                std::to_string(s.axes.size() - 1));
+  }
+  return decoupled_joint(s, setup.joint, joint_range(s, setup.joint).inertia_initial);
+}
+
+// A robot's simulate, the joint's rows measured against its decoupled loop.
+Observation observe_joint(const Scenario& s, const SweepSetup& setup) {
+  RunMetrics m(predicted_loop(s, setup));
+  const RobotSimulation r = simulate_robot(s, [&](std::size_t axis, const SampleRecord& rec) {
+    if (axis == setup.joint) m.add(trajectory_row(rec));
+  });
+  const Summary sum = m.summary(r.diverged, r.t_diverge);
+  return Observation{sum.observed.rate, sum.observed.classification, sum.samples, sum.diverged, ""};
+}
+}  // namespace
+
 std::optional<bool> predicted_stable(const SweepSetup& setup, const Assignment& values) {
   try {
     const Scenario s = load_scenario(setup.config, overrides_for(setup, values));
-    const LoopParams p = LoopParams::from(s);
+    const LoopParams p = LoopParams::from(predicted_loop(s, setup));
     check_analysis_range(p);
     return outer_stable(p, plant_model(p, true));
   } catch (const std::exception&) {
@@ -113,9 +138,10 @@ SweepPoint evaluate_point(const SweepSetup& setup, const Assignment& values) {
   pt.values = values;
   try {
     Scenario s = load_scenario(setup.config, overrides_for(setup, values));
-    const LoopParams p = LoopParams::from(s);
+    const LoopParams p = LoopParams::from(predicted_loop(s, setup));
     check_analysis_range(p);
     const OuterLoopResult out = analyze_outer(p);
+    if (s.robot) pt.workspace_stable = analyze_joints(s).at(setup.joint).stable_over_workspace;
     pt.max_pole_modulus = out.max_pole_modulus;
     pt.predicted_rate = out.dominant.growth_rate;
     pt.zeta = out.dominant.zeta;
@@ -137,6 +163,8 @@ SweepPoint evaluate_point(const SweepSetup& setup, const Assignment& values) {
     Observation o;
     if (setup.observer) {
       o = setup.observer(s, observed_overrides);
+    } else if (s.robot) {
+      o = observe_joint(s, setup);
     } else {
       const SimulationResult r = simulate(s);
       const Summary sum = summarize(s, trajectory_rows(r), r.diverged, r.t_diverge);
@@ -213,6 +241,7 @@ nlohmann::json point_json(const SweepPoint& p) {
                         {"delay_margin_samples", opt(p.delay_margin_samples)},
                         {"stable", p.predicted_stable},
                         {"classification", p.predicted_class}};
+  if (p.workspace_stable) j["predicted"]["workspace_stable"] = *p.workspace_stable;
   if (p.observed) {
     j["observed"] = json{{"growth_rate_per_sample", opt(p.observed_rate)},
                          {"classification", p.observed_class},
@@ -250,6 +279,7 @@ SweepPoint point_from_json(const nlohmann::json& j, const std::vector<std::strin
   p.delay_margin_samples = opt(pr, "delay_margin_samples");
   p.predicted_stable = pr.at("stable").get<bool>();
   p.predicted_class = pr.at("classification").get<std::string>();
+  if (pr.contains("workspace_stable") && pr["workspace_stable"].is_boolean()) p.workspace_stable = pr["workspace_stable"].get<bool>();
   if (j.contains("observed")) {
     const json& ob = j["observed"];
     p.observed = true;

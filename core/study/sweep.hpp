@@ -60,6 +60,9 @@ struct SweepSetup {
   // less: its nodes reject |q| or |v| > 1e12 as absurd (sample_check.hpp), so `--observe run`
   // stops at 1e6 rad, before the velocity of a fast growth reaches 1e12.
   double divergence_bound = 1e12;
+  // A robot (docs/design.md §12): the joint whose decoupled loop at M_ii of the initial
+  // configuration is predicted, and whose rows of the robot's simulate are observed.
+  std::size_t joint = 0;
 };
 
 using Assignment = std::vector<std::pair<std::string, double>>;
@@ -78,6 +81,7 @@ struct SweepPoint {
   std::optional<double> delay_margin_samples;
   bool predicted_stable = false;
   std::string predicted_class;
+  std::optional<bool> workspace_stable;  // a robot's joint: stable over its whole M_ii range
   // observation
   bool observed = false;
   std::optional<double> observed_rate;

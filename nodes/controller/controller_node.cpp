@@ -90,7 +90,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     if (!await_ready(Readiness::in_order, ready, opt_, s_, "doblab-controller")) return 3;
     // Answer states only now: a status record published before the monitor's reader matched
     // would be lost to the record (a restarted controller starts under a running session).
-    const bool delayed = driver().delayed();  // one axis only (a robot runs in lockstep)
+    const bool delayed = driver().delayed();  // one axis only (a robot's state path is direct: robot_plant.hpp)
     DataReaderListener* listener = delayed ? static_cast<DataReaderListener*>(&inbox_) : this;
     state_r_.get()->set_listener(listener, eprosima::fastdds::dds::StatusMask::data_available());
     // What arrived before (the inbox, a single-producer ring, waits for the next arrival instead).

@@ -3,8 +3,8 @@
 // the session: it announces it on doblab/session and runs every loop and record topic in the
 // partition doblab.<run id>; commands count only from the session's controller (writers of live
 // participants tagged role=controller with this run and digest). A robot (docs/design.md §12)
-// runs one plant engine per joint (core/runtime/robot_plant.hpp) in lockstep: states, commands,
-// telemetry and events carry the joint's axis (the topics are keyed by it).
+// runs one plant engine per joint (core/runtime/robot_plant.hpp), in lockstep or realtime:
+// states, commands, telemetry and events carry the joint's axis (the topics are keyed by it).
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -114,8 +114,9 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
         {"no doblab launcher in the session (the process faults of `faults:` are executed by `doblab run`)",
          [&] { return !faults_.any() || faults_.launcher_present(); }},
         {"no doblab-controller joined the session", [&] { return !controller.empty(); }},
-        {"fewer doblab-controllers joined than the robot's " + std::to_string(controllers_wanted()) +
-             " (robot.controller_processes: " + (s_.robot ? to_string(s_.robot->controller_processes) : "") + ")",
+        {robot_ ? "fewer doblab-controllers joined than the robot's " + std::to_string(controllers_wanted()) +
+                      " (robot.controller_processes: " + to_string(s_.robot->controller_processes) + ")"
+                : std::string("no doblab-controller joined the session"),
          [&] { return controller.size() >= controllers_wanted(); }},
         {"the hot-standby doblab-controller did not join the session (controller.standby: true)",
          [&] { return !standby || controller.size() >= 2; }},

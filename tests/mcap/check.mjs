@@ -5,7 +5,7 @@
 // reader seeks through chunk and message indexes), and every sample of trajectory.csv in it with
 // the same values (the CSV's 17-digit text and the message's JSON number compared as doubles),
 // every event, the metadata; for a single-axis simulate, a scenario with faults, a lockstep run
-// with timing.csv, and a two-link arm. Bad input: a missing and a torn run directory exit 2
+// with timing.csv, and a two-link arm simulated and run over DDS. Bad input: a missing and a torn run directory exit 2
 // naming the file.
 // usage: node check.mjs --doblab BIN --work DIR
 import fs from "node:fs";
@@ -153,6 +153,8 @@ async function main() {
     ["latency-spike", ["simulate", "latency_spike"]],
     ["lockstep-run", ["run", "fig5", "--set", "duration=0.2", "--set", `network.domain=${40 + (process.pid % 150)}`]],
     ["arm", ["simulate", "arm_pick_place"]],
+    // the arm over DDS: per joint records, no timing.csv (each joint's timing is in summary.json)
+    ["arm-run", ["run", "arm_pick_place", "--set", `network.domain=${40 + ((process.pid + 1) % 150)}`]],
     ["simulate-mcap", ["simulate", "fig5", "--set", "duration=0.2"], true],  // simulate --mcap, not export
   ];
   for (const [name, args, inline] of cases) {

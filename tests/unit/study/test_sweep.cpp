@@ -14,6 +14,7 @@
 #include "tests/unit/test_support.hpp"
 
 #include "core/analysis/analyzer.hpp"
+#include "core/analysis/workspace.hpp"
 #include "core/study/sweep.hpp"
 #include "core/scenario/config.hpp"
 
@@ -134,5 +135,57 @@ TEST(AnalysisSweep, ViscousFrictionIsInTheModelAndADifferenceNamesWhatIsNot) {
           << r.output;
     }
     fs::remove_all(dir);
+  }
+}
+
+// A robot's sweep point (docs/design.md §12) is about one joint: a grid key of that joint
+// (axes[1].controller.dob.bandwidth), the joint's decoupled loop at M_ii of the initial
+// configuration as the prediction (the analysis of that single-axis loop, exactly), the joint's
+// rows of the coupled arm's simulate as the observation, and the workspace verdict beside them.
+TEST(AnalysisSweep, ARobotPointPredictsAndObservesOneJoint) {
+  SweepSetup setup{test::fixture("arm_short.yaml"), {"faults=[]"}, true, {}};
+  setup.joint = 1;
+  for (const double g : {300.0, 6000.0}) {
+    const Assignment values{{"axes[1].controller.dob.bandwidth", g}};
+    const SweepPoint p = evaluate_point(setup, values);
+    ASSERT_TRUE(p.error.empty()) << p.error;
+    const Scenario s = load_scenario(setup.config, {"faults=[]", "axes[1].controller.dob.bandwidth=" + std::to_string(g)});
+    const Scenario loop = decoupled_joint(s, 1, joint_range(s, 1).inertia_initial);
+    const OuterLoopResult want = analyze_outer(LoopParams::from(loop));
+    EXPECT_EQ(p.max_pole_modulus, want.max_pole_modulus) << g;
+    EXPECT_EQ(p.predicted_stable, want.stable) << g;
+    ASSERT_TRUE(p.workspace_stable.has_value());
+    EXPECT_EQ(*p.workspace_stable, analyze_joints(s)[1].stable_over_workspace) << g;
+    ASSERT_TRUE(p.observed);
+    EXPECT_TRUE(p.agree) << g << ": predicted " << p.predicted_class << ", observed " << p.observed_class;
+    if (g == 300.0) {
+      EXPECT_TRUE(p.predicted_stable);
+      EXPECT_EQ(p.observed_class, "decaying");
+    } else {
+      EXPECT_FALSE(p.predicted_stable);  // x = α·g·T_s far past 2
+      EXPECT_TRUE(p.diverged || p.observed_class == "growing") << p.observed_class;
+    }
+  }
+  setup.joint = 2;
+  EXPECT_NE(evaluate_point(setup, {{"axes[1].controller.dob.bandwidth", 300.0}}).error.find("--joint 2"), std::string::npos);
+}
+
+// From the CLI: a robot's sweep names its joint (--joint) and writes each point's workspace
+// verdict; without --joint it is refused, naming the choice.
+TEST(AnalysisSweep, ARobotSweepFromTheCliNeedsItsJoint) {
+  test::TempDir out;
+  const std::string arm = test::fixture("arm_short.yaml");
+  auto r = doblab_cli("sweep " + arm + " --grid 'axes[1].controller.dob.bandwidth=300,6000' --out " + out.str());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("choose the joint to predict and observe with --joint 0..1"), std::string::npos) << r.output;
+  r = doblab_cli("sweep " + arm + " --joint 1 --grid 'axes[1].controller.dob.bandwidth=300,6000' --jobs 1 --out " + out.str());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(test::read_text(out.str() + "/sweep.json"));
+  ASSERT_EQ(j["points"].size(), 2u);
+  EXPECT_EQ(j["points"][0]["predicted"]["stable"], true);
+  EXPECT_EQ(j["points"][1]["predicted"]["stable"], false);
+  for (const auto& p : j["points"]) {
+    EXPECT_TRUE(p["predicted"]["workspace_stable"].is_boolean()) << p.dump();
+    EXPECT_EQ(p["agree"], true) << p.dump();
   }
 }
