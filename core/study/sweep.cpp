@@ -113,7 +113,8 @@ Scenario predicted_loop(const Scenario& s, const SweepSetup& setup) {
 
 // A robot's simulate, the joint's rows measured against its decoupled loop.
 Observation observe_joint(const Scenario& s, const SweepSetup& setup) {
-  RunMetrics m(predicted_loop(s, setup));
+  const Scenario loop = predicted_loop(s, setup);  // RunMetrics keeps a reference to it
+  RunMetrics m(loop);
   const RobotSimulation r = simulate_robot(s, [&](std::size_t axis, const SampleRecord& rec) {
     if (axis == setup.joint) m.add(trajectory_row(rec));
   });
