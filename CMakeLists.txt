@@ -343,6 +343,12 @@ add_custom_command(
   DEPENDS ${DOBLAB_WEB_DEPS} ${CMAKE_SOURCE_DIR}/dashboard/embed_assets.cmake
   COMMENT "embedding the dashboard page"
   VERBATIM)
+# The Foxglove WebSocket server (dashboard/foxglove_server.cpp): Debian's websocketpp over
+# standalone asio, header-only; websocketpp 0.8 does not compile as C++20, so that one unit is C++17.
+find_path(WEBSOCKETPP_INCLUDE websocketpp/server.hpp REQUIRED)
+find_path(ASIO_INCLUDE asio.hpp REQUIRED)
+set_source_files_properties(dashboard/foxglove_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17"
+                            SKIP_UNITY_BUILD_INCLUSION ON)
 file(GLOB DOBLAB_DASHBOARD_SRC CONFIGURE_DEPENDS dashboard/*.cpp)
 add_library(doblab_dashboard STATIC ${DOBLAB_DASHBOARD_SRC} ${CMAKE_BINARY_DIR}/generated/web_assets.cpp)
 target_link_libraries(doblab_dashboard PUBLIC doblab_core Threads::Threads PRIVATE PkgConfig::HTTPLIB)
@@ -394,6 +400,13 @@ if(NODE)
            COMMAND ${NODE} ${CMAKE_SOURCE_DIR}/tests/mcap/check.mjs --doblab ${CMAKE_BINARY_DIR}/doblab
                    --work ${CMAKE_BINARY_DIR}/mcap-artifacts/work)
   set_tests_properties(mcap_reference_reader PROPERTIES LABELS mcap TIMEOUT 400 RUN_SERIAL TRUE)
+  # The live Foxglove WebSocket feed read by the protocol's reference client (npm
+  # @foxglove/ws-protocol and ws, tests/foxglove/; installed by the test itself when missing).
+  add_test(NAME foxglove_reference_client
+           COMMAND ${NODE} ${CMAKE_SOURCE_DIR}/tests/foxglove/check.mjs --doblab ${CMAKE_BINARY_DIR}/doblab
+                   --config ${CMAKE_SOURCE_DIR}/config/paper/fig6_regulation.yaml
+                   --work ${CMAKE_BINARY_DIR}/foxglove-artifacts/work)
+  set_tests_properties(foxglove_reference_client PROPERTIES LABELS foxglove TIMEOUT 200 RUN_SERIAL TRUE)
 endif()
 if(TARGET doblab-monitor)
   target_link_libraries(doblab-monitor PRIVATE doblab_dashboard)  # --http: the live page

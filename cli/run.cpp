@@ -20,6 +20,7 @@
 #include "cli/options.hpp"
 #include "launch/process.hpp"
 #include "core/analysis/workspace.hpp"
+#include "core/base/http_address.hpp"
 #include "core/runtime/robot_plant.hpp"
 #include "core/scenario/config.hpp"
 #include "core/rundir/run_output.hpp"
@@ -34,7 +35,7 @@ namespace {
 const char* kRunHelp =
     "usage: doblab run CONFIG [--out DIR] [--force] [--set key.path=value]... [--kill NAME@TIME]...\n"
     "                  [--no-monitor] [--nodes LIST] [--run-id HEX] [--match-timeout S] [--timeout S]\n"
-    "                  [--dashboard [PORT]] [--standby] [--mcap FILE]\n"
+    "                  [--dashboard [PORT]] [--foxglove [ADDR:]PORT] [--standby] [--mcap FILE]\n"
     "\n"
     "Runs the scenario as three processes over Fast DDS (loopback profile by default):\n"
     "doblab-plant, doblab-controller and doblab-monitor. Writes DIR/trajectory.csv, timing.csv,\n"
@@ -58,6 +59,8 @@ const char* kRunHelp =
     "                     (doblab export RUN_DIR --mcap FILE, docs/interop.md)\n"
     "  --dashboard [PORT] the monitor serves the live dashboard on 127.0.0.1:PORT (default 8050;\n"
     "                     0 = a free port); the URL is printed\n"
+    "  --foxglove [ADDR:]PORT  the monitor serves the run live over the Foxglove WebSocket protocol\n"
+    "                     (127.0.0.1 unless ADDR; 0 = a free port, its URL is printed)\n"
     "Ctrl-C stops all nodes cleanly. Exit 1 if a node fails, naming it.\n";
 
 // Without a monitor (or when it died) there is no trajectory: summary.json then holds the
@@ -337,8 +340,22 @@ void add_dashboard(std::optional<int> port, LaunchRequest& req) {
     throw UsageError("--dashboard " + std::to_string(*port) + ": 127.0.0.1:" + std::to_string(*port) +
                      " is taken by another process: choose another port, or --dashboard 0 for a free one");
   }
-  req.monitor_args = {"--http", "127.0.0.1:" + std::to_string(*port)};
+  req.monitor_args.insert(req.monitor_args.end(), {"--http", "127.0.0.1:" + std::to_string(*port)});
   req.dashboard_port = *port;  // the launcher prints the URL once the monitor serves it
+}
+
+// --foxglove [ADDR:]PORT: the monitor serves the run over the Foxglove WebSocket protocol
+// (docs/interop.md) and says its URL; a bad address is refused here, before anything starts.
+void add_foxglove(const std::string& where, LaunchRequest& req) {
+  if (std::find(req.nodes.begin(), req.nodes.end(), "monitor") == req.nodes.end()) {
+    throw UsageError("--foxglove needs the monitor here (it serves the feed): drop --no-monitor, or add monitor to --nodes");
+  }
+  try {
+    parse_http_address(where);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--foxglove: ") + e.what());
+  }
+  req.monitor_args.insert(req.monitor_args.end(), {"--foxglove", where});
 }
 
 // What the run did: the nodes' ends, the record's report (or the summary written without the
@@ -407,7 +424,7 @@ void refuse_for_robot(const Scenario& s, const LaunchRequest& req, bool dashboar
 int cmd_run(const Args& args_in) {
   std::optional<int> dashboard_port;
   ScenarioArgs a = parse_scenario_args(take_dashboard_flag(args_in, dashboard_port),
-                                       {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id", "--mcap"},
+                                       {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id", "--mcap", "--foxglove"},
                                        {"--no-monitor", "--standby"});
   if (a.help) {
     std::cout << kRunHelp;
@@ -427,6 +444,7 @@ int cmd_run(const Args& args_in) {
   std::cout << "doblab run: " << s.name << " (" << to_string(s.mode) << ", T_s=" << s.sample_time << " s, "
             << s.samples() << " samples, domain " << s.network.domain << ") -> " << req.dir << "\n";
   add_dashboard(dashboard_port, req);
+  if (const auto fox = flag_value(a.rest, "--foxglove")) add_foxglove(*fox, req);
   LaunchResult run = launch(s, req);
   report_run(s, req, run);
   const int rc = exit_code(req, run);

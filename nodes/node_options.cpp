@@ -55,6 +55,8 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
                    "                the plant makes one and the others join the one live session\n"
                    "  --parent PID  (set by doblab run) stop when that process is gone\n"
                    "  --http [ADDR:]PORT  (monitor) serve the live dashboard, 127.0.0.1 unless ADDR\n"
+                   "  --foxglove [ADDR:]PORT  (monitor) serve the run live over the Foxglove WebSocket\n"
+                   "                      protocol (docs/interop.md), 127.0.0.1 unless ADDR\n"
                    "  --warm-start FILE   (controller) start from this checkpoint (set by doblab run)\n"
                    "  --standby           (controller) run as the hot standby (set by doblab run)\n"
                    "  --resume            (monitor) a restart: reopen --out's record (trajectory.csv,\n"
@@ -95,6 +97,13 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
         parse_http_address(*o.http);
       } catch (const std::invalid_argument& e) {
         usage_error(program, std::string("--http: ") + e.what());
+      }
+    } else if (a == "--foxglove") {  // checked here, before the node waits for a session
+      o.foxglove = value();
+      try {
+        parse_http_address(*o.foxglove);
+      } catch (const std::invalid_argument& e) {
+        usage_error(program, std::string("--foxglove: ") + e.what());
       }
     } else if (a == "--warm-start") {
       o.warm_start = value();

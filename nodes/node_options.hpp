@@ -1,6 +1,7 @@
 // Command line shared by doblab-plant, doblab-controller and doblab-monitor:
 //   --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]
 //   [--run-id HEX] [--parent PID] [--no-monitor] [--http [ADDR:]PORT] [--resume] [--axes I[,J...]]
+//   [--foxglove [ADDR:]PORT]
 #pragma once
 
 #include <cstdint>
@@ -22,6 +23,7 @@ struct NodeOptions {
   std::optional<std::uint64_t> run_id;  // the session to own (plant) or join (controller, monitor)
   bool expect_monitor = true;      // plant/controller wait for the monitor to match
   std::optional<std::string> http;  // monitor: serve the live dashboard on [ADDR:]PORT
+  std::optional<std::string> foxglove;  // monitor: serve the Foxglove WebSocket feed on [ADDR:]PORT
   std::optional<std::string> warm_start;  // controller: restore this checkpoint file (warm restart)
   bool standby = false;                   // controller: the hot standby (lower ownership strength)
   bool resume = false;              // monitor: reopen the run dir's record and append (a restart)

@@ -123,13 +123,13 @@ struct Channels {
 };
 
 Channels declare(McapWriter& w, std::size_t axes, bool timing) {
-  const std::uint16_t plant = w.add_schema("doblab.Plant", "jsonschema", schema(names(kPlantFields), {column::k}));
-  const std::uint16_t ctl = w.add_schema("doblab.Controller", "jsonschema", schema(names(kControllerFields), {column::k}));
+  const std::uint16_t plant = w.add_schema("doblab.Plant", "jsonschema", plant_schema());
+  const std::uint16_t ctl = w.add_schema("doblab.Controller", "jsonschema", controller_schema());
   const std::uint16_t pred = w.add_schema("doblab.Prediction", "jsonschema", json{{"type", "object"}}.dump());
   const std::uint16_t event = w.add_schema("doblab.Event", "jsonschema", json{{"type", "object"}}.dump());
   Channels c;
   for (std::size_t i = 0; i < axes; ++i) {
-    const std::string prefix = axes == 1 ? "/doblab/" : "/doblab/joint" + std::to_string(i) + "/";
+    const std::string prefix = channel_prefix(i, axes);
     c.plant.push_back(w.add_channel(plant, prefix + "plant", "json"));
     c.controller.push_back(w.add_channel(ctl, prefix + "controller", "json"));
     c.prediction.push_back(w.add_channel(pred, prefix + "prediction", "json"));
@@ -205,6 +205,14 @@ std::map<std::string, std::string> flat(const json& j) {
 
 }  // namespace
 
+std::string channel_prefix(std::size_t axis, std::size_t axes) {
+  return axes <= 1 ? "/doblab/" : "/doblab/joint" + std::to_string(axis) + "/";
+}
+std::string plant_schema() { return schema(names(kPlantFields), {column::k}); }
+std::string controller_schema() { return schema(names(kControllerFields), {column::k}); }
+void plant_message(std::string& out, const TrajectoryRow& r) { sample_message(out, r, kPlantFields); }
+void controller_message(std::string& out, const TrajectoryRow& r) { sample_message(out, r, kControllerFields); }
+
 McapExportStats export_mcap(const std::string& dir, const std::string& mcap_path) {
   if (!std::filesystem::is_directory(dir)) throw McapExportError(dir + ": not a directory");
   const std::string traj = dir + "/trajectory.csv";
@@ -224,9 +232,9 @@ McapExportStats export_mcap(const std::string& dir, const std::string& mcap_path
     for_each_axis_row(traj, [&](std::size_t axis, const TrajectoryRow& r) {
       if (axis >= stats.axes) throw McapExportError(traj + ": axis " + std::to_string(axis) + " beyond summary.json's axes");
       const std::uint64_t t = ns_of(r.t);
-      sample_message(text, r, kPlantFields);
+      plant_message(text, r);
       w.message(c.plant[axis], t, text);
-      sample_message(text, r, kControllerFields);
+      controller_message(text, r);
       w.message(c.controller[axis], t, text);
       ++stats.samples;
     });

@@ -35,4 +35,14 @@ struct McapExportStats {
 
 McapExportStats export_mcap(const std::string& run_dir, const std::string& mcap_path);
 
+// The channels' vocabulary, one home for the MCAP file and the live Foxglove feed
+// (dashboard/foxglove_server.hpp): each joint's topic prefix ("/doblab/", or "/doblab/joint<i>/"
+// for several axes), the JSON Schemas and a sample's two messages (into `out`, reused).
+struct TrajectoryRow;
+std::string channel_prefix(std::size_t axis, std::size_t axes);
+std::string plant_schema();
+std::string controller_schema();
+void plant_message(std::string& out, const TrajectoryRow& r);
+void controller_message(std::string& out, const TrajectoryRow& r);
+
 }  // namespace doblab

@@ -9,12 +9,18 @@
 namespace doblab::runtime {
 
 RobotMonitor::RobotMonitor(const Scenario& s, const std::string& run_id, const std::string& digest, RunRecord& record,
-                           LiveRow live)
-    : s_(s), run_id_(run_id), digest_(digest), record_(record), live_(std::move(live)), queues_(s.axes.size()) {
+                           LiveRow live, LiveEvent live_event)
+    : s_(s),
+      run_id_(run_id),
+      digest_(digest),
+      record_(record),
+      live_(std::move(live)),
+      live_event_(std::move(live_event)),
+      queues_(s.axes.size()) {
   for (std::size_t i = 0; i < s.axes.size(); ++i) {
     models_.push_back(
         std::make_unique<Scenario>(analysis::decoupled_joint(s, i, analysis::joint_range(s, i).inertia_initial)));
-    sinks_.push_back(std::make_unique<AxisQueue>(queues_[i], record_));
+    sinks_.push_back(std::make_unique<AxisQueue>(queues_[i], record_, live_event_));
     engines_.push_back(
         std::make_unique<MonitorEngine>(*models_[i], run_id, digest, *sinks_[i], static_cast<std::uint32_t>(i)));
   }

@@ -22,8 +22,9 @@ class RobotMonitor : public Recording {
  public:
   // `live` (optional) sees each row as it is written, with its axis (the dashboard).
   using LiveRow = std::function<void(std::size_t axis, const JoinedSample&)>;
+  using LiveEvent = std::function<void(const nlohmann::json& line)>;  // each events.jsonl line written
   RobotMonitor(const Scenario& s, const std::string& run_id, const std::string& digest, RunRecord& record,
-               LiveRow live = nullptr);
+               LiveRow live = nullptr, LiveEvent live_event = nullptr);
 
   void telemetry(std::uint32_t axis, const std::vector<TelemetryRecord>& batch, bool trusted) override;
   void controller_status(std::uint32_t axis, const std::vector<ControllerRecord>& batch, bool trusted) override;
@@ -42,13 +43,17 @@ class RobotMonitor : public Recording {
  private:
   class AxisQueue : public RowSink {
    public:
-    AxisQueue(std::deque<JoinedSample>& q, RunRecord& record) : q_(q), record_(record) {}
+    AxisQueue(std::deque<JoinedSample>& q, RunRecord& record, const LiveEvent& live) : q_(q), record_(record), live_(live) {}
     void row(const JoinedSample& s) override { q_.push_back(s); }
-    void event(const nlohmann::json& line) override { record_.event(line); }
+    void event(const nlohmann::json& line) override {
+      record_.event(line);
+      if (live_) live_(line);
+    }
 
    private:
     std::deque<JoinedSample>& q_;
     RunRecord& record_;
+    const LiveEvent& live_;
   };
   MonitorEngine& engine_of(std::uint32_t axis) { return *engines_[axis < engines_.size() ? axis : 0]; }
   void release(bool final);
@@ -57,6 +62,7 @@ class RobotMonitor : public Recording {
   std::string run_id_, digest_;
   RunRecord& record_;
   LiveRow live_;
+  LiveEvent live_event_;
   std::vector<std::unique_ptr<Scenario>> models_;
   std::vector<std::deque<JoinedSample>> queues_;
   std::vector<std::unique_ptr<AxisQueue>> sinks_;

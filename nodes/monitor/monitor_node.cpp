@@ -14,7 +14,9 @@
 #include "core/rundir/run_identity.hpp"
 #include "core/rundir/run_output.hpp"
 #include "core/runtime/monitor_driver.hpp"
+#include "core/base/http_address.hpp"
 #include "core/runtime/robot_monitor.hpp"
+#include "dashboard/foxglove_server.hpp"
 #include "core/runtime/run_record.hpp"
 #include "nodes/monitor/record_fanout.hpp"
 #include "nodes/monitor/session_picker.hpp"
@@ -49,10 +51,15 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
         controllers_(dds_, "controller", id_.run_id, id_.digest),
         launchers_(dds_, "launcher", id_.run_id, id_.digest),
         record_(dir_, s.output_precision, /*with_axis=*/s.robot && s.axes.size() > 1),
-        out_(record_) {
+        out_(record_, s.sample_time) {
     const std::string run_id = runtime::run_id_text(id_.run_id);
     if (s.robot) {
-      robot_ = std::make_unique<runtime::RobotMonitor>(s, run_id, id_.digest, record_);
+      robot_ = std::make_unique<runtime::RobotMonitor>(
+          s, run_id, id_.digest, record_,
+          [this](std::size_t axis, const runtime::JoinedSample& j) {
+            if (fox_) fox_->push(monitor::foxglove_sample(axis, j.row));
+          },
+          [this](const json& e) { monitor::foxglove_event(fox_.get(), e, s_.sample_time); });
     } else {
       engine_ = std::make_unique<runtime::MonitorEngine>(s, run_id, id_.digest, out_);
     }
@@ -65,6 +72,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
                    "doblab dashboard RUN --axis I (docs/design.md §12)\n";
       return 2;
     }
+    if (opt_.foxglove && !open_foxglove()) return 2;
     if (opt_.http) {  // the live page: its own threads; the loop only pushes into its lock-free feed
       if (!dash_) {
         std::cerr << "doblab-monitor: --http " << *opt_.http << ": " << dash_error_ << "\n";
@@ -76,10 +84,28 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
     }
     const int rc = record();
     if (dash_) dash_->finish(1.0);  // the end of the run reaches the pages before the server stops
+    if (fox_) fox_->finish();
     return rc;
   }
 
  private:
+  // --foxglove: the Foxglove WebSocket feed (dashboard/foxglove_server.hpp), before the session
+  // is joined, so that a client can connect first; false (exit 2) when it cannot bind.
+  bool open_foxglove() {
+    const auto [addr, port] = parse_http_address(*opt_.foxglove);
+    try {
+      fox_ = std::make_unique<dashboard::FoxgloveServer>(
+          dashboard::FoxgloveServer::Options{addr, port, s_.robot ? s_.axes.size() : 1});
+      fox_->start();
+    } catch (const std::exception& e) {
+      std::cerr << "doblab-monitor: " << e.what() << "\n";
+      return false;
+    }
+    out_.fox_ = fox_.get();
+    std::cerr << "doblab-monitor: foxglove at " << fox_->url() << "\n";
+    return true;
+  }
+
   int record() {
     std::filesystem::create_directories(dir_);
     // Started by hand: one writer per directory (under doblab run, the launcher holds the lock).
@@ -124,7 +150,12 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
     const int rc = runtime::MonitorDriver(recording, ports).run();
     recording.poll(true);
     record_.flush();
-    write_json(dir_ + "/summary.json", recording.summary());
+    json summary = recording.summary();
+    if (fox_) {  // who the live feed dropped (slow or bad clients) and what it could not carry
+      summary["foxglove"] = {{"url", fox_->url()}, {"clients_dropped", fox_->clients_dropped()},
+                             {"samples_overflow", fox_->overflow()}};
+    }
+    write_json(dir_ + "/summary.json", summary);
     std::cerr << "doblab-monitor: wrote " << dir_ << " (" << recording.rows_written() << " samples"
               << (robot_ ? " of " + std::to_string(s_.axes.size()) + " joints" : "") << ")\n";
     return rc;
@@ -208,6 +239,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
   TrustedWriters plants_;
   TrustedWriters controllers_;
   TrustedWriters launchers_;
+  std::unique_ptr<dashboard::FoxgloveServer> fox_;  // --foxglove
   runtime::RunRecord record_;
   monitor::Fanout out_;
   std::unique_ptr<runtime::MonitorEngine> engine_;  // one axis

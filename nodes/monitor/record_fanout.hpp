@@ -11,27 +11,43 @@
 #include "core/runtime/monitor_engine.hpp"
 #include "core/runtime/run_record.hpp"
 #include "core/scenario/session.hpp"
+#include "dashboard/foxglove_server.hpp"
 #include "dashboard/live_dashboard.hpp"
 #include "nodes/node_options.hpp"
 
 namespace doblab::monitor {
 
+// A joint's row as the Foxglove feed carries it.
+inline dashboard::FoxgloveSample foxglove_sample(std::size_t axis, const TrajectoryRow& r) {
+  return {axis, r.k, r.t, r.q_ref, r.q, r.qdot, r.current, r.tau_dis, r.tau_dis_hat, r.current_applied, r.qdd_des,
+          r.q_meas, r.v_meas};
+}
+
+// An events.jsonl line to the Foxglove feed, at its sample's time.
+inline void foxglove_event(dashboard::FoxgloveServer* fox, const nlohmann::json& e, double sample_time) {
+  if (fox) fox->push_event(e.dump(), static_cast<double>(e.value("k", std::int64_t{0})) * sample_time);
+}
+
 class Fanout : public runtime::RowSink {
  public:
-  explicit Fanout(runtime::RunRecord& r) : record_(r) {}
+  Fanout(runtime::RunRecord& r, double sample_time) : record_(r), sample_time_(sample_time) {}
   void row(const runtime::JoinedSample& s) override {
     record_.row(s);
     if (dash_) dash_->feed().push(s);
+    if (fox_) fox_->push(foxglove_sample(0, s.row));
   }
   void event(const nlohmann::json& e) override {
     record_.event(e);
+    foxglove_event(fox_, e, sample_time_);
     if (dash_) dash_->feed().push_event({e["k"].get<std::int64_t>(), e["source"].get<std::string>(), e["kind"].get<std::string>(),
                                          e["detail"].dump()});
   }
   dashboard::LiveDashboard* dash_ = nullptr;
+  dashboard::FoxgloveServer* fox_ = nullptr;
 
  private:
   runtime::RunRecord& record_;
+  double sample_time_;
 };
 
 // --http: the page, or null with `error` set (the node exits 2 with it); null without --http.

@@ -62,7 +62,9 @@ TEST(RobotMonitor, RowsByKThenAxisAJointsGapSkipsOnlyItsRowAndForeignAxesAreReje
     EXPECT_TRUE(m.event(EventRecord{4, 1, "controller", "end", end.dump(), axis}, "controller"));
     m.poll();
     // Joint 0 alone: its rows wait until joint 1 has settled their k (rows by k, then axis).
-    if (axis == 0) EXPECT_EQ(m.rows_written(), 0);
+    if (axis == 0) {
+      EXPECT_EQ(m.rows_written(), 0);
+    }
   }
   m.telemetry(7, {plant(0, 99.0)}, true);  // no joint 7
   m.poll(true);
