@@ -36,6 +36,15 @@ std::vector<std::uint32_t> parse_axes(const char* program, const std::string& v)
   }
   return axes;
 }
+// [ADDR:]PORT of a server flag (--http, --foxglove), or a usage error naming the flag.
+std::string address(const char* program, const std::string& flag, const std::string& v) {
+  try {
+    parse_http_address(v);
+  } catch (const std::invalid_argument& e) {
+    usage_error(program, flag + ": " + e.what());
+  }
+  return v;
+}
 }  // namespace
 
 NodeOptions parse_node_options(int argc, char** argv, const char* program, const char* description) {
@@ -91,20 +100,8 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
       if (!o.run_id) usage_error(program, "--run-id: expected 1-16 hex digits, not all zero, got '" + v + "'");
     } else if (a == "--no-monitor") {
       o.expect_monitor = false;
-    } else if (a == "--http") {  // checked here, before the node waits for a session
-      o.http = value();
-      try {
-        parse_http_address(*o.http);
-      } catch (const std::invalid_argument& e) {
-        usage_error(program, std::string("--http: ") + e.what());
-      }
-    } else if (a == "--foxglove") {  // checked here, before the node waits for a session
-      o.foxglove = value();
-      try {
-        parse_http_address(*o.foxglove);
-      } catch (const std::invalid_argument& e) {
-        usage_error(program, std::string("--foxglove: ") + e.what());
-      }
+    } else if (a == "--http" || a == "--foxglove") {  // checked here, before the node waits for a session
+      (a == "--http" ? o.http : o.foxglove) = address(program, a, value());
     } else if (a == "--warm-start") {
       o.warm_start = value();
       if (const auto why = regular_file_problem(*o.warm_start)) usage_error(program, "--warm-start " + *o.warm_start + ": " + *why);

@@ -10,42 +10,18 @@
 // usage: node check.mjs --doblab BIN --config FILE --work DIR
 import fs from "node:fs";
 import path from "node:path";
-import { spawn, spawnSync } from "node:child_process";
-import { createRequire } from "node:module";
+import { spawn } from "node:child_process";
 import { fileURLToPath } from "node:url";
+import { arg, checker, pinnedRequire } from "../node/support.mjs";
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const arg = (name) => {
-  const i = process.argv.indexOf(name);
-  if (i < 0 || i + 1 >= process.argv.length) throw new Error(`missing ${name}`);
-  return process.argv[i + 1];
-};
 const doblab = arg("--doblab"), config = arg("--config"), work = arg("--work");
 fs.rmSync(work, { recursive: true, force: true });
 fs.mkdirSync(work, { recursive: true });
-
-let passed = 0, failed = 0;
-const check = (ok, what, detail = "") => {
-  if (ok) passed++;
-  else failed++;
-  console.log(`${ok ? "ok  " : "FAIL"} ${what}${detail ? ": " + detail : ""}`);
-};
+const { check, summary } = checker();
 
 function loadClient() {
-  const prefix = path.join(path.dirname(work), "foxglove-node");
-  const lock = fs.readFileSync(path.join(here, "package-lock.json"), "utf8");
-  const stamp = path.join(prefix, ".lock-copy");
-  if (!fs.existsSync(path.join(prefix, "node_modules", "@foxglove", "ws-protocol")) || !fs.existsSync(stamp) ||
-      fs.readFileSync(stamp, "utf8") !== lock) {
-    fs.mkdirSync(prefix, { recursive: true });
-    for (const f of ["package.json", "package-lock.json"]) fs.copyFileSync(path.join(here, f), path.join(prefix, f));
-    console.log(`installing @foxglove/ws-protocol into ${prefix} (npm ci)`);
-    const r = spawnSync("npm", ["ci", "--prefix", prefix, "--no-audit", "--no-fund", "--ignore-scripts"],
-                        { stdio: "inherit", timeout: 300000 });
-    if (r.status !== 0) throw new Error("npm ci of @foxglove/ws-protocol failed");
-    fs.writeFileSync(stamp, lock);
-  }
-  const req = createRequire(path.join(prefix, "package.json"));
+  const req = pinnedRequire(here, path.join(path.dirname(work), "foxglove-node"), "@foxglove/ws-protocol");
   return { FoxgloveClient: req("@foxglove/ws-protocol").FoxgloveClient, WebSocket: req("ws") };
 }
 
@@ -138,10 +114,10 @@ async function main() {
     // The stalled client reads again only now: what the server sent before it dropped it, then the close.
     stalled.ws._socket.resume();
     await waitFor(() => stalled.closed, 15000, "the stalled client's close");
-    const summary = JSON.parse(fs.readFileSync(path.join(dir, "summary.json"), "utf8"));
-    check(stalled.received < a.samples.length && summary.foxglove && summary.foxglove.clients_dropped === 3,
+    const record = JSON.parse(fs.readFileSync(path.join(dir, "summary.json"), "utf8"));
+    check(stalled.received < a.samples.length && record.foxglove && record.foxglove.clients_dropped === 3,
           "a client that stops reading is dropped mid-run (and the two bad ones)",
-          `it got ${stalled.received} messages, the reading client ${a.samples.length} plant samples; ${JSON.stringify(summary.foxglove)}`);
+          `it got ${stalled.received} messages, the reading client ${a.samples.length} plant samples; ${JSON.stringify(record.foxglove)}`);
     await waitFor(() => a.closed !== null, 5000, "the feed closed at the run's end").catch(() => {});
     const ks = a.samples.map((s) => s.k);
     check(ks.every((k, i) => i === 0 || k > ks[i - 1]), "k strictly increases", `${ks.length} samples`);
@@ -156,8 +132,7 @@ async function main() {
     clearTimeout(bound);
     if (run.exitCode === null) run.kill("SIGTERM");
   }
-  console.log(`${passed} passed, ${failed} failed`);
-  process.exit(failed ? 1 : 0);
+  process.exit(summary());
 }
 
 main().catch((e) => {

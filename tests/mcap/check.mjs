@@ -11,43 +11,18 @@
 import fs from "node:fs";
 import path from "node:path";
 import { spawnSync } from "node:child_process";
-import { createRequire } from "node:module";
 import { fileURLToPath } from "node:url";
+import { arg, checker, pinnedRequire } from "../node/support.mjs";
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const arg = (name) => {
-  const i = process.argv.indexOf(name);
-  if (i < 0 || i + 1 >= process.argv.length) throw new Error(`missing ${name}`);
-  return process.argv[i + 1];
-};
 const doblab = arg("--doblab");
 const work = arg("--work");
 fs.rmSync(work, { recursive: true, force: true });
 fs.mkdirSync(work, { recursive: true });
-
-let passed = 0, failed = 0;
-const check = (ok, what, detail = "") => {
-  if (ok) passed++;
-  else failed++;
-  console.log(`${ok ? "ok  " : "FAIL"} ${what}${detail ? ": " + detail : ""}`);
-};
+const { check, summary: summarize } = checker();
 
 function loadMcap() {
-  const prefix = path.join(path.dirname(work), "mcap-node");
-  const lock = fs.readFileSync(path.join(here, "package-lock.json"), "utf8");
-  const stamp = path.join(prefix, ".lock-copy");
-  if (!fs.existsSync(path.join(prefix, "node_modules", "@mcap", "core")) || !fs.existsSync(stamp) ||
-      fs.readFileSync(stamp, "utf8") !== lock) {
-    fs.mkdirSync(prefix, { recursive: true });
-    fs.copyFileSync(path.join(here, "package.json"), path.join(prefix, "package.json"));
-    fs.copyFileSync(path.join(here, "package-lock.json"), path.join(prefix, "package-lock.json"));
-    console.log(`installing @mcap/core into ${prefix} (npm ci)`);
-    const r = spawnSync("npm", ["ci", "--prefix", prefix, "--no-audit", "--no-fund", "--ignore-scripts"],
-                        { stdio: "inherit", timeout: 300000 });
-    if (r.status !== 0) throw new Error("npm ci of @mcap/core failed");
-    fs.writeFileSync(stamp, lock);
-  }
-  const req = createRequire(path.join(prefix, "package.json"));
+  const req = pinnedRequire(here, path.join(path.dirname(work), "mcap-node"), "@mcap/core");
   return { mcap: req("@mcap/core"), crc: req("@foxglove/crc") };
 }
 
@@ -179,8 +154,7 @@ async function main() {
   check(t.status === 2 && t.stderr.includes("events.jsonl:") && t.stderr.includes("torn"), "a torn events.jsonl exits 2 naming it",
         t.stderr.trim());
   check(!fs.existsSync(path.join(work, "torn.mcap")), "a failed export leaves no file");
-  console.log(`${passed} passed, ${failed} failed`);
-  process.exit(failed ? 1 : 0);
+  process.exit(summarize());
 }
 
 main().catch((e) => {
