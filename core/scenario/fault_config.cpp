@@ -115,7 +115,7 @@ void check_overlaps(const std::vector<Fault>& faults, const std::vector<MapReade
     for (std::size_t j = 0; j < i; ++j) {
       const Fault& a = faults[j];
       const Fault& b = faults[i];
-      if (a.kind != b.kind || !is_window(a.kind)) continue;
+      if (a.kind != b.kind || !is_window(a.kind) || a.axis != b.axis) continue;  // another joint's: no conflict
       if ((a.kind == FaultKind::delay || a.kind == FaultKind::loss) && !paths_meet(a.path, b.path)) continue;
       if (b.k_from < a.k_to && a.k_from < b.k_to) {
         readers[i].fail("from", "a window that does not overlap " + item_path(j) + " (" + to_string(a.kind) + " " +
@@ -232,6 +232,7 @@ void read_faults(MapReader& top, Scenario& s) {
     f.kind = m.choice<FaultKind>("kind", std::nullopt, kKinds);
     read_times(m, f, s);
     read_kind_fields(m, f);
+    if (m.has("axis")) f.axis = static_cast<std::size_t>(m.integer("axis", 0, 0, static_cast<std::int64_t>(kMaxAxes) - 1));
     m.finish();
     s.faults.faults.push_back(f);
   }

@@ -63,6 +63,9 @@ struct Fault {
   std::optional<double> value;
   // controller_restart
   RestartMemory memory = RestartMemory::cold;
+  // a robot's joint the fault is about (docs/design.md §12); none: the whole robot (payload_change)
+  // or the single axis
+  std::optional<std::size_t> axis;
 
   bool active_at(std::int64_t k) const { return k >= k_from && k < k_to; }
   bool on_path(FaultPath p) const { return path == FaultPath::both || path == p; }

@@ -162,20 +162,47 @@ void check_robot_expect(MapReader& top, const Scenario& s) {
   }
 }
 
+namespace {
+// The kinds a joint of a robot takes (`axis: i`): its links and its sensor, which its own plant
+// loop applies in `simulate` and over DDS alike; an independent joint also its load.
+bool joint_fault(FaultKind k, RobotModel model) {
+  switch (k) {
+    case FaultKind::delay:
+    case FaultKind::loss:
+    case FaultKind::sensor_freeze:
+    case FaultKind::sensor_bias:
+    case FaultKind::sensor_noise: return true;
+    case FaultKind::load_pulse: return model == RobotModel::independent;
+    default: return false;
+  }
+}
+}  // namespace
+
 void check_robot_faults(MapReader& top, const Scenario& s) {
   const YAML::Node list = top.raw("faults");
   for (const Fault& f : s.faults.faults) {
     MapReader m(list[f.index], "faults[" + std::to_string(f.index) + "]", top.source());
+    if (f.axis && !s.robot) m.fail("axis", "no axis without robot: (a single axis)");
+    if (s.robot && f.kind != FaultKind::payload_change) {
+      if (!joint_fault(f.kind, s.robot->model)) {
+        m.fail("kind", std::string("payload_change, or with an axis delay, loss, sensor_freeze, sensor_bias, sensor_noise") +
+                           (s.robot->model == RobotModel::independent ? ", load_pulse" : ""),
+               "the other kinds are one axis's so far (docs/design.md §12)");
+      }
+      if (!f.axis) m.missing("axis", "the joint the fault is about, 0.." + std::to_string(s.axes.size() - 1));
+      if (*f.axis >= s.axes.size()) {
+        m.fail("axis", "a joint of the robot, 0.." + std::to_string(s.axes.size() - 1), "got " + std::to_string(*f.axis));
+      }
+      continue;
+    }
     if (f.kind == FaultKind::payload_change) {
+      if (f.axis) m.fail("axis", "no axis: payload_change is the whole arm's");
       if (!s.robot || s.robot->model != RobotModel::planar_2r) {
         m.fail("kind", "payload_change only with robot: {model: planar_2r}");
       }
       Planar2rParams p = s.robot->arm;
       p.payload = *f.value;
       if (!positive_definite(p)) m.fail("mass", "a payload for which M(q) stays positive definite");
-    } else if (s.robot) {
-      m.fail("kind", "payload_change (the only fault with robot: so far)",
-             "per-joint faults of several axes are not built yet (docs/design.md §12)");
     }
   }
 }

@@ -34,7 +34,9 @@ struct AxisReaders {
 void read_robot(config::MapReader& top, Scenario& s, const AxisReaders& read);
 
 // After `faults:`: payload_change only on a planar_2r arm (M(q) positive definite at its mass),
-// and with `robot:` no other kind yet (the per-joint faults of docs/design.md §12 are not built).
+// without an axis; with `robot:` every other fault names its joint (`axis: i`) and is one a joint
+// takes: delay, loss, sensor_freeze, sensor_bias, sensor_noise (an independent joint also
+// load_pulse); `axis` is refused without `robot:`.
 void check_robot_faults(config::MapReader& top, const Scenario& s);
 // After `expect:`: a robot's top-level expect: is about the whole run (diverged, complete, the
 // worst joint's classification, events); each joint's figures are its axes[i].expect.

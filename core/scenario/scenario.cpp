@@ -27,7 +27,12 @@ Scenario axis_scenario(const Scenario& s, std::size_t i) {
   Scenario a = s;
   a.plant = s.axes.at(i).plant;
   a.controller = s.axes.at(i).controller;
-  if (i > 0) a.faults = {};  // joint 0's plant engine announces the robot's faults
+  // The joint's own faults (`axis: i`), and the robot's (no axis: payload_change) for joint 0,
+  // whose plant engine announces them; each keeps its index (its events, its random stream).
+  a.faults.faults.clear();
+  for (const Fault& f : s.faults.faults) {
+    if (f.axis ? *f.axis == i : i == 0) a.faults.faults.push_back(f);
+  }
   a.expect = {};
   a.robot.reset();
   a.axes.clear();

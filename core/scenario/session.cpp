@@ -77,6 +77,7 @@ json faults_json(const FaultTimeline& t) {
   json out = json::array();
   for (const Fault& f : t.faults) {
     json j{{"kind", to_string(f.kind)}};
+    if (f.axis) j["axis"] = *f.axis;
     if (is_window(f.kind)) {
       j["from"] = f.from;
       j["to"] = f.to;

@@ -62,6 +62,16 @@ TEST(RobotRun, TheArmWithAControllerPerJointEqualsSimulateWithDelaysAndPayloadCh
   expect_run_equals_simulate(scenario("arm_pick_place.yaml"), delays, 2, 2);
 }
 
+// Faults of one joint (`axis: i`): a state loss window on joint 1 and a sensor bias on joint 0,
+// with the payload changes of the pick and place; still byte for byte.
+TEST(RobotRun, TheArmWithFaultsOfOneJointEachEqualsSimulate) {
+  const std::string faults =
+      "--set 'faults=[{kind: payload_change, at: 1.0, mass: 0.5}, {kind: payload_change, at: 2.5, mass: 0.0}, "
+      "{kind: loss, from: 1.2, to: 1.5, path: state, rate: 0.3, axis: 1}, "
+      "{kind: sensor_bias, from: 2.0, to: 2.2, position: 0.002, axis: 0}]'";
+  expect_run_equals_simulate(scenario("arm_pick_place.yaml"), faults, 2, 2);
+}
+
 TEST(RobotRun, TheArmWithOneControllerForBothJointsEqualsSimulate) {
   expect_run_equals_simulate(scenario("arm_gravity_hold.yaml"), "--set robot.controller_processes=one", 2, 1);
 }

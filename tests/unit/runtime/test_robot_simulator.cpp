@@ -70,6 +70,46 @@ TEST(RobotSimulator, OneIndependentAxisEqualsTheSingleAxisSimulateBitForBit) {
   }
 }
 
+// A fault with `axis: i` is joint i's alone: two independent axes, a sensor bias and a state loss
+// window on joint 1, a load pulse on joint 0 — each joint equals the single-axis simulate with
+// only its own faults, bit for bit (the fault keeps its index: its random stream is the same).
+TEST(RobotSimulator, AFaultWithAnAxisIsThatJointsAlone) {
+  const std::string one = as_one_axis_robot(test::paper("fig6_regulation.yaml"));
+  YAML::Node root = YAML::Load(one);
+  root["axes"].push_back(YAML::Clone(root["axes"][0]));
+  root["axes"][1]["controller"]["dob"]["bandwidth"] = 500.0;  // the joints differ
+  const auto yaml = [](YAML::Node n) {
+    YAML::Emitter out;
+    out << n;
+    return std::string(out.c_str());
+  };
+  root["faults"] = YAML::Load(
+      "[{kind: load_pulse, from: 0.05, to: 0.1, torque: 0.2, axis: 0},"
+      " {kind: sensor_bias, from: 0.08, to: 0.12, position: 0.01, axis: 1},"
+      " {kind: loss, from: 0.1, to: 0.15, path: state, rate: 0.3, axis: 1}]");
+  const std::vector<std::string> o{"duration=0.2"};
+  const Scenario two = load_scenario_from_string(yaml(root), "two.yaml", o);
+  std::vector<std::vector<SampleRecord>> got(2);
+  simulate_robot(two, [&](std::size_t axis, const SampleRecord& rec) { got[axis].push_back(rec); });
+  for (std::size_t i = 0; i < 2; ++i) {
+    Scenario single = axis_scenario(two, i);  // the joint alone, with its own faults
+    ASSERT_EQ(single.faults.faults.size(), i == 0 ? 1u : 2u);
+    const SimulationResult want = simulate(single);
+    ASSERT_EQ(want.samples.size(), got[i].size());
+    for (std::size_t k = 0; k < got[i].size(); ++k) expect_same_record(want.samples[k], got[i][k]);
+  }
+  // and the faults act, each on its joint only (against the robot without them): at k = 500 the
+  // load pulse of joint 0 has begun (T_s = 1e-4 s), at k = 800 the bias of joint 1.
+  Scenario calm = two;
+  calm.faults.faults.clear();
+  std::vector<std::vector<SampleRecord>> ref(2);
+  simulate_robot(calm, [&](std::size_t axis, const SampleRecord& rec) { ref[axis].push_back(rec); });
+  EXPECT_NEAR(got[0][500].plant.tau_dis - ref[0][500].plant.tau_dis, 0.2, 1e-12);
+  EXPECT_EQ(got[1][500].plant.tau_dis, ref[1][500].plant.tau_dis);
+  EXPECT_NEAR((got[1][800].plant.q_meas - got[1][800].plant.q) - (ref[1][800].plant.q_meas - ref[1][800].plant.q), 0.01, 1e-12);
+  EXPECT_EQ(got[0][499].plant.q_meas, ref[0][499].plant.q_meas);
+}
+
 namespace {
 
 using ld = long double;

@@ -294,7 +294,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "got '0.25'"},
         // sensor
         BadFault{"  - {kind: sensor_freeze, from: 0.1, to: 0.2, position: 0.1}\n",
-                 "f.yaml:7: faults[0].position: unknown key (expected one of: from, kind, to)"},
+                 "f.yaml:7: faults[0].position: unknown key (expected one of: axis, from, kind, to)"},
         BadFault{"  - {kind: sensor_bias, from: 0.1, to: 0.2}\n",
                  "f.yaml:7: faults[0].position: required key is missing (expected a non-zero position or velocity "
                  "bias)"},
@@ -325,7 +325,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadFault{"  - {kind: inertia_change, from: 0.5, inertia: 0.006}\n",
                  "f.yaml:7: faults[0].at: required key is missing (expected a number in [0, 1e+06])"},
         BadFault{"  - {kind: inertia_change, at: 0.5, to: 0.6, inertia: 0.006}\n",
-                 "f.yaml:7: faults[0].to: unknown key (expected one of: at, inertia, kind)"},
+                 "f.yaml:7: faults[0].to: unknown key (expected one of: at, axis, inertia, kind)"},
         BadFault{"  - {kind: inertia_change, at: 1.5, inertia: 0.006}\n",
                  "f.yaml:7: faults[0].at: expected a time before the end of the run, got '1.5' (the run has 1000 "
                  "samples (duration 1 s))"},
@@ -352,7 +352,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "f.yaml:7: faults[0].to: expected a window without a controller crash or restart inside it "
                  "(faults[1] at 0.3 s), got '0.4'"},
         BadFault{"  - {kind: controller_crash, at: 0.3, memory: warm}\n",
-                 "f.yaml:7: faults[0].memory: unknown key (expected one of: at, kind)"},
+                 "f.yaml:7: faults[0].memory: unknown key (expected one of: at, axis, kind)"},
         BadFault{"  - {kind: monitor_restart, at: 0.5}\n",
                  "f.yaml:7: faults[0].at: expected a time after a monitor_crash (the monitor is running then), got "
                  "'0.5'"},

@@ -73,13 +73,21 @@ TEST(RobotConfig, BadInputNamesFileLineAndKey) {
             "the arm's)");
   EXPECT_NE(error_of(kArm, {"axes[2].plant.inertia=1"}).find("--set axes[2].plant.inertia=1: 'axes' has no item [2]"),
             std::string::npos);
-  EXPECT_EQ(error_of(kArm + "faults:\n  - {kind: load_pulse, from: 0.01, to: 0.02, torque: 1.0}\n"),
-            "r.yaml:15: faults[0].kind: expected payload_change (the only fault with robot: so far), got 'load_pulse' "
-            "(per-joint faults of several axes are not built yet (docs/design.md §12))");
+  EXPECT_EQ(error_of(kArm + "faults:\n  - {kind: load_pulse, from: 0.01, to: 0.02, torque: 1.0, axis: 0}\n"),
+            "r.yaml:15: faults[0].kind: expected payload_change, or with an axis delay, loss, sensor_freeze, sensor_bias, "
+            "sensor_noise, got 'load_pulse' (the other kinds are one axis's so far (docs/design.md §12))");
+  EXPECT_EQ(error_of(kArm + "faults:\n  - {kind: sensor_bias, from: 0.01, to: 0.02, position: 0.1}\n"),
+            "r.yaml:15: faults[0].axis: required key is missing (expected the joint the fault is about, 0..1)");
+  EXPECT_EQ(error_of(kArm + "faults:\n  - {kind: sensor_bias, from: 0.01, to: 0.02, position: 0.1, axis: 2}\n"),
+            "r.yaml:15: faults[0].axis: expected a joint of the robot, 0..1, got '2' (got 2)");
+  EXPECT_EQ(error_of(kArm + "faults:\n  - {kind: payload_change, at: 0.05, mass: 0.5, axis: 1}\n"),
+            "r.yaml:15: faults[0].axis: expected no axis: payload_change is the whole arm's, got '1'");
   const std::string single = "name: one\nduration: 0.1\nsample_time: 1.0e-3\nplant: {inertia: 0.003, torque_constant: 1.0}\n"
                              "controller: {alpha: 1.0, nominal_torque_constant: 1.0, dob: {bandwidth: 300.0}, pd: {kp: 1.0, kd: 1.0}}\n";
   EXPECT_EQ(error_of(single + "faults:\n  - {kind: payload_change, at: 0.05, mass: 1.0}\n"),
             "r.yaml:7: faults[0].kind: expected payload_change only with robot: {model: planar_2r}, got 'payload_change'");
+  EXPECT_EQ(error_of(single + "faults:\n  - {kind: sensor_bias, from: 0.01, to: 0.02, position: 0.1, axis: 0}\n"),
+            "r.yaml:7: faults[0].axis: expected no axis without robot: (a single axis), got '0'");
   EXPECT_EQ(error_of(single + "axes: []\n"), "r.yaml:6: axes: expected no axes without robot: (a single axis is plant: and "
                                              "controller:), got a list");
   EXPECT_EQ(error_of(kArm + "expect: {rms_error: {max: 1.0}}\n"),
