@@ -191,7 +191,7 @@ void check_robot_faults(MapReader& top, const Scenario& s) {
       }
       if (!f.axis) m.missing("axis", "the joint the fault is about, 0.." + std::to_string(s.axes.size() - 1));
       if (*f.axis >= s.axes.size()) {
-        m.fail("axis", "a joint of the robot, 0.." + std::to_string(s.axes.size() - 1), "got " + std::to_string(*f.axis));
+        m.fail("axis", "a joint of the robot, 0.." + std::to_string(s.axes.size() - 1));
       }
       continue;
     }

@@ -79,7 +79,7 @@ TEST(RobotConfig, BadInputNamesFileLineAndKey) {
   EXPECT_EQ(error_of(kArm + "faults:\n  - {kind: sensor_bias, from: 0.01, to: 0.02, position: 0.1}\n"),
             "r.yaml:15: faults[0].axis: required key is missing (expected the joint the fault is about, 0..1)");
   EXPECT_EQ(error_of(kArm + "faults:\n  - {kind: sensor_bias, from: 0.01, to: 0.02, position: 0.1, axis: 2}\n"),
-            "r.yaml:15: faults[0].axis: expected a joint of the robot, 0..1, got '2' (got 2)");
+            "r.yaml:15: faults[0].axis: expected a joint of the robot, 0..1, got '2'");
   EXPECT_EQ(error_of(kArm + "faults:\n  - {kind: payload_change, at: 0.05, mass: 0.5, axis: 1}\n"),
             "r.yaml:15: faults[0].axis: expected no axis: payload_change is the whole arm's, got '1'");
   const std::string single = "name: one\nduration: 0.1\nsample_time: 1.0e-3\nplant: {inertia: 0.003, torque_constant: 1.0}\n"
