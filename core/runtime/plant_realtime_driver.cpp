@@ -24,9 +24,7 @@ int PlantRealtimeDriver::run() {
   bool have_record = false;
   for (std::int64_t j = 0; !clock.stop_requested(); ++j) {
     const std::int64_t deadline = t0 + j * ts_ns_;
-    clock.sleep_until_ns(deadline - spin_ns_);
-    if (spin_ns_ > 0) clock.spin_until_ns(deadline);
-    const std::int64_t wake = clock.now_ns();
+    const std::int64_t wake = clock.wake_at(deadline, spin_ns_);
     if (wake - deadline > ts_ns_) e_.count_overrun();
     if (j > 0) {
       // Interval j−1 = [deadline_{j−1}, deadline_j): the commands effective in it.

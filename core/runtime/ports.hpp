@@ -61,6 +61,13 @@ class Clock {
   // that only jumps (a test's) sleeps.
   virtual void spin_until_ns(std::int64_t deadline_ns) { sleep_until_ns(deadline_ns); }
   virtual bool stop_requested() = 0;
+  // A realtime period's wake-up: sleep until `spin_ns` before the deadline, spin on the clock to
+  // it (realtime.spin_us), and return the time woken.
+  std::int64_t wake_at(std::int64_t deadline_ns, std::int64_t spin_ns) {
+    sleep_until_ns(deadline_ns - spin_ns);
+    if (spin_ns > 0) spin_until_ns(deadline_ns);
+    return now_ns();
+  }
 };
 
 // The session's members of one role (docs/design.md §3): whose samples count, and whether any lives.

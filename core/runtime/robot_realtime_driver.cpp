@@ -28,9 +28,7 @@ int RobotRealtimeDriver::run() {
   bool have_records = false;
   for (std::int64_t j = 0; !clock.stop_requested(); ++j) {
     const std::int64_t deadline = t0 + j * ts_ns_;
-    clock.sleep_until_ns(deadline - spin_ns_);
-    if (spin_ns_ > 0) clock.spin_until_ns(deadline);
-    const std::int64_t wake = clock.now_ns();
+    const std::int64_t wake = clock.wake_at(deadline, spin_ns_);
     const bool overrun = wake - deadline > ts_ns_;
     if (j > 0) {
       close_intervals(last_deadline, deadline);  // interval j−1 of every joint

@@ -4,35 +4,9 @@
 
 #include "core/runtime/controller_engine.hpp"
 #include "core/runtime/robot_plant.hpp"
+#include "core/runtime/simulator.hpp"
 
 namespace doblab {
-
-namespace {
-
-// One joint's sample k after its begin_sample, up to the end of its interval, as
-// simulate_streaming does for one axis.
-SampleRecord step_joint(runtime::PlantEngine& plant, runtime::ControllerEngine& controller, ControllerOutput& last,
-                        const runtime::PlantEngine::Sample& smp, SimulationResult& r) {
-  SampleRecord rec;
-  rec.state_delivered = smp.publish;
-  rec.command_delivered = false;
-  auto no_clock = [] { return std::int64_t{0}; };
-  if (smp.publish) {
-    const runtime::StateMsg st{plant.axis(), plant.k(), plant.t(), smp.m.q, smp.m.v, 0};
-    const runtime::ControllerReply reply = controller.on_state(st, true, 0, no_clock);
-    last = reply.record.out;
-    rec.command_delivered = plant.offer(reply.command, true, 0) == runtime::Offer::applied;
-    if (!rec.command_delivered) ++r.commands_lost;
-  } else if (smp.state_delivered) {
-    ++r.commands_lost;  // delivered to no controller (crashed or frozen)
-  } else {
-    ++r.states_lost;
-  }
-  plant.end_interval();
-  return rec;
-}
-
-}  // namespace
 
 RobotSimulation simulate_robot(const Scenario& s, const AxisSampleSink& sink, runtime::EventSink* plant_events,
                                runtime::EventSink* controller_events) {
@@ -56,7 +30,7 @@ RobotSimulation simulate_robot(const Scenario& s, const AxisSampleSink& sink, ru
     for (std::size_t i = 0; i < n; ++i) smp[i] = plant.joint(i).begin_sample();
     const bool diverged = plant.any_diverged();
     for (std::size_t i = 0; i < n; ++i) {
-      SampleRecord rec = diverged ? SampleRecord{} : step_joint(plant.joint(i), *controllers[i], last[i], smp[i], out.axes[i]);
+      SampleRecord rec = diverged ? SampleRecord{} : step_in_process(plant.joint(i), *controllers[i], last[i], smp[i], out.axes[i]);
       rec.plant = plant.joint(i).loop().record();
       rec.controller = last[i];
       if (sink) sink(i, rec);

@@ -22,6 +22,26 @@ SimulationResult simulate(const Scenario& s, bool record, runtime::EventSink* pl
   return r;
 }
 
+SampleRecord step_in_process(runtime::PlantEngine& plant, runtime::ControllerEngine& controller, ControllerOutput& last,
+                             const runtime::PlantEngine::Sample& smp, SimulationResult& r) {
+  SampleRecord rec;
+  rec.state_delivered = smp.publish;
+  rec.command_delivered = false;
+  if (smp.publish) {
+    const runtime::StateMsg st{plant.axis(), plant.k(), plant.t(), smp.m.q, smp.m.v, 0};
+    const runtime::ControllerReply reply = controller.on_state(st, true, 0, [] { return std::int64_t{0}; });
+    last = reply.record.out;
+    rec.command_delivered = plant.offer(reply.command, true, 0) == runtime::Offer::applied;
+    if (!rec.command_delivered) ++r.commands_lost;
+  } else if (smp.state_delivered) {
+    ++r.commands_lost;  // delivered to no controller (crashed or frozen)
+  } else {
+    ++r.states_lost;
+  }
+  plant.end_interval();
+  return rec;
+}
+
 SimulationResult simulate_streaming(const Scenario& s, const SampleSink& sink, runtime::EventSink* plant_events,
                                     runtime::EventSink* controller_events) {
   if (s.robot) throw std::invalid_argument(s.source_file + ": robot: several axes run in simulate_robot (robot_simulator.hpp)");
@@ -32,7 +52,6 @@ SimulationResult simulate_streaming(const Scenario& s, const SampleSink& sink, r
   runtime::EventSink& c_events = controller_events ? *controller_events : none;
   runtime::PlantEngine plant(s, events, /*simulated_time=*/true);  // in either mode
   auto controller = std::make_unique<runtime::ControllerEngine>(s, c_events);
-  auto no_clock = [] { return std::int64_t{0}; };
   std::vector<ProcessStep> restarts;
   for (const ProcessStep& p : s.faults.process_steps()) {
     if (p.action == ProcessAction::restart_cold && p.node == "controller") restarts.push_back(p);  // not the monitor's
@@ -53,20 +72,7 @@ SimulationResult simulate_streaming(const Scenario& s, const SampleSink& sink, r
       if (record) sink(rec);
       break;
     }
-    rec.state_delivered = smp.publish;
-    rec.command_delivered = false;
-    if (smp.publish) {
-      const runtime::StateMsg st{runtime::kAxis, plant.k(), plant.t(), smp.m.q, smp.m.v, 0};
-      const runtime::ControllerReply reply = controller->on_state(st, true, 0, no_clock);
-      last = reply.record.out;
-      rec.command_delivered = plant.offer(reply.command, true, 0) == runtime::Offer::applied;
-      if (!rec.command_delivered) ++r.commands_lost;
-    } else if (smp.state_delivered) {
-      ++r.commands_lost;  // delivered to no controller (crashed or frozen)
-    } else {
-      ++r.states_lost;
-    }
-    plant.end_interval();
+    rec = step_in_process(plant, *controller, last, smp, r);
     if (record) {
       rec.plant = plant.loop().record();
       rec.controller = last;

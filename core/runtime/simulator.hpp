@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/loop/sample_record.hpp"
+#include "core/runtime/plant_engine.hpp"
 #include "core/runtime/ports.hpp"
 #include "core/scenario/scenario.hpp"
 
@@ -25,5 +26,16 @@ SimulationResult simulate(const Scenario& s, bool record = true, runtime::EventS
 using SampleSink = std::function<void(const SampleRecord&)>;
 SimulationResult simulate_streaming(const Scenario& s, const SampleSink& sink, runtime::EventSink* plant_events = nullptr,
                                     runtime::EventSink* controller_events = nullptr);
+
+namespace runtime {
+class ControllerEngine;
+}  // namespace runtime
+
+// One sample of one axis in process, after the plant's begin_sample(): the state straight to the
+// controller engine, its command straight back (the link model's fate applied as the plant node
+// does), the interval closed (end_interval). `last` holds the controller's latest output; lost
+// states and commands are counted in `r`. simulate and simulate_robot both step through it.
+SampleRecord step_in_process(runtime::PlantEngine& plant, runtime::ControllerEngine& controller, ControllerOutput& last,
+                             const runtime::PlantEngine::Sample& smp, SimulationResult& r);
 
 }  // namespace doblab

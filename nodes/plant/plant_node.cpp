@@ -49,6 +49,7 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
       const auto axis = static_cast<std::uint32_t>(i);
       telemetry_.push_back(std::make_unique<Batcher>(s.network.telemetry_batch,
                                                      group_writer<msg::Telemetry, runtime::TelemetryRecord>(telemetry_w_, axis)));
+      if (!s.robot) continue;  // one axis: the node's own event() (axis 0)
       axis_events_.push_back(std::make_unique<AxisEventOut>(event_w_, axis, "plant"));
       sinks.push_back(axis_events_.back().get());
     }
@@ -227,7 +228,7 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
   FaultHold faults_;
   using Batcher = runtime::BackgroundBatcher<runtime::TelemetryRecord>;
   std::vector<std::unique_ptr<Batcher>> telemetry_;  // per joint (one for a single axis)
-  std::vector<std::unique_ptr<AxisEventOut>> axis_events_;  // per joint: doblab/event with its axis
+  std::vector<std::unique_ptr<AxisEventOut>> axis_events_;  // a robot's, per joint: doblab/event with its axis
   TrustedWriters controllers_;
   std::unique_ptr<runtime::PlantEngine> engine_;  // one axis
   std::unique_ptr<runtime::RobotPlant> robot_;     // several (robot:)
