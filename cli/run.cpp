@@ -36,6 +36,7 @@ const char* kRunHelp =
     "usage: doblab run CONFIG [--out DIR] [--force] [--set key.path=value]... [--kill NAME@TIME]...\n"
     "                  [--no-monitor] [--nodes LIST] [--run-id HEX] [--match-timeout S] [--timeout S]\n"
     "                  [--dashboard [PORT]] [--foxglove [ADDR:]PORT] [--standby] [--mcap FILE]\n"
+    "                  [--profile]\n"
     "\n"
     "Runs the scenario as three processes over Fast DDS (loopback profile by default):\n"
     "doblab-plant, doblab-controller and doblab-monitor. Writes DIR/trajectory.csv, timing.csv,\n"
@@ -57,6 +58,9 @@ const char* kRunHelp =
     "  --timeout S        bound on the whole run (default: duration-based)\n"
     "  --mcap FILE        also write the record as one MCAP file when the run has ended\n"
     "                     (doblab export RUN_DIR --mcap FILE, docs/interop.md)\n"
+    "  --profile          each node's end record (summary.json: plant, controller, monitor_profile)\n"
+    "                     says where each of its threads spent the loop's time: on CPU (user,\n"
+    "                     kernel), runnable, asleep, context switches (docs/performance.md)\n"
     "  --dashboard [PORT] the monitor serves the live dashboard on 127.0.0.1:PORT (default 8050;\n"
     "                     0 = a free port); the URL is printed\n"
     "  --foxglove [ADDR:]PORT  the monitor serves the run live over the Foxglove WebSocket protocol\n"
@@ -425,7 +429,7 @@ int cmd_run(const Args& args_in) {
   std::optional<int> dashboard_port;
   ScenarioArgs a = parse_scenario_args(take_dashboard_flag(args_in, dashboard_port),
                                        {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id", "--mcap", "--foxglove"},
-                                       {"--no-monitor", "--standby"});
+                                       {"--no-monitor", "--standby", "--profile"});
   if (a.help) {
     std::cout << kRunHelp;
     return 0;
@@ -438,6 +442,7 @@ int cmd_run(const Args& args_in) {
   req.config = a.config;
   req.overrides = a.overrides;
   req.force = a.force;
+  req.profile = has_flag(a.rest, "--profile");
   parse_nodes_and_faults(a, s, req);
   parse_session_and_bounds(a, s, req);
   refuse_for_robot(s, req, dashboard_port.has_value());

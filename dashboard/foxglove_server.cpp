@@ -1,6 +1,7 @@
 // This unit compiles as C++17 (CMakeLists.txt): websocketpp 0.8 does not build as C++20. It
 // includes no core header that needs C++20 (the messages come from foxglove_messages.cpp).
 #include "dashboard/foxglove_server.hpp"
+#include "core/base/thread_name.hpp"
 
 #define ASIO_STANDALONE
 #include <websocketpp/config/asio_no_tls.hpp>
@@ -218,7 +219,10 @@ int FoxgloveServer::start() {
   s.start_accept(wec);
   m.port = s.get_local_endpoint(wec).port();
   m.tick();
-  m.thread = std::thread([&s] { s.run(); });
+  m.thread = std::thread([&s] {
+    name_this_thread("doblab.foxglove");
+    s.run();
+  });
   return m.port;
 }
 

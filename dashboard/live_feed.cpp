@@ -1,4 +1,5 @@
 #include "dashboard/live_feed.hpp"
+#include "core/base/thread_name.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -270,6 +271,7 @@ static double monotonic_s() {
 void LiveFeed::start() {
   if (running_.exchange(true)) return;
   thread_ = std::thread([this] {
+    name_this_thread("doblab.live");
     while (running_.load()) {
       process(monotonic_s());
       std::this_thread::sleep_for(std::chrono::duration<double>(c_.tick_s));

@@ -1,4 +1,5 @@
 #include "dashboard/server.hpp"
+#include "core/base/thread_name.hpp"
 
 #include <httplib.h>
 #include <netinet/in.h>
@@ -147,7 +148,10 @@ int DashboardServer::start() {
     }
     port_ = o_.port;
   }
-  thread_ = std::thread([this] { svr_->listen_after_bind(); });
+  thread_ = std::thread([this] {
+    name_this_thread("doblab.http");
+    svr_->listen_after_bind();
+  });
   for (int i = 0; i < 400 && !svr_->is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   return port_;
 }

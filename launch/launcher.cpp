@@ -48,6 +48,7 @@ std::vector<std::string> common_args(const LaunchRequest& r, const std::string& 
     common.push_back(o);
   }
   if (!r.expect_monitor) common.push_back("--no-monitor");
+  if (r.profile) common.push_back("--profile");
   return common;
 }
 

@@ -36,6 +36,7 @@ struct LaunchRequest {
   std::optional<std::uint64_t> run_id;  // join this session (else new, or the live one)
   double match_timeout = 15.0;
   double timeout = 60.0;  // bound on the whole run, s
+  bool profile = false;   // --profile: the nodes' end records say where their threads spent the loop
   bool force = false;     // a `dir` holding a finished run is cleared first (else refused)
   std::optional<int> dashboard_port;  // the monitor serves the page on 127.0.0.1:PORT (--http)
   bool starts(const std::string& node) const {  // is `node` one of the nodes started here?

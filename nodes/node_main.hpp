@@ -4,7 +4,6 @@
 
 #include <sched.h>
 #include <sys/prctl.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -14,6 +13,7 @@
 #include <exception>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -21,6 +21,7 @@
 
 #include "core/runtime/clock.hpp"
 #include "core/runtime/readiness.hpp"
+#include "core/runtime/thread_profile.hpp"
 #include "nodes/node_options.hpp"
 #include "session/session_link.hpp"
 
@@ -43,16 +44,37 @@ inline nlohmann::json realtime_scheduling_json(const Scenario& s, const char* pr
   return apply_scheduling(s, program, "all");
 }
 
-// The calling thread's context switches so far (getrusage RUSAGE_THREAD).
-struct ContextSwitches {
-  long involuntary = 0, voluntary = 0;
-  ContextSwitches operator-(const ContextSwitches& o) const { return {involuntary - o.involuntary, voluntary - o.voluntary}; }
+// The node's threads over its loop (core/runtime/thread_profile.hpp): a snapshot when the loop
+// starts and one when it ends. The end record gets the loop thread's context switches in realtime
+// (an involuntary one is the loop preempted by another runnable thread) and, with --profile, every
+// thread's share of the loop's wall time. The loop thread is the one that called start(), unless
+// loop_thread() names another (the controller's: the DDS thread that runs its state listener).
+class LoopProfile {
+ public:
+  void start() {
+    loop_tid_ = runtime::current_tid();
+    before_ = runtime::snapshot_threads();
+  }
+  void loop_thread() {  // called on the loop's thread, first call wins
+    if (!named_.exchange(true)) loop_tid_ = runtime::current_tid();
+  }
+  void stop() { after_ = runtime::snapshot_threads(); }
+  void add_to(nlohmann::json& detail, bool realtime, bool full) const {
+    if (!after_) return;
+    const nlohmann::json p = runtime::thread_profile(*before_, *after_, loop_tid_);
+    if (realtime) {
+      for (const auto& r : p["threads"]) {
+        if (r["loop"].get<bool>()) detail["loop_context_switches"] = {{"involuntary", r["involuntary"]}, {"voluntary", r["voluntary"]}};
+      }
+    }
+    if (full) detail["profile"] = p;
+  }
+
+ private:
+  std::optional<runtime::ThreadSnapshot> before_, after_;
+  std::atomic<int> loop_tid_{0};
+  std::atomic<bool> named_{false};
 };
-inline ContextSwitches thread_context_switches() {
-  rusage u{};
-  getrusage(RUSAGE_THREAD, &u);
-  return {u.ru_nivcsw, u.ru_nvcsw};
-}
 
 // realtime.cpu: pin the calling thread (the plant's loop) to that CPU; the JSON says what happened.
 inline void pin_loop_thread(const Scenario& s, const char* program, nlohmann::json& out) {

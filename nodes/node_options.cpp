@@ -59,7 +59,8 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
     if (a == "-h" || a == "--help") {
       std::cout << "usage: " << program
                 << " --config FILE [--set key.path=value]... [--out DIR] [--match-timeout S]\n"
-                   "       [--run-id HEX] [--parent PID] [--no-monitor] [--http [ADDR:]PORT] [--resume]\n\n"
+                   "       [--run-id HEX] [--parent PID] [--no-monitor] [--http [ADDR:]PORT] [--resume]\n"
+                   "       [--profile]\n\n"
                    "  --run-id HEX  the session to own (plant) or join (controller, monitor); without it\n"
                    "                the plant makes one and the others join the one live session\n"
                    "  --parent PID  (set by doblab run) stop when that process is gone\n"
@@ -70,6 +71,8 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
                    "  --standby           (controller) run as the hot standby (set by doblab run)\n"
                    "  --resume            (monitor) a restart: reopen --out's record (trajectory.csv,\n"
                    "                      timing.csv, events.jsonl), drop a torn last line, append after it\n"
+                   "  --profile           where each thread of the node spent the loop's time (on CPU,\n"
+                   "                      runnable, asleep, context switches) in its end record\n"
                    "  --axes I[,J...]     (controller of a robot) the joints it serves; without it, all\n"
                    "                      (robot.controller_processes: per_axis wants exactly one each)\n\n"
                 << description << "\n";
@@ -107,6 +110,8 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
       if (const auto why = regular_file_problem(*o.warm_start)) usage_error(program, "--warm-start " + *o.warm_start + ": " + *why);
     } else if (a == "--standby") {
       o.standby = true;
+    } else if (a == "--profile") {
+      o.profile = true;
     } else if (a == "--resume") {
       o.resume = true;
     } else if (a == "--axes") {

@@ -27,6 +27,7 @@ struct NodeOptions {
   std::optional<std::string> warm_start;  // controller: restore this checkpoint file (warm restart)
   bool standby = false;                   // controller: the hot standby (lower ownership strength)
   bool resume = false;              // monitor: reopen the run dir's record and append (a restart)
+  bool profile = false;             // every thread's time over the loop in the end record (docs/performance.md)
   std::vector<std::uint32_t> axes;  // controller of a robot: the joints it serves (empty: all)
 };
 

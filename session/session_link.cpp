@@ -1,4 +1,5 @@
 #include "session/session_link.hpp"
+#include "core/base/thread_name.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -67,6 +68,7 @@ void SessionAnnouncer::progress(std::int64_t k, const char* state) {
 
 void SessionAnnouncer::start_progress(std::chrono::milliseconds period) {
   thread_ = std::thread([this, period] {
+    name_this_thread("doblab.progress");
     sched_param normal{};  // a realtime plant's threads start SCHED_FIFO; this one must not
     pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
     while (!stop_.load()) {

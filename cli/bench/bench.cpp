@@ -57,7 +57,7 @@ namespace fs = std::filesystem;
 
 const char* kBenchHelp =
     "usage: doblab bench [--quick] [--out FILE.json] [--repetitions N] [--config CONFIG] [--domain N]\n"
-    "                    [--only GROUP,...] [--rates HZ,...]\n"
+    "                    [--only GROUP,...] [--rates HZ,...] [--profile]\n"
     "\n"
     "Measures doblab against a bare Fast DDS ping-pong (doblab-pingpong: the same generated types,\n"
     "loopback profile and loop QoS) in one invocation, and prints a Markdown table of the ratios\n"
@@ -84,6 +84,9 @@ const char* kBenchHelp =
     "                   inprocess (simulate, analyze, sweep), axes (1-24 independent axes against\n"
     "                   the keyed ping-pong, lockstep and 1 kHz); default all\n"
     "  --rates HZ,...   realtime rates, each in [100, 20000] (default 1000,2000,5000,10000)\n"
+    "  --profile        every doblab run also says where each node's threads spent the loop (on\n"
+    "                   CPU user/kernel, runnable, asleep, context switches: doblab run --profile);\n"
+    "                   the table shows the last repetition of the lockstep and realtime runs\n"
     "The full run (lockstep 2 s simulated; realtime 20 s at 1 kHz, 10 s at the other rates) takes\n"
     "about 6 minutes. Measurements are noisy while other work runs on the machine: see the load.\n"
     "Exit 0 ok, 1 a measurement failed (the JSON says which), 2 bad options.\n";
@@ -255,6 +258,8 @@ int cmd_bench(const Args& args) {
     if (a == "-h" || a == "--help") {
       std::cout << kBenchHelp;
       return 0;
+    } else if (a == "--profile") {
+      plan.profile = true;
     } else if (a == "--quick") {
       plan.quick = true;
     } else if (a == "--tiny") {  // hidden: the CI smoke test (schema only, figures meaningless)

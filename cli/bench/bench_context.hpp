@@ -30,6 +30,7 @@ struct Plan {
   std::vector<int> rates_hz{1000, 2000, 5000, 10000};
   int simulate_repetitions = 5;
   std::optional<int> domain;  // doblab's domain (baselines on +1); default from the pid
+  bool profile = false;       // --profile: each doblab run's nodes say where their threads spent the loop
   // --only: the groups measured (kGroups); empty = all.
   std::set<std::string> only;
   bool runs(const std::string& group) const { return only.empty() || only.count(group) > 0; }

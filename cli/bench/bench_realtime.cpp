@@ -11,6 +11,14 @@ namespace doblab::bench {
 
 using nlohmann::json;
 
+namespace {
+// A node's loop thread's involuntary context switches over the run (its end record), or null.
+json loop_preempted(const json& r, const char* node) {
+  if (!r.contains(node) || !r[node].is_object() || !r[node].contains("loop_context_switches")) return nullptr;
+  return r[node]["loop_context_switches"].value("involuntary", json(nullptr));
+}
+}  // namespace
+
 json doblab_realtime(Context& ctx, int hz) {
   char ts[32];
   std::snprintf(ts, sizeof ts, "%.9g", 1.0 / hz);
@@ -33,10 +41,8 @@ json doblab_realtime(Context& ctx, int hz) {
                              ? json(r["controller"].value("period_jitter_rms_ns", 0.0) / 1e3)
                              : json(nullptr)},
                         {"overruns", r["plant"].value("overruns", 0)},
-                        {"loop_involuntary_switches",
-                         r["plant"].contains("loop_context_switches")
-                             ? r["plant"]["loop_context_switches"].value("involuntary", json(nullptr))
-                             : json(nullptr)}};
+                        {"loop_involuntary_switches", loop_preempted(r, "plant")},
+                        {"controller_loop_involuntary_switches", loop_preempted(r, "controller")}};
   }
   return r;
 }
@@ -51,6 +57,8 @@ json realtime_json(const Context& ctx, int hz, const std::vector<json>& rt, cons
   d["controller_jitter_rms_us"] = num_or_null(median_at(rt, "/figures/controller_jitter_rms_us"));
   d["overruns_total"] = num_or_null(sum_at(rt, "/figures/overruns"));
   d["loop_involuntary_switches"] = num_or_null(median_at(rt, "/figures/loop_involuntary_switches"));
+  d["controller_loop_involuntary_switches"] = num_or_null(median_at(rt, "/figures/controller_loop_involuntary_switches"));
+  d["controller_period_error_us"] = median_pct(rt, "/figures/controller_period_error_us");
   json b;
   b["rtt_us"] = median_pct(per, "/rtt_us");
   b["rtt_from_send_us"] = median_pct(per, "/rtt_from_send_us");

@@ -9,6 +9,21 @@ namespace doblab::bench {
 
 using nlohmann::json;
 
+namespace {
+// --profile: each node's thread profile, taken out of its end record (kept whole in "profile").
+json node_profiles(json& r, const json& summary) {
+  json p = json::object();
+  for (const char* node : {"plant", "controller"}) {
+    if (r.contains(node) && r[node].is_object() && r[node].contains("profile")) {
+      p[node] = r[node]["profile"];
+      r[node].erase("profile");
+    }
+  }
+  if (summary.contains("monitor_profile")) p["monitor"] = summary["monitor_profile"];
+  return p;
+}
+}  // namespace
+
 json doblab_run(Context& ctx, const RunCase& c) {
   const std::string dir = ctx.fresh_dir(c.tag);
   const std::string out = dir + "/run";
@@ -27,6 +42,7 @@ json doblab_run(Context& ctx, const RunCase& c) {
   args.push_back("15");
   args.push_back("--timeout");
   args.push_back(std::to_string(c.run_bound));
+  if (ctx.plan().profile) args.push_back("--profile");
   args.insert(args.end(), c.extra.begin(), c.extra.end());
   const pid_t p = cli::spawn_process(ctx.doblab(), args, dir + "/launcher.log", dir + "/launcher.log");
   json beside;  // what `while_running` measured next to the run (the dashboard client)
@@ -75,6 +91,7 @@ json doblab_run(Context& ctx, const RunCase& c) {
   if (j.contains("timing")) r["timing"] = j["timing"];
   if (j.contains("controller")) r["controller"] = j["controller"];
   if (j.contains("robot")) r["axes"] = j["axes"];
+  if (ctx.plan().profile) r["profile"] = node_profiles(r, j);
   if (r["diverged"].get<bool>()) ctx.error("doblab " + c.tag + ": the loop diverged (figures cover fewer samples)");
   return r;
 }

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cli/bench/bench_stats.hpp"
 
@@ -37,6 +39,46 @@ bool measured(const json& j, const std::string& group) {
 
 std::string pct(const json& fraction) {
   return fmt(fraction.is_number() ? json(100.0 * fraction.get<double>()) : json(nullptr), "%.1f %%");
+}
+
+// One node's threads over its loop (doblab run --profile), the busiest first, idle ones left out.
+void thread_rows(std::ostringstream& o, const std::string& node, const json& p) {
+  int shown = 0;
+  for (const auto& r : p["threads"]) {
+    const double active = r["on_cpu_pct"].get<double>() + r["runnable_pct"].get<double>();
+    if (active < 0.5 && !r["loop"].get<bool>()) continue;
+    o << "| " << node << " | " << r["name"].get<std::string>() << (r["loop"].get<bool>() ? " (loop)" : "") << " | "
+      << fmt(r["on_cpu_pct"]) << " | " << fmt(r["user_pct"]) << " | " << fmt(r["kernel_pct"]) << " | "
+      << fmt(r["runnable_pct"]) << " | " << fmt(r["asleep_pct"]) << " | " << fmt(r["voluntary"], "%.0f") << " | "
+      << fmt(r["involuntary"], "%.0f") << " |\n";
+    if (++shown == 8) break;
+  }
+}
+
+// --profile: per measured run (its last repetition), where each node's threads spent the loop.
+void profile_tables(std::ostringstream& o, const json& j) {
+  std::vector<std::pair<std::string, json>> runs;
+  const json& lk = j.value("lockstep", json::object());
+  if (lk.contains("monitor") && !lk["monitor"]["repetitions"].empty()) runs.emplace_back("lockstep", lk["monitor"]["repetitions"].back());
+  for (const auto& r : j.value("realtime", json::array())) {
+    const json& reps = r["repetitions"]["doblab"];
+    if (!reps.empty()) runs.emplace_back("realtime " + std::to_string(r["rate_hz"].get<int>() / 1000) + " kHz", reps.back());
+  }
+  bool header = false;
+  for (const auto& [what, rep] : runs) {
+    if (!rep.contains("profile")) continue;
+    if (!header) {
+      o << "\nWhere the threads spent the loop (--profile; the last repetition; % of the loop's wall time: on CPU = "
+           "user + kernel, runnable = waiting for a CPU, asleep = blocked; switches over the loop; threads below 0.5 % "
+           "on CPU or runnable left out):\n";
+      header = true;
+    }
+    o << "\n" << what << ":\n\n| node | thread | on CPU % | user % | kernel % | runnable % | asleep % | voluntary | "
+         "involuntary |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const char* node : {"plant", "controller", "monitor"}) {
+      if (rep["profile"].contains(node)) thread_rows(o, node, rep["profile"][node]);
+    }
+  }
 }
 
 }  // namespace
@@ -140,18 +182,22 @@ std::string markdown_table(const json& j) {
   }
   if (!rt.empty()) {
     o << "\nRealtime detail (us; doblab latency = state deadline stamp -> command at the plant; baseline RTT = "
-         "deadline -> pong at the ping; wake = wake-up after the deadline; loop preempted = involuntary context switches "
-         "of the plant's loop thread over the run, median):\n\n"
-      << "| rate | doblab p50 | p90 | p99 | p99.9 | max | wake p99 | wake max | ctrl jitter rms | loop preempted | "
-         "baseline p50 | p90 | p99 | p99.9 | max | wake p99 | wake max |\n"
-      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "deadline -> pong at the ping; wake = wake-up after the deadline; ctrl arrival p99 = "
+         "p99 of |state arrival interval - T_s| at the controller; preempted = involuntary context switches of the node's loop "
+         "thread over the run (the plant's loop, the controller's state listener), median):\n\n"
+      << "| rate | doblab p50 | p90 | p99 | p99.9 | max | wake p99 | wake max | ctrl jitter rms | ctrl arrival p99 | "
+         "plant preempted | ctrl preempted | baseline p50 | p90 | p99 | p99.9 | max | wake p99 | wake max |\n"
+      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const auto& r : rt) {
       const json& d = r["doblab"];
       const json& b = r["baseline"];
       o << "| " << r["rate_hz"].get<int>() / 1000 << " kHz";
       for (const auto& key : kPctKeys) o << " | " << fmt(d["latency_us"][key]);
       o << " | " << fmt(d["wake_latency_us"]["p99"]) << " | " << fmt(d["wake_latency_us"]["max"]) << " | "
-        << fmt(d["controller_jitter_rms_us"]) << " | " << fmt(d["loop_involuntary_switches"], "%.0f");
+        << fmt(d["controller_jitter_rms_us"]) << " | "
+        << fmt(d.value("controller_period_error_us", json::object()).value("p99", json(nullptr))) << " | "
+        << fmt(d["loop_involuntary_switches"], "%.0f") << " | "
+        << fmt(d.value("controller_loop_involuntary_switches", json(nullptr)), "%.0f");
       for (const auto& key : kPctKeys) o << " | " << fmt(b["rtt_us"][key]);
       o << " | " << fmt(b["wake_latency_us"]["p99"]) << " | " << fmt(b["wake_latency_us"]["max"]) << " |\n";
     }
@@ -194,6 +240,7 @@ std::string markdown_table(const json& j) {
         << " | " << fmt(rt["ratio"], "%.2f") << " |\n";
     }
   }
+  profile_tables(o, j);
   if (!j["errors"].empty()) {
     o << "\nErrors:\n";
     for (const auto& e : j["errors"]) o << "- " << e.get<std::string>() << "\n";

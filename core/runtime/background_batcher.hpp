@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/base/thread_name.hpp"
 #include "core/base/spsc_ring.hpp"
 #include "core/runtime/ports.hpp"
 
@@ -28,7 +29,10 @@ class BackgroundBatcher : public RecordSink<Record> {
   BackgroundBatcher(int batch, Publish publish, std::size_t capacity = 1 << 14)
       : batch_(static_cast<std::size_t>(batch < 1 ? 1 : batch)), publish_(std::move(publish)), ring_(capacity) {
     group_.reserve(batch_);
-    thread_ = std::thread([this] { run(); });
+    thread_ = std::thread([this] {
+      name_this_thread("doblab.record");
+      run();
+    });
   }
   ~BackgroundBatcher() override { stop(); }
   BackgroundBatcher(const BackgroundBatcher&) = delete;

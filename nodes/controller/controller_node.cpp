@@ -91,10 +91,11 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     // Answer states only now: a status record published before the monitor's reader matched
     // would be lost to the record (a restarted controller starts under a running session).
     const bool delayed = driver().delayed();  // one axis only (a robot's state path is direct: robot_plant.hpp)
+    profile_.start();  // the loop thread: this one when delayed, else the listener's (loop_thread)
     DataReaderListener* listener = delayed ? static_cast<DataReaderListener*>(&inbox_) : this;
     state_r_.get()->set_listener(listener, eprosima::fastdds::dds::StatusMask::data_available());
     // What arrived before (the inbox, a single-producer ring, waits for the next arrival instead).
-    if (!delayed) on_data_available(state_r_.get());
+    if (!delayed) take_states(state_r_.get());
     if (delayed) loop_scheduling(s_, "doblab-controller", scheduling_);  // the answering thread
     const int rc = driver().run();  // the first joint's driver waits for the end for all
     finish();
@@ -103,6 +104,12 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
 
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
     loop_scheduling(s_, "doblab-controller", scheduling_);  // fifo_threads: loop — the listener answers
+    profile_.loop_thread();
+    take_states(r);
+  }
+
+ private:
+  void take_states(eprosima::fastdds::dds::DataReader* r) {
     msg::State st;
     eprosima::fastdds::dds::SampleInfo info;
     while (r->take_next_sample(&st, &info) == ReturnCode_t::RETCODE_OK) {
@@ -118,7 +125,6 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
     }
   }
 
- private:
   // ---- the driver's ports over DDS ----
   // After every answered state when the timeline has a warm restart (the launcher keeps the last).
   void publish(const ControllerCheckpoint& c) override {
@@ -140,6 +146,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
 
   void finish() {
     state_r_.get()->set_listener(nullptr);
+    profile_.stop();
     for (Served& a : served_) a.driver->exclusive([&a] { a.status->stop(); });
     status_w_.wait_acknowledged(std::chrono::seconds(5));
     for (Served& a : served_) {
@@ -155,6 +162,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
           detail["states_of_other_axes"] = other_axes_;
         }
         if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
+        profile_.add_to(detail, s_.mode == TimingMode::realtime, opt_.profile);
         a.out->event("end", a.engine->last_k(), detail.dump());
         std::cerr << "doblab-controller: done" << (s_.robot ? " (axis " + std::to_string(a.axis) + ")" : "") << ": "
                   << detail.dump() << "\n";
@@ -196,6 +204,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
   const NodeOptions& opt_;
   const Scenario& s_;
   SessionIdentity id_;
+  LoopProfile profile_;  // the loop thread's switches; every thread's time with --profile
   nlohmann::json scheduling_;  // before dds_: DDS threads (our listener) inherit the policy
   ArrivalInbox<msg::State, runtime::StateMsg> inbox_;  // the delayed path: stamps arrivals
   Participant dds_;

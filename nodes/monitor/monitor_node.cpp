@@ -147,13 +147,21 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
     if (!await_ready(Readiness::in_order, ready, opt_, s_, "doblab-monitor")) return 3;
     runtime::MonitorPorts ports{clock_, *this, *this, *this, plants_, controllers_, launchers_, *this, std::cerr};
     runtime::Recording& recording = robot_ ? static_cast<runtime::Recording&>(*robot_) : *engine_;
+    LoopProfile profile;
+    profile.start();
     const int rc = runtime::MonitorDriver(recording, ports).run();
+    profile.stop();
     recording.poll(true);
     record_.flush();
     json summary = recording.summary();
     if (fox_) {  // who the live feed dropped (slow or bad clients) and what it could not carry
       summary["foxglove"] = {{"url", fox_->url()}, {"clients_dropped", fox_->clients_dropped()},
                              {"samples_overflow", fox_->overflow()}};
+    }
+    if (opt_.profile) {  // the monitor's threads over the run (its loop: this thread's driver)
+      json monitor;
+      profile.add_to(monitor, false, true);
+      summary["monitor_profile"] = monitor["profile"];
     }
     write_json(dir_ + "/summary.json", summary);
     std::cerr << "doblab-monitor: wrote " << dir_ << " (" << recording.rows_written() << " samples"

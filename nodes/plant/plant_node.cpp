@@ -82,6 +82,7 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
                           {"run_id", runtime::run_id_text(id_.run_id)}}.dump());
     runtime::PlantPorts ports{clock_, states_, *this, controllers_, *this, *this, std::cerr};
     const std::int64_t t0 = monotonic_ns();
+    profile_.start();
     int rc = 0;
     if (robot_) {
       rc = run_robot();
@@ -92,10 +93,9 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
     } else {
       loop_scheduling(s_, "doblab-plant", scheduling_);  // fifo_threads: loop
       pin_loop_thread(s_, "doblab-plant", scheduling_);
-      const ContextSwitches before = thread_context_switches();
       rc = runtime::PlantRealtimeDriver(s_, *engine_, ports, inbox_).run();
-      loop_switches_ = thread_context_switches() - before;
     }
+    profile_.stop();
     finish(static_cast<double>(monotonic_ns() - t0) * 1e-9);
     return rc;
   }
@@ -146,10 +146,7 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
     }
     loop_scheduling(s_, "doblab-plant", scheduling_);
     pin_loop_thread(s_, "doblab-plant", scheduling_);
-    const ContextSwitches before = thread_context_switches();
-    const int rc = runtime::RobotRealtimeDriver(s_, *robot_, ports, inbox_).run();
-    loop_switches_ = thread_context_switches() - before;
-    return rc;
+    return runtime::RobotRealtimeDriver(s_, *robot_, ports, inbox_).run();
   }
 
   std::size_t controllers_wanted() const { return s_.robot ? s_.robot->controller_count(s_.axes.size()) : 1; }
@@ -205,16 +202,11 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
     detail["run_id"] = runtime::run_id_text(id_.run_id);
     if (robot_) detail["axis"] = i;
     if (!scheduling_.is_null()) detail["scheduling"] = scheduling_;
-    if (loop_switches_) {
-      // The realtime loop thread's own (getrusage RUSAGE_THREAD over the loop): an involuntary
-      // switch is the loop preempted by another runnable thread.
-      detail["loop_context_switches"] = {{"involuntary", loop_switches_->involuntary},
-                                         {"voluntary", loop_switches_->voluntary}};
-    }
+    profile_.add_to(detail, s_.mode == TimingMode::realtime, opt_.profile);
     return detail;
   }
 
-  std::optional<ContextSwitches> loop_switches_;  // realtime only
+  LoopProfile profile_;  // the loop thread's switches; every thread's time with --profile
   const NodeOptions& opt_;
   const Scenario& s_;
   SessionIdentity id_;

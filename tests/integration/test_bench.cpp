@@ -92,7 +92,8 @@ TEST(Bench, TinyRunWritesTheSchema) {
     expect_non_negative(j, p + "/doblab/deadline_miss_pct");
     expect_positive(j, p + "/doblab/samples_total");
     expect_percentiles(j, p + "/doblab/wake_latency_us");
-    expect_non_negative(j, p + "/doblab/loop_involuntary_switches");  // the loop thread's (getrusage)
+    expect_non_negative(j, p + "/doblab/loop_involuntary_switches");  // the plant's loop thread's
+    expect_non_negative(j, p + "/doblab/controller_loop_involuntary_switches");  // the controller's listener
     expect_percentiles(j, p + "/baseline/rtt_us");
     expect_non_negative(j, p + "/baseline/overrun_pct");
     expect_positive(j, p + "/baseline/periods_total");
@@ -140,6 +141,50 @@ TEST(Bench, OnlySelectsGroups) {
   EXPECT_NE(r.output.find("| sessions and partitions cost"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("| lockstep rate with monitor"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("Realtime detail"), std::string::npos) << r.output;
+}
+
+namespace {
+const json* loop_row(const json& profile) {
+  const json* found = nullptr;
+  for (const auto& r : profile["threads"]) {
+    if (r["loop"].get<bool>()) {
+      EXPECT_EQ(found, nullptr) << "two loop threads: " << profile.dump();
+      found = &r;
+    }
+  }
+  return found;
+}
+}  // namespace
+
+// --profile: each node's threads over its loop, in the JSON and the table. The loop thread is
+// marked — the plant's own and the controller's state listener (a DDS receive thread, woken once
+// per state: not the controller's main thread, which waits for the end) — and doblab's own
+// threads carry their names.
+TEST(Bench, ProfileSaysWhereTheThreadsSpentTheLoop) {
+  TempDir dir;
+  const std::string out = dir.str() + "/bench.json";
+  const auto r = run_command("timeout -k 10 120 " + doblab_bin() + " bench --tiny --only realtime --rates 2000 --profile --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("Where the threads spent the loop"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| plant | doblab-plant (loop) |"), std::string::npos) << r.output;
+  const json j = json::parse(read_text(out));
+  const json& rep = j["realtime"][0]["repetitions"]["doblab"].back();
+  ASSERT_TRUE(rep.contains("profile")) << rep.dump();
+  const double samples = rep["samples"].get<double>();
+  ASSERT_GE(samples, 100);
+  for (const char* node : {"plant", "controller", "monitor"}) ASSERT_TRUE(rep["profile"].contains(node)) << node;
+  const json* plant = loop_row(rep["profile"]["plant"]);
+  const json* controller = loop_row(rep["profile"]["controller"]);
+  ASSERT_NE(plant, nullptr);
+  ASSERT_NE(controller, nullptr);
+  EXPECT_EQ((*plant)["name"], "doblab-plant");
+  // One wake-up per sample at least (a sleep to each deadline; a listener call per state).
+  EXPECT_GE((*plant)["voluntary"].get<double>(), 0.5 * samples);
+  EXPECT_GE((*controller)["voluntary"].get<double>(), 0.5 * samples);
+  bool record_thread = false;
+  for (const auto& t : rep["profile"]["plant"]["threads"]) record_thread = record_thread || t["name"] == "doblab.record";
+  EXPECT_TRUE(record_thread) << rep["profile"]["plant"].dump();
+  EXPECT_FALSE(rep["plant"].contains("profile"));  // moved to the repetition's "profile"
 }
 
 TEST(Bench, BadOptionsExit2) {
