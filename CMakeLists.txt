@@ -113,7 +113,14 @@ endfunction()
 doblab_layer_library(base core/base)
 doblab_layer_library(model core/model Eigen3::Eigen)
 doblab_layer_library(scenario core/scenario yaml-cpp)
-foreach(layer loop analysis rundir runtime study)
+find_package(ZLIB REQUIRED)                                 # the MCAP writer's CRC32
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)    # its zstd chunks
+foreach(layer loop analysis)
+  doblab_layer_library(${layer} core/${layer})
+endforeach()
+doblab_layer_library(rundir core/rundir ZLIB::ZLIB PkgConfig::ZSTD)
+foreach(layer runtime study)
   doblab_layer_library(${layer} core/${layer})
 endforeach()
 add_library(doblab_core INTERFACE)  # the whole core, for the executables and tests

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "core/rundir/mcap_export.hpp"
+
 namespace doblab::cli {
 
 using Args = std::vector<std::string>;
@@ -24,6 +26,10 @@ int cmd_check(const Args& args);
 int cmd_export(const Args& args);
 // `simulate|run --mcap FILE`: the finished run directory `dir` exported (cli/export.cpp); 0 or 1.
 int write_mcap(const std::string& dir, const std::string& mcap, const std::string& who);
+// The export as `doblab export` does it: /doblab/predicted from the run's scenario.resolved.yaml
+// (one axis); `note` says why it is absent. compression "" or "zstd". Throws McapExportError.
+McapExportStats export_run_mcap(const std::string& dir, const std::string& mcap, const std::string& compression,
+                                std::string& note);
 int cmd_scenarios(const Args& args);
 
 }  // namespace doblab::cli

@@ -98,15 +98,21 @@ json predicted_verdict(const Scenario& s) {
   return j;
 }
 
-json predicted_response(const Scenario& s, std::size_t max_points) {
+std::vector<PredictedSample> predicted_samples(const Scenario& s) {
   const SimulationResult sim = simulate(linear_part(s));
+  std::vector<PredictedSample> out;
+  out.reserve(sim.samples.size());
+  for (const auto& rec : sim.samples) out.push_back({rec.plant.t, rec.plant.q, rec.controller.q_ref});
+  return out;
+}
+
+json predicted_response(const Scenario& s, std::size_t max_points) {
+  const std::vector<PredictedSample> all = predicted_samples(s);
   json t = json::array(), q = json::array(), qr = json::array();
-  const std::size_t n = sim.samples.size();
-  for (std::size_t i : pick_evenly(n, max_points)) {
-    const auto& rec = sim.samples[i];
-    t.push_back(rec.plant.t);
-    q.push_back(std::isfinite(rec.plant.q) ? json(rec.plant.q) : json(nullptr));
-    qr.push_back(rec.controller.q_ref);
+  for (std::size_t i : pick_evenly(all.size(), max_points)) {
+    t.push_back(all[i].t);
+    q.push_back(std::isfinite(all[i].q) ? json(all[i].q) : json(nullptr));
+    qr.push_back(all[i].q_ref);
   }
   return {{"t", t}, {"q", q}, {"q_ref", qr}};
 }

@@ -13,7 +13,9 @@
 
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <vector>
 
+#include "core/rundir/mcap_export.hpp"
 #include "core/scenario/scenario.hpp"
 
 namespace doblab::dashboard {
@@ -28,7 +30,10 @@ std::optional<Scenario> scenario_from_summary(const nlohmann::json& summary);
 //  "inner_pole", "eq13", "eq14", "x", "x_max", "flags": [...]}
 nlohmann::json predicted_verdict(const Scenario& s);
 
-// {"t": [...], "q": [...], "q_ref": [...]} of simulate(linear_part(s)), at most max_points.
+// Every sample of simulate(linear_part(s)): the MCAP export's /doblab/predicted.
+std::vector<PredictedSample> predicted_samples(const Scenario& s);
+
+// {"t": [...], "q": [...], "q_ref": [...]} of predicted_samples(s), at most max_points.
 nlohmann::json predicted_response(const Scenario& s, std::size_t max_points);
 
 }  // namespace doblab::dashboard

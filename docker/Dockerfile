@@ -13,6 +13,7 @@ RUN apt-get update \
       cmake g++ make pkg-config fastddsgen \
       libfastrtps-dev libfastcdr-dev libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev \
       libgtest-dev libbenchmark-dev libcpp-httplib-dev libssl-dev npm libwebsocketpp-dev libasio-dev \
+      zlib1g-dev libzstd-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # What the build reads, nothing else: a change elsewhere (docs, docker/, scripts) keeps the

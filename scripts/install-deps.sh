@@ -7,6 +7,7 @@ pkgs=(cmake g++ make pkg-config
       python3 python3-matplotlib nlohmann-json3-dev iproute2
       libcpp-httplib-dev chromium nodejs
       libwebsocketpp-dev libasio-dev   # the Foxglove WebSocket server (dashboard/foxglove_server.cpp)
+      zlib1g-dev libzstd-dev           # the MCAP writer's CRC32 and zstd chunks (core/rundir/mcap_writer.cpp)
       openssl libssl-dev   # DDS Security: scripts/make-pki.sh, transport/security.cpp
       cyclonedds-dev cyclonedds-tools)  # the other-vendor outsider of tests/cyclone (idlc, libddsc)
 # npm: Debian's nodejs needs the npm package; a nodejs that ships npm itself conflicts with it.

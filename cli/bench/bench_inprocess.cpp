@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cli/bench/bench_stats.hpp"
+#include "cli/commands.hpp"
 #include "core/analysis/analyzer.hpp"
 #include "core/scenario/config.hpp"
 #include "core/rundir/mcap_export.hpp"
@@ -63,7 +64,7 @@ json arm_figures(const Context& ctx) {
 
 json mcap_figures(Context& ctx) {
   const std::string dir = ctx.fresh_dir("mcap-run");
-  const std::string seconds = ctx.plan().tiny ? "0.05" : "2.0";
+  const std::string seconds = ctx.plan().tiny ? "0.05" : "10.0";  // 100 000 samples at fig6's T_s: the fixed costs amortised
   const pid_t p = cli::spawn_process(ctx.doblab(), {"simulate", ctx.config(), "--out", dir, "--set", "duration=" + seconds},
                                      "/dev/null", "/dev/null");
   if (!Context::wait(p, 120).ok()) {
@@ -74,11 +75,13 @@ json mcap_figures(Context& ctx) {
   std::int64_t samples = 0;
   for (int i = 0; i < std::max(3, ctx.plan().repetitions); ++i) {
     const auto t0 = std::chrono::steady_clock::now();
-    samples = export_mcap(dir, dir + "/run.mcap").samples;
+    std::string note;
+    samples = cli::export_run_mcap(dir, dir + "/run.mcap", "", note).samples;
     rates.push_back(static_cast<double>(samples) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   return json{{"samples", samples}, {"samples_per_second", median(rates)},
-              {"note", "doblab export RUN_DIR --mcap in process, one thread: read trajectory.csv, write the MCAP"}};
+              {"note", "doblab export RUN_DIR --mcap in process, one thread: read trajectory.csv, the predicted response "
+                       "(a simulate of the linear model), write the MCAP"}};
 }
 
 json analyze_figures(Context& ctx) {

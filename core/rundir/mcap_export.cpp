@@ -118,21 +118,50 @@ std::string resolved_text(const std::string& path) {
 }
 
 struct Channels {
-  std::vector<std::uint16_t> plant, controller, prediction;
+  std::vector<std::uint16_t> plant, controller, prediction, predicted;
   std::uint16_t timing = 0, events = 0;
 };
 
-Channels declare(McapWriter& w, std::size_t axes, bool timing) {
+std::string predicted_schema() {
+  return json{{"type", "object"},
+              {"title", "the linear model's predicted response (docs/interop.md)"},
+              {"properties",
+               {{"k", {{"type", "integer"}}}, {"t", {{"type", "number"}}}, {"q", {{"type", {"number", "null"}}}},
+                {"q_ref", {{"type", "number"}}}}},
+              {"required", {"k", "t", "q", "q_ref"}}}
+      .dump();
+}
+
+void add_predicted(McapWriter& w, const std::vector<std::uint16_t>& channels,
+                   const std::vector<std::vector<PredictedSample>>& predicted, McapExportStats& stats) {
+  std::string text;
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    for (std::size_t k = 0; k < predicted[i].size(); ++k) {
+      const PredictedSample& p = predicted[i][k];
+      open_object(text, static_cast<std::int64_t>(k));
+      num(text, "t", p.t);
+      num(text, "q", p.q);  // null when the prediction diverged
+      num(text, "q_ref", p.q_ref);
+      close_object(text);
+      w.message(channels[i], ns_of(p.t), text);
+      ++stats.predicted;
+    }
+  }
+}
+
+Channels declare(McapWriter& w, std::size_t axes, bool timing, bool predicted) {
   const std::uint16_t plant = w.add_schema("doblab.Plant", "jsonschema", plant_schema());
   const std::uint16_t ctl = w.add_schema("doblab.Controller", "jsonschema", controller_schema());
   const std::uint16_t pred = w.add_schema("doblab.Prediction", "jsonschema", json{{"type", "object"}}.dump());
   const std::uint16_t event = w.add_schema("doblab.Event", "jsonschema", json{{"type", "object"}}.dump());
+  const std::uint16_t response = predicted ? w.add_schema("doblab.Predicted", "jsonschema", predicted_schema()) : 0;
   Channels c;
   for (std::size_t i = 0; i < axes; ++i) {
     const std::string prefix = channel_prefix(i, axes);
     c.plant.push_back(w.add_channel(plant, prefix + "plant", "json"));
     c.controller.push_back(w.add_channel(ctl, prefix + "controller", "json"));
     c.prediction.push_back(w.add_channel(pred, prefix + "prediction", "json"));
+    if (predicted) c.predicted.push_back(w.add_channel(response, prefix + "predicted", "json"));
   }
   if (timing) {
     const std::uint16_t t = w.add_schema(
@@ -213,7 +242,7 @@ std::string controller_schema() { return schema(names(kControllerFields), {colum
 void plant_message(std::string& out, const TrajectoryRow& r) { sample_message(out, r, kPlantFields); }
 void controller_message(std::string& out, const TrajectoryRow& r) { sample_message(out, r, kControllerFields); }
 
-McapExportStats export_mcap(const std::string& dir, const std::string& mcap_path) {
+McapExportStats export_mcap(const std::string& dir, const std::string& mcap_path, const McapExportOptions& o) {
   if (!std::filesystem::is_directory(dir)) throw McapExportError(dir + ": not a directory");
   const std::string traj = dir + "/trajectory.csv";
   if (!std::filesystem::is_regular_file(traj)) throw McapExportError(traj + ": missing (not a doblab run directory)");
@@ -224,9 +253,14 @@ McapExportStats export_mcap(const std::string& dir, const std::string& mcap_path
   McapExportStats stats;
   stats.axes = summary.contains("axes") && summary["axes"].is_array() ? summary["axes"].size() : 1;
   const bool timing = std::filesystem::is_regular_file(dir + "/timing.csv");
-  McapWriter w(mcap_path, "", std::string("doblab ") + version());
-  const Channels c = declare(w, stats.axes, timing);
+  if (!o.predicted.empty() && o.predicted.size() != stats.axes) {
+    throw McapExportError(dir + ": a predicted response for " + std::to_string(o.predicted.size()) + " joints, the run has " +
+                          std::to_string(stats.axes));
+  }
+  McapWriter w(mcap_path, "", std::string("doblab ") + version(), o.compression);
+  const Channels c = declare(w, stats.axes, timing, !o.predicted.empty());
   add_predictions(w, c, summary);
+  add_predicted(w, c.predicted, o.predicted, stats);
   try {
     std::string text;
     for_each_axis_row(traj, [&](std::size_t axis, const TrajectoryRow& r) {
@@ -251,7 +285,7 @@ McapExportStats export_mcap(const std::string& dir, const std::string& mcap_path
   }
   w.metadata("doblab.summary", {{"json", summary.dump()}});
   w.finish();
-  stats.messages = 2 * stats.samples + stats.events;
+  stats.messages = 2 * stats.samples + stats.events + stats.predicted;
   return stats;
 }
 

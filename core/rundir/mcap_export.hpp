@@ -7,6 +7,9 @@
 //   /doblab/timing       per sample of timing.csv (when the run has one): its ten columns
 //   /doblab/events       each line of events.jsonl as it is, at its sample's time
 //   /doblab/prediction   summary.json's prediction and verdict (per joint for several axes), at t = 0
+//   /doblab/predicted    when given (McapExportOptions::predicted): the linear model's response to
+//                        the same reference, per sample t, q, q_ref — the page's prediction
+//                        overlay (dashboard/prediction.hpp), to plot beside /doblab/plant.q
 // Metadata records: `doblab.run` (run.json's fields), `doblab.scenario` (scenario.resolved.yaml),
 // `doblab.summary` (summary.json). Log time = t_k of trajectory.csv in ns: simulated time in
 // lockstep, the nominal schedule k·T_s in realtime (the measured period error is a timing field).
@@ -17,6 +20,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace doblab {
 
@@ -30,10 +34,21 @@ struct McapExportStats {
   std::int64_t samples = 0;  // trajectory rows
   std::int64_t events = 0;
   std::int64_t messages = 0;
+  std::int64_t predicted = 0;  // samples on /doblab/predicted
   std::size_t axes = 1;
 };
 
-McapExportStats export_mcap(const std::string& run_dir, const std::string& mcap_path);
+// One sample of the predicted response (a non-finite q — the prediction diverged — is written null).
+struct PredictedSample {
+  double t = 0.0, q = 0.0, q_ref = 0.0;
+};
+
+struct McapExportOptions {
+  std::string compression;  // "" (chunks as they are) or "zstd"
+  std::vector<std::vector<PredictedSample>> predicted;  // per joint; empty: no /doblab/predicted
+};
+
+McapExportStats export_mcap(const std::string& run_dir, const std::string& mcap_path, const McapExportOptions& o = {});
 
 // The channels' vocabulary, one home for the MCAP file and the live Foxglove feed
 // (dashboard/foxglove_server.hpp): each joint's topic prefix ("/doblab/", or "/doblab/joint<i>/"

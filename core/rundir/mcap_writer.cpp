@@ -1,6 +1,9 @@
 #include "core/rundir/mcap_writer.hpp"
 
-#include <array>
+#include <zlib.h>
+#include <zstd.h>
+
+#include <algorithm>
 #include <stdexcept>
 
 namespace doblab {
@@ -47,43 +50,24 @@ std::string record(std::uint8_t op, const std::string& content) {
   return r + content;
 }
 
-// Slicing-by-8: table[0] is the byte-wise table, table[k][i] = table[0] applied to table[k-1][i]
-// shifted one byte, so 8 input bytes take 8 lookups (little-endian loads).
-using CrcTables = std::array<std::array<std::uint32_t, 256>, 8>;
-CrcTables crc_tables() {
-  CrcTables t{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[0][i] = c;
-  }
-  for (std::size_t k = 1; k < 8; ++k) {
-    for (std::size_t i = 0; i < 256; ++i) t[k][i] = (t[k - 1][i] >> 8) ^ t[0][t[k - 1][i] & 0xFF];
-  }
-  return t;
-}
-
-std::uint32_t load32(const unsigned char* p) {
-  return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 | static_cast<std::uint32_t>(p[2]) << 16 |
-         static_cast<std::uint32_t>(p[3]) << 24;
-}
-
 }  // namespace
 
 std::uint32_t crc32_update(std::uint32_t crc, const void* data, std::size_t n) {
-  static const CrcTables t = crc_tables();
-  const auto* p = static_cast<const unsigned char*>(data);
-  crc = ~crc;
-  for (; n >= 8; n -= 8, p += 8) {
-    const std::uint32_t one = load32(p) ^ crc, two = load32(p + 4);
-    crc = t[7][one & 0xFF] ^ t[6][(one >> 8) & 0xFF] ^ t[5][(one >> 16) & 0xFF] ^ t[4][one >> 24] ^ t[3][two & 0xFF] ^
-          t[2][(two >> 8) & 0xFF] ^ t[1][(two >> 16) & 0xFF] ^ t[0][two >> 24];
+  const auto* p = static_cast<const Bytef*>(data);
+  uLong c = crc;
+  while (n > 0) {  // zlib takes a uInt length
+    const uInt step = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
+    c = ::crc32(c, p, step);
+    p += step;
+    n -= step;
   }
-  for (; n > 0; --n, ++p) crc = t[0][(crc ^ *p) & 0xFF] ^ (crc >> 8);
-  return ~crc;
+  return static_cast<std::uint32_t>(c);
 }
 
-McapWriter::McapWriter(const std::string& path, const std::string& profile, const std::string& library) : file_(path) {
+McapWriter::McapWriter(const std::string& path, const std::string& profile, const std::string& library,
+                       const std::string& compression)
+    : file_(path), compression_(compression) {
+  if (compression_ != "" && compression_ != "zstd") throw std::invalid_argument("McapWriter: compression '" + compression_ + "'");
   emit(std::string(kMcapMagic, 8));
   std::string h;
   str(h, profile);
@@ -96,6 +80,23 @@ void McapWriter::emit(const std::string& bytes) {
   data_crc_ = crc32_update(data_crc_, bytes.data(), bytes.size());
   offset_ += bytes.size();
 }
+
+// Bytes whose CRC is known already: the data section's CRC is combined, not recomputed.
+void McapWriter::emit(const std::string& bytes, std::uint32_t crc) {
+  file_.write(bytes);
+  data_crc_ = static_cast<std::uint32_t>(::crc32_combine(data_crc_, crc, static_cast<z_off_t>(bytes.size())));
+  offset_ += bytes.size();
+}
+
+namespace {
+std::string zstd_compress(const std::string& in) {
+  std::string out(ZSTD_compressBound(in.size()), '\0');
+  const std::size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), 3);
+  if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
+  out.resize(n);
+  return out;
+}
+}  // namespace
 
 std::uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
   if (started_messages_) throw std::logic_error("McapWriter: a schema after the first message");
@@ -121,24 +122,33 @@ std::uint16_t McapWriter::add_channel(std::uint16_t schema, const std::string& t
   str(c, encoding);
   string_map(c, metadata);
   channels_.push_back(record(kMcapChannel, c));
+  chunk_index_.emplace_back();
+  channel_counts_.push_back(0);
   emit(channels_.back());
   return id;
 }
 
 void McapWriter::message(std::uint16_t channel, std::uint64_t log_time_ns, const std::string& data) {
   started_messages_ = true;
+  if (channel >= channels_.size()) throw std::logic_error("McapWriter: a message on an undeclared channel");
   if (chunk_.empty()) chunk_start_ = chunk_end_ = log_time_ns;
   chunk_start_ = std::min(chunk_start_, log_time_ns);
   chunk_end_ = std::max(chunk_end_, log_time_ns);
   chunk_index_[channel].emplace_back(log_time_ns, chunk_.size());
   if (chunk_.capacity() < kChunkBytes) chunk_.reserve(kChunkBytes + 4096);
   // the record written in place: opcode, length, channel, sequence, log and publish time, data
-  u8(chunk_, kMcapMessage);
-  le<std::uint64_t>(chunk_, 2 + 4 + 8 + 8 + data.size());
-  le<std::uint16_t>(chunk_, channel);
-  le<std::uint32_t>(chunk_, sequence_++);
-  le<std::uint64_t>(chunk_, log_time_ns);
-  le<std::uint64_t>(chunk_, log_time_ns);  // publish time: the log time
+  char head[1 + 8 + 2 + 4 + 8 + 8];
+  char* p = head;
+  const auto put = [&p](std::uint64_t v, std::size_t bytes) {
+    for (std::size_t i = 0; i < bytes; ++i) *p++ = static_cast<char>((v >> (8 * i)) & 0xFF);
+  };
+  put(kMcapMessage, 1);
+  put(2 + 4 + 8 + 8 + data.size(), 8);
+  put(channel, 2);
+  put(sequence_++, 4);
+  put(log_time_ns, 8);
+  put(log_time_ns, 8);  // publish time: the log time
+  chunk_.append(head, sizeof head);
   chunk_ += data;
   first_time_ = messages_ == 0 ? log_time_ns : std::min(first_time_, log_time_ns);
   last_time_ = std::max(last_time_, log_time_ns);
@@ -154,19 +164,31 @@ void McapWriter::close_chunk() {
   ix.end = chunk_end_;
   ix.offset = offset_;
   ix.size = chunk_.size();
-  std::string c;
-  le<std::uint64_t>(c, chunk_start_);
-  le<std::uint64_t>(c, chunk_end_);
-  le<std::uint64_t>(c, chunk_.size());
-  le<std::uint32_t>(c, crc32_update(0, chunk_.data(), chunk_.size()));
-  str(c, "");  // no compression
-  le<std::uint64_t>(c, chunk_.size());
-  c += chunk_;
-  const std::string chunk = record(kMcapChunk, c);
-  ix.length = chunk.size();
-  emit(chunk);
+  const std::uint32_t crc = crc32_update(0, chunk_.data(), chunk_.size());  // of the uncompressed records
+  const std::string packed = compression_.empty() ? std::string() : zstd_compress(chunk_);
+  const std::string& body = compression_.empty() ? chunk_ : packed;
+  ix.compressed = body.size();
+  // The Chunk record: its header, then the records (compressed or not) as they are.
+  std::string head;
+  u8(head, kMcapChunk);
+  le<std::uint64_t>(head, 8 + 8 + 8 + 4 + 4 + compression_.size() + 8 + body.size());
+  le<std::uint64_t>(head, chunk_start_);
+  le<std::uint64_t>(head, chunk_end_);
+  le<std::uint64_t>(head, chunk_.size());
+  le<std::uint32_t>(head, crc);
+  str(head, compression_);
+  le<std::uint64_t>(head, body.size());
+  emit(head);
+  if (compression_.empty()) {
+    emit(body, crc);
+  } else {
+    emit(body);
+  }
+  ix.length = offset_ - ix.offset;
   const std::uint64_t index_start = offset_;
-  for (const auto& [channel, entries] : chunk_index_) {
+  for (std::uint16_t channel = 0; channel < chunk_index_.size(); ++channel) {
+    const auto& entries = chunk_index_[channel];
+    if (entries.empty()) continue;
     std::string m;
     le<std::uint16_t>(m, channel);
     std::string body;
@@ -181,7 +203,7 @@ void McapWriter::close_chunk() {
   ix.index_length = offset_ - index_start;
   chunks_.push_back(ix);
   chunk_.clear();
-  chunk_index_.clear();
+  for (auto& entries : chunk_index_) entries.clear();
 }
 
 void McapWriter::metadata(const std::string& name, const std::map<std::string, std::string>& values) {
@@ -228,7 +250,11 @@ void McapWriter::finish() {
   le<std::uint32_t>(st, static_cast<std::uint32_t>(chunks_.size()));
   le<std::uint64_t>(st, first_time_);
   le<std::uint64_t>(st, last_time_);
-  offset_map(st, channel_counts_);
+  std::map<std::uint16_t, std::uint64_t> counts;
+  for (std::uint16_t ch = 0; ch < channel_counts_.size(); ++ch) {
+    if (channel_counts_[ch] > 0) counts[ch] = channel_counts_[ch];
+  }
+  offset_map(st, counts);
   group(kMcapStatistics, {record(kMcapStatistics, st)});
   std::vector<std::string> chunk_indexes;
   for (const ChunkIndex& ix : chunks_) {
@@ -239,8 +265,8 @@ void McapWriter::finish() {
     le<std::uint64_t>(c, ix.length);
     offset_map(c, ix.index_offsets);
     le<std::uint64_t>(c, ix.index_length);
-    str(c, "");
-    le<std::uint64_t>(c, ix.size);  // compressed = uncompressed
+    str(c, compression_);
+    le<std::uint64_t>(c, ix.compressed);
     le<std::uint64_t>(c, ix.size);
     chunk_indexes.push_back(record(kMcapChunkIndex, c));
   }

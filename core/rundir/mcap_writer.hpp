@@ -5,8 +5,9 @@
 // (log time, offset in the chunk), then the Metadata records. Summary section: the Schemas,
 // the Channels, Statistics, a Chunk Index per chunk and a Metadata Index per metadata record,
 // one Summary Offset per group. CRC32 (IEEE 802.3, reflected 0xEDB88320) of each chunk's
-// records, of the data section (DataEnd) and of the summary (Footer). Chunks are not compressed
-// (compression ""). Integers little-endian; strings and byte fields length-prefixed as the spec
+// records (before compression), of the data section (DataEnd) and of the summary (Footer), by
+// zlib's crc32 (the data section's combined from the chunks' own). Chunks are stored as they are
+// (compression "", the default) or compressed by libzstd ("zstd", level 3). Integers little-endian; strings and byte fields length-prefixed as the spec
 // says. The file appears only complete (core/base/atomic_file.hpp).
 #pragma once
 
@@ -25,7 +26,9 @@ class McapWriter {
  public:
   static constexpr std::size_t kChunkBytes = 1 << 20;
 
-  McapWriter(const std::string& path, const std::string& profile, const std::string& library);
+  // compression: "" (none) or "zstd"; anything else is std::invalid_argument.
+  McapWriter(const std::string& path, const std::string& profile, const std::string& library,
+             const std::string& compression = "");
   // Before the first message.
   std::uint16_t add_schema(const std::string& name, const std::string& encoding, const std::string& data);
   std::uint16_t add_channel(std::uint16_t schema, const std::string& topic, const std::string& encoding,
@@ -37,13 +40,15 @@ class McapWriter {
 
  private:
   struct ChunkIndex {
-    std::uint64_t start = 0, end = 0, offset = 0, length = 0, index_length = 0, size = 0;
+    std::uint64_t start = 0, end = 0, offset = 0, length = 0, index_length = 0, size = 0, compressed = 0;
     std::map<std::uint16_t, std::uint64_t> index_offsets;
   };
   void emit(const std::string& bytes);  // to the file, counting offset and the data CRC
+  void emit(const std::string& bytes, std::uint32_t crc);  // the same, its CRC known
   void close_chunk();
 
   AtomicFile file_;
+  std::string compression_;
   std::uint64_t offset_ = 0;
   std::uint32_t data_crc_ = 0;
   std::vector<std::string> schemas_, channels_;  // their records, repeated in the summary
@@ -51,9 +56,9 @@ class McapWriter {
   std::vector<std::uint64_t> metadata_lengths_;
   std::string chunk_;  // the current chunk's records
   std::uint64_t chunk_start_ = 0, chunk_end_ = 0;
-  std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index_;  // channel → (time, offset)
+  std::vector<std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index_;  // by channel: (time, offset)
   std::vector<ChunkIndex> chunks_;
-  std::map<std::uint16_t, std::uint64_t> channel_counts_;
+  std::vector<std::uint64_t> channel_counts_;  // by channel
   std::uint64_t messages_ = 0, first_time_ = 0, last_time_ = 0;
   std::uint32_t sequence_ = 0;
   bool started_messages_ = false, finished_ = false;
