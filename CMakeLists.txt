@@ -354,7 +354,7 @@ add_custom_command(
 # standalone asio, header-only; websocketpp 0.8 does not compile as C++20, so that one unit is C++17.
 find_path(WEBSOCKETPP_INCLUDE websocketpp/server.hpp REQUIRED)
 find_path(ASIO_INCLUDE asio.hpp REQUIRED)
-set_source_files_properties(dashboard/foxglove_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17"
+set_source_files_properties(dashboard/foxglove_server.cpp dashboard/foxglove_client.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17"
                             SKIP_UNITY_BUILD_INCLUSION ON)
 file(GLOB DOBLAB_DASHBOARD_SRC CONFIGURE_DEPENDS dashboard/*.cpp)
 add_library(doblab_dashboard STATIC ${DOBLAB_DASHBOARD_SRC} ${CMAKE_BINARY_DIR}/generated/web_assets.cpp)

@@ -129,7 +129,8 @@ json run_bench(bench::Context& ctx, int& rc) {
     const bool reverse = rep % 2 == 1;
     Context::progress("repetition " + std::to_string(rep + 1) + "/" + std::to_string(plan.repetitions));
     // lockstep group: reliable baseline | doblab (reliable QoS) | doblab (configured QoS) |
-    // best-effort baseline | doblab (configured QoS) with monitor | with a dashboard client
+    // best-effort baseline | doblab (configured QoS) with monitor | with a dashboard client | with a
+    // Foxglove client
     std::vector<std::function<void()>> steps;
     if (plan.runs("lockstep")) {
       steps = {[&] { reps.baseline_reliable.push_back(bench::baseline_lockstep(ctx, true)); },
@@ -137,7 +138,8 @@ json run_bench(bench::Context& ctx, int& rc) {
                [&] { reps.no_monitor.push_back(bench::doblab_lockstep(ctx, false)); },
                [&] { reps.baseline_best_effort.push_back(bench::baseline_lockstep(ctx, false)); },
                [&] { reps.monitor.push_back(bench::doblab_lockstep(ctx, true)); },
-               [&] { reps.dashboard.push_back(bench::doblab_lockstep_dashboard(ctx)); }};
+               [&] { reps.dashboard.push_back(bench::doblab_lockstep_dashboard(ctx)); },
+               [&] { reps.foxglove.push_back(bench::doblab_lockstep_foxglove(ctx)); }};
     }
     if (plan.runs("sessions")) {
       // The same ping-pong bare | with sessions, next to each other, three pairs (A B B A A B: a

@@ -21,6 +21,9 @@ namespace doblab::bench {
 nlohmann::json doblab_lockstep(Context& ctx, bool monitor, bool reliable_qos = false, const std::string& pki = "");
 // With the monitor serving a connected dashboard client; its connection is an error if it failed.
 nlohmann::json doblab_lockstep_dashboard(Context& ctx);
+// The same with `--foxglove 0` and one Foxglove WebSocket client subscribed to every channel
+// (dashboard/foxglove_client.hpp), reading everything; its counts are the result's "beside".
+nlohmann::json doblab_lockstep_foxglove(Context& ctx);
 
 // Medians of lockstep repetitions: {steps_per_second, [latency_us], repetitions (without the
 // controller's end record)}.

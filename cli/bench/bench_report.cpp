@@ -38,11 +38,13 @@ json targets(const json& ratios, const json& rts) {
       ge(ratios["lockstep_vs_reliable"], 0.8));
   add("lockstep rate / best-effort baseline rate (aim)", ratios["lockstep_vs_best_effort"], ">= 0.9",
       ge(ratios["lockstep_vs_best_effort"], 0.9));
-  add("monitor cost (1 - with/without)", ratios["monitor_cost"], "<= 0.10", le(ratios["monitor_cost"], 0.10));
+  add("monitor cost (1 - with/without)", ratios["monitor_cost"], "<= 0.05", le(ratios["monitor_cost"], 0.05));
   add("secure lockstep rate / secure ping-pong rate", ratios["secure_lockstep_vs_secure_pingpong"], ">= 0.9",
       ge(ratios["secure_lockstep_vs_secure_pingpong"], 0.9));
   add("dashboard cost (1 - with a page client/monitor alone)", ratios["dashboard_cost"], "<= 0.05",
       le(ratios["dashboard_cost"], 0.05));
+  add("Foxglove client cost (1 - with a Foxglove client/monitor alone)", ratios["foxglove_cost"], "<= 0.02",
+      le(ratios["foxglove_cost"], 0.02));
   add("sessions cost (1 - ping-pong with sessions/bare)", ratios["sessions_cost"], "<= 0.02",
       le(ratios["sessions_cost"], 0.02));
   for (const auto& r : rts) {
@@ -75,6 +77,7 @@ void summarize(const Context& ctx, const Repetitions& reps, json& result) {
   lock["no_monitor_reliable_qos"] = lockstep_json(reps.no_monitor_reliable_qos);
   lock["monitor"] = lockstep_json(reps.monitor);
   lock["monitor_dashboard_client"] = lockstep_json(reps.dashboard);  // the monitor serving a connected page
+  lock["monitor_foxglove_client"] = lockstep_json(reps.foxglove);    // the monitor feeding a Foxglove client
   result["security"] = json{{"pki", ctx.pki().empty() ? json(nullptr) : json("scripts/make-pki.sh in the temp dir")},
                             {"baseline_qos", secure_baseline_reliable(ctx.scenario()) ? "reliable" : "best_effort"},
                             {"lockstep", lockstep_json(reps.secure_lockstep)},
@@ -104,6 +107,7 @@ void summarize(const Context& ctx, const Repetitions& reps, json& result) {
   const double r_mon = median_at(reps.monitor, "/steps_per_second");
   const double r_nomon_rel = median_at(reps.no_monitor_reliable_qos, "/steps_per_second");
   const double r_dash = median_at(reps.dashboard, "/steps_per_second");
+  const double r_fox = median_at(reps.foxglove, "/steps_per_second");
   const double r_sec = median_at(reps.secure_lockstep, "/steps_per_second");
   const double r_rel = median_at(reps.baseline_reliable, "/exchanges_per_second");
   const double r_be = median_at(reps.baseline_best_effort, "/exchanges_per_second");
@@ -117,6 +121,7 @@ void summarize(const Context& ctx, const Repetitions& reps, json& result) {
               {"monitor_cost", num_or_null(cost(r_mon, r_nomon))},
               {"dashboard_vs_monitor", num_or_null(ratio(r_dash, r_mon))},
               {"dashboard_cost", num_or_null(cost(r_dash, r_mon))},
+              {"foxglove_cost", num_or_null(cost(r_fox, r_mon))},
               {"sessions_cost", num_or_null(cost(median_at(reps.session_pingpong, "/exchanges_per_second"),
                                                  median_at(reps.session_bare, "/exchanges_per_second")))},
               // The round trip is robust where the rate is not: on a loaded machine a few lost

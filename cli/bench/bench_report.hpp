@@ -14,7 +14,7 @@ namespace doblab::bench {
 // Every repetition's result, per case (filled by the A B B A orchestration in bench.cpp).
 struct Repetitions {
   std::vector<nlohmann::json> baseline_reliable, baseline_best_effort;  // lockstep ping-pong
-  std::vector<nlohmann::json> no_monitor, no_monitor_reliable_qos, monitor, dashboard;  // doblab lockstep
+  std::vector<nlohmann::json> no_monitor, no_monitor_reliable_qos, monitor, dashboard, foxglove;  // doblab lockstep
   std::vector<nlohmann::json> secure_baseline, secure_lockstep;  // DDS Security
   // Sessions cost: the same ping-pong bare and with the session machinery (--session), lockstep
   // with the scenario's lockstep QoS, and periodic at the highest rate.

@@ -123,7 +123,7 @@ std::string markdown_table(const json& j) {
     o << "| lockstep rate with monitor (cost = 1 - with/without) | " << fmt(lk["monitor"]["steps_per_second"], "%.0f")
       << " | without: " << fmt(lk["no_monitor"]["steps_per_second"], "%.0f") << " | cost "
       << pct(j["ratios"]["monitor_cost"])
-      << " | <= 10 % | " << met(t, "monitor cost (1 - with/without)") << " |\n";
+      << " | <= 5 % | " << met(t, "monitor cost (1 - with/without)") << " |\n";
   }
   if (j.contains("security") && measured(j, "security")) {
     const json& sc = j["security"];
@@ -141,6 +141,11 @@ std::string markdown_table(const json& j) {
       << " | monitor alone: " << fmt(lk["monitor"]["steps_per_second"], "%.0f") << " | cost "
       << pct(j["ratios"]["dashboard_cost"])
       << " | <= 5 % | " << met(t, "dashboard cost (1 - with a page client/monitor alone)") << " |\n";
+    const json& fox = lk.value("monitor_foxglove_client", json::object());
+    o << "| lockstep rate, monitor feeding a subscribed Foxglove WebSocket client (cost vs monitor alone) | "
+      << fmt(fox.value("steps_per_second", json(nullptr)), "%.0f") << " | monitor alone: "
+      << fmt(lk["monitor"]["steps_per_second"], "%.0f") << " | cost " << pct(j["ratios"]["foxglove_cost"])
+      << " | <= 2 % | " << met(t, "Foxglove client cost (1 - with a Foxglove client/monitor alone)") << " |\n";
   }
   if (j.contains("sessions") && measured(j, "sessions")) {
     const json& ss = j["sessions"];

@@ -61,9 +61,14 @@ TEST(Bench, TinyRunWritesTheSchema) {
     expect_percentiles(j, b + "/rtt_us");
     expect_positive(j, b + "/rtt_us/p50");
   }
-  for (const char* run : {"no_monitor", "monitor", "no_monitor_reliable_qos"}) {
+  for (const char* run : {"no_monitor", "monitor", "no_monitor_reliable_qos", "monitor_dashboard_client", "monitor_foxglove_client"}) {
     expect_positive(j, std::string("/lockstep/") + run + "/steps_per_second");
   }
+  // The Foxglove client subscribed to every channel and got every sample on plant and controller.
+  const json& fox = j["lockstep"]["monitor_foxglove_client"]["repetitions"][0];
+  EXPECT_TRUE(fox["beside"].value("connected", false)) << fox.dump();
+  EXPECT_GE(fox["beside"].value("messages", 0), 2 * fox.value("samples", 1)) << fox.dump();
+  EXPECT_TRUE(j["ratios"]["foxglove_cost"].is_number()) << j["ratios"].dump();
   // The security case (docs/security.md): secure lockstep run and secure bare ping-pong.
   expect_positive(j, "/security/lockstep/steps_per_second");
   expect_positive(j, "/security/baseline/exchanges_per_second");
