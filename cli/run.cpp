@@ -81,6 +81,7 @@ void write_summary_without_monitor(const Scenario& s, const std::string& dir, co
   nlohmann::json summary{{"command", "run"},
                          {"monitor", false},
                          {"mode", to_string(s.mode)},
+                         {"secure", s.network.security.enabled},
                          {"run_id", run_id},
                          {"version", version()},
                          {"complete", !monitor_requested && plant.is_object() &&
@@ -447,7 +448,8 @@ int cmd_run(const Args& args_in) {
   parse_session_and_bounds(a, s, req);
   refuse_for_robot(s, req, dashboard_port.has_value());
   std::cout << "doblab run: " << s.name << " (" << to_string(s.mode) << ", T_s=" << s.sample_time << " s, "
-            << s.samples() << " samples, domain " << s.network.domain << ") -> " << req.dir << "\n";
+            << s.samples() << " samples, domain " << s.network.domain
+            << (s.network.security.enabled ? ", secure: DDS Security" : ", unsecured") << ") -> " << req.dir << "\n";
   add_dashboard(dashboard_port, req);
   if (const auto fox = flag_value(a.rest, "--foxglove")) add_foxglove(*fox, req);
   LaunchResult run = launch(s, req);

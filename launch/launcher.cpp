@@ -90,6 +90,15 @@ std::optional<std::string> stop_reason(double elapsed, const LaunchRequest& r, L
   return std::nullopt;
 }
 
+// How a node's end is told: exit 2 and 3 are the nodes' own verdicts (README's exit codes).
+std::string failure_of(const NodeOutcome& o) {
+  if (WIFEXITED(o.status) && WEXITSTATUS(o.status) == 3) {
+    return " did not find its peers (exit code 3): what it saw on the domain is in its log below";
+  }
+  if (WIFEXITED(o.status) && WEXITSTATUS(o.status) == 2) return " refused its input (exit code 2): see its log below";
+  return " died unexpectedly (" + o.describe() + ")";
+}
+
 // Until every node has ended: reap them, stop all on a failure (SIGTERM, SIGKILL 5 s later),
 // follow the plant's progress and execute the faults due.
 void supervise(ProcessSet& procs, FaultExecutor& faults, transport::LauncherLink& link, const LaunchRequest& r,
@@ -100,7 +109,7 @@ void supervise(ProcessSet& procs, FaultExecutor& faults, transport::LauncherLink
   while (procs.any_running()) {
     if (const Child* c = procs.reap()) {
       if (!c->outcome.exited_ok() && !c->stopped_by_us && !result.failure && !g_signal) {
-        result.failure = "doblab-" + c->outcome.name + " died unexpectedly (" + c->outcome.describe() + ")";
+        result.failure = "doblab-" + c->outcome.name + failure_of(c->outcome);
       }
       continue;
     }

@@ -119,18 +119,24 @@ bool session_subscribed(const Participant& p, const SessionIdentity& id, const c
 // plant) or in order (a joining peer): on failure "<program>: <what is missing> within T s
 // (domain D<where>)" and false.
 enum class Readiness { all_at_once, in_order };
+// On a timeout it says which condition was unmet and what the participant saw on the domain.
 inline bool await_ready(Readiness rule, const std::vector<runtime::ReadinessCondition>& conditions,
-                        const NodeOptions& o, const Scenario& s, const char* program, const std::string& where = "",
-                        const std::function<void()>& refresh = {}) {
+                        const NodeOptions& o, const Scenario& s, const char* program, const Participant& dds,
+                        const SessionIdentity& id, const std::function<void()>& refresh = {}) {
   MonotonicClock clock;
   const auto timeout = static_cast<std::int64_t>(o.match_timeout * 1e9);
   const auto unmet = rule == Readiness::all_at_once ? runtime::await_readiness(conditions, timeout, clock, refresh)
                                                     : runtime::await_readiness_in_order(conditions, timeout, clock);
-  if (unmet) {
-    std::cerr << program << ": " << *unmet << " within " << o.match_timeout << " s (domain " << s.network.domain << where
-              << ")\n";
+  if (!unmet) return true;
+  std::cerr << program << ": " << *unmet << " within " << o.match_timeout << " s (domain " << s.network.domain
+            << ", session " << runtime::run_id_text(id.run_id) << (dds.security() ? ", secure" : ", unsecured") << ")\n";
+  const std::vector<std::string> seen = describe_domain(dds, id);
+  if (seen.empty()) {
+    std::cerr << "  nobody else was seen on domain " << s.network.domain
+              << " (no peer reached this one: the peers' DDS profile, network.profile, or a firewall)\n";
   }
-  return !unmet;
+  for (const std::string& line : seen) std::cerr << "  seen: " << line << "\n";
+  return false;
 }
 
 template <class Node>

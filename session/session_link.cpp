@@ -1,4 +1,5 @@
 #include "session/session_link.hpp"
+#include "core/base/number_text.hpp"
 #include "core/base/thread_name.hpp"
 
 #include <pthread.h>
@@ -151,8 +152,12 @@ msg::Session join_session(Participant& p, const SessionIdentity& ours, std::chro
       return s;
     }
   }
+  std::string seen;
+  for (const std::string& line : describe_domain(p, ours)) seen += "\n  seen: " + line;
   throw NoPeerError(std::string(program) + ": no plant announced session " + runtime::run_id_text(ours.run_id) +
-                       " within " + std::to_string(timeout.count() / 1000.0) + " s");
+                    " within " + write_number_text(static_cast<double>(timeout.count()) / 1000.0) + " s" +
+                    (p.security() ? " (secure)" : " (unsecured)") +
+                    (seen.empty() ? "\n  nobody else was seen on the domain (the peers' DDS profile, network.profile, or a firewall)" : seen));
 }
 
 namespace {
@@ -174,7 +179,7 @@ std::uint64_t find_run_id(const Scenario& s, std::chrono::milliseconds timeout, 
   }
   if (live.empty()) {
     throw NoPeerError(std::string(program) + ": no doblab session on domain " + std::to_string(s.network.domain) +
-                         " within " + std::to_string(timeout.count() / 1000.0) + " s");
+                         " within " + write_number_text(static_cast<double>(timeout.count()) / 1000.0) + " s");
   }
   if (live.size() > 1) {
     std::string ids;
@@ -183,6 +188,47 @@ std::uint64_t find_run_id(const Scenario& s, std::chrono::milliseconds timeout, 
                        ":" + ids + "; choose one with --run-id");
   }
   return live.front().run_id();
+}
+
+}  // namespace doblab::transport
+
+namespace doblab::transport {
+
+namespace {
+// One peer against our session: "doblab-controller (controller): session 5f…, this run".
+std::string describe_peer(const PeerInfo& peer, const SessionIdentity& ours, bool we_are_secure) {
+  if (peer.unauthorized) {
+    return std::string("a participant that failed DDS Security authentication") + (peer.name.empty() ? "" : " ('" + peer.name + "')") +
+           (we_are_secure ? ": unsecured, or credentials of another PKI (network.security)" : "");
+  }
+  std::string line = "'" + peer.name + "'";
+  if (!peer.tag) return line + ": not a doblab node";
+  line += " (" + peer.tag->role + ")";
+  if (peer.tag->run_id != ours.run_id) {
+    line += ": another session " + runtime::run_id_text(peer.tag->run_id);
+  } else if (peer.tag->digest != ours.digest) {
+    line += ": this session but another scenario (digest " + peer.tag->digest.substr(0, 12) + ", ours " +
+            ours.digest.substr(0, 12) + ")";
+  } else {
+    line += ": this session";
+  }
+  if (peer.secure != we_are_secure) {
+    line += peer.secure ? "; it is secure and we are not (network.security.enabled on one side only)"
+                        : "; it is unsecured and we are secure (network.security.enabled on one side only)";
+  }
+  if (!peer.alive) line += "; gone";
+  return line;
+}
+}  // namespace
+
+std::vector<std::string> describe_domain(const Participant& p, const SessionIdentity& ours) {
+  std::vector<std::string> lines;
+  const GuidPrefix self = p.prefix();
+  for (const PeerInfo& peer : p.peers().snapshot()) {
+    if (peer.prefix == self) continue;
+    lines.push_back(describe_peer(peer, ours, p.security().has_value()));
+  }
+  return lines;
 }
 
 }  // namespace doblab::transport

@@ -88,6 +88,11 @@ msg::Session join_session(Participant& p, const SessionIdentity& ours, std::chro
 
 // Standalone controller/monitor without --run-id: the one live session on the domain (a
 // temporary participant reads the announcements); throws SessionError if none or several.
+// What this participant has seen on its domain, one line per other participant, for a match
+// timeout: its name and role, whether it belongs to this session (run id) and scenario (digest),
+// secure or not against us, and those our security plugin refused; empty lines none.
+std::vector<std::string> describe_domain(const Participant& p, const SessionIdentity& ours);
+
 std::uint64_t find_run_id(const Scenario& s, std::chrono::milliseconds timeout, const char* program);
 
 }  // namespace doblab::transport

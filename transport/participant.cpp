@@ -64,13 +64,22 @@ GuidPrefix handle_prefix(const InstanceHandle_t& h) {
 GuidPrefix writer_prefix(const SampleInfo& info) { return handle_prefix(info.publication_handle); }
 
 // ---- PeerDirectory ----
-void PeerDirectory::discovered(const GuidPrefix& p, const std::string& name, const std::string& user_data) {
+void PeerDirectory::discovered(const GuidPrefix& p, const std::string& name, const std::string& user_data, bool secure) {
   std::lock_guard<std::mutex> lock(m_);
   PeerInfo& info = peers_[p];
   info.prefix = p;
   info.name = name;
   info.tag = runtime::decode_tag(user_data);
   info.alive = true;
+  info.secure = secure;
+  generation_.fetch_add(1, std::memory_order_release);
+}
+
+void PeerDirectory::unauthorized(const GuidPrefix& p) {
+  std::lock_guard<std::mutex> lock(m_);
+  PeerInfo& info = peers_[p];
+  info.prefix = p;
+  info.unauthorized = true;
   generation_.fetch_add(1, std::memory_order_release);
 }
 
@@ -278,7 +287,8 @@ void Participant::on_participant_discovery(DomainParticipant*, ParticipantDiscov
     case ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT:
     case ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT: {
       const auto& ud = info.info.m_userData.data_vec();
-      peers_.discovered(p, info.info.m_participantName.to_string(), std::string(ud.begin(), ud.end()));
+      peers_.discovered(p, info.info.m_participantName.to_string(), std::string(ud.begin(), ud.end()),
+                        !info.info.identity_token_.class_id().empty());
       break;
     }
     case ParticipantDiscoveryInfo::REMOVED_PARTICIPANT:
@@ -286,6 +296,14 @@ void Participant::on_participant_discovery(DomainParticipant*, ParticipantDiscov
       peers_.gone(p);
       break;
     default: break;
+  }
+}
+
+// A remote participant our security plugin did not authenticate (it has no or another PKI's
+// identity): remembered so that a match timeout can say so (describe_domain).
+void Participant::onParticipantAuthentication(DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
+  if (info.status == eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) {
+    peers_.unauthorized(to_prefix(info.guid.guidPrefix));
   }
 }
 

@@ -73,11 +73,14 @@ struct PeerInfo {
   std::optional<runtime::PeerTag> tag;  // nullopt: not a doblab node (a stranger)
   bool alive = false;
   std::int64_t lost_count = 0;  // how often DDS reported it gone
+  bool secure = false;          // its announcement carries a DDS Security identity token
+  bool unauthorized = false;    // our security plugin refused it (unsecured, or another PKI)
 };
 
 class PeerDirectory {
  public:
-  void discovered(const GuidPrefix& p, const std::string& name, const std::string& user_data);
+  void discovered(const GuidPrefix& p, const std::string& name, const std::string& user_data, bool secure = false);
+  void unauthorized(const GuidPrefix& p);
   void gone(const GuidPrefix& p);
   std::uint64_t generation() const { return generation_.load(std::memory_order_acquire); }
   std::vector<PeerInfo> snapshot() const;
@@ -135,6 +138,8 @@ class Participant : private eprosima::fastdds::dds::DomainParticipantListener {
  private:
   void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+  void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
 
   PeerDirectory peers_;
   std::string profile_path_;

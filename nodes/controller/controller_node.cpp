@@ -87,7 +87,7 @@ class ControllerNode : public eprosima::fastdds::dds::DataReaderListener, public
         {"no doblab-plant publishes doblab/event", [&] { return plant_events_.plant_present(); }},
         {"no doblab-monitor subscribed to doblab/controller_status",
          [&] { return !monitor_expected || session_subscribed(dds_, id_, "monitor", status_w_); }}};
-    if (!await_ready(Readiness::in_order, ready, opt_, s_, "doblab-controller")) return 3;
+    if (!await_ready(Readiness::in_order, ready, opt_, s_, "doblab-controller", dds_, id_)) return 3;
     // Answer states only now: a status record published before the monitor's reader matched
     // would be lost to the record (a restarted controller starts under a running session).
     const bool delayed = driver().delayed();  // one axis only (a robot's state path is direct: robot_plant.hpp)

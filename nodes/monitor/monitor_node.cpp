@@ -144,7 +144,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
         {unmet, [&] { return telemetry_r_.matched() >= 1; }},
         {unmet, [&] { return !controller_expected || status_r_.matched() >= 1; }},
         {unmet, [&] { return event_r_.matched() >= writers; }}};
-    if (!await_ready(Readiness::in_order, ready, opt_, s_, "doblab-monitor")) return 3;
+    if (!await_ready(Readiness::in_order, ready, opt_, s_, "doblab-monitor", dds_, id_)) return 3;
     runtime::MonitorPorts ports{clock_, *this, *this, *this, plants_, controllers_, launchers_, *this, std::cerr};
     runtime::Recording& recording = robot_ ? static_cast<runtime::Recording&>(*robot_) : *engine_;
     LoopProfile profile;
@@ -154,6 +154,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
     recording.poll(true);
     record_.flush();
     json summary = recording.summary();
+    summary["secure"] = s_.network.security.enabled;  // DDS Security on this run's participants
     if (fox_) {  // who the live feed dropped (slow or bad clients) and what it could not carry
       summary["foxglove"] = {{"url", fox_->url()}, {"clients_dropped", fox_->clients_dropped()},
                              {"samples_overflow", fox_->overflow()}};

@@ -126,7 +126,7 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
         {"no doblab-controller publishes doblab/command", [&] { return commands_.reader().matched() >= 1; }},
         {"no doblab-monitor subscribed to doblab/telemetry", [&] { return telemetry_w_.matched_with(monitor); }},
         {"the session's nodes did not subscribe to doblab/event", [&] { return event_w_.matched_with(both); }}};
-    if (!await_ready(Readiness::all_at_once, ready, opt_, s_, "doblab-plant", ", session " + runtime::run_id_text(id_.run_id), members)) {
+    if (!await_ready(Readiness::all_at_once, ready, opt_, s_, "doblab-plant", dds_, id_, members)) {
       return false;
     }
     // Give the remote side time to match our endpoints too before the first sample.

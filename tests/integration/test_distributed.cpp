@@ -190,10 +190,27 @@ TEST(Distributed, MissingPeersAreNamed) {
                              " --match-timeout 1 --set network.domain=" + std::to_string(domain));
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("no doblab-controller joined the session"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("nobody else was seen on domain"), std::string::npos) << r.output;
   const auto c = run_command("timeout 30 " + bin("doblab-controller") + " --config " + fig6() +
                              " --match-timeout 1 --set network.domain=" + std::to_string(domain));
   EXPECT_EQ(c.exit_code, 3) << c.output;
   EXPECT_NE(c.output.find("doblab-controller: no doblab session on domain"), std::string::npos) << c.output;
+}
+
+// A match timeout says what was on the domain: here a controller of the same session but another
+// scenario, which refuses the plant's (exit 2) while the plant waits for a controller in vain.
+TEST(Distributed, AMatchTimeoutSaysWhatWasSeenOnTheDomain) {
+  const TestDomain domain;
+  TempDir dir;
+  const std::string common = " --config " + fig6() + " --run-id 7a7a --match-timeout 4 --set network.domain=" + std::to_string(domain);
+  const std::string plant_log = dir.str() + "/plant.log";
+  const auto c = run_command("timeout 30 " + bin("doblab-plant") + common + " > " + plant_log + " 2>&1 & sleep 0.5; timeout 30 " +
+                             bin("doblab-controller") + common + " --set controller.pd.kp=999 2>&1; wait");
+  EXPECT_NE(c.output.find("runs another scenario"), std::string::npos) << c.output;
+  const std::string plant = read_text(plant_log);
+  EXPECT_NE(plant.find("no doblab-controller joined the session within 4 s"), std::string::npos) << plant;
+  EXPECT_NE(plant.find("seen: 'doblab-controller' (controller): this session but another scenario (digest"), std::string::npos)
+      << plant;
 }
 
 TEST(Distributed, LauncherNamesADeadNodeAndStopsTheOthers) {

@@ -238,6 +238,35 @@ TEST(Security, MonitorPermissionsRefuseACommandWriter) {
   }
 }
 
+// Security on one side only: each side's match timeout names it — the secure plant saw a
+// participant fail authentication, the unsecured controller saw secure peers of its session —
+// and the launchers say the node found no peers (exit 3), not that it died.
+TEST(Security, OneSidedSecurityIsNamedOnBothSides) {
+  ASSERT_TRUE(pki().error.empty()) << pki().error;
+  const TestDomain domain;
+  TempDir dir;
+  std::vector<std::string> secure_run{doblab_bin(), "run", fig6(), "--out", dir.str() + "/secure", "--nodes", "plant,monitor",
+                                      "--run-id", "5e5e", "--match-timeout", "4", "--set", "duration=0.2",
+                                      "--set", "network.domain=" + std::to_string(domain)};
+  for (const auto& a : security_set(pki().ours)) secure_run.push_back(a);
+  std::vector<std::string> plain_run{doblab_bin(), "run", fig6(), "--out", dir.str() + "/plain", "--nodes", "controller",
+                                     "--run-id", "5e5e", "--match-timeout", "4", "--set", "duration=0.2",
+                                     "--set", "network.domain=" + std::to_string(domain)};
+  Spawned secure_side;
+  std::thread t([&] { secure_side = spawn_argv(secure_run, dir.str() + "/secure.log", 40); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const Spawned plain_side = spawn_argv(plain_run, dir.str() + "/plain.log", 40);
+  t.join();
+  EXPECT_EQ(secure_side.code, 3) << secure_side.out;
+  EXPECT_EQ(plain_side.code, 3) << plain_side.out;
+  EXPECT_NE(secure_side.out.find("secure)"), std::string::npos) << secure_side.out;
+  EXPECT_NE(secure_side.out.find("failed DDS Security authentication ('doblab-controller')"), std::string::npos) << secure_side.out;
+  EXPECT_NE(plain_side.out.find("(unsecured)"), std::string::npos) << plain_side.out;
+  EXPECT_NE(plain_side.out.find("'doblab-plant' (plant): this session; it is secure and we are not"), std::string::npos)
+      << plain_side.out;
+  EXPECT_NE(plain_side.out.find("doblab-controller did not find its peers (exit code 3)"), std::string::npos) << plain_side.out;
+}
+
 TEST(Security, BadPkiInputsExitTwoNamingTheFile) {
   ASSERT_TRUE(pki().error.empty()) << pki().error;
   TestDomain domain;
