@@ -20,6 +20,7 @@ int cmd_demo(const Args& args);
 int cmd_runs(const Args& args);
 int cmd_sweep(const Args& args);
 int cmd_profile(const Args& args);
+int cmd_discovery_server(const Args& args);  // cli/profile.cpp
 int cmd_dashboard(const Args& args);
 int cmd_plot(const Args& args);
 int cmd_check(const Args& args);

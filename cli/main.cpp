@@ -29,6 +29,7 @@ const char* kHelp =
     "  demo              the paper's Fig. 6 regulation case, end to end\n"
     "  runs [--domain N] the doblab sessions alive on a DDS domain\n"
     "  profile ...       write a Fast DDS host profile for nodes on several hosts\n"
+    "  discovery-server  run the Fast DDS Discovery Server those profiles can point at\n"
     "  dashboard RUN...  serve recorded runs on the dashboard page (overlaid)\n"
     "  plot RUN... --out FILE  the dashboard's panels as a PNG or PDF (matplotlib)\n"
     "  check SCENARIO|DIR...  run scenarios and check their expect: blocks\n"
@@ -49,7 +50,7 @@ int run_command(int argc, char** argv) {
       {"design", cmd_design},     {"bench", cmd_bench}, {"demo", cmd_demo},
       {"runs", cmd_runs},         {"sweep", cmd_sweep},     {"profile", cmd_profile},
       {"dashboard", cmd_dashboard}, {"plot", cmd_plot}, {"check", cmd_check},
-      {"export", cmd_export}, {"scenarios", cmd_scenarios}};
+      {"export", cmd_export}, {"scenarios", cmd_scenarios}, {"discovery-server", cmd_discovery_server}};
   if (argc == 2 && !std::strcmp(argv[1], "--version")) {
     std::cout << "doblab " << doblab::version() << "\n";
     return 0;

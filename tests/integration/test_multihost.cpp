@@ -6,6 +6,7 @@
 // profiles are written by `doblab profile`.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -56,6 +57,46 @@ struct TwoHosts {
     // Deleting a namespace removes its end of the veth pair, and with it the other end.
     run_command("timeout 10 ip netns del " + ns_plant);
     run_command("timeout 10 ip netns del " + ns_control);
+  }
+};
+
+// Three hosts (plant, controller, monitor) on one switch: a bridge in a fourth namespace, a veth
+// pair from each host to it; removed on destruction whatever happened.
+struct SwitchedHosts {
+  std::string ns_switch;
+  std::vector<std::string> ns;  // plant, controller, monitor
+  std::vector<std::string> address{"198.51.100.1", "198.51.100.2", "198.51.100.3"};
+  std::string error;
+
+  SwitchedHosts() {
+    const std::string id = std::to_string(::getpid() % 100000);
+    ns_switch = "doblab" + id + "s";
+    std::vector<std::string> steps{"ip netns add " + ns_switch, "ip -n " + ns_switch + " link add br0 type bridge",
+                                   "ip -n " + ns_switch + " link set br0 up"};
+    for (std::size_t i = 0; i < address.size(); ++i) {
+      const std::string n = "doblab" + id + "h" + std::to_string(i), host = "dbh" + id + std::to_string(i),
+                        port = "dbs" + id + std::to_string(i);
+      ns.push_back(n);
+      for (const std::string& st : {"ip netns add " + n, "ip link add " + host + " type veth peer name " + port,
+                                    "ip link set " + host + " netns " + n, "ip link set " + port + " netns " + ns_switch,
+                                    "ip -n " + ns_switch + " link set " + port + " master br0",
+                                    "ip -n " + ns_switch + " link set " + port + " up",
+                                    "ip -n " + n + " addr add " + address[i] + "/24 dev " + host,
+                                    "ip -n " + n + " link set " + host + " up", "ip -n " + n + " link set lo up"}) {
+        steps.push_back(st);
+      }
+    }
+    for (const auto& st : steps) {
+      const auto r = run_command("timeout 10 " + st);
+      if (r.exit_code != 0) {
+        error = st + ": " + r.output;
+        return;
+      }
+    }
+  }
+  ~SwitchedHosts() {
+    for (const auto& n : ns) run_command("timeout 10 ip netns del " + n);
+    run_command("timeout 10 ip netns del " + ns_switch);
   }
 };
 
@@ -129,4 +170,64 @@ TEST(MultiHost, DoblabProfileOnLoopbackCarriesTheLoopWithAndWithoutSharedMemory)
     ASSERT_EQ(run.exit_code, 0) << run.output;
     EXPECT_TRUE(read_text(out + "/trajectory.csv") == want) << (udp_only ? "UDP only" : "UDP + SHM");
   }
+}
+
+// Discovery through the Fast DDS Discovery Server: plant, controller and monitor on three hosts
+// (namespaces on one switch), each profile naming only its own address and the server's
+// (`doblab profile --discovery-server`, no peer list, no multicast); the server is
+// `doblab discovery-server` on the plant's host. Lockstep equals simulate; without the server the
+// nodes do not find each other (so the server is what they discover through).
+TEST(MultiHost, ThreeHostsThroughADiscoveryServerMatchSimulate) {
+  if (::geteuid() != 0 || run_command("command -v ip").exit_code != 0) GTEST_SKIP() << "needs root and iproute2";
+  if (run_command("command -v fast-discovery-server").exit_code != 0) GTEST_SKIP() << "needs fastdds-tools";
+  SwitchedHosts hosts;
+  if (!hosts.error.empty()) GTEST_SKIP() << "cannot create network namespaces and a bridge here: " << hosts.error;
+  TempDir dir;
+  const std::string server = hosts.address[0] + ":11811";
+  std::vector<std::string> xml;
+  for (std::size_t i = 0; i < 3; ++i) {
+    xml.push_back(dir.str() + "/host" + std::to_string(i) + ".xml");
+    const auto r = run_command(doblab_bin() + " profile --self " + hosts.address[i] + " --discovery-server " + server +
+                               " --udp-only --out " + xml.back());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(read_text(xml.back()).find("initialPeersList"), std::string::npos);  // no peer list
+  }
+  const std::string config = paper("fig6_regulation.yaml");
+  const std::string common = " --config " + config + " --set duration=0.3 --set network.domain=" + std::to_string(170 + ::getpid() % 10);
+  auto on = [&](std::size_t host, const std::string& node, const std::string& extra) {
+    return "timeout -k 5 120 ip netns exec " + hosts.ns[host] + " " + bin(node) + common + " --set network.profile=" + xml[host] + extra;
+  };
+  auto run_nodes = [&](const std::string& timeout) {
+    std::vector<CommandResult> r(3);
+    std::thread tm([&] { r[2] = run_command(on(2, "doblab-monitor", " --match-timeout " + timeout + " --out " + dir.str() + "/run")); });
+    std::thread tc([&] { r[1] = run_command(on(1, "doblab-controller", " --match-timeout " + timeout)); });
+    std::thread tp([&] { r[0] = run_command(on(0, "doblab-plant", " --match-timeout " + timeout)); });
+    tp.join();
+    tc.join();
+    tm.join();
+    return r;
+  };
+  {  // no server: nobody is found
+    const auto r = run_nodes("3");
+    EXPECT_EQ(r[0].exit_code, 3) << r[0].output;
+    EXPECT_NE(r[0].output.find("nobody else was seen"), std::string::npos) << r[0].output;
+  }
+  std::filesystem::remove_all(dir.str() + "/run");
+  const std::string server_log = dir.str() + "/server.log";
+  const auto start = run_command("ip netns exec " + hosts.ns[0] + " timeout -k 5 120 " + doblab_bin() + " discovery-server --listen " +
+                                 server + " > " + server_log + " 2>&1 & echo $!");
+  const std::string pid = start.output.substr(0, start.output.find_first_of(" \n"));
+  ASSERT_FALSE(pid.empty()) << start.output;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const auto r = run_nodes("20");
+  run_command("kill " + pid);  // the `timeout` we started, and with it the server
+  ASSERT_EQ(r[0].exit_code, 0) << r[0].output << read_text(server_log);
+  ASSERT_EQ(r[1].exit_code, 0) << r[1].output;
+  ASSERT_EQ(r[2].exit_code, 0) << r[2].output;
+  EXPECT_NE(read_text(server_log).find("Server is running"), std::string::npos) << read_text(server_log);
+  const auto sim = run_command(doblab_bin() + " simulate " + config + " --set duration=0.3 --out " + dir.str() + "/sim");
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const std::string a = read_text(dir.str() + "/sim/trajectory.csv"), b = read_text(dir.str() + "/run/trajectory.csv");
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "the discovery-server lockstep run differs from simulate";
 }

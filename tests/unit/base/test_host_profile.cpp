@@ -87,6 +87,35 @@ TEST(HostProfile, SharedMemoryForNodesOfOneHostUnlessUdpOnly) {
             "<transport_id>doblab_udp_host</transport_id>");
 }
 
+// --discovery-server: a SUPER_CLIENT of server 0 at ADDR:PORT, no peer list, still bound to self.
+TEST(HostProfile, ADiscoveryServerReplacesThePeerList) {
+  HostProfile p{"198.51.100.2", {}, true, "198.51.100.1:12000"};
+  const std::string x = host_profile_xml(p);
+  EXPECT_EQ(x.find("initialPeersList"), std::string::npos);
+  EXPECT_NE(x.find("<discoveryProtocol>SUPER_CLIENT</discoveryProtocol>"), std::string::npos);
+  const std::string server = between(x, "<RemoteServer prefix=\"44.53.00.5f.45.50.52.4f.53.49.4d.41\">", "</RemoteServer>");
+  EXPECT_EQ(squeeze(server), "<metatrafficUnicastLocatorList><locator><udpv4><address>198.51.100.1</address><port>12000</port>"
+                             "</udpv4></locator></metatrafficUnicastLocatorList>");
+  EXPECT_EQ(addresses(between(x, "<interfaceWhiteList>", "</interfaceWhiteList>")), std::vector<std::string>{"198.51.100.2"});
+  EXPECT_EQ(count(x, "<discovery_config>"), 1u);  // one element: Fast DDS reads one
+  p.discovery_server = "198.51.100.1";
+  EXPECT_NE(host_profile_xml(p).find("<port>11811</port>"), std::string::npos);  // the default port
+  for (const char* bad : {"198.51.100.1:0", "198.51.100.1:70000", "198.51.100.1:x", "server:11811"}) {
+    p.discovery_server = bad;
+    try {
+      host_profile_xml(p);
+      ADD_FAILURE() << bad;
+    } catch (const HostProfileError& e) {
+      EXPECT_NE(std::string(e.what()).find("--discovery-server"), std::string::npos) << e.what();
+    }
+  }
+  // The server's own profile is bound to its address as the clients' are.
+  const std::string server_xml = discovery_server_xml("198.51.100.1", 12000);
+  EXPECT_NE(server_xml.find("<discoveryProtocol>SERVER</discoveryProtocol>"), std::string::npos);
+  EXPECT_EQ(addresses(between(server_xml, "<interfaceWhiteList>", "</interfaceWhiteList>")),
+            std::vector<std::string>{"198.51.100.1"});
+}
+
 TEST(HostProfile, AcceptsUnicastDottedQuads) {
   for (const char* ok : {"198.51.100.2", "1.2.3.4", "127.0.0.1", "223.255.255.254", "100.0.0.0"}) {
     EXPECT_NO_THROW(check_unicast_ipv4("--self", ok)) << ok;
