@@ -279,6 +279,28 @@ cmp -s "$got" "$WORK/sim/trajectory.csv" ||
   fail "the three-container lockstep run differs from doblab simulate ($(cmp "$got" "$WORK/sim/trajectory.csv" | head -1))"
 say "PASS: three-container lockstep trajectory ($rows samples) == doblab simulate, byte for byte"
 
+# ---------------------------------------------------------------- the same through a Discovery Server
+# docker/compose.discovery.yaml: a fourth container runs `doblab discovery-server`; the nodes get
+# only its address (no peer lists), and their overrides one per line (DOBLAB_SET's line form).
+(cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results timeout 60 \
+  docker-compose -p "$PROJECT" -f compose.yaml down --remove-orphans -t 5 >/dev/null 2>&1)
+say "docker-compose up with a discovery-server service (docker/compose.discovery.yaml)"
+set +e
+(cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results DOBLAB_RUN=run-discovery \
+  DOBLAB_SET="duration=$DURATION
+network.domain=$DOMAIN" \
+  timeout 300 docker-compose -p "$PROJECT" -f compose.yaml -f compose.discovery.yaml up --no-build \
+  --abort-on-container-exit --exit-code-from monitor) >"$WORK/compose-discovery.log" 2>&1
+up_rc=$?
+set -e
+grep -E "doblab-(plant|monitor): (wrote|done)|discovery-server|initialPeers" "$WORK/compose-discovery.log" | sed 's/^/  /' | head -10
+[ "$up_rc" -eq 0 ] || { tail -40 "$WORK/compose-discovery.log" >&2; fail "docker-compose up with the discovery server exited $up_rc"; }
+grep -q "discovery server 198.51.100.5:11811" "$WORK/compose-discovery.log" ||
+  fail "the nodes' profiles did not name the discovery server"
+cmp -s "$WORK/results/run-discovery/trajectory.csv" "$WORK/sim/trajectory.csv" ||
+  fail "the lockstep run through the discovery server differs from doblab simulate"
+say "PASS: three containers through a Discovery Server, no peer lists: trajectory == doblab simulate, byte for byte"
+
 if [ "$BENCH" -eq 1 ]; then
   # The bench's project needs the same subnet: remove this one's network first.
   (cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results timeout 60 \
