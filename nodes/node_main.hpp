@@ -117,9 +117,9 @@ bool session_subscribed(const Participant& p, const SessionIdentity& id, const c
 
 // The readiness rule (core/runtime/readiness.hpp) bounded by --match-timeout, all at once (the
 // plant) or in order (a joining peer): on failure "<program>: <what is missing> within T s
-// (domain D<where>)" and false.
+// (domain D, session S, secure|unsecured)", then what the participant saw on the domain
+// (describe_domain: one "seen:" line per other participant, or that it saw nobody), and false.
 enum class Readiness { all_at_once, in_order };
-// On a timeout it says which condition was unmet and what the participant saw on the domain.
 inline bool await_ready(Readiness rule, const std::vector<runtime::ReadinessCondition>& conditions,
                         const NodeOptions& o, const Scenario& s, const char* program, const Participant& dds,
                         const SessionIdentity& id, const std::function<void()>& refresh = {}) {

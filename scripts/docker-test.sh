@@ -5,12 +5,17 @@
 #
 # Runs with Debian packages only and no registry: docker.io, docker-compose and debootstrap from
 # apt; the base image is made with debootstrap from the apt mirror and `docker import`ed (kept
-# between runs); this script starts dockerd itself (no systemd) and always tears down what it set
-# up: the compose project, dockerd (by pid), docker's iptables chains and rules, docker0 and the
-# compose bridge, ip_forward. Every docker network is in 198.51.100.0/24 (daemon.json written
-# before dockerd starts). Prints "SKIP: reason" and exits 0 only when no engine can run here.
+# between runs). A Docker engine already running (DOCKER_HOST, else /var/run/docker.sock) is used
+# as it is: nothing of its configuration is touched, only this test's compose project (its own
+# network, 198.51.100.0/28) is made and removed. Otherwise this script starts dockerd itself (no
+# systemd) with a daemon configuration of its own (a file in its work directory, never
+# /etc/docker/daemon.json) and always tears down what it set up: the compose project, dockerd (by
+# pid), docker's iptables chains and rules, docker0 and the compose bridge, ip_forward; then it runs
+# itself once more beside that engine (the "already running" case) before stopping it. Every docker
+# network is in 198.51.100.0/24. Prints "SKIP: reason" and exits 0 only when no engine can run here.
 #
-# usage: scripts/docker-test.sh [--from-source] [--bench]   (env: BUILD=build dir, default ./build)
+# usage: scripts/docker-test.sh [--from-source] [--bench]   (env: BUILD=build dir, default ./build;
+#        DOBLAB_DOMAIN=N the DDS domain of the containers' nodes, default 160)
 #   (default)      the image is docker/Dockerfile.prebuilt around `cmake --install $BUILD`: the
 #                  binaries the host's tests ran (a bookworm host only; otherwise as --from-source)
 #   --from-source  the image is docker/Dockerfile, which compiles doblab inside its build stage
@@ -35,7 +40,9 @@ IMAGE=doblab:docker-test
 BASE=local/debian:bookworm
 PROJECT=doblabtest
 DURATION=0.2                 # 2000 lockstep samples at T_s = 1e-4 s
-DOMAIN=160                   # the bridge network is private; any domain works, this one is ours
+DOMAIN=${DOBLAB_DOMAIN:-160}  # the bridge network is private; any domain works
+case "$DOMAIN" in ''|*[!0-9]*) echo "DOBLAB_DOMAIN: expected an integer in [0, 232], got '$DOMAIN'" >&2; exit 2 ;; esac
+[ "$DOMAIN" -le 232 ] || { echo "DOBLAB_DOMAIN: expected an integer in [0, 232], got '$DOMAIN'" >&2; exit 2; }
 SOCK=/run/doblab-docker-test.sock
 PIDFILE=/run/doblab-docker-test.pid
 T0=$(date +%s)
@@ -48,9 +55,13 @@ fail() { echo "FAIL: docker test: $*" >&2; exit 1; }
 [ -x "$BUILD/doblab" ] || fail "$BUILD/doblab not found: build first (make build)"
 [ -e /sys/fs/cgroup ] || skip "no /sys/fs/cgroup: a container engine cannot run here"
 
-# One docker test at a time on this machine (they would share docker0 and the iptables chains).
-exec 9>/run/lock/doblab-docker-test.lock
-flock -w 900 9 || fail "another docker test held /run/lock/doblab-docker-test.lock for 15 min"
+# One docker test at a time on this machine (they would share docker0 and the iptables chains);
+# the run beside our own engine (NESTED) is inside the lock of the run that started that engine.
+NESTED=${DOBLAB_DOCKER_TEST_NESTED:-0}
+if [ "$NESTED" != 1 ]; then
+  exec 9>/run/lock/doblab-docker-test.lock
+  flock -w 900 9 || fail "another docker test held /run/lock/doblab-docker-test.lock for 15 min"
+fi
 
 # ---------------------------------------------------------------- the apt mirror
 mirror=""
@@ -98,21 +109,49 @@ fi
 DOCKER=/usr/bin/docker  # the client of Debian's engine (legacy builder, no buildx needed)
 command -v dockerd >/dev/null || skip "dockerd missing after installing docker.io"
 [ -x "$DOCKER" ] || DOCKER=$(command -v docker)
-export DOCKER_HOST=unix://$SOCK DOCKER_BUILDKIT=0 COMPOSE_DOCKER_CLI_BUILD=0
+export DOCKER_BUILDKIT=0 COMPOSE_DOCKER_CLI_BUILD=0
+
+# Does the IPv4 subnet A.B.C.D/N share an address with 198.51.100.0/28 (the compose network)?
+overlaps_compose_subnet() {
+  local addr=${1%/*} bits=${1#*/} a b c d
+  case "$1" in *:*|*[!0-9./]*) return 1 ;; esac  # IPv6 or not an address: no overlap
+  IFS=. read -r a b c d <<<"$addr"
+  local lo=$(( (a << 24) | (b << 16) | (c << 8) | d )) ours=$(( (198 << 24) | (51 << 16) | (100 << 8) ))
+  local size=$(( 1 << (32 - bits) ))
+  lo=$(( lo / size * size ))
+  [ $(( lo )) -le $(( ours + 15 )) ] && [ $(( lo + size - 1 )) -ge "$ours" ]
+}
 
 # ---------------------------------------------------------------- engine, with teardown
-ip link show docker0 >/dev/null 2>&1 && fail "docker0 exists already: another Docker engine runs here; stop it first"
+# An engine already running is used as it is (EXISTING); else ours is started below.
+EXISTING=""
+for host in ${DOCKER_HOST:-} unix:///var/run/docker.sock; do
+  if DOCKER_HOST=$host timeout 20 "$DOCKER" info >/dev/null 2>&1; then EXISTING=$host; break; fi
+done
+if [ -n "$EXISTING" ]; then
+  export DOCKER_HOST=$EXISTING
+  # Its networks must leave our compose subnet (198.51.100.0/28) free.
+  for net in $("$DOCKER" network ls -q); do
+    name=$("$DOCKER" network inspect -f '{{.Name}}' "$net")
+    [ "$name" = "${PROJECT}_loop" ] && continue  # ours, from an interrupted run: compose reuses it
+    for subnet in $("$DOCKER" network inspect -f '{{range .IPAM.Config}}{{.Subnet}} {{end}}' "$net"); do
+      overlaps_compose_subnet "$subnet" &&
+        fail "the running engine's network $name ($subnet) overlaps 198.51.100.0/28, the test's compose network"
+    done
+  done
+else
+  export DOCKER_HOST=unix://$SOCK
+  ip link show docker0 >/dev/null 2>&1 &&
+    fail "docker0 exists but no engine answers on DOCKER_HOST or /var/run/docker.sock: a stopped engine left it; remove it first"
+fi
 for ip in $(ip -4 -o addr show | awk '{print $4}'); do
-  case "$ip" in 198.51.100.*) fail "this host already uses $ip: docker's networks would collide" ;; esac
+  case "$ip" in 198.51.100.*)
+    [ -n "$EXISTING" ] || fail "this host already uses $ip: docker's networks would collide" ;;
+  esac
 done
 forward_before=$(cat /proc/sys/net/ipv4/ip_forward)
 bridges_before=$(ip -o link show type bridge 2>/dev/null | awk -F': ' '{print $2}' | sort)
 forward_policy_before=$(iptables -S FORWARD 2>/dev/null | awk '$1 == "-P" {print $3}')
-daemon_json_backup=""
-if [ -e /etc/docker/daemon.json ]; then
-  daemon_json_backup=$(mktemp /tmp/doblab-daemon-json.XXXXXX)
-  cp /etc/docker/daemon.json "$daemon_json_backup"
-fi
 WORK=$(mktemp -d /tmp/doblab-docker-test.XXXXXX)
 dockerd_pid=""
 
@@ -136,12 +175,22 @@ remove_iptables() {
   [ -n "$forward_policy_before" ] && iptables -P FORWARD "$forward_policy_before" 2>/dev/null || true
 }
 
+compose_down() {
+  (cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results timeout 60 \
+    docker-compose -p "$PROJECT" -f compose.yaml -f compose.discovery.yaml down --remove-orphans -t 5 >/dev/null 2>&1)
+}
+
 teardown() {
   local rc=$?
   set +e
+  if [ -n "$EXISTING" ]; then  # someone else's engine: only our compose project goes
+    compose_down
+    rm -rf "$WORK"
+    say "torn down (the compose project; the running engine at $EXISTING left as it was)"
+    exit "$rc"
+  fi
   if [ -n "$dockerd_pid" ] && kill -0 "$dockerd_pid" 2>/dev/null; then
-    (cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results timeout 60 \
-      docker-compose -p "$PROJECT" -f compose.yaml down --remove-orphans -t 5 >/dev/null 2>&1)
+    compose_down
     kill -TERM "$dockerd_pid" 2>/dev/null
     for _ in $(seq 1 100); do kill -0 "$dockerd_pid" 2>/dev/null || break; sleep 0.2; done
     kill -0 "$dockerd_pid" 2>/dev/null && kill -KILL "$dockerd_pid" 2>/dev/null
@@ -152,9 +201,6 @@ teardown() {
     echo "$bridges_before" | grep -qx "$br" || ip link del "$br" 2>/dev/null  # only the ones made now
   done
   echo "$forward_before" > /proc/sys/net/ipv4/ip_forward
-  if [ -n "$daemon_json_backup" ]; then
-    cp "$daemon_json_backup" /etc/docker/daemon.json && rm -f "$daemon_json_backup"
-  fi
   rm -f "$SOCK" "$PIDFILE"
   if [ "$rc" -ne 0 ] && [ -d "$WORK" ]; then  # keep the evidence of a failure
     rm -rf /tmp/doblab-docker-test-failed && mkdir -p /tmp/doblab-docker-test-failed
@@ -168,8 +214,9 @@ teardown() {
 trap teardown EXIT
 trap 'exit 130' INT TERM
 
-mkdir -p /etc/docker
-cat > /etc/docker/daemon.json <<EOF
+if [ -z "$EXISTING" ]; then
+# Our own engine's configuration, in our work directory: the host's /etc/docker is not touched.
+cat > "$WORK/daemon.json" <<EOF
 {
   "bip": "198.51.100.241/28",
   "default-address-pools": [{"base": "198.51.100.128/26", "size": 28}],
@@ -178,8 +225,8 @@ cat > /etc/docker/daemon.json <<EOF
   "features": {"buildkit": false}
 }
 EOF
-say "starting dockerd (daemon.json: bip 198.51.100.241/28, pools 198.51.100.128/26)"
-dockerd --config-file /etc/docker/daemon.json -H "$DOCKER_HOST" --pidfile "$PIDFILE" >"$WORK/dockerd.log" 2>&1 &
+say "starting dockerd ($WORK/daemon.json: bip 198.51.100.241/28, pools 198.51.100.128/26)"
+dockerd --config-file "$WORK/daemon.json" -H "$DOCKER_HOST" --pidfile "$PIDFILE" >"$WORK/dockerd.log" 2>&1 &
 dockerd_pid=$!
 for _ in $(seq 1 150); do
   "$DOCKER" info >/dev/null 2>&1 && break
@@ -191,6 +238,9 @@ if ! "$DOCKER" info >/dev/null 2>&1; then
   skip "dockerd did not come up within 30 s (log above): no container engine can run here"
 fi
 say "dockerd $("$DOCKER" version -f '{{.Server.Version}}') up (pid $dockerd_pid)"
+else
+  say "using the Docker engine already running at $EXISTING ($("$DOCKER" version -f '{{.Server.Version}}')): its configuration is left alone"
+fi
 
 # ---------------------------------------------------------------- base image, cached
 if ! "$DOCKER" image inspect "$BASE" >/dev/null 2>&1; then
@@ -282,8 +332,7 @@ say "PASS: three-container lockstep trajectory ($rows samples) == doblab simulat
 # ---------------------------------------------------------------- the same through a Discovery Server
 # docker/compose.discovery.yaml: a fourth container runs `doblab discovery-server`; the nodes get
 # only its address (no peer lists), and their overrides one per line (DOBLAB_SET's line form).
-(cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results timeout 60 \
-  docker-compose -p "$PROJECT" -f compose.yaml down --remove-orphans -t 5 >/dev/null 2>&1)
+compose_down
 say "docker-compose up with a discovery-server service (docker/compose.discovery.yaml)"
 set +e
 (cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results DOBLAB_RUN=run-discovery \
@@ -301,10 +350,22 @@ cmp -s "$WORK/results/run-discovery/trajectory.csv" "$WORK/sim/trajectory.csv" |
   fail "the lockstep run through the discovery server differs from doblab simulate"
 say "PASS: three containers through a Discovery Server, no peer lists: trajectory == doblab simulate, byte for byte"
 
+if [ -z "$EXISTING" ] && [ "$NESTED" != 1 ] && [ "$FROM_SOURCE" -eq 0 ]; then
+  # The same test beside an engine that is already running (ours): it must use it as it is.
+  compose_down
+  daemon_before=$(cat /etc/docker/daemon.json 2>/dev/null | md5sum)
+  say "again, beside the engine already running (pid $dockerd_pid, DOCKER_HOST=$DOCKER_HOST)"
+  DOBLAB_DOCKER_TEST_NESTED=1 DOCKER_HOST=$DOCKER_HOST BUILD=$BUILD timeout 900 bash "$0" ||
+    fail "the docker test beside an already running engine failed"
+  kill -0 "$dockerd_pid" 2>/dev/null || fail "the test beside the running engine stopped that engine"
+  [ "$(cat /etc/docker/daemon.json 2>/dev/null | md5sum)" = "$daemon_before" ] ||
+    fail "the test beside the running engine changed /etc/docker/daemon.json"
+  say "PASS: beside an already running engine, left running and unconfigured"
+fi
+
 if [ "$BENCH" -eq 1 ]; then
   # The bench's project needs the same subnet: remove this one's network first.
-  (cd "$ROOT/docker" && DOBLAB_IMAGE=$IMAGE DOBLAB_RESULTS=$WORK/results timeout 60 \
-    docker-compose -p "$PROJECT" -f compose.yaml down --remove-orphans -t 5 >/dev/null 2>&1)
+  compose_down
   say "bench: docker/bench-compose.sh"
   DOBLAB_IMAGE=$IMAGE DOCKER=$DOCKER timeout 900 bash "$ROOT/docker/bench-compose.sh" ||
     fail "docker/bench-compose.sh failed"

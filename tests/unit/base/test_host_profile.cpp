@@ -34,7 +34,7 @@ std::size_t count(const std::string& s, const std::string& what) {
   return n;
 }
 
-const HostProfile kControlHost{"198.51.100.2", {"198.51.100.1", "198.51.100.3"}, false};
+const HostProfile kControlHost{"198.51.100.2", {"198.51.100.1", "198.51.100.3"}, false, ""};
 
 }  // namespace
 
@@ -136,9 +136,9 @@ TEST(HostProfile, RejectsEverythingElseNamingTheOptionAndTheText) {
       EXPECT_NE(what.find(std::string("'") + bad + "'"), std::string::npos) << what;
     }
   }
-  EXPECT_THROW(host_profile_xml({"198.51.100.2", {}, false}), HostProfileError);
-  EXPECT_THROW(host_profile_xml({"198.51.100.2", {"198.51.100.300"}, false}), HostProfileError);
-  EXPECT_THROW(host_profile_xml({"198.51.100", {"198.51.100.1"}, false}), HostProfileError);
+  EXPECT_THROW(host_profile_xml({"198.51.100.2", {}, false, ""}), HostProfileError);
+  EXPECT_THROW(host_profile_xml({"198.51.100.2", {"198.51.100.300"}, false, ""}), HostProfileError);
+  EXPECT_THROW(host_profile_xml({"198.51.100", {"198.51.100.1"}, false, ""}), HostProfileError);
 }
 
 // The command: same text on stdout and in --out FILE; bad input exits 2 with a clear message.
@@ -150,7 +150,7 @@ TEST(ProfileCommand, WritesTheProfileAndRejectsBadAddressesWithExitTwo) {
   EXPECT_EQ(test::read_text(file), host_profile_xml(kControlHost));
   const auto printed = test::run_command(test::doblab_bin() + " profile --udp-only --self 198.51.100.2 --peer 198.51.100.1 2>/dev/null");
   ASSERT_EQ(printed.exit_code, 0) << printed.output;
-  EXPECT_EQ(printed.output, host_profile_xml({"198.51.100.2", {"198.51.100.1"}, true}));
+  EXPECT_EQ(printed.output, host_profile_xml({"198.51.100.2", {"198.51.100.1"}, true, ""}));
 
   const auto bad = test::run_command(test::doblab_bin() + " profile --self 198.51.100.2 --peer 198.51.100.256");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
