@@ -3,6 +3,10 @@
 #include "dashboard/foxglove_server.hpp"
 #include "core/base/thread_name.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #define ASIO_STANDALONE
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/server.hpp>
@@ -221,6 +225,9 @@ int FoxgloveServer::start() {
   m.tick();
   m.thread = std::thread([&s] {
     name_this_thread("doblab.foxglove");
+    // The feed yields the CPU to the loop's processes (nice 19): behind, it falls back on its
+    // ring and the per-client bound (counted in summary.json), never on the loop.
+    setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 19);
     s.run();
   });
   return m.port;
