@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <thread>
+#include <vector>
 
 #include "cli/bench/bench_dashboard.hpp"
 #include "cli/bench/bench_run.hpp"
@@ -36,16 +37,24 @@ json doblab_lockstep(Context& ctx, bool monitor, bool reliable_qos, const std::s
   return doblab_run(ctx, c);
 }
 
-json doblab_lockstep_dashboard(Context& ctx) {
-  const double bound = lockstep_bound(ctx);
-  std::atomic<bool> never{false};
+namespace {
+// A lockstep run with the monitor serving a client that `while_running` attaches (the page, Foxglove).
+RunCase lockstep_with_client(const Context& ctx, const std::string& tag, std::vector<std::string> extra) {
   RunCase c;
-  c.tag = "lockstep-dashboard";
+  c.tag = tag;
   c.sets = {"mode=lockstep"};
   c.monitor = true;
   c.duration = ctx.plan().lockstep_duration;
-  c.run_bound = bound;
-  c.extra = {"--dashboard", "0"};
+  c.run_bound = lockstep_bound(ctx);
+  c.extra = std::move(extra);
+  return c;
+}
+}  // namespace
+
+json doblab_lockstep_dashboard(Context& ctx) {
+  std::atomic<bool> never{false};
+  RunCase c = lockstep_with_client(ctx, "lockstep-dashboard", {"--dashboard", "0"});
+  const double bound = c.run_bound;
   c.while_running = [&](const std::string& log) { return watch_dashboard(log, bound + 10, never).json(); };
   json r = doblab_run(ctx, c);
   if (r.contains("beside") && !r["beside"].value("connected", false)) {
@@ -82,14 +91,8 @@ json watch_foxglove(const std::string& log, double bound) {
 }  // namespace
 
 json doblab_lockstep_foxglove(Context& ctx) {
-  const double bound = lockstep_bound(ctx);
-  RunCase c;
-  c.tag = "lockstep-foxglove";
-  c.sets = {"mode=lockstep"};
-  c.monitor = true;
-  c.duration = ctx.plan().lockstep_duration;
-  c.run_bound = bound;
-  c.extra = {"--foxglove", "0"};
+  RunCase c = lockstep_with_client(ctx, "lockstep-foxglove", {"--foxglove", "0"});
+  const double bound = c.run_bound;
   c.while_running = [&](const std::string& log) { return watch_foxglove(log, bound + 10); };
   json r = doblab_run(ctx, c);
   const json b = r.value("beside", json::object());

@@ -44,6 +44,9 @@ std::pair<std::string, int> parse_server_address(const std::string& what, const 
 }
 
 namespace {
+// What closes a participant's <rtps> and the file.
+constexpr const char* kProfileEnd = "      </rtps>\n    </participant>\n  </profiles>\n</dds>\n";
+
 std::string locator(const std::string& address, int port = 0) {
   return "<locator><udpv4><address>" + address + "</address>" + (port ? "<port>" + std::to_string(port) + "</port>" : "") +
          "</udpv4></locator>";
@@ -88,11 +91,7 @@ std::string discovery_server_xml(const std::string& addr, int port) {
     << "        <builtin>\n"
     << "          <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>\n"
     << "          <metatrafficUnicastLocatorList>" << locator(addr, port) << "</metatrafficUnicastLocatorList>\n"
-    << "        </builtin>\n"
-    << "      </rtps>\n"
-    << "    </participant>\n"
-    << "  </profiles>\n"
-    << "</dds>\n";
+    << "        </builtin>\n" << kProfileEnd;
   return x.str();
 }
 
@@ -167,11 +166,7 @@ std::string host_profile_xml(const HostProfile& p) {
     << "            " << locator(p.self) << "\n"
     << "          </metatrafficUnicastLocatorList>\n"
     << (p.discovery_server.empty() ? "          <initialPeersList>" + peers_xml.str() + "\n          </initialPeersList>\n" : "")
-    << "        </builtin>\n"
-    << "      </rtps>\n"
-    << "    </participant>\n"
-    << "  </profiles>\n"
-    << "</dds>\n";
+    << "        </builtin>\n" << kProfileEnd;
   return x.str();
 }
 
