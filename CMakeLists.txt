@@ -301,6 +301,8 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/README.md)  # not in the docker build context (.do
 endif()
 install(PROGRAMS scripts/plot_analysis.py scripts/plot_sweep.py scripts/plot_measured.py scripts/make-pki.sh
         DESTINATION share/doblab/scripts)
+# The DDS Security PKI maker on PATH, as the README's security steps call it (docs/security.md).
+install(PROGRAMS scripts/make-pki.sh DESTINATION bin RENAME doblab-make-pki)
 
 # ---- dashboard: HTTP + Server-Sent Events (Debian's cpp-httplib), live feed, replay; no DDS ----
 # The page (web/) and uPlot (npm, pinned by web/package-lock.json) are embedded into the binaries:

@@ -62,6 +62,9 @@ TEST_F(Install, PrefixHoldsTheProgramsTheScenariosTheProfilesTheIdlAndThePlotScr
                         "idl/doblab.idl", "scripts/plot_analysis.py"}) {
     EXPECT_TRUE(fs::exists(data() / f)) << f;
   }
+  // The PKI maker on PATH (docs/security.md), the same script as scripts/make-pki.sh.
+  EXPECT_NE(fs::status(installed("doblab-make-pki")).permissions() & fs::perms::owner_exec, fs::perms::none);
+  EXPECT_EQ(read_text(installed("doblab-make-pki")), read_text(std::string(DOBLAB_SOURCE_DIR) + "/scripts/make-pki.sh"));
   // Everything under config/ in the source tree is installed, file for file.
   const fs::path src_config = fs::path(DOBLAB_SOURCE_DIR) / "config";
   for (const auto& e : fs::recursive_directory_iterator(src_config)) {
