@@ -1,6 +1,7 @@
 #include "session/session_link.hpp"
 #include "core/base/number_text.hpp"
 #include "core/base/thread_name.hpp"
+#include "core/base/utf8.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -195,19 +196,25 @@ std::uint64_t find_run_id(const Scenario& s, std::chrono::milliseconds timeout, 
 namespace doblab::transport {
 
 namespace {
-// One peer against our session: "doblab-controller (controller): session 5f…, this run".
+// What a stranger announced, safe to print: control characters escaped, at most 64 bytes.
+std::string shown(const std::string& announced) { return printable(announced.substr(0, 64)); }
+
+// One peer against our session: "'doblab-controller' (controller): this session".
 std::string describe_peer(const PeerInfo& peer, const SessionIdentity& ours, bool we_are_secure) {
+  std::string line;
   if (peer.unauthorized) {
-    return std::string("a participant that failed DDS Security authentication") + (peer.name.empty() ? "" : " ('" + peer.name + "')") +
-           (we_are_secure ? ": unsecured, or credentials of another PKI (network.security)" : "");
+    line = "a participant that failed DDS Security authentication";
+    if (!peer.name.empty()) line.append(" ('").append(shown(peer.name)).append("')");
+    if (we_are_secure) line += ": unsecured, or credentials of another PKI (network.security)";
+    return line;
   }
-  std::string line = "'" + peer.name + "'";
+  line.append("'").append(shown(peer.name)).append("'");
   if (!peer.tag) return line + ": not a doblab node";
-  line += " (" + peer.tag->role + ")";
+  line.append(" (").append(shown(peer.tag->role)).append(")");
   if (peer.tag->run_id != ours.run_id) {
     line += ": another session " + runtime::run_id_text(peer.tag->run_id);
   } else if (peer.tag->digest != ours.digest) {
-    line += ": this session but another scenario (digest " + peer.tag->digest.substr(0, 12) + ", ours " +
+    line += ": this session but another scenario (digest " + shown(peer.tag->digest.substr(0, 12)) + ", ours " +
             ours.digest.substr(0, 12) + ")";
   } else {
     line += ": this session";

@@ -13,6 +13,7 @@
 
 #include "core/rundir/run_output.hpp"
 #include "tests/integration/run_support.hpp"
+#include "transport/participant.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 
@@ -186,11 +187,19 @@ TEST(Distributed, BadConfigFailsEveryProcessWithTheMessage) {
 
 TEST(Distributed, MissingPeersAreNamed) {
   const TestDomain domain;
-  const auto r = run_command("timeout 30 " + bin("doblab-plant") + " --config " + fig6() +
-                             " --match-timeout 1 --set network.domain=" + std::to_string(domain));
+  auto r = run_command("timeout 30 " + bin("doblab-plant") + " --config " + fig6() +
+                       " --match-timeout 1 --set network.domain=" + std::to_string(domain));
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("no doblab-controller joined the session"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("nobody else was seen on domain"), std::string::npos) << r.output;
+  {  // a stranger on the domain is named, with the terminal escape in its name written out
+    const transport::Participant stranger(domain, "loopback", "evil\x1b[2Jname");
+    r = run_command("timeout 30 " + bin("doblab-plant") + " --config " + fig6() + " --match-timeout 2 --set network.domain=" +
+                    std::to_string(domain) + " 2>&1");
+    EXPECT_EQ(r.exit_code, 3) << r.output;
+    EXPECT_NE(r.output.find("seen: 'evil\\x1B[2Jname': not a doblab node"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find('\x1b'), std::string::npos) << r.output;
+  }
   const auto c = run_command("timeout 30 " + bin("doblab-controller") + " --config " + fig6() +
                              " --match-timeout 1 --set network.domain=" + std::to_string(domain));
   EXPECT_EQ(c.exit_code, 3) << c.output;
