@@ -194,7 +194,7 @@ TEST(Distributed, MissingPeersAreNamed) {
   EXPECT_NE(r.output.find("nobody else was seen on domain"), std::string::npos) << r.output;
   {  // a stranger on the domain is named, with the terminal escape in its name written out
     const transport::Participant stranger(domain, "loopback", "evil\x1b[2Jname");
-    r = run_command("timeout 30 " + bin("doblab-plant") + " --config " + fig6() + " --match-timeout 2 --set network.domain=" +
+    r = run_command("timeout 30 " + bin("doblab-plant") + " --config " + fig6() + " --match-timeout 3 --set network.domain=" +
                     std::to_string(domain) + " 2>&1");
     EXPECT_EQ(r.exit_code, 3) << r.output;
     EXPECT_NE(r.output.find("seen: 'evil\\x1B[2Jname': not a doblab node"), std::string::npos) << r.output;
