@@ -4,8 +4,6 @@
 #include "core/base/thread_name.hpp"
 
 #include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
 
 #define ASIO_STANDALONE
 #include <websocketpp/config/asio_no_tls.hpp>
@@ -25,6 +23,7 @@
 #include "core/base/http_address.hpp"
 #include "core/base/spsc_ring.hpp"
 #include "core/rundir/mcap_export.hpp"
+#include "core/runtime/thread_profile.hpp"
 
 namespace doblab::dashboard {
 
@@ -227,7 +226,7 @@ int FoxgloveServer::start() {
     name_this_thread("doblab.foxglove");
     // The feed yields the CPU to the loop's processes (nice 19): behind, it falls back on its
     // ring and the per-client bound (counted in summary.json), never on the loop.
-    setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 19);
+    setpriority(PRIO_PROCESS, static_cast<id_t>(runtime::current_tid()), 19);
     s.run();
   });
   return m.port;

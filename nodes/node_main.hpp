@@ -13,7 +13,6 @@
 #include <exception>
 #include <iostream>
 #include <mutex>
-#include <optional>
 #include <thread>
 #include <vector>
 
@@ -58,10 +57,10 @@ class LoopProfile {
   void loop_thread() {  // called on the loop's thread, first call wins
     if (!named_.exchange(true)) loop_tid_ = runtime::current_tid();
   }
-  void stop() { after_ = runtime::snapshot_threads(); }
+  void stop() { profile_ = runtime::thread_profile(before_, runtime::snapshot_threads(), loop_tid_); }
   void add_to(nlohmann::json& detail, bool realtime, bool full) const {
-    if (!after_) return;
-    const nlohmann::json p = runtime::thread_profile(*before_, *after_, loop_tid_);
+    if (profile_.is_null()) return;
+    const nlohmann::json& p = profile_;
     if (realtime) {
       for (const auto& r : p["threads"]) {
         if (r["loop"].get<bool>()) detail["loop_context_switches"] = {{"involuntary", r["involuntary"]}, {"voluntary", r["voluntary"]}};
@@ -71,7 +70,8 @@ class LoopProfile {
   }
 
  private:
-  std::optional<runtime::ThreadSnapshot> before_, after_;
+  runtime::ThreadSnapshot before_;
+  nlohmann::json profile_;  // from stop(): one computation for every joint's end record
   std::atomic<int> loop_tid_{0};
   std::atomic<bool> named_{false};
 };

@@ -1,7 +1,8 @@
 #include "core/runtime/thread_profile.hpp"
 
+#include "core/runtime/clock.hpp"
+
 #include <sys/syscall.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,12 +14,6 @@
 namespace doblab::runtime {
 
 namespace {
-
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
 
 // /proc/self/task/TID/stat: "tid (comm) state ppid …", utime and stime the 14th and 15th fields;
 // comm may hold spaces and parentheses, so the fields are counted after its last ')'.
@@ -98,7 +93,7 @@ std::optional<ThreadSample> sample_thread(int tid) {
 
 ThreadSnapshot snapshot_threads() {
   ThreadSnapshot s;
-  s.at_ns = now_ns();
+  s.at_ns = transport::monotonic_ns();
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator("/proc/self/task", ec)) {
     const std::string name = e.path().filename().string();
