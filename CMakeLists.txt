@@ -270,7 +270,7 @@ if(DOBLAB_FUZZ)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE doblab_core)
-    if(name STREQUAL "fuzz_run_dir")  # the dashboard's run reader too
+    if(name STREQUAL "fuzz_run_dir" OR name STREQUAL "fuzz_http")  # the dashboard's reader, its request head
       target_link_libraries(${name} PRIVATE doblab_dashboard)
     endif()
     target_compile_options(${name} PRIVATE ${DOBLAB_WARNINGS} ${DOBLAB_SAN_FLAGS} -fsanitize=fuzzer)
@@ -304,7 +304,8 @@ install(PROGRAMS scripts/plot_analysis.py scripts/plot_sweep.py scripts/plot_mea
 # The DDS Security PKI maker on PATH, as the README's security steps call it (docs/security.md).
 install(PROGRAMS scripts/make-pki.sh DESTINATION bin RENAME doblab-make-pki)
 
-# ---- dashboard: HTTP + Server-Sent Events (Debian's cpp-httplib), live feed, replay; no DDS ----
+# ---- dashboard: HTTP + Server-Sent Events (event-driven, on Debian's standalone asio), live feed,
+# replay; no DDS. Debian's cpp-httplib is the unit tests' HTTP client only. ----
 # The page (web/) and uPlot (npm, pinned by web/package-lock.json) are embedded into the binaries:
 # `npm ci` runs in the build tree only when its node_modules is missing or the lock file changed.
 find_package(PkgConfig REQUIRED)
@@ -353,14 +354,17 @@ add_custom_command(
   COMMENT "embedding the dashboard page"
   VERBATIM)
 # The Foxglove WebSocket server (dashboard/foxglove_server.cpp): Debian's websocketpp over
-# standalone asio, header-only; websocketpp 0.8 does not compile as C++20, so that one unit is C++17.
+# standalone asio, header-only; websocketpp 0.8 does not compile as C++20, so those units are C++17.
+# The page's server (dashboard/server.cpp) is on the same asio and compiled the same way, so that
+# every unit sees asio's inline functions alike.
 find_path(WEBSOCKETPP_INCLUDE websocketpp/server.hpp REQUIRED)
 find_path(ASIO_INCLUDE asio.hpp REQUIRED)
-set_source_files_properties(dashboard/foxglove_server.cpp dashboard/foxglove_client.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17"
-                            SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(dashboard/foxglove_server.cpp dashboard/foxglove_client.cpp dashboard/server.cpp
+                            PROPERTIES COMPILE_OPTIONS "-std=c++17" SKIP_UNITY_BUILD_INCLUSION ON)
 file(GLOB DOBLAB_DASHBOARD_SRC CONFIGURE_DEPENDS dashboard/*.cpp)
 add_library(doblab_dashboard STATIC ${DOBLAB_DASHBOARD_SRC} ${CMAKE_BINARY_DIR}/generated/web_assets.cpp)
-target_link_libraries(doblab_dashboard PUBLIC doblab_core Threads::Threads PRIVATE PkgConfig::HTTPLIB)
+target_link_libraries(doblab_dashboard PUBLIC doblab_core Threads::Threads)
+target_include_directories(doblab_dashboard SYSTEM PRIVATE ${ASIO_INCLUDE})
 target_compile_options(doblab_dashboard PRIVATE ${DOBLAB_WARNINGS})
 add_dependencies(doblab_dashboard doblab_layers)
 if(DOBLAB_SANITIZE OR DOBLAB_FUZZ)  # defined after the sanitizer block above: instrumented here

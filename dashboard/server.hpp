@@ -1,4 +1,5 @@
-// DashboardServer: the dashboard's HTTP server (cpp-httplib), read-only, on its own threads:
+// DashboardServer: the dashboard's HTTP server, read-only, event-driven on one thread of its own
+// (standalone asio; the request head is parsed by dashboard/http_request.hpp):
 //   GET /                  the page (embedded assets, assets.hpp)
 //   GET /api/info          {"mode": "replay"|"live", "runs": N, "assets_bytes": …}
 //   GET /api/run/I         replayed run I: {"meta", "series", "events", "stats", "prediction"}
@@ -6,6 +7,11 @@
 //                          stats, end); a client the feed drops (too slow) is disconnected.
 // Any other method is 405. The listening socket is bound to options.address (127.0.0.1 by
 // default); a port that is in use is an error, never silently shared (no SO_REUSEPORT).
+// No client can hold the server: a connection costs a socket and a buffer, never a thread. A
+// client has request_timeout_s from its connection (or from the end of its previous answer) to
+// send a whole request head, else it is closed (idle and slowloris clients); a write that makes
+// no progress for write_timeout_s ends its connection (a client that does not read: pipelining
+// non-readers, a stalled live page); beyond max_connections a new connection is closed at once.
 #pragma once
 
 #include <atomic>
@@ -18,18 +24,16 @@
 #include "core/base/http_address.hpp"
 #include "dashboard/live_feed.hpp"
 
-namespace httplib {
-class Server;
-}
-
 namespace doblab::dashboard {
 
 struct ServerOptions {
   std::string address = "127.0.0.1";
   int port = 0;                 // 0: any free port
   int send_buffer_bytes = 0;    // SO_SNDBUF of client sockets; 0 = kernel default
-  int write_timeout_s = 2;      // a client write blocked longer than this ends its connection
-  std::size_t threads = 12;     // HTTP worker threads (each live client holds one)
+  int write_timeout_s = 2;      // a write without progress for this long ends its connection
+  int request_timeout_s = 2;    // to send a whole request head (from connecting, or the last answer)
+  int max_requests = 100;       // per connection (keep-alive), then it is closed
+  std::size_t max_connections = 512;
 };
 
 using doblab::parse_http_address;  // core/base/http_address.hpp
@@ -51,10 +55,13 @@ class DashboardServer {
   std::string url() const;
 
  private:
+  struct Io;  // the asio context, acceptor and connections (dashboard/server.cpp)
+  void accept_next();
+
   ServerOptions o_;
-  std::unique_ptr<httplib::Server> svr_;
-  std::vector<std::string> runs_;  // dumped payloads
+  std::vector<std::shared_ptr<const std::string>> runs_;  // dumped payloads
   LiveFeed* feed_ = nullptr;
+  std::unique_ptr<Io> io_;  // after what its connections refer to
   std::thread thread_;
   std::atomic<bool> stopping_{false};
   int port_ = -1;

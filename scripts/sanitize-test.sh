@@ -15,7 +15,7 @@ cd "$(dirname "$0")/.."
 BUILD=${BUILD_ASAN:-build-asan}
 FUZZ_SECONDS=${FUZZ_SECONDS:-20}
 JOBS=${JOBS:-2}
-FUZZERS=(fuzz_config fuzz_set fuzz_sample_check fuzz_run_dir)
+FUZZERS=(fuzz_config fuzz_set fuzz_sample_check fuzz_run_dir fuzz_http)
 
 T0=$(date +%s)
 log() { echo "sanitize-test [$(( $(date +%s) - T0 )) s]: $*"; }

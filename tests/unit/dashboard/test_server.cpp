@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <thread>
 
@@ -58,6 +59,33 @@ int stalled_client(int port) {
     return -1;
   }
   return fd;
+}
+
+// A connected socket that has sent `bytes` (perhaps nothing, perhaps part of a head); -1 on failure.
+int open_client(int port, const std::string& bytes, int rcvbuf = 0) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (rcvbuf > 0) ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      (!bytes.empty() && ::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(bytes.size()))) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Has the server closed this connection (end of stream readable now)? Data is read and skipped.
+bool closed_by_server(int fd) {
+  char buf[4096];
+  for (int i = 0; i < 1000; ++i) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, MSG_DONTWAIT);
+    if (n == 0) return true;
+    if (n < 0) return errno != EAGAIN && errno != EWOULDBLOCK;
+  }
+  return false;
 }
 
 // Sends one raw request and returns the first bytes of the answer ("" when none came within 1 s).
@@ -369,4 +397,66 @@ TEST(DashboardServer, LargeBodiesAndManyHeadersAreRefused) {
   ASSERT_TRUE(get);
   EXPECT_EQ(get->status, 431);
   EXPECT_EQ(cli.Get("/api/info")->status, 200);
+}
+
+// No client holds the server: 200 idle connections, 30 that send half a head and stop
+// (slowloris) and 50 that pipeline requests for a large run and never read leave a normal client
+// served at once (cpp-httplib's worker per connection made it wait behind them, > 30 s for 200
+// idle ones). A connection costs a socket and a buffer, not a thread; none of them is closed
+// before its own timeout (here 30 s, longer than the test).
+TEST(DashboardServer, IdleSlowAndNonReadingClientsHoldNobodyElse) {
+  ServerOptions o;
+  o.request_timeout_s = 30;
+  o.write_timeout_s = 30;
+  DashboardServer server(o);
+  server.add_run({{"meta", {{"name", "big"}}}, {"filler", std::string(512 * 1024, 'x')}});
+  const int port = server.start();
+  std::vector<int> held;
+  for (int i = 0; i < 200; ++i) held.push_back(open_client(port, ""));
+  for (int i = 0; i < 30; ++i) held.push_back(open_client(port, "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: "));
+  std::string pipelined;
+  for (int i = 0; i < 20; ++i) pipelined += "GET /api/run/0 HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  for (int i = 0; i < 50; ++i) held.push_back(open_client(port, pipelined, 4096));
+  for (int fd : held) ASSERT_GE(fd, 0);
+
+  httplib::Client cli("127.0.0.1", port);
+  cli.set_connection_timeout(5, 0);
+  cli.set_read_timeout(5, 0);
+  const auto info = cli.Get("/api/info");
+  ASSERT_TRUE(info) << "a normal client was not answered within 5 s";
+  EXPECT_EQ(info->status, 200);
+  const auto run = cli.Get("/api/run/0");
+  ASSERT_TRUE(run);
+  EXPECT_EQ(nlohmann::json::parse(run->body)["meta"]["name"], "big");
+  int closed = 0;
+  for (int fd : held) closed += closed_by_server(fd) ? 1 : 0;
+  EXPECT_EQ(closed, 0) << "connections were closed before their timeout";
+  for (int fd : held) ::close(fd);
+}
+
+// The request timeout ends what holds a connection without a whole head: an idle connection and
+// one dribbling a header byte every 50 ms are closed after request_timeout_s (1 s here), long
+// before the dribble (10 s) would have ended; the server answers others all the while.
+TEST(DashboardServer, AHeadNotCompleteInTimeClosesItsConnection) {
+  ServerOptions o;
+  o.request_timeout_s = 1;
+  DashboardServer server(o);
+  const int port = server.start();
+  const int idle = open_client(port, "");
+  const int slow = open_client(port, "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ");
+  ASSERT_GE(idle, 0);
+  ASSERT_GE(slow, 0);
+  int dribbled = 0;
+  bool slow_closed = false;
+  for (; dribbled < 200 && !slow_closed; ++dribbled) {  // 200 × 50 ms = 10 s at most
+    slow_closed = ::send(slow, "a", 1, MSG_NOSIGNAL) != 1 || closed_by_server(slow);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(slow_closed) << "a client dribbling its head for 10 s was kept";
+  EXPECT_LT(dribbled, 200);
+  EXPECT_TRUE(closed_by_server(idle));
+  httplib::Client cli("127.0.0.1", port);
+  EXPECT_EQ(cli.Get("/api/info")->status, 200);
+  ::close(idle);
+  ::close(slow);
 }
