@@ -43,9 +43,11 @@ nlohmann::json FaultExecutor::execute(const ProcessStep& st) {
     return d;
   }
   d["pid"] = c->outcome.pid;
-  // Lockstep: the controller publishes its unsent records before it is stopped or killed.
-  if (st.node == "controller" && s_.mode == TimingMode::lockstep &&
-      (st.action == ProcessAction::kill || st.action == ProcessAction::stop)) {
+  // Lockstep: the controller publishes its unsent records before it is stopped or killed, the
+  // monitor writes every row it holds a controller record for before it is killed.
+  const bool hands_on = (st.node == "controller" && (st.action == ProcessAction::kill || st.action == ProcessAction::stop)) ||
+                        (st.node == "monitor" && st.action == ProcessAction::kill);
+  if (hands_on && s_.mode == TimingMode::lockstep) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     while (!link_.ready(next_step_) && std::chrono::steady_clock::now() < end) {
       link_.poll();

@@ -231,7 +231,7 @@ write_permissions() {  # name role subject
   case "$2" in
     plant) pub_session="session"; pub="state telemetry event progress"; sub="command event" ;;  # event: the launcher's fault_done
     controller) sub_session="session"; pub="command controller_status event checkpoint"; sub="state event" ;;  # checkpoint: warm restarts
-    monitor) sub_session="session"; sub="state command telemetry controller_status event progress" ;;
+    monitor) sub_session="session"; pub="event"; sub="state command telemetry controller_status event progress" ;;  # event: fault_ready before its kill
     launcher) sub_session="session"; pub="event"; sub="event checkpoint progress" ;;  # progress: also `doblab runs`
   esac
   cat <<EOF

@@ -22,7 +22,15 @@ void FaultHold::take_done() {
   while (event_r_.take(e, info)) {
     if (e.kind() != "fault_done" || e.source() != "launcher" || !launchers_.trusted(info)) continue;
     const auto d = nlohmann::json::parse(e.detail(), nullptr, false);
-    if (d.is_object() && d.contains("step") && d["step"].is_number_integer()) done_.insert(d["step"].get<std::int64_t>());
+    if (!d.is_object() || !d.contains("step") || !d["step"].is_number_unsigned()) continue;
+    const auto step = d["step"].get<std::size_t>();
+    if (step >= steps_.size() || !done_.insert(static_cast<std::int64_t>(step)).second) continue;
+    const auto flushed = d.find("records_flushed");
+    if (flushed != d.end() && flushed->is_boolean() && !flushed->get<bool>() && !unconfirmed_) {
+      const ProcessStep& s = steps_[step];
+      unconfirmed_ = "doblab-" + s.node + " did not confirm within 5 s that it had handed on its records before its " +
+                     to_string(s.action) + " at k " + std::to_string(s.k) + " (what it held may be lost)";
+    }
   }
 }
 

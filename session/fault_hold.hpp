@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -44,6 +45,9 @@ class FaultHold {
   // launcher is gone or `stop()` says so.
   bool wait_done(const std::function<bool()>& stop);
   bool launcher_present();
+  // Set once a step was executed without the node's `fault_ready` (the launcher waited in vain):
+  // what the node had not yet handed on may be lost, so the run is not deterministic. Says why.
+  const std::optional<std::string>& unconfirmed() const { return unconfirmed_; }
 
  private:
   void take_done();
@@ -55,6 +59,7 @@ class FaultHold {
   EventReader event_r_;
   TrustedWriters launchers_;
   std::set<std::int64_t> done_;
+  std::optional<std::string> unconfirmed_;
 };
 
 }  // namespace doblab::transport

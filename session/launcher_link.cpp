@@ -19,7 +19,8 @@ LauncherLink::LauncherLink(const Scenario& s, const SessionIdentity& id)
                         ? std::make_unique<CheckpointReader>(dds_, CheckpointTopic::name, CheckpointTopic::reader_qos())
                         : nullptr),
       plants_(dds_, "plant", id.run_id, id.digest),
-      controllers_(dds_, "controller", id.run_id, id.digest) {}
+      controllers_(dds_, "controller", id.run_id, id.digest),
+      monitors_(dds_, "monitor", id.run_id, id.digest) {}
 
 std::int64_t LauncherLink::poll() {
   msg::Session s;
@@ -49,8 +50,9 @@ std::int64_t LauncherLink::poll() {
     const auto detail = nlohmann::json::parse(e.detail(), nullptr, false);
     if (detail.is_discarded()) continue;
     if (e.kind() == "fault_ready") {
-      if (e.source() == "controller" && controllers_.trusted(info) && detail.contains("step") &&
-          detail["step"].is_number_unsigned()) {
+      const bool member = (e.source() == "controller" && controllers_.trusted(info)) ||
+                          (e.source() == "monitor" && monitors_.trusted(info));
+      if (member && detail.contains("step") && detail["step"].is_number_unsigned()) {
         ready_.insert(detail["step"].get<std::size_t>());
       }
       continue;

@@ -29,7 +29,8 @@ class LauncherLink {
   const nlohmann::json& controller_end() const { return controller_end_; }
   // Steps of FaultTimeline::process_steps() the plant holds for (lockstep).
   bool held(std::size_t step) const { return holds_.count(step) > 0; }
-  // The controller published its records before a stop/kill step (`fault_ready`).
+  // The node of a step handed its records on before it (`fault_ready`): the controller published
+  // them before a stop/kill, the monitor wrote them before a kill (session/monitor_handoff.hpp).
   bool ready(std::size_t step) const { return ready_.count(step) > 0; }
   void done(std::size_t step, std::int64_t k, const nlohmann::json& detail);
   // The newest checkpoint of the session's controller (warm restart), if any came.
@@ -50,6 +51,7 @@ class LauncherLink {
   std::optional<ControllerCheckpoint> checkpoint_;
   TrustedWriters plants_;
   TrustedWriters controllers_;
+  TrustedWriters monitors_;
   std::int64_t k_ = -1;
   nlohmann::json plant_end_;
   nlohmann::json controller_end_;

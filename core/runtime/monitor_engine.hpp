@@ -74,6 +74,9 @@ class SampleJoin {
   // Gaps declared so far: [first, last] ranges of k with no plant sample.
   const std::vector<std::pair<std::int64_t, std::int64_t>>& gaps() const { return gaps_; }
   std::size_t waiting() const { return plant_.size(); }
+  // Every controller record received so far is in a row that has left: nothing of a controller
+  // that may die is held only here (a monitor about to be killed: docs/faults.md).
+  bool controller_records_released() const { return next_ > ctrl_max_k_; }
 
  private:
   bool settled(std::int64_t k) const;

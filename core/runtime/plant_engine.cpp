@@ -108,10 +108,12 @@ void PlantEngine::peer_lost() {
   ++stats_.given_up;
   ++stats_.deadline_misses;
   rec_.flags |= kFlagDeadlineMiss | kFlagPeerLost;
-  if (deterministic_) {
-    nondeterministic_reason_ = "the controller was lost (DDS) at k " + std::to_string(loop_.k()) +
-                               ": awaited commands were given up on wall-clock time";
-  }
+  wall_clock_decision("the controller was lost (DDS) at k " + std::to_string(loop_.k()) +
+                      ": awaited commands were given up on wall-clock time");
+}
+
+void PlantEngine::wall_clock_decision(const std::string& reason) {
+  if (deterministic_) nondeterministic_reason_ = reason;
   deterministic_ = false;
 }
 

@@ -118,6 +118,9 @@ class PlantEngine {
   // False once any interval ran without the command the model said was due (peer lost): the
   // result then depends on wall-clock timing, not only on the scenario (end_record() says why).
   bool deterministic() const { return deterministic_; }
+  // A decision outside the engine that depended on wall time (a process fault executed without
+  // the confirmation it waited for): the run is no longer deterministic, `reason` says why.
+  void wall_clock_decision(const std::string& reason);
   nlohmann::json end_record() const;
   const PlantLoop& loop() const { return loop_; }
 

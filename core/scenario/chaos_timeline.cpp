@@ -181,15 +181,15 @@ void Builder::controller(bool standby) {
   if (pattern == 4) instant("controller_crash", k, "");
 }
 
-// A crash and restart before any controller crash. A crashed controller's record history dies
-// with it: during the monitor's absence the loader refuses one, and after it the restarted
-// monitor can only have what its predecessor wrote to disk in time (wall-clock dependent, so
-// outside the property; docs/faults.md).
+// A crash and restart, with no controller crash while the monitor is down (the loader refuses
+// one: a crashed controller's record history dies with it, and no monitor was there to take it).
+// A controller crash before the monitor's is in the property: the monitor writes what it holds of
+// the dead controller before it is killed (docs/faults.md).
 void Builder::monitor() {
   if (!d_.chance(0.3)) return;
   for (int attempt = 0; attempt < 10; ++attempt) {
     const std::int64_t k = d_.between(lo_, std::max(lo_, hi_ - 100)), back = k + d_.between(1, 100);
-    if (std::any_of(crashes_.begin(), crashes_.end(), [&](std::int64_t c) { return c <= back; })) continue;
+    if (std::any_of(crashes_.begin(), crashes_.end(), [&](std::int64_t c) { return c >= k && c <= back; })) continue;
     instant("monitor_crash", k, "");
     instant("monitor_restart", back, "");
     return;

@@ -21,6 +21,7 @@
 #include "nodes/monitor/record_fanout.hpp"
 #include "nodes/monitor/session_picker.hpp"
 #include "nodes/node_main.hpp"
+#include "session/monitor_handoff.hpp"
 #include "transport/qos.hpp"
 #include "transport/records.hpp"
 
@@ -50,6 +51,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
         plants_(dds_, "plant", id_.run_id, id_.digest),
         controllers_(dds_, "controller", id_.run_id, id_.digest),
         launchers_(dds_, "launcher", id_.run_id, id_.digest),
+        handoff_(dds_, s),
         record_(dir_, s.output_precision, /*with_axis=*/s.robot && s.axes.size() > 1),
         out_(record_, s.sample_time) {
     const std::string run_id = runtime::run_id_text(id_.run_id);
@@ -138,7 +140,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
     join_session(dds_, id_, t, "doblab-monitor");
     write_run_identity(dir_, s_, runtime::run_id_text(id_.run_id), id_.digest);
     // A controller crashed for good before this monitor came back is waited for by no one.
-    const int writers = controller_expected ? 2 : 1;
+    const int writers = (controller_expected ? 2 : 1) + handoff_.own_writers();
     const std::string unmet = std::string("the plant") + (controller_expected ? " and controller" : "") + " did not appear";
     const std::vector<runtime::ReadinessCondition> ready{
         {unmet, [&] { return telemetry_r_.matched() >= 1; }},
@@ -218,7 +220,9 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
     return true;
   }
   bool take(runtime::Arrival<runtime::EventRecord>& out) override {
-    if (!event_r_.take(ev_, info_)) return false;
+    do {
+      if (!event_r_.take(ev_, info_)) return false;
+    } while (handoff_.own(ev_, info_, plants_));
     out.sample = {ev_.k(), ev_.stamp_ns(), ev_.source(), ev_.kind(), ev_.detail(), ev_.axis()};
     out.writer = writer_prefix(info_);
     return true;
@@ -228,6 +232,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
   void pass() override {
     if (picker_) picker_->drain();
     record_.flush();
+    handoff_.answer([this] { return !engine_ || engine_->join().controller_records_released(); });
   }
   // The session picker: every session announced on the domain whose plant is alive (or ours),
   // with the URL of its monitor's page when one serves it; refreshed about once a second.
@@ -248,6 +253,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
   TrustedWriters plants_;
   TrustedWriters controllers_;
   TrustedWriters launchers_;
+  MonitorHandoff handoff_;  // lockstep: rows written before this monitor is killed
   std::unique_ptr<dashboard::FoxgloveServer> fox_;  // --foxglove
   runtime::RunRecord record_;
   monitor::Fanout out_;

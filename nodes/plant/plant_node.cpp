@@ -158,9 +158,19 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
   void push(const runtime::TelemetryRecord& r) override { telemetry_[0]->push(r); }
   void set_k(std::int64_t k) override { announcer_->set_k(k); }
   // Lockstep process faults (session/fault_hold.hpp): simulated time holds at this sample.
-  bool hold_at(std::int64_t k) override { return faults_.hold_at(k, hold_hooks_); }
+  bool hold_at(std::int64_t k) override {
+    const bool held = faults_.hold_at(k, hold_hooks_);
+    if (faults_.unconfirmed() && engine_) engine_->wall_clock_decision(*faults_.unconfirmed());
+    return held;
+  }
   const FaultHold::Hooks hold_hooks_{
       [this](const ProcessStep& step, std::size_t index) {
+        // Before the monitor is killed, every state of the samples before this one reaches it: it
+        // then writes every row it holds a controller record for (docs/faults.md).
+        if (step.node == "monitor" && step.action == ProcessAction::kill) {
+          for (auto& t : telemetry_) t->flush();
+          telemetry_w_.wait_acknowledged(std::chrono::seconds(5));
+        }
         event("fault_hold", k(),
               json{{"step", index}, {"fault", step.fault}, {"action", to_string(step.action)}, {"node", step.node},
                    {"t", t()}}.dump());

@@ -53,27 +53,25 @@ TEST(Chaos, BadArgumentsExitTwo) {
   EXPECT_NE(r.output.find("--chaos checks lockstep runs"), std::string::npos) << r.output;
 }
 
-// A monitor restarted after the controller crashed for good waits for the plant alone (it
-// waited for the dead controller, exit 3, and the run failed). Its record has every sample;
-// whether the dead controller's columns are all there depends on what the first monitor had
-// written (outside the property, docs/faults.md), so the plant's truth is compared here.
-TEST(Chaos, ARestartedMonitorDoesNotWaitForAControllerCrashedForGood) {
+// A monitor killed after the controller crashed for good: the crashed controller's records
+// exist only in the killed monitor, so it writes every row it holds one for before the launcher
+// kills it (fault_ready); the restarted monitor then waits for the plant alone (it waited for the
+// dead controller, exit 3) and continues the record. The crash at k 150 falls inside a telemetry
+// batch (100), so rows 100-149 were joined in the first monitor only: they were lost and the run
+// differed from simulate while saying deterministic: true.
+TEST(Chaos, AMonitorKilledAfterAControllerCrashKeepsTheDeadControllersRecords) {
   TempDir out, run_dir, sim_dir;
   const TestDomain domain;
   const std::string base = out.str() + "/chaos-base.yaml";
   std::ofstream(base) << kChaosBaseScenario;
   const std::string faults =
-      "--set 'faults=[{kind: controller_crash, at: 0.1}, {kind: monitor_crash, at: 0.2}, {kind: monitor_restart, at: 0.25}]'";
+      "--set 'faults=[{kind: controller_crash, at: 0.15}, {kind: monitor_crash, at: 0.16}, {kind: monitor_restart, at: 0.25}]'";
   ASSERT_EQ(doblab_simulate(base, sim_dir.str(), faults).exit_code, 0);
   const auto run = doblab_run(base, run_dir.str(), domain, faults, 120);
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  const auto sim = read_trajectory_csv(sim_dir.str() + "/trajectory.csv");
-  const auto got = read_trajectory_csv(run_dir.str() + "/trajectory.csv");
-  ASSERT_EQ(got.size(), sim.size());
-  for (std::size_t i = 0; i < sim.size(); ++i) {
-    ASSERT_EQ(got[i].k, sim[i].k);
-    EXPECT_EQ(got[i].q, sim[i].q) << i;  // the plant's truth, bit for bit
-    EXPECT_EQ(got[i].current_applied, sim[i].current_applied) << i;
-  }
+  expect_same_trajectory(sim_dir.str() + "/trajectory.csv", run_dir.str() + "/trajectory.csv");
+  const auto summary = read_json(run_dir.str() + "/summary.json");
+  EXPECT_TRUE(summary["deterministic"].get<bool>()) << summary["nondeterministic_reason"];
+  EXPECT_EQ(summary["record"]["rows"], 400);
   expect_nothing_left(domain);
 }
