@@ -63,6 +63,9 @@ const char* kRunHelp =
     "                     kernel), runnable, asleep, context switches (docs/performance.md)\n"
     "  --dashboard [PORT] the monitor serves the live dashboard on 127.0.0.1:PORT (default 8050;\n"
     "                     0 = a free port); the URL is printed\n"
+    "  --dashboard-linger S  after the run the page stays at its URL S seconds with the replay of\n"
+    "                     the run directory, for a late visitor (default 60; 0: it ends with the run;\n"
+    "                     Ctrl-C ends it sooner; the exit code stays the run's)\n"
     "  --foxglove [ADDR:]PORT  the monitor serves the run live over the Foxglove WebSocket protocol\n"
     "                     (127.0.0.1 unless ADDR; 0 = a free port, its URL is printed)\n"
     "Ctrl-C stops all nodes cleanly. Exit 1 if a node fails, naming it.\n";
@@ -349,6 +352,34 @@ void add_dashboard(std::optional<int> port, LaunchRequest& req) {
   req.dashboard_port = *port;  // the launcher prints the URL once the monitor serves it
 }
 
+// --dashboard-linger S (with --dashboard only): seconds in [0, 86400], default 60.
+double dashboard_linger(const ScenarioArgs& a, bool dashboard) {
+  const auto v = flag_value(a.rest, "--dashboard-linger");
+  if (!v) return 60.0;
+  if (!dashboard) throw UsageError("--dashboard-linger needs --dashboard (it keeps that page up after the run)");
+  const double s = parse_double("--dashboard-linger", *v);
+  if (!(s >= 0.0 && s <= 86400.0)) throw UsageError("--dashboard-linger: expected seconds in [0, 86400], got '" + *v + "'");
+  return s;
+}
+
+// After the run, the page's URL serves the run directory's replay (doblab dashboard DIR) for
+// `linger` s: a visitor who comes late sees the whole run, not "connection refused". The
+// monitor's server has stopped with the monitor, so the port is free again.
+void linger_with_replay(const LaunchRequest& req, double linger) {
+  if (!req.dashboard_port || linger <= 0.0 || !std::filesystem::exists(req.dir + "/trajectory.csv")) return;
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%g", linger);
+  std::cout << "doblab run: the page stays up " << seconds
+            << " s with the replay of this run (--dashboard-linger S; Ctrl-C ends it)" << std::endl;
+  int rc = 2;
+  try {
+    rc = cmd_dashboard({req.dir, "--http", "127.0.0.1:" + std::to_string(*req.dashboard_port), "--timeout", seconds});
+  } catch (const std::exception& e) {
+    std::cerr << "doblab run: " << e.what() << "\n";
+  }
+  if (rc != 0) std::cerr << "doblab run: warning: the replay could not be served (above); the run's result stands\n";
+}
+
 // --foxglove [ADDR:]PORT: the monitor serves the run over the Foxglove WebSocket protocol
 // (docs/interop.md) and says its URL; a bad address is refused here, before anything starts.
 void add_foxglove(const std::string& where, LaunchRequest& req) {
@@ -429,7 +460,8 @@ void refuse_for_robot(const Scenario& s, const LaunchRequest& req, bool dashboar
 int cmd_run(const Args& args_in) {
   std::optional<int> dashboard_port;
   ScenarioArgs a = parse_scenario_args(take_dashboard_flag(args_in, dashboard_port),
-                                       {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id", "--mcap", "--foxglove"},
+                                       {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id", "--mcap", "--foxglove",
+                                        "--dashboard-linger"},
                                        {"--no-monitor", "--standby", "--profile"});
   if (a.help) {
     std::cout << kRunHelp;
@@ -450,12 +482,14 @@ int cmd_run(const Args& args_in) {
   std::cout << "doblab run: " << s.name << " (" << to_string(s.mode) << ", T_s=" << s.sample_time << " s, "
             << s.samples() << " samples, domain " << s.network.domain
             << (s.network.security.enabled ? ", secure: DDS Security" : ", unsecured") << ") -> " << req.dir << "\n";
+  const double linger = dashboard_linger(a, dashboard_port.has_value());
   add_dashboard(dashboard_port, req);
   if (const auto fox = flag_value(a.rest, "--foxglove")) add_foxglove(*fox, req);
   LaunchResult run = launch(s, req);
   report_run(s, req, run);
-  const int rc = exit_code(req, run);
-  if (const auto mcap = flag_value(a.rest, "--mcap"); mcap && rc == 0) return write_mcap(req.dir, *mcap, "doblab run");
+  int rc = exit_code(req, run);
+  if (const auto mcap = flag_value(a.rest, "--mcap"); mcap && rc == 0) rc = write_mcap(req.dir, *mcap, "doblab run");
+  linger_with_replay(req, linger);
   return rc;
 }
 

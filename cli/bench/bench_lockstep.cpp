@@ -53,7 +53,7 @@ RunCase lockstep_with_client(const Context& ctx, const std::string& tag, std::ve
 
 json doblab_lockstep_dashboard(Context& ctx) {
   std::atomic<bool> never{false};
-  RunCase c = lockstep_with_client(ctx, "lockstep-dashboard", {"--dashboard", "0"});
+  RunCase c = lockstep_with_client(ctx, "lockstep-dashboard", {"--dashboard", "0", "--dashboard-linger", "0"});
   const double bound = c.run_bound;
   c.while_running = [&](const std::string& log) { return watch_dashboard(log, bound + 10, never).json(); };
   json r = doblab_run(ctx, c);

@@ -6,7 +6,8 @@
 //       a simulate run and a `doblab run --kill controller@0.3` run (watchdog trip, fault),
 //       served by `doblab dashboard`, overlaid;
 //   node run.mjs live   --doblab BIN --chromium PATH --source SRC --artifacts DIR
-//       the page during a real `doblab run --dashboard` (realtime, 1 kHz, 3 s, a controller kill).
+//       the page during a real `doblab run --dashboard` (realtime, 1 kHz, 3 s, a controller kill),
+//       then a late visitor of the same URL, who gets the finished run's replay.
 //   node run.mjs retry  --doblab BIN --chromium PATH --source SRC --artifacts DIR
 //       a 9th viewer of a live run (8 clients held): refused (503), retries, streams once one leaves.
 //   node run.mjs arm    --doblab BIN --chromium PATH --source SRC --artifacts DIR
@@ -254,7 +255,7 @@ async function liveTest(pw) {
                                "--set", "sample_time=0.001", "--set", "duration=5.0",
                                "--set", "controller.dob.bandwidth=100",
                                "--set", "plant.disturbance.load_steps=[{time: 1.0, torque: 0.2}]",
-                               "--kill", "controller@2.5"], "live-run.log");
+                               "--kill", "controller@2.5", "--dashboard-linger", "60"], "live-run.log");
     const url = await waitFor(() => (run.out.match(/dashboard at (http:\/\/127\.0\.0\.1:\d+\/)/) || [])[1],
                               30000, "the dashboard URL from doblab run");
     check(Boolean(url), "doblab run --dashboard prints the URL", url);
@@ -294,8 +295,23 @@ async function liveTest(pw) {
     await picked.close();
     await page.waitForFunction(() => window.__doblab.ended === true, null, { timeout: 60000 });
     await page.waitForTimeout(400);
-    const ex = await Promise.race([run.exited, new Promise((r) => setTimeout(() => r(null), 60000))]);
-    check(ex !== null, "doblab run ends", JSON.stringify(ex));
+    // A visitor after the run: the same URL serves the finished run's replay (whole record), and
+    // Ctrl-C ends the linger at once with the run's own exit code.
+    await waitFor(() => run.out.includes("serving 1 run at " + url), 60000, "the replay after the run at " + url);
+    const late = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+    await late.goto(url, { waitUntil: "load", timeout: 30000 });
+    await late.waitForFunction(() => window.__doblab && window.__doblab.ready && window.__doblab.series.length > 0,
+                               null, { timeout: 30000 });
+    const lateSnap = await late.evaluate(() => ({ mode: document.getElementById("mode").textContent,
+                                                  k: window.__doblab.series[0].k }));
+    const rows = readTrajectory(path.join(tmp, "run", "trajectory.csv"));
+    check(lateSnap.mode === "REPLAY" && lateSnap.k.length === rows.size && lateSnap.k[lateSnap.k.length - 1] === Math.max(...rows.keys()),
+          "a late visitor gets the replay of the whole run", `${lateSnap.mode}, ${lateSnap.k.length} of ${rows.size} rows`);
+    await late.screenshot({ path: path.join(artifacts, "dashboard-live-late-visitor.png"), fullPage: true });
+    await late.close();
+    process.kill(run.pid, "SIGINT");
+    const ex = await Promise.race([run.exited, new Promise((r) => setTimeout(() => r(null), 10000))]);
+    check(ex !== null && ex.code === 0, "Ctrl-C ends the replay at once, the run's exit code kept", JSON.stringify(ex));
     for (const p of [otherMonitor, otherPlant]) process.kill(p.pid, "SIGTERM");
     // Nothing outlives the test: both end within seconds of SIGTERM (else SIGKILL, and a failure).
     for (const p of [otherMonitor, otherPlant]) {
@@ -327,7 +343,7 @@ async function retryTest(pw) {
   const domain = 190 + (process.pid % 10);
   const run = start(doblab, ["run", cfg, "--out", path.join(tmp, "run"), "--dashboard", "0",
                              "--set", `network.domain=${domain}`, "--set", "mode=realtime",
-                             "--set", "sample_time=0.001", "--set", "duration=15.0"], "retry-run.log");
+                             "--set", "sample_time=0.001", "--set", "duration=15.0", "--dashboard-linger", "0"], "retry-run.log");
   let browser = null;
   const holders = [];
   try {

@@ -41,6 +41,22 @@ TEST(RunOptions, BadKillNodesAndControlTextExitTwoNamingWhatWasWritten) {
   EXPECT_FALSE(std::filesystem::exists(d.path / "out"));
 }
 
+// --dashboard-linger is checked before anything starts: only with --dashboard, seconds in
+// [0, 86400].
+TEST(RunOptions, ADashboardLingerOutOfRangeOrAloneExitsTwo) {
+  TempDir d;
+  const std::string run = doblab_bin() + " run " + paper("fig6_regulation.yaml") + " --out " + d.str() + "/out ";
+  auto r = run_command(run + "--dashboard-linger 5");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--dashboard-linger needs --dashboard"), std::string::npos) << r.output;
+  for (const std::string bad : {"-1", "1e9", "nan", "x"}) {
+    r = run_command(run + "--dashboard 0 --dashboard-linger " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find("--dashboard-linger"), std::string::npos) << bad << ": " << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(d.path / "out"));
+}
+
 // A host profile written for another host (its --self is no address of this one) fails at once,
 // naming the address, instead of waiting out the match timeout in silence: the command is
 // bounded well below its 30 s match timeout.
