@@ -16,6 +16,8 @@
 
 #include "cli/commands.hpp"
 #include "cli/latency_report.hpp"
+#include "cli/run_calibration.hpp"
+#include "core/base/json_file.hpp"
 #include "launch/launcher.hpp"
 #include "cli/options.hpp"
 #include "launch/process.hpp"
@@ -58,6 +60,9 @@ const char* kRunHelp =
     "  --timeout S        bound on the whole run (default: duration-based)\n"
     "  --mcap FILE        also write the record as one MCAP file when the run has ended\n"
     "                     (doblab export RUN_DIR --mcap FILE, docs/interop.md)\n"
+    "  --no-calibration   a realtime run starts without its calibration: by default the bare Fast DDS\n"
+    "                     loop (doblab-pingpong) first exchanges every T_s for 0.25 s on this host and\n"
+    "                     its overrun % is said before the run and next to the run's misses\n"
     "  --profile          each node's end record (summary.json: plant, controller, monitor_profile)\n"
     "                     says where each of its threads spent the loop's time: on CPU (user,\n"
     "                     kernel), runnable, asleep, context switches (docs/performance.md)\n"
@@ -362,6 +367,32 @@ double dashboard_linger(const ScenarioArgs& a, bool dashboard) {
   return s;
 }
 
+// A realtime run of one axis whose plant and controller start here is calibrated first (unless
+// --no-calibration): cli/run_calibration.hpp.
+std::optional<nlohmann::json> calibrate(const Scenario& s, const LaunchRequest& req, const ScenarioArgs& a) {
+  if (s.mode != TimingMode::realtime || s.robot || !req.starts("plant") || !req.starts("controller") ||
+      has_flag(a.rest, "--no-calibration")) {
+    return std::nullopt;
+  }
+  std::string why;
+  auto c = calibrate_host(s, why);
+  if (c) {
+    std::cout << "doblab run: " << calibration_line(s, *c) << std::endl;
+  } else {
+    std::cerr << "doblab run: calibration skipped: " << why << "\n";
+  }
+  return c;
+}
+
+// The run's deadline misses (summary.json) next to the calibration's overruns.
+void report_calibration(const std::optional<nlohmann::json>& c, const std::string& dir) {
+  if (!c) return;
+  const JsonFile f = read_json_object_file(dir + "/summary.json");
+  if (f.error || !f.value.contains("timing") || !f.value["timing"].is_object()) return;
+  const nlohmann::json& pct = f.value["timing"].value("deadline_miss_pct", nlohmann::json());
+  if (pct.is_number()) std::cout << calibration_comparison(*c, pct.get<double>());
+}
+
 // After the run, the page's URL serves the run directory's replay (doblab dashboard DIR) for
 // `linger` s: a visitor who comes late sees the whole run, not "connection refused". The
 // monitor's server has stopped with the monitor, so the port is free again.
@@ -462,7 +493,7 @@ int cmd_run(const Args& args_in) {
   ScenarioArgs a = parse_scenario_args(take_dashboard_flag(args_in, dashboard_port),
                                        {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id", "--mcap", "--foxglove",
                                         "--dashboard-linger"},
-                                       {"--no-monitor", "--standby", "--profile"});
+                                       {"--no-monitor", "--standby", "--profile", "--no-calibration"});
   if (a.help) {
     std::cout << kRunHelp;
     return 0;
@@ -485,8 +516,10 @@ int cmd_run(const Args& args_in) {
   const double linger = dashboard_linger(a, dashboard_port.has_value());
   add_dashboard(dashboard_port, req);
   if (const auto fox = flag_value(a.rest, "--foxglove")) add_foxglove(*fox, req);
+  const auto calibration = calibrate(s, req, a);
   LaunchResult run = launch(s, req);
   report_run(s, req, run);
+  report_calibration(calibration, req.dir);
   int rc = exit_code(req, run);
   if (const auto mcap = flag_value(a.rest, "--mcap"); mcap && rc == 0) rc = write_mcap(req.dir, *mcap, "doblab run");
   linger_with_replay(req, linger);

@@ -14,6 +14,10 @@
 
 namespace doblab::runtime {
 
+// "try --set sample_time=… --set controller.dob.bandwidth=… (x = alpha*g*T_s kept at …)": the
+// smallest S of 2, 5, 10 that brings `miss_rate` (a fraction) under 1 % if misses scale with 1/T_s.
+std::string slower_rate_suggestion(const Scenario& s, double miss_rate);
+
 class MissRateWatch {
  public:
   static constexpr double kThreshold = 0.01;

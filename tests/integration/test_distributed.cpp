@@ -7,6 +7,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -90,6 +92,26 @@ TEST(Distributed, Realtime1kHzFor5Seconds) {
   EXPECT_NEAR(rows.back().q, 1.0, 0.02);
   const std::string timing = read_text(dir.str() + "/timing.csv");
   EXPECT_EQ(std::count(timing.begin(), timing.end(), '\n'), 5001);
+  // Calibrated first (the bare middleware at this T_s on this host), and the report puts the
+  // run's deadline misses (summary.json's, to the printed digits) against it.
+  const std::string cal = "calibration: a bare Fast DDS exchange every T_s = 0.001 s overran ";
+  const auto at = run.output.find(cal);
+  ASSERT_NE(at, std::string::npos) << run.output;
+  const double bare = std::stod(run.output.substr(at + cal.size()));
+  EXPECT_GE(bare, 0.0);
+  EXPECT_LE(bare, 100.0);
+  char misses[64];
+  std::snprintf(misses, sizeof misses, "  deadline misses %.3f %%", t["deadline_miss_pct"].get<double>());
+  const auto line = run.output.rfind(misses);
+  ASSERT_NE(line, std::string::npos) << misses << "\n" << run.output;
+  const std::string rest = run.output.substr(line + std::strlen(misses));
+  if (rest.rfind(" against ", 0) == 0) {
+    EXPECT_NEAR(std::stod(rest.substr(9)), bare, 0.05 + 1e-9) << rest;  // the same figure, printed %.1f before
+    EXPECT_NE(rest.find("% of the bare middleware before the run (ratio "), std::string::npos) << rest;
+  } else {
+    EXPECT_EQ(bare, 0.0) << rest;
+    EXPECT_EQ(rest.rfind("; the bare middleware overran none of its periods", 0), 0u) << rest;
+  }
   expect_nothing_left(domain);
 }
 
@@ -103,8 +125,9 @@ TEST(Distributed, RealtimeLatencyCountsTheLateCommands) {
   const TestDomain domain;
   const auto run = doblab_run(fig6(), dir.str(), domain,
                               "--set mode=realtime --set sample_time=1e-3 --set duration=1 "
-                              "--set network.command_delay.fraction=0.99");
+                              "--set network.command_delay.fraction=0.99 --no-calibration");
   ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(run.output.find("calibration"), std::string::npos) << run.output;  // --no-calibration
   const json t = read_json(dir.str() + "/summary.json")["timing"];
   EXPECT_GE(t["command_latency_us"]["p50"].get<double>(), 990.0) << t.dump();
   EXPECT_GT(t["late_fraction"].get<double>(), 0.5) << t.dump();
