@@ -38,6 +38,7 @@ json doblab_run(Context& ctx, const RunCase& c) {
     args.push_back(s);
   }
   if (!c.monitor) args.push_back("--no-monitor");
+  args.push_back("--no-calibration");  // the bench measures its own bare baseline, in the same run
   args.push_back("--match-timeout");
   args.push_back("15");
   args.push_back("--timeout");
