@@ -68,6 +68,7 @@ const char* kRunHelp =
     "                     kernel), runnable, asleep, context switches (docs/performance.md)\n"
     "  --dashboard [PORT] the monitor serves the live dashboard on 127.0.0.1:PORT (default 8050;\n"
     "                     0 = a free port); the URL is printed\n"
+    "  --dashboard-axis I a robot's joint the live page shows (default 0; its decoupled loop's prediction)\n"
     "  --dashboard-linger S  after the run the page stays at its URL S seconds with the replay of\n"
     "                     the run directory, for a late visitor (default 60; 0: it ends with the run;\n"
     "                     Ctrl-C ends it sooner; the exit code stays the run's)\n"
@@ -354,7 +355,20 @@ void add_dashboard(std::optional<int> port, LaunchRequest& req) {
                      " is taken by another process: choose another port, or --dashboard 0 for a free one");
   }
   req.monitor_args.insert(req.monitor_args.end(), {"--http", "127.0.0.1:" + std::to_string(*port)});
+  if (req.dashboard_axis) req.monitor_args.insert(req.monitor_args.end(), {"--axes", std::to_string(*req.dashboard_axis)});
   req.dashboard_port = *port;  // the launcher prints the URL once the monitor serves it
+}
+
+// --dashboard-axis I: the joint of a robot the live page shows (default 0).
+void dashboard_axis(const Scenario& s, const ScenarioArgs& a, bool dashboard, LaunchRequest& req) {
+  const auto v = flag_value(a.rest, "--dashboard-axis");
+  if (!v) return;
+  if (!dashboard) throw UsageError("--dashboard-axis needs --dashboard (it picks the joint that page shows)");
+  if (!s.robot) throw UsageError("--dashboard-axis: the scenario has one axis (no robot:)");
+  req.dashboard_axis = joint_option("--dashboard-axis", *v);
+  if (*req.dashboard_axis >= s.axes.size()) {
+    throw UsageError("--dashboard-axis: joint " + *v + " is not in the robot (axes 0-" + std::to_string(s.axes.size() - 1) + ")");
+  }
 }
 
 // --dashboard-linger S (with --dashboard only): seconds in [0, 86400], default 60.
@@ -404,7 +418,9 @@ void linger_with_replay(const LaunchRequest& req, double linger) {
             << " s with the replay of this run (--dashboard-linger S; Ctrl-C ends it)" << std::endl;
   int rc = 2;
   try {
-    rc = cmd_dashboard({req.dir, "--http", "127.0.0.1:" + std::to_string(*req.dashboard_port), "--timeout", seconds});
+    Args args{req.dir, "--http", "127.0.0.1:" + std::to_string(*req.dashboard_port), "--timeout", seconds};
+    if (req.dashboard_axis) args.insert(args.end(), {"--axis", std::to_string(*req.dashboard_axis)});
+    rc = cmd_dashboard(args);
   } catch (const std::exception& e) {
     std::cerr << "doblab run: " << e.what() << "\n";
   }
@@ -479,9 +495,9 @@ int exit_code(const LaunchRequest& req, const LaunchResult& run) {
 namespace {
 // What a robot's run does not do yet (docs/design.md §12): the live page, a run without a record,
 // process faults (--kill).
-void refuse_for_robot(const Scenario& s, const LaunchRequest& req, bool dashboard) {
+void refuse_for_robot(const Scenario& s, const LaunchRequest& req) {
   if (!s.robot) return;
-  const std::string what = dashboard ? "--dashboard" : !req.expect_monitor ? "--no-monitor" : !req.kills.empty() ? "--kill" : "";
+  const std::string what = !req.expect_monitor ? "--no-monitor" : !req.kills.empty() ? "--kill" : "";
   if (what.empty()) return;
   throw UsageError("doblab run: " + what + " is one axis's so far; a robot (" + std::to_string(s.axes.size()) +
                    " axes) runs in lockstep with its record (docs/design.md §12)");
@@ -492,7 +508,7 @@ int cmd_run(const Args& args_in) {
   std::optional<int> dashboard_port;
   ScenarioArgs a = parse_scenario_args(take_dashboard_flag(args_in, dashboard_port),
                                        {"--kill", "--match-timeout", "--timeout", "--nodes", "--run-id", "--mcap", "--foxglove",
-                                        "--dashboard-linger"},
+                                        "--dashboard-linger", "--dashboard-axis"},
                                        {"--no-monitor", "--standby", "--profile", "--no-calibration"});
   if (a.help) {
     std::cout << kRunHelp;
@@ -509,11 +525,12 @@ int cmd_run(const Args& args_in) {
   req.profile = has_flag(a.rest, "--profile");
   parse_nodes_and_faults(a, s, req);
   parse_session_and_bounds(a, s, req);
-  refuse_for_robot(s, req, dashboard_port.has_value());
+  refuse_for_robot(s, req);
   std::cout << "doblab run: " << s.name << " (" << to_string(s.mode) << ", T_s=" << s.sample_time << " s, "
             << s.samples() << " samples, domain " << s.network.domain
             << (s.network.security.enabled ? ", secure: DDS Security" : ", unsecured") << ") -> " << req.dir << "\n";
   const double linger = dashboard_linger(a, dashboard_port.has_value());
+  dashboard_axis(s, a, dashboard_port.has_value(), req);
   add_dashboard(dashboard_port, req);
   if (const auto fox = flag_value(a.rest, "--foxglove")) add_foxglove(*fox, req);
   const auto calibration = calibrate(s, req, a);

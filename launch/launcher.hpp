@@ -39,6 +39,7 @@ struct LaunchRequest {
   bool profile = false;   // --profile: the nodes' end records say where their threads spent the loop
   bool force = false;     // a `dir` holding a finished run is cleared first (else refused)
   std::optional<int> dashboard_port;  // the monitor serves the page on 127.0.0.1:PORT (--http)
+  std::optional<std::size_t> dashboard_axis;  // a robot's joint on that page (--axes I to the monitor)
   bool starts(const std::string& node) const {  // is `node` one of the nodes started here?
     for (const auto& n : nodes) {
       if (n == node) return true;

@@ -74,7 +74,8 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
                    "  --profile           where each thread of the node spent the loop's time (on CPU,\n"
                    "                      runnable, asleep, context switches) in its end record\n"
                    "  --axes I[,J...]     (controller of a robot) the joints it serves; without it, all\n"
-                   "                      (robot.controller_processes: per_axis wants exactly one each)\n\n"
+                   "                      (robot.controller_processes: per_axis wants exactly one each);\n"
+                   "                      (monitor of a robot, with --http) the one joint its live page shows\n\n"
                 << description << "\n";
       std::exit(0);
     } else if (a == "--config") {
@@ -125,7 +126,8 @@ NodeOptions parse_node_options(int argc, char** argv, const char* program, const
 }
 
 namespace {
-// --axes names joints of the scenario's robot; per_axis controllers serve one joint each.
+// --axes names joints of the scenario's robot; per_axis controllers serve one joint each, and a
+// monitor's live page (--http) shows one.
 void check_axes_option(const Scenario& s, const NodeOptions& o) {
   const bool per_axis = s.robot && s.robot->controller_processes == ControllerProcesses::per_axis && s.axes.size() > 1;
   if (o.axes.empty() && per_axis && o.program == "doblab-controller") {
@@ -133,13 +135,17 @@ void check_axes_option(const Scenario& s, const NodeOptions& o) {
                                    "serves), or set robot.controller_processes: one");
   }
   if (o.axes.empty()) return;
-  if (o.program != "doblab-controller") usage_error(o.program.c_str(), "--axes is a controller's option");
+  const bool page = o.program == "doblab-monitor";
+  if (o.program != "doblab-controller" && !page) usage_error(o.program.c_str(), "--axes is a controller's or a monitor's option");
+  if (page && (!o.http || o.axes.size() != 1)) {
+    usage_error(o.program.c_str(), "--axes I: the one joint the live page shows (with --http)");
+  }
   if (!s.robot) usage_error(o.program.c_str(), "--axes: the scenario has one axis (no robot:)");
   if (o.axes.back() >= s.axes.size()) {
     usage_error(o.program.c_str(), "--axes: joint " + std::to_string(o.axes.back()) + " is not in the robot (axes 0-" +
                                        std::to_string(s.axes.size() - 1) + ")");
   }
-  if (s.robot->controller_processes == ControllerProcesses::per_axis && o.axes.size() != 1) {
+  if (!page && s.robot->controller_processes == ControllerProcesses::per_axis && o.axes.size() != 1) {
     usage_error(o.program.c_str(), "--axes: robot.controller_processes: per_axis wants one joint per controller process");
   }
 }

@@ -28,7 +28,8 @@ struct NodeOptions {
   bool standby = false;                   // controller: the hot standby (lower ownership strength)
   bool resume = false;              // monitor: reopen the run dir's record and append (a restart)
   bool profile = false;             // every thread's time over the loop in the end record (docs/performance.md)
-  std::vector<std::uint32_t> axes;  // controller of a robot: the joints it serves (empty: all)
+  std::vector<std::uint32_t> axes;  // controller of a robot: the joints it serves (empty: all);
+                                    // monitor of a robot: the one joint of its live page (default 0)
 };
 
 // Parses argv and loads the scenario; on bad input prints a clear message and exits 2.

@@ -60,18 +60,20 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
           s, run_id, id_.digest, record_,
           [this](std::size_t axis, const runtime::JoinedSample& j) {
             if (fox_) fox_->push(monitor::foxglove_sample(axis, j.row));
+            if (out_.dash_ && axis == monitor::page_axis(opt_)) out_.dash_->feed().push(j);
           },
-          [this](const json& e) { monitor::foxglove_event(fox_.get(), e, s_.sample_time); });
+          [this](const json& e) {
+            monitor::foxglove_event(fox_.get(), e, s_.sample_time);
+            if (out_.dash_) monitor::dashboard_event(*out_.dash_, e);  // every joint's: a coupled arm's
+          });
     } else {
       engine_ = std::make_unique<runtime::MonitorEngine>(s, run_id, id_.digest, out_);
     }
   }
 
   int run() {
-    if (s_.robot && (opt_.http || opt_.resume)) {
-      std::cerr << "doblab-monitor: " << (opt_.http ? "--http" : "--resume")
-                << ": the live page and a resumed record are one axis's so far; a robot's finished run is shown by "
-                   "doblab dashboard RUN --axis I (docs/design.md §12)\n";
+    if (s_.robot && opt_.resume) {
+      std::cerr << "doblab-monitor: --resume: a resumed record is one axis's so far (docs/design.md §12)\n";
       return 2;
     }
     if (opt_.foxglove && !open_foxglove()) return 2;

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/analysis/workspace.hpp"
 #include "core/runtime/monitor_engine.hpp"
 #include "core/runtime/run_record.hpp"
 #include "core/scenario/session.hpp"
@@ -28,6 +29,12 @@ inline void foxglove_event(dashboard::FoxgloveServer* fox, const nlohmann::json&
   if (fox) fox->push_event(e.dump(), static_cast<double>(e.value("k", std::int64_t{0})) * sample_time);
 }
 
+// An events.jsonl line to the live page.
+inline void dashboard_event(dashboard::LiveDashboard& dash, const nlohmann::json& e) {
+  dash.feed().push_event({e["k"].get<std::int64_t>(), e["source"].get<std::string>(), e["kind"].get<std::string>(),
+                          e["detail"].dump()});
+}
+
 class Fanout : public runtime::RowSink {
  public:
   Fanout(runtime::RunRecord& r, double sample_time) : record_(r), sample_time_(sample_time) {}
@@ -39,8 +46,7 @@ class Fanout : public runtime::RowSink {
   void event(const nlohmann::json& e) override {
     record_.event(e);
     foxglove_event(fox_, e, sample_time_);
-    if (dash_) dash_->feed().push_event({e["k"].get<std::int64_t>(), e["source"].get<std::string>(), e["kind"].get<std::string>(),
-                                         e["detail"].dump()});
+    if (dash_) dashboard_event(*dash_, e);
   }
   dashboard::LiveDashboard* dash_ = nullptr;
   dashboard::FoxgloveServer* fox_ = nullptr;
@@ -50,14 +56,25 @@ class Fanout : public runtime::RowSink {
   double sample_time_;
 };
 
+// The joint a robot's live page shows (--axes I, default 0); 0 for one axis.
+inline std::size_t page_axis(const transport::NodeOptions& o) { return o.axes.empty() ? 0 : o.axes.front(); }
+
 // --http: the page, or null with `error` set (the node exits 2 with it); null without --http.
+// A robot's page shows one joint, predicted as its decoupled loop at M_ii of the initial
+// configuration (as `doblab dashboard --axis I` and the report do).
 inline std::unique_ptr<dashboard::LiveDashboard> open_dashboard(const transport::NodeOptions& o, const Scenario& s,
                                                                 const std::string& dir, std::uint64_t run_id,
                                                                 std::string& error) {
   if (!o.http) return nullptr;
   try {
-    return std::make_unique<dashboard::LiveDashboard>(*o.http, s,
-                                                      nlohmann::json{{"dir", dir}, {"run_id", runtime::run_id_text(run_id)}});
+    nlohmann::json meta{{"dir", dir}, {"run_id", runtime::run_id_text(run_id)}};
+    if (!s.robot) return std::make_unique<dashboard::LiveDashboard>(*o.http, s, meta);
+    const std::size_t i = page_axis(o);
+    meta["joint"] = i;  // as the replay of one joint names it (dashboard/replay.cpp)
+    meta["axes"] = s.axes.size();
+    meta["name"] = s.name + " joint " + std::to_string(i);
+    const Scenario joint = analysis::decoupled_joint(s, i, analysis::joint_range(s, i).inertia_initial);
+    return std::make_unique<dashboard::LiveDashboard>(*o.http, joint, meta);
   } catch (const std::exception& e) {
     error = e.what();
     return nullptr;

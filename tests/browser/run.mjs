@@ -11,9 +11,10 @@
 //   node run.mjs retry  --doblab BIN --chromium PATH --source SRC --artifacts DIR
 //       a 9th viewer of a live run (8 clients held): refused (503), retries, streams once one leaves.
 //   node run.mjs arm    --doblab BIN --chromium PATH --source SRC --artifacts DIR
-//       a lockstep `doblab run` of the two-link arm's pick and place, one joint served by
-//       `doblab dashboard --axis 1`: the arm drawn in its plane at the last pose and at the cursor's
-//       time, its elbow and tip at the forward kinematics of both joints' rows in trajectory.csv.
+//       a realtime `doblab run --dashboard --dashboard-axis 1` of the two-link arm's pick and
+//       place: joint 1 live during the run, then its replay at the same URL with the arm drawn in
+//       its plane at the last pose and at the cursor's time, its elbow and tip at the forward
+//       kinematics of both joints' rows in trajectory.csv.
 //
 // Checks: no console errors; every panel receives data; the plotted q series' last values equal
 // the run's trajectory.csv rows with the same k; the event/fault markers are drawn; a screenshot
@@ -397,16 +398,56 @@ function readArmRows(file) {
   return rows;
 }
 
+// trajectory.csv of several axes: k → q of one axis.
+function readAxisRows(file, axis) {
+  const lines = fs.readFileSync(file, "utf8").trim().split("\n");
+  const h = lines[0].split(",");
+  const ik = h.indexOf("k"), ia = h.indexOf("axis"), iq = h.indexOf("q");
+  const rows = new Map();
+  for (const l of lines.slice(1)) {
+    const f = l.split(",");
+    if (Number(f[ia]) === axis) rows.set(Number(f[ik]), Number(f[iq]));
+  }
+  return rows;
+}
+
 async function armTest(pw) {
   const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "doblab-browser-arm-"));
   const cfg = path.join(source, "config/scenarios/arm_pick_place.yaml");
   const domain = 180 + (process.pid % 10);
   try {
-    runSync(["run", cfg, "--out", path.join(tmp, "run"), "--set", `network.domain=${domain}`], "arm-run");
-    const dash = start(doblab, ["dashboard", path.join(tmp, "run"), "--axis", "1", "--http", "0", "--timeout", "120"],
-                       "arm-dashboard.log");
-    const url = await waitFor(() => (dash.out.match(/http:\/\/\S+/) || [])[0], 30000, "the dashboard's URL");
+    // The pick and place in realtime with its live page on joint 1; after the run the same URL
+    // serves the run's replay of joint 1, where the arm is drawn.
+    const run = start(doblab, ["run", cfg, "--out", path.join(tmp, "run"), "--set", `network.domain=${domain}`,
+                               "--set", "mode=realtime", "--dashboard", "0", "--dashboard-axis", "1",
+                               "--dashboard-linger", "120"], "arm-run.log");
+    const url = await waitFor(() => (run.out.match(/dashboard at (http:\/\/127\.0\.0\.1:\d+\/)/) || [])[1],
+                              30000, "the dashboard URL from doblab run");
     const browser = await launch(pw);
+    const { page: livePage, consoleErrors: liveErrors } = await openPage(pw, url, await newPage(browser));
+    await livePage.waitForFunction(() => window.__doblab && window.__doblab.samplesMessages >= 3, null, { timeout: 30000 });
+    const during = await livePage.evaluate(() => ({ mode: document.getElementById("mode").textContent,
+                                                    ended: Boolean(window.__doblab.ended) }));
+    check(during.mode.startsWith("LIVE") && !during.ended, "a robot's live page streams during the run", JSON.stringify(during));
+    await livePage.waitForFunction(() => window.__doblab.ended === true, null, { timeout: 60000 });
+    await livePage.waitForTimeout(300);
+    check(await livePage.evaluate(() => document.body.innerText.includes("arm-pick-place joint 1")),
+          "the live page names the joint it shows");
+    const live = await livePage.evaluate(() => window.__doblab.series[0]);
+    const joint1 = readAxisRows(path.join(tmp, "run", "trajectory.csv"), 1);
+    const joint0 = readAxisRows(path.join(tmp, "run", "trajectory.csv"), 0);
+    let same = 0, other = 0;
+    for (let j = Math.max(0, live.k.length - 5); j < live.k.length; j++) {
+      same += joint1.get(live.k[j]) === live.q[j] ? 1 : 0;
+      other += joint0.get(live.k[j]) === live.q[j] ? 1 : 0;
+    }
+    check(live.k.length > 0 && same === Math.min(5, live.k.length) && other === 0 &&
+          live.k[live.k.length - 1] === Math.max(...joint1.keys()),
+          "the live page's q is joint 1's trajectory.csv rows, to the last", `${same} equal, ${other} equal joint 0's`);
+    check(liveErrors.length === 0, "no console errors on the live page", liveErrors.join(" | "));
+    await livePage.screenshot({ path: path.join(artifacts, "dashboard-arm-live.png"), fullPage: true });
+    await livePage.close();
+    await waitFor(() => run.out.includes("serving 1 run at " + url), 60000, "the replay after the run at " + url);
     const { page, consoleErrors } = await openPage(pw, url, await newPage(browser));
     await page.waitForFunction(() => window.__doblab && window.__doblab.ready && window.__doblab.arm, null, { timeout: 30000 });
     const rows = readArmRows(path.join(tmp, "run", "trajectory.csv"));
@@ -436,8 +477,9 @@ async function armTest(pw) {
     await page.screenshot({ path: shot, fullPage: true });
     check(fs.statSync(shot).size > 20000, "screenshot written", shot);
     await browser.close();
-    process.kill(dash.pid, "SIGTERM");
-    await Promise.race([dash.exited, new Promise((r) => setTimeout(r, 5000))]);
+    process.kill(run.pid, "SIGINT");
+    const ex = await Promise.race([run.exited, new Promise((r) => setTimeout(() => r(null), 10000))]);
+    check(ex !== null && ex.code === 0, "Ctrl-C ends the replay after the run", JSON.stringify(ex));
   } finally {
     fs.rmSync(tmp, { recursive: true, force: true });
   }

@@ -80,16 +80,23 @@ TEST(RobotRun, SixIndependentAxesEachWithItsControllerEqualSimulate) {
   expect_run_equals_simulate(scenario("six_axis_independent.yaml"), "", 6, 6);
 }
 
-// What a robot's run does not do yet is refused before anything starts, naming it.
-TEST(RobotRun, TheLivePageAndProcessFaultsAreRefusedForARobot) {
+// What a robot's run does not do yet is refused before anything starts, naming it; so is a live
+// page for a joint the robot does not have.
+TEST(RobotRun, ProcessFaultsAreRefusedForARobot) {
   TempDir run;
   const TestDomain domain;
-  for (const std::string extra : {"--dashboard 0", "--kill controller@0.1", "--no-monitor",
+  for (const std::string extra : {"--kill controller@0.1", "--no-monitor",
                                    "--set mode=realtime --set network.state_delay.fraction=0.5"}) {
     const auto r = doblab_run(scenario("arm_gravity_hold.yaml"), run.str(), domain, extra);
     EXPECT_EQ(r.exit_code, 2) << extra << ": " << r.output;
     EXPECT_NE(r.output.find("docs/design.md §12"), std::string::npos) << extra << ": " << r.output;
   }
+  const auto p = doblab_run(scenario("arm_gravity_hold.yaml"), run.str(), domain, "--dashboard 0 --dashboard-axis 2");
+  EXPECT_EQ(p.exit_code, 2) << p.output;
+  EXPECT_NE(p.output.find("--dashboard-axis: joint 2 is not in the robot (axes 0-1)"), std::string::npos) << p.output;
+  const auto m = run_command(bin("doblab-monitor") + " --config " + scenario("arm_gravity_hold.yaml") + " --axes 1");
+  EXPECT_EQ(m.exit_code, 2) << m.output;
+  EXPECT_NE(m.output.find("--axes I: the one joint the live page shows (with --http)"), std::string::npos) << m.output;
   const auto c = run_command(bin("doblab-controller") + " --config " + scenario("arm_gravity_hold.yaml") + " --axes 0,1");
   EXPECT_EQ(c.exit_code, 2) << c.output;
   EXPECT_NE(c.output.find("per_axis wants one joint per controller process"), std::string::npos) << c.output;
