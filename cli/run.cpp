@@ -76,6 +76,36 @@ const char* kRunHelp =
     "                     (127.0.0.1 unless ADDR; 0 = a free port, its URL is printed)\n"
     "Ctrl-C stops all nodes cleanly. Exit 1 if a node fails, naming it.\n";
 
+void print_end_record_line(const std::string& prefix, const nlohmann::json& plant) {
+  std::cout << prefix << " samples " << plant.value("samples", 0LL) << "   steps/s " << plant.value("steps_per_second", 0.0)
+            << "   deadline misses " << plant.value("deadline_misses", 0LL) << "   watchdog trips "
+            << plant.value("watchdog_trips", 0LL) << "\n";
+}
+
+// A robot without a monitor: each joint's end records (`axes`, in joint order), complete only
+// with both of every joint; deterministic only if every joint's plant says so.
+void add_joint_end_records(const Scenario& s, const LaunchResult& run, nlohmann::json& summary) {
+  nlohmann::json axes = nlohmann::json::array(), missing = summary["missing"];
+  bool complete = summary["complete"].get<bool>();
+  for (std::uint32_t i = 0; i < s.axes.size(); ++i) {
+    const auto p = run.plant_ends.find(i), c = run.controller_ends.find(i);
+    const nlohmann::json plant = p == run.plant_ends.end() ? nlohmann::json() : p->second;
+    const nlohmann::json controller = c == run.controller_ends.end() ? nlohmann::json() : c->second;
+    const std::string axis = std::to_string(i);
+    if (!plant.is_object()) missing.push_back(std::string("plant end record of axis ").append(axis));
+    if (!controller.is_object()) missing.push_back(std::string("controller end record of axis ").append(axis));
+    complete = complete && plant.is_object() && controller.is_object();
+    const nlohmann::json d = runtime::determinism(s.mode, plant);
+    if (summary["deterministic"].get<bool>() && !d["deterministic"].get<bool>()) summary.update(d);
+    axes.push_back({{"axis", i}, {"plant", plant}, {"controller", controller}});
+    if (plant.is_object()) print_end_record_line(std::string("  (no monitor) axis ").append(axis).append(":"), plant);
+  }
+  summary["axes"] = axes;
+  summary["robot"] = to_string(s.robot->model);
+  summary["complete"] = complete;
+  summary["missing"] = missing;
+}
+
 // Without a monitor (or when it died) there is no trajectory: summary.json then holds the
 // plant's and the controller's end records as they came over DDS, and says what is missing.
 void write_summary_without_monitor(const Scenario& s, const std::string& dir, const LaunchResult& run,
@@ -100,12 +130,10 @@ void write_summary_without_monitor(const Scenario& s, const std::string& dir, co
                          {"plant", plant},
                          {"controller", controller}};
   summary.update(runtime::determinism(s.mode, plant));
+  if (s.robot) add_joint_end_records(s, run, summary);
   write_json(dir + "/summary.json", summary);
-  if (plant.is_object()) {
-    std::cout << "  (no monitor) samples " << plant.value("samples", 0LL) << "   steps/s "
-              << plant.value("steps_per_second", 0.0) << "   deadline misses " << plant.value("deadline_misses", 0LL)
-              << "   watchdog trips " << plant.value("watchdog_trips", 0LL) << "\n";
-  }
+  if (s.robot) return;
+  if (plant.is_object()) print_end_record_line("  (no monitor)", plant);
 }
 
 // A robot's summary.json: each joint's figures (its decoupled loop at M_ii of the initial
@@ -493,14 +521,11 @@ int exit_code(const LaunchRequest& req, const LaunchResult& run) {
 }  // namespace
 
 namespace {
-// What a robot's run does not do yet (docs/design.md §12): the live page, a run without a record,
-// process faults (--kill).
+// What a robot's run does not do yet (docs/design.md §12): process faults (--kill).
 void refuse_for_robot(const Scenario& s, const LaunchRequest& req) {
-  if (!s.robot) return;
-  const std::string what = !req.expect_monitor ? "--no-monitor" : !req.kills.empty() ? "--kill" : "";
-  if (what.empty()) return;
-  throw UsageError("doblab run: " + what + " is one axis's so far; a robot (" + std::to_string(s.axes.size()) +
-                   " axes) runs in lockstep with its record (docs/design.md §12)");
+  if (!s.robot || req.kills.empty()) return;
+  throw UsageError("doblab run: --kill is one axis's so far; a robot (" + std::to_string(s.axes.size()) +
+                   " axes) runs without process faults (docs/design.md §12)");
 }
 }  // namespace
 

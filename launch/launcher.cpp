@@ -202,6 +202,8 @@ LaunchResult launch(const Scenario& s, const LaunchRequest& r) {
   result.nodes = procs.outcomes();
   result.plant_end = link.plant_end();
   result.controller_end = link.controller_end();
+  result.plant_ends = link.plant_ends();
+  result.controller_ends = link.controller_ends();
   return result;
 }
 

@@ -9,6 +9,7 @@
 #include <sys/types.h>
 
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -55,6 +56,7 @@ struct LaunchResult {
   bool interrupted = false;            // SIGINT/SIGTERM
   nlohmann::json plant_end;            // the nodes' end records as they came over DDS
   nlohmann::json controller_end;
+  std::map<std::uint32_t, nlohmann::json> plant_ends, controller_ends;  // by joint (a robot's)
   const NodeOutcome* node(const std::string& name) const;
 };
 

@@ -64,8 +64,9 @@ std::int64_t LauncherLink::poll() {
       }
       continue;
     }
-    if (e.source() == "plant" && plants_.trusted(info)) plant_end_ = detail;
-    if (e.source() == "controller" && controllers_.trusted(info)) controller_end_ = detail;
+    if (e.axis() >= kMaxAxes) continue;  // not a joint of any scenario
+    if (e.source() == "plant" && plants_.trusted(info)) plant_end_ = plant_ends_[e.axis()] = detail;
+    if (e.source() == "controller" && controllers_.trusted(info)) controller_end_ = controller_ends_[e.axis()] = detail;
   }
   return k_;
 }

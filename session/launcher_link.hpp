@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <memory>
@@ -27,6 +28,9 @@ class LauncherLink {
   std::int64_t poll();
   const nlohmann::json& plant_end() const { return plant_end_; }
   const nlohmann::json& controller_end() const { return controller_end_; }
+  // By joint (a robot's nodes send one end record per joint; one axis: joint 0's only).
+  const std::map<std::uint32_t, nlohmann::json>& plant_ends() const { return plant_ends_; }
+  const std::map<std::uint32_t, nlohmann::json>& controller_ends() const { return controller_ends_; }
   // Steps of FaultTimeline::process_steps() the plant holds for (lockstep).
   bool held(std::size_t step) const { return holds_.count(step) > 0; }
   // The node of a step handed its records on before it (`fault_ready`): the controller published
@@ -55,6 +59,7 @@ class LauncherLink {
   std::int64_t k_ = -1;
   nlohmann::json plant_end_;
   nlohmann::json controller_end_;
+  std::map<std::uint32_t, nlohmann::json> plant_ends_, controller_ends_;
   std::set<std::size_t> holds_;
   std::set<std::size_t> ready_;
 };

@@ -55,6 +55,7 @@ void measure(Context& ctx, Row& row, const std::string& config, bool reverse) {
         RunCase c;
         c.tag = "axes-lockstep-" + std::to_string(row.n);
         c.config = config;
+        c.monitor = false;  // as the single-axis lockstep rows and the ping-pong: no record
         c.duration = lockstep_s;
         c.run_bound = 30.0 + 2e-3 * static_cast<double>(samples) * row.n;
         row.lockstep.push_back(doblab_run(ctx, c));

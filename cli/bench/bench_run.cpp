@@ -57,11 +57,12 @@ json doblab_run(Context& ctx, const RunCase& c) {
       j = json::parse(cli::read_text_file(out + "/summary.json"), nullptr, false);
       if (j.is_discarded()) j = json();
     } else {
-      // Without the monitor there is no summary.json: the plant's end record is in its log.
+      // Without the monitor the plant's end record is in its log (a robot's: joint 0's, whose
+      // loop figures are the loop's).
       std::istringstream lines(cli::read_text_file(out + "/plant.log"));
-      const std::string marker = "doblab-plant: done: ";
       for (std::string line; std::getline(lines, line);) {
-        if (line.rfind(marker, 0) == 0) {
+        for (const std::string marker : {"doblab-plant: done: ", "doblab-plant: done (axis 0): "}) {
+          if (line.rfind(marker, 0) != 0) continue;
           const json parsed = json::parse(line.substr(marker.size()), nullptr, false);
           if (!parsed.is_discarded()) j = json{{"plant", parsed}, {"samples", parsed.value("samples", 0)}};
         }

@@ -85,8 +85,7 @@ TEST(RobotRun, SixIndependentAxesEachWithItsControllerEqualSimulate) {
 TEST(RobotRun, ProcessFaultsAreRefusedForARobot) {
   TempDir run;
   const TestDomain domain;
-  for (const std::string extra : {"--kill controller@0.1", "--no-monitor",
-                                   "--set mode=realtime --set network.state_delay.fraction=0.5"}) {
+  for (const std::string extra : {"--kill controller@0.1", "--set mode=realtime --set network.state_delay.fraction=0.5"}) {
     const auto r = doblab_run(scenario("arm_gravity_hold.yaml"), run.str(), domain, extra);
     EXPECT_EQ(r.exit_code, 2) << extra << ": " << r.output;
     EXPECT_NE(r.output.find("docs/design.md §12"), std::string::npos) << extra << ": " << r.output;
@@ -104,6 +103,29 @@ TEST(RobotRun, ProcessFaultsAreRefusedForARobot) {
                              " --set robot.controller_processes=one --axes 2");
   EXPECT_EQ(d.exit_code, 2) << d.output;
   EXPECT_NE(d.output.find("joint 2 is not in the robot (axes 0-1)"), std::string::npos) << d.output;
+  expect_nothing_left(domain);
+}
+
+// Without a monitor (what the bench compares with the bare keyed ping-pong): no record, and
+// summary.json holds every joint's plant and controller end records as they came over DDS.
+TEST(RobotRun, WithoutAMonitorTheSummaryHasEveryJointsEndRecords) {
+  TempDir run;
+  const TestDomain domain;
+  const auto r = doblab_run(scenario("arm_gravity_hold.yaml"), run.str(), domain, "--no-monitor");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(run.path / "trajectory.csv"));
+  const json j = read_json(run.str() + "/summary.json");
+  EXPECT_TRUE(j["complete"].get<bool>()) << j["missing"].dump();
+  EXPECT_TRUE(j["deterministic"].get<bool>()) << j["nondeterministic_reason"];
+  EXPECT_EQ(j["robot"], "planar_2r");
+  ASSERT_EQ(j["axes"].size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const json& a = j["axes"][i];
+    EXPECT_EQ(a["axis"], i);
+    EXPECT_EQ(a["plant"]["samples"], 1000) << a.dump();
+    EXPECT_EQ(a["controller"]["axis"], i) << a.dump();
+    EXPECT_NE(r.output.find("(no monitor) axis " + std::to_string(i) + ": samples 1000"), std::string::npos) << r.output;
+  }
   expect_nothing_left(domain);
 }
 
