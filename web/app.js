@@ -1,6 +1,8 @@
 // doblab dashboard front end: one page for live runs (Server-Sent Events from /api/live) and
 // replayed run directories (/api/run/I, several overlaid). Plots with uPlot (bundled, no CDN).
-// Every time axis is t [s] of the run; events and faults are drawn as markers on every one of them.
+// Every time axis is t [s] of the run. Events are drawn in lanes, one per kind, under the plots
+// (fault windows as shaded spans naming the fault); as markers on the plots only the kinds ticked
+// above the lanes (by default those with at most 20 events: a storm stays in its lane).
 // window.__doblab exposes what is drawn (per panel point counts, the plotted series, markers) to
 // the browser tests.
 "use strict";
@@ -12,10 +14,17 @@
     watchdog_recover: "#12b76a", error: "#7a271a", rejected: "#c11574", mode: "#98a2b3", end: "#667085",
   };
   // the run start and end are the edges of the time axis anyway
-  const SHOW_MARKER = (e) => e.kind !== "mode" && e.kind !== "end";
+  const IN_LANES = (e) => e.kind !== "mode" && e.kind !== "end";
+  // fault_start and fault_end are the edges of one span in the "fault window" lane
+  const laneOf = (e) => (e.kind === "fault_start" || e.kind === "fault_end" ? "fault window" : e.kind);
+  // A kind is drawn as markers when ticked, or by default when it has at most 20 events.
+  const kMarkerDefaultMax = 20;
+  const markerOn = (l) => (state.markerChoice.has(l) ? state.markerChoice.get(l) : (state.laneCounts.get(l) || 0) <= kMarkerDefaultMax);
+  const SHOW_MARKER = (e) => IN_LANES(e) && markerOn(laneOf(e));
 
   const state = {
     mode: null, runs: [], charts: {}, ended: false, dirty: false, userZoom: null,
+    laneCounts: new Map(), markerChoice: new Map(),
     test: { ready: false, errors: [], panels: {}, series: [], markers: 0, samplesMessages: 0, stats: 0, sessions: [] },
   };
   window.__doblab = state.test;
@@ -127,7 +136,7 @@
   function applyX() {
     const r = state.userZoom || fullXRange();
     if (!r) return;
-    for (const name of Object.keys(PANELS)) if (state.charts[name]) state.charts[name].setScale("x", r);
+    for (const name of [...Object.keys(PANELS), "lanes"]) if (state.charts[name]) state.charts[name].setScale("x", r);
   }
   function onSelect(u) {
     if (u.select.width < 3) return;
@@ -187,6 +196,129 @@
       state.charts[name] = u;
     }
     state.test.panels[name] = { points: data[0].length, series: series.length - 1 };
+  }
+
+  // ---------------- event lanes ----------------
+  // Lanes in order of first appearance; per lane its count over every run.
+  function laneCounts() {
+    const counts = new Map();
+    for (const run of state.runs) {
+      for (const e of run.events) {
+        if (!IN_LANES(e)) continue;
+        const l = laneOf(e);
+        counts.set(l, (counts.get(l) || 0) + (e.kind === "fault_end" ? 0 : 1));
+      }
+    }
+    return counts;
+  }
+  // A run's fault windows: fault_start … fault_end of the same fault index (an open one to the
+  // run's last sample), named by the fault's kind.
+  function faultSpans(run) {
+    const open = new Map(), spans = [];
+    const tEnd = run.cols.t.length ? run.cols.t[run.cols.t.length - 1] : 0;
+    for (const e of run.events) {
+      const d = typeof e.detail === "object" && e.detail !== null ? e.detail : {};
+      if (e.kind === "fault_start") open.set(d.fault, { t0: e.t, kind: d.kind || "fault" });
+      if (e.kind === "fault_end" && open.has(d.fault)) {
+        spans.push({ ...open.get(d.fault), t1: e.t });
+        open.delete(d.fault);
+      }
+    }
+    for (const s of open.values()) spans.push({ ...s, t1: tEnd });
+    return spans;
+  }
+  function lanesPlugin(lanes, counts) {
+    return {
+      hooks: {
+        draw: [(u) => {
+          const ctx = u.ctx, dpr = devicePixelRatio, { left, top, width } = u.bbox;
+          ctx.save();
+          ctx.font = `${10 * dpr}px system-ui, sans-serif`;
+          ctx.textAlign = "left";
+          let spans = 0;
+          lanes.forEach((l, i) => {
+            const y = u.valToPos(i, "y", true);
+            ctx.fillStyle = "#475467";
+            ctx.textBaseline = "bottom";
+            ctx.fillText(`${l} (${counts.get(l) || 0})`, left + 4 * dpr, y - 6 * dpr);
+            ctx.textBaseline = "middle";
+            if (l !== "fault window") return nameInstants(u, l, y);
+            for (const run of state.runs) {
+              for (const s of faultSpans(run)) {
+                const x0 = Math.max(left, u.valToPos(s.t0, "x", true)), x1 = Math.min(left + width, u.valToPos(s.t1, "x", true));
+                if (x1 < left || x0 > left + width) continue;
+                ctx.fillStyle = run.color + "44";
+                ctx.fillRect(x0, y - 5 * dpr, Math.max(2 * dpr, x1 - x0), 10 * dpr);
+                ctx.fillStyle = "#101828";
+                if (x1 - x0 > 40 * dpr) ctx.fillText(s.kind, x0 + 3 * dpr, y);
+                spans++;
+              }
+            }
+          });
+          ctx.restore();
+          state.test.spans = spans;
+        }],
+      },
+    };
+  }
+  // An instant's fault (its detail's kind, or the launcher's action and node) beside its point,
+  // labels at least 90 px apart.
+  function nameInstants(u, lane, y) {
+    const ctx = u.ctx, dpr = devicePixelRatio, { left, width } = u.bbox;
+    let last = -Infinity;
+    ctx.fillStyle = "#101828";
+    for (const run of state.runs) {
+      for (const e of run.events) {
+        if (!IN_LANES(e) || laneOf(e) !== lane) continue;
+        const d = typeof e.detail === "object" && e.detail !== null ? e.detail : {};
+        const name = typeof d.kind === "string" ? d.kind : typeof d.action === "string" ? `${d.action} ${d.node || ""}` : "";
+        const x = u.valToPos(e.t, "x", true);
+        if (!name || x < left || x > left + width || x - last < 90 * dpr) continue;
+        last = x;
+        ctx.fillText(name, x + 6 * dpr, y);
+      }
+    }
+  }
+
+  // The kinds drawn as markers on the plots, ticked here (markerOn).
+  function laneFilter(counts) {
+    const box = $("lane-filter");
+    box.innerHTML = counts.size ? "markers on the plots: " + [...counts].map(([l, n]) =>
+      `<label><input type="checkbox" data-lane="${esc(l)}"${markerOn(l) ? " checked" : ""}> ${esc(l)} (${n})</label>`).join(" ")
+      : "no events";
+    box.querySelectorAll("input").forEach((cb) => cb.addEventListener("change", () => {
+      state.markerChoice.set(cb.dataset.lane, cb.checked);
+      for (const name of Object.keys(PANELS)) if (state.charts[name]) state.charts[name].redraw(false);
+      state.test.events = state.runs.reduce((a, r) => a + r.events.filter(SHOW_MARKER).length, 0);
+    }));
+  }
+  function buildLanes() {
+    const counts = laneCounts(), lanes = [...counts.keys()];
+    state.laneCounts = counts;
+    laneFilter(counts);
+    const el = $("panel-lanes").querySelector(".chart");
+    const times = [...new Set(state.runs.flatMap((r) => r.events.filter(IN_LANES).map((e) => e.t)))].sort((a, b) => a - b);
+    const data = [times];
+    const series = [{ label: "t [s]", value: (u, v) => (v == null ? "—" : v.toFixed(4)) }];
+    lanes.forEach((l, i) => {
+      const at = new Set(state.runs.flatMap((r) => r.events.filter((e) => IN_LANES(e) && laneOf(e) === l).map((e) => e.t)));
+      data.push(times.map((t) => (at.has(t) ? i : null)));
+      const color = EVENT_COLORS[l] || (l === "fault window" ? EVENT_COLORS.fault_start : "#475467");
+      series.push({ label: l, stroke: color, paths: () => null, points: { show: true, size: 8, fill: color, width: 0 } });
+    });
+    if (state.charts.lanes) state.charts.lanes.destroy();
+    el.innerHTML = "";
+    state.charts.lanes = new uPlot({
+      width: chartWidth(el), height: 34 * Math.max(1, lanes.length) + 50,
+      scales: { x: { time: false }, y: { range: [-0.5, Math.max(0.5, lanes.length - 0.5)] } },
+      axes: [{ size: 30 }, { size: 70, values: (u, splits) => splits.map(() => ""), splits: () => lanes.map((_, i) => i) }],
+      series, legend: { show: false },
+      cursor: { sync: { key: "doblab-t" }, drag: { x: true, y: false, setScale: false }, points: { show: false } },
+      hooks: { setSelect: [onSelect] },
+      plugins: [lanesPlugin(lanes, counts)],
+    }, data, el);
+    state.charts.lanes.over.addEventListener("dblclick", () => { state.userZoom = null; applyX(); });
+    state.test.lanes = lanes.map((l) => ({ lane: l, count: counts.get(l) }));
   }
 
   // ---------------- the arm (a planar_2r run, docs/design.md §12) ----------------
@@ -369,6 +501,7 @@
 
   function redraw() {
     state.dirty = false;
+    buildLanes();  // first: its counts decide which kinds the plots mark
     for (const name of Object.keys(PANELS)) buildChart(name);
     applyX();
     buildHistogram();
@@ -391,7 +524,7 @@
   }
   window.addEventListener("resize", () => {
     for (const [name, u] of Object.entries(state.charts)) {
-      const el = $("panel-" + name).querySelector(".chart");
+      const el = $("panel-" + name).querySelector(".chart");  // lanes: #panel-lanes
       u.setSize({ width: chartWidth(el), height: u.height });
     }
   });

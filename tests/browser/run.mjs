@@ -120,6 +120,7 @@ function readTrajectory(file) {
 
 // ---- the page ----
 const TIME_PANELS = ["position", "error", "current", "disturbance", "counters", "watchdog"];
+const TIME_PANELS_N = TIME_PANELS.length;
 async function launch(pw) {
   return pw.chromium.launch({
     executablePath: chromium, headless: true,
@@ -182,7 +183,8 @@ async function replayTest(pw) {
   const cfg = path.join(source, "config/paper/fig6_regulation.yaml");
   const domain = 170 + (process.pid % 10);
   try {
-    runSync(["simulate", cfg, "--out", path.join(tmp, "sim")], "simulate");
+    runSync(["simulate", cfg, "--out", path.join(tmp, "sim"),
+             "--set", "faults=[{kind: sensor_bias, from: 0.2, to: 0.4, position: 0.01}]"], "simulate");
     runSync(["run", cfg, "--out", path.join(tmp, "run"), "--set", `network.domain=${domain}`, "--kill", "controller@0.3"], "run");
     // --config: these run directories have no scenario.resolved.yaml; the prediction needs the reference.
     const dash = start(doblab, ["dashboard", path.join(tmp, "sim"), path.join(tmp, "run"), "--http", "0", "--timeout", "180",
@@ -198,12 +200,27 @@ async function replayTest(pw) {
               consoleErrors, 2);
     check(snap.panels.position.series === 6, "position panel: q_ref, q and the linear model's q per run",
           `${snap.panels.position.series} series`);
+    // Events in lanes: one per kind, the simulated fault window a shaded span named by its kind;
+    // unticking a kind takes its markers off every plot, and only its.
+    const lanes = await page.evaluate(() => ({ lanes: window.__doblab.lanes, spans: window.__doblab.spans,
+                                               markers: window.__doblab.markers, events: window.__doblab.events }));
+    const laneOf = (name) => (lanes.lanes || []).find((l) => l.lane === name) || { count: 0 };
+    check(laneOf("watchdog_trip").count >= 1 && laneOf("fault_injected").count === 1 && laneOf("fault window").count === 1 &&
+          lanes.spans === 1, "events in lanes, one per kind; the fault window a shaded span", JSON.stringify(lanes));
+    await page.uncheck('#lane-filter input[data-lane="watchdog_trip"]');
+    await page.waitForTimeout(200);
+    const unticked = await page.evaluate(() => ({ markers: window.__doblab.markers, events: window.__doblab.events }));
+    check(unticked.events === lanes.events - laneOf("watchdog_trip").count && unticked.markers === unticked.events * TIME_PANELS_N,
+          "unticking a kind takes its markers off every plot", JSON.stringify({ before: lanes, after: unticked }));
+    await page.check('#lane-filter input[data-lane="watchdog_trip"]');
+    await page.waitForTimeout(200);
     const kinds = await page.evaluate(() => Array.from(document.querySelectorAll("#events td")).map((td) => td.textContent));
     check(kinds.includes("watchdog_trip") && kinds.includes("fault_injected"), "watchdog trip and injected fault listed");
     // the predicted column of each run's card (the observed column has its own class: growing after the kill)
     const verdicts = await page.evaluate(() => Array.from(document.querySelectorAll(".cmp > div:first-child .verdict-stable, .cmp > div:first-child .verdict-unstable")).map((e) => e.textContent));
     check(verdicts.length >= 2 && verdicts.every((v) => v.startsWith("stable")), "predicted verdict shown for each run", verdicts.join(" | "));
-    // Drag-zoom on the position panel zooms every time panel.
+    // Drag-zoom on the position panel zooms every time panel (back in view: the filter scrolled).
+    await page.locator("#panel-position .u-over").scrollIntoViewIfNeeded();
     const over = await page.locator("#panel-position .u-over").boundingBox();
     await page.mouse.move(over.x + over.width * 0.25, over.y + over.height / 2);
     await page.mouse.down();
