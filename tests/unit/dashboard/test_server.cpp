@@ -107,6 +107,20 @@ std::string raw_answer(int port, const std::string& req) {
   return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
 }
 
+// Sends one raw request and returns everything the server sends until it closes (at most 64 KiB,
+// each read bounded by 1 s).
+std::string raw_reply(int port, const std::string& req) {
+  const int fd = open_client(port, req);
+  if (fd < 0) return "";
+  timeval tv{1, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  std::string out;
+  char buf[4096];
+  for (ssize_t n; out.size() < 65536 && (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) out.append(buf, static_cast<std::size_t>(n));
+  ::close(fd);
+  return out;
+}
+
 }  // namespace
 
 // A POST without a body (no Content-Length) is answered at once, not after a body that never
@@ -459,4 +473,41 @@ TEST(DashboardServer, AHeadNotCompleteInTimeClosesItsConnection) {
   EXPECT_EQ(cli.Get("/api/info")->status, 200);
   ::close(idle);
   ::close(slow);
+}
+
+// Bounded connections: beyond max_connections a new connection is closed at once (a socket and
+// a buffer each, never a thread); once one leaves, a normal client is served again. HEAD gets
+// the headers and the length of the body it is not sent.
+TEST(DashboardServer, ConnectionsBeyondTheBoundAreClosedAndHeadHasNoBody) {
+  ServerOptions o;
+  o.max_connections = 4;
+  o.request_timeout_s = 30;
+  DashboardServer server(o);
+  server.add_run({{"meta", {{"name", "a"}}}});
+  const int port = server.start();
+  std::vector<int> held;
+  for (int i = 0; i < 4; ++i) held.push_back(open_client(port, ""));
+  for (int fd : held) ASSERT_GE(fd, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // accepted (bounded wait below)
+  const int fifth = open_client(port, "");
+  ASSERT_GE(fifth, 0);
+  bool closed = false;
+  for (int i = 0; i < 100 && !closed; ++i) {
+    closed = closed_by_server(fifth);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(closed) << "a fifth connection was kept beyond max_connections = 4";
+  for (int fd : held) EXPECT_FALSE(closed_by_server(fd));
+  ::close(fifth);
+  ::close(held.back());
+  held.pop_back();
+  std::string head;
+  for (int i = 0; i < 100 && head.empty(); ++i) {  // the server notices the close on its next accept
+    head = raw_reply(port, "HEAD /api/run/0 HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+  }
+  EXPECT_EQ(head.rfind("HTTP/1.1 200 OK\r\n", 0), 0u) << head;
+  const std::string body = nlohmann::json({{"meta", {{"name", "a"}}}}).dump();
+  EXPECT_NE(head.find("Content-Length: " + std::to_string(body.size()) + "\r\n"), std::string::npos) << head;
+  EXPECT_EQ(head.size(), head.find("\r\n\r\n") + 4) << head;  // nothing after the head
+  for (int fd : held) ::close(fd);
 }
