@@ -106,16 +106,16 @@ function cleanup() {
 process.on("exit", cleanup);
 
 // ---- trajectory.csv rows by k ----
-function readTrajectory(file) {
+// A CSV file as its columns by name and its rows' fields.
+function readCsv(file) {
   const lines = fs.readFileSync(file, "utf8").trim().split("\n");
   const h = lines[0].split(",");
-  const ik = h.indexOf("k"), iq = h.indexOf("q");
-  const rows = new Map();
-  for (const l of lines.slice(1)) {
-    const f = l.split(",");
-    rows.set(Number(f[ik]), Number(f[iq]));
-  }
-  return rows;
+  return { col: (name) => h.indexOf(name), rows: lines.slice(1).map((l) => l.split(",")) };
+}
+function readTrajectory(file) {
+  const { col, rows } = readCsv(file);
+  const ik = col("k"), iq = col("q");
+  return new Map(rows.map((f) => [Number(f[ik]), Number(f[iq])]));
 }
 
 // ---- the page ----
@@ -402,12 +402,10 @@ async function retryTest(pw) {
 
 // trajectory.csv of several axes: t → [q of axis 0, q of axis 1].
 function readArmRows(file) {
-  const lines = fs.readFileSync(file, "utf8").trim().split("\n");
-  const h = lines[0].split(",");
-  const it = h.indexOf("t"), ia = h.indexOf("axis"), iq = h.indexOf("q");
+  const { col, rows: lines } = readCsv(file);
+  const it = col("t"), ia = col("axis"), iq = col("q");
   const rows = new Map();
-  for (const l of lines.slice(1)) {
-    const f = l.split(",");
+  for (const f of lines) {
     const t = Number(f[it]);
     if (!rows.has(t)) rows.set(t, [null, null]);
     rows.get(t)[Number(f[ia])] = Number(f[iq]);
@@ -417,15 +415,9 @@ function readArmRows(file) {
 
 // trajectory.csv of several axes: k → q of one axis.
 function readAxisRows(file, axis) {
-  const lines = fs.readFileSync(file, "utf8").trim().split("\n");
-  const h = lines[0].split(",");
-  const ik = h.indexOf("k"), ia = h.indexOf("axis"), iq = h.indexOf("q");
-  const rows = new Map();
-  for (const l of lines.slice(1)) {
-    const f = l.split(",");
-    if (Number(f[ia]) === axis) rows.set(Number(f[ik]), Number(f[iq]));
-  }
-  return rows;
+  const { col, rows } = readCsv(file);
+  const ik = col("k"), ia = col("axis"), iq = col("q");
+  return new Map(rows.filter((f) => Number(f[ia]) === axis).map((f) => [Number(f[ik]), Number(f[iq])]));
 }
 
 async function armTest(pw) {
