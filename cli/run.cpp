@@ -551,11 +551,11 @@ int cmd_run(const Args& args_in) {
   parse_nodes_and_faults(a, s, req);
   parse_session_and_bounds(a, s, req);
   refuse_for_robot(s, req);
+  const double linger = dashboard_linger(a, dashboard_port.has_value());  // refused before anything is said
+  dashboard_axis(s, a, dashboard_port.has_value(), req);
   std::cout << "doblab run: " << s.name << " (" << to_string(s.mode) << ", T_s=" << s.sample_time << " s, "
             << s.samples() << " samples, domain " << s.network.domain
             << (s.network.security.enabled ? ", secure: DDS Security" : ", unsecured") << ") -> " << req.dir << "\n";
-  const double linger = dashboard_linger(a, dashboard_port.has_value());
-  dashboard_axis(s, a, dashboard_port.has_value(), req);
   add_dashboard(dashboard_port, req);
   if (const auto fox = flag_value(a.rest, "--foxglove")) add_foxglove(*fox, req);
   const auto calibration = calibrate(s, req, a);
