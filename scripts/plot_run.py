@@ -10,8 +10,12 @@ one colour per run (one run: one colour per series). Panels:
   · τ_dis and τ̂ [N·m] · deadline misses, late commands, telemetry lost (cumulative) · watchdog
   state · latency histogram with p50/p99/max [µs] · predicted verdict beside the observation,
   counters by reason.
-Events and faults are vertical markers on every time axis. --manifest writes what was drawn (for
-each axis: title, labels, series with their point counts, markers) so tests check data, not pixels.
+Events and faults are drawn in lanes under the time axes, one per kind with its count (a fault
+window shaded from fault_start to fault_end and named by its fault, an instant named beside its
+point), and as vertical markers on every time axis the kinds with at most 20 events (as the page
+marks by default: a storm stays in its lane). --manifest writes what was drawn (for each axis:
+title, labels, series with their point counts, markers; the lanes and spans) so tests check data,
+not pixels.
 """
 import argparse
 import json
@@ -33,6 +37,21 @@ PREDICTION_COLOR = "#e04f16"
 EVENT_COLORS = {"fault_injected": "#b42318", "fault_start": "#b42318", "fault_end": "#f97066",
                 "watchdog_trip": "#dc6803", "watchdog_recover": "#12b76a", "error": "#7a271a", "rejected": "#c11574"}
 HIDDEN_EVENTS = ("mode", "end")  # the edges of the time axis
+MARKER_MAX = 20  # a kind with more events is drawn in its lane only
+
+
+def lane_of(e):
+    return "fault window" if e.get("kind") in ("fault_start", "fault_end") else e.get("kind")
+
+
+def lane_counts(runs):
+    counts = {}
+    for run in runs:
+        for e in run.get("events", []):
+            if e.get("kind") in HIDDEN_EVENTS:
+                continue
+            counts[lane_of(e)] = counts.get(lane_of(e), 0) + (0 if e.get("kind") == "fault_end" else 1)
+    return counts
 
 
 def values(series, name):
@@ -69,10 +88,10 @@ def plot_time(ax, entry, run, color, n_runs, columns, t=None, linestyles=None):
         entry["series"].append({"label": label + run_label(run, n_runs), "points": len(ys), "color": c})
 
 
-def markers(ax, entry, runs, top):
+def markers(ax, entry, runs, top, counts):
     for run in runs:
         for e in run.get("events", []):
-            if e.get("kind") in HIDDEN_EVENTS:
+            if e.get("kind") in HIDDEN_EVENTS or counts.get(lane_of(e), 0) > MARKER_MAX:
                 continue
             c = EVENT_COLORS.get(e.get("kind"), "#475467")
             ax.axvline(e["t"], color=c, lw=1.0, ls=(0, (4, 3)), alpha=0.9)
@@ -80,6 +99,52 @@ def markers(ax, entry, runs, top):
             if top:
                 ax.text(e["t"], 1.02, "%s (%s)" % (e.get("kind"), e.get("source", "")), transform=ax.get_xaxis_transform(),
                         rotation=30, va="bottom", ha="left", fontsize=6.5, color=c)
+
+
+def detail_of(e):
+    d = e.get("detail")
+    return d if isinstance(d, dict) else {}
+
+
+def fault_spans(run):
+    """fault_start ... fault_end of the same fault index (an open one to the run's last sample)."""
+    t = run["series"].get("t", [])
+    t_end = t[-1] if t else 0.0
+    open_, spans = {}, []
+    for e in run.get("events", []):
+        d = detail_of(e)
+        if e.get("kind") == "fault_start":
+            open_[d.get("fault")] = (e["t"], d.get("kind", "fault"))
+        elif e.get("kind") == "fault_end" and d.get("fault") in open_:
+            t0, kind = open_.pop(d.get("fault"))
+            spans.append((t0, e["t"], kind))
+    spans.extend((t0, t_end, kind) for t0, kind in open_.values())
+    return spans
+
+
+def lanes(ax, entry, runs, counts):
+    names = list(counts)
+    entry["lanes"] = [{"lane": l, "count": counts[l]} for l in names]
+    entry["spans"] = 0
+    for i, lane in enumerate(names):
+        for r, run in enumerate(runs):
+            c = COLORS[r % len(COLORS)]
+            if lane == "fault window":
+                for t0, t1, kind in fault_spans(run):
+                    ax.barh(i, t1 - t0, left=t0, height=0.5, color=c, alpha=0.3)
+                    ax.text(t0, i, " " + kind, va="center", fontsize=7)
+                    entry["spans"] += 1
+                continue
+            ts = [e["t"] for e in run.get("events", []) if lane_of(e) == lane]
+            ax.plot(ts, [i] * len(ts), "o", ms=4, color=EVENT_COLORS.get(lane, c))
+            named = [e for e in run.get("events", []) if lane_of(e) == lane and
+                     isinstance(detail_of(e).get("kind", detail_of(e).get("action")), str)]
+            for e in named[:MARKER_MAX]:  # a storm is not labelled point by point
+                d = detail_of(e)
+                ax.text(e["t"], i + 0.18, " " + d.get("kind", d.get("action")), fontsize=6.5)
+    ax.set_yticks(range(len(names)))
+    ax.set_yticklabels(["%s (%d)" % (l, counts[l]) for l in names], fontsize=7.5)
+    ax.set_ylim(-0.6, max(0.6, len(names) - 0.4))
 
 
 def fmt(v, d=4):
@@ -152,9 +217,10 @@ def main():
             runs.append(json.load(f))
     n = len(runs)
 
-    fig = plt.figure(figsize=(15, 19))
-    gs = GridSpec(7, 2, figure=fig, height_ratios=[1.2, 1, 1, 1, 1, 0.55, 1.1], hspace=0.55, wspace=0.18,
-                  top=0.955, bottom=0.04)
+    counts = lane_counts(runs)
+    fig = plt.figure(figsize=(15, 20 + 0.25 * len(counts)))
+    gs = GridSpec(8, 2, figure=fig, height_ratios=[1.2, 1, 1, 1, 1, 0.55, 0.3 + 0.12 * max(1, len(counts)), 1.1],
+                  hspace=0.55, wspace=0.18, top=0.955, bottom=0.04)
     panels = [
         ("position", "position q_ref, q and the linear model's prediction", "position [rad]"),
         ("error", "error e = q_ref − q", "error [rad]"),
@@ -202,11 +268,17 @@ def main():
     axes["watchdog"][0].set_ylim(-0.1, 1.2)
     for k, (name, _, _) in enumerate(panels):
         ax, e = axes[name]
-        markers(ax, e, runs, top=(k == 0))  # labelled once, on the top axis
+        markers(ax, e, runs, top=(k == 0), counts=counts)  # labelled once, on the top axis
         ax.legend(fontsize=8, loc="best", ncol=2)
+    lx = fig.add_subplot(gs[6, :], sharex=first)
+    lx.set_title("events in lanes, one per kind (fault windows shaded; markers above: kinds with at most %d)" % MARKER_MAX,
+                 fontsize=10, loc="left")
+    lx.set_xlabel("t [s]")
+    lx.grid(True, axis="x", alpha=0.3)
+    lanes(lx, man.axis("lanes", lx), runs, counts)
 
     # Latency histogram, p50/p99/max lines.
-    ax = fig.add_subplot(gs[6, 0])
+    ax = fig.add_subplot(gs[7, 0])
     ax.set_title("command latency (state → command at the plant)", fontsize=10, loc="left")
     ax.set_xlabel("latency [µs] (log)")
     ax.set_ylabel("samples")
@@ -232,7 +304,7 @@ def main():
         ax.text(0.5, 0.5, "no latency (simulate runs have none)", transform=ax.transAxes, ha="center")
     ax.set_title(ax.get_title(), fontsize=10, loc="left")
 
-    tx = fig.add_subplot(gs[6, 1])
+    tx = fig.add_subplot(gs[7, 1])
     text_panel(tx, runs)
     man.axis("summary", tx)
 

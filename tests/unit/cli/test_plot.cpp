@@ -25,15 +25,21 @@ TEST(DashboardPlot, OverlaysRunsWithUnitsMarkersAndThePrediction) {
   ASSERT_EQ(test::run_command(test::doblab_bin() + " simulate " + test::paper("fig6_regulation.yaml") + " --out " + a).exit_code, 0);
   ASSERT_EQ(test::run_command(test::doblab_bin() + " simulate " + test::paper("fig6_regulation_alpha005.yaml") +
                               " --set duration=0.5 --out " + b).exit_code, 0);
-  std::ofstream(a + "/events.jsonl") << "{\"k\":3000,\"source\":\"launcher\",\"kind\":\"fault_injected\",\"detail\":{}}\n"
-                                        "{\"k\":0,\"source\":\"plant\",\"kind\":\"mode\",\"detail\":{}}\n";
+  {
+    std::ofstream ev(a + "/events.jsonl");
+    ev << "{\"k\":3000,\"source\":\"launcher\",\"kind\":\"fault_injected\",\"detail\":{}}\n"
+          "{\"k\":0,\"source\":\"plant\",\"kind\":\"mode\",\"detail\":{}}\n"
+          "{\"k\":1000,\"source\":\"plant\",\"kind\":\"fault_start\",\"detail\":{\"fault\":0,\"kind\":\"sensor_bias\"}}\n"
+          "{\"k\":2000,\"source\":\"plant\",\"kind\":\"fault_end\",\"detail\":{\"fault\":0,\"kind\":\"sensor_bias\"}}\n";
+    for (int k = 5000; k < 5025; ++k) ev << "{\"k\":" << k << ",\"source\":\"plant\",\"kind\":\"watchdog_trip\",\"detail\":{}}\n";
+  }
   const std::string png = d.str() + "/fig.png", man = d.str() + "/fig.json";
   const auto r = test::run_command(test::doblab_bin() + " plot " + a + " " + b + " --config " +
                                    test::paper("fig6_regulation.yaml") + " --out " + png + " --manifest " + man);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(test::read_text(png).substr(1, 3), "PNG");
   const auto m = nlohmann::json::parse(test::read_text(man));
-  ASSERT_EQ(m["axes"].size(), 8u);
+  ASSERT_EQ(m["axes"].size(), 9u);
   const auto pos = axis(m, "position");
   EXPECT_NE(pos["ylabel"].get<std::string>().find("[rad]"), std::string::npos);
   EXPECT_EQ(pos["xlabel"], "t [s]");
@@ -44,9 +50,16 @@ TEST(DashboardPlot, OverlaysRunsWithUnitsMarkersAndThePrediction) {
   EXPECT_NE(axis(m, "current")["ylabel"].get<std::string>().find("[A]"), std::string::npos);
   EXPECT_NE(axis(m, "disturbance")["ylabel"].get<std::string>().find("[N·m]"), std::string::npos);
   EXPECT_EQ(axis(m, "current")["series"].size(), 4u);
+  // Markers on every time axis: the injected fault and the fault window's two edges; "mode" is
+  // none, and 25 watchdog trips (over 20) stay in their lane.
   for (const char* name : {"position", "error", "current", "disturbance", "counters", "watchdog"}) {
-    EXPECT_EQ(axis(m, name)["markers"], 1) << name;  // the fault, on every time axis; "mode" is not a marker
+    EXPECT_EQ(axis(m, name)["markers"], 3) << name;
   }
+  const auto lanes = axis(m, "lanes");
+  EXPECT_EQ(lanes["lanes"], nlohmann::json::parse(R"([{"lane":"fault window","count":1},{"lane":"fault_injected","count":1},)"
+                                                  R"({"lane":"watchdog_trip","count":25}])"))  // in order of first appearance
+      << lanes.dump();
+  EXPECT_EQ(lanes["spans"], 1);
   EXPECT_EQ(axis(m, "latency")["series"].size(), 0u);  // simulate runs have no latency
 
   const std::string pdf = d.str() + "/fig.pdf";
