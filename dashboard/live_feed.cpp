@@ -94,9 +94,14 @@ void LiveFeed::push(const FeedSample& s) {
   }
 }
 
-void LiveFeed::push(const runtime::JoinedSample& j) {
+void LiveFeed::push(const runtime::JoinedSample& j) { push(j, kNaN, kNaN); }
+
+void LiveFeed::push(const runtime::JoinedSample& j, double arm_q1, double arm_q2) {
   controller_seen_ = controller_seen_ || j.has_controller;
-  push(FeedSample::of(j, controller_seen_));
+  FeedSample f = FeedSample::of(j, controller_seen_);
+  f.arm_q1 = arm_q1;
+  f.arm_q2 = arm_q2;
+  push(f);
 }
 
 void LiveFeed::push_event(FeedEvent e) {
@@ -148,6 +153,8 @@ void LiveFeed::drain(std::vector<SeriesPoint>& ready) {
     s.current_applied = p.current_applied;
     s.tau_dis = p.tau_dis;
     s.latency_us = p.latency_us >= 0.0 ? p.latency_us : kNaN;
+    s.arm_q1 = p.arm_q1;
+    s.arm_q2 = p.arm_q2;
     if (p.controller_flags & 1) ++overruns_;
     if (p.controller_flags & 2) ++ctrl_missed_;
     ++received_;

@@ -57,6 +57,7 @@ struct FeedSample {
   std::uint8_t plant_flags = 0;  // bit0 deadline miss, bit1 watchdog active, bit2 late command applied
   std::uint8_t controller_flags = 0;  // bit0 overrun, bit1 missed sample(s) before this one
   bool has_controller = false;
+  double arm_q1 = kNaN, arm_q2 = kNaN;  // a planar_2r arm: both joints' q at k (NaN: not an arm)
 
   static FeedSample of(const runtime::JoinedSample& j, bool controller_seen);
 };
@@ -127,6 +128,8 @@ class LiveFeed {
   // ---- producer side: lock-free, never blocks ----
   void push(const FeedSample& s);
   void push(const runtime::JoinedSample& j);  // one producer thread
+  // The same, with a planar_2r arm's pose at the sample (both joints' q) for the page's drawing.
+  void push(const runtime::JoinedSample& j, double arm_q1, double arm_q2);
   void push_event(FeedEvent e);
 
   // Run metadata (name, run id, mode, T_s, x, prediction…): a setup call, not per sample.

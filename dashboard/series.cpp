@@ -33,6 +33,15 @@ nlohmann::json series_json(const std::vector<SeriesPoint>& pts) {
     j["overruns"].push_back(p.overruns);
     j["ctrl_missed"].push_back(p.ctrl_missed);
   }
+  const bool arm = std::any_of(pts.begin(), pts.end(), [](const SeriesPoint& p) { return std::isfinite(p.arm_q1); });
+  if (arm) {
+    j["arm_q1"] = nlohmann::json::array();
+    j["arm_q2"] = nlohmann::json::array();
+    for (const auto& p : pts) {
+      j["arm_q1"].push_back(num(p.arm_q1));
+      j["arm_q2"].push_back(num(p.arm_q2));
+    }
+  }
   return j;
 }
 

@@ -41,9 +41,11 @@ struct SeriesPoint {
   std::int64_t lost = 0;         // cumulative telemetry samples missing (k gaps)
   std::int64_t overruns = 0;     // cumulative controller overruns
   std::int64_t ctrl_missed = 0;  // cumulative controller samples flagged "missed before"
+  double arm_q1 = kNaN, arm_q2 = kNaN;  // a planar_2r arm live: both joints' q at k (the drawing)
 };
 
-// Column names, in order, as they appear in series_json.
+// Column names, in order, as they appear in series_json; arm_q1 and arm_q2 follow them only when
+// some point has them (a planar_2r arm's live page: both joints' q at each sample, for its drawing).
 const std::vector<std::string>& series_columns();
 nlohmann::json series_json(const std::vector<SeriesPoint>& points);
 

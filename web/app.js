@@ -58,12 +58,25 @@
     COLS.forEach((c) => (cols[c] = []));
     return { index: i, color: COLORS[i % COLORS.length], meta: {}, prediction: null, stats: null, events: [], cols };
   }
+  // A planar_2r arm's live page also gets both joints' q per sample (the drawing), when sent.
+  const ARM_COLS = ["arm_q1", "arm_q2"];
   function appendSeries(run, s) {
     for (const c of COLS) {
       const src = s[c] || [];
       const dst = run.cols[c];
       for (let i = 0; i < src.length; i++) dst.push(src[i]);
     }
+    const n = (s.k || []).length;
+    for (const c of ARM_COLS) {
+      const dst = run.cols[c] || (run.cols[c] = []);
+      for (let i = 0; i < n; i++) dst.push(s[c] ? s[c][i] : null);
+    }
+  }
+  // Live: the arm's poses are the samples' (every point of the stream, decimated as it is).
+  function liveArm(run) {
+    const links = run.meta.arm_links;
+    if (!links || !run.cols.arm_q1 || !run.cols.arm_q1.some((v) => v !== null)) return null;
+    return { links, t: run.cols.t, q1: run.cols.arm_q1, q2: run.cols.arm_q2, note: "live: the poses of the streamed samples" };
   }
   const label = (run) => (state.runs.length > 1 ? ` [${run.meta.name || "run " + run.index}${run.meta.command ? " · " + run.meta.command : ""}]` : "");
 
@@ -330,7 +343,7 @@
       while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (arm.t[mid] <= t) lo = mid; else hi = mid - 1; }
     } else lo = hi;
     const q1 = arm.q1[lo], q2 = arm.q2[lo], [l1, l2] = arm.links;
-    if (q2 === null) return null;
+    if (q1 === null || q2 === null || q1 === undefined || q2 === undefined) return null;
     const elbow = [l1 * Math.cos(q1), l1 * Math.sin(q1)];
     return { t: arm.t[lo], q1, q2, elbow, tip: [elbow[0] + l2 * Math.cos(q1 + q2), elbow[1] + l2 * Math.sin(q1 + q2)] };
   }
@@ -344,7 +357,6 @@
     g.strokeStyle = "#d0d5dd"; g.beginPath(); g.arc(w / 2, h / 2, reach * sc, 0, 2 * Math.PI); g.stroke();
     g.strokeStyle = "#98a2b3"; g.beginPath();
     arm.t.forEach((_, i) => {
-      if (arm.q2[i] === null) return;
       const p = armPose(arm, arm.t[i]);
       if (p) (i === 0 ? g.moveTo(X(p.tip[0]), Y(p.tip[1])) : g.lineTo(X(p.tip[0]), Y(p.tip[1])));
     });
@@ -508,6 +520,7 @@
     rejectionsTable();
     eventsTable();
     runCards();
+    if (state.mode === "live") for (const r of state.runs) r.arm = liveArm(r);
     const armRun = state.runs.find((r) => r.arm);
     $("panel-arm").hidden = !armRun;
     if (armRun) drawArm(null);
@@ -588,7 +601,7 @@
     let k0 = null;
     es.addEventListener("meta", (ev) => {
       // Every connection (and reconnection) starts with meta, then the history: start over.
-      for (const c of COLS) run.cols[c] = [];
+      for (const c of [...COLS, ...ARM_COLS]) run.cols[c] = [];
       run.events = [];
       const m = JSON.parse(ev.data);
       run.meta = m;

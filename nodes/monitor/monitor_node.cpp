@@ -60,7 +60,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
           s, run_id, id_.digest, record_,
           [this](std::size_t axis, const runtime::JoinedSample& j) {
             if (fox_) fox_->push(monitor::foxglove_sample(axis, j.row));
-            if (out_.dash_ && axis == monitor::page_axis(opt_)) out_.dash_->feed().push(j);
+            if (out_.dash_) page_rows_.row(*out_.dash_, axis, j);
           },
           [this](const json& e) {
             monitor::foxglove_event(fox_.get(), e, s_.sample_time);
@@ -87,6 +87,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
       std::cerr << "doblab-monitor: dashboard at " << dash_->url() << "\n";
     }
     const int rc = record();
+    if (dash_) page_rows_.flush(*dash_);
     if (dash_) dash_->finish(1.0);  // the end of the run reaches the pages before the server stops
     if (fox_) fox_->finish();
     return rc;
@@ -267,6 +268,7 @@ class MonitorNode : runtime::Inbox<TelemetryBatch>, runtime::Inbox<StatusBatch>,
   msg::ControllerStatus cs_;
   msg::Event ev_;
   std::unique_ptr<monitor::SessionPicker> picker_;
+  monitor::PageRows page_rows_{monitor::page_axis(opt_), s_.robot && s_.robot->model == RobotModel::planar_2r};
   std::int64_t status_ticks_ = 0;
 };
 

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "core/analysis/workspace.hpp"
@@ -59,6 +60,39 @@ class Fanout : public runtime::RowSink {
 // The joint a robot's live page shows (--axes I, default 0); 0 for one axis.
 inline std::size_t page_axis(const transport::NodeOptions& o) { return o.axes.empty() ? 0 : o.axes.front(); }
 
+// A robot's rows to its live page: the page's joint's. For a planar_2r arm each goes once both
+// joints' rows of its k came (the robot's monitor releases a sample's rows in axis order), with
+// both q, for the page's drawing of the arm.
+class PageRows {
+ public:
+  PageRows(std::size_t page_axis, bool arm) : page_(page_axis), arm_(arm) {}
+  void row(dashboard::LiveDashboard& dash, std::size_t axis, const runtime::JoinedSample& j) {
+    if (!arm_) {
+      if (axis == page_) dash.feed().push(j);
+      return;
+    }
+    if (j.row.k != k_) {
+      flush(dash);
+      k_ = j.row.k;
+      q_[0] = q_[1] = dashboard::kNaN;
+    }
+    if (axis < 2) q_[axis] = j.row.q;
+    if (axis == page_) pending_ = j;
+    if (axis == 1) flush(dash);
+  }
+  void flush(dashboard::LiveDashboard& dash) {
+    if (pending_) dash.feed().push(*pending_, q_[0], q_[1]);
+    pending_.reset();
+  }
+
+ private:
+  std::size_t page_;
+  bool arm_;
+  std::int64_t k_ = -1;
+  double q_[2] = {dashboard::kNaN, dashboard::kNaN};
+  std::optional<runtime::JoinedSample> pending_;
+};
+
 // --http: the page, or null with `error` set (the node exits 2 with it); null without --http.
 // A robot's page shows one joint, predicted as its decoupled loop at M_ii of the initial
 // configuration (as `doblab dashboard --axis I` and the report do).
@@ -73,6 +107,9 @@ inline std::unique_ptr<dashboard::LiveDashboard> open_dashboard(const transport:
     meta["joint"] = i;  // as the replay of one joint names it (dashboard/replay.cpp)
     meta["axes"] = s.axes.size();
     meta["name"] = s.name + " joint " + std::to_string(i);
+    if (s.robot->model == RobotModel::planar_2r) {  // the page draws the arm from arm_q1, arm_q2
+      meta["arm_links"] = {s.robot->arm.links[0].length, s.robot->arm.links[1].length};
+    }
     const Scenario joint = analysis::decoupled_joint(s, i, analysis::joint_range(s, i).inertia_initial);
     return std::make_unique<dashboard::LiveDashboard>(*o.http, joint, meta);
   } catch (const std::exception& e) {

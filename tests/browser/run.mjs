@@ -443,6 +443,13 @@ async function armTest(pw) {
     check(await livePage.evaluate(() => document.body.innerText.includes("arm-pick-place joint 1")),
           "the live page names the joint it shows");
     const live = await livePage.evaluate(() => window.__doblab.series[0]);
+    // The arm drawn live at the last streamed pose: both joints' rows of that k in trajectory.csv.
+    const liveArm = await livePage.evaluate(() => window.__doblab.arm || null);
+    const armRows = readArmRows(path.join(tmp, "run", "trajectory.csv"));
+    const [la, lb] = liveArm ? armRows.get(liveArm.t) || [NaN, NaN] : [NaN, NaN];
+    check(liveArm !== null && !(await livePage.locator("#panel-arm").isHidden()) && liveArm.q1 === la && liveArm.q2 === lb &&
+          liveArm.t === Math.max(...armRows.keys()),
+          "the live page draws the arm at the last sample's pose of both joints", JSON.stringify({ page: liveArm, csv: [la, lb] }));
     const joint1 = readAxisRows(path.join(tmp, "run", "trajectory.csv"), 1);
     const joint0 = readAxisRows(path.join(tmp, "run", "trajectory.csv"), 0);
     let same = 0, other = 0;
