@@ -159,6 +159,7 @@ class PlantNode : public runtime::EventSink, runtime::RecordSink<runtime::Teleme
   void set_k(std::int64_t k) override { announcer_->set_k(k); }
   // Lockstep process faults (session/fault_hold.hpp): simulated time holds at this sample.
   bool hold_at(std::int64_t k) override {
+    if (!faults_.due(k)) return true;  // the common sample: nothing to hold for, nothing to look at
     const bool held = faults_.hold_at(k, hold_hooks_);
     if (faults_.unconfirmed() && engine_) engine_->wall_clock_decision(*faults_.unconfirmed());
     return held;

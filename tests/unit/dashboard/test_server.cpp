@@ -40,27 +40,6 @@ double produce(LiveFeed& feed, std::int64_t k0, std::int64_t n) {
   return static_cast<double>(n) / (now_s() - t0);
 }
 
-// A client that sends the request and then never reads: its socket buffers fill up.
-int stalled_client(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  int small = 4096;
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  const std::string req = "GET /api/live HTTP/1.1\r\nHost: 127.0.0.1\r\nAccept: text/event-stream\r\n\r\n";
-  if (::send(fd, req.data(), req.size(), 0) != static_cast<ssize_t>(req.size())) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
-
 // A connected socket that has sent `bytes` (perhaps nothing, perhaps part of a head); -1 on failure.
 int open_client(int port, const std::string& bytes, int rcvbuf = 0) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -77,6 +56,11 @@ int open_client(int port, const std::string& bytes, int rcvbuf = 0) {
   return fd;
 }
 
+// A client that sends the request and then never reads: its socket buffers fill up.
+int stalled_client(int port) {
+  return open_client(port, "GET /api/live HTTP/1.1\r\nHost: 127.0.0.1\r\nAccept: text/event-stream\r\n\r\n", 4096);
+}
+
 // Has the server closed this connection (end of stream readable now)? Data is read and skipped.
 bool closed_by_server(int fd) {
   char buf[4096];
@@ -90,19 +74,12 @@ bool closed_by_server(int fd) {
 
 // Sends one raw request and returns the first bytes of the answer ("" when none came within 1 s).
 std::string raw_answer(int port, const std::string& req) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const int fd = open_client(port, req);
+  if (fd < 0) return "";
   timeval tv{1, 0};  // bounded: an answer within 1 s or none
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   char buf[64] = {};
-  ssize_t n = -1;
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
-      ::send(fd, req.data(), req.size(), 0) == static_cast<ssize_t>(req.size())) {
-    n = ::recv(fd, buf, sizeof buf - 1, 0);
-  }
+  const ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
   ::close(fd);
   return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
 }
